@@ -1,0 +1,308 @@
+"""From a swimming run to a gait: the beat-averaged speed, curvature and torsion of the trajectory.
+
+A swimmer whose shape is periodic with period ``T`` moves, over each beat, by one and the same rigid
+screw ``G`` in the lab frame (``B(t + T) = G B(t)`` for its pose ``B``). So the centre of mass
+sampled once per beat (stroboscopically) lies exactly on a helix, whatever the wobble inside a beat.
+Two estimators of that helix are implemented:
+
+- **body frame** (few beats): the body's rotation ``dR`` and the centre-of-mass displacement ``dr``
+  over one beat, written in the body frame at the start of the beat, give the beat-averaged
+  translational and angular velocity ``(U, W)`` through the SE(3) exponential (``dR = exp(T [W]x)``,
+  ``dr = T V(T W) U``). A point moving with a constant body-frame twist draws a helix with ``v =
+  |U|``, ``kappa = |W x U| / |U|^2``, ``tau = (W . U) / |U|^2``: ``W`` is the Darboux vector ``v
+  (tau t + kappa b)`` of the trajectory (SPEC section 1's convention, so ``tau > 0`` is a right-
+  handed helix). One value per beat: a time series with a mean and a standard error.
+- **trajectory fit** (longer runs, positions only): the screw that maps each stroboscopic point onto
+  the next, fitted by least squares (Kabsch), gives the rotation per beat ``phi`` about the axis
+  ``a``, the advance ``d`` along it and the radius ``rho`` of the points; then ``v = sqrt((rho
+  phi)^2 + d^2) / T``, ``kappa = rho phi^2 / ((rho phi)^2 + d^2)``, ``tau = phi d / ((rho phi)^2 +
+  d^2)``. Averaging over several stroboscopic phases removes the first-order effect of the in-beat
+  wobble on the radius.
+
+All functions take arrays: times (n,), positions (n, 3), rotations (n, 3, 3) whose columns are the
+body axes in the lab frame.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = [
+    "GaitEstimate",
+    "helix_from_twist",
+    "helix_geometry",
+    "synthetic_helix",
+    "rotvec",
+    "rotation_from_rotvec",
+    "kabsch",
+    "body_rotations",
+    "twist_per_beat",
+    "beat_series",
+    "trajectory_helix",
+    "mean_sem",
+    "estimate_gait",
+]
+
+
+@dataclass(frozen=True)
+class GaitEstimate:
+    """Beat-averaged helix of a run: values and standard errors (same units as the input)."""
+
+    v: float
+    """Speed along the beat-averaged trajectory [length / time]."""
+    kappa: float
+    """Curvature [1 / length]."""
+    tau: float
+    """Torsion, > 0 right-handed [1 / length]."""
+    v_err: float
+    kappa_err: float
+    tau_err: float
+    n_beats: int
+    """Number of beats the mean and standard error are taken over."""
+
+    def to_dict(self) -> dict[str, float]:
+        return asdict(self)
+
+
+def helix_from_twist(U: NDArray, W: NDArray) -> tuple[float, float, float]:
+    """(v, kappa, tau) of the helix drawn by a point of body-frame velocity U, angular velocity W.
+
+    v = |U|, kappa = |W x U| / |U|^2, tau = (W . U) / |U|^2 (W is the Darboux vector).
+    """
+    U = np.asarray(U, dtype=np.float64)
+    W = np.asarray(W, dtype=np.float64)
+    u2 = float(U @ U)
+    if u2 == 0.0:
+        raise ValueError("helix_from_twist: U = 0, the point does not move; no helix")
+    return math.sqrt(u2), float(np.linalg.norm(np.cross(W, U))) / u2, float(W @ U) / u2
+
+
+def helix_geometry(v: float, kappa: float, tau: float) -> dict[str, float]:
+    """Radius kappa/(kappa^2+tau^2), pitch 2 pi tau/(kappa^2+tau^2), angular frequency
+    v sqrt(kappa^2+tau^2) and axial speed v tau / sqrt(kappa^2+tau^2) of a constant-gait helix."""
+    s2 = kappa * kappa + tau * tau
+    return {
+        "radius": kappa / s2,
+        "pitch": 2.0 * math.pi * tau / s2,
+        "angular_frequency": v * math.sqrt(s2),
+        "axial_speed": v * tau / math.sqrt(s2),
+    }
+
+
+def synthetic_helix(
+    t: NDArray,
+    v: float,
+    kappa: float,
+    tau: float,
+    r0: NDArray | None = None,
+    R0: NDArray | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Exact positions (n, 3) and Frenet frames (n, 3, 3) (columns t, n, b) of the curve with
+    constant (v, kappa, tau) starting at r0 with frame R0 (default identity): the body rotates
+    with the Darboux vector v (tau t + kappa b) and its origin moves with velocity v t."""
+    t = np.asarray(t, dtype=np.float64)
+    r0 = np.zeros(3) if r0 is None else np.asarray(r0, dtype=np.float64)
+    R0 = np.eye(3) if R0 is None else np.asarray(R0, dtype=np.float64)
+    U = np.array([v, 0.0, 0.0])
+    W = v * np.array([tau, 0.0, kappa])
+    pos = np.empty((len(t), 3))
+    rot = np.empty((len(t), 3, 3))
+    for k, s in enumerate(t):
+        phi = W * s
+        rot[k] = R0 @ rotation_from_rotvec(phi)
+        pos[k] = r0 + R0 @ (_v_matrix(phi) @ U) * s
+    return pos, rot
+
+
+def _skew(w: NDArray) -> NDArray[np.float64]:
+    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+
+
+def rotation_from_rotvec(phi: NDArray) -> NDArray[np.float64]:
+    """exp([phi]x), Rodrigues' formula."""
+    phi = np.asarray(phi, dtype=np.float64)
+    th = float(np.linalg.norm(phi))
+    K = _skew(phi)
+    if th < 1e-12:
+        return np.eye(3) + K + 0.5 * K @ K
+    return np.eye(3) + math.sin(th) / th * K + (1.0 - math.cos(th)) / th**2 * K @ K
+
+
+def rotvec(R: NDArray) -> NDArray[np.float64]:
+    """log of a rotation matrix as a rotation vector (angle in [0, pi))."""
+    R = np.asarray(R, dtype=np.float64)
+    c = min(1.0, max(-1.0, 0.5 * (np.trace(R) - 1.0)))
+    th = math.acos(c)
+    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    if th < 1e-8:
+        return 0.5 * w
+    if math.pi - th < 1e-6:
+        raise ValueError("rotvec: rotation by ~pi per beat; sample more often than once per beat")
+    return th / (2.0 * math.sin(th)) * w
+
+
+def _v_matrix(phi: NDArray) -> NDArray[np.float64]:
+    """V(phi) = I + (1 - cos th)/th^2 K + (th - sin th)/th^3 K^2: (1/T) int_0^T exp(s K/T) ds."""
+    th = float(np.linalg.norm(phi))
+    K = _skew(phi)
+    if th < 1e-6:
+        return np.eye(3) + 0.5 * K + K @ K / 6.0
+    return np.eye(3) + (1.0 - math.cos(th)) / th**2 * K + (th - math.sin(th)) / th**3 * K @ K
+
+
+def kabsch(A: NDArray, B: NDArray) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Least-squares rotation R and translation c with B ~ A R^T + c (rows are points), (m, 3)."""
+    A = np.asarray(A, dtype=np.float64)
+    B = np.asarray(B, dtype=np.float64)
+    ca, cb = A.mean(axis=0), B.mean(axis=0)
+    H = (A - ca).T @ (B - cb)
+    U, _, Vt = np.linalg.svd(H)
+    d = np.sign(np.linalg.det(Vt.T @ U.T))
+    D = np.diag([1.0, 1.0, d if d != 0 else 1.0])
+    R = Vt.T @ D @ U.T
+    return R, cb - R @ ca
+
+
+def body_rotations(reference: NDArray, frames: NDArray) -> NDArray[np.float64]:
+    """Rotation (n, 3, 3) of a quasi-rigid particle group in each snapshot frames (n, m, 3)
+    relative to its reference positions (m, 3), by Kabsch."""
+    frames = np.asarray(frames, dtype=np.float64)
+    return np.stack([kabsch(reference, f)[0] for f in frames])
+
+
+def _strobe_indices(times: NDArray, t_start: float, period: float) -> NDArray[np.int64]:
+    """Indices of the samples nearest to t_start + n T that lie within 1e-6 T of it."""
+    times = np.asarray(times, dtype=np.float64)
+    n_max = int(math.floor((times[-1] - t_start) / period + 1e-9))
+    idx = []
+    for n in range(n_max + 1):
+        target = t_start + n * period
+        k = int(np.argmin(np.abs(times - target)))
+        if abs(times[k] - target) <= 1e-6 * period + 1e-12:
+            idx.append(k)
+        else:
+            raise ValueError(
+                f"no sample at t={target:.6g} (period {period:.6g}): record the trajectory at a "
+                "whole number of samples per beat"
+            )
+    return np.asarray(idx, dtype=np.int64)
+
+
+def twist_per_beat(
+    R0: NDArray, R1: NDArray, dr: NDArray, period: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Beat-averaged body-frame (U, W) from the rotations at the start and end of a beat and the
+    lab-frame displacement dr of the reference point over it (SE(3) logarithm)."""
+    dR = R0.T @ R1
+    phi = rotvec(dR)
+    dr_b = R0.T @ np.asarray(dr, dtype=np.float64)
+    U = np.linalg.solve(_v_matrix(phi), dr_b) / period
+    return U, phi / period
+
+
+def beat_series(
+    times: NDArray, com: NDArray, rot: NDArray, period: float, t_start: float = 0.0
+) -> dict[str, NDArray[np.float64]]:
+    """Per-beat (t_mid, v, kappa, tau) from the body-frame twist of each beat after t_start."""
+    idx = _strobe_indices(times, t_start, period)
+    out = {k: [] for k in ("t", "v", "kappa", "tau")}
+    for a, b in zip(idx[:-1], idx[1:], strict=True):
+        U, W = twist_per_beat(rot[a], rot[b], com[b] - com[a], period)
+        v, kap, tau = helix_from_twist(U, W)
+        out["t"].append(0.5 * (times[a] + times[b]))
+        out["v"].append(v)
+        out["kappa"].append(kap)
+        out["tau"].append(tau)
+    return {k: np.asarray(v, dtype=np.float64) for k, v in out.items()}
+
+
+def _screw_helix(points: NDArray, period: float) -> tuple[float, float, float, float]:
+    """(v, kappa, tau, rms residual) of the helix through stroboscopic points (m >= 4, 3)."""
+    R, c = kabsch(points[:-1], points[1:])
+    resid = float(np.sqrt(np.mean(np.sum((points[:-1] @ R.T + c - points[1:]) ** 2, axis=1))))
+    w = rotvec(R)
+    phi = float(np.linalg.norm(w))
+    if phi < 1e-12:
+        d = float(np.linalg.norm(c))
+        return d / period, 0.0, 0.0, resid
+    a = w / phi
+    d = float(a @ c)
+    # A point a0 of the axis: (I - R) a0 = c - d a, solved in the plane normal to a.
+    a0 = np.linalg.lstsq(np.eye(3) - R, c - d * a, rcond=None)[0]
+    rel = points - a0
+    radial = rel - np.outer(rel @ a, a)
+    rho = float(np.mean(np.linalg.norm(radial, axis=1)))
+    s2 = (rho * phi) ** 2 + d * d
+    return math.sqrt(s2) / period, rho * phi * phi / s2, phi * d / s2, resid
+
+
+def trajectory_helix(
+    times: NDArray,
+    com: NDArray,
+    period: float,
+    t_start: float = 0.0,
+    n_phases: int = 8,
+) -> dict[str, float]:
+    """Helix of the stroboscopic centre of mass after t_start, averaged over n_phases phases.
+
+    Needs at least 4 stroboscopic points per phase (3 beats after t_start). Returns v, kappa, tau,
+    their spread over phases (std) and the rms residual of the screw fit.
+    """
+    times = np.asarray(times, dtype=np.float64)
+    com = np.asarray(com, dtype=np.float64)
+    if n_phases < 1:
+        raise ValueError(f"n_phases={n_phases!r}: must be >= 1")
+    vals = []
+    for j in range(n_phases):
+        t0 = t_start + j * period / n_phases
+        if times[-1] - t0 < 3 * period - 1e-9:
+            continue
+        idx = _strobe_indices(times, t0, period)
+        vals.append(_screw_helix(com[idx], period))
+    if not vals:
+        raise ValueError(
+            f"trajectory_helix: need 3 beats after t_start={t_start:.6g}, have "
+            f"{(times[-1] - t_start) / period:.3g}"
+        )
+    arr = np.asarray(vals)
+    m, s = arr.mean(axis=0), arr.std(axis=0)
+    return {
+        "v": m[0],
+        "kappa": m[1],
+        "tau": m[2],
+        "v_spread": s[0],
+        "kappa_spread": s[1],
+        "tau_spread": s[2],
+        "residual": m[3],
+        "n_phases": len(vals),
+    }
+
+
+def mean_sem(x: NDArray) -> tuple[float, float]:
+    """Mean and standard error (ddof = 1) of a sample; the error is nan for fewer than 2 values."""
+    x = np.asarray(x, dtype=np.float64)
+    if x.size == 0:
+        return math.nan, math.nan
+    if x.size < 2:
+        return float(x.mean()), math.nan
+    return float(x.mean()), float(x.std(ddof=1) / math.sqrt(x.size))
+
+
+def estimate_gait(
+    times: NDArray, com: NDArray, rot: NDArray, period: float, t_start: float
+) -> GaitEstimate:
+    """Mean and standard error of the per-beat body-frame helices after t_start."""
+    s = beat_series(times, com, rot, period, t_start)
+    if len(s["v"]) == 0:
+        raise ValueError(
+            f"estimate_gait: no whole beat after t_start={t_start:.6g} (run ends at "
+            f"{float(np.asarray(times)[-1]):.6g}, period {period:.6g})"
+        )
+    v, ve = mean_sem(s["v"])
+    k, ke = mean_sem(s["kappa"])
+    t, te = mean_sem(s["tau"])
+    return GaitEstimate(v, k, t, ve, ke, te, len(s["v"]))

@@ -1,0 +1,556 @@
+"""The elastic flagellated microrobot of Mo et al. (2023), Sec. II and Fig. 1, as beads and springs.
+
+A quasi-rigid spherical head (radius ``R_h``) of particles on a cubic lattice, tied to all lattice
+neighbours (edges, face and body diagonals) by stiff harmonic springs, carries a flagellum of length
+``L`` built from four filaments (Fig. 1b). Cross-section ``i`` (``i = 0 .. N``, ``N = round(L /
+l_b)``, section 0 on the head surface) holds one bead per filament, at ``x_h + R_h + i l_b`` along
+the body axis and at distance ``D / 2`` from it: filaments 1 and 3 at ``+-y`` (the xy plane), 2 and
+4 at ``+-z`` (the xz plane) when the body lies along ``+x`` with the head towards ``-x`` (Appendix).
+
+Spring families, all harmonic ``U = k_l / 2 (r - l0)^2``:
+
+- *actuating* springs along filaments 1 and 3 and *static* springs along 2 and 4, whose rest lengths
+  follow Eq. 1 (``l_1 = l_b + A sin(k l_b i - omega t) + b1``, ``l_2 = l_b + b2``, ``l_3 = l_b - A
+  sin(...) - b1``, ``l_4 = l_b - b2``) with ``A, b1, b2`` ramped in as ``C (1 - exp(-t / tau_r))``
+  (Appendix);
+- *orthogonal* springs inside each cross-section (the four edges 1-2, 2-3, 3-4, 4-1 of length ``D /
+  sqrt 2`` and the two cross diagonals 1-3, 2-4 of length ``D``);
+- *diagonal* springs across each face of each segment, ``(a, i) - (b, i+1)`` and ``(b, i) - (a,
+  i+1)`` for adjacent filaments ``a, b``. The paper does not give their rest length; we use the
+  diagonal of the isosceles trapezoid spanned by the two current filament rest lengths, ``sqrt(s^2 +
+  l_a l_b)`` with ``s = D / sqrt 2``, so that the actuated shape is a stress-free state and the
+  actuating springs are not fought by the diagonals (our choice, documented in docs/sdpd_robot.md);
+- *junction* springs from every bead of section 0 to the head particles within ``junction_cutoff``,
+  which clamp the flagellum to the head.
+
+The spring kernels add into a preallocated force array of the whole particle system; the robot's
+particles occupy the slice ``offset : offset + n_particles`` of it. ``Robot.compute(pos, t,
+forces)`` is the bonded-force hook the SDPD integrator calls each step. Robot particles interact
+with the fluid (and with one another) through the SDPD pair forces, which the solver computes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+__all__ = [
+    "RobotParams",
+    "Robot",
+    "build_robot",
+    "harmonic_springs",
+    "filament_rest_lengths",
+    "diagonal_rest_lengths",
+    "ramp",
+    "dry_dynamics",
+    "all_springs",
+    "spring_hessian",
+    "static_equilibrium",
+]
+
+
+@dataclass(frozen=True)
+class RobotParams:
+    """Geometry, stiffness and actuation of the microrobot (Table IV, Eq. 1). SDPD units."""
+
+    head_radius: float = 1.2
+    """R_h, radius of the spherical head [length]."""
+    flagellum_length: float = 10.0
+    """L, length of the flagellum [length]; the number of segments is round(L / l_b)."""
+    k_l: float = 16000.0
+    """Spring constant of every spring (Table IV) [energy / length^2]."""
+    l_b: float = 0.437
+    """Rest length of a filament spring when straight and at rest (Eq. 1) [length]."""
+    amplitude: float = 0.16
+    """A, actuation amplitude of the rest length of filaments 1 and 3 (Eq. 1) [length]."""
+    wave_number: float = 0.942
+    """k, wave number of the actuation wave along the flagellum (Eq. 1) [1 / length]."""
+    b1: float = 0.05
+    """Intrinsic-curvature offset of filaments 1, 3 (in the beating plane, Eq. 1) [length]."""
+    b2: float = 0.015
+    """Intrinsic-curvature offset of filaments 2, 4 (out of the beating plane, Eq. 1) [length]."""
+    omega: float = 1.0
+    """Beating frequency omega (Table IV: 0.6, 0.8, 1.0, 1.2) [1 / time]."""
+    tau_r: float = 10.0
+    """Relaxation time of the ramp C (1 - exp(-t / tau_r)) of A, b1, b2 (Appendix) [time]."""
+    filament_spacing: float = 1.2
+    """D, distance between opposite filaments (1-3 and 2-4); not given in the paper. The default
+    1.2 keeps the cross-section edge D / sqrt 2 = 0.85 below the cutoff r_c = 1 (no fluid between
+    the filaments) and gives a fluid-free bending stiffness of about 5200, the nearest such
+    geometry gets to the paper's 7938.6 (docs/sdpd_robot.md) [length]."""
+    head_spacing: float = 0.322
+    """Lattice spacing of the head particles; the default 30^(-1/3) matches the fluid number
+    density d0 = 30 of Table IV [length]."""
+    head_bond_cutoff: float = 1.8
+    """Head particles closer than head_bond_cutoff * head_spacing are tied (edges, face and body
+    diagonals of the cubic lattice) [dimensionless]."""
+    junction_cutoff: float = 0.9
+    """Beads of flagellum section 0 are tied to the head particles within this distance [length]."""
+    mass: float = 1.0
+    """Mass of every robot particle (Table IV) [mass]."""
+
+    def __post_init__(self) -> None:
+        positive = (
+            "head_radius",
+            "flagellum_length",
+            "k_l",
+            "l_b",
+            "filament_spacing",
+            "head_spacing",
+            "head_bond_cutoff",
+            "junction_cutoff",
+            "mass",
+        )
+        for name in positive:
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"RobotParams.{name}={value!r}: must be finite and > 0")
+        for name in ("amplitude", "wave_number", "b1", "b2", "omega"):
+            value = getattr(self, name)
+            if not np.isfinite(value):
+                raise ValueError(f"RobotParams.{name}={value!r}: must be finite")
+        if not (self.tau_r >= 0 and np.isfinite(self.tau_r)):
+            raise ValueError(f"RobotParams.tau_r={self.tau_r!r}: must be finite and >= 0")
+        lmin = self.l_b - abs(self.amplitude) - abs(self.b1)
+        if lmin <= 0 or self.l_b - abs(self.b2) <= 0:
+            raise ValueError(
+                f"RobotParams: l_b={self.l_b} with amplitude={self.amplitude}, b1={self.b1}, "
+                f"b2={self.b2} gives a non-positive rest length; need l_b > |A| + |b1| and |b2|"
+            )
+        if self.n_segments < 2:
+            raise ValueError(
+                f"RobotParams.flagellum_length={self.flagellum_length!r}: needs at least 2 "
+                f"segments of l_b={self.l_b}"
+            )
+
+    @property
+    def n_segments(self) -> int:
+        """N, number of flagellum segments, round(L / l_b) (23 for Table IV)."""
+        return int(round(self.flagellum_length / self.l_b))
+
+    @property
+    def n_sections(self) -> int:
+        """N + 1 cross-sections of four beads each."""
+        return self.n_segments + 1
+
+    @property
+    def edge(self) -> float:
+        """s = D / sqrt(2), edge of the square cross-section [length]."""
+        return self.filament_spacing / math.sqrt(2.0)
+
+    @property
+    def period(self) -> float:
+        """Beat period 2 pi / omega [time]."""
+        return 2.0 * math.pi / abs(self.omega) if self.omega != 0 else math.inf
+
+    def with_(self, **changes: float) -> RobotParams:
+        """A copy with some fields changed (validated again)."""
+        return replace(self, **changes)
+
+
+# --------------------------------------------------------------------------------------------------
+# Kernels
+# --------------------------------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def harmonic_springs(
+    pos: NDArray, pairs: NDArray, rest: NDArray, k: float, box: NDArray, forces: NDArray
+) -> float:
+    """Add harmonic spring forces ``F_i = -k (r - l0) e_ij``, ``F_j = -F_i`` into ``forces``.
+
+    pos (n, 3), pairs (m, 2) int, rest (m,), box (3,) periodic lengths (0 = not periodic, minimum
+    image otherwise), forces (n, 3) accumulated in place. Returns the energy sum k/2 (r - l0)^2.
+    """
+    energy = 0.0
+    for s in range(pairs.shape[0]):
+        i = pairs[s, 0]
+        j = pairs[s, 1]
+        dx = pos[i, 0] - pos[j, 0]
+        dy = pos[i, 1] - pos[j, 1]
+        dz = pos[i, 2] - pos[j, 2]
+        if box[0] > 0.0:
+            dx -= box[0] * np.rint(dx / box[0])
+        if box[1] > 0.0:
+            dy -= box[1] * np.rint(dy / box[1])
+        if box[2] > 0.0:
+            dz -= box[2] * np.rint(dz / box[2])
+        r = math.sqrt(dx * dx + dy * dy + dz * dz)
+        stretch = r - rest[s]
+        energy += 0.5 * k * stretch * stretch
+        if r > 0.0:
+            f = -k * stretch / r
+            forces[i, 0] += f * dx
+            forces[i, 1] += f * dy
+            forces[i, 2] += f * dz
+            forces[j, 0] -= f * dx
+            forces[j, 1] -= f * dy
+            forces[j, 2] -= f * dz
+    return energy
+
+
+@njit(cache=True)
+def ramp(t: float, tau_r: float) -> float:
+    """C(t) / C = 1 - exp(-t / tau_r) for t >= 0 (Appendix); 1 when tau_r = 0, 0 for t < 0."""
+    if t <= 0.0:
+        return 0.0
+    if tau_r <= 0.0:
+        return 1.0
+    return 1.0 - math.exp(-t / tau_r)
+
+
+@njit(cache=True)
+def filament_rest_lengths(
+    t: float,
+    l_b: float,
+    amplitude: float,
+    wave_number: float,
+    b1: float,
+    b2: float,
+    omega: float,
+    tau_r: float,
+    out: NDArray,
+) -> None:
+    """Rest lengths of the four filaments' springs at time t, Eq. 1 with the ramp of A, b1, b2.
+
+    out (4, N): row f - 1 for filament f, column i - 1 for segment i = 1 .. N (from the head):
+    l_1 = l_b + C (A sin(k l_b i - omega t) + b1), l_2 = l_b + C b2, l_3 = l_b - C (A sin + b1),
+    l_4 = l_b - C b2, with C = 1 - exp(-t / tau_r).
+    """
+    c = ramp(t, tau_r)
+    n = out.shape[1]
+    for s in range(n):
+        i = s + 1
+        act = c * (amplitude * math.sin(wave_number * l_b * i - omega * t) + b1)
+        out[0, s] = l_b + act
+        out[1, s] = l_b + c * b2
+        out[2, s] = l_b - act
+        out[3, s] = l_b - c * b2
+
+
+@njit(cache=True)
+def diagonal_rest_lengths(fil_rest: NDArray, edge: float, out: NDArray) -> None:
+    """Rest lengths of the face-diagonal springs, sqrt(s^2 + l_a l_b) (isosceles trapezoid).
+
+    fil_rest (4, N) from filament_rest_lengths; out (8, N): rows 2 f and 2 f + 1 are the two
+    diagonals of the face between filaments f and f + 1 (mod 4), segment s.
+    """
+    n = fil_rest.shape[1]
+    e2 = edge * edge
+    for f in range(4):
+        g = (f + 1) % 4
+        for s in range(n):
+            d = math.sqrt(e2 + fil_rest[f, s] * fil_rest[g, s])
+            out[2 * f, s] = d
+            out[2 * f + 1, s] = d
+
+
+# --------------------------------------------------------------------------------------------------
+# Geometry
+# --------------------------------------------------------------------------------------------------
+
+
+def _head_lattice(radius: float, spacing: float) -> NDArray[np.float64]:
+    """Cubic-lattice points with |r| <= radius (about d0 * 4/3 pi R_h^3 particles)."""
+    n = int(np.ceil(radius / spacing)) + 1
+    g = np.arange(-n, n + 1) * spacing
+    pts = np.stack(np.meshgrid(g, g, g, indexing="ij"), axis=-1).reshape(-1, 3)
+    keep = np.linalg.norm(pts, axis=1) <= radius + 1e-9
+    return pts[keep]
+
+
+def _pairs_within(pts: NDArray, cutoff: float) -> NDArray[np.int64]:
+    d = np.linalg.norm(pts[:, None, :] - pts[None, :, :], axis=-1)
+    i, j = np.nonzero(np.triu(d <= cutoff + 1e-9, k=1))
+    return np.stack([i, j], axis=1).astype(np.int64)
+
+
+@dataclass
+class Robot:
+    """A built microrobot: initial positions, particle index sets and the spring families.
+
+    Indices are local (0 .. n_particles - 1); ``offset`` maps them into the solver's arrays.
+    ``compute(pos, t, forces)`` adds all spring forces at time t into forces (n_total, 3).
+    """
+
+    params: RobotParams
+    positions: NDArray[np.float64]
+    """Initial positions (n_particles, 3), head centre at ``center``, body along +x."""
+    head: NDArray[np.int64]
+    """Local indices of the head particles."""
+    sections: NDArray[np.int64]
+    """(N + 1, 4) local indices of the flagellum beads: sections[i, f - 1] is filament f."""
+    static_pairs: NDArray[np.int64]
+    static_rest: NDArray[np.float64]
+    filament_pairs: NDArray[np.int64]
+    """(4, N, 2) the springs along each filament; rest lengths from Eq. 1."""
+    diagonal_pairs: NDArray[np.int64]
+    """(8, N, 2) the face diagonals; rest lengths from diagonal_rest_lengths."""
+    center: NDArray[np.float64]
+    offset: int = 0
+    box: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3))
+    """Periodic box lengths for minimum-image spring vectors (0 = not periodic)."""
+
+    def __post_init__(self) -> None:
+        n = self.params.n_segments
+        self._fil_rest = np.empty((4, n))
+        self._diag_rest = np.empty((8, n))
+        self._set_global()
+
+    def _set_global(self) -> None:
+        o = self.offset
+        self._g_static = np.ascontiguousarray(self.static_pairs + o)
+        self._g_fil = np.ascontiguousarray(self.filament_pairs.reshape(-1, 2) + o)
+        self._g_diag = np.ascontiguousarray(self.diagonal_pairs.reshape(-1, 2) + o)
+
+    def place(self, offset: int, box: NDArray | None = None) -> Robot:
+        """Set where the robot's particles start in the global arrays (and the periodic box)."""
+        if offset < 0:
+            raise ValueError(f"offset={offset!r}: must be >= 0")
+        self.offset = int(offset)
+        if box is not None:
+            self.box = np.asarray(box, dtype=np.float64).copy()
+        self._set_global()
+        return self
+
+    @property
+    def n_particles(self) -> int:
+        return self.positions.shape[0]
+
+    @property
+    def flagellum(self) -> NDArray[np.int64]:
+        """Local indices of all flagellum beads (section-major)."""
+        return self.sections.reshape(-1)
+
+    @property
+    def n_springs(self) -> int:
+        return len(self.static_pairs) + self._g_fil.shape[0] + self._g_diag.shape[0]
+
+    def rest_lengths(self, t: float) -> tuple[NDArray, NDArray]:
+        """(filament rest lengths (4, N), face-diagonal rest lengths (8, N)) at time t."""
+        p = self.params
+        filament_rest_lengths(
+            t, p.l_b, p.amplitude, p.wave_number, p.b1, p.b2, p.omega, p.tau_r, self._fil_rest
+        )
+        diagonal_rest_lengths(self._fil_rest, p.edge, self._diag_rest)
+        return self._fil_rest, self._diag_rest
+
+    def compute(self, pos: NDArray, t: float, forces_out: NDArray) -> float:
+        """Add every spring force at time t into forces_out (n_total, 3); return the energy."""
+        fil, diag = self.rest_lengths(t)
+        k = self.params.k_l
+        e = harmonic_springs(pos, self._g_static, self.static_rest, k, self.box, forces_out)
+        e += harmonic_springs(pos, self._g_fil, fil.reshape(-1), k, self.box, forces_out)
+        e += harmonic_springs(pos, self._g_diag, diag.reshape(-1), k, self.box, forces_out)
+        return e
+
+    def centerline(self, pos: NDArray) -> NDArray[np.float64]:
+        """Mean of the four beads of each section, (N + 1, 3), from global positions."""
+        return pos[self.sections + self.offset].mean(axis=1)
+
+
+def build_robot(
+    params: RobotParams | None = None,
+    center: NDArray | tuple[float, float, float] = (0.0, 0.0, 0.0),
+    offset: int = 0,
+    box: NDArray | None = None,
+) -> Robot:
+    """Build the straight robot with head centre ``center``, head towards -x, flagellum along +x.
+
+    Filaments 1 and 3 lie in the xy plane (y = +-D/2), 2 and 4 in the xz plane (z = +-D/2)
+    (Appendix). Positions are not wrapped into any box.
+    """
+    p = params if params is not None else RobotParams()
+    c = np.asarray(center, dtype=np.float64).reshape(3)
+    head = _head_lattice(p.head_radius, p.head_spacing)
+    nh = len(head)
+    n_sec = p.n_sections
+    half = 0.5 * p.filament_spacing
+    offsets = np.array([[half, 0.0], [0.0, half], [-half, 0.0], [0.0, -half]])
+    beads = np.zeros((n_sec, 4, 3))
+    beads[:, :, 0] = p.head_radius + p.l_b * np.arange(n_sec)[:, None]
+    beads[:, :, 1:] = offsets[None, :, :]
+    sections = nh + np.arange(n_sec * 4, dtype=np.int64).reshape(n_sec, 4)
+    positions = np.concatenate([head, beads.reshape(-1, 3)]) + c
+
+    # Static springs: head lattice, junction, cross-sections (edges and cross diagonals).
+    hp = _pairs_within(head, p.head_bond_cutoff * p.head_spacing)
+    junction = []
+    for f in range(4):
+        d = np.linalg.norm(head - beads[0, f], axis=1)
+        for h in np.nonzero(d <= p.junction_cutoff)[0]:
+            junction.append((h, sections[0, f]))
+    if len(junction) < 4:
+        raise ValueError(
+            f"RobotParams.junction_cutoff={p.junction_cutoff!r}: ties fewer than 4 head particles "
+            "to the flagellum; increase it"
+        )
+    cross = []
+    for i in range(n_sec):
+        for f in range(4):
+            cross.append((sections[i, f], sections[i, (f + 1) % 4]))
+        cross.append((sections[i, 0], sections[i, 2]))
+        cross.append((sections[i, 1], sections[i, 3]))
+    static_pairs = np.concatenate(
+        [hp, np.array(junction, dtype=np.int64), np.array(cross, dtype=np.int64)]
+    )
+    static_rest = np.linalg.norm(
+        positions[static_pairs[:, 0]] - positions[static_pairs[:, 1]], axis=1
+    )
+
+    n = p.n_segments
+    filament_pairs = np.zeros((4, n, 2), dtype=np.int64)
+    diagonal_pairs = np.zeros((8, n, 2), dtype=np.int64)
+    for f in range(4):
+        g = (f + 1) % 4
+        for s in range(n):
+            filament_pairs[f, s] = (sections[s, f], sections[s + 1, f])
+            diagonal_pairs[2 * f, s] = (sections[s, f], sections[s + 1, g])
+            diagonal_pairs[2 * f + 1, s] = (sections[s, g], sections[s + 1, f])
+    robot = Robot(
+        params=p,
+        positions=positions,
+        head=np.arange(nh, dtype=np.int64),
+        sections=sections,
+        static_pairs=static_pairs,
+        static_rest=static_rest,
+        filament_pairs=filament_pairs,
+        diagonal_pairs=diagonal_pairs,
+        center=c,
+    )
+    return robot.place(offset, box)
+
+
+# --------------------------------------------------------------------------------------------------
+# Fluid-free dynamics (tests, rest shapes, the dry beam test)
+# --------------------------------------------------------------------------------------------------
+
+
+def dry_dynamics(
+    robot: Robot,
+    pos: NDArray,
+    t0: float,
+    t1: float,
+    dt: float,
+    gamma: float,
+    external: NDArray | None = None,
+    fixed: NDArray | None = None,
+    time_frozen: bool = False,
+) -> NDArray[np.float64]:
+    """Overdamped (Brownian-free Stokes-drag) motion ``gamma dr/dt = F_springs + external``.
+
+    A fluid-free stand-in used by the tests (planarity); not a hydrodynamic model.
+    pos (n_particles, 3) local positions, copied. ``fixed`` local indices are held. Explicit
+    Euler; stable for dt < gamma / (k_l * ~30). ``time_frozen`` keeps the rest lengths at t0.
+    """
+    if gamma <= 0 or dt <= 0:
+        raise ValueError(f"dry_dynamics: gamma={gamma!r} and dt={dt!r} must be > 0")
+    saved = robot.offset
+    robot.place(0)
+    x = np.array(pos, dtype=np.float64, copy=True)
+    f = np.zeros_like(x)
+    n_steps = int(round((t1 - t0) / dt))
+    for step in range(n_steps):
+        t = t0 if time_frozen else t0 + step * dt
+        f[:] = 0.0
+        robot.compute(x, t, f)
+        if external is not None:
+            f += external
+        if fixed is not None:
+            f[fixed] = 0.0
+        x += (dt / gamma) * f
+    robot.place(saved)
+    return x
+
+
+def all_springs(robot: Robot, t: float) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+    """Every spring of the robot as local pairs (m, 2) and rest lengths (m,) at time t."""
+    fil, diag = robot.rest_lengths(t)
+    pairs = np.concatenate(
+        [
+            robot.static_pairs,
+            robot.filament_pairs.reshape(-1, 2),
+            robot.diagonal_pairs.reshape(-1, 2),
+        ]
+    )
+    rest = np.concatenate([robot.static_rest, fil.reshape(-1), diag.reshape(-1)])
+    return pairs, rest
+
+
+def spring_hessian(pos: NDArray, pairs: NDArray, rest: NDArray, k: float) -> NDArray[np.float64]:
+    """Dense Hessian (3n, 3n) of the harmonic spring energy at pos (n, 3).
+
+    Block of one spring: k [e e^T + (1 - l0 / r)(I - e e^T)] on (i, i), (j, j), minus it on (i, j).
+    """
+    n = pos.shape[0]
+    d = pos[pairs[:, 0]] - pos[pairs[:, 1]]
+    r = np.linalg.norm(d, axis=1)
+    e = d / r[:, None]
+    ee = e[:, :, None] * e[:, None, :]
+    blocks = k * (ee + (1.0 - rest / r)[:, None, None] * (np.eye(3)[None] - ee))
+    H = np.zeros((n, 3, n, 3))
+    i, j = pairs[:, 0], pairs[:, 1]
+    np.add.at(H, (i, slice(None), i, slice(None)), blocks)
+    np.add.at(H, (j, slice(None), j, slice(None)), blocks)
+    np.add.at(H, (i, slice(None), j, slice(None)), -blocks)
+    np.add.at(H, (j, slice(None), i, slice(None)), -blocks)
+    return H.reshape(3 * n, 3 * n)
+
+
+def static_equilibrium(
+    robot: Robot,
+    t: float,
+    external: NDArray | None = None,
+    fixed: NDArray | None = None,
+    pos0: NDArray | None = None,
+    n_load_steps: int = 5,
+    tol: float = 1e-9,
+    max_iter: int = 30,
+) -> NDArray[np.float64]:
+    """Positions (n_particles, 3) where the spring forces at time t balance ``external`` (Newton,
+    with the load and the rest-length change applied in n_load_steps increments).
+
+    ``fixed`` local indices are held at pos0 (default: the built straight robot). Without fixed
+    particles the six rigid modes are removed by a tiny regularisation. Fluid-free.
+    """
+    x = np.array(robot.positions if pos0 is None else pos0, dtype=np.float64, copy=True)
+    n = x.shape[0]
+    ext = np.zeros((n, 3)) if external is None else np.asarray(external, dtype=np.float64)
+    free = np.ones(n, dtype=bool)
+    if fixed is not None:
+        free[np.asarray(fixed)] = False
+    dof = np.flatnonzero(np.repeat(free, 3))
+    k = robot.params.k_l
+    saved = robot.offset
+    robot.place(0)
+    pairs, rest_t = all_springs(robot, t)
+    pairs0, rest0 = all_springs(robot, 0.0)
+    rest_t, rest0 = rest_t.copy(), rest0.copy()
+    reg = 0.0 if fixed is not None and len(fixed) >= 3 else 1e-8 * k
+    try:
+        for step in range(1, n_load_steps + 1):
+            a = step / n_load_steps
+            rest = rest0 + a * (rest_t - rest0)
+            for _ in range(max_iter):
+                f = np.zeros((n, 3))
+                harmonic_springs(x, pairs, rest, k, np.zeros(3), f)
+                g = (f + a * ext).reshape(-1)[dof]
+                if np.max(np.abs(g)) < tol * k:
+                    break
+                H = spring_hessian(x, pairs, rest, k)[np.ix_(dof, dof)]
+                H[np.diag_indices_from(H)] += reg
+                dx = np.zeros(3 * n)
+                dx[dof] = np.linalg.solve(H, g)
+                x += dx.reshape(n, 3)
+            else:
+                raise RuntimeError(
+                    f"static_equilibrium: Newton did not converge at load step {step} "
+                    f"(max force {np.max(np.abs(g)):.3g}); use more n_load_steps"
+                )
+    finally:
+        robot.place(saved)
+    return x
