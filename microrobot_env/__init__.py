@@ -1,0 +1,38 @@
+"""Chemotaxis of an elastic flagellated microrobot: Gymnasium environment and tools.
+
+Importing the package registers ``MicroRobotChemotaxis-v0``::
+
+    import gymnasium as gym
+    import microrobot_env
+    env = gym.make("MicroRobotChemotaxis-v0", case="IV", n_memory=4, reward="R1")
+
+The environment core imports neither torch nor Stable-Baselines3; only
+:mod:`microrobot_env.agents` does.
+"""
+
+from gymnasium.envs.registration import register, registry
+
+from microrobot_env.env import MicroRobotChemotaxisEnv
+from microrobot_env.fields import GaussianField, LinearField, RadialField, make_field
+from microrobot_env.gaits import CASES, Gait, helix_vector, steering_step, theta_h
+from microrobot_env.swimmer import SwimmerConfig, make_config
+
+__all__ = [
+    "CASES",
+    "GaussianField",
+    "Gait",
+    "LinearField",
+    "MicroRobotChemotaxisEnv",
+    "RadialField",
+    "SwimmerConfig",
+    "helix_vector",
+    "make_config",
+    "make_field",
+    "steering_step",
+    "theta_h",
+]
+__version__ = "0.1.0"
+
+ENV_ID = "MicroRobotChemotaxis-v0"
+if ENV_ID not in registry:
+    register(id=ENV_ID, entry_point="microrobot_env.env:MicroRobotChemotaxisEnv")

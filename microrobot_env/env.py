@@ -1,0 +1,154 @@
+"""The ``MicroRobotChemotaxis-v0`` Gymnasium environment."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from numpy.typing import NDArray
+
+from microrobot_env import kinematics as kin
+from microrobot_env.swimmer import SwimmerConfig, make_config, reset_swimmer, step_noise
+
+__all__ = ["MicroRobotChemotaxisEnv"]
+
+
+class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
+    """Chemotaxis of a two-gait flagellated microrobot (Mo et al., Phys. Rev. E 108, 044408, 2023).
+
+    ## Description
+    The robot swims on a Frenet-Serret trajectory (Eq. 2) with the speed, curvature and torsion of
+    its current gait, in a chemoattractant field (linear ``c = k_c y + c0`` by default, Eq. 15).
+    Every decision interval ``DeltaT`` it senses the concentration, remembers the last ``N_T``
+    samples of ``(c, kappa)`` and chooses the gait for the next interval. ``N_T DeltaT = 2 pi /
+    omega`` with ``omega`` the mean helical frequency (``omega_convention``). Each interval is a
+    whole number of substeps of a jitted Euler/Rodrigues kernel (SPEC section 1).
+
+    ## Action space
+    ``Discrete(n_gaits)``: the gait to swim during the next interval (two gaits in Table II).
+
+    ## Observation space
+    ``Box(2 N_T,)`` float32, pairs ``(c*, kappa*)`` newest first:
+    ``c* = (c - mean of the memory) kbar / |k_c|`` (Eq. 13) and
+    ``kappa* = 2 (kappa - kbar) / |kappa_1 - kappa_2|`` (Eq. 14). Torsion and speed are not observed.
+
+    ## Rewards
+    - ``"R1"`` (Eq. 16, autonomous): change of the memory's mean sensed concentration,
+      ``(c_new - c_dropped) / (N_T |k_c| |r_1 - r_2|)``.
+    - ``"R2"`` (Eq. 17, omniscient, 3D only): ``h . e_grad``, the helix vector (Eq. 18) of the gait
+      just swum on the end frame, dotted with the gradient direction.
+
+    ## Starting state
+    Position uniform in ``start_box``, orientation uniform over rotations (in the plane z = 0 for
+    case I), gait with the larger curvature. ``warmup="random"`` then swims ``N_T - 1`` intervals
+    with random gaits inside ``reset`` so that the first observation holds ``N_T`` real samples;
+    ``warmup="none"`` fills the memory with copies of the start sample.
+    ``reset(options={"position", "tangent", "normal", "gait"})`` places the robot exactly.
+
+    ## Episode end
+    ``truncated=True`` after ``round(t_life / DeltaT)`` intervals (warm-up included); nothing
+    terminates an episode early. ``info["gain"]`` is ``c(r) - c(r_start)`` of the true field.
+
+    ## Arguments
+    ``case`` ("I"-"IV", Table II; default "IV") or ``gaits`` (Gait or (v, kappa, tau) triples),
+    ``n_memory`` (N_T, 4), ``reward`` ("R1"), ``omega_convention`` ("midpoint" or "eq5"),
+    ``t_life`` (80.0), ``dt`` (preferred substep, 0.002), ``field`` (a field object, a kind name or
+    a dict such as ``{"kind": "radial", "source": [5, 30, 0]}``), ``sensing_noise`` (xi),
+    ``motility_noise`` (sigma*), ``warmup`` ("random"), ``start_box`` (10.0 or (low, high)),
+    ``integrator`` ("euler" or "exact"), ``dim`` (2 or 3; default 2 for case I / zero torsion).
+
+    ## Info
+    ``time, position, tangent, normal, binormal, concentration, c_sensed, gain, gait, helix,
+    theta_h`` (degrees between ``h`` and the gradient), ``reward_r1, reward_r2``, on every step.
+
+    ## Version history
+    - v0: initial release.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, **kwargs: Any) -> None:
+        self._kwargs = kwargs
+        self.configure(make_config(**kwargs))
+
+    def configure(self, config: SwimmerConfig) -> None:
+        """Install a (validated) configuration; used by the noise wrappers. Takes effect now."""
+        self.config = config
+        cfg = config
+        self._gaits = cfg.gait_array
+        self._norm = cfg.norm
+        self._field_kind = cfg.field.kind_id
+        self._field_params = cfg.field.params()
+        self._exact = cfg.integrator == "exact"
+        self._reward_index = kin.OUT_R1 if cfg.reward == "R1" else kin.OUT_R2
+        self._no_traj = np.zeros((0, 3))
+        self.action_space = spaces.Discrete(cfg.n_gaits)
+        kb = float(np.max(np.abs(cfg.kappa_star)))
+        high = np.tile(np.array([cfg.c_bound, kb], dtype=np.float32), cfg.n_memory)
+        self.observation_space = spaces.Box(-high, high, dtype=np.float32)
+        self._state = None
+
+    def reset(
+        self, *, seed: int | None = None, options: Mapping[str, Any] | None = None
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        super().reset(seed=seed)
+        self._state = reset_swimmer(self.np_random, self.config, options)
+        return self._state.obs.copy(), self._info()
+
+    def step(
+        self, action: Any
+    ) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
+        s = self._state
+        if s is None:
+            raise RuntimeError("step() called before reset()")
+        a = _as_action(action, self.config.n_gaits)
+        cfg = self.config
+        noise, err = step_noise(self.np_random, cfg)
+        kin.decision_step(
+            s.frame, self._gaits, a, cfg.dt, cfg.n_substeps, self._exact, noise,
+            cfg.sigma_kappa, cfg.sigma_tau, self._field_kind, self._field_params, err, s.mem,
+            self._norm, s.obs, s.out, self._no_traj, 1,
+        )
+        s.gait = a
+        s.decisions += 1
+        truncated = s.decisions >= cfg.n_decisions
+        return s.obs.copy(), float(s.out[self._reward_index]), False, truncated, self._info()
+
+    def _info(self) -> dict[str, Any]:
+        s = self._state
+        f = s.frame.copy()  # one copy; the vectors below are views of it
+        c, sensed, r1, r2, th, hx, hy, hz = s.out[:8].tolist()
+        return {
+            "time": s.decisions * self.config.decision_interval,
+            "position": f[0],
+            "tangent": f[1],
+            "normal": f[2],
+            "binormal": f[3],
+            "concentration": c,
+            "c_sensed": sensed,
+            "gain": c - s.c_start,
+            "gait": s.gait,
+            "helix": np.array((hx, hy, hz)),
+            "theta_h": th,
+            "reward_r1": r1,
+            "reward_r2": r2,
+        }
+
+
+def _as_action(action: Any, n: int) -> int:
+    """The action as an int in [0, n), or a ValueError naming the value and what is allowed."""
+    if isinstance(action, (int, np.integer)) and not isinstance(action, bool):
+        a = int(action)
+    elif (
+        isinstance(action, np.ndarray) and action.size == 1
+        and np.issubdtype(action.dtype, np.integer)
+    ):
+        a = int(action.reshape(()))
+    else:
+        raise ValueError(f"action={action!r} is not allowed: use an integer gait index in [0, {n})")
+    if not 0 <= a < n:
+        raise ValueError(f"action={action!r} is not allowed: use an integer gait index in [0, {n})")
+    return a

@@ -1,0 +1,335 @@
+"""Evaluation of strategies on paired, seeded random starts (SPEC section 5).
+
+Test ``i`` of an evaluation with ``seed`` resets the environment with the ``i``-th seed of
+``numpy.random.SeedSequence(seed)``: start position, orientation and warm-up gaits depend on the
+seed alone, so every policy evaluated with the same ``seed`` swims from the same starts, and
+stochastic runs share the same noise streams up to their first diverging action.
+
+The default ``backend="batch"`` advances all tests together with the jitted
+:func:`~microrobot_env.kinematics.batch_decision_step` and asks the policy for a batch of actions
+per decision (reference policies and SB3 models both accept batched observations). It draws from
+each test's generator in exactly the order ``gym.make`` + :class:`~microrobot_env.wrappers.DecisionNoise`
+do, so it reproduces ``backend="gym"`` bit for bit (tested), only faster.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from gymnasium.utils import seeding
+from numpy.typing import NDArray
+
+from microrobot_env import kinematics as kin
+from microrobot_env.io import write_json, write_npz
+from microrobot_env.policies import Alternating, ConstantGait, RandomGait, Shortsighted
+from microrobot_env.swimmer import SwimmerConfig, make_config, reset_swimmer, step_noise
+from microrobot_env.wrappers import noisy_decision
+
+__all__ = ["EvalResult", "evaluate", "make_policy", "test_seeds"]
+
+
+def test_seeds(seed: int, n_tests: int) -> list[int]:
+    """Reset seeds of the ``n_tests`` paired tests of an evaluation with ``seed``."""
+    return [int(s) for s in np.random.SeedSequence(seed).generate_state(n_tests)]
+
+
+test_seeds.__test__ = False  # type: ignore[attr-defined]  # not a pytest test
+
+
+@dataclass
+class EvalResult:
+    """Per-test final gains ``c(r_end) - c(r_start)`` and, optionally, the recorded trajectories."""
+
+    gains: NDArray[np.float64]
+    seeds: list[int]
+    trajectories: dict[str, NDArray[Any]] | None = None
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def mean(self) -> float:
+        return float(np.mean(self.gains))
+
+    @property
+    def sem(self) -> float:
+        """Standard error of the mean gain."""
+        n = len(self.gains)
+        return float(np.std(self.gains, ddof=1) / math.sqrt(n)) if n > 1 else 0.0
+
+    @property
+    def median(self) -> float:
+        return float(np.median(self.gains))
+
+    @property
+    def frac_positive(self) -> float:
+        return float(np.mean(self.gains > 0))
+
+    def summary(self) -> dict[str, Any]:
+        return {
+            "n_tests": len(self.gains), "mean": self.mean, "sem": self.sem,
+            "median": self.median, "frac_positive": self.frac_positive, **self.meta,
+        }
+
+    def save(self, path: str | Path) -> None:
+        """Write the gains, seeds and trajectories to an ``.npz`` file (atomically)."""
+        arrays = {"gains": self.gains, "seeds": np.array(self.seeds, dtype=np.uint64)}
+        arrays.update(self.trajectories or {})
+        write_npz(path, **arrays)
+
+
+POLICIES = {
+    "shortsighted": Shortsighted,
+    "alternating": Alternating,
+    "random": RandomGait,
+    "constant": ConstantGait,
+}
+
+
+def make_policy(name: str, cfg: SwimmerConfig, seed: int = 0) -> Any:
+    """A reference policy by name: shortsighted, alternating, random, constant[:<gait>]."""
+    base, _, arg = name.partition(":")
+    if base not in POLICIES:
+        raise ValueError(f"policy={name!r} is not allowed: use one of {', '.join(POLICIES)}")
+    if base == "random":
+        return RandomGait(cfg, seed=seed)
+    if base == "constant":
+        return ConstantGait(cfg, int(arg) if arg else 0)
+    return POLICIES[base](cfg)
+
+
+def _as_actions(actions: Any, m: int, n_gaits: int) -> NDArray[np.int64]:
+    a = np.asarray(actions).reshape(-1)
+    if a.shape != (m,) or not np.issubdtype(a.dtype, np.integer) or a.min() < 0 or a.max() >= n_gaits:
+        raise ValueError(
+            f"policy returned actions {actions!r}: expected {m} integer gaits in [0, {n_gaits})"
+        )
+    return a.astype(np.int64)
+
+
+class _Recorder:
+    """Per-decision arrays: time, position, centre (Eq. 6), gait, kappa, gain, theta_h, helix."""
+
+    def __init__(self, cfg: SwimmerConfig, m: int, n_rec: int) -> None:
+        self.cfg = cfg
+        self.radius = np.array([g.radius for g in cfg.gaits])
+        self.kappa = np.array([g.kappa for g in cfg.gaits])
+        self.position = np.empty((m, n_rec, 3))
+        self.centre = np.empty((m, n_rec, 3))
+        self.gait = np.empty((m, n_rec), dtype=np.int64)
+        self.gain = np.empty((m, n_rec))
+        self.theta_h = np.empty((m, n_rec))
+        self.helix = np.empty((m, n_rec, 3))
+
+    def put(
+        self, k: int, frames: NDArray, gaits: NDArray, outs: NDArray, c_start: NDArray
+    ) -> None:
+        self.position[:, k] = frames[:, 0]
+        self.centre[:, k] = frames[:, 0] + self.radius[gaits, None] * frames[:, 2]
+        self.gait[:, k] = gaits
+        self.gain[:, k] = outs[:, kin.OUT_C_TRUE] - c_start
+        self.theta_h[:, k] = outs[:, kin.OUT_THETA_H]
+        self.helix[:, k] = outs[:, kin.OUT_HELIX]
+
+    def arrays(self) -> dict[str, NDArray]:
+        n_rec = self.position.shape[1]
+        return {
+            "time": np.arange(n_rec) * self.cfg.decision_interval,
+            "position": self.position, "centre": self.centre, "gait": self.gait,
+            "kappa": self.kappa[self.gait], "gain": self.gain, "theta_h": self.theta_h,
+            "helix": self.helix,
+        }
+
+
+def evaluate(
+    policy: Any,
+    env_kwargs: Mapping[str, Any] | None = None,
+    n_tests: int = 40,
+    seed: int = 0,
+    epsilon: float = 0.0,
+    record: bool = False,
+    substep_stride: int = 0,
+    deterministic: bool = True,
+    options: Sequence[Mapping[str, Any]] | None = None,
+    backend: str = "batch",
+) -> EvalResult:
+    """Run ``policy`` on ``n_tests`` paired seeded starts; return the final gains.
+
+    ``policy``: anything with SB3's ``predict`` (reference policies, SB3 models) or a name for
+    :func:`make_policy`. ``epsilon``: decision randomness (:class:`DecisionNoise`). ``record``:
+    keep per-decision trajectories; ``substep_stride > 0`` also keeps the position every that many
+    substeps (``path``; batch backend). ``options``: explicit reset options per test.
+    """
+    env_kwargs = dict(env_kwargs or {})
+    cfg = make_config(**env_kwargs)
+    if isinstance(n_tests, bool) or not isinstance(n_tests, (int, np.integer)) or n_tests < 1:
+        raise ValueError(f"n_tests={n_tests!r} is not allowed: it must be an integer >= 1")
+    if not (isinstance(epsilon, (int, float)) and 0.0 <= epsilon <= 1.0):
+        raise ValueError(f"epsilon={epsilon!r} is not allowed: it must be in [0, 1]")
+    if backend not in ("batch", "gym"):
+        raise ValueError(f"backend={backend!r} is not allowed: use 'batch' or 'gym'")
+    if options is not None and len(options) != n_tests:
+        raise ValueError(f"options has {len(options)} entries: expected n_tests={n_tests}")
+    if isinstance(policy, str):
+        policy = make_policy(policy, cfg, seed)
+    seeds = test_seeds(seed, n_tests)
+    run = _evaluate_batch if backend == "batch" else _evaluate_gym
+    gains, traj = run(policy, cfg, env_kwargs, seeds, epsilon, record, substep_stride,
+                      deterministic, options)
+    if not np.all(np.isfinite(gains)):
+        raise FloatingPointError(f"non-finite gains in evaluation: {gains}")
+    return EvalResult(gains, seeds, traj, {"seed": seed, "epsilon": epsilon})
+
+
+def _evaluate_batch(
+    policy, cfg, env_kwargs, seeds, epsilon, record, substep_stride, deterministic, options
+):
+    m, n_dec = len(seeds), cfg.n_decisions
+    rngs = [seeding.np_random(s)[0] for s in seeds]
+    histories: list[list] = [[] for _ in range(m)]
+    states = [
+        reset_swimmer(rng, cfg, options[i] if options else None, histories[i] if record else None)
+        for i, rng in enumerate(rngs)
+    ]
+    frames = np.stack([s.frame for s in states])
+    mems = np.stack([s.mem for s in states])
+    obs = np.stack([s.obs for s in states])
+    outs = np.stack([s.out for s in states])
+    gaits = np.array([s.gait for s in states], dtype=np.int64)
+    c_start = np.array([s.c_start for s in states])
+    rec = _Recorder(cfg, m, n_dec + 1) if record else None
+    if rec is not None:
+        for k in range(cfg.n_warmup + 1):
+            rec.put(
+                k, np.stack([h[k][0] for h in histories]),
+                np.array([h[k][1] for h in histories]),
+                np.stack([h[k][2] for h in histories]), c_start,
+            )
+    stride = int(substep_stride)
+    per_dec = cfg.n_substeps // stride if stride > 0 else 0
+    path = np.zeros((m, n_dec * per_dec, 3)) if (record and stride > 0) else None
+    traj = np.zeros((m, per_dec, 3))
+    noisy = cfg.motility_noise > 0 or cfg.sensing_noise > 0
+    noise = np.zeros((m, cfg.n_substeps if cfg.motility_noise > 0 else 0, 2))
+    errs = np.zeros(m)
+    gait_table, norm, p = cfg.gait_array, cfg.norm, cfg.field.params()
+    for k in range(cfg.n_warmup, n_dec):
+        actions, _ = policy.predict(obs, deterministic=deterministic)
+        actions = _as_actions(actions, m, cfg.n_gaits)
+        if epsilon > 0:
+            actions = np.array(
+                [noisy_decision(rngs[i], actions[i], epsilon, cfg.n_gaits) for i in range(m)],
+                dtype=np.int64,
+            )
+        if noisy:
+            for i in range(m):
+                noise_i, errs[i] = step_noise(rngs[i], cfg)
+                if noise.shape[1]:
+                    noise[i] = noise_i
+        kin.batch_decision_step(
+            frames, gait_table, actions, cfg.dt, cfg.n_substeps, cfg.integrator == "exact",
+            noise, cfg.sigma_kappa, cfg.sigma_tau, cfg.field.kind_id, p, errs, mems, norm, obs,
+            outs, traj, max(stride, 1),
+        )
+        gaits = actions
+        if rec is not None:
+            rec.put(k + 1, frames, gaits, outs, c_start)
+        if path is not None:
+            path[:, k * per_dec:(k + 1) * per_dec] = traj
+    gains = outs[:, kin.OUT_C_TRUE] - c_start
+    arrays = rec.arrays() if rec is not None else None
+    if arrays is not None and path is not None:
+        arrays["path"] = path[:, cfg.n_warmup * per_dec:]
+    return gains, arrays
+
+
+def _evaluate_gym(
+    policy, cfg, env_kwargs, seeds, epsilon, record, substep_stride, deterministic, options
+):
+    import gymnasium as gym
+
+    from microrobot_env.wrappers import DecisionNoise
+
+    gains = np.empty(len(seeds))
+    rec = _Recorder(cfg, len(seeds), cfg.n_decisions + 1) if record else None
+    env = gym.make("MicroRobotChemotaxis-v0", **env_kwargs)
+    if epsilon > 0:
+        env = DecisionNoise(env, epsilon)
+    for i, s in enumerate(seeds):
+        obs, info = env.reset(seed=s, options=options[i] if options else None)
+        core = env.unwrapped
+        k0 = cfg.n_warmup
+        done = False
+        while not done:
+            action, _ = policy.predict(obs, deterministic=deterministic)
+            obs, _, _, done, info = env.step(int(np.asarray(action).reshape(())))
+            if rec is not None:
+                st = core._state
+                rec.put(st.decisions, st.frame[None], np.array([st.gait]), st.out[None],
+                        np.array([st.c_start]))
+        gains[i] = info["gain"]
+        if rec is not None:  # warm-up entries are not visible through the gym API
+            rec.position[i, : k0 + 1] = np.nan
+    env.close()
+    return gains, rec.arrays() if rec is not None else None
+
+
+def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
+    ap = argparse.ArgumentParser(
+        prog="microrobot-evaluate",
+        description="Evaluate strategies of MicroRobotChemotaxis-v0 on paired seeded starts.",
+    )
+    ap.add_argument("--case", default="IV", choices=["I", "II", "III", "IV"])
+    ap.add_argument("--n-memory", type=int, default=4)
+    ap.add_argument("--omega-convention", default="midpoint", choices=["midpoint", "eq5"])
+    ap.add_argument("--sensing-noise", type=float, default=0.0)
+    ap.add_argument("--motility-noise", type=float, default=0.0)
+    ap.add_argument("--epsilon", type=float, default=0.0, help="decision randomness")
+    ap.add_argument("--t-life", type=float, default=80.0)
+    ap.add_argument("--policy", nargs="+", default=["shortsighted", "alternating"],
+                    help="reference policies: shortsighted, alternating, random, constant:<gait>")
+    ap.add_argument("--model", nargs="*", default=[], help="trained SB3 model .zip files")
+    ap.add_argument("--n-tests", type=int, default=40)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--out", type=Path, default=None, help="write a JSON summary here")
+    ap.add_argument("--npz", action="store_true", help="also save trajectories next to --out")
+    return ap.parse_args(argv)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Command-line entry point ``microrobot-evaluate``."""
+    args = _parse(argv)
+    env_kwargs = {
+        "case": args.case, "n_memory": args.n_memory, "omega_convention": args.omega_convention,
+        "sensing_noise": args.sensing_noise, "motility_noise": args.motility_noise,
+        "t_life": args.t_life,
+    }
+    cfg = make_config(**env_kwargs)
+    policies: dict[str, Any] = {name: make_policy(name, cfg, args.seed) for name in args.policy}
+    for path in args.model:
+        from microrobot_env.agents import DoubleDQN  # torch only when a model is asked for
+
+        policies[Path(path).stem] = DoubleDQN.load(path, device="cpu")
+    summary: dict[str, Any] = {"env_kwargs": env_kwargs, "results": {}}
+    print(f"{'policy':>16} {'mean':>9} {'sem':>8} {'median':>9} {'frac>0':>7}")
+    for name, pol in policies.items():
+        res = evaluate(pol, env_kwargs, args.n_tests, args.seed, args.epsilon, record=args.npz)
+        s = res.summary()
+        summary["results"][name] = {**s, "gains": res.gains}
+        print(f"{name:>16} {s['mean']:9.3f} {s['sem']:8.3f} {s['median']:9.3f} "
+              f"{s['frac_positive']:7.2f}")
+        if args.out is not None and args.npz:
+            res.save(args.out.with_name(f"{args.out.stem}_{name.replace(':', '_')}.npz"))
+    if args.out is not None:
+        write_json(args.out, summary)
+        print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,242 @@
+"""Chemoattractant fields: the concentration ``c(r)`` and the direction of its gradient.
+
+Each field is a frozen dataclass that reduces to an integer kind and a small parameter vector,
+so the same formula is evaluated by numpy (plots, analysis) and by the jitted step kernel
+(:func:`field_value`, :func:`field_direction`). ``k_c`` is the field's typical gradient magnitude
+``|k_c|`` of Eqs. 13 and 16, used to normalise observations and rewards.
+
+- :class:`LinearField`: ``c = c0 + k_c (e . r)``, the paper's Eq. 15 with ``e = e_y``.
+- :class:`RadialField`: a point source, ``c = c0 - k_c |r - s|`` (constant gradient magnitude,
+  pointing at the source).
+- :class:`GaussianField`: a Gaussian source, ``c = c0 + A exp(-|r - s|^2 / (2 w^2))``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+__all__ = ["GaussianField", "LinearField", "RadialField", "make_field"]
+
+LINEAR, RADIAL, GAUSSIAN = 0, 1, 2
+
+
+def _vec3(name: str, value: Any) -> tuple[float, float, float]:
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name}={value!r} is not allowed: it must be 3 finite numbers")
+    return (float(arr[0]), float(arr[1]), float(arr[2]))
+
+
+def _finite(name: str, value: float, positive: bool = False) -> float:
+    if not isinstance(value, (int, float, np.floating, np.integer)) or not math.isfinite(value):
+        raise ValueError(f"{name}={value!r} is not allowed: it must be a finite number")
+    if positive and value <= 0:
+        raise ValueError(f"{name}={value!r} is not allowed: it must be > 0")
+    return float(value)
+
+
+class _Field:
+    kind: ClassVar[str]
+    kind_id: ClassVar[int]
+
+    def params(self) -> NDArray[np.float64]:
+        raise NotImplementedError
+
+    @property
+    def k_c(self) -> float:
+        raise NotImplementedError
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"kind": self.kind, **asdict(self)}
+
+    def concentration(self, positions: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``c`` at positions of shape (..., 3)."""
+        r = np.asarray(positions, dtype=float)
+        return _field_values(self.kind_id, self.params(), r.reshape(-1, 3)).reshape(r.shape[:-1])
+
+    def gradient_direction(self, positions: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Unit gradient direction at positions of shape (..., 3)."""
+        r = np.asarray(positions, dtype=float)
+        out = _field_directions(self.kind_id, self.params(), r.reshape(-1, 3))
+        return out.reshape(r.shape)
+
+
+@dataclass(frozen=True)
+class LinearField(_Field):
+    """Linear field ``c = c0 + gradient * (direction . r)`` (Eq. 15)."""
+
+    kind: ClassVar[str] = "linear"
+    kind_id: ClassVar[int] = LINEAR
+    gradient: float = 1.0
+    """``k_c``: concentration per length unit along ``direction`` (non-zero)."""
+    c0: float = 20.0
+    """Concentration at the origin."""
+    direction: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    """Unit vector of increasing concentration (normalised on construction)."""
+
+    def __post_init__(self) -> None:
+        g = _finite("field.gradient", self.gradient)
+        if g == 0:
+            raise ValueError("field.gradient=0 is not allowed: a flat field has no direction")
+        object.__setattr__(self, "gradient", g)
+        object.__setattr__(self, "c0", _finite("field.c0", self.c0))
+        d = np.array(_vec3("field.direction", self.direction))
+        norm = float(np.linalg.norm(d))
+        if norm == 0:
+            raise ValueError("field.direction=(0, 0, 0) is not allowed: it must be non-zero")
+        object.__setattr__(self, "direction", tuple(float(x) for x in d / norm))
+
+    @property
+    def k_c(self) -> float:
+        return abs(self.gradient)
+
+    def params(self) -> NDArray[np.float64]:
+        return np.array([self.gradient, self.c0, *self.direction])
+
+
+@dataclass(frozen=True)
+class RadialField(_Field):
+    """Point source at ``source``: ``c = c0 - gradient * |r - source|``."""
+
+    kind: ClassVar[str] = "radial"
+    kind_id: ClassVar[int] = RADIAL
+    source: tuple[float, float, float] = (5.0, 30.0, 0.0)
+    """Position of the source (length units)."""
+    gradient: float = 1.0
+    """``k_c``: concentration drop per length unit of distance (> 0)."""
+    c0: float = 60.0
+    """Concentration at the source."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "source", _vec3("field.source", self.source))
+        object.__setattr__(self, "gradient", _finite("field.gradient", self.gradient, True))
+        object.__setattr__(self, "c0", _finite("field.c0", self.c0))
+
+    @property
+    def k_c(self) -> float:
+        return self.gradient
+
+    def params(self) -> NDArray[np.float64]:
+        return np.array([self.gradient, self.c0, *self.source])
+
+
+@dataclass(frozen=True)
+class GaussianField(_Field):
+    """Gaussian source: ``c = c0 + amplitude exp(-|r - source|^2 / (2 width^2))``."""
+
+    kind: ClassVar[str] = "gaussian"
+    kind_id: ClassVar[int] = GAUSSIAN
+    source: tuple[float, float, float] = (5.0, 30.0, 0.0)
+    """Position of the source (length units)."""
+    amplitude: float = 100.0
+    """Peak height above ``c0`` (> 0)."""
+    width: float = 20.0
+    """Standard deviation of the Gaussian (length units, > 0)."""
+    c0: float = 0.0
+    """Background concentration."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "source", _vec3("field.source", self.source))
+        object.__setattr__(self, "amplitude", _finite("field.amplitude", self.amplitude, True))
+        object.__setattr__(self, "width", _finite("field.width", self.width, True))
+        object.__setattr__(self, "c0", _finite("field.c0", self.c0))
+
+    @property
+    def k_c(self) -> float:
+        """The largest gradient magnitude, ``amplitude / (width sqrt(e))``."""
+        return self.amplitude / (self.width * math.sqrt(math.e))
+
+    def params(self) -> NDArray[np.float64]:
+        return np.array([self.amplitude, self.c0, *self.source, self.width])
+
+
+_KINDS: dict[str, type[_Field]] = {
+    "linear": LinearField,
+    "radial": RadialField,
+    "gaussian": GaussianField,
+}
+Field = LinearField | RadialField | GaussianField
+
+
+def make_field(field: Field | Mapping[str, Any] | str | None) -> Field:
+    """Build a field from an instance, a kind name, or a JSON-style dict ``{"kind": ..., ...}``."""
+    if field is None:
+        return LinearField()
+    if isinstance(field, _Field):
+        return field  # type: ignore[return-value]
+    if isinstance(field, str):
+        field = {"kind": field}
+    if not isinstance(field, Mapping):
+        raise ValueError(
+            f"field={field!r} is not allowed: give a field object, a kind name "
+            f"({', '.join(_KINDS)}) or a dict with a 'kind' key"
+        )
+    spec = dict(field)
+    kind = spec.pop("kind", "linear")
+    if kind not in _KINDS:
+        raise ValueError(f"field kind={kind!r} is not allowed: use one of {', '.join(_KINDS)}")
+    cls = _KINDS[kind]
+    for key in ("source", "direction"):
+        if key in spec and isinstance(spec[key], Sequence):
+            spec[key] = tuple(spec[key])
+    try:
+        return cls(**spec)  # type: ignore[return-value]
+    except TypeError as err:
+        raise ValueError(f"field={field!r} is not allowed: {err}") from None
+
+
+@njit(cache=True)
+def field_value(kind: int, p: NDArray[np.float64], x: float, y: float, z: float) -> float:
+    """Concentration at ``(x, y, z)`` for a field given by ``kind`` and parameters ``p``."""
+    if kind == LINEAR:
+        return p[1] + p[0] * (p[2] * x + p[3] * y + p[4] * z)
+    dx, dy, dz = x - p[2], y - p[3], z - p[4]
+    d2 = dx * dx + dy * dy + dz * dz
+    if kind == RADIAL:
+        return p[1] - p[0] * math.sqrt(d2)
+    return p[1] + p[0] * math.exp(-0.5 * d2 / (p[5] * p[5]))
+
+
+@njit(cache=True)
+def field_direction(
+    kind: int, p: NDArray[np.float64], x: float, y: float, z: float, out: NDArray[np.float64]
+) -> None:
+    """Unit gradient direction at ``(x, y, z)`` written into ``out`` (3,).
+
+    At a source itself the direction is undefined; ``out`` is then set to zero.
+    """
+    if kind == LINEAR:
+        s = 1.0 if p[0] > 0 else -1.0
+        out[0], out[1], out[2] = s * p[2], s * p[3], s * p[4]
+        return
+    dx, dy, dz = p[2] - x, p[3] - y, p[4] - z
+    d = math.sqrt(dx * dx + dy * dy + dz * dz)
+    if d == 0.0:
+        out[0], out[1], out[2] = 0.0, 0.0, 0.0
+        return
+    out[0], out[1], out[2] = dx / d, dy / d, dz / d
+
+
+@njit(cache=True)
+def _field_values(kind: int, p: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray[np.float64]:
+    out = np.empty(r.shape[0])
+    for i in range(r.shape[0]):
+        out[i] = field_value(kind, p, r[i, 0], r[i, 1], r[i, 2])
+    return out
+
+
+@njit(cache=True)
+def _field_directions(
+    kind: int, p: NDArray[np.float64], r: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    out = np.empty_like(r)
+    for i in range(r.shape[0]):
+        field_direction(kind, p, r[i, 0], r[i, 1], r[i, 2], out[i])
+    return out

@@ -1,0 +1,250 @@
+"""Jitted Frenet-Serret kinematics of the swimmer, and one decision interval of the environment.
+
+The swimmer's state is a ``frame`` array of shape (4, 3) whose rows are the position ``r`` and the
+Frenet frame ``t, n, b``. Eq. 3 is integrated as the paper does (SPEC section 1): each substep of
+length ``dt`` moves ``r += v t dt`` with the tangent from *before* the rotation, then rotates
+``t, n, b`` exactly (Rodrigues) about the Darboux vector ``Omega = v (tau t + kappa b)`` (Eq. 4) by
+the angle ``|Omega| dt``. Motility noise (Sec. IV.C) is Euler-Maruyama: the rotation vector of a
+substep gains ``v (tau_xi t + kappa_xi b) sqrt(dt)`` with pre-drawn standard normals scaled by
+``sigma_kappa, sigma_tau``. The closed-form alternative (:func:`exact_interval`) turns the frame
+rigidly about the constant Darboux vector and moves ``r`` along the exact helix.
+
+:func:`decision_step` is the whole physics of one ``env.step``: swim one interval, sense, push the
+memory, and compute the observation (Eqs. 13-14), R1 (Eq. 16), R2 (Eq. 17-18) and ``theta_h``.
+:func:`batch_decision_step` applies it to many independent swimmers at once.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+from numpy.typing import NDArray
+
+from microrobot_env.fields import field_direction, field_value
+
+# Indices into the per-step output vector of decision_step.
+OUT_C_TRUE, OUT_C_SENSED, OUT_R1, OUT_R2, OUT_THETA_H = 0, 1, 2, 3, 4
+OUT_HELIX = slice(5, 8)
+OUT_GRAD = slice(8, 11)
+N_OUT = 11
+
+# Indices into the normalisation vector ``norm``.
+NORM_KBAR, NORM_KC, NORM_KRANGE, NORM_R1, NORM_CBOUND = 0, 1, 2, 3, 4
+
+
+@njit(cache=True)
+def rotate_frame(frame: NDArray[np.float64], wx: float, wy: float, wz: float) -> None:
+    """Rotate rows 1-3 (``t, n, b``) of ``frame`` (4, 3) by the rotation vector ``w`` (Rodrigues).
+
+    ``x' = x cos(th) + (k x x) sin(th) + k (k . x)(1 - cos(th))`` with ``th = |w|``, ``k = w / th``.
+    """
+    th = math.sqrt(wx * wx + wy * wy + wz * wz)
+    if th == 0.0:
+        return
+    kx, ky, kz = wx / th, wy / th, wz / th
+    c, s = math.cos(th), math.sin(th)
+    for row in range(1, 4):
+        x, y, z = frame[row, 0], frame[row, 1], frame[row, 2]
+        kd = (kx * x + ky * y + kz * z) * (1.0 - c)
+        frame[row, 0] = x * c + (ky * z - kz * y) * s + kx * kd
+        frame[row, 1] = y * c + (kz * x - kx * z) * s + ky * kd
+        frame[row, 2] = z * c + (kx * y - ky * x) * s + kz * kd
+
+
+@njit(cache=True)
+def euler_substeps(
+    frame: NDArray[np.float64],
+    v: float,
+    kappa: float,
+    tau: float,
+    dt: float,
+    n_sub: int,
+    noise: NDArray[np.float64],
+    sigma_kappa: float,
+    sigma_tau: float,
+    traj: NDArray[np.float64],
+    stride: int,
+) -> None:
+    """Advance ``frame`` (4, 3) by ``n_sub`` Euler substeps of one gait (Eqs. 3-4).
+
+    ``noise`` is (n_sub, 2) standard normals for ``(kappa_xi, tau_xi)`` or (0, 2) for none.
+    ``traj`` (n_sub // stride, 3) receives the position after every ``stride``-th substep
+    (pass a (0, 3) array to record nothing).
+    """
+    noisy = noise.shape[0] > 0
+    sq = math.sqrt(dt)
+    rec = traj.shape[0]
+    for s in range(n_sub):
+        tx, ty, tz = frame[1, 0], frame[1, 1], frame[1, 2]
+        frame[0, 0] += v * dt * tx
+        frame[0, 1] += v * dt * ty
+        frame[0, 2] += v * dt * tz
+        at = tau * dt
+        ab = kappa * dt
+        if noisy:  # Euler-Maruyama increment of the curvature and torsion noise
+            at += sigma_tau * noise[s, 1] * sq
+            ab += sigma_kappa * noise[s, 0] * sq
+        # rotation vector Omega dt = v (tau t + kappa b) dt  (Eq. 4)
+        wx = v * (at * tx + ab * frame[3, 0])
+        wy = v * (at * ty + ab * frame[3, 1])
+        wz = v * (at * tz + ab * frame[3, 2])
+        rotate_frame(frame, wx, wy, wz)
+        if rec > 0 and (s + 1) % stride == 0:
+            k = (s + 1) // stride - 1
+            if k < rec:
+                traj[k, 0], traj[k, 1], traj[k, 2] = frame[0, 0], frame[0, 1], frame[0, 2]
+
+
+@njit(cache=True)
+def exact_interval(frame: NDArray[np.float64], v: float, kappa: float, tau: float, T: float) -> None:
+    """Closed-form motion over a time ``T`` at a constant, noise-free gait.
+
+    The frame turns rigidly by ``phi = w T`` about ``k = Omega / w``, ``w = |Omega|``, and
+    ``r(T) = r0 + v [t0 sin(phi)/w + (k x t0)(1 - cos(phi))/w + k (k . t0)(T - sin(phi)/w)]``,
+    the time integral of the Rodrigues-rotated tangent.
+    """
+    tx, ty, tz = frame[1, 0], frame[1, 1], frame[1, 2]
+    ox = v * (tau * tx + kappa * frame[3, 0])
+    oy = v * (tau * ty + kappa * frame[3, 1])
+    oz = v * (tau * tz + kappa * frame[3, 2])
+    w = math.sqrt(ox * ox + oy * oy + oz * oz)
+    if w == 0.0:
+        frame[0, 0] += v * T * tx
+        frame[0, 1] += v * T * ty
+        frame[0, 2] += v * T * tz
+        return
+    kx, ky, kz = ox / w, oy / w, oz / w
+    phi = w * T
+    a = math.sin(phi) / w
+    bcoef = (1.0 - math.cos(phi)) / w
+    kd = (kx * tx + ky * ty + kz * tz) * (T - a)
+    frame[0, 0] += v * (tx * a + (ky * tz - kz * ty) * bcoef + kx * kd)
+    frame[0, 1] += v * (ty * a + (kz * tx - kx * tz) * bcoef + ky * kd)
+    frame[0, 2] += v * (tz * a + (kx * ty - ky * tx) * bcoef + kz * kd)
+    rotate_frame(frame, kx * phi, ky * phi, kz * phi)
+
+
+@njit(cache=True)
+def observe(mem: NDArray[np.float64], norm: NDArray[np.float64], obs: NDArray[np.float32]) -> None:
+    """Observation (2 N_T,) from the memory (2, N_T), pairs ``(c*, kappa*)`` newest first.
+
+    ``c* = (c - mean(c)) kbar / |k_c|`` (Eq. 13), clipped to the observation box;
+    ``kappa* = 2 (kappa - kbar) / |kappa_1 - kappa_2|`` (Eq. 14).
+    """
+    n = mem.shape[1]
+    mean = 0.0
+    for i in range(n):
+        mean += mem[0, i]
+    mean /= n
+    scale = norm[NORM_KBAR] / norm[NORM_KC]
+    bound = norm[NORM_CBOUND]
+    for i in range(n):
+        c = (mem[0, i] - mean) * scale
+        obs[2 * i] = min(bound, max(-bound, c))
+        obs[2 * i + 1] = 2.0 * (mem[1, i] - norm[NORM_KBAR]) / norm[NORM_KRANGE]
+
+
+@njit(cache=True)
+def push_memory(mem: NDArray[np.float64], c: float, kappa: float) -> float:
+    """Push ``(c, kappa)`` as the newest entry of ``mem`` (2, N_T); return the dropped ``c``."""
+    n = mem.shape[1]
+    dropped = mem[0, n - 1]
+    for i in range(n - 1, 0, -1):
+        mem[0, i] = mem[0, i - 1]
+        mem[1, i] = mem[1, i - 1]
+    mem[0, 0] = c
+    mem[1, 0] = kappa
+    return dropped
+
+
+@njit(cache=True)
+def helix_of(
+    frame: NDArray[np.float64], kappa: float, tau: float, out: NDArray[np.float64]
+) -> None:
+    """Helix vector of Eq. 18 on the current frame, written into ``out`` (3,)."""
+    th = math.atan2(tau, kappa)
+    sgn = 1.0 if th >= 0.0 else -1.0
+    st, cb = sgn * math.sin(th), sgn * math.cos(th)
+    for j in range(3):
+        out[j] = st * frame[1, j] + cb * frame[3, j]
+
+
+@njit(cache=True)
+def decision_step(
+    frame: NDArray[np.float64],
+    gaits: NDArray[np.float64],
+    action: int,
+    dt: float,
+    n_sub: int,
+    exact: bool,
+    noise: NDArray[np.float64],
+    sigma_kappa: float,
+    sigma_tau: float,
+    field_kind: int,
+    field_params: NDArray[np.float64],
+    sensing_error: float,
+    mem: NDArray[np.float64],
+    norm: NDArray[np.float64],
+    obs: NDArray[np.float32],
+    out: NDArray[np.float64],
+    traj: NDArray[np.float64],
+    stride: int,
+) -> None:
+    """One decision interval: swim gait ``gaits[action]`` (n_gaits, 3) for ``n_sub`` substeps.
+
+    Then sense ``c + sensing_error``, push ``(c_sensed, kappa)`` into ``mem`` (2, N_T), write the
+    observation into ``obs`` and ``[c_true, c_sensed, R1, R2, theta_h, h(3), e_grad(3)]`` into
+    ``out`` (11,). R1 = (c_new - c_dropped) / (N_T |k_c| |r_1 - r_2|) (Eq. 16), on sensed values;
+    R2 = h . e_grad on the end frame (Eq. 17).
+    """
+    v, kappa, tau = gaits[action, 0], gaits[action, 1], gaits[action, 2]
+    if exact:
+        exact_interval(frame, v, kappa, tau, dt * n_sub)
+    else:
+        euler_substeps(frame, v, kappa, tau, dt, n_sub, noise, sigma_kappa, sigma_tau, traj, stride)
+    c = field_value(field_kind, field_params, frame[0, 0], frame[0, 1], frame[0, 2])
+    sensed = c + sensing_error
+    dropped = push_memory(mem, sensed, kappa)
+    observe(mem, norm, obs)
+    helix_of(frame, kappa, tau, out[5:8])
+    field_direction(field_kind, field_params, frame[0, 0], frame[0, 1], frame[0, 2], out[8:11])
+    r2 = out[5] * out[8] + out[6] * out[9] + out[7] * out[10]
+    out[OUT_C_TRUE] = c
+    out[OUT_C_SENSED] = sensed
+    out[OUT_R1] = (sensed - dropped) / norm[NORM_R1]
+    out[OUT_R2] = r2
+    out[OUT_THETA_H] = math.degrees(math.acos(min(1.0, max(-1.0, r2))))
+
+
+@njit(cache=True, parallel=True)
+def batch_decision_step(
+    frames: NDArray[np.float64],
+    gaits: NDArray[np.float64],
+    actions: NDArray[np.int64],
+    dt: float,
+    n_sub: int,
+    exact: bool,
+    noise: NDArray[np.float64],
+    sigma_kappa: float,
+    sigma_tau: float,
+    field_kind: int,
+    field_params: NDArray[np.float64],
+    sensing_errors: NDArray[np.float64],
+    mems: NDArray[np.float64],
+    norm: NDArray[np.float64],
+    obs: NDArray[np.float32],
+    out: NDArray[np.float64],
+    traj: NDArray[np.float64],
+    stride: int,
+) -> None:
+    """:func:`decision_step` for m independent swimmers: frames (m, 4, 3), actions (m,),
+    noise (m, n_sub, 2) or (m, 0, 2), sensing_errors (m,), mems (m, 2, N_T), obs (m, 2 N_T),
+    out (m, 11), traj (m, k, 3)."""
+    for i in prange(frames.shape[0]):
+        decision_step(
+            frames[i], gaits, actions[i], dt, n_sub, exact, noise[i], sigma_kappa, sigma_tau,
+            field_kind, field_params, sensing_errors[i], mems[i], norm, obs[i], out[i],
+            traj[i], stride,
+        )
