@@ -41,7 +41,7 @@ from numba import njit
 from numpy.typing import NDArray
 from stable_baselines3 import DQN
 from stable_baselines3.common.buffers import ReplayBuffer
-from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList, ConvertCallback
 from stable_baselines3.common.torch_layers import FlattenExtractor
 from stable_baselines3.common.type_aliases import RolloutReturn, TrainFreq
 from stable_baselines3.common.utils import polyak_update
@@ -583,7 +583,7 @@ class DoubleDQN(DQN):
         self.exploration_rate = eps
         n_actions = int(self.action_space.n)
         rng = self.rng
-        per_step_callback = not (isinstance(callback, CallbackList) and not callback.callbacks)
+        per_step_callback = not _is_noop_callback(callback)
 
         obs, _ = env.reset(seed=self.episode_seed(self.n_episodes))
         observations = [obs]
@@ -681,6 +681,15 @@ class DoubleDQN(DQN):
     def greedy_policy(self) -> GreedyPolicy:
         """A frozen numba copy of the current greedy policy (for fast tests of a trained model)."""
         return GreedyPolicy(self)
+
+
+def _is_noop_callback(callback: BaseCallback) -> bool:
+    """True for what SB3 makes of `callback=None` (or an empty list): no per-step work needed."""
+    if isinstance(callback, ConvertCallback):
+        return callback.callback is None
+    if isinstance(callback, CallbackList):
+        return all(_is_noop_callback(c) for c in callback.callbacks)
+    return False
 
 
 def paper_protocol(reward: str = "R1", **overrides: Any) -> dict[str, Any]:

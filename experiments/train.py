@@ -1,0 +1,434 @@
+"""Train a double-DQN chemotaxis agent with the paper's protocol (Table III, SPEC section 7).
+
+    python -m experiments.train --case IV --reward R1 --n-memory 4 --seed 0
+
+writes `runs/<name>/`:
+- `config.json`: every resolved parameter (script arguments, environment configuration, agent
+  keyword arguments), package versions, git commit, command line;
+- `episodes.csv`: one row per episode (return, gain, final theta_h, epsilon, learning rate, loss,
+  counters, wall time);
+- `tb/`: TensorBoard events of the same scalars, x-axis = episode;
+- `checkpoints/episode_XXXXX.zip` (+ `_buffer.pkl`) every `checkpoint_every` episodes;
+- `model.zip` at the end.
+
+`--resume` restarts from the newest checkpoint: the model with its schedules, counters and random
+generator, the replay buffer, and `episodes.csv` cut back to that episode. Because every episode
+starts from a seed derived from (seed, episode index), the resumed run gives the same curve as an
+uninterrupted one with the same seed on the same machine.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import re
+import time
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+from typing import Any
+
+from experiments import _common
+
+CSV_FIELDS = (
+    "episode",
+    "timesteps",
+    "length",
+    "episode_return",
+    "gain",
+    "theta_h",
+    "epsilon",
+    "learning_rate",
+    "loss",
+    "n_updates",
+    "n_target_copies",
+    "wall_s",
+)
+ENV_FIELDS = (
+    "case",
+    "n_memory",
+    "reward",
+    "omega_convention",
+    "t_life",
+    "dt",
+    "field",
+    "sensing_noise",
+    "motility_noise",
+    "warmup",
+    "start_box",
+    "integrator",
+)
+# Arguments that may differ between an interrupted run and its resumption.
+RESUME_FREE = ("resume", "progress", "episodes", "checkpoint_every", "runs_dir")
+
+
+@dataclass
+class Args:
+    """Train a double-DQN agent on MicroRobotChemotaxis-v0 (paper protocol by default)."""
+
+    # ---- run ----
+    name: str = ""
+    """run name (folder under runs_dir); default case<case>_NT<n>_<reward>_seed<seed>"""
+    runs_dir: str = "runs"
+    """parent folder of the run folders"""
+    seed: int = 0
+    """seed of the agent (network init, exploration, minibatches) and of every episode's start"""
+    episodes: int = 1600
+    """training episodes (Table III: 1600)"""
+    checkpoint_every: int = 100
+    """save a resumable checkpoint every this many episodes (0: only at the end)"""
+    resume: bool = False
+    """continue from the newest checkpoint in runs/<name>/ (same curve as an uninterrupted run)"""
+    smoke: bool = False
+    """tiny run for tests: 3 episodes of 2 s lifespan, checkpoint every episode"""
+    progress: bool = True
+    """show a progress bar"""
+    torch_threads: int = 1
+    """torch.set_num_threads (the 4x32 network gains nothing from more)"""
+    # ---- environment (SPEC sections 1-4) ----
+    case: str = "IV"
+    """Table II case: I (planar), II (flipping torsion), III (negative), IV (positive)"""
+    n_memory: int = 4
+    """N_T: samples of (c, kappa) in memory; observation size 2 N_T"""
+    reward: str = "R1"
+    """R1 (autonomous, Eq. 16) or R2 (omniscient helix alignment, Eq. 17; 3D only)"""
+    omega_convention: str = "midpoint"
+    """decision interval convention: midpoint (published figures) or eq5"""
+    t_life: float = 80.0
+    """lifespan per episode (s), warm-up included"""
+    dt: float = 0.002
+    """preferred integration substep (s)"""
+    field: str = ""
+    """chemoattractant field: empty for the linear field of Eq. 15, a kind name or a JSON dict"""
+    sensing_noise: float = 0.0
+    """xi: sensing noise in units of |k_c|"""
+    motility_noise: float = 0.0
+    """sigma*: curvature/torsion noise"""
+    decision_noise: float = 0.0
+    """probability that the env replaces the chosen gait by a random one (DecisionNoise wrapper)"""
+    warmup: str = "random"
+    """random: N_T-1 random decisions inside reset (never stored); none: memory of start copies"""
+    start_box: float | None = None
+    """side of the box of random start positions (env default 10)"""
+    integrator: str = "euler"
+    """euler (the paper's scheme) or exact (closed-form helices)"""
+    # ---- agent (SPEC section 7, Table III) ----
+    learning_rate: float = 0.01
+    """Adam learning rate of the first gradient step"""
+    lr_decay: float = 0.1
+    """inverse-time decay per gradient step: lr_k = learning_rate / (1 + lr_decay k)"""
+    gamma: float | None = None
+    """discount; default 0.9 for R1, 0.1 for R2"""
+    buffer_size: int = 10_000
+    """replay buffer capacity (transitions)"""
+    batch_size: int = 128
+    """minibatch size (min(buffer, batch_size) transitions)"""
+    gradient_steps: int = 1
+    """gradient steps at the end of each episode"""
+    epsilon_initial: float = 1.0
+    """exploration rate of the first episode"""
+    epsilon_decay: float = 0.998
+    """exploration decay per episode"""
+    epsilon_min: float = 0.1
+    """exploration floor"""
+    target_update_episodes: int = 25
+    """copy the online network into the target network every this many episodes"""
+    net_arch: tuple[int, ...] = (32, 32, 32, 32)
+    """hidden layer widths of the Q-network"""
+    activation: str = "tanh"
+    """hidden activation: tanh (paper) or relu"""
+    loss: str = "mse"
+    """mse (paper, Eq. 11) or huber (SB3 default)"""
+    max_grad_norm: float | None = None
+    """gradient-norm clip; None: no clipping (paper)"""
+    bootstrap_timeout: bool = False
+    """bootstrap past the end of the lifespan (SB3 style); the paper treats it as terminal"""
+    sample_with_replacement: bool = False
+    """draw minibatches with replacement (SB3 style) instead of distinct transitions"""
+    fast_rollout: bool = True
+    """numba episode loop (same computation as SB3's loop, about 20x faster)"""
+
+
+def resolve(args: Args) -> Args:
+    """Fill defaults that depend on other arguments (name, smoke sizes) and validate."""
+    from dataclasses import replace
+
+    if args.smoke:
+        args = replace(
+            args, episodes=min(args.episodes, 3), t_life=min(args.t_life, 2.0), checkpoint_every=1
+        )
+    if not args.name:
+        args = replace(
+            args, name=f"case{args.case}_NT{args.n_memory}_{args.reward}_seed{args.seed}"
+        )
+    if args.episodes < 1:
+        raise ValueError(f"episodes={args.episodes!r}: must be >= 1")
+    if args.checkpoint_every < 0:
+        raise ValueError(f"checkpoint_every={args.checkpoint_every!r}: must be >= 0")
+    if args.activation not in ("tanh", "relu"):
+        raise ValueError(f"activation={args.activation!r}: must be 'tanh' or 'relu'")
+    if not re.fullmatch(r"[A-Za-z0-9_.\-]+", args.name):
+        raise ValueError(f"name={args.name!r}: use letters, digits, '_', '-', '.' only")
+    return args
+
+
+def env_kwargs(args: Args) -> dict[str, Any]:
+    """The keyword arguments of gym.make (JSON-serialisable), leaving env defaults alone."""
+    kw: dict[str, Any] = {}
+    for name in ENV_FIELDS:
+        value = getattr(args, name)
+        if name == "field":
+            if value:
+                value = json.loads(value) if value.lstrip().startswith("{") else value
+            else:
+                continue
+        if value is None:
+            continue
+        kw[name] = value
+    return kw
+
+
+def make_env(args: Args):
+    import gymnasium as gym
+
+    import microrobot_env  # noqa: F401  (registers the env)
+    from microrobot_env.wrappers import DecisionNoise
+
+    env = gym.make("MicroRobotChemotaxis-v0", **env_kwargs(args))
+    if args.decision_noise > 0:
+        env = DecisionNoise(env, args.decision_noise)
+    return env
+
+
+def agent_kwargs(args: Args) -> dict[str, Any]:
+    from torch import nn
+
+    from microrobot_env.agents import ExponentialEpsilon, paper_protocol
+
+    act = {"tanh": nn.Tanh, "relu": nn.ReLU}[args.activation]
+    overrides: dict[str, Any] = dict(
+        learning_rate=args.learning_rate,
+        lr_decay=args.lr_decay,
+        buffer_size=args.buffer_size,
+        batch_size=args.batch_size,
+        gradient_steps=args.gradient_steps,
+        epsilon_schedule=ExponentialEpsilon(
+            args.epsilon_initial, args.epsilon_decay, args.epsilon_min
+        ),
+        target_update_episodes=args.target_update_episodes,
+        policy_kwargs=dict(net_arch=list(args.net_arch), activation_fn=act),
+        loss=args.loss,
+        max_grad_norm=args.max_grad_norm,
+        timeout_as_terminal=not args.bootstrap_timeout,
+        sample_without_replacement=not args.sample_with_replacement,
+        fast_rollout=args.fast_rollout,
+    )
+    if args.gamma is not None:
+        overrides["gamma"] = args.gamma
+    return paper_protocol(args.reward, **overrides)
+
+
+def _checkpoints(run: Path) -> list[tuple[int, Path]]:
+    out = []
+    for p in (run / "checkpoints").glob("episode_*.zip"):
+        m = re.fullmatch(r"episode_(\d+)\.zip", p.name)
+        if m and (run / "checkpoints" / f"episode_{m.group(1)}_buffer.pkl").exists():
+            out.append((int(m.group(1)), p))
+    return sorted(out)
+
+
+def _save_checkpoint(model, run: Path, episode: int) -> None:
+    ck = run / "checkpoints"
+    ck.mkdir(parents=True, exist_ok=True)
+    # Buffer first: a checkpoint counts only once its .zip exists (see _checkpoints).
+    tmp = ck / f".episode_{episode:05d}_buffer.pkl.tmp"
+    model.save_replay_buffer(tmp)
+    os.replace(tmp, ck / f"episode_{episode:05d}_buffer.pkl")
+    tmp = ck / f".episode_{episode:05d}.tmp.zip"
+    model.save(tmp)
+    os.replace(tmp, ck / f"episode_{episode:05d}.zip")
+
+
+class _Recorder:
+    """Per-episode bookkeeping: CSV row, TensorBoard scalars, progress bar, checkpoints."""
+
+    def __init__(self, model, args: Args, run: Path, start_episode: int, wall0: float) -> None:
+        from torch.utils.tensorboard import SummaryWriter
+
+        self.model, self.args, self.run = model, args, run
+        self.t0 = time.perf_counter() - wall0
+        path = run / "episodes.csv"
+        new = not path.exists() or start_episode == 0
+        if not new:  # cut the CSV back to the checkpoint we resume from
+            rows = [r for r in _common.read_csv(path) if int(r["episode"]) <= start_episode]
+            _common.write_csv(path, rows)
+        self.fh = open(path, "w" if new else "a", newline="")  # noqa: SIM115
+        self.writer_csv = csv.DictWriter(self.fh, fieldnames=CSV_FIELDS, lineterminator="\n")
+        if new:
+            self.writer_csv.writeheader()
+        # purge_step drops events of episodes after the checkpoint from an interrupted attempt.
+        self.tb = SummaryWriter(str(run / "tb"), purge_step=start_episode + 1)
+        self.bar = None
+        if args.progress:
+            from tqdm.auto import tqdm
+
+            self.bar = tqdm(
+                total=args.episodes,
+                initial=start_episode,
+                unit="ep",
+                desc=args.name,
+                dynamic_ncols=True,
+            )
+
+    def __call__(self, rec) -> None:
+        row = rec.as_dict()
+        row["wall_s"] = round(time.perf_counter() - self.t0, 3)
+        self.writer_csv.writerow({k: row[k] for k in CSV_FIELDS})
+        self.fh.flush()
+        ep = rec.episode
+        for key, tag in (
+            ("episode_return", "episode/return"),
+            ("gain", "episode/gain"),
+            ("theta_h", "episode/theta_h_final"),
+            ("epsilon", "train/epsilon"),
+            ("learning_rate", "train/learning_rate"),
+            ("loss", "train/loss"),
+            ("length", "episode/length"),
+        ):
+            self.tb.add_scalar(tag, row[key], ep)
+        if self.bar is not None:
+            self.bar.update(1)
+            self.bar.set_postfix(
+                ret=f"{rec.episode_return:.2f}", gain=f"{rec.gain:.1f}", eps=f"{rec.epsilon:.2f}"
+            )
+        k = self.args.checkpoint_every
+        if k and ep % k == 0:
+            _save_checkpoint(self.model, self.run, ep)
+
+    def close(self) -> float:
+        self.fh.close()
+        self.tb.close()
+        if self.bar is not None:
+            self.bar.close()
+        return time.perf_counter() - self.t0
+
+
+def main(args: Args) -> Path:
+    """Train (or resume) one run; returns its folder."""
+    import torch as th
+
+    from microrobot_env.agents import DoubleDQN
+
+    args = resolve(args)
+    th.set_num_threads(args.torch_threads)
+    run = Path(args.runs_dir) / args.name
+    env = make_env(args)
+    kwargs = agent_kwargs(args)
+    start, wall0 = 0, 0.0
+    if args.resume and _checkpoints(run):
+        old = json.loads((run / "config.json").read_text())["args"]
+        mine = asdict(args)
+        clash = {
+            k: (old[k], mine[k])
+            for k in old
+            if k not in RESUME_FREE and _common._jsonable(mine.get(k)) != old[k]
+        }
+        if clash:
+            raise ValueError(f"resume: arguments differ from the interrupted run: {clash}")
+        start, ckpt = _checkpoints(run)[-1]
+        model = DoubleDQN.load(ckpt, env=env)
+        model.load_replay_buffer(ckpt.with_name(f"episode_{start:05d}_buffer.pkl"))
+        rows = _common.read_csv(run / "episodes.csv")
+        wall0 = float(next((r["wall_s"] for r in rows if int(r["episode"]) == start), 0.0))
+    else:
+        if (run / "model.zip").exists() and not args.resume:
+            raise ValueError(
+                f"run folder {run} already holds a finished run: pick another name or delete it"
+            )
+        run.mkdir(parents=True, exist_ok=True)
+        model = DoubleDQN(env=env, seed=args.seed, **kwargs)
+        core = env.unwrapped
+        _common.write_json(
+            run / "config.json",
+            {
+                "args": asdict(args),
+                "env_id": "MicroRobotChemotaxis-v0",
+                "env_kwargs": env_kwargs(args),
+                "env_config": _env_summary(core),
+                "agent_class": "microrobot_env.agents.DoubleDQN",
+                "agent_kwargs": kwargs,
+                "agent_resolved": {
+                    k: getattr(model, k)
+                    for k in (
+                        "gamma",
+                        "buffer_size",
+                        "batch_size",
+                        "tau",
+                        "gradient_steps",
+                        "loss",
+                        "lr_schedule_steps",
+                        "epsilon_schedule",
+                        "target_update_episodes",
+                        "timeout_as_terminal",
+                        "sample_without_replacement",
+                        "max_grad_norm",
+                        "seed_entropy",
+                    )
+                },
+                "q_network": str(model.q_net.q_net),
+                "optimizer": repr(model.policy.optimizer),
+                "versions": _common.package_versions(),
+                "git": _common.git_commit(),
+                "command": _common.command_line(),
+            },
+        )
+    recorder = _Recorder(model, args, run, start, wall0)
+    model.episode_callback = recorder
+    try:
+        model.learn_episodes(args.episodes)
+    finally:
+        wall = recorder.close()
+        model.episode_callback = None
+    k = args.checkpoint_every
+    if not k or args.episodes % k:
+        _save_checkpoint(model, run, args.episodes)
+    tmp = run / ".model.tmp.zip"
+    model.save(tmp)
+    os.replace(tmp, run / "model.zip")
+    _common.write_json(
+        run / "summary.json",
+        {
+            "episodes": model.n_episodes,
+            "decisions": model.num_timesteps,
+            "gradient_steps": model._n_updates,
+            "target_copies": model.n_target_copies,
+            "wall_s": wall,
+            "decisions_per_s": model.num_timesteps / max(wall, 1e-9),
+        },
+    )
+    env.close()
+    return run
+
+
+def _env_summary(core) -> dict[str, Any]:
+    cfg = core.config
+    out: dict[str, Any] = {}
+    for f in fields(cfg):
+        out[f.name] = getattr(cfg, f.name)
+    for name in (
+        "n_gaits",
+        "kbar",
+        "taubar",
+        "decision_interval",
+        "n_decisions",
+        "n_substeps",
+        "dt",
+        "omega",
+    ):
+        if hasattr(cfg, name):
+            out[name] = getattr(cfg, name)
+    return out
+
+
+if __name__ == "__main__":
+    main(_common.parse_args(Args))
