@@ -80,7 +80,7 @@ class EvalResult:
         """Write the gains, seeds and trajectories to an ``.npz`` file (atomically)."""
         arrays = {"gains": self.gains, "seeds": np.array(self.seeds, dtype=np.uint64)}
         arrays.update(self.trajectories or {})
-        write_npz(path, **arrays)
+        write_npz(path, arrays)
 
 
 POLICIES = {

@@ -10,7 +10,7 @@ import contextlib
 import json
 import os
 import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import IO, Any
 
@@ -68,8 +68,7 @@ def _cell(x: Any) -> str:
     return str(x)
 
 
-def write_npz(path: str | os.PathLike, **arrays: Any) -> None:
-    """Write compressed numpy arrays, atomically."""
-    writer: Callable[..., None] = np.savez_compressed
+def write_npz(path: str | os.PathLike, arrays: Mapping[str, Any]) -> None:
+    """Write a mapping of name to array as a compressed ``.npz``, atomically."""
     with atomic_open(path, "wb") as fh:
-        writer(fh, **arrays)
+        np.savez_compressed(fh, **arrays)

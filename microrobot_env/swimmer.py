@@ -157,7 +157,8 @@ def _number(name: str, value: Any, low: float | None = None, strict: bool = True
     if not ok or not math.isfinite(value):
         raise ValueError(f"{name}={value!r} is not allowed: it must be a finite number")
     if low is not None and (value <= low if strict else value < low):
-        raise ValueError(f"{name}={value!r} is not allowed: it must be {'>' if strict else '>='} {low}")
+        op = ">" if strict else ">="
+        raise ValueError(f"{name}={value!r} is not allowed: it must be {op} {low}")
     return float(value)
 
 
@@ -307,7 +308,8 @@ def start_frame(
         pos = np.asarray(opts["position"], dtype=float)
         if pos.shape != (3,) or not np.all(np.isfinite(pos)):
             raise ValueError(
-                f"options['position']={opts['position']!r} is not allowed: it must be 3 finite numbers"
+                f"options['position']={opts['position']!r} is not allowed: "
+                "it must be 3 finite numbers"
             )
         frame[0] = pos
     else:
@@ -349,11 +351,19 @@ def start_frame(
 _NO_NOISE = np.zeros((0, 2))
 
 
-def step_noise(rng: np.random.Generator, cfg: SwimmerConfig) -> tuple[NDArray[np.float64], float]:
+def sensing_error(rng: np.random.Generator, cfg: SwimmerConfig) -> float:
+    """One draw of the sensing error ``N(0, (xi |k_c|)^2)``; no draw when ``xi = 0``."""
+    if cfg.sensing_noise > 0:
+        return cfg.sensing_noise * cfg.field.k_c * rng.standard_normal()
+    return 0.0
+
+
+def step_noise(
+    rng: np.random.Generator, cfg: SwimmerConfig
+) -> tuple[NDArray[np.float64], float]:
     """Motility normals (n_sub, 2) (or (0, 2)) and the sensing error of one decision, in order."""
     noise = rng.standard_normal((cfg.n_substeps, 2)) if cfg.motility_noise > 0 else _NO_NOISE
-    err = cfg.sensing_noise * cfg.field.k_c * rng.standard_normal() if cfg.sensing_noise > 0 else 0.0
-    return noise, err
+    return noise, sensing_error(rng, cfg)
 
 
 @dataclass
@@ -379,7 +389,7 @@ def reset_swimmer(
     frame, gait = start_frame(rng, cfg, options)
     p = cfg.field.params()
     c0 = kin.field_value(cfg.field.kind_id, p, frame[0, 0], frame[0, 1], frame[0, 2])
-    err = cfg.sensing_noise * cfg.field.k_c * rng.standard_normal() if cfg.sensing_noise > 0 else 0.0
+    err = sensing_error(rng, cfg)
     mem = np.empty((2, cfg.n_memory))
     mem[0], mem[1] = c0 + err, cfg.gaits[gait].kappa
     obs = np.empty(2 * cfg.n_memory, dtype=np.float32)
@@ -388,7 +398,8 @@ def reset_swimmer(
     out[kin.OUT_C_SENSED] += err
     g = cfg.gaits[gait]
     kin.helix_of(frame, g.kappa, g.tau, out[kin.OUT_HELIX])
-    kin.field_direction(cfg.field.kind_id, p, frame[0, 0], frame[0, 1], frame[0, 2], out[kin.OUT_GRAD])
+    x, y, z = frame[0]
+    kin.field_direction(cfg.field.kind_id, p, x, y, z, out[kin.OUT_GRAD])
     cos = float(out[kin.OUT_HELIX] @ out[kin.OUT_GRAD])
     out[kin.OUT_R2] = cos
     out[kin.OUT_THETA_H] = math.degrees(math.acos(min(1.0, max(-1.0, cos))))

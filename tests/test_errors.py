@@ -1,0 +1,79 @@
+"""Bad input is refused before any work with a message naming parameter, value and what is allowed."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from microrobot_env import Gait
+from microrobot_env.io import atomic_open, write_json
+
+ENV_ID = "MicroRobotChemotaxis-v0"
+
+BAD = [
+    (dict(case="V"), r"case='V' is not allowed: use one of I, II, III, IV"),
+    (dict(reward="R3"), r"reward='R3' is not allowed: use one of 'R1', 'R2'"),
+    (dict(n_memory=0), r"n_memory=0 is not allowed: N_T must be an integer >= 1"),
+    (dict(n_memory=2.5), r"n_memory=2.5 is not allowed"),
+    (dict(gaits=[(0.0, 5.5, 1.0), (1.9, 7.5, -1.0)]), r"gaits\[0\].*Gait.v=0.0 is not allowed"),
+    (dict(gaits=[(float("nan"), 5.5, 1.0), (1.9, 7.5, 1)]), r"Gait.v=nan is not allowed"),
+    (dict(gaits=[(-1.0, 5.5, 1.0), (1.9, 7.5, 1)]), r"the speed must be > 0"),
+    (dict(gaits=[(2.0, 5.5, 1.0)]), r"gaits has 1 gait\(s\): at least two gaits"),
+    (dict(dt=0.0), r"dt=0.0 is not allowed: it must be a finite number|dt=0.0 is not allowed: it must be > 0"),
+    (dict(dt=float("inf")), r"dt=inf is not allowed: it must be a finite number"),
+    (dict(dt=0.5), r"dt=0.5 is not allowed: it must not exceed the decision interval"),
+    (dict(case="I", reward="R2"), r"reward='R2' is not allowed for a planar \(2D\) case"),
+    (dict(omega_convention="eq6"), r"omega_convention='eq6' is not allowed"),
+    (dict(warmup="some"), r"warmup='some' is not allowed"),
+    (dict(t_life=-1.0), r"t_life=-1.0 is not allowed: it must be > 0"),
+    (dict(sensing_noise=-0.1), r"sensing_noise=-0.1 is not allowed: it must be >= 0"),
+    (dict(motility_noise=0.1, integrator="exact"), r"integrator='exact' with motility_noise"),
+    (dict(field={"kind": "vortex"}), r"field kind='vortex' is not allowed"),
+    (dict(start_box="big"), r"start_box='big' is not allowed"),
+    (dict(case="IV", gaits=[(1, 2, 3), (1, 3, 3)]), r"give one of them, not both"),
+]
+
+
+@pytest.mark.parametrize("kwargs, message", BAD, ids=[m for _, m in BAD])
+def test_bad_arguments(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        gym.make(ENV_ID, **kwargs)
+
+
+def test_bad_reset_options_and_actions():
+    env = gym.make(ENV_ID, case="IV")
+    with pytest.raises(ValueError, match=r"options\['tangent'\].*must be a unit vector"):
+        env.reset(seed=0, options={"tangent": [2, 0, 0], "normal": [0, 1, 0]})
+    with pytest.raises(ValueError, match="they must be orthogonal"):
+        env.reset(seed=0, options={"tangent": [1, 0, 0], "normal": [0.6, 0.8, 0]})
+    with pytest.raises(ValueError, match=r"reset options \['speed'\] are not allowed"):
+        env.reset(seed=0, options={"speed": 1})
+    with pytest.raises(ValueError, match=r"options\['gait'\]=5 is not allowed"):
+        env.reset(seed=0, options={"gait": 5})
+    planar = gym.make(ENV_ID, case="I")
+    with pytest.raises(ValueError, match="must lie in z = 0"):
+        planar.reset(seed=0, options={"tangent": [0, 0, 1], "normal": [1, 0, 0]})
+    env.reset(seed=0)
+    for bad in (2, -1, 0.5, "0", np.array([0, 1])):
+        with pytest.raises(ValueError, match=r"is not allowed: use an integer gait index in \[0, 2\)"):
+            env.step(bad)
+
+
+def test_gait_validation():
+    with pytest.raises(ValueError, match=r"Gait.kappa=-1.0 is not allowed: the curvature must be >= 0"):
+        Gait(1.0, -1.0, 0.0)
+    with pytest.raises(ValueError, match="the curvatures must differ"):
+        gym.make(ENV_ID, gaits=[(1.0, 5.0, 1.0), (2.0, 5.0, 2.0)])
+
+
+def test_atomic_write_leaves_no_partial_file(tmp_path):
+    target = tmp_path / "out.json"
+    write_json(target, {"a": 1})
+    with pytest.raises(RuntimeError):
+        with atomic_open(target) as fh:
+            fh.write('{"half": ')
+            raise RuntimeError("interrupted")
+    assert target.read_text().strip().startswith('{\n  "a": 1')
+    assert [p.name for p in tmp_path.iterdir()] == ["out.json"]
+    with pytest.raises(ValueError):
+        write_json(tmp_path / "nan.json", {"x": float("nan")})
+    assert not (tmp_path / "nan.json").exists()
