@@ -117,3 +117,20 @@ def test_bad_parameters_rejected():
         RobotParams(amplitude=0.4, b1=0.05)
     with pytest.raises(ValueError, match="junction_cutoff"):
         build_robot(RobotParams(junction_cutoff=0.01))
+
+
+def test_beam_calibration_fits_eq_a5():
+    """The fluid-free beam test is linear elastic: the Eq. A5 fit leaves residuals far below the
+    deflection, kappa_f does not depend on q, and a synthetic Eq. A5 curve is fitted exactly."""
+    from sdpd.calibrate import beam_deflection, fit_eq_a5, sperm_number
+
+    a = beam_deflection(q=0.1)
+    b = beam_deflection(q=0.05)
+    assert a["rms_residual"] < 0.01 * a["tip_deflection"]
+    assert b["kappa_f"] == pytest.approx(a["kappa_f"], rel=1e-3)
+    xp = np.linspace(0, 10, 24)
+    dz = 0.1 * xp**2 * (600 - 40 * xp + xp**2) / (24 * 7938.6)
+    k, err, rms = fit_eq_a5(xp, dz, 0.1, 10.0)
+    assert k == pytest.approx(7938.6, rel=1e-12) and err < 1e-6 and rms < 1e-15
+    assert sperm_number(10.0, 502.7, 0.6, 7938.6) == pytest.approx(4.41, abs=0.01)
+    assert sperm_number(10.0, 502.7, 1.2, 7938.6) == pytest.approx(5.25, abs=0.01)
