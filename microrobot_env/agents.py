@@ -187,6 +187,15 @@ def _mlp_argmax(x, params, layout, acts):  # pragma: no cover - compiled
     return best
 
 
+@njit(cache=True)
+def _mlp_argmax_batch(x, params, layout, acts):  # pragma: no cover - compiled
+    """Greedy actions (m,) of a batch of observations x (m, n_in)."""
+    out = np.empty(x.shape[0], dtype=np.int64)
+    for i in range(x.shape[0]):
+        out[i] = _mlp_argmax(x[i], params, layout, acts)
+    return out
+
+
 def _pack_mlp(q_net: nn.Module) -> tuple[NDArray, NDArray, NDArray] | None:
     """Flat float64 copy of an SB3 QNetwork's MLP for the numba forward pass, or None if the
     network is not a plain Sequential of Linear layers and tanh/relu/identity activations on a
@@ -255,8 +264,8 @@ class GreedyPolicy:
         obs = np.asarray(observation, dtype=np.float64)
         if obs.ndim == 1:
             return np.asarray(_mlp_argmax(obs, self._params, self._layout, self._acts)), None
-        actions = [_mlp_argmax(o, self._params, self._layout, self._acts) for o in obs]
-        return np.asarray(actions, dtype=np.int64), None
+        obs = np.ascontiguousarray(obs.reshape(-1, obs.shape[-1]))
+        return _mlp_argmax_batch(obs, self._params, self._layout, self._acts), None
 
 
 # --------------------------------------------------------------------------------------------------

@@ -1,0 +1,135 @@
+"""Test a trained model against the shortsighted strategy and the alternating pattern.
+
+    python -m experiments.test_model --run runs/caseIV_NT4_R1_seed0
+
+Every strategy swims from the same `n_tests` seeded random starts (paired tests,
+`microrobot_env.evaluation.evaluate`), in the environment the model was trained in (read from the
+run's `config.json`). Writes `runs/<run>/test_seed<seed>.json` (summary and per-test gains per
+strategy) and `.csv` (one row per test), and prints the comparison.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from experiments import _common
+
+STRATEGIES = ("drl", "shortsighted", "alternating")
+
+
+@dataclass
+class Args:
+    """Test a trained DoubleDQN model against the reference strategies on paired starts."""
+
+    run: str = "runs/caseIV_NT4_R1_seed0"
+    """run folder written by experiments.train (holds model.zip and config.json)"""
+    n_tests: int = 40
+    """number of paired random starts"""
+    seed: int = 1000
+    """seed of the test starts (the same for every strategy)"""
+    epsilon: float = 0.0
+    """decision randomness during the tests (DecisionNoise)"""
+    strategies: tuple[str, ...] = STRATEGIES
+    """strategies to compare: drl, shortsighted, alternating, random, constant:<gait>"""
+    record: bool = False
+    """also save per-decision trajectories (.npz per strategy)"""
+    t_life: float | None = None
+    """test lifespan (s); default: the training lifespan"""
+
+
+def load_model(run: Path):
+    from microrobot_env.agents import DoubleDQN
+
+    return DoubleDQN.load(run / "model.zip", device="cpu")
+
+
+def run_env_kwargs(run: Path, t_life: float | None = None) -> dict[str, Any]:
+    kw = json.loads((Path(run) / "config.json").read_text())["env_kwargs"]
+    if t_life is not None:
+        kw["t_life"] = t_life
+    return kw
+
+
+def compare(
+    run: Path | str,
+    n_tests: int = 40,
+    seed: int = 1000,
+    epsilon: float = 0.0,
+    strategies: tuple[str, ...] = STRATEGIES,
+    record: bool = False,
+    t_life: float | None = None,
+) -> dict[str, Any]:
+    """EvalResult per strategy on the same starts; 'drl' is the run's model (greedy)."""
+    from microrobot_env.evaluation import evaluate
+
+    run = Path(run)
+    env_kw = run_env_kwargs(run, t_life)
+    out = {}
+    for name in strategies:
+        policy: Any = load_model(run).greedy_policy() if name == "drl" else name
+        out[name] = evaluate(
+            policy, env_kw, n_tests=n_tests, seed=seed, epsilon=epsilon, record=record
+        )
+    return out
+
+
+def summarise(results: dict[str, Any]) -> dict[str, dict[str, float]]:
+    return {name: res.summary() for name, res in results.items()}
+
+
+def print_table(summary: dict[str, dict[str, float]], title: str = "") -> None:
+    if title:
+        print(title)
+    print(f"{'strategy':>14} {'mean gain':>10} {'s.e.':>8} {'median':>9} {'frac>0':>7}")
+    for name, s in summary.items():
+        print(
+            f"{name:>14} {s['mean']:10.3f} {s['sem']:8.3f} {s['median']:9.3f} "
+            f"{s['frac_positive']:7.2f}"
+        )
+
+
+def main(args: Args) -> dict[str, Any]:
+    run = Path(args.run)
+    if not (run / "model.zip").exists() and "drl" in args.strategies:
+        raise ValueError(f"run={args.run!r}: no model.zip there (train it with experiments.train)")
+    results = compare(
+        run, args.n_tests, args.seed, args.epsilon, tuple(args.strategies), args.record, args.t_life
+    )
+    summary = summarise(results)
+    stem = run / f"test_seed{args.seed}"
+    _common.write_json(
+        stem.with_suffix(".json"),
+        {
+            "run": str(run),
+            "n_tests": args.n_tests,
+            "seed": args.seed,
+            "epsilon": args.epsilon,
+            "env_kwargs": run_env_kwargs(run, args.t_life),
+            "summary": summary,
+            "gains": {k: r.gains for k, r in results.items()},
+            "seeds": results[args.strategies[0]].seeds,
+            "command": _common.command_line(),
+        },
+    )
+    rows = []
+    for i in range(args.n_tests):
+        row: dict[str, Any] = {"test": i, "reset_seed": results[args.strategies[0]].seeds[i]}
+        for k, r in results.items():
+            row[f"gain_{k}"] = float(r.gains[i])
+        rows.append(row)
+    _common.write_csv(stem.with_suffix(".csv"), rows)
+    if args.record:
+        for k, r in results.items():
+            r.save(stem.parent / f"{stem.name}_{k.replace(':', '_')}.npz")
+    print_table(summary, f"{run.name}: {args.n_tests} paired tests, seed {args.seed}")
+    _ = np
+    return summary
+
+
+if __name__ == "__main__":
+    main(_common.parse_args(Args))
