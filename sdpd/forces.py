@@ -1,0 +1,349 @@
+"""SDPD pair forces (paper Eqs. A1-A2), densities and the equation of state.
+
+Two passes over the neighbour list, each a `prange` loop over particles that writes only into
+particle i (race-free, and the result does not depend on the number of threads):
+
+1. `density_pressure`: number density d_i = sum_j W_ij (self term included), the pressure
+   P_i = P_0 (d_i / d_0)^nu - P_b, the factor P_i / d_i^2, and a compact per-step list of the
+   neighbours closer than r_c (the Verlet list holds r_c + skin).
+2. `pair_forces`: for every neighbour j of i, with r_ij = r_i - r_j, e_ij = r_ij / r_ij,
+   v_ij = v_i - v_j and F_ij = -W'(r_ij) / r_ij (sdpd.kernel), the four forces of Eq. A1,
+
+       F^C_ij = (P_i / d_i^2 + P_j / d_j^2) F_ij r_ij
+       F^D_ij = -gamma_ij [v_ij + (e_ij . v_ij) e_ij]
+       F^R_ij = -gamma_ij (r_ij / 2) x (psi_i + psi_j)
+       F~_ij  = sigma_ij (dW^S_ij + tr[dW_ij] / 3 1) . e_ij / dt,
+
+   gamma_ij = (20 eta / 7) F_ij / (d_i d_j), sigma_ij = 2 sqrt(k_B T gamma_ij) (Eq. A2), summed
+   into the force on i, and the torque T_i = -1/2 sum_j r_ij x F_ij. The minus sign (SPEC 8.2,
+   not the paper's printed plus) makes orbital plus spin angular momentum a conserved quantity:
+   sum_i r_i x F_i = sum_{i<j} r_ij x F_ij is cancelled exactly by sum_i T_i.
+
+Each pair is evaluated twice, once from each side, with every term negated exactly (IEEE negation
+commutes with rounding), so F_ji = -F_ij to the last bit and momentum is conserved to round-off.
+
+Random force. dW^S + tr[dW]/3 1 is the symmetric part of a 3 x 3 matrix of independent Wiener
+increments of variance dt: a symmetric matrix S sqrt(dt) with unit-variance diagonal and
+variance-1/2 off-diagonal entries, so F~_ij = 2 sqrt(k_B T gamma_ij / dt) S_ij e_ij. Its
+covariance, 2 k_B T gamma_ij (1 + e e) / dt, matches the dissipative matrix gamma_ij (1 + e e)
+(fluctuation-dissipation). S_ij is drawn from a counter-based generator: splitmix64 of a key
+made of (seed, step) and the unordered pair (min(i, j), max(i, j)), so (i, j) and (j, i) see the
+same matrix, and runs are reproducible for any loop order or thread count. The entries are
+uniform with the right variance (as in DPD, Groot & Warren 1997): a weakly first-order Wiener
+increment, cheaper than Gaussian numbers. With k_B T = 0 the noise is skipped entirely.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+from numpy.typing import NDArray
+
+from .cells import NeighbourList, _min_image, min_image_arrays
+from .kernel import f_quintic, w0_quintic, w_quintic
+from .params import FluidParams
+
+__all__ = [
+    "ForceBuffers",
+    "compute",
+    "density_pressure",
+    "pair_forces",
+    "step_key",
+    "pair_noise_matrix",
+    "splitmix64",
+]
+
+_MASK64 = (1 << 64) - 1
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_M1 = np.uint64(0xBF58476D1CE4E5B9)
+_M2 = np.uint64(0x94D049BB133111EB)
+_S30 = np.uint64(30)
+_S27 = np.uint64(27)
+_S31 = np.uint64(31)
+_S32 = np.uint64(32)
+_S21 = np.uint64(21)
+_S42 = np.uint64(42)
+_LOW21 = np.uint64((1 << 21) - 1)
+_INV21 = 1.0 / (1 << 21)
+_SQRT12 = math.sqrt(12.0)
+_SQRT6 = math.sqrt(6.0)  # sqrt(12) * sqrt(1/2): off-diagonal entries have variance 1/2
+
+
+def splitmix64(x: int) -> int:
+    """splitmix64 finaliser of a Python int (64-bit wrap), for keys computed outside numba."""
+    z = (x + 0x9E3779B97F4A7C15) & _MASK64
+    z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _MASK64
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _MASK64
+    return z ^ (z >> 31)
+
+
+def step_key(seed: int, step: int) -> np.uint64:
+    """64-bit key of the random pair forces at `step` of a run seeded with `seed`."""
+    return np.uint64(splitmix64(splitmix64(seed & _MASK64) ^ (step & _MASK64)))
+
+
+@njit(cache=True, inline="always")
+def _mix(z: np.uint64) -> np.uint64:
+    z = z + _GOLDEN
+    z = (z ^ (z >> _S30)) * _M1
+    z = (z ^ (z >> _S27)) * _M2
+    return z ^ (z >> _S31)
+
+
+@njit(cache=True, inline="always")
+def _u21(z: np.uint64) -> float:
+    """A 21-bit chunk of z as a zero-mean, unit-variance uniform number."""
+    return ((np.float64(np.int64(z & _LOW21)) + 0.5) * _INV21 - 0.5) * _SQRT12
+
+
+@njit(cache=True, inline="always")
+def _noise(key: np.uint64, i: int, j: int) -> tuple[float, float, float, float, float, float]:
+    """Symmetric noise matrix (Sxx, Syy, Szz, Sxy, Sxz, Syz) of the unordered pair {i, j}."""
+    lo = i if i < j else j
+    hi = j if i < j else i
+    z1 = _mix(key ^ ((np.uint64(lo) << _S32) | np.uint64(hi)))
+    z2 = _mix(z1)
+    sxx = _u21(z1)
+    syy = _u21(z1 >> _S21)
+    szz = _u21(z1 >> _S42)
+    c = _SQRT6 / _SQRT12
+    sxy = _u21(z2) * c
+    sxz = _u21(z2 >> _S21) * c
+    syz = _u21(z2 >> _S42) * c
+    return sxx, syy, szz, sxy, sxz, syz
+
+
+@njit(cache=True)
+def _noise_matrices(key: np.uint64, ii: NDArray[np.int64], jj: NDArray[np.int64]) -> NDArray[np.float64]:
+    out = np.empty((ii.shape[0], 3, 3))
+    for k in range(ii.shape[0]):
+        sxx, syy, szz, sxy, sxz, syz = _noise(key, ii[k], jj[k])
+        out[k, 0, 0] = sxx
+        out[k, 1, 1] = syy
+        out[k, 2, 2] = szz
+        out[k, 0, 1] = out[k, 1, 0] = sxy
+        out[k, 0, 2] = out[k, 2, 0] = sxz
+        out[k, 1, 2] = out[k, 2, 1] = syz
+    return out
+
+
+def pair_noise_matrix(
+    seed: int, step: int, i: NDArray[np.int64], j: NDArray[np.int64]
+) -> NDArray[np.float64]:
+    """The symmetric random matrices S_ij (k, 3, 3) the force loop uses for pairs (i[k], j[k])."""
+    return _noise_matrices(
+        step_key(seed, step), np.asarray(i, dtype=np.int64), np.asarray(j, dtype=np.int64)
+    )
+
+
+@njit(cache=True, parallel=True)
+def density_pressure(
+    pos: NDArray[np.float64],
+    start: NDArray[np.int64],
+    index: NDArray[np.int64],
+    L: NDArray[np.float64],
+    half: NDArray[np.float64],
+    rc2: float,
+    inv_h: float,
+    w0: float,
+    d0: float,
+    p0: float,
+    pb: float,
+    nu: float,
+    dens: NDArray[np.float64],
+    aP: NDArray[np.float64],
+    ccount: NDArray[np.int64],
+    cindex: NDArray[np.int32],
+) -> None:
+    """d_i = W(0) + sum_j W_ij; P_i = P_0 (d_i/d_0)^nu - P_b; aP_i = P_i / d_i^2 (Eq. A1, EoS).
+
+    pos (n, 3); start (n + 1,), index (m,): Verlet list; L, half (3,): minimum image. Writes
+    dens (n,), aP (n,), and the neighbours within r_c: cindex[start[i] : start[i] + ccount[i]].
+    """
+    n = pos.shape[0]
+    wself = w_quintic(0.0, inv_h, w0)
+    for i in prange(n):
+        xi = pos[i, 0]
+        yi = pos[i, 1]
+        zi = pos[i, 2]
+        s = wself
+        c = start[i]
+        for k in range(start[i], start[i + 1]):
+            j = index[k]
+            dx = _min_image(xi - pos[j, 0], L[0], half[0])
+            dy = _min_image(yi - pos[j, 1], L[1], half[1])
+            dz = _min_image(zi - pos[j, 2], L[2], half[2])
+            r2 = dx * dx + dy * dy + dz * dz
+            if r2 < rc2:
+                s += w_quintic(math.sqrt(r2), inv_h, w0)
+                cindex[c] = j
+                c += 1
+        ccount[i] = c - start[i]
+        dens[i] = s
+        p = p0 * (s / d0) ** nu - pb
+        aP[i] = p / (s * s)
+
+
+@njit(cache=True, parallel=True)
+def pair_forces(
+    pos: NDArray[np.float64],
+    vel: NDArray[np.float64],
+    spin: NDArray[np.float64],
+    dens: NDArray[np.float64],
+    aP: NDArray[np.float64],
+    start: NDArray[np.int64],
+    ccount: NDArray[np.int64],
+    cindex: NDArray[np.int32],
+    L: NDArray[np.float64],
+    half: NDArray[np.float64],
+    inv_h: float,
+    w0: float,
+    cgamma: float,
+    cnoise: float,
+    key: np.uint64,
+    force: NDArray[np.float64],
+    torque: NDArray[np.float64],
+) -> None:
+    """Force F_i = sum_j F_ij (Eq. A1) and torque T_i = -1/2 sum_j r_ij x F_ij (Eq. A3 with the
+    sign of SPEC 8.2) of every particle, (n, 3) each, written into force and torque.
+
+    cgamma = 20 eta / 7 (Eq. A2); cnoise = 2 sqrt(k_B T / dt), 0 for no noise; key: step key of
+    the counter-based random numbers. The neighbours of i are cindex[start[i]:start[i]+ccount[i]].
+    """
+    n = pos.shape[0]
+    noise = cnoise > 0.0
+    for i in prange(n):
+        xi = pos[i, 0]
+        yi = pos[i, 1]
+        zi = pos[i, 2]
+        vxi = vel[i, 0]
+        vyi = vel[i, 1]
+        vzi = vel[i, 2]
+        wxi = spin[i, 0]
+        wyi = spin[i, 1]
+        wzi = spin[i, 2]
+        di = dens[i]
+        ai = aP[i]
+        fx = 0.0
+        fy = 0.0
+        fz = 0.0
+        tx = 0.0
+        ty = 0.0
+        tz = 0.0
+        for k in range(start[i], start[i] + ccount[i]):
+            j = cindex[k]
+            dx = _min_image(xi - pos[j, 0], L[0], half[0])
+            dy = _min_image(yi - pos[j, 1], L[1], half[1])
+            dz = _min_image(zi - pos[j, 2], L[2], half[2])
+            r = math.sqrt(dx * dx + dy * dy + dz * dz)
+            if r == 0.0:
+                continue  # coincident particles: no direction, no force
+            fk = f_quintic(r, inv_h, w0)
+            inv_r = 1.0 / r
+            ex = dx * inv_r
+            ey = dy * inv_r
+            ez = dz * inv_r
+            # Eq. A1, conservative: (P_i/d_i^2 + P_j/d_j^2) F_ij r_ij
+            fc = (ai + aP[j]) * fk
+            # Eq. A2, gamma_ij = (20 eta / 7) F_ij / (d_i d_j)
+            g = cgamma * fk / (di * dens[j])
+            vx = vxi - vel[j, 0]
+            vy = vyi - vel[j, 1]
+            vz = vzi - vel[j, 2]
+            ev = ex * vx + ey * vy + ez * vz
+            # Eq. A1, rotational: r_ij x (psi_i + psi_j)
+            wx = wxi + spin[j, 0]
+            wy = wyi + spin[j, 1]
+            wz = wzi + spin[j, 2]
+            cx = dy * wz - dz * wy
+            cy = dz * wx - dx * wz
+            cz = dx * wy - dy * wx
+            hg = 0.5 * g
+            # conservative + dissipative (translational) + dissipative (rotational)
+            px = fc * dx - g * (vx + ev * ex) - hg * cx
+            py = fc * dy - g * (vy + ev * ey) - hg * cy
+            pz = fc * dz - g * (vz + ev * ez) - hg * cz
+            if noise:
+                # Eq. A1, random: 2 sqrt(k_B T gamma_ij / dt) S_ij . e_ij
+                sxx, syy, szz, sxy, sxz, syz = _noise(key, i, j)
+                sg = cnoise * math.sqrt(g)
+                px += sg * (sxx * ex + sxy * ey + sxz * ez)
+                py += sg * (sxy * ex + syy * ey + syz * ez)
+                pz += sg * (sxz * ex + syz * ey + szz * ez)
+            fx += px
+            fy += py
+            fz += pz
+            # r_ij x F_ij, for T_i = -1/2 sum_j r_ij x F_ij (SPEC 8.2)
+            tx += dy * pz - dz * py
+            ty += dz * px - dx * pz
+            tz += dx * py - dy * px
+        force[i, 0] = fx
+        force[i, 1] = fy
+        force[i, 2] = fz
+        torque[i, 0] = -0.5 * tx
+        torque[i, 1] = -0.5 * ty
+        torque[i, 2] = -0.5 * tz
+
+
+class ForceBuffers:
+    """Scratch arrays of one force evaluation (pressure factors, compact neighbour list)."""
+
+    def __init__(self, n: int, m: int) -> None:
+        self.aP = np.empty(n)
+        self.ccount = np.empty(n, dtype=np.int64)
+        self.cindex = np.empty(max(m, 1), dtype=np.int32)
+
+    def fits(self, n: int, m: int) -> bool:
+        return self.aP.shape[0] == n and self.cindex.shape[0] >= m
+
+
+def compute(
+    pos: NDArray[np.float64],
+    vel: NDArray[np.float64],
+    spin: NDArray[np.float64],
+    box: NDArray[np.float64],
+    periodic: NDArray[np.bool_],
+    nlist: NeighbourList,
+    params: FluidParams,
+    *,
+    seed: int = 0,
+    step: int = 0,
+    force: NDArray[np.float64] | None = None,
+    torque: NDArray[np.float64] | None = None,
+    density: NDArray[np.float64] | None = None,
+    buffers: ForceBuffers | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """Densities, pair forces and torques of all particles: returns (force, torque, density).
+
+    pos, vel, spin: (n, 3); nlist: a list with cutoff >= params.rc built for positions within
+    (cutoff - rc) / 2 of these. Outputs are written into the given arrays when passed. The random
+    force uses (seed, step); with params.kbt == 0 it is off.
+    """
+    n = pos.shape[0]
+    if nlist.cutoff < params.rc or nlist.start.shape[0] != n + 1:
+        raise ValueError(
+            f"nlist must cover cutoff >= rc={params.rc} for {n} particles, got cutoff "
+            f"{nlist.cutoff} for {nlist.start.shape[0] - 1}"
+        )
+    force = np.empty((n, 3)) if force is None else force
+    torque = np.empty((n, 3)) if torque is None else torque
+    density = np.empty(n) if density is None else density
+    m = nlist.index.shape[0]
+    if buffers is None or not buffers.fits(n, m):
+        buffers = ForceBuffers(n, m)
+    L, half = min_image_arrays(box, periodic)
+    h = params.h
+    w0 = w0_quintic(h, 3)
+    density_pressure(
+        pos, nlist.start, nlist.index, L, half, params.rc**2, 1.0 / h, w0,
+        params.d0, params.p0, params.pb, params.nu, density, buffers.aP, buffers.ccount,
+        buffers.cindex,
+    )  # fmt: skip
+    cnoise = 2.0 * math.sqrt(params.kbt / params.dt) if params.kbt > 0 else 0.0
+    pair_forces(
+        pos, vel, spin, density, buffers.aP, nlist.start, buffers.ccount, buffers.cindex, L,
+        half, 1.0 / h, w0, params.gamma_prefactor, cnoise, step_key(seed, step), force, torque,
+    )  # fmt: skip
+    return force, torque, density

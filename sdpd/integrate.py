@@ -1,0 +1,227 @@
+"""Velocity-Verlet integration of SDPD (paper Eq. A3), with room for extra (bonded) forces.
+
+One step of `VelocityVerlet.step(state)` reads as its half-steps:
+
+    kick   v += dt/2 F / m,  psi += dt/2 T / I      (forces of the previous step)
+    drift  r += dt v                                 (fluid and body particles; walls stay)
+    (constraints, e.g. reflecting walls)
+    forces F, T = SDPD pair forces at the new positions (and the half-step velocities)
+           + every extra force: f.compute(pos, t, F) adds into F
+    kick   v += dt/2 F / m,  psi += dt/2 T / I
+
+Pair forces that depend on velocity see the half-step velocity (DPD velocity Verlet with
+lambda = 1/2). Wall particles (ptype WALL) are frozen: never kicked or drifted, but their
+(prescribed) velocity enters the dissipative forces and their forces are computed (for wall
+stresses).
+
+Extra forces. Anything with a method `compute(pos, t, forces_out) -> None` can be passed in
+`extra_forces`: pos is the (n, 3) array of unwrapped positions after the drift, t the time of the
+new positions, and forces_out the (n, 3) total force array, already holding the pair forces, to
+which the object *adds* its forces (e.g. the microrobot's springs, a body force). They are called
+at every force evaluation, so they are integrated together with the fluid. Forces added to wall
+particles are ignored by the integrator.
+
+Constraints are objects with `apply(state) -> None`, called right after the drift
+(`ReflectingWalls` is one).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from numba import njit, prange
+from numpy.typing import NDArray
+
+from . import cells, forces
+from .params import FluidParams, NeighbourParams
+from .state import FLUID, WALL, ParticleState
+
+__all__ = ["ExtraForce", "Constraint", "ReflectingWalls", "VelocityVerlet"]
+
+
+@runtime_checkable
+class ExtraForce(Protocol):
+    """A force added to the pair forces at every evaluation (bonded springs, body forces)."""
+
+    def compute(self, pos: NDArray[np.float64], t: float, forces_out: NDArray[np.float64]) -> None:
+        """Add forces at unwrapped positions pos (n, 3), time t, into forces_out (n, 3)."""
+        ...
+
+
+@runtime_checkable
+class Constraint(Protocol):
+    """A correction applied to the state right after each drift."""
+
+    def apply(self, state: ParticleState) -> None:
+        """Modify state.pos / state.vel in place."""
+        ...
+
+
+@njit(cache=True, parallel=True)
+def _kick(
+    vel: NDArray[np.float64],
+    spin: NDArray[np.float64],
+    force: NDArray[np.float64],
+    torque: NDArray[np.float64],
+    inv_m: NDArray[np.float64],
+    inv_i: NDArray[np.float64],
+    half_dt: float,
+) -> None:
+    """v += half_dt F / m, psi += half_dt T / I (inv_m = inv_i = 0 for frozen particles)."""
+    for i in prange(vel.shape[0]):
+        a = half_dt * inv_m[i]
+        b = half_dt * inv_i[i]
+        for c in range(3):
+            vel[i, c] += a * force[i, c]
+            spin[i, c] += b * torque[i, c]
+
+
+@njit(cache=True, parallel=True)
+def _drift(pos: NDArray[np.float64], vel: NDArray[np.float64], mobile: NDArray[np.bool_], dt: float) -> None:
+    """r += dt v for mobile particles."""
+    for i in prange(pos.shape[0]):
+        if mobile[i]:
+            for c in range(3):
+                pos[i, c] += dt * vel[i, c]
+
+
+@dataclass(frozen=True)
+class ReflectingWalls:
+    """Bounce-back planes at coordinate `lo` and `hi` along `axis` for fluid particles.
+
+    A fluid particle that crossed a plane is mirrored back and its velocity relative to the wall
+    reversed (v -> 2 u_wall - v), which keeps it out of the frozen wall and favours no-slip.
+    vel_lo, vel_hi: the wall velocities (3,) (Couette flow).
+    """
+
+    axis: int
+    lo: float
+    hi: float
+    vel_lo: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    vel_hi: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        if self.axis not in (0, 1, 2):
+            raise ValueError(f"axis must be 0, 1 or 2, got {self.axis!r}")
+        if not self.hi > self.lo:
+            raise ValueError(f"hi must be > lo, got lo={self.lo!r}, hi={self.hi!r}")
+
+    def apply(self, state: ParticleState) -> None:
+        _reflect(
+            state.pos, state.vel, state.ptype, self.axis, self.lo, self.hi,
+            np.asarray(self.vel_lo, dtype=np.float64), np.asarray(self.vel_hi, dtype=np.float64),
+        )  # fmt: skip
+
+
+@njit(cache=True)
+def _reflect(pos, vel, ptype, axis, lo, hi, ulo, uhi):  # type: ignore[no-untyped-def]
+    for i in range(pos.shape[0]):
+        if ptype[i] != FLUID:
+            continue
+        x = pos[i, axis]
+        if x < lo:
+            pos[i, axis] = 2.0 * lo - x
+            for c in range(3):
+                vel[i, c] = 2.0 * ulo[c] - vel[i, c]
+        elif x > hi:
+            pos[i, axis] = 2.0 * hi - x
+            for c in range(3):
+                vel[i, c] = 2.0 * uhi[c] - vel[i, c]
+
+
+class VelocityVerlet:
+    """The SDPD integrator: neighbour list, pair forces, extra forces and the Verlet step.
+
+    params: the fluid; seed: seeds the random pair forces (with the step number);
+    extra_forces: objects with compute(pos, t, forces_out) (module docstring);
+    constraints: objects with apply(state), called after each drift;
+    neighbour: Verlet-list skin. The integrator keeps the neighbour list between steps and
+    rebuilds it when a particle moved more than skin / 2.
+    """
+
+    def __init__(
+        self,
+        params: FluidParams,
+        *,
+        seed: int = 0,
+        extra_forces: Sequence[ExtraForce] = (),
+        constraints: Sequence[Constraint] = (),
+        neighbour: NeighbourParams | None = None,
+    ) -> None:
+        if not isinstance(params, FluidParams):
+            raise ValueError(f"params must be a FluidParams, got {type(params).__name__}")
+        if not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ValueError(f"seed must be an int >= 0, got {seed!r}")
+        for f in extra_forces:
+            if not callable(getattr(f, "compute", None)):
+                raise ValueError(f"extra force {f!r} has no compute(pos, t, forces_out) method")
+        for c in constraints:
+            if not callable(getattr(c, "apply", None)):
+                raise ValueError(f"constraint {c!r} has no apply(state) method")
+        self.params = params
+        self.seed = int(seed)
+        self.extra_forces = list(extra_forces)
+        self.constraints = list(constraints)
+        self.neighbour = neighbour or NeighbourParams()
+        self.nlist: cells.NeighbourList | None = None
+        self.n_rebuilds = 0
+        self._buffers: forces.ForceBuffers | None = None
+        self._cache_key: tuple[int, int] | None = None
+        self._inv_m = np.empty(0)
+        self._inv_i = np.empty(0)
+        self._mobile = np.empty(0, dtype=np.bool_)
+
+    def _prepare(self, state: ParticleState) -> None:
+        key = (id(state.ptype), state.n)
+        if key != self._cache_key:
+            mobile = state.ptype != WALL
+            self._mobile = mobile
+            self._inv_m = np.where(mobile, 1.0 / np.where(mobile, state.mass, 1.0), 0.0)
+            self._inv_i = np.where(mobile, 1.0 / np.where(mobile, state.inertia, 1.0), 0.0)
+            self._cache_key = key
+            self.nlist = None
+
+    def neighbours(self, state: ParticleState) -> cells.NeighbourList:
+        """The current Verlet list (rebuilt if needed) for state.pos."""
+        self._prepare(state)
+        if cells.needs_rebuild(self.nlist, state.pos, self.neighbour.skin):
+            self.nlist = cells.build(
+                state.pos, state.box, state.periodic, self.params.rc + self.neighbour.skin
+            )
+            self.n_rebuilds += 1
+        assert self.nlist is not None
+        return self.nlist
+
+    def compute_forces(self, state: ParticleState) -> None:
+        """Pair forces, torques and densities at the current state, plus extra forces, into
+        state.force / state.torque / state.density. The random force uses key (seed, state.step)."""
+        nl = self.neighbours(state)
+        m = nl.index.shape[0]
+        if self._buffers is None or not self._buffers.fits(state.n, m):
+            self._buffers = forces.ForceBuffers(state.n, int(1.2 * m) + 16)
+        forces.compute(
+            state.pos, state.vel, state.spin, state.box, state.periodic, nl, self.params,
+            seed=self.seed, step=state.step, force=state.force, torque=state.torque,
+            density=state.density, buffers=self._buffers,
+        )  # fmt: skip
+        for f in self.extra_forces:
+            f.compute(state.pos, state.time, state.force)
+        state.forces_valid = True
+
+    def step(self, state: ParticleState) -> None:
+        """Advance state by one time step dt in place (Eq. A3, velocity Verlet)."""
+        self._prepare(state)
+        if not state.forces_valid:
+            self.compute_forces(state)
+        half = 0.5 * self.params.dt
+        _kick(state.vel, state.spin, state.force, state.torque, self._inv_m, self._inv_i, half)
+        _drift(state.pos, state.vel, self._mobile, self.params.dt)
+        state.step += 1
+        state.time = state.step * self.params.dt
+        for c in self.constraints:
+            c.apply(state)
+        self.compute_forces(state)
+        _kick(state.vel, state.spin, state.force, state.torque, self._inv_m, self._inv_i, half)
