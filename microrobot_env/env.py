@@ -104,8 +104,9 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
         s = self._state
         if s is None:
             raise RuntimeError("step() called before reset()")
-        a = _as_action(action, self.config.n_gaits)
         cfg = self.config
+        a = action if type(action) is int and 0 <= action < cfg.n_gaits else _as_action(
+            action, cfg.n_gaits)
         noise, err = step_noise(self.np_random, cfg)
         kin.decision_step(
             s.frame, self._gaits, a, cfg.dt, cfg.n_substeps, self._exact, noise,

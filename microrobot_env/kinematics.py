@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import numba
 from numba import njit, prange
 from numpy.typing import NDArray
 
@@ -35,22 +36,28 @@ NORM_KBAR, NORM_KC, NORM_KRANGE, NORM_R1, NORM_CBOUND = 0, 1, 2, 3, 4
 
 
 @njit(cache=True)
-def rotate_frame(frame: NDArray[np.float64], wx: float, wy: float, wz: float) -> None:
-    """Rotate rows 1-3 (``t, n, b``) of ``frame`` (4, 3) by the rotation vector ``w`` (Rodrigues).
+def rotate_frame_axis(
+    frame: NDArray[np.float64], kx: float, ky: float, kz: float, c: float, s: float
+) -> None:
+    """Rotate rows 1-3 (``t, n, b``) of ``frame`` (4, 3) about the unit axis ``k`` (Rodrigues).
 
-    ``x' = x cos(th) + (k x x) sin(th) + k (k . x)(1 - cos(th))`` with ``th = |w|``, ``k = w / th``.
+    ``x' = x cos(th) + (k x x) sin(th) + k (k . x)(1 - cos(th))`` with ``c, s = cos, sin(th)``.
     """
-    th = math.sqrt(wx * wx + wy * wy + wz * wz)
-    if th == 0.0:
-        return
-    kx, ky, kz = wx / th, wy / th, wz / th
-    c, s = math.cos(th), math.sin(th)
     for row in range(1, 4):
         x, y, z = frame[row, 0], frame[row, 1], frame[row, 2]
         kd = (kx * x + ky * y + kz * z) * (1.0 - c)
         frame[row, 0] = x * c + (ky * z - kz * y) * s + kx * kd
         frame[row, 1] = y * c + (kz * x - kx * z) * s + ky * kd
         frame[row, 2] = z * c + (kx * y - ky * x) * s + kz * kd
+
+
+@njit(cache=True)
+def rotate_frame(frame: NDArray[np.float64], wx: float, wy: float, wz: float) -> None:
+    """Rotate rows 1-3 of ``frame`` (4, 3) by the rotation vector ``w``: angle ``|w|``."""
+    th = math.sqrt(wx * wx + wy * wy + wz * wz)
+    if th == 0.0:
+        return
+    rotate_frame_axis(frame, wx / th, wy / th, wz / th, math.cos(th), math.sin(th))
 
 
 @njit(cache=True)
@@ -76,21 +83,27 @@ def euler_substeps(
     noisy = noise.shape[0] > 0
     sq = math.sqrt(dt)
     rec = traj.shape[0]
+    # Without noise the angle |Omega| dt is the same every substep: one cos/sin per interval.
+    wnorm = math.sqrt(kappa * kappa + tau * tau)
+    c0, s0 = math.cos(v * wnorm * dt), math.sin(v * wnorm * dt)
     for s in range(n_sub):
         tx, ty, tz = frame[1, 0], frame[1, 1], frame[1, 2]
+        bx, by, bz = frame[3, 0], frame[3, 1], frame[3, 2]
         frame[0, 0] += v * dt * tx
         frame[0, 1] += v * dt * ty
         frame[0, 2] += v * dt * tz
-        at = tau * dt
-        ab = kappa * dt
         if noisy:  # Euler-Maruyama increment of the curvature and torsion noise
-            at += sigma_tau * noise[s, 1] * sq
-            ab += sigma_kappa * noise[s, 0] * sq
-        # rotation vector Omega dt = v (tau t + kappa b) dt  (Eq. 4)
-        wx = v * (at * tx + ab * frame[3, 0])
-        wy = v * (at * ty + ab * frame[3, 1])
-        wz = v * (at * tz + ab * frame[3, 2])
-        rotate_frame(frame, wx, wy, wz)
+            at = tau * dt + sigma_tau * noise[s, 1] * sq
+            ab = kappa * dt + sigma_kappa * noise[s, 0] * sq
+            # rotation vector v (tau t + kappa b) dt + noise  (Eq. 4)
+            rotate_frame(frame, v * (at * tx + ab * bx), v * (at * ty + ab * by),
+                         v * (at * tz + ab * bz))
+        elif wnorm > 0.0:
+            # axis Omega / |Omega| along tau t + kappa b (Eq. 4), normalised explicitly so that
+            # round-off in the frame cannot feed back into a non-unit axis
+            kx, ky, kz = tau * tx + kappa * bx, tau * ty + kappa * by, tau * tz + kappa * bz
+            kn = math.sqrt(kx * kx + ky * ky + kz * kz)
+            rotate_frame_axis(frame, kx / kn, ky / kn, kz / kn, c0, s0)
         if rec > 0 and (s + 1) % stride == 0:
             k = (s + 1) // stride - 1
             if k < rec:

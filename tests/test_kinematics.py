@@ -101,12 +101,13 @@ def test_frame_stays_orthonormal_over_a_million_substeps():
     rng = np.random.default_rng(3)
     q, _ = np.linalg.qr(rng.standard_normal((3, 3)))
     frame = start(q[0], q[1])
-    noise = rng.standard_normal((1_000_000, 2))
-    traj = np.zeros((0, 3))
-    kin.euler_substeps(frame, 2.1, 5.5, 7.7, 0.002, 1_000_000, noise, 0.4, 0.4, traj, 1)
-    frame_tnb = frame[1:]
-    assert np.abs(frame_tnb @ frame_tnb.T - np.eye(3)).max() < 1e-10
-    assert np.allclose(np.cross(frame[1], frame[2]), frame[3], atol=1e-10)
+    for noise in (np.zeros((0, 2)), rng.standard_normal((1_000_000, 2))):
+        f = frame.copy()
+        kin.euler_substeps(f, 2.1, 5.5, 7.7, 0.002, 1_000_000, noise, 0.4, 0.4,
+                           np.zeros((0, 3)), 1)
+        tnb = f[1:]
+        assert np.abs(tnb @ tnb.T - np.eye(3)).max() < 1e-10
+        assert np.allclose(np.cross(f[1], f[2]), f[3], atol=1e-10)
 
 
 def test_motility_noise_enters_as_euler_maruyama_increment():
