@@ -213,3 +213,269 @@ def moving_average(x: Sequence[float], window: int) -> np.ndarray:
         lo = max(0, i + 1 - window)
         out[i] = (c[i + 1] - c[lo]) / (i + 1 - lo)
     return out
+
+
+# ---- runs shared by the figure scripts ----------------------------------------------------------
+STRATEGY_STYLE = {
+    "drl": dict(color="C3", label="DRL", ls="-"),
+    "shortsighted": dict(color="C0", label="shortsighted", ls="-."),
+    "alternating": dict(color="C2", label="alternating", ls="--"),
+}
+
+
+def ensure_run(
+    runs_dir: str | Path,
+    case: str,
+    n_memory: int,
+    reward: str,
+    seed: int,
+    smoke: bool = False,
+    train_missing: bool = True,
+    **overrides: Any,
+) -> Path:
+    """Folder of the training run with these settings; train (or resume) it if it is missing."""
+    from experiments import train
+
+    args = train.Args(
+        runs_dir=str(runs_dir),
+        case=case,
+        n_memory=n_memory,
+        reward=reward,
+        seed=seed,
+        smoke=smoke,
+        progress=False,
+        **overrides,
+    )
+    args = train.resolve(args)
+    run = Path(runs_dir) / args.name
+    if (run / "model.zip").exists():
+        return run
+    if not train_missing:
+        raise FileNotFoundError(
+            f"{run}/model.zip missing: train it with "
+            f"python -m experiments.train --case {case} --n-memory {n_memory}"
+            f" --reward {reward} --seed {seed}"
+        )
+    resume = (run / "checkpoints").exists()
+    return train.main(dataclasses.replace(args, resume=resume))
+
+
+def learning_summary(run: Path, window: int = 100) -> dict[str, float]:
+    """Mean return and gain over the first and the last `window` episodes of a run."""
+    rows = read_csv(Path(run) / "episodes.csv")
+    ret = np.array([float(r["episode_return"]) for r in rows])
+    gain = np.array([float(r["gain"]) for r in rows])
+    w = min(window, len(rows))
+    return {
+        "episodes": len(rows),
+        "return_first": float(ret[:w].mean()),
+        "return_last": float(ret[-w:].mean()),
+        "gain_first": float(gain[:w].mean()),
+        "gain_last": float(gain[-w:].mean()),
+    }
+
+
+def test_table_rows(tag: dict[str, Any], results: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """One row per strategy: tag columns + mean, sem, median, frac_positive."""
+    rows = []
+    for name, res in results.items():
+        s = res.summary()
+        rows.append(
+            {
+                **tag,
+                "strategy": name,
+                "n_tests": s["n_tests"],
+                "mean": s["mean"],
+                "sem": s["sem"],
+                "median": s["median"],
+                "frac_positive": s["frac_positive"],
+            }
+        )
+    return rows
+
+
+def pooled(rows_gains: Mapping[tuple, Sequence[float]]) -> dict[tuple, dict[str, float]]:
+    """Mean, s.e., fraction > 0 of gains pooled over seeds, per key."""
+    out = {}
+    for key, gains in rows_gains.items():
+        g = np.asarray(gains, dtype=float)
+        m, s = mean_sem(g)
+        out[key] = {"n": int(g.size), "mean": m, "sem": s, "frac_positive": float(np.mean(g > 0))}
+    return out
+
+
+def copy_results(src: Path, results_dir: str | Path, names: Sequence[str]) -> None:
+    """Copy small tables from a figure's run folder into the committed results folder."""
+    if not results_dir:
+        return
+    dst = Path(results_dir) / src.name
+    dst.mkdir(parents=True, exist_ok=True)
+    for name in names:
+        atomic_write_bytes(dst / name, (src / name).read_bytes())
+
+
+def setup_matplotlib():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    plt.rcParams.update(
+        {
+            "figure.dpi": 110,
+            "savefig.dpi": 130,
+            "font.size": 9,
+            "axes.grid": True,
+            "grid.alpha": 0.3,
+        }
+    )
+    return plt
+
+
+def print_tests(rows: Sequence[Mapping[str, str]]) -> None:
+    """Print a tests.csv table: one line per run, mean gain per strategy."""
+    runs: dict[tuple, dict[str, str]] = {}
+    for r in rows:
+        key = tuple(r[k] for k in ("case", "n_memory", "reward", "seed"))
+        runs.setdefault(key, {})[r["strategy"]] = (
+            f"{float(r['mean']):7.2f} ({float(r['frac_positive']):.2f})"
+        )
+    strategies = list(dict.fromkeys(r["strategy"] for r in rows))
+    print("case N_T rew seed " + " ".join(f"{s:>16}" for s in strategies) + "   mean gain (frac>0)")
+    for key, vals in runs.items():
+        print(
+            f"{key[0]:>4} {key[1]:>3} {key[2]:>3} {key[3]:>4} "
+            + " ".join(f"{vals.get(s, ''):>16}" for s in strategies)
+        )
+
+
+# ---- recorded tests and their panels ------------------------------------------------------------
+TRAJ_KEYS = ("time", "position", "centre", "kappa", "gain", "theta_h")
+
+
+def record_tests(
+    run: Path,
+    out: Path,
+    prefix: str,
+    n_tests: int,
+    seed: int,
+    substep_stride: int = 6,
+    n_path: int = 3,
+) -> dict[str, Any]:
+    """Paired tests of a run with trajectories; saves `<prefix>_<strategy>.npz` under out/."""
+    from experiments import test_model
+
+    res = test_model.compare(run, n_tests, seed, record=True, substep_stride=substep_stride)
+    for name, r in res.items():
+        tr = r.trajectories
+        arrays = {k: tr[k] for k in TRAJ_KEYS}
+        arrays["gains"] = r.gains
+        if "path" in tr:
+            arrays["path"] = tr["path"][:n_path]
+        buf = io.BytesIO()
+        np.savez_compressed(buf, **arrays)
+        atomic_write_bytes(out / f"{prefix}_{name}.npz", buf.getvalue())
+    return res
+
+
+def load_recorded(out: Path, prefix: str, strategies: Sequence[str] = tuple(STRATEGY_STYLE)):
+    data = {}
+    for name in strategies:
+        path = out / f"{prefix}_{name}.npz"
+        if path.exists():
+            with np.load(path) as z:
+                data[name] = {k: z[k] for k in z.files}
+    return data
+
+
+def panel_kappa(ax, data, test: int, t_max: float) -> None:
+    """kappa(t) of one test per strategy, offset vertically for legibility."""
+    for j, (name, d) in enumerate(data.items()):
+        t, k = d["time"], d["kappa"][test]
+        sel = t <= t_max
+        style = STRATEGY_STYLE[name]
+        ax.step(
+            t[sel],
+            k[sel] + 3.0 * j,
+            where="post",
+            color=style["color"],
+            lw=0.9,
+            label=style["label"],
+        )
+    ax.set_xlabel("t")
+    ax.set_ylabel(r"$\kappa$ (offset by 3 per strategy)")
+    ax.legend(fontsize=7)
+
+
+def panel_trajectory(ax, data, test: int, t_max: float | None = None, dims=(0, 1)) -> None:
+    """Swimming path (substep positions if recorded) of one test, projected on `dims`."""
+    for name, d in data.items():
+        style = STRATEGY_STYLE[name]
+        if "path" in d and test < d["path"].shape[0]:
+            p = d["path"][test]
+            if t_max is not None:
+                frac = min(1.0, t_max / float(d["time"][-1]))
+                p = p[: max(2, int(frac * len(p)))]
+        else:
+            p = d["position"][test]
+            if t_max is not None:
+                p = p[d["time"] <= t_max]
+        ax.plot(
+            p[:, dims[0]],
+            p[:, dims[1]],
+            color=style["color"],
+            lw=0.6,
+            ls=style["ls"],
+            label=style["label"],
+        )
+        ax.plot(p[-1, dims[0]], p[-1, dims[1]], "*", color="red", ms=6)
+    first = next(iter(data.values()))["position"][test][0]
+    ax.plot(first[dims[0]], first[dims[1]], "o", color="k", ms=4)
+    ax.set_xlabel("xyz"[dims[0]])
+    ax.set_ylabel("xyz"[dims[1]] + " (gradient)" if dims[1] == 1 else "xyz"[dims[1]])
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(fontsize=7)
+
+
+def panel_series(ax, data, key: str, test: int, t_max: float | None, ylabel: str) -> None:
+    for name, d in data.items():
+        style = STRATEGY_STYLE[name]
+        t, y = d["time"], d[key][test]
+        sel = t <= (t_max if t_max is not None else np.inf)
+        ax.plot(t[sel], y[sel], color=style["color"], ls=style["ls"], lw=1.0, label=style["label"])
+    ax.set_xlabel("t")
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=7)
+
+
+def panel_centrelines(ax, data, n_show: int) -> None:
+    """Centrelines (Eq. 6) of the first n_show tests, each shifted to start at the origin."""
+    for name, d in data.items():
+        style = STRATEGY_STYLE[name]
+        for i in range(min(n_show, d["centre"].shape[0])):
+            c = d["centre"][i] - d["centre"][i][0]
+            ax.plot(
+                c[:, 0],
+                c[:, 1],
+                color=style["color"],
+                ls=style["ls"],
+                lw=0.7,
+                label=style["label"] if i == 0 else None,
+            )
+    ax.set_xlabel("x - x0")
+    ax.set_ylabel("y - y0 (gradient)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(fontsize=7)
+
+
+def panel_gains(ax, gains: Mapping[str, Sequence[float]]) -> None:
+    """Final gains of every test per strategy (jittered), solid line at the mean."""
+    rng = np.random.default_rng(0)
+    for j, (name, g) in enumerate(gains.items()):
+        g = np.asarray(g, dtype=float)
+        style = STRATEGY_STYLE[name]
+        ax.scatter(j + rng.uniform(-0.2, 0.2, g.size), g, s=9, color=style["color"], alpha=0.7)
+        ax.hlines(g.mean(), j - 0.3, j + 0.3, color=style["color"], lw=2)
+    ax.set_xticks(range(len(gains)), [STRATEGY_STYLE[n]["label"] for n in gains])
+    ax.axhline(0.0, color="k", lw=0.5)
+    ax.set_ylabel(r"$\Delta c = c(t_{life}) - c(0)$")

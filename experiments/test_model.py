@@ -63,6 +63,7 @@ def compare(
     strategies: tuple[str, ...] = STRATEGIES,
     record: bool = False,
     t_life: float | None = None,
+    substep_stride: int = 0,
 ) -> dict[str, Any]:
     """EvalResult per strategy on the same starts; 'drl' is the run's model (greedy)."""
     from microrobot_env.evaluation import evaluate
@@ -73,7 +74,13 @@ def compare(
     for name in strategies:
         policy: Any = load_model(run).greedy_policy() if name == "drl" else name
         out[name] = evaluate(
-            policy, env_kw, n_tests=n_tests, seed=seed, epsilon=epsilon, record=record
+            policy,
+            env_kw,
+            n_tests=n_tests,
+            seed=seed,
+            epsilon=epsilon,
+            record=record,
+            substep_stride=substep_stride if record else 0,
         )
     return out
 

@@ -1,0 +1,145 @@
+"""Figs. 6-9: case I (planar), R1: DRL vs the shortsighted strategy vs the alternating pattern.
+
+    python -m experiments.fig06_09_case1
+    python -m experiments.fig06_09_case1 --plot-only
+
+For N_T = 2 (Figs. 6, 7) and N_T = 4 (Figs. 8, 9), with the run of `fig_seed`:
+- Fig. 6/8: kappa(t), the trajectories and the gain c(t) - c(0) of one test (`test_index`);
+- Fig. 7/9: centrelines (Eq. 6) of `n_centrelines` tests and the final gains of `n_tests` tests.
+All strategies swim from the same starts. Also tests the runs of every seed in `seeds`
+(`tests.csv`, `gains.json`) for the claim "DRL > shortsighted > alternating (about 0)".
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from experiments import _common, test_model
+
+
+@dataclass
+class Args:
+    """Figs. 6-9: case I tests of the learned strategy against the reference strategies."""
+
+    out: str = "runs/fig06_09"
+    """output folder"""
+    runs_dir: str = "runs"
+    """folder of the training runs"""
+    n_memories: tuple[int, ...] = (2, 4)
+    """N_T values (2: Figs. 6-7, 4: Figs. 8-9)"""
+    seeds: tuple[int, ...] = (0, 1, 2)
+    """training seeds tested for the results table"""
+    fig_seed: int = 0
+    """training seed of the run shown in the figures"""
+    n_tests: int = 40
+    """paired test starts"""
+    test_seed: int = 1000
+    """seed of the test starts"""
+    test_index: int = 0
+    """test shown in Figs. 6 and 8"""
+    t_show: float = 10.0
+    """time shown in Figs. 6 and 8 (s)"""
+    n_centrelines: int = 6
+    """tests whose centrelines are drawn in Figs. 7 and 9"""
+    results_dir: str = "results"
+    """copy the small tables here (empty: do not)"""
+    train_missing: bool = True
+    """train runs that do not exist yet"""
+    plot_only: bool = False
+    """redraw from out/ without computing"""
+    smoke: bool = False
+    """tiny sizes for tests"""
+
+
+CASE, REWARD = "I", "R1"
+
+
+def smoke_args(args: Args) -> Args:
+    if not args.smoke:
+        return args
+    return replace(
+        args,
+        seeds=args.seeds[:1],
+        n_tests=3,
+        runs_dir=str(Path(args.out) / "runs"),
+        results_dir="",
+        n_centrelines=2,
+        t_show=1.0,
+    )
+
+
+def compute(args: Args) -> None:
+    out = Path(args.out)
+    rows, gains = [], {}
+    for nt in args.n_memories:
+        for seed in args.seeds:
+            run = _common.ensure_run(
+                args.runs_dir,
+                CASE,
+                nt,
+                REWARD,
+                seed,
+                smoke=args.smoke,
+                train_missing=args.train_missing,
+            )
+            tag = {"case": CASE, "n_memory": nt, "reward": REWARD, "seed": seed}
+            if seed == args.fig_seed:
+                res = _common.record_tests(run, out, f"NT{nt}", args.n_tests, args.test_seed)
+            else:
+                res = test_model.compare(run, args.n_tests, args.test_seed)
+            rows += _common.test_table_rows(tag, res)
+            gains[run.name] = {k: v.gains.tolist() for k, v in res.items()}
+    _common.write_csv(out / "tests.csv", rows)
+    _common.write_json(out / "gains.json", {"test_seed": args.test_seed, "gains": gains})
+    _common.copy_results(out, args.results_dir, ["tests.csv", "gains.json"])
+
+
+def plot(args: Args) -> list[Path]:
+    plt = _common.setup_matplotlib()
+    out = Path(args.out)
+    paths = []
+    figs = {2: (6, 7), 4: (8, 9)}
+    for nt in args.n_memories:
+        data = _common.load_recorded(out, f"NT{nt}")
+        a, b = figs.get(nt, (f"NT{nt}a", f"NT{nt}b"))
+        fig, ax = plt.subplots(1, 3, figsize=(11, 3.2))
+        _common.panel_kappa(ax[0], data, args.test_index, args.t_show)
+        _common.panel_trajectory(ax[1], data, args.test_index, args.t_show)
+        _common.panel_series(
+            ax[2], data, "gain", args.test_index, args.t_show, r"$\Delta c = c(t) - c(0)$"
+        )
+        for x, label in zip(ax, "abc", strict=True):
+            x.set_title(f"({label})", loc="left")
+        fig.suptitle(f"Fig. {a}: case I, $N_T$ = {nt}, one test (first {args.t_show:g} s)")
+        fig.tight_layout()
+        paths.append(out / f"fig{a:02d}.png" if isinstance(a, int) else out / f"fig{a}.png")
+        fig.savefig(paths[-1])
+        plt.close(fig)
+
+        fig, ax = plt.subplots(1, 2, figsize=(9, 3.6))
+        _common.panel_centrelines(ax[0], data, args.n_centrelines)
+        _common.panel_gains(ax[1], {k: d["gains"] for k, d in data.items()})
+        ax[0].set_title("(a) centrelines", loc="left")
+        ax[1].set_title(f"(b) final gains of {len(data['drl']['gains'])} tests", loc="left")
+        fig.suptitle(f"Fig. {b}: case I, $N_T$ = {nt}")
+        fig.tight_layout()
+        paths.append(out / f"fig{b:02d}.png" if isinstance(b, int) else out / f"fig{b}.png")
+        fig.savefig(paths[-1])
+        plt.close(fig)
+    return paths
+
+
+def main(args: Args) -> list[Path]:
+    args = smoke_args(args)
+    if not args.plot_only:
+        compute(args)
+    paths = plot(args)
+    _common.print_tests(_common.read_csv(Path(args.out) / "tests.csv"))
+    for p in paths:
+        print(f"wrote {p}")
+    return paths
+
+
+if __name__ == "__main__":
+    main(_common.parse_args(Args))
