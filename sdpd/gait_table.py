@@ -155,17 +155,24 @@ def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
     return path
 
 
-def git_commit(cwd: str | os.PathLike[str] | None = None) -> str:
-    """HEAD commit of the repository at cwd, with '+dirty' when tracked files changed;
-    'unknown' outside git."""
+def git_commit(
+    cwd: str | os.PathLike[str] | None = None,
+    paths: tuple[str, ...] = ("sdpd", "experiments/sdpd_gait_table.py"),
+) -> str:
+    """HEAD commit of the repository at cwd, with '+dirty' when tracked files under paths
+    (relative to the repository root) differ from it; 'unknown' outside git."""
     cwd = cwd or Path(__file__).resolve().parent
     try:
         head = subprocess.run(
             ["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True, text=True, check=True
         ).stdout.strip()
+        top = subprocess.run(
+            ["git", "rev-parse", "--show-toplevel"], cwd=cwd, capture_output=True, text=True,
+            check=True,
+        ).stdout.strip()  # fmt: skip
         dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"],
-            cwd=cwd,
+            ["git", "status", "--porcelain", "--untracked-files=no", "--", *paths],
+            cwd=top,
             capture_output=True,
             text=True,
             check=True,
