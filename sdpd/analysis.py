@@ -42,6 +42,7 @@ __all__ = [
     "body_rotations",
     "twist_per_beat",
     "beat_series",
+    "sliding_series",
     "trajectory_helix",
     "mean_sem",
     "estimate_gait",
@@ -214,6 +215,34 @@ def beat_series(
         U, W = twist_per_beat(rot[a], rot[b], com[b] - com[a], period)
         v, kap, tau = helix_from_twist(U, W)
         out["t"].append(0.5 * (times[a] + times[b]))
+        out["v"].append(v)
+        out["kappa"].append(kap)
+        out["tau"].append(tau)
+    return {k: np.asarray(v, dtype=np.float64) for k, v in out.items()}
+
+
+def sliding_series(
+    times: NDArray, com: NDArray, rot: NDArray, period: float
+) -> dict[str, NDArray[np.float64]]:
+    """v, kappa, tau of the body-frame twist over the beat ending at each sample (t >= T).
+
+    Needs a uniform sampling with a whole number of samples per beat. Returns t (end of each
+    one-beat window), v, kappa, tau: a smooth time series for plots (Figs. 2-3 b-d).
+    """
+    times = np.asarray(times, dtype=np.float64)
+    if len(times) < 2:
+        raise ValueError("sliding_series: need at least two samples")
+    dt = times[1] - times[0]
+    n = int(round(period / dt))
+    if n < 1 or abs(n * dt - period) > 1e-6 * period:
+        raise ValueError(
+            f"sliding_series: sample spacing {dt:.6g} does not divide the period {period:.6g}"
+        )
+    out = {k: [] for k in ("t", "v", "kappa", "tau")}
+    for k in range(n, len(times)):
+        U, W = twist_per_beat(rot[k - n], rot[k], com[k] - com[k - n], period)
+        v, kap, tau = helix_from_twist(U, W)
+        out["t"].append(times[k])
         out["v"].append(v)
         out["kappa"].append(kap)
         out["tau"].append(tau)

@@ -348,6 +348,24 @@ class Robot:
         e += harmonic_springs(pos, self._g_diag, diag.reshape(-1), k, self.box, forces_out)
         return e
 
+    def without_head(self) -> Robot:
+        """The flagellum alone (head particles and junction springs removed), for the drag test."""
+        nh = len(self.head)
+        keep = (self.static_pairs >= nh).all(axis=1)
+        return Robot(
+            params=self.params,
+            positions=self.positions[nh:].copy(),
+            head=np.zeros(0, dtype=np.int64),
+            sections=self.sections - nh,
+            static_pairs=self.static_pairs[keep] - nh,
+            static_rest=self.static_rest[keep].copy(),
+            filament_pairs=self.filament_pairs - nh,
+            diagonal_pairs=self.diagonal_pairs - nh,
+            center=self.center.copy(),
+            offset=self.offset,
+            box=self.box.copy(),
+        )
+
     def centerline(self, pos: NDArray) -> NDArray[np.float64]:
         """Mean of the four beads of each section, (N + 1, 3), from global positions."""
         return pos[self.sections + self.offset].mean(axis=1)

@@ -55,6 +55,7 @@ __all__ = [
     "SwimResult",
     "load_result",
     "result_to_row",
+    "normal_drag",
 ]
 
 RHO = 30.0
@@ -215,9 +216,16 @@ def _lattice(lo: NDArray, hi: NDArray, spacing: float) -> NDArray[np.float64]:
 
 
 def build_system(
-    preset: SwimPreset, omega: float, wall: bool = False, seed: int = 0, dt: float | None = None
+    preset: SwimPreset,
+    omega: float,
+    wall: bool = False,
+    seed: int = 0,
+    dt: float | None = None,
+    head: bool = True,
 ) -> System:
-    """Fluid + robot (+ wall) for one run at frequency omega (module docstring)."""
+    """Fluid + robot (+ wall) for one run at frequency omega (module docstring).
+
+    head=False: a straight, unactuated flagellum alone (the normal-drag calibration)."""
     box = np.asarray(preset.box, dtype=np.float64)
     spacing = preset.d0 ** (-1 / 3)
     dt = (
@@ -227,6 +235,8 @@ def build_system(
     )
     fluid = preset.fluid(dt)
     rp = preset.robot_params(omega)
+    if not head:
+        rp = rp.with_(amplitude=0.0, b1=0.0, b2=0.0)
     length = 2 * rp.head_radius + rp.n_segments * rp.l_b
     if length + 2.0 > box[0]:
         raise ValueError(
@@ -236,6 +246,8 @@ def build_system(
     z_axis = wall_top + preset.wall_distance if wall else 0.5 * box[2]
     center = np.array([0.5 * box[0] - 0.5 * length + rp.head_radius, 0.5 * box[1], z_axis])
     robot = build_robot(rp, center=center)
+    if not head:
+        robot = robot.without_head()
     rng = np.random.default_rng(seed)
 
     lo = np.array([0.0, 0.0, wall_top])
@@ -243,7 +255,8 @@ def build_system(
     pts += 0.01 * spacing * rng.standard_normal(pts.shape)
     keep = np.ones(len(pts), dtype=bool)
     rel = pts - center
-    keep &= np.linalg.norm(rel, axis=1) > rp.head_radius + 0.5 * spacing
+    if head:
+        keep &= np.linalg.norm(rel, axis=1) > rp.head_radius + 0.5 * spacing
     x0 = rp.head_radius
     x1 = x0 + rp.n_segments * rp.l_b
     inside_x = (rel[:, 0] >= x0 - 0.5 * spacing) & (rel[:, 0] <= x1 + 0.5 * spacing)
@@ -493,3 +506,74 @@ def result_to_row(res: SwimResult) -> GaitRow:
 def with_(preset: SwimPreset, **changes: Any) -> SwimPreset:
     """A copy of a preset with some fields changed."""
     return replace(preset, **changes)
+
+
+class _PullForce:
+    """Total force F spread evenly over the robot's particles, and -F spread over the fluid, so
+    the periodic system's momentum stays zero (the drag test's load and its counter-force)."""
+
+    def __init__(self, robot_idx: NDArray, fluid_idx: NDArray, total: NDArray) -> None:
+        self.robot_idx = robot_idx
+        self.fluid_idx = fluid_idx
+        self.f_robot = np.asarray(total, dtype=np.float64) / len(robot_idx)
+        self.f_fluid = -np.asarray(total, dtype=np.float64) / len(fluid_idx)
+
+    def compute(self, pos: NDArray, t: float, forces_out: NDArray) -> None:
+        forces_out[self.robot_idx] += self.f_robot
+        forces_out[self.fluid_idx] += self.f_fluid
+
+
+def normal_drag(
+    preset: SwimPreset | str,
+    force_total: float = 1840.0,
+    t_run: float = 4.0,
+    seed: int = 0,
+    progress: bool = True,
+    sample_every: int = 25,
+) -> dict[str, Any]:
+    """Pull a straight flagellum (no head) normal to its axis (along y) with total force F_r.
+
+    Returns the velocity of the flagellum relative to the fluid over time, its steady value
+    (mean over the second half of the run, with the standard error of 4 blocks) and
+    xi_perp = F_r / (L v) (Appendix; paper: F_r = 1840, v = 0.366, xi_perp = 502.7).
+    """
+    if isinstance(preset, str):
+        preset = PRESETS[preset]
+    if not (math.isfinite(force_total) and force_total > 0 and t_run > 0):
+        raise ValueError(f"normal_drag: force_total={force_total!r}, t_run={t_run!r} must be > 0")
+    system = build_system(preset, 1.0, seed=seed, dt=preset.dt_pref, head=False)
+    st, r = system.state, system.robot
+    ridx = np.arange(r.offset, r.offset + r.n_particles)
+    fidx = np.flatnonzero(st.ptype == FLUID)
+    pull = _PullForce(ridx, fidx, np.array([0.0, force_total, 0.0]))
+    sim = Simulation(st, system.fluid, seed=seed, extra_forces=[r, pull])
+    rows: list[tuple[float, float, float]] = []
+
+    def sample(s: Simulation) -> None:
+        v_r = s.state.vel[ridx].mean(axis=0)
+        v_f = s.state.vel[fidx].mean(axis=0)
+        rows.append((s.state.time, float(v_r[1] - v_f[1]), float(v_r[0] - v_f[0])))
+
+    n_steps = int(round(t_run / system.fluid.dt))
+    sim.run(n_steps, [(sample_every, sample)], progress=progress, desc="normal drag")
+    arr = np.asarray(rows)
+    late = arr[len(arr) // 2 :, 1]
+    blocks = np.array([b.mean() for b in np.array_split(late, 4)])
+    v = float(late.mean())
+    v_err = float(blocks.std(ddof=1) / 2.0)
+    L = r.params.n_segments * r.params.l_b
+    return {
+        "F_r": force_total,
+        "v": v,
+        "v_err": v_err,
+        "xi_perp": force_total / (L * v),
+        "xi_perp_err": force_total / (L * v * v) * v_err,
+        "L": L,
+        "t": arr[:, 0].tolist(),
+        "v_t": arr[:, 1].tolist(),
+        "v_axial_t": arr[:, 2].tolist(),
+        "n_particles": st.n,
+        "box": list(preset.box),
+        "d0": preset.d0,
+        "max_acoustic": sim.max_acoustic,
+    }

@@ -88,3 +88,13 @@ def test_mean_sem():
     assert an.mean_sem([1.0, 3.0]) == pytest.approx((2.0, 1.0))
     m, s = an.mean_sem([2.0])
     assert m == 2.0 and np.isnan(s)
+
+
+def test_sliding_series_constant_on_helix():
+    period = 0.5
+    t = np.arange(0, 3 + 1e-12, period / 8)
+    pos, rot = an.synthetic_helix(t, 0.7, 1.1, -0.3)
+    s = an.sliding_series(t, pos, rot, period)
+    assert len(s["t"]) == len(t) - 8
+    np.testing.assert_allclose(s["kappa"], 1.1, rtol=1e-9)
+    np.testing.assert_allclose(s["tau"], -0.3, rtol=1e-9)
