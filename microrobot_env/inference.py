@@ -1,0 +1,239 @@
+"""Inference error ``I_err``: how well a network infers theta_h from the observation (Sec. V).
+
+The agent of R2 must infer, from its ``2 N_T`` observations alone, the angle theta_h between its
+helix vector and the gradient. Fig. 17 and Fig. 21 measure how well that can be done at all: a
+regression network with the Q-network's body (4 hidden layers of 32 tanh units) and one tanh output
+(``theta_h`` normalised to ``theta_h / 90 deg - 1`` in [-1, 1]) is trained on swimmers taking random
+actions and tested on held-out swimmers. ``I_err`` is the mean absolute test error in degrees
+(SPEC section 6).
+
+Data (:func:`collect_samples`): each swimmer starts at a random position and orientation (Haar),
+takes ``N_T`` uniformly random actions (the ``N_T - 1`` of the random warm-up, then one more) and
+contributes one sample: its observation and the theta_h of the gait it swims, on its frame at that
+moment. ``per_swimmer > 1`` lets a swimmer go on and give a sample after every further ``N_T``
+random actions (disjoint memories; much cheaper, since resets dominate the cost); the test set is
+then split by swimmer. Swimmers are seeded by :func:`~microrobot_env.evaluation.test_seeds`, so
+the data of a given ``seed`` are reproducible.
+
+Torch is imported inside the functions that train, so ``import microrobot_env`` stays light.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from microrobot_env.swimmer import make_config
+
+__all__ = ["RegressionConfig", "collect_samples", "fit_theta_regressor", "inference_error",
+           "uninformed_error"]
+
+
+class _RecordingRandom:
+    """Uniformly random gaits (own generator) that keeps every batch of observations it is shown."""
+
+    def __init__(self, n_gaits: int, seed: int) -> None:
+        self.n_gaits = n_gaits
+        self.rng = np.random.default_rng(seed)
+        self.seen: list[NDArray[np.float32]] = []
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs = np.asarray(observation, dtype=np.float32)
+        self.seen.append(obs.copy())
+        return self.rng.integers(self.n_gaits, size=obs.shape[0]).astype(np.int64), state
+
+
+def collect_samples(
+    env_kwargs: Mapping[str, Any], n_samples: int = 50_000, seed: int = 0, per_swimmer: int = 1
+) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.int64]]:
+    """Observations (n, 2 N_T), theta_h (n,) in degrees and swimmer ids (n,).
+
+    Each of ``ceil(n_samples / per_swimmer)`` swimmers gives ``per_swimmer`` samples, the ``j``-th
+    after ``j N_T`` random actions, so no two samples of a swimmer share a memory entry.
+    ``per_swimmer=1`` is SPEC section 6 (one sample after ``N_T`` random actions).
+    """
+    from microrobot_env.evaluation import evaluate
+
+    for name, v, low in (("n_samples", n_samples, 2), ("per_swimmer", per_swimmer, 1)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low:
+            raise ValueError(f"{name}={v!r} is not allowed: it must be an integer >= {low}")
+    kw = {k: v for k, v in env_kwargs.items() if k != "t_life"}
+    kw["warmup"] = "random"
+    cfg = make_config(**kw)
+    n_t, k = cfg.n_memory, int(per_swimmer)
+    n_swim = -(-int(n_samples) // k)
+    # N_T - 1 warm-up intervals, then random actions; the policy call c sees the state after
+    # N_T - 1 + c decisions, so the j-th sample (j = 1..k) is call N_T (j - 1) + 1.
+    kw["t_life"] = (n_t * k + 1) * cfg.decision_interval
+    policy = _RecordingRandom(cfg.n_gaits, seed + 1)
+    res = evaluate(policy, kw, n_tests=n_swim, seed=seed, record=True)
+    calls = [n_t * (j - 1) + 1 for j in range(1, k + 1)]
+    obs = np.stack([policy.seen[c] for c in calls], axis=1).reshape(-1, 2 * n_t)
+    theta = res.trajectories["theta_h"][:, [n_t * j for j in range(1, k + 1)]].reshape(-1)
+    ids = np.repeat(np.arange(n_swim), k)
+    n = int(n_samples)
+    return obs[:n], np.asarray(theta[:n], dtype=np.float64), ids[:n]
+
+
+def uninformed_error(theta: NDArray[np.float64]) -> float:
+    """Mean |theta - median(theta)|: the error of a constant guess, the no-information baseline."""
+    theta = np.asarray(theta, dtype=float)
+    return float(np.mean(np.abs(theta - np.median(theta))))
+
+
+@dataclass(frozen=True)
+class RegressionConfig:
+    """Training of the theta_h regressor."""
+
+    hidden: tuple[int, ...] = (32, 32, 32, 32)
+    """Hidden layer widths (the Q-network's body, Table III)."""
+    epochs: int = 60
+    """Maximum passes over the training data."""
+    batch_size: int = 512
+    """Minibatch size."""
+    learning_rate: float = 3e-3
+    """Adam learning rate at the start; halved when the validation loss stalls for 4 epochs."""
+    patience: int = 10
+    """Stop after this many epochs without a better validation loss."""
+    val_fraction: float = 0.1
+    """Share of the training data held out to pick the best epoch."""
+    seed: int = 0
+    """Seed of the initial weights and the minibatch order."""
+
+    def __post_init__(self) -> None:
+        for name in ("epochs", "batch_size", "patience"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ValueError(f"{name}={v!r} is not allowed: it must be an integer >= 1")
+        if not (0.0 < self.val_fraction < 0.5):
+            raise ValueError(f"val_fraction={self.val_fraction!r} is not allowed: use (0, 0.5)")
+        if not (self.learning_rate > 0 and math.isfinite(self.learning_rate)):
+            raise ValueError(f"learning_rate={self.learning_rate!r} is not allowed: must be > 0")
+
+
+def _network(n_in: int, hidden: tuple[int, ...]):
+    from torch import nn
+
+    layers: list[Any] = []
+    width = n_in
+    for h in hidden:
+        layers += [nn.Linear(width, h), nn.Tanh()]
+        width = h
+    layers += [nn.Linear(width, 1), nn.Tanh()]  # tanh output: normalised theta_h in [-1, 1]
+    return nn.Sequential(*layers)
+
+
+def fit_theta_regressor(
+    obs: NDArray[np.float32], theta: NDArray[np.float64], config: RegressionConfig | None = None
+):
+    """Train the regressor on (obs, theta_h degrees); return (network, history dict)."""
+    import torch as th
+
+    cfg = config or RegressionConfig()
+    obs = np.asarray(obs, dtype=np.float32)
+    theta = np.asarray(theta, dtype=np.float64)
+    if obs.ndim != 2 or theta.shape != (obs.shape[0],):
+        raise ValueError(
+            f"obs of shape {obs.shape} and theta of shape {theta.shape} are not allowed: "
+            "need (n, d) and (n,)"
+        )
+    gen = th.Generator().manual_seed(cfg.seed)
+    th.manual_seed(cfg.seed)
+    x = th.from_numpy(obs)
+    y = th.from_numpy((theta / 90.0 - 1.0).astype(np.float32)).unsqueeze(1)
+    n_val = max(1, int(round(cfg.val_fraction * len(x))))
+    perm = th.randperm(len(x), generator=gen)
+    xv, yv = x[perm[:n_val]], y[perm[:n_val]]
+    xt, yt = x[perm[n_val:]], y[perm[n_val:]]
+    net = _network(x.shape[1], tuple(cfg.hidden))
+    opt = th.optim.Adam(net.parameters(), lr=cfg.learning_rate)
+    sched = th.optim.lr_scheduler.ReduceLROnPlateau(opt, factor=0.5, patience=4)
+    best, best_state, stale, history = math.inf, None, 0, []
+    for _epoch in range(cfg.epochs):
+        net.train()
+        order = th.randperm(len(xt), generator=gen)
+        for i in range(0, len(xt), cfg.batch_size):
+            idx = order[i:i + cfg.batch_size]
+            loss = th.nn.functional.mse_loss(net(xt[idx]), yt[idx])
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+        net.eval()
+        with th.no_grad():
+            val = float(th.nn.functional.mse_loss(net(xv), yv))
+        history.append(val)
+        sched.step(val)
+        if val < best - 1e-7:
+            best, stale = val, 0
+            best_state = {k: v.clone() for k, v in net.state_dict().items()}
+        else:
+            stale += 1
+            if stale >= cfg.patience:
+                break
+    if best_state is not None:
+        net.load_state_dict(best_state)
+    return net, {"val_mse": history, "epochs_run": len(history), "best_val_mse": best}
+
+
+def predict_theta(net, obs: NDArray[np.float32]) -> NDArray[np.float64]:
+    """theta_h (degrees) predicted by a trained regressor."""
+    import torch as th
+
+    with th.no_grad():
+        y = net(th.from_numpy(np.asarray(obs, dtype=np.float32))).numpy()[:, 0]
+    return 90.0 * (y.astype(np.float64) + 1.0)
+
+
+def inference_error(
+    env_kwargs: Mapping[str, Any],
+    n_samples: int = 50_000,
+    test_fraction: float = 0.2,
+    seed: int = 0,
+    config: RegressionConfig | None = None,
+    torch_threads: int | None = 1,
+    per_swimmer: int = 1,
+) -> dict[str, Any]:
+    """``I_err`` (degrees) of a regressor trained on random-action data of ``env_kwargs``.
+
+    Returns ``I_err`` (mean |error| on the held-out ``test_fraction``), the train error, the
+    no-information baseline of the test set (:func:`uninformed_error`), sample counts and timings.
+    """
+    import torch as th
+
+    if not (0.0 < test_fraction < 1.0):
+        raise ValueError(f"test_fraction={test_fraction!r} is not allowed: use (0, 1)")
+    if torch_threads:
+        th.set_num_threads(int(torch_threads))
+    cfg = config or RegressionConfig(seed=seed)
+    t0 = time.perf_counter()
+    obs, theta, ids = collect_samples(env_kwargs, n_samples, seed, per_swimmer)
+    t_data = time.perf_counter() - t0
+    # Swimmers are independent and identically distributed: the last test_fraction of the
+    # swimmers (all their samples) are the test set, so no test swimmer is seen in training.
+    cut = ids.max() + 1 - max(1, int(round(test_fraction * (ids.max() + 1))))
+    test = ids >= cut
+    xtr, ytr, xte, yte = obs[~test], theta[~test], obs[test], theta[test]
+    net, hist = fit_theta_regressor(xtr, ytr, cfg)
+    err_te = np.abs(predict_theta(net, xte) - yte)
+    err_tr = np.abs(predict_theta(net, xtr) - ytr)
+    return {
+        "I_err": float(err_te.mean()),
+        "I_err_sem": float(err_te.std(ddof=1) / math.sqrt(len(err_te))),
+        "I_err_median": float(np.median(err_te)),
+        "train_err": float(err_tr.mean()),
+        "uninformed_err": uninformed_error(yte),
+        "n_train": int(len(xtr)),
+        "n_test": int(len(xte)),
+        "per_swimmer": int(per_swimmer),
+        "epochs_run": hist["epochs_run"],
+        "best_val_mse": hist["best_val_mse"],
+        "data_s": round(t_data, 3),
+        "fit_s": round(time.perf_counter() - t0 - t_data, 3),
+        "regression": asdict(cfg),
+    }
