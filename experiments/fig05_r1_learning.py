@@ -69,7 +69,10 @@ def smoke_args(args: Args) -> Args:
     )
 
 
-def compute(args: Args) -> None:
+def compute(args, reward: str = REWARD) -> None:
+    """Train missing runs, collect curves and learning summaries, test every run (also used by
+    Fig. 16 with reward R2: `args` needs out, runs_dir, cases, n_memories, seeds, n_tests,
+    test_seed, smoke, train_missing, results_dir)."""
     out = Path(args.out)
     curves, learning, tests = [], [], []
     gains: dict[str, dict[str, list[float]]] = {}
@@ -80,12 +83,12 @@ def compute(args: Args) -> None:
                     args.runs_dir,
                     case,
                     nt,
-                    REWARD,
+                    reward,
                     seed,
                     smoke=args.smoke,
                     train_missing=args.train_missing,
                 )
-                tag = {"case": case, "n_memory": nt, "reward": REWARD, "seed": seed}
+                tag = {"case": case, "n_memory": nt, "reward": reward, "seed": seed}
                 for r in _common.read_csv(run / "episodes.csv"):
                     curves.append(
                         {

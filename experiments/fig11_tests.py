@@ -1,0 +1,117 @@
+"""Fig. 11: tests of the strategies learned with R1 in cases II and IV, N_T = 2 and 4.
+
+    python -m experiments.fig11_tests
+    python -m experiments.fig11_tests --plot-only
+
+Final gains c(t_life) - c(0) of `n_tests` paired tests for DRL (the run of `fig_seed`), the
+shortsighted strategy and the alternating pattern, one panel per (case, N_T); `tests.csv` and
+`gains.json` hold the tests of every seed in `seeds`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from experiments import _common, test_model
+
+
+@dataclass
+class Args:
+    """Fig. 11: paired tests of the R1 strategies of cases II and IV."""
+
+    out: str = "runs/fig11"
+    """output folder"""
+    runs_dir: str = "runs"
+    """folder of the training runs"""
+    cases: tuple[str, ...] = ("II", "IV")
+    """Table II cases"""
+    n_memories: tuple[int, ...] = (2, 4)
+    """N_T values"""
+    seeds: tuple[int, ...] = (0, 1, 2)
+    """training seeds tested for the results table"""
+    fig_seed: int = 0
+    """training seed of the runs shown in the figure"""
+    n_tests: int = 40
+    """paired test starts"""
+    test_seed: int = 1000
+    """seed of the test starts"""
+    reward: str = "R1"
+    """reward the runs were trained with"""
+    results_dir: str = "results"
+    """copy the small tables here (empty: do not)"""
+    train_missing: bool = True
+    """train runs that do not exist yet"""
+    plot_only: bool = False
+    """redraw from out/ without computing"""
+    smoke: bool = False
+    """tiny sizes for tests"""
+
+
+def smoke_args(args: Args) -> Args:
+    if not args.smoke:
+        return args
+    return replace(
+        args, seeds=args.seeds[:1], n_tests=3, runs_dir=str(Path(args.out) / "runs"), results_dir=""
+    )
+
+
+def compute(args: Args) -> None:
+    out = Path(args.out)
+    rows, gains = [], {}
+    for case in args.cases:
+        for nt in args.n_memories:
+            for seed in args.seeds:
+                run = _common.ensure_run(
+                    args.runs_dir,
+                    case,
+                    nt,
+                    args.reward,
+                    seed,
+                    smoke=args.smoke,
+                    train_missing=args.train_missing,
+                )
+                res = test_model.compare(run, args.n_tests, args.test_seed)
+                tag = {"case": case, "n_memory": nt, "reward": args.reward, "seed": seed}
+                rows += _common.test_table_rows(tag, res)
+                gains[run.name] = {k: v.gains.tolist() for k, v in res.items()}
+    _common.write_csv(out / "tests.csv", rows)
+    _common.write_json(out / "gains.json", {"test_seed": args.test_seed, "gains": gains})
+    _common.copy_results(out, args.results_dir, ["tests.csv", "gains.json"])
+
+
+def plot(args: Args) -> Path:
+    import json
+
+    plt = _common.setup_matplotlib()
+    out = Path(args.out)
+    gains = json.loads((out / "gains.json").read_text())["gains"]
+    panels = [(c, nt) for c in args.cases for nt in args.n_memories]
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.3 * len(panels), 3.2), squeeze=False)
+    for ax, (case, nt), label in zip(axes[0], panels, "abcdefgh", strict=False):
+        name = f"case{case}_NT{nt}_{args.reward}_seed{args.fig_seed}"
+        if name in gains:
+            _common.panel_gains(ax, gains[name])
+        ax.set_title(f"({label}) case {case}, $N_T$ = {nt}", loc="left")
+    fig.suptitle(
+        f"Fig. 11: tests of the learned strategies ({args.reward}, training seed {args.fig_seed})"
+    )
+    fig.tight_layout()
+    path = out / "fig11.png"
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def main(args: Args) -> Path:
+    args = smoke_args(args)
+    if not args.plot_only:
+        compute(args)
+    path = plot(args)
+    _common.print_tests(_common.read_csv(Path(args.out) / "tests.csv"))
+    print(f"wrote {path}")
+    return path
+
+
+if __name__ == "__main__":
+    main(_common.parse_args(Args))

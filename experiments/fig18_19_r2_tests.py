@@ -1,0 +1,204 @@
+"""Figs. 18-19: tests of the strategy learned with R2 in case IV, N_T = 4.
+
+    python -m experiments.fig18_19_r2_tests
+    python -m experiments.fig18_19_r2_tests --plot-only
+
+Fig. 18: (a) final gains of `n_tests` paired tests (DRL of `fig_seed`, shortsighted,
+alternating); (b) theta_h(t) of `n_theta` DRL robots with the steering step DeltaA_IV (Eq. 19).
+Fig. 19: kappa(t), trajectory, gain(t), theta_h(t) of one test (first `t_show` s).
+`theta.csv`: for every seed in `seeds` and every DRL test, the first time theta_h < DeltaA_IV
+(NaN if never) and the final theta_h; `tests.csv`/`gains.json` as the other test scripts.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from experiments import _common, fig12_13_single
+
+
+@dataclass
+class Args:
+    """Figs. 18-19: R2 case IV N_T = 4 tests and theta_h of the DRL robots."""
+
+    out: str = "runs/fig18_19"
+    """output folder"""
+    runs_dir: str = "runs"
+    """folder of the training runs"""
+    case: str = "IV"
+    """Table II case"""
+    n_memory: int = 4
+    """N_T"""
+    seeds: tuple[int, ...] = (0, 1, 2)
+    """training seeds tested"""
+    fig_seed: int = 0
+    """training seed of the run shown"""
+    n_tests: int = 40
+    """paired test starts"""
+    test_seed: int = 1000
+    """seed of the test starts"""
+    n_theta: int = 10
+    """DRL robots in Fig. 18(b)"""
+    t_theta: float = 20.0
+    """time shown in Fig. 18(b) (s)"""
+    test_index: int = 0
+    """test shown in Fig. 19"""
+    t_show: float = 10.0
+    """time shown in Fig. 19 (s)"""
+    align_within: float = 2.0
+    """claim: theta_h falls below DeltaA within this time (s)"""
+    results_dir: str = "results"
+    """copy the small tables here (empty: do not)"""
+    train_missing: bool = True
+    """train runs that do not exist yet"""
+    plot_only: bool = False
+    """redraw from out/ without computing"""
+    smoke: bool = False
+    """tiny sizes for tests"""
+
+
+REWARD = "R2"
+
+
+def smoke_args(args: Args) -> Args:
+    if not args.smoke:
+        return args
+    return replace(
+        args,
+        seeds=args.seeds[:1],
+        n_tests=3,
+        n_theta=2,
+        t_show=1.0,
+        t_theta=1.0,
+        runs_dir=str(Path(args.out) / "runs"),
+        results_dir="",
+    )
+
+
+def delta_a(case: str) -> float:
+    import microrobot_env as me
+
+    return float(me.steering_step(*me.CASES[case]))
+
+
+def first_below(time: np.ndarray, theta: np.ndarray, threshold: float) -> float:
+    idx = np.flatnonzero(theta < threshold)
+    return float(time[idx[0]]) if idx.size else math.nan
+
+
+def compute(args: Args) -> None:
+    out = Path(args.out)
+    da = delta_a(args.case)
+    rows, theta_rows, gains = [], [], {}
+    for seed in args.seeds:
+        run = _common.ensure_run(
+            args.runs_dir,
+            args.case,
+            args.n_memory,
+            REWARD,
+            seed,
+            smoke=args.smoke,
+            train_missing=args.train_missing,
+        )
+        res = _common.record_tests(run, out, f"seed{seed}", args.n_tests, args.test_seed)
+        tag = {"case": args.case, "n_memory": args.n_memory, "reward": REWARD, "seed": seed}
+        rows += _common.test_table_rows(tag, res)
+        gains[run.name] = {k: v.gains.tolist() for k, v in res.items()}
+        tr = res["drl"].trajectories
+        for i in range(args.n_tests):
+            theta_rows.append(
+                {
+                    **tag,
+                    "test": i,
+                    "gain": float(res["drl"].gains[i]),
+                    "t_below_delta_a": first_below(tr["time"], tr["theta_h"][i], da),
+                    "theta_h_final": float(tr["theta_h"][i][-1]),
+                    "delta_a": da,
+                }
+            )
+    _common.write_csv(out / "tests.csv", rows)
+    _common.write_csv(out / "theta.csv", theta_rows)
+    _common.write_json(out / "gains.json", {"test_seed": args.test_seed, "gains": gains})
+    _common.copy_results(out, args.results_dir, ["tests.csv", "theta.csv", "gains.json"])
+
+
+def theta_summary(out: Path, within: float) -> list[dict[str, float]]:
+    rows = _common.read_csv(out / "theta.csv")
+    summary = []
+    for seed in sorted({r["seed"] for r in rows}, key=int):
+        t = np.array([float(r["t_below_delta_a"]) for r in rows if r["seed"] == seed])
+        summary.append(
+            {
+                "seed": int(seed),
+                "n": int(t.size),
+                "frac_below_within": float(np.mean(np.nan_to_num(t, nan=np.inf) <= within)),
+                "frac_ever_below": float(np.mean(np.isfinite(t))),
+                "median_t_below": float(np.nanmedian(t)) if np.isfinite(t).any() else math.nan,
+            }
+        )
+    return summary
+
+
+def plot(args: Args) -> list[Path]:
+    plt = _common.setup_matplotlib()
+    out = Path(args.out)
+    da = delta_a(args.case)
+    data = _common.load_recorded(out, f"seed{args.fig_seed}")
+    fig, ax = plt.subplots(1, 2, figsize=(9, 3.4))
+    _common.panel_gains(ax[0], {k: d["gains"] for k, d in data.items()})
+    d = data["drl"]
+    sel = d["time"] <= args.t_theta
+    for i in range(min(args.n_theta, d["theta_h"].shape[0])):
+        ax[1].plot(d["time"][sel], d["theta_h"][i][sel], lw=0.8)
+    ax[1].axhline(da, color="k", ls=":", lw=1, label=rf"$\Delta A_{{{args.case}}}$ = {da:.1f}°")
+    ax[1].axvline(args.align_within, color="grey", lw=0.6)
+    ax[1].set_xlabel("t")
+    ax[1].set_ylabel(r"$\theta_h$ (deg)")
+    ax[1].legend(fontsize=7)
+    ax[0].set_title(f"(a) final gains of {len(d['gains'])} tests", loc="left")
+    ax[1].set_title(f"(b) DRL, {args.n_theta} robots", loc="left")
+    fig.suptitle(
+        f"Fig. 18: R2, case {args.case}, $N_T$ = {args.n_memory} (training seed {args.fig_seed})"
+    )
+    fig.tight_layout()
+    paths = [out / "fig18.png"]
+    fig.savefig(paths[0])
+    plt.close(fig)
+    paths.append(
+        fig12_13_single.figure_single(
+            data,
+            args.test_index,
+            args.t_show,
+            f"Fig. 19: R2, case {args.case}, $N_T$ = {args.n_memory}, one test "
+            f"(first {args.t_show:g} s)",
+            out / "fig19.png",
+            da,
+        )
+    )
+    return paths
+
+
+def main(args: Args) -> list[Path]:
+    args = smoke_args(args)
+    out = Path(args.out)
+    if not args.plot_only:
+        compute(args)
+    paths = plot(args)
+    _common.print_tests(_common.read_csv(out / "tests.csv"))
+    summary = theta_summary(out, args.align_within)
+    _common.write_json(out / "theta_summary.json", summary)
+    print(json.dumps(summary, indent=1))
+    if not args.plot_only:
+        _common.copy_results(out, args.results_dir, ["theta_summary.json"])
+    for p in paths:
+        print(f"wrote {p}")
+    return paths
+
+
+if __name__ == "__main__":
+    main(_common.parse_args(Args))
