@@ -11,7 +11,8 @@ rigidly about the constant Darboux vector and moves ``r`` along the exact helix.
 
 :func:`decision_step` is the whole physics of one ``env.step``: swim one interval, sense, push the
 memory, and compute the observation (Eqs. 13-14), R1 (Eq. 16), R2 (Eq. 17-18) and ``theta_h``.
-:func:`batch_decision_step` applies it to many independent swimmers at once.
+:func:`batch_decision_step` applies it to many independent swimmers at once (a ``prange`` loop
+for large batches).
 """
 
 from __future__ import annotations
@@ -232,7 +233,7 @@ def decision_step(
 
 
 @njit(cache=True, parallel=True)
-def batch_decision_step(
+def _batch_parallel(
     frames: NDArray[np.float64],
     gaits: NDArray[np.float64],
     actions: NDArray[np.int64],
@@ -261,3 +262,46 @@ def batch_decision_step(
             field_kind, field_params, sensing_errors[i], mems[i], norm, obs[i], out[i],
             traj[i], stride,
         )
+
+
+@njit(cache=True)
+def _batch_serial(
+    frames: NDArray[np.float64],
+    gaits: NDArray[np.float64],
+    actions: NDArray[np.int64],
+    dt: float,
+    n_sub: int,
+    exact: bool,
+    noise: NDArray[np.float64],
+    sigma_kappa: float,
+    sigma_tau: float,
+    field_kind: int,
+    field_params: NDArray[np.float64],
+    sensing_errors: NDArray[np.float64],
+    mems: NDArray[np.float64],
+    norm: NDArray[np.float64],
+    obs: NDArray[np.float32],
+    out: NDArray[np.float64],
+    traj: NDArray[np.float64],
+    stride: int,
+) -> None:
+    """Serial twin of :func:`_batch_parallel`."""
+    for i in range(frames.shape[0]):
+        decision_step(
+            frames[i], gaits, actions[i], dt, n_sub, exact, noise[i], sigma_kappa, sigma_tau,
+            field_kind, field_params, sensing_errors[i], mems[i], norm, obs[i], out[i],
+            traj[i], stride,
+        )
+
+
+#: Below this many swimmers the thread start-up of the parallel loop costs more than it saves.
+PARALLEL_MIN_SWIMMERS = 256
+
+
+def batch_decision_step(frames: NDArray[np.float64], *args) -> None:
+    """:func:`decision_step` for m independent swimmers: frames (m, 4, 3), actions (m,),
+    noise (m, n_sub, 2) or (m, 0, 2), sensing_errors (m,), mems (m, 2, N_T), obs (m, 2 N_T),
+    out (m, 11), traj (m, k, 3); the other arguments as for :func:`decision_step`.
+    Swimmers are independent, so the parallel and serial loops give identical results."""
+    kernel = _batch_parallel if frames.shape[0] >= PARALLEL_MIN_SWIMMERS else _batch_serial
+    kernel(frames, *args)
