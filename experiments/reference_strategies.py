@@ -100,6 +100,7 @@ def plot_setting(plt, path: Path, t_plot: float) -> Path:
         sel = t <= t_plot
         axes[0].step(t[sel], data[f"{name}/kappa"][0, sel], where="pre", color=col, label=name)
         p = data[f"{name}/path"][0]
+        p = p[: max(2, int(len(p) * t_plot / t[-1]))]  # the first t_plot seconds, as in the paper
         pos0 = data[f"{name}/position"][0, 0]
         dims = 2 if planar else 3
         axes[1].plot(*p[:, :dims].T, color=col, lw=0.6)
@@ -117,7 +118,7 @@ def plot_setting(plt, path: Path, t_plot: float) -> Path:
         axes[5].axhline(g.mean(), color=col, label=f"{name}: {g.mean():.2f}")
     axes[0].set(xlabel="t (s)", ylabel=r"$\kappa$", title="(a) curvature, test 0")
     axes[0].legend(fontsize=7)
-    axes[1].set(title="(b) trajectory, test 0", xlabel="x", ylabel="y")
+    axes[1].set(title=f"(b) trajectory, test 0, t <= {t_plot:g} s", xlabel="x", ylabel="y")
     axes[2].set(title="(c) centrelines (Eq. 6)", xlabel="x", ylabel="y")
     if planar:
         axes[1].set_aspect("equal", "datalim")
