@@ -50,3 +50,66 @@ def test_bad_rows_rejected(tmp_path):
     (tmp_path / "bad.json").write_text('{"format": "other"}')
     with pytest.raises(ValueError, match="format"):
         read_gait_table(tmp_path / "bad.json")
+
+
+# ---- swimming runs (sdpd.swim) -------------------------------------------------------------------
+
+import numpy as np  # noqa: E402
+
+from sdpd import swim  # noqa: E402
+from sdpd.state import BODY, FLUID, WALL  # noqa: E402
+
+
+def test_presets_document_their_cost():
+    paper = swim.PRESETS["paper"]
+    c = paper.cost(omegas=(1.0,))
+    assert abs(c["particles"] - 375_000) < 1 and c["particle_steps"] == pytest.approx(
+        3e11, rel=0.01
+    )
+    assert paper.fluid(0.002).rho0 == pytest.approx(30.0)
+    tiny = swim.PRESETS["tiny"]
+    assert tiny.fluid(0.002).rho0 == pytest.approx(30.0)  # rho = m d0 kept at every resolution
+    assert tiny.fluid(0.002).sound_speed == pytest.approx(paper.fluid(0.002).sound_speed)
+
+
+@pytest.mark.parametrize("omega", [0.6, 0.8, 1.0, 1.2])
+def test_beats_are_whole_numbers_of_steps(omega):
+    n = swim.steps_per_beat(omega, 32, 0.002)
+    assert n % 32 == 0
+    dt = 2 * np.pi / omega / n
+    assert abs(dt - 0.002) < 0.002 * 32 / n
+
+
+@pytest.mark.parametrize("wall", [False, True])
+def test_build_system_places_robot_and_fluid(wall):
+    p = swim.PRESETS["tiny"]
+    s = swim.build_system(p, 1.0, wall=wall)
+    st, r = s.state, s.robot
+    rob = st.pos[st.ptype == BODY]
+    np.testing.assert_array_equal(rob, r.positions)  # robot block at its offset
+    assert (st.ptype[r.offset : r.offset + r.n_particles] == BODY).all()
+    fl = st.pos[st.ptype == FLUID]
+    d = np.linalg.norm(fl[:, None, :] - rob[None, :, :], axis=-1).min(axis=1)
+    assert d.min() > 0.5 * p.d0 ** (-1 / 3)
+    n_moving = (st.ptype != WALL).sum()
+    volume = p.box[0] * p.box[1] * (p.box[2] - s.wall_top)
+    assert abs(n_moving - p.d0 * volume) < 0.1 * p.d0 * volume
+    if wall:
+        assert (st.ptype == WALL).any() and fl[:, 2].min() > s.wall_top
+        axis_z = r.positions[r.sections].mean(axis=(0, 1))[2]
+        assert axis_z - s.wall_top == pytest.approx(p.wall_distance)
+    else:
+        assert not (st.ptype == WALL).any()
+
+
+@pytest.mark.slow
+def test_smoke_run_resumes_bit_for_bit(tmp_path):
+    """Two invocations of one beat each give the same samples as one uninterrupted run."""
+    a = swim.run_swim("smoke", 3.0, out_dir=tmp_path / "a", progress=False)
+    swim.run_swim("smoke", 3.0, out_dir=tmp_path / "b", progress=False, max_beats=1)
+    b = swim.run_swim("smoke", 3.0, out_dir=tmp_path / "b", progress=False)
+    assert a.meta["complete"] and b.meta["complete"]
+    np.testing.assert_array_equal(a.t, b.t)
+    np.testing.assert_array_equal(a.com, b.com)
+    row = swim.result_to_row(b)
+    assert row.v > 0 and np.isfinite(row.kappa) and np.isfinite(row.tau)
