@@ -44,6 +44,8 @@ class Args:
     """parent folder of the run folders"""
     seed: int = 0
     """seed of the fluid lattice jitter and of the random pair forces"""
+    measure_beats: int | None = None
+    """override the preset's measured beats (extends finished runs; the runs resume)"""
     max_beats: int | None = None
     """simulate at most this many beats per frequency in this invocation (then resume later)"""
     assemble_only: bool = False
@@ -62,12 +64,19 @@ def run_dir(args: Args) -> Path:
     return Path(args.runs_dir) / (name + ("_smoke" if args.smoke else ""))
 
 
+def preset_of(args: Args) -> swim.SwimPreset:
+    p = swim.PRESETS[args.preset]
+    if args.measure_beats is not None:
+        p = swim.with_(p, measure_beats=args.measure_beats)
+    return p
+
+
 def simulate(args: Args) -> None:
     out = run_dir(args)
     for w in args.omegas:
         t0 = time.perf_counter()
         res = swim.run_swim(
-            args.preset, w, wall=args.wall, out_dir=out / f"omega_{w:g}", seed=args.seed,
+            preset_of(args), w, wall=args.wall, out_dir=out / f"omega_{w:g}", seed=args.seed,
             progress=args.progress, max_beats=args.max_beats,
         )  # fmt: skip
         print(
@@ -85,6 +94,10 @@ def assemble(args: Args) -> Path | None:
         if not p.exists():
             continue
         res = swim.load_result(p)
+        res.meta["preset"] = preset_of(args).to_dict()
+        skip, total = preset_of(args).beats(w)
+        res.meta["skip_beats"], res.meta["total_beats"] = skip, total
+        res.meta["complete"] = bool(res.t[-1] >= total * res.period - 1e-6 * res.period)
         if not res.meta.get("complete"):
             print(f"omega={w:g}: run not finished (t={res.t[-1]:.2f}); left out of the table")
             continue
@@ -101,7 +114,7 @@ def assemble(args: Args) -> Path | None:
     if not rows:
         print("no finished runs: no table")
         return None
-    preset = swim.PRESETS[args.preset]
+    preset = preset_of(args)
     meta = {
         "preset": args.preset,
         "preset_params": preset.to_dict(),

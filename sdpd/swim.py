@@ -169,9 +169,10 @@ PRESETS: dict[str, SwimPreset] = {
         d0=12.0,
         tau_r=1.0,
         transient_beats=0,
-        measure_beats=2,
+        measure_beats=1,
         description="14.5 x 8 x 6.5 at d0 = 12 (~9,000 particles), tau_r = 1, 1 beat skipped "
-        "(ramp), 2 beats measured: ~40 min for four frequencies on one shared core; the robot "
+        "(ramp), 1 beat measured (extend with measure_beats): ~1 h for four frequencies on one "
+        "shared core; the robot "
         "is strongly confined by its periodic images and barely past its start-up transient",
     ),
     "smoke": SwimPreset(
@@ -447,7 +448,7 @@ def run_swim(
             out / "checkpoint.npz", extra_forces=[r], constraints=system.constraints,
             out_dir=out, checkpoint_every=ckpt_every,
         )  # fmt: skip
-        if sim.metadata.get("swim") != _config_key(meta):
+        if not _same_config(sim.metadata.get("swim", "{}"), meta):
             raise ValueError(
                 f"{out}: the checkpoint belongs to another configuration; use a new out_dir"
             )
@@ -480,15 +481,49 @@ def run_swim(
     return res
 
 
+_RUN_LENGTH_FIELDS = (
+    "name",
+    "ramp_multiple",
+    "transient_beats",
+    "measure_beats",
+    "max_steps",
+    "description",
+)
+
+
 def _config_key(meta: dict[str, Any]) -> str:
-    keys = ("omega", "wall", "preset", "seed", "dt", "robot")
-    return json.dumps({k: meta[k] for k in keys}, sort_keys=True)
+    """What a checkpoint must share to be resumed: everything but the run length (so a finished
+    run can be extended by more beats)."""
+    preset = {k: v for k, v in meta["preset"].items() if k not in _RUN_LENGTH_FIELDS}
+    key = {k: meta[k] for k in ("omega", "wall", "seed", "dt", "robot")}
+    return json.dumps({**key, "preset": preset}, sort_keys=True)
+
+
+def _same_config(stored: str, meta: dict[str, Any]) -> bool:
+    old = json.loads(stored)
+    if isinstance(old.get("preset"), dict):
+        old["preset"] = {k: v for k, v in old["preset"].items() if k not in _RUN_LENGTH_FIELDS}
+    return json.dumps(old, sort_keys=True) == _config_key(meta)
 
 
 def result_to_row(res: SwimResult) -> GaitRow:
     """The gait-table row of a finished run (body-frame estimate, trajectory fit in extra)."""
     g = res.gait()
     extra: dict[str, Any] = {"complete": res.meta.get("complete", False)}
+    if g.n_beats == 1:
+        # One measured beat has no standard error; report the change from the beat before it
+        # (the part of the start-up transient still present) as the uncertainty instead.
+        s = res.series()
+        if len(s["v"]) >= 2:
+            g = replace(
+                g,
+                v_err=abs(s["v"][-1] - s["v"][-2]),
+                kappa_err=abs(s["kappa"][-1] - s["kappa"][-2]),
+                tau_err=abs(s["tau"][-1] - s["tau"][-2]),
+            )
+            extra["err_kind"] = "change from the previous beat (one beat measured)"
+    else:
+        extra["err_kind"] = "standard error over beats"
     fit = res.trajectory_fit()
     if fit is not None:
         extra["trajectory_fit"] = {k: float(v) for k, v in fit.items()}
