@@ -1,0 +1,64 @@
+"""Quickstart: a short double-DQN training and its test against the reference strategies.
+
+    python -m experiments.quickstart                  # case I, N_T = 4, R1, 300 episodes (minutes)
+    python -m experiments.quickstart --episodes 1600  # the paper's length
+
+Trains with the paper protocol (SPEC section 7) into ``runs/quickstart_<case>_NT<N_T>_<reward>/``
+(TensorBoard events, model.zip, config.json, episodes.csv, checkpoints), then tests the greedy policy,
+the shortsighted strategy and the alternating pattern on the same ``n_tests`` paired starts and
+prints the table of final gains (also written to ``test_seed<seed>.json`` in the run folder).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from experiments import _common, test_model, train
+
+
+@dataclass
+class Args:
+    """A short training and its paired test against the reference strategies."""
+
+    case: str = "I"
+    """Table II case"""
+    n_memory: int = 4
+    """N_T"""
+    reward: str = "R1"
+    """R1 or R2 (R2 needs a 3D case)"""
+    episodes: int = 300
+    """training episodes (the paper: 1600)"""
+    seed: int = 0
+    """training seed"""
+    n_tests: int = 40
+    """paired test starts"""
+    runs_dir: str = "runs"
+    """where the run folder goes"""
+    smoke: bool = False
+    """tiny sizes for tests"""
+
+
+def main(args: Args) -> dict:
+    name = f"quickstart_{args.case}_NT{args.n_memory}_{args.reward}"
+    targs = train.Args(
+        name=name, runs_dir=args.runs_dir, seed=args.seed, episodes=args.episodes,
+        case=args.case, n_memory=args.n_memory, reward=args.reward, smoke=args.smoke,
+        resume=True,
+    )
+    run = Path(args.runs_dir) / name
+    if (run / "model.zip").exists():
+        print(f"{run} is already trained; testing it (delete the folder to retrain)")
+    else:  # resume=True continues an interrupted quickstart from its last checkpoint
+        run = Path(train.main(targs))
+    n_tests = 3 if args.smoke else args.n_tests
+    results = test_model.compare(run, n_tests=n_tests, t_life=5.0 if args.smoke else None)
+    summary = test_model.summarise(results)
+    test_model.print_table(summary, title=f"\n{name}: final gain on {n_tests} paired starts")
+    _common.write_json(run / "quickstart.json", {"run": str(run), "summary": summary})
+    print(f"\nrun folder: {run}  (tensorboard --logdir {run})")
+    return summary
+
+
+if __name__ == "__main__":
+    main(_common.parse_args(Args))
