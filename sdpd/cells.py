@@ -1,17 +1,24 @@
 """Neighbour search: cell lists that build a Verlet (neighbour) list with a skin.
 
-`build(pos, box, periodic, cutoff)` bins the particles into cells of side >= cutoff (a counting
-sort), scans the 27 surrounding cells of each particle in parallel (`prange`) and returns a
-`NeighbourList` in compressed-row form: the neighbours of particle i are
-`index[start[i]:start[i+1]]`, *sorted by particle index*, every pair stored in both rows (a full
-list). Sorting the rows makes every later sum over neighbours run in increasing j, whatever the cell
-layout or the moment of the build, so forces are bit-for-bit reproducible across rebuilds,
-restarts and thread counts, and equal a brute-force all-pairs sum done in the same order.
+Periodic axes are handled with ghost copies, so no loop over neighbours ever needs the minimum
+image: `build(pos, box, periodic, cutoff)` wraps the (unwrapped) positions into the box, adds a
+ghost image of every particle closer than `cutoff` to a periodic face (edges and corners
+included), bins real and ghost particles into cells of side >= cutoff / 2 (a counting sort) and
+scans the 5 x 5 x 5 surrounding cells of each real particle in parallel (`prange`).
 
-Distances use the minimum image along periodic axes; a periodic axis needs at least 3 cells
-(L >= 3 cutoff) so the 27 neighbour cells are distinct. Non-periodic axes span the particles'
-bounding box. The force loops use the list with cutoff r_c + skin and skip pairs beyond r_c; the
-list is rebuilt when a particle has moved more than skin / 2 (`needs_rebuild`).
+The result is a `NeighbourList` in compressed-row form over the *extended* particle set (real
+particles 0..n-1 first, then ghosts): the neighbours of real particle i are the extended indices
+`index[start[i]:start[i+1]]`; `ext_src[e]` is the real particle an extended index copies and
+`ext_off[e]` the shift that places it, so its current position is `pos[ext_src[e]] + ext_off[e]`
+(`extended_positions`). Every pair is stored in both rows (a full list), and each row is sorted by
+the real index of the neighbour. Sorting makes every later sum over neighbours run in increasing
+j, whatever the cell layout, the ghost layout or the moment of the build, so forces are
+bit-for-bit reproducible across rebuilds, restarts and thread counts.
+
+A periodic axis needs L >= 2 cutoff (one image per pair). The force loops use the list with cutoff
+r_c + skin and skip pairs beyond r_c; the list is rebuilt when a particle has moved more than
+skin / 2 (`needs_rebuild`), which keeps the ghost offsets valid because positions are never
+re-wrapped between builds.
 """
 
 from __future__ import annotations
@@ -22,26 +29,56 @@ import numpy as np
 from numba import njit, prange
 from numpy.typing import NDArray
 
-__all__ = ["NeighbourList", "build", "brute_force", "needs_rebuild", "min_image_arrays"]
+__all__ = [
+    "NeighbourList",
+    "build",
+    "brute_force",
+    "needs_rebuild",
+    "min_image_arrays",
+    "extended_positions",
+]
 
 
 @dataclass
 class NeighbourList:
-    """Full neighbour list in compressed-row form.
+    """Full neighbour list in compressed-row form over real + ghost particles.
 
-    start: (n + 1,) int64 row offsets; index: (start[n],) int64 neighbour indices, each row
-    sorted; cutoff: the list radius; pos_at_build: (n, 3) positions when built (for the skin test).
+    start: (n + 1,) int64 row offsets; index: (start[n],) int64 extended neighbour indices, each
+    row sorted by real index; cutoff: the list radius; pos_at_build: (n, 3) positions when built
+    (for the skin test); ext_src: (n_ext,) real particle of each extended index (ext_src[i] = i
+    for i < n); ext_off: (n_ext, 3) shift of each extended particle.
     """
 
     start: NDArray[np.int64]
     index: NDArray[np.int64]
     cutoff: float
     pos_at_build: NDArray[np.float64]
+    ext_src: NDArray[np.int64]
+    ext_off: NDArray[np.float64]
+
+    @property
+    def n(self) -> int:
+        """Number of real particles."""
+        return int(self.start.shape[0] - 1)
+
+    @property
+    def n_ghosts(self) -> int:
+        """Number of ghost particles."""
+        return int(self.ext_src.shape[0] - self.n)
 
     @property
     def n_pairs(self) -> int:
         """Number of unordered pairs in the list (half the stored entries)."""
         return int(self.index.shape[0] // 2)
+
+    @property
+    def real_index(self) -> NDArray[np.int64]:
+        """The neighbour entries as real particle indices, (start[n],)."""
+        return self.ext_src[self.index]
+
+    def row(self, i: int) -> NDArray[np.int64]:
+        """Real indices of the neighbours of particle i, increasing."""
+        return self.ext_src[self.index[self.start[i] : self.start[i + 1]]]
 
 
 def min_image_arrays(
@@ -62,6 +99,57 @@ def _min_image(d: float, L: float, half: float) -> float:
     if d < -half:
         return d + L
     return d
+
+
+@njit(cache=True, parallel=True)
+def _extend(
+    pos: NDArray[np.float64], src: NDArray[np.int64], off: NDArray[np.float64], out: NDArray[np.float64]
+) -> None:
+    for e in prange(src.shape[0]):
+        s = src[e]
+        out[e, 0] = pos[s, 0] + off[e, 0]
+        out[e, 1] = pos[s, 1] + off[e, 1]
+        out[e, 2] = pos[s, 2] + off[e, 2]
+
+
+def extended_positions(
+    nlist: NeighbourList, pos: NDArray[np.float64], out: NDArray[np.float64] | None = None
+) -> NDArray[np.float64]:
+    """Current positions of real and ghost particles, pos[ext_src] + ext_off, (n_ext, 3)."""
+    if out is None or out.shape != nlist.ext_off.shape:
+        out = np.empty_like(nlist.ext_off)
+    _extend(pos, nlist.ext_src, nlist.ext_off, out)
+    return out
+
+
+def _ghosts(
+    pos: NDArray[np.float64], box: NDArray[np.float64], periodic: NDArray[np.bool_], cutoff: float
+) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+    """(ext_src, ext_off): real particles wrapped into the box, then ghost images of those within
+    cutoff of a periodic face, axis by axis so edge and corner images appear too."""
+    n = pos.shape[0]
+    off = np.zeros((n, 3))
+    for a in range(3):
+        if periodic[a]:
+            if box[a] < 2.0 * cutoff:
+                raise ValueError(
+                    f"periodic box length box[{a}]={box[a]:g} must be >= 2 x list cutoff "
+                    f"({cutoff:g}); enlarge the box or reduce the skin"
+                )
+            off[:, a] = -box[a] * np.floor(pos[:, a] / box[a])
+    src = np.arange(n, dtype=np.int64)
+    for a in range(3):
+        if not periodic[a]:
+            continue
+        x = pos[src, a] + off[:, a]
+        lo = np.flatnonzero(x < cutoff)
+        hi = np.flatnonzero(x >= box[a] - cutoff)
+        add_off = np.concatenate([off[lo], off[hi]])
+        add_off[: len(lo), a] += box[a]
+        add_off[len(lo) :, a] -= box[a]
+        src = np.concatenate([src, src[lo], src[hi]])
+        off = np.concatenate([off, add_off])
+    return src, np.ascontiguousarray(off)
 
 
 @njit(cache=True)
@@ -153,20 +241,21 @@ def _stencil(
 @njit(cache=True, inline="always")
 def _scan_row(
     i: int,
-    pos: NDArray[np.float64],
+    xpos: NDArray[np.float64],
+    src: NDArray[np.int64],
     lin: NDArray[np.int64],
     stencil: NDArray[np.int64],
     cell_start: NDArray[np.int64],
     members: NDArray[np.int64],
     spos: NDArray[np.float64],
-    L: NDArray[np.float64],
-    half: NDArray[np.float64],
     cut2: float,
     out: NDArray[np.int64],
 ) -> int:
-    xi = pos[i, 0]
-    yi = pos[i, 1]
-    zi = pos[i, 2]
+    """Keys src[e] * n_ext + e of the extended particles e within the cutoff of real particle i."""
+    xi = xpos[i, 0]
+    yi = xpos[i, 1]
+    zi = xpos[i, 2]
+    next_ = xpos.shape[0]
     cnt = 0
     cap = out.shape[0]
     cells = stencil[lin[i]]
@@ -175,14 +264,14 @@ def _scan_row(
         if c < 0:
             continue
         for k in range(cell_start[c], cell_start[c + 1]):
-            dx = _min_image(xi - spos[k, 0], L[0], half[0])
-            dy = _min_image(yi - spos[k, 1], L[1], half[1])
-            dz = _min_image(zi - spos[k, 2], L[2], half[2])
+            dx = xi - spos[k, 0]
+            dy = yi - spos[k, 1]
+            dz = zi - spos[k, 2]
             if dx * dx + dy * dy + dz * dz < cut2:
-                j = members[k]
-                if j != i:
+                e = members[k]
+                if e != i:
                     if cnt < cap:
-                        out[cnt] = j
+                        out[cnt] = src[e] * next_ + e
                     cnt += 1
     return cnt
 
@@ -190,26 +279,30 @@ def _scan_row(
 @njit(cache=True, parallel=True)
 def _scan_block(
     i0: int,
-    pos: NDArray[np.float64],
+    xpos: NDArray[np.float64],
+    src: NDArray[np.int64],
     lin: NDArray[np.int64],
     stencil: NDArray[np.int64],
     cell_start: NDArray[np.int64],
     members: NDArray[np.int64],
     spos: NDArray[np.float64],
-    L: NDArray[np.float64],
-    half: NDArray[np.float64],
     cut2: float,
     buf: NDArray[np.int64],
     counts: NDArray[np.int64],
 ) -> None:
     """Scan rows i0 .. i0 + len(counts) - 1 into buf (rows, cap), row lengths into counts (a
-    length above cap means the row did not fit), and sort each row that fitted."""
+    length above cap means the row did not fit); sort each row that fitted and decode the keys
+    to extended indices."""
     cap = buf.shape[1]
+    next_ = xpos.shape[0]
     for r in prange(counts.shape[0]):
-        c = _scan_row(i0 + r, pos, lin, stencil, cell_start, members, spos, L, half, cut2, buf[r])
+        c = _scan_row(i0 + r, xpos, src, lin, stencil, cell_start, members, spos, cut2, buf[r])
         counts[r] = c
         if c <= cap:
-            buf[r, :c].sort()
+            row = buf[r, :c]
+            row.sort()
+            for m in range(c):
+                row[m] = row[m] % next_
 
 
 @njit(cache=True)
@@ -222,37 +315,7 @@ def _compact(buf: NDArray[np.int64], counts: NDArray[np.int64], out: NDArray[np.
 
 
 _BLOCK = 16384  # rows scanned per buffer, bounds the scratch memory
-
-
 _REACH = 2  # cells of side >= cutoff / 2 and a 5 x 5 x 5 stencil: fewer candidates than 3 x 3 x 3
-
-
-def _grid(
-    pos: NDArray[np.float64], box: NDArray[np.float64], periodic: NDArray[np.bool_], cutoff: float
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.int64]]:
-    lo = np.zeros(3)
-    cell_len = np.empty(3)
-    ncell = np.empty(3, dtype=np.int64)
-    side = cutoff / _REACH
-    for a in range(3):
-        if periodic[a]:
-            if box[a] < 2.0 * cutoff:
-                raise ValueError(
-                    f"periodic box length box[{a}]={box[a]:g} must be >= 2 x list cutoff "
-                    f"({cutoff:g}) for the minimum image; enlarge the box or reduce the skin"
-                )
-            nc = int(np.floor(box[a] / side))
-            if nc < 2 * _REACH + 1:  # fewer cells than the stencil: one cell, scan them all
-                nc = 1
-            ncell[a] = nc
-            cell_len[a] = box[a] / nc
-        else:
-            lo[a] = pos[:, a].min() if pos.shape[0] else 0.0
-            ext = (pos[:, a].max() - lo[a]) if pos.shape[0] else 0.0
-            nc = max(1, int(np.floor(ext / side)))
-            ncell[a] = nc
-            cell_len[a] = max(ext / nc, side)
-    return lo, cell_len, ncell
 
 
 def build(
@@ -261,7 +324,7 @@ def build(
     periodic: NDArray[np.bool_],
     cutoff: float,
 ) -> NeighbourList:
-    """Full, row-sorted neighbour list of all pairs closer than `cutoff` (minimum image).
+    """Full neighbour list of all pairs closer than `cutoff` (minimum image via ghosts).
 
     pos: (n, 3), may be unwrapped; box: (3,); periodic: (3,) bool.
     """
@@ -273,73 +336,85 @@ def build(
         raise FloatingPointError(f"non-finite position of particle {bad}: {pos[bad].tolist()}")
     box = np.asarray(box, dtype=np.float64)
     periodic = np.asarray(periodic, dtype=bool)
-    L, half = min_image_arrays(box, periodic)
-    lo, cell_len, ncell = _grid(pos, box, periodic, cutoff)
-    lin, cell_start, members, spos = _bin(pos, lo, cell_len, ncell, L)
-    reach = np.where(ncell == 1, 0, _REACH).astype(np.int64)
-    stencil = _stencil(ncell, L, reach)
     n = pos.shape[0]
+    src, off = _ghosts(pos, box, periodic, cutoff)
+    xpos = extended_positions(
+        NeighbourList(np.zeros(n + 1, np.int64), np.empty(0, np.int64), cutoff, pos, src, off), pos
+    )
+    side = cutoff / _REACH
+    if xpos.shape[0]:
+        lo = xpos.min(axis=0)
+        ext = xpos.max(axis=0) - lo
+    else:
+        lo = np.zeros(3)
+        ext = np.zeros(3)
+    ncell = np.maximum(1, np.floor(ext / side)).astype(np.int64)
+    cell_len = np.maximum(ext / ncell, side)
+    zero_L = np.zeros(3)
+    lin, cell_start, members, spos = _bin(xpos, lo, cell_len, ncell, zero_L)
+    stencil = _stencil(ncell, zero_L, np.full(3, _REACH, dtype=np.int64))
     cut2 = cutoff * cutoff
-    # Row capacity from the largest cell occupancy times the stencil volume that can lie
-    # within the cutoff; rows that still overflow are rescanned with their exact length.
+    # Row capacity from the largest cell occupancy times the number of cells within the cutoff;
+    # rows that still overflow are rescanned with their exact length.
     occ = int(np.diff(cell_start).max()) if n else 0
-    cap = max(16, min(n, int(occ * (4.0 / 3.0 * np.pi * cutoff**3) / np.prod(cell_len)) + 32))
+    cap = max(16, min(xpos.shape[0], int(occ * (4.0 / 3.0 * np.pi * cutoff**3) / np.prod(cell_len)) + 32))
     rows: list[NDArray[np.int64]] = []
     start = np.zeros(n + 1, dtype=np.int64)
     for i0 in range(0, n, _BLOCK):
         m = min(_BLOCK, n - i0)
         buf = np.empty((m, cap), dtype=np.int64)
         counts = np.empty(m, dtype=np.int64)
-        _scan_block(i0, pos, lin, stencil, cell_start, members, spos, L, half, cut2, buf, counts)
+        _scan_block(i0, xpos, src, lin, stencil, cell_start, members, spos, cut2, buf, counts)
         big = int(counts.max()) if m else 0
         if big > cap:
             buf = np.empty((m, big), dtype=np.int64)
-            _scan_block(i0, pos, lin, stencil, cell_start, members, spos, L, half, cut2, buf, counts)
+            _scan_block(i0, xpos, src, lin, stencil, cell_start, members, spos, cut2, buf, counts)
         out = np.empty(int(counts.sum()), dtype=np.int64)
         _compact(buf, counts, out)
         rows.append(out)
         start[i0 + 1 : i0 + m + 1] = counts
     np.cumsum(start, out=start)
     index = np.concatenate(rows) if rows else np.empty(0, dtype=np.int64)
-    return NeighbourList(start=start, index=index, cutoff=float(cutoff), pos_at_build=pos.copy())
+    return NeighbourList(
+        start=start, index=index, cutoff=float(cutoff), pos_at_build=pos.copy(), ext_src=src,
+        ext_off=off,
+    )  # fmt: skip
 
 
 @njit(cache=True)
-def _brute(pos, L, half, cut2):  # type: ignore[no-untyped-def]
+def _brute(pos, L, cut2):  # type: ignore[no-untyped-def]
     n = pos.shape[0]
     counts = np.zeros(n + 1, dtype=np.int64)
+    rows = []
     for i in range(n):
+        row = []
         for j in range(n):
             if j != i:
-                dx = _min_image(pos[i, 0] - pos[j, 0], L[0], half[0])
-                dy = _min_image(pos[i, 1] - pos[j, 1], L[1], half[1])
-                dz = _min_image(pos[i, 2] - pos[j, 2], L[2], half[2])
-                if dx * dx + dy * dy + dz * dz < cut2:
-                    counts[i + 1] += 1
-    for i in range(n):
-        counts[i + 1] += counts[i]
+                r2 = 0.0
+                for a in range(3):
+                    d = pos[i, a] - pos[j, a]
+                    if L[a] > 0.0:
+                        d -= L[a] * np.rint(d / L[a])  # minimum image, any number of boxes apart
+                    r2 += d * d
+                if r2 < cut2:
+                    row.append(j)
+        counts[i + 1] = counts[i] + len(row)
+        rows.append(row)
     index = np.empty(counts[n], dtype=np.int64)
     for i in range(n):
-        k = counts[i]
-        for j in range(n):
-            if j != i:
-                dx = _min_image(pos[i, 0] - pos[j, 0], L[0], half[0])
-                dy = _min_image(pos[i, 1] - pos[j, 1], L[1], half[1])
-                dz = _min_image(pos[i, 2] - pos[j, 2], L[2], half[2])
-                if dx * dx + dy * dy + dz * dz < cut2:
-                    index[k] = j
-                    k += 1
+        for m in range(len(rows[i])):
+            index[counts[i] + m] = rows[i][m]
     return counts, index
 
 
 def brute_force(
     pos: NDArray[np.float64], box: NDArray[np.float64], periodic: NDArray[np.bool_], cutoff: float
-) -> NeighbourList:
-    """All-pairs O(n^2) reference for `build` (same output format). For tests only."""
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """All-pairs O(n^2) minimum-image reference for `build`: (start, real indices) with rows
+    increasing, to compare with `build(...).start` and `.real_index`. For tests only."""
     pos = np.ascontiguousarray(pos, dtype=np.float64)
-    L, half = min_image_arrays(np.asarray(box, float), np.asarray(periodic, bool))
-    start, index = _brute(pos, L, half, cutoff * cutoff)
-    return NeighbourList(start=start, index=index, cutoff=float(cutoff), pos_at_build=pos.copy())
+    L, _ = min_image_arrays(np.asarray(box, float), np.asarray(periodic, bool))
+    return _brute(pos, L, cutoff * cutoff)
 
 
 @njit(cache=True)

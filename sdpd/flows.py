@@ -248,3 +248,293 @@ def fit_reverse_poiseuille(
     shape = reverse_poiseuille_profile(z, g, L, rho, 1.0)
     inv_eta = float(np.dot(shape, u) / np.dot(shape, shape))
     return 1.0 / inv_eta
+
+
+# ---- validation flows -----------------------------------------------------------------------
+# Each runs one small system and returns a JSON-serialisable dict of measured numbers and
+# profiles; experiments/sdpd_validate.py and the slow tests call them.
+
+
+def _sim(state: ParticleState, params: FluidParams, seed: int, **kw: object):  # type: ignore[no-untyped-def]
+    from .simulation import Simulation
+
+    return Simulation(state, params, seed=seed, **kw)  # type: ignore[arg-type]
+
+
+def run_reverse_poiseuille(
+    params: FluidParams,
+    *,
+    box: tuple[float, float, float] = (4.0, 4.0, 12.0),
+    g: float = 0.35,
+    n_steps: int = 4000,
+    n_avg: int = 1500,
+    sample_every: int = 10,
+    nbins: int = 24,
+    seed: int = 0,
+    progress: bool = False,
+) -> dict[str, object]:
+    """Periodic reverse Poiseuille flow (flows module docstring): shear viscosity from a fit of
+    the time-averaged profile of the last n_avg steps. Returns eta, its ratio to params.eta,
+    the profile and the analytic curve."""
+    st = periodic_box(box, params, kbt=params.kbt, jitter=0.5, seed=seed)
+    Lz = float(box[2])
+    sim = _sim(st, params, seed, extra_forces=[ReversePoiseuilleForce(st.mass, g, Lz)])
+    acc = np.zeros(nbins)
+    cnt = np.zeros(nbins)
+
+    def sample(s) -> None:  # type: ignore[no-untyped-def]
+        if s.state.step > n_steps - n_avg:
+            z, u, c = velocity_profile(s.state, lo=0.0, hi=Lz, nbins=nbins)
+            acc[:] += u * c
+            cnt[:] += c
+
+    sim.run(n_steps, callbacks=[(sample_every, sample)], progress=progress, desc="rev. Poiseuille")
+    z = 0.5 * (np.linspace(0, Lz, nbins + 1)[1:] + np.linspace(0, Lz, nbins + 1)[:-1])
+    u = acc / np.maximum(cnt, 1)
+    eta = fit_reverse_poiseuille(z, u, g, Lz, params.rho0)
+    return {
+        "eta_measured": eta,
+        "eta_input": params.eta,
+        "ratio": eta / params.eta,
+        "n_particles": st.n,
+        "box": list(box),
+        "g": g,
+        "n_steps": n_steps,
+        "z": z.tolist(),
+        "u": u.tolist(),
+        "u_theory": reverse_poiseuille_profile(z, g, Lz, params.rho0, params.eta).tolist(),
+        "max_acoustic": sim.max_acoustic,
+    }
+
+
+def run_channel(
+    params: FluidParams,
+    *,
+    length: tuple[float, float] = (4.0, 4.0),
+    gap: float = 8.0,
+    wall_speed: float = 0.0,
+    g: float = 0.0,
+    n_steps: int = 6000,
+    n_avg: int = 2000,
+    sample_every: int = 10,
+    nbins: int = 16,
+    seed: int = 0,
+    progress: bool = False,
+) -> dict[str, object]:
+    """Flow between two frozen walls at z = 0 and z = gap (reflecting for the fluid).
+
+    wall_speed > 0: Couette flow, walls moving at -wall_speed (lower) and +wall_speed (upper)
+    along x; the viscosity is the shear stress (tangential force of the fluid on the upper wall
+    per area) over the measured shear rate (slope of the profile in the middle half of the gap).
+    g > 0: Poiseuille flow driven by the acceleration g along x; the profile is compared with
+    rho g z (H - z) / (2 eta). Returns the measurements and the profiles.
+    """
+    st, (z0, z1) = channel(length, gap, params, wall_velocity=(-wall_speed, wall_speed),
+                           kbt=params.kbt, jitter=0.5, seed=seed)  # fmt: skip
+    from .integrate import ReflectingWalls
+
+    walls = ReflectingWalls(2, z0, z1, (-wall_speed, 0.0, 0.0), (wall_speed, 0.0, 0.0))
+    extra = [ConstantBodyForce(st.mass, st.ptype, (g, 0.0, 0.0))] if g else []
+    sim = _sim(st, params, seed, extra_forces=extra, constraints=[walls])
+    upper = (st.ptype == WALL) & (st.pos[:, 2] > 0.5 * (z0 + z1))
+    lower = (st.ptype == WALL) & (st.pos[:, 2] < 0.5 * (z0 + z1))
+    acc = np.zeros(nbins)
+    cnt = np.zeros(nbins)
+    fw = []
+
+    def sample(s) -> None:  # type: ignore[no-untyped-def]
+        if s.state.step > n_steps - n_avg:
+            z, u, c = velocity_profile(s.state, lo=z0, hi=z1, nbins=nbins)
+            acc[:] += u * c
+            cnt[:] += c
+            fw.append(
+                (float(s.state.force[upper, 0].sum()), float(s.state.force[lower, 0].sum()))
+            )
+
+    sim.run(n_steps, callbacks=[(sample_every, sample)], progress=progress, desc="channel")
+    edges = np.linspace(z0, z1, nbins + 1)
+    z = 0.5 * (edges[1:] + edges[:-1])
+    u = acc / np.maximum(cnt, 1)
+    area = float(length[0] * length[1])
+    out: dict[str, object] = {
+        "n_particles": st.n,
+        "n_fluid": int((st.ptype == FLUID).sum()),
+        "length": list(length),
+        "gap": gap,
+        "n_steps": n_steps,
+        "z": z.tolist(),
+        "u": u.tolist(),
+        "max_acoustic": sim.max_acoustic,
+    }
+    if wall_speed:
+        mid = (z > z0 + 0.25 * gap) & (z < z1 - 0.25 * gap)
+        slope = float(np.polyfit(z[mid], u[mid], 1)[0])
+        f_up, f_lo = np.mean(np.array(fw), axis=0)
+        stress = 0.5 * (-f_up + f_lo) / area  # the fluid drags the upper wall back, lower on
+        eta = stress / slope
+        out.update(
+            wall_speed=wall_speed, shear_rate=slope, nominal_shear_rate=2 * wall_speed / gap,
+            stress=stress, eta_measured=eta, eta_input=params.eta, ratio=eta / params.eta,
+            u_theory=(wall_speed * (2 * (z - z0) / gap - 1)).tolist(),
+        )  # fmt: skip
+    if g:
+        th = params.rho0 * g * (z - z0) * (z1 - z) / (2 * params.eta)
+        umax = float(params.rho0 * g * gap**2 / (8 * params.eta))
+        # fitted no-slip positions: u = a (z - s0)(s1 - z)
+        c2, c1, c0 = np.polyfit(z, u, 2)
+        disc = np.sqrt(max(c1 * c1 - 4 * c2 * c0, 0.0))
+        roots = sorted([(-c1 + disc) / (2 * c2), (-c1 - disc) / (2 * c2)])
+        out.update(
+            g=g, u_theory=th.tolist(), u_max_theory=umax, u_max_measured=float(u.max()),
+            max_rel_dev=float(np.max(np.abs(u - th)) / umax),
+            rms_rel_dev=float(np.sqrt(np.mean((u - th) ** 2)) / umax),
+            eta_from_curvature=float(-params.rho0 * g / (2 * c2)),
+            fitted_no_slip=[float(roots[0]), float(roots[1])],
+        )  # fmt: skip
+    return out
+
+
+def run_sound_wave(
+    params: FluidParams,
+    *,
+    box: tuple[float, float, float] = (12.0, 3.0, 3.0),
+    amplitude: float = 0.05,
+    n_steps: int = 1000,
+    relax_steps: int = 300,
+    seed: int = 0,
+    progress: bool = False,
+) -> dict[str, object]:
+    """Sound speed from a standing wave in a periodic box.
+
+    After relax_steps of relaxation (the jittered lattice settles), v_x += A sin(k x) with
+    k = 2 pi / L_x; the mode amplitude a(t) = (2/N) sum_i v_x,i sin(k x_i) is fitted with
+    A e^(-gamma t) cos(omega t + phi); c = sqrt(omega^2 + gamma^2) / k. Compared with
+    sqrt(P0 nu / (m d0)) and with the same formula at the measured mean summation density.
+    """
+    from scipy.optimize import curve_fit
+
+    st = periodic_box(box, params, kbt=params.kbt, jitter=0.5, seed=seed)
+    sim = _sim(st, params, seed)
+    sim.run(relax_steps, progress=progress, desc="sound: relax")
+    st.vel[:] = 0.0
+    st.spin[:] = 0.0
+    k = 2 * np.pi / box[0]
+    st.vel[:, 0] = amplitude * np.sin(k * st.pos[:, 0])
+    st.forces_valid = False
+    t0 = st.time
+    ts: list[float] = []
+    amps: list[float] = []
+    dens: list[float] = []
+
+    def rec(s) -> None:  # type: ignore[no-untyped-def]
+        ts.append(s.state.time - t0)
+        amps.append(float(2.0 / s.state.n * np.dot(s.state.vel[:, 0], np.sin(k * s.state.pos[:, 0]))))
+        dens.append(float(s.state.density.mean()))
+
+    sim.run(n_steps, callbacks=[(1, rec)], progress=progress, desc="sound")
+    t = np.array(ts)
+    a = np.array(amps)
+    w_guess = params.sound_speed * k
+
+    def model(t, A, gam, w, ph):  # type: ignore[no-untyped-def]
+        return A * np.exp(-gam * t) * np.cos(w * t + ph)
+
+    popt, pcov = curve_fit(model, t, a, p0=(amplitude, 1.0, w_guess, 0.0), maxfev=20000)
+    A, gam, w, ph = popt
+    c = float(np.sqrt(w * w + gam * gam) / k)
+    dmean = float(np.mean(dens))
+    c_dmean = float(np.sqrt(params.p0 * params.nu * (dmean / params.d0) ** (params.nu - 1) / (params.mass * params.d0)))
+    return {
+        "c_measured": c,
+        "c_theory": params.sound_speed,
+        "ratio": c / params.sound_speed,
+        "c_theory_at_mean_density": c_dmean,
+        "ratio_at_mean_density": c / c_dmean,
+        "mean_density": dmean,
+        "damping_rate": float(gam),
+        "omega": float(abs(w)),
+        "n_particles": st.n,
+        "box": list(box),
+        "t": t[::5].tolist(),
+        "a": a[::5].tolist(),
+        "fit": model(t[::5], *popt).tolist(),
+        "max_acoustic": sim.max_acoustic,
+    }
+
+
+def run_equipartition(
+    params: FluidParams,
+    *,
+    box: tuple[float, float, float] = (4.0, 4.0, 4.0),
+    n_steps: int = 3000,
+    n_avg: int = 2000,
+    seed: int = 0,
+    progress: bool = False,
+) -> dict[str, object]:
+    """Translational and spin temperatures m<v^2>/3 and I<psi^2>/3 at params.kbt, averaged over
+    the last n_avg steps of a periodic box started at that temperature."""
+    st = periodic_box(box, params, kbt=params.kbt, jitter=0.3, seed=seed)
+    sim = _sim(st, params, seed)
+    tt: list[float] = []
+    tr: list[float] = []
+
+    def rec(s) -> None:  # type: ignore[no-untyped-def]
+        if s.state.step > n_steps - n_avg:
+            et, er = s.state.kinetic_energy()
+            n = s.state.n
+            tt.append(2 * et / (3 * n - 3))  # total momentum is conserved: 3 fewer dofs
+            tr.append(2 * er / (3 * n))
+
+    sim.run(n_steps, callbacks=[(5, rec)], progress=progress, desc="equipartition")
+    tt_a, tr_a = np.array(tt), np.array(tr)
+
+    def sem(x: NDArray[np.float64]) -> float:  # blocked standard error (10 blocks)
+        b = np.array([blk.mean() for blk in np.array_split(x, 10)])
+        return float(b.std(ddof=1) / np.sqrt(len(b)))
+
+    return {
+        "kbt": params.kbt,
+        "T_translational": float(tt_a.mean()),
+        "T_translational_sem": sem(tt_a),
+        "T_spin": float(tr_a.mean()),
+        "T_spin_sem": sem(tr_a),
+        "ratio_translational": float(tt_a.mean() / params.kbt),
+        "ratio_spin": float(tr_a.mean() / params.kbt),
+        "n_particles": st.n,
+        "box": list(box),
+        "n_steps": n_steps,
+        "max_acoustic": sim.max_acoustic,
+    }
+
+
+def run_stability_scan(
+    params: FluidParams,
+    dts: tuple[float, ...] = (0.002, 0.0025, 0.003, 0.004),
+    *,
+    box: tuple[float, float, float] = (4.0, 4.0, 4.0),
+    n_steps: int = 2000,
+    seed: int = 0,
+) -> list[dict[str, object]]:
+    """For each time step, run a jittered periodic box with no acoustic limit and report whether
+    it stayed finite, the largest acoustic number and the largest density ratio d/d0."""
+    from .params import StabilityLimits
+    from .simulation import StabilityError
+
+    out = []
+    for dt in dts:
+        p = params.replace(dt=dt)
+        st = periodic_box(box, p, kbt=p.kbt, jitter=0.5, seed=seed)
+        sim = _sim(st, p, seed, limits=StabilityLimits(acoustic=1e9, viscous=1e9))
+        ok, msg, dmax = True, "", 0.0
+        try:
+            for _ in range(n_steps // 100):
+                sim.run(100, progress=False)
+                dmax = max(dmax, float(st.density.max() / p.d0))
+        except StabilityError as e:
+            ok, msg = False, str(e)
+        out.append({
+            "dt": dt, "acoustic_number_at_rest": p.acoustic_number, "stable": ok,
+            "max_acoustic": sim.max_acoustic, "max_density_ratio": dmax, "steps": n_steps,
+            "error": msg,
+        })  # fmt: skip
+    return out

@@ -1,6 +1,7 @@
 """SDPD pair forces (paper Eqs. A1-A2), densities and the equation of state.
 
-Two passes over the neighbour list, each a `prange` loop over particles that writes only into
+Two passes over the neighbour list (over real and ghost particles, so no minimum image is
+needed, see `sdpd.cells`), each a `prange` loop over particles that writes only into
 particle i (race-free, and the result does not depend on the number of threads):
 
 1. `density_pressure`: number density d_i = sum_j W_ij (self term included), the pressure
@@ -30,7 +31,9 @@ covariance, 2 k_B T gamma_ij (1 + e e) / dt, matches the dissipative matrix gamm
 made of (seed, step) and the unordered pair (min(i, j), max(i, j)), so (i, j) and (j, i) see the
 same matrix, and runs are reproducible for any loop order or thread count. The entries are
 uniform with the right variance (as in DPD, Groot & Warren 1997): a weakly first-order Wiener
-increment, cheaper than Gaussian numbers. With k_B T = 0 the noise is skipped entirely.
+increment, cheaper than Gaussian numbers: one 64-bit hash per pair gives six 10-bit uniforms
+(1024 levels; a weak first-order scheme needs only the first two moments). With k_B T = 0 the
+noise is skipped entirely.
 """
 
 from __future__ import annotations
@@ -41,8 +44,9 @@ import numpy as np
 from numba import njit, prange
 from numpy.typing import NDArray
 
-from .cells import NeighbourList, _min_image, min_image_arrays
-from .kernel import f_quintic, w0_quintic, w_quintic
+from . import cells
+from .cells import NeighbourList
+from .kernel import f_quintic_inv, w0_quintic, w_quintic
 from .params import FluidParams
 
 __all__ = [
@@ -63,12 +67,11 @@ _S30 = np.uint64(30)
 _S27 = np.uint64(27)
 _S31 = np.uint64(31)
 _S32 = np.uint64(32)
-_S21 = np.uint64(21)
-_S42 = np.uint64(42)
-_LOW21 = np.uint64((1 << 21) - 1)
-_INV21 = 1.0 / (1 << 21)
-_SQRT12 = math.sqrt(12.0)
-_SQRT6 = math.sqrt(6.0)  # sqrt(12) * sqrt(1/2): off-diagonal entries have variance 1/2
+_SH0, _SH1, _SH2, _SH3, _SH4, _SH5 = (np.uint64(10 * k) for k in range(6))
+_LOW10 = np.uint64(1023)
+# uniform on the 1024 levels (k + 1/2) / 1024 - 1/2, scaled to variance 1
+_SCALE10 = math.sqrt(12.0) / 1024.0 / math.sqrt(1.0 - 1.0 / 1024**2)
+_INV_SQRT2 = 1.0 / math.sqrt(2.0)
 
 
 def splitmix64(x: int) -> int:
@@ -93,26 +96,27 @@ def _mix(z: np.uint64) -> np.uint64:
 
 
 @njit(cache=True, inline="always")
-def _u21(z: np.uint64) -> float:
-    """A 21-bit chunk of z as a zero-mean, unit-variance uniform number."""
-    return ((np.float64(np.int64(z & _LOW21)) + 0.5) * _INV21 - 0.5) * _SQRT12
+def _u10(z: np.uint64, shift: np.uint64) -> float:
+    """Bits shift .. shift + 9 of z as a zero-mean uniform number of variance 1 (1024 levels)."""
+    return (np.float64(np.int64((z >> shift) & _LOW10)) - 511.5) * _SCALE10
 
 
 @njit(cache=True, inline="always")
 def _noise(key: np.uint64, i: int, j: int) -> tuple[float, float, float, float, float, float]:
-    """Symmetric noise matrix (Sxx, Syy, Szz, Sxy, Sxz, Syz) of the unordered pair {i, j}."""
+    """Symmetric noise matrix (Sxx, Syy, Szz, Sxy, Sxz, Syz) of the unordered pair {i, j}:
+    one splitmix64 hash of (key, min(i, j), max(i, j)) cut into six 10-bit uniforms; variance 1
+    on the diagonal, 1/2 off it."""
     lo = i if i < j else j
     hi = j if i < j else i
-    z1 = _mix(key ^ ((np.uint64(lo) << _S32) | np.uint64(hi)))
-    z2 = _mix(z1)
-    sxx = _u21(z1)
-    syy = _u21(z1 >> _S21)
-    szz = _u21(z1 >> _S42)
-    c = _SQRT6 / _SQRT12
-    sxy = _u21(z2) * c
-    sxz = _u21(z2 >> _S21) * c
-    syz = _u21(z2 >> _S42) * c
-    return sxx, syy, szz, sxy, sxz, syz
+    z = _mix(key ^ ((np.uint64(lo) << _S32) | np.uint64(hi)))
+    return (
+        _u10(z, _SH0),
+        _u10(z, _SH1),
+        _u10(z, _SH2),
+        _u10(z, _SH3) * _INV_SQRT2,
+        _u10(z, _SH4) * _INV_SQRT2,
+        _u10(z, _SH5) * _INV_SQRT2,
+    )
 
 
 @njit(cache=True)
@@ -140,11 +144,9 @@ def pair_noise_matrix(
 
 @njit(cache=True, parallel=True)
 def density_pressure(
-    pos: NDArray[np.float64],
+    xpos: NDArray[np.float64],
     start: NDArray[np.int64],
     index: NDArray[np.int64],
-    L: NDArray[np.float64],
-    half: NDArray[np.float64],
     rc2: float,
     inv_h: float,
     w0: float,
@@ -154,50 +156,53 @@ def density_pressure(
     nu: float,
     dens: NDArray[np.float64],
     aP: NDArray[np.float64],
+    invd: NDArray[np.float64],
     ccount: NDArray[np.int64],
-    cindex: NDArray[np.int32],
+    cindex: NDArray[np.int64],
 ) -> None:
-    """d_i = W(0) + sum_j W_ij; P_i = P_0 (d_i/d_0)^nu - P_b; aP_i = P_i / d_i^2 (Eq. A1, EoS).
+    """d_i = W(0) + sum_j W_ij; P_i = P_0 (d_i/d_0)^nu - P_b; aP_i = P_i / d_i^2 (Eq. A1, EoS);
+    invd_i = 1 / d_i, for the n real particles.
 
-    pos (n, 3); start (n + 1,), index (m,): Verlet list; L, half (3,): minimum image. Writes
-    dens (n,), aP (n,), and the neighbours within r_c: cindex[start[i] : start[i] + ccount[i]].
+    xpos (n_ext, 3): positions of real and ghost particles (`cells.extended_positions`);
+    start (n + 1,), index (m,): Verlet list of extended indices. Writes dens, aP, invd (n,) and
+    the neighbours within r_c: cindex[start[i] : start[i] + ccount[i]] (extended indices).
     """
-    n = pos.shape[0]
+    n = start.shape[0] - 1
     wself = w_quintic(0.0, inv_h, w0)
     for i in prange(n):
-        xi = pos[i, 0]
-        yi = pos[i, 1]
-        zi = pos[i, 2]
+        xi = xpos[i, 0]
+        yi = xpos[i, 1]
+        zi = xpos[i, 2]
         s = wself
         c = start[i]
         for k in range(start[i], start[i + 1]):
-            j = index[k]
-            dx = _min_image(xi - pos[j, 0], L[0], half[0])
-            dy = _min_image(yi - pos[j, 1], L[1], half[1])
-            dz = _min_image(zi - pos[j, 2], L[2], half[2])
+            e = index[k]
+            dx = xi - xpos[e, 0]
+            dy = yi - xpos[e, 1]
+            dz = zi - xpos[e, 2]
             r2 = dx * dx + dy * dy + dz * dz
             if r2 < rc2:
                 s += w_quintic(math.sqrt(r2), inv_h, w0)
-                cindex[c] = j
+                cindex[c] = e
                 c += 1
         ccount[i] = c - start[i]
         dens[i] = s
         p = p0 * (s / d0) ** nu - pb
         aP[i] = p / (s * s)
+        invd[i] = 1.0 / s
 
 
 @njit(cache=True, parallel=True)
 def pair_forces(
-    pos: NDArray[np.float64],
+    xpos: NDArray[np.float64],
+    src: NDArray[np.int64],
     vel: NDArray[np.float64],
     spin: NDArray[np.float64],
-    dens: NDArray[np.float64],
+    invd: NDArray[np.float64],
     aP: NDArray[np.float64],
     start: NDArray[np.int64],
     ccount: NDArray[np.int64],
-    cindex: NDArray[np.int32],
-    L: NDArray[np.float64],
-    half: NDArray[np.float64],
+    cindex: NDArray[np.int64],
     inv_h: float,
     w0: float,
     cgamma: float,
@@ -209,22 +214,24 @@ def pair_forces(
     """Force F_i = sum_j F_ij (Eq. A1) and torque T_i = -1/2 sum_j r_ij x F_ij (Eq. A3 with the
     sign of SPEC 8.2) of every particle, (n, 3) each, written into force and torque.
 
-    cgamma = 20 eta / 7 (Eq. A2); cnoise = 2 sqrt(k_B T / dt), 0 for no noise; key: step key of
+    xpos (n_ext, 3): real and ghost positions; src (n_ext,): real particle of each extended
+    index; invd (n,): 1 / d_i; cgamma = 20 eta / 7 (Eq. A2); cnoise = 2 sqrt(k_B T / dt), 0 for no
+    noise; key: step key of
     the counter-based random numbers. The neighbours of i are cindex[start[i]:start[i]+ccount[i]].
     """
-    n = pos.shape[0]
+    n = start.shape[0] - 1
     noise = cnoise > 0.0
     for i in prange(n):
-        xi = pos[i, 0]
-        yi = pos[i, 1]
-        zi = pos[i, 2]
+        xi = xpos[i, 0]
+        yi = xpos[i, 1]
+        zi = xpos[i, 2]
         vxi = vel[i, 0]
         vyi = vel[i, 1]
         vzi = vel[i, 2]
         wxi = spin[i, 0]
         wyi = spin[i, 1]
         wzi = spin[i, 2]
-        di = dens[i]
+        ei = invd[i]
         ai = aP[i]
         fx = 0.0
         fy = 0.0
@@ -233,22 +240,25 @@ def pair_forces(
         ty = 0.0
         tz = 0.0
         for k in range(start[i], start[i] + ccount[i]):
-            j = cindex[k]
-            dx = _min_image(xi - pos[j, 0], L[0], half[0])
-            dy = _min_image(yi - pos[j, 1], L[1], half[1])
-            dz = _min_image(zi - pos[j, 2], L[2], half[2])
-            r = math.sqrt(dx * dx + dy * dy + dz * dz)
-            if r == 0.0:
+            e = cindex[k]
+            j = src[e]
+            dx = xi - xpos[e, 0]
+            dy = yi - xpos[e, 1]
+            dz = zi - xpos[e, 2]
+            r2 = dx * dx + dy * dy + dz * dz
+            if r2 == 0.0:
                 continue  # coincident particles: no direction, no force
-            fk = f_quintic(r, inv_h, w0)
+            r = math.sqrt(r2)
             inv_r = 1.0 / r
+            fk = f_quintic_inv(r, inv_r, inv_h, w0)
             ex = dx * inv_r
             ey = dy * inv_r
             ez = dz * inv_r
             # Eq. A1, conservative: (P_i/d_i^2 + P_j/d_j^2) F_ij r_ij
             fc = (ai + aP[j]) * fk
             # Eq. A2, gamma_ij = (20 eta / 7) F_ij / (d_i d_j)
-            g = cgamma * fk / (di * dens[j])
+            # (1/d_i)(1/d_j) is commutative, so gamma_ij == gamma_ji to the last bit
+            g = cgamma * fk * (ei * invd[j])
             vx = vxi - vel[j, 0]
             vy = vyi - vel[j, 1]
             vz = vzi - vel[j, 2]
@@ -292,8 +302,10 @@ class ForceBuffers:
 
     def __init__(self, n: int, m: int) -> None:
         self.aP = np.empty(n)
+        self.invd = np.empty(n)
         self.ccount = np.empty(n, dtype=np.int64)
-        self.cindex = np.empty(max(m, 1), dtype=np.int32)
+        self.cindex = np.empty(max(m, 1), dtype=np.int64)
+        self.xpos = np.empty((0, 3))
 
     def fits(self, n: int, m: int) -> bool:
         return self.aP.shape[0] == n and self.cindex.shape[0] >= m
@@ -333,17 +345,18 @@ def compute(
     m = nlist.index.shape[0]
     if buffers is None or not buffers.fits(n, m):
         buffers = ForceBuffers(n, m)
-    L, half = min_image_arrays(box, periodic)
+    xpos = cells.extended_positions(nlist, pos, buffers.xpos)
+    buffers.xpos = xpos
     h = params.h
     w0 = w0_quintic(h, 3)
     density_pressure(
-        pos, nlist.start, nlist.index, L, half, params.rc**2, 1.0 / h, w0,
-        params.d0, params.p0, params.pb, params.nu, density, buffers.aP, buffers.ccount,
-        buffers.cindex,
+        xpos, nlist.start, nlist.index, params.rc**2, 1.0 / h, w0,
+        params.d0, params.p0, params.pb, params.nu, density, buffers.aP, buffers.invd,
+        buffers.ccount, buffers.cindex,
     )  # fmt: skip
     cnoise = 2.0 * math.sqrt(params.kbt / params.dt) if params.kbt > 0 else 0.0
     pair_forces(
-        pos, vel, spin, density, buffers.aP, nlist.start, buffers.ccount, buffers.cindex, L,
-        half, 1.0 / h, w0, params.gamma_prefactor, cnoise, step_key(seed, step), force, torque,
+        xpos, nlist.ext_src, vel, spin, buffers.invd, buffers.aP, nlist.start, buffers.ccount,
+        buffers.cindex, 1.0 / h, w0, params.gamma_prefactor, cnoise, step_key(seed, step), force, torque,
     )  # fmt: skip
     return force, torque, density

@@ -21,7 +21,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["w0_quintic", "w_quintic", "f_quintic", "weight", "grad_factor"]
+__all__ = ["w0_quintic", "w_quintic", "f_quintic", "f_quintic_inv", "weight", "grad_factor"]
 
 
 def w0_quintic(h: float, dim: int = 3) -> float:
@@ -70,6 +70,19 @@ def f_quintic(r: float, inv_h: float, w0: float) -> float:
     b2 = b * b
     c2 = c * c
     return 5.0 * w0 * inv_h * (a2 * a2 - 6.0 * (b2 * b2) + 15.0 * (c2 * c2)) / r
+
+
+@njit(cache=True, inline="always")
+def f_quintic_inv(r: float, inv_r: float, inv_h: float, w0: float) -> float:
+    """`f_quintic` for r > 0 given 1/r as well (saves a division in the force loop)."""
+    q = r * inv_h
+    a = max(3.0 - q, 0.0)
+    b = max(2.0 - q, 0.0)
+    c = max(1.0 - q, 0.0)
+    a2 = a * a
+    b2 = b * b
+    c2 = c * c
+    return 5.0 * w0 * inv_h * (a2 * a2 - 6.0 * (b2 * b2) + 15.0 * (c2 * c2)) * inv_r
 
 
 @njit(cache=True)

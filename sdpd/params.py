@@ -145,11 +145,14 @@ class StabilityLimits:
 
     acoustic: max over particles of (c_i + |v_i|) dt / h, with the local sound speed
     c_i = sqrt(P_0 nu (d_i/d_0)^(nu-1) / (m d_0)). At Table IV (dt = 0.002) the value at rest is
-    0.232 (SPEC 8.4). The default 0.35 lies below the measured blow-up (docs/sdpd_solver.md).
+    0.232 (SPEC 8.4). Measured (docs/sdpd_solver.md): a Table IV fluid stays stable up to
+    dt = 0.008 (0.93 at rest) and breaks down at dt = 0.010 (1.16 at rest), so the default
+    limit 1.0 marks the measured edge; at dt = 0.002 it is reached only if the local density
+    exceeds 1.6 d_0 or a particle moves at about 3 times the sound speed.
     viscous: (eta / rho_0) dt / h^2, checked once before a run; Table IV gives 0.06.
     """
 
-    acoustic: float = 0.35
+    acoustic: float = 1.0
     """Largest allowed acoustic number (c_i + |v_i|) dt / h."""
     viscous: float = 0.25
     """Largest allowed viscous number (eta / rho_0) dt / h^2."""
