@@ -1,0 +1,156 @@
+"""Statistical validation of the SDPD fluid solver (issue 5): viscosity, sound speed,
+equipartition, wall flows and the acoustic time-step limit.
+
+Runs each validation flow of `sdpd.flows` on a small system at Table IV parameters (k_B T = 1
+for equipartition), writes `runs/sdpd_validate/<name>.json` with the measured numbers and draws
+PNG profiles from those files (`--plot-only` redraws without recomputing).
+
+    NUMBA_NUM_THREADS=2 python experiments/sdpd_validate.py              # all (~1 h on 2 cores)
+    python experiments/sdpd_validate.py --only sound equipartition
+    python experiments/sdpd_validate.py --smoke                          # seconds, for tests
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from sdpd import TABLE_IV, flows
+
+ALL = ("reverse_poiseuille", "couette", "wall_poiseuille", "sound", "equipartition", "stability")
+
+
+@dataclass
+class Args:
+    out: str = "runs/sdpd_validate"
+    """Output folder."""
+    only: list[str] = field(default_factory=lambda: list(ALL))
+    """Which validations to run."""
+    smoke: bool = False
+    """Tiny sizes and step counts (a test runs this in seconds; numbers are meaningless)."""
+    plot_only: bool = False
+    """Redraw the figures from existing JSON files."""
+    seed: int = 0
+    """Seed of the lattice jitter and the random pair forces."""
+
+
+def _write_json(path: Path, obj: object) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
+    with os.fdopen(fd, "w") as fh:
+        json.dump(obj, fh, indent=1)
+    os.replace(tmp, path)
+
+
+def compute(args: Args) -> None:
+    out = Path(args.out)
+    s = args.smoke
+    p = TABLE_IV
+    jobs = {
+        "reverse_poiseuille": lambda: flows.run_reverse_poiseuille(
+            p, box=(4.0, 4.0, 12.0) if not s else (3.0, 3.0, 6.0), g=0.35,
+            n_steps=4000 if not s else 20, n_avg=1500 if not s else 10, seed=args.seed,
+            progress=not s,
+        ),
+        "couette": lambda: flows.run_channel(
+            p, length=(4.0, 4.0) if not s else (3.0, 3.0), gap=8.0 if not s else 3.0,
+            wall_speed=0.5, n_steps=6000 if not s else 20, n_avg=2000 if not s else 10,
+            seed=args.seed, progress=not s,
+        ),
+        "wall_poiseuille": lambda: flows.run_channel(
+            p, length=(4.0, 4.0) if not s else (3.0, 3.0), gap=8.0 if not s else 3.0, g=0.2,
+            n_steps=6000 if not s else 20, n_avg=2000 if not s else 10, seed=args.seed,
+            progress=not s,
+        ),
+        "sound": lambda: flows.run_sound_wave(
+            p, box=(12.0, 3.0, 3.0) if not s else (6.0, 3.0, 3.0),
+            n_steps=1000 if not s else 60, relax_steps=300 if not s else 10, seed=args.seed,
+            progress=not s,
+        ),
+        "equipartition": lambda: flows.run_equipartition(
+            p.replace(kbt=1.0), box=(4.0, 4.0, 4.0) if not s else (3.0, 3.0, 3.0),
+            n_steps=3000 if not s else 20, n_avg=2000 if not s else 10, seed=args.seed,
+            progress=not s,
+        ),
+        "stability": lambda: {"scan": flows.run_stability_scan(
+            p, (0.002, 0.0025, 0.003, 0.004) if not s else (0.002,),
+            n_steps=2000 if not s else 100, seed=args.seed,
+        )},
+    }  # fmt: skip
+    for name in args.only:
+        if name not in jobs:
+            raise ValueError(f"unknown validation {name!r}; choose from {ALL}")
+        t0 = time.perf_counter()
+        res = jobs[name]()
+        res["wall_seconds"] = time.perf_counter() - t0
+        res["numba_threads"] = int(os.environ.get("NUMBA_NUM_THREADS", "0") or 0)
+        res["params"] = (p.replace(kbt=1.0) if name == "equipartition" else p).to_dict()
+        _write_json(out / f"{name}.json", res)
+        summary = {k: v for k, v in res.items() if not isinstance(v, (list, dict))}
+        print(name, json.dumps(summary), flush=True)
+
+
+def plot(args: Args) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(args.out)
+    for name in ("reverse_poiseuille", "couette", "wall_poiseuille"):
+        f = out / f"{name}.json"
+        if not f.exists():
+            continue
+        r = json.loads(f.read_text())
+        fig, ax = plt.subplots(figsize=(4.5, 3.2))
+        ax.plot(r["z"], r["u"], "o", ms=4, label="SDPD")
+        ax.plot(r["z"], r["u_theory"], "-", label=f"theory, eta = {r['params']['eta']:g}")
+        ax.set_xlabel("z")
+        ax.set_ylabel("u_x")
+        extra = f"eta ratio {r['ratio']:.3f}" if "ratio" in r else ""
+        if "max_rel_dev" in r:
+            extra = f"max dev {100 * r['max_rel_dev']:.1f}% of u_max"
+        ax.set_title(f"{name} ({r['n_particles']} particles) {extra}", fontsize=8)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(out / f"{name}.png", dpi=120)
+        plt.close(fig)
+    f = out / "sound.json"
+    if f.exists():
+        r = json.loads(f.read_text())
+        fig, ax = plt.subplots(figsize=(4.5, 3.2))
+        ax.plot(r["t"], r["a"], ".", ms=3, label="mode amplitude")
+        ax.plot(r["t"], r["fit"], "-", lw=1, label=f"fit: c = {r['c_measured']:.2f}")
+        ax.set_xlabel("t")
+        ax.set_title(f"sound: c/c_theory = {r['ratio']:.3f}", fontsize=8)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(out / "sound.png", dpi=120)
+        plt.close(fig)
+
+
+def main(args: Args) -> None:
+    if not args.plot_only:
+        compute(args)
+    plot(args)
+
+
+def parse(argv: list[str] | None = None) -> Args:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap.add_argument("--out", default=Args.out)
+    ap.add_argument("--only", nargs="+", default=list(ALL), choices=ALL)
+    ap.add_argument("--smoke", action="store_true")
+    ap.add_argument("--plot-only", action="store_true")
+    ap.add_argument("--seed", type=int, default=0)
+    a = ap.parse_args(argv)
+    return Args(out=a.out, only=a.only, smoke=a.smoke, plot_only=a.plot_only, seed=a.seed)
+
+
+if __name__ == "__main__":
+    main(parse(sys.argv[1:]))
