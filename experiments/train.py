@@ -59,7 +59,7 @@ ENV_FIELDS = (
     "integrator",
 )
 # Arguments that may differ between an interrupted run and its resumption.
-RESUME_FREE = ("resume", "progress", "episodes", "checkpoint_every", "runs_dir")
+RESUME_FREE = ("resume", "progress", "episodes", "checkpoint_every", "runs_dir", "test_after")
 
 
 @dataclass
@@ -85,6 +85,9 @@ class Args:
     """show a progress bar"""
     torch_threads: int = 1
     """torch.set_num_threads (the 4x32 network gains nothing from more)"""
+    test_after: int = 0
+    """after training, test the model against the reference strategies on this many paired
+    starts and print the comparison (0: no test)"""
     # ---- environment (SPEC sections 1-4) ----
     case: str = "IV"
     """Table II case: I (planar), II (flipping torsion), III (negative), IV (positive)"""
@@ -407,6 +410,10 @@ def main(args: Args) -> Path:
         },
     )
     env.close()
+    if args.test_after > 0:
+        from experiments import test_model
+
+        test_model.main(test_model.Args(run=str(run), n_tests=args.test_after))
     return run
 
 
