@@ -23,7 +23,7 @@ from pathlib import Path
 
 from sdpd import TABLE_IV, flows
 
-ALL = ("reverse_poiseuille", "couette", "wall_poiseuille", "sound", "equipartition", "stability")
+ALL = ("sound", "equipartition", "reverse_poiseuille", "couette", "wall_poiseuille", "stability")
 
 
 @dataclass
@@ -79,8 +79,8 @@ def compute(args: Args) -> None:
             progress=not s,
         ),
         "stability": lambda: {"scan": flows.run_stability_scan(
-            p, (0.002, 0.0025, 0.003, 0.004) if not s else (0.002,),
-            n_steps=2000 if not s else 100, seed=args.seed,
+            p, (0.002, 0.004, 0.006, 0.008, 0.010) if not s else (0.002,),
+            n_steps=1000 if not s else 100, seed=args.seed,
         )},
     }  # fmt: skip
     for name in args.only:

@@ -1,0 +1,65 @@
+"""Neighbour lists: cell lists with ghost images equal all-pairs minimum-image search."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sdpd import cells
+
+
+@pytest.mark.parametrize(
+    "periodic", [(True, True, True), (True, False, True), (False, True, False), (False,) * 3]
+)
+@pytest.mark.parametrize("cutoff", [0.7, 1.3, 1.95])
+def test_build_equals_brute_force(periodic, cutoff):
+    rng = np.random.default_rng(1)
+    box = np.array([4.0, 5.0, 6.0])
+    per = np.array(periodic)
+    pos = rng.random((1500, 3)) * box + rng.integers(-3, 4, (1500, 3)) * box * per
+    nl = cells.build(pos, box, per, cutoff)
+    start, index = cells.brute_force(pos, box, per, cutoff)
+    np.testing.assert_array_equal(nl.start, start)
+    np.testing.assert_array_equal(nl.real_index, index)  # rows sorted by real index
+    assert nl.n_pairs * 2 == len(index)
+
+
+def test_extended_positions_are_images():
+    rng = np.random.default_rng(2)
+    box = np.array([3.0, 3.0, 3.0])
+    per = np.array([True, True, False])
+    pos = rng.random((500, 3)) * box + 7.0
+    nl = cells.build(pos, box, per, 1.2)
+    x = cells.extended_positions(nl, pos)
+    shift = x - pos[nl.ext_src]
+    assert np.allclose(shift[:, 2], 0.0)
+    k = shift[:, :2] / box[:2]
+    np.testing.assert_allclose(k, np.rint(k), atol=1e-12)
+    assert nl.n_ghosts > 0
+    # the real particles, wrapped, lie in the box
+    assert np.all((x[:500, :2] >= 0) & (x[:500, :2] < box[:2]))
+
+
+def test_needs_rebuild_after_half_skin():
+    rng = np.random.default_rng(3)
+    box = np.array([4.0, 4.0, 4.0])
+    pos = rng.random((200, 3)) * box
+    nl = cells.build(pos, box, np.array([True] * 3), 1.2)
+    assert cells.needs_rebuild(None, pos, 0.2)
+    assert not cells.needs_rebuild(nl, pos, 0.2)
+    moved = pos.copy()
+    moved[17, 0] += 0.099
+    assert not cells.needs_rebuild(nl, moved, 0.2)
+    moved[17, 0] += 0.002
+    assert cells.needs_rebuild(nl, moved, 0.2)
+
+
+def test_rejects_small_periodic_box_and_bad_cutoff():
+    pos = np.zeros((3, 3))
+    with pytest.raises(ValueError, match=r"box\[1\]=2 must be >= 2 x list cutoff"):
+        cells.build(pos, np.array([5.0, 2.0, 5.0]), np.array([True] * 3), 1.2)
+    with pytest.raises(ValueError, match="cutoff must be > 0"):
+        cells.build(pos, np.ones(3) * 5, np.array([True] * 3), 0.0)
+    bad = np.array([[0.0, np.nan, 0.0]])
+    with pytest.raises(FloatingPointError, match="particle 0"):
+        cells.build(bad, np.ones(3) * 5, np.array([True] * 3), 1.0)

@@ -1,0 +1,167 @@
+"""Integrator, run loop and I/O contracts: bit-for-bit restarts, snapshots, stability errors,
+callbacks, extra forces, frozen walls, input validation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sdpd import (
+    BODY,
+    FLUID,
+    TABLE_IV,
+    WALL,
+    FluidParams,
+    ParticleState,
+    Simulation,
+    StabilityError,
+    StabilityLimits,
+    flows,
+    io,
+)
+
+P1 = TABLE_IV.replace(kbt=1.0)
+
+
+def small_box(seed=1):
+    return flows.periodic_box((2.8, 2.8, 2.8), P1, kbt=1.0, jitter=0.3, seed=seed)
+
+
+def test_restart_from_checkpoint_is_bit_for_bit(tmp_path):
+    body = flows.ConstantBodyForce
+    st = small_box()
+    sim = Simulation(st, P1, seed=11, extra_forces=[body(st.mass, st.ptype, (0.5, 0, 0))])
+    sim.run(20, progress=False)
+    ck = sim.save_checkpoint(tmp_path / "ck.npz")
+    sim.run(25, progress=False)
+    sim2 = Simulation.from_checkpoint(ck, extra_forces=[body(st.mass, st.ptype, (0.5, 0, 0))])
+    assert sim2.state.step == 20 and sim2.seed == 11
+    sim2.run(25, progress=False)
+    for name in ("pos", "vel", "spin", "force", "torque", "density"):
+        np.testing.assert_array_equal(getattr(sim2.state, name), getattr(st, name), err_msg=name)
+    assert sim2.state.time == st.time and sim2.state.step == st.step == 45
+
+
+def test_same_seed_same_run_other_seed_differs():
+    a, b, c = small_box(), small_box(), small_box()
+    Simulation(a, P1, seed=3).run(5, progress=False)
+    Simulation(b, P1, seed=3).run(5, progress=False)
+    Simulation(c, P1, seed=4).run(5, progress=False)
+    np.testing.assert_array_equal(a.vel, b.vel)
+    assert not np.array_equal(a.vel, c.vel)
+
+
+def test_snapshots_and_checkpoints_written_in_out_dir(tmp_path):
+    st = small_box()
+    st.ptype[:5] = BODY
+    sim = Simulation(st, P1, seed=1, out_dir=tmp_path, snapshot_every=4, checkpoint_every=5)
+    sim.run(8, progress=True)
+    frames = io.read_xyz(tmp_path / "traj.xyz")
+    assert [f["step"] for f in frames] == [4, 8]
+    last = frames[-1]
+    assert len(last["pos"]) == st.n and list(last["species"][:6]) == ["B"] * 5 + ["F"]
+    np.testing.assert_allclose(last["pos"], st.wrapped_positions(), rtol=1e-7, atol=1e-7)
+    np.testing.assert_allclose(last["velo"], st.vel, rtol=1e-7, atol=1e-7)
+    header = (tmp_path / "traj.xyz").read_text().splitlines()[1]
+    assert 'Lattice="2.8 0 0 0 2.8 0 0 0 2.8"' in header and 'pbc="T T T"' in header
+    st2, params, meta = io.load_checkpoint(tmp_path / "checkpoint.npz")
+    assert st2.step == 8 and params == P1 and meta["seed"] == 1  # written at the end of run
+
+
+def test_non_finite_value_stops_with_step_particle_quantity(tmp_path):
+    st = small_box()
+    sim = Simulation(st, P1, seed=1, out_dir=tmp_path, checkpoint_every=3)
+    sim.run(3, progress=False)
+    st.vel[42, 1] = np.nan
+    with pytest.raises(StabilityError, match=r"step 4: particle 42 \(fluid\): non-finite") as e:
+        sim.run(5, progress=False)
+    assert e.value.step == 4 and e.value.particle == 42
+    assert "checkpoint.npz" in str(e.value)
+    good, _, _ = io.load_checkpoint(tmp_path / "checkpoint.npz")
+    assert good.step == 3 and np.all(np.isfinite(good.vel))  # last good checkpoint kept
+
+
+def test_acoustic_and_viscous_limits():
+    st = small_box()
+    sim = Simulation(st, P1, seed=1, limits=StabilityLimits(acoustic=0.1))
+    with pytest.raises(StabilityError, match=r"acoustic number .* > limit 0.1"):
+        sim.run(2, progress=False)
+    slow = P1.replace(dt=0.01)  # viscous number 0.3
+    with pytest.raises(StabilityError, match="viscous number"):
+        Simulation(small_box(), slow, limits=StabilityLimits(acoustic=100)).run(1, progress=False)
+
+
+def test_callbacks_run_at_multiples_of_every():
+    st = small_box()
+    seen: list[tuple[str, int]] = []
+    sim = Simulation(st, P1)
+    sim.run(7, callbacks=[(2, lambda s: seen.append(("a", s.state.step))),
+                          (3, lambda s: seen.append(("b", s.state.step)))],
+            progress=False)  # fmt: skip
+    assert seen == [("a", 2), ("b", 3), ("a", 4), ("a", 6), ("b", 6)]
+    with pytest.raises(ValueError, match="callbacks must be"):
+        sim.run(1, callbacks=[(0, print)], progress=False)
+
+
+class _Pull:
+    """An ExtraForce: a constant force on particle 0 only."""
+
+    def __init__(self, f):
+        self.f = np.asarray(f)
+        self.calls = 0
+
+    def compute(self, pos, t, forces_out):
+        self.calls += 1
+        forces_out[0] += self.f
+
+
+def test_extra_force_is_integrated_with_the_pair_forces():
+    st = flows.droplet(0.9, TABLE_IV, seed=1)
+    pull = _Pull([3.0, 0.0, -1.0])
+    sim = Simulation(st, TABLE_IV, extra_forces=[pull])
+    p0 = st.momentum()
+    sim.run(50, progress=False)
+    assert pull.calls == 51  # initial evaluation + one per step
+    # pair forces cancel: total momentum grows as F t
+    np.testing.assert_allclose(st.momentum() - p0, pull.f * st.time, rtol=1e-9, atol=1e-9)
+
+
+def test_walls_stay_frozen_and_keep_their_velocity():
+    st, _ = flows.channel((3.0, 3.0), 3.0, TABLE_IV, wall_velocity=(-0.5, 0.5), jitter=0.3)
+    wall = st.ptype == WALL
+    pos0, vel0 = st.pos[wall].copy(), st.vel[wall].copy()
+    Simulation(st, TABLE_IV).run(20, progress=False)
+    np.testing.assert_array_equal(st.pos[wall], pos0)
+    np.testing.assert_array_equal(st.vel[wall], vel0)
+    assert np.abs(st.vel[st.ptype == FLUID, 0]).max() > 0.01  # the moving walls drag the fluid
+
+
+def test_input_validation():
+    with pytest.raises(ValueError, match="eta must be a finite number > 0"):
+        FluidParams(eta=-1.0)
+    with pytest.raises(ValueError, match="kbt must be a finite number >= 0"):
+        FluidParams(kbt=-1.0)
+    with pytest.raises(ValueError, match="unknown FluidParams keys"):
+        FluidParams.from_dict({"viscosity": 1.0})
+    assert FluidParams.from_dict(TABLE_IV.to_dict()) == TABLE_IV
+    with pytest.raises(ValueError, match=r"pos must have shape \(n, 3\)"):
+        ParticleState.from_positions(np.zeros((4, 2)), (3, 3, 3))
+    with pytest.raises(ValueError, match="ptype must be FLUID=0, WALL=1 or BODY=2, got 7"):
+        ParticleState.from_positions(np.zeros((2, 3)), (3, 3, 3), ptype=np.array([0, 7]))
+    st = small_box()
+    with pytest.raises(ValueError, match="n_steps must be an int >= 0"):
+        Simulation(st, P1).run(-1)
+    with pytest.raises(ValueError, match="out_dir is required"):
+        Simulation(st, P1, checkpoint_every=10)
+    with pytest.raises(ValueError, match="has no compute"):
+        Simulation(st, P1, extra_forces=[object()])
+
+
+def test_table_iv_preset_and_derived_quantities():
+    p = TABLE_IV
+    assert (p.rc, p.d0, p.mass, p.eta, p.p0, p.pb, p.nu, p.kbt, p.dt) == (
+        1.0, 30.0, 1.0, 100.0, 6400.0, 6200.0, 7.0, 1e-6, 0.002,
+    )  # fmt: skip
+    assert p.rho0 == 30.0 and p.pressure0 == 200.0 and p.h == pytest.approx(1 / 3)
+    assert p.sound_speed == pytest.approx(38.6437, rel=1e-5)
+    assert p.acoustic_number == pytest.approx(0.2319, rel=1e-3)
