@@ -1,6 +1,6 @@
 """Speed of the environment: gym.make steps, bare kernel substeps, batched evaluation, reset.
 
-    python benchmarks/bench_env.py            # case IV, N_T = 4, midpoint (DeltaT = 0.0841, 42 substeps)
+    python benchmarks/bench_env.py   # case IV, N_T = 4, midpoint (DeltaT = 0.0841, 42 substeps)
 
 Every number is the median of ``--repeats`` timed runs after a JIT warm-up; run it with one
 thread (``NUMBA_NUM_THREADS=1``) for the one-core figures the README quotes.
@@ -63,9 +63,11 @@ def main() -> None:
     none2, none3 = np.zeros((0, 2)), np.zeros((0, 3))
     kin.euler_substeps(frame, g.v, g.kappa, g.tau, cfg.dt, 10, none2, 0.0, 0.0, none3, 1)
     sub_rate = median_rate(
-        lambda: kin.euler_substeps(frame, g.v, g.kappa, g.tau, cfg.dt, n_sub, none2, 0.0, 0.0,
-                                   none3, 1),
-        n_sub, args.repeats,
+        lambda: kin.euler_substeps(
+            frame, g.v, g.kappa, g.tau, cfg.dt, n_sub, none2, 0.0, 0.0, none3, 1
+        ),
+        n_sub,
+        args.repeats,
     )
 
     pol = Shortsighted(cfg)
@@ -76,15 +78,21 @@ def main() -> None:
     )
     reset_rate = median_rate(lambda: [env.reset(seed=s) for s in range(2000)], 2000, args.repeats)
 
-    print(f"case {args.case}, N_T={args.n_memory}, DeltaT={cfg.decision_interval:.4f}, "
-          f"{cfg.n_substeps} substeps/decision, numba threads={kin.numba.get_num_threads()}")
+    print(
+        f"case {args.case}, N_T={args.n_memory}, DeltaT={cfg.decision_interval:.4f}, "
+        f"{cfg.n_substeps} substeps/decision, numba threads={kin.numba.get_num_threads()}"
+    )
     print("| measurement | rate |")
     print("| --- | --- |")
     print(f"| decisions/s through gym.make | {dec_rate:,.0f} |")
     print(f"| bare-kernel substeps/s | {sub_rate:,.0f} |")
-    print(f"| batched evaluation decisions/s ({args.tests} swimmers, shortsighted) "
-          f"| {batch_rate:,.0f} |")
-    print(f"| {args.tests} tests of a reference policy | {args.tests * n_agent / batch_rate:.2f} s |")
+    print(
+        f"| batched evaluation decisions/s ({args.tests} swimmers, shortsighted) "
+        f"| {batch_rate:,.0f} |"
+    )
+    print(
+        f"| {args.tests} tests of a reference policy | {args.tests * n_agent / batch_rate:.2f} s |"
+    )
     print(f"| reset (with warm-up) | {1e6 / reset_rate:.1f} us |")
 
 

@@ -1,4 +1,4 @@
-"""Fig. 10: the steering step DeltaA (Eq. 19) over (tau_1/kappa_1, tau_2/kappa_2), cases II-IV marked.
+"""Fig. 10: steering step DeltaA (Eq. 19) over (tau_1/kappa_1, tau_2/kappa_2), cases II-IV marked.
 
     python -m experiments.fig10_steering              # writes runs/fig10/
     python -m experiments.fig10_steering --plot-only  # redraws from runs/fig10/

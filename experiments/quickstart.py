@@ -4,9 +4,9 @@
     python -m experiments.quickstart --episodes 1600  # the paper's length
 
 Trains with the paper protocol (SPEC section 7) into ``runs/quickstart_<case>_NT<N_T>_<reward>/``
-(TensorBoard events, model.zip, config.json, episodes.csv, checkpoints), then tests the greedy policy,
-the shortsighted strategy and the alternating pattern on the same ``n_tests`` paired starts and
-prints the table of final gains (also written to ``test_seed<seed>.json`` in the run folder).
+(TensorBoard events, model.zip, config.json, episodes.csv, checkpoints), then tests the greedy
+policy, the shortsighted strategy and the alternating pattern on the same ``n_tests`` paired
+starts and prints the table of final gains (also written to ``quickstart.json`` in the run folder).
 """
 
 from __future__ import annotations
@@ -42,8 +42,14 @@ class Args:
 def main(args: Args) -> dict:
     name = f"quickstart_{args.case}_NT{args.n_memory}_{args.reward}"
     targs = train.Args(
-        name=name, runs_dir=args.runs_dir, seed=args.seed, episodes=args.episodes,
-        case=args.case, n_memory=args.n_memory, reward=args.reward, smoke=args.smoke,
+        name=name,
+        runs_dir=args.runs_dir,
+        seed=args.seed,
+        episodes=args.episodes,
+        case=args.case,
+        n_memory=args.n_memory,
+        reward=args.reward,
+        smoke=args.smoke,
         resume=True,
     )
     run = Path(args.runs_dir) / name

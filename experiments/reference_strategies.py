@@ -1,6 +1,6 @@
 """Reference-strategy panels of Figs. 6-9 and 12-13: alternating pattern vs shortsighted strategy.
 
-    python -m experiments.reference_strategies                 # cases I-IV, N_T 2 and 4, both omegas
+    python -m experiments.reference_strategies              # cases I-IV, N_T 2 and 4, both omegas
     python -m experiments.reference_strategies --plot-only     # redraw from runs/reference/
     python -m experiments.reference_strategies --cases I --n-memories 2 --conventions midpoint
 
@@ -70,10 +70,23 @@ def compute(args: Args) -> list[dict]:
         arrays = {}
         for name in STRATEGIES:
             res = evaluate(name, kw, n_tests=args.n_tests, seed=args.seed, record=True)
-            paths = evaluate(name, kw, n_tests=min(args.n_paths, args.n_tests), seed=args.seed,
-                             record=True, substep_stride=2).trajectories["path"]
-            rows.append({"case": case, "n_memory": nt, "omega_convention": conv, "strategy": name,
-                         **{k: v for k, v in res.summary().items() if k not in ("epsilon",)}})
+            paths = evaluate(
+                name,
+                kw,
+                n_tests=min(args.n_paths, args.n_tests),
+                seed=args.seed,
+                record=True,
+                substep_stride=2,
+            ).trajectories["path"]
+            rows.append(
+                {
+                    "case": case,
+                    "n_memory": nt,
+                    "omega_convention": conv,
+                    "strategy": name,
+                    **{k: v for k, v in res.summary().items() if k not in ("epsilon",)},
+                }
+            )
             gains[f"{tag(case, nt, conv)}/{name}"] = res.gains
             for key, value in res.trajectories.items():
                 arrays[f"{name}/{key}"] = value
@@ -91,9 +104,14 @@ def plot_setting(plt, path: Path, t_plot: float) -> Path:
     case = path.stem.split("_")[0].removeprefix("case")
     planar = case == "I"
     fig = plt.figure(figsize=(11, 6.2))
-    axes = [fig.add_subplot(2, 3, 1), fig.add_subplot(2, 3, 2, projection=None if planar else "3d"),
-            fig.add_subplot(2, 3, 3, projection=None if planar else "3d"),
-            fig.add_subplot(2, 3, 4), fig.add_subplot(2, 3, 5), fig.add_subplot(2, 3, 6)]
+    axes = [
+        fig.add_subplot(2, 3, 1),
+        fig.add_subplot(2, 3, 2, projection=None if planar else "3d"),
+        fig.add_subplot(2, 3, 3, projection=None if planar else "3d"),
+        fig.add_subplot(2, 3, 4),
+        fig.add_subplot(2, 3, 5),
+        fig.add_subplot(2, 3, 6),
+    ]
     for name in STRATEGIES:
         col = COLORS[name]
         t = data[f"{name}/time"]
@@ -108,8 +126,9 @@ def plot_setting(plt, path: Path, t_plot: float) -> Path:
         axes[1].plot(*p[-1, :dims], "r*", ms=8)
         cent = data[f"{name}/centre"]
         for i in range(min(len(cent), data[f"{name}/path"].shape[0])):
-            axes[2].plot(*cent[i, :, :dims].T, color=col, lw=0.7,
-                         ls="-" if name == "shortsighted" else "--")
+            axes[2].plot(
+                *cent[i, :, :dims].T, color=col, lw=0.7, ls="-" if name == "shortsighted" else "--"
+            )
         axes[3].plot(t[sel], data[f"{name}/gain"][0, sel], color=col)
         if not planar:
             axes[4].plot(t[sel], data[f"{name}/theta_h"][0, sel], color=col)
@@ -125,8 +144,9 @@ def plot_setting(plt, path: Path, t_plot: float) -> Path:
         axes[2].set_aspect("equal", "datalim")
     axes[3].set(xlabel="t (s)", ylabel=r"$\Delta c$", title="(d) gain, test 0")
     if planar:
-        axes[4].text(0.5, 0.5, r"planar case: $\theta_h = 90°$", ha="center",
-                     transform=axes[4].transAxes)
+        axes[4].text(
+            0.5, 0.5, r"planar case: $\theta_h = 90°$", ha="center", transform=axes[4].transAxes
+        )
     axes[4].set(xlabel="t (s)", ylabel=r"$\theta_h$ (deg)", title="(e) helix-gradient angle")
     axes[5].set(xlabel="test", ylabel=r"$\Delta c(t_{life})$", title="(f) final gains")
     axes[5].legend(fontsize=7)
@@ -140,14 +160,22 @@ def plot_setting(plt, path: Path, t_plot: float) -> Path:
 
 def plot_summary(plt, out: Path) -> Path:
     rows = _common.read_csv(out / "summary.csv")
-    labels = list(dict.fromkeys(f"{r['case']}/{r['n_memory']}/{r['omega_convention']}"
-                                for r in rows))
+    labels = list(
+        dict.fromkeys(f"{r['case']}/{r['n_memory']}/{r['omega_convention']}" for r in rows)
+    )
     fig, ax = plt.subplots(figsize=(max(6, 0.6 * len(labels)), 3.4))
     x = np.arange(len(labels))
     for k, name in enumerate(STRATEGIES):
         sel = [r for r in rows if r["strategy"] == name]
-        ax.bar(x + (k - 0.5) * 0.38, [float(r["mean"]) for r in sel], 0.38,
-               yerr=[float(r["sem"]) for r in sel], color=COLORS[name], label=name, capsize=2)
+        ax.bar(
+            x + (k - 0.5) * 0.38,
+            [float(r["mean"]) for r in sel],
+            0.38,
+            yerr=[float(r["sem"]) for r in sel],
+            color=COLORS[name],
+            label=name,
+            capsize=2,
+        )
     ax.set_xticks(x, labels, rotation=60, fontsize=7)
     ax.set_ylabel(r"mean $\Delta c(t_{life})$ ± s.e.")
     ax.legend()
@@ -166,9 +194,11 @@ def main(args: Args) -> list[Path]:
     if not args.plot_only:
         rows = compute(args)
         for r in rows:
-            print(f"{r['case']:>3} N_T={r['n_memory']} {r['omega_convention']:>8} "
-                  f"{r['strategy']:>12}: {r['mean']:7.2f} ± {r['sem']:.2f} "
-                  f"(median {r['median']:.2f}, frac>0 {r['frac_positive']:.2f})")
+            print(
+                f"{r['case']:>3} N_T={r['n_memory']} {r['omega_convention']:>8} "
+                f"{r['strategy']:>12}: {r['mean']:7.2f} ± {r['sem']:.2f} "
+                f"(median {r['median']:.2f}, frac>0 {r['frac_positive']:.2f})"
+            )
     plt = _common.setup_matplotlib()
     pngs = [plot_setting(plt, p, args.t_plot) for p in sorted(out.glob("case*.npz"))]
     pngs.append(plot_summary(plt, out))

@@ -33,7 +33,8 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
     ## Observation space
     ``Box(2 N_T,)`` float32, pairs ``(c*, kappa*)`` newest first:
     ``c* = (c - mean of the memory) kbar / |k_c|`` (Eq. 13) and
-    ``kappa* = 2 (kappa - kbar) / |kappa_1 - kappa_2|`` (Eq. 14). Torsion and speed are not observed.
+    ``kappa* = 2 (kappa - kbar) / |kappa_1 - kappa_2|`` (Eq. 14). Torsion and speed are not
+    observed.
 
     ## Rewards
     - ``"R1"`` (Eq. 16, autonomous): change of the memory's mean sensed concentration,
@@ -98,20 +99,36 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
         self._state = reset_swimmer(self.np_random, self.config, options)
         return self._state.obs.copy(), self._info()
 
-    def step(
-        self, action: Any
-    ) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
+    def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         s = self._state
         if s is None:
             raise RuntimeError("step() called before reset()")
         cfg = self.config
-        a = action if type(action) is int and 0 <= action < cfg.n_gaits else _as_action(
-            action, cfg.n_gaits)
+        a = (
+            action
+            if type(action) is int and 0 <= action < cfg.n_gaits
+            else _as_action(action, cfg.n_gaits)
+        )
         noise, err = step_noise(self.np_random, cfg)
         kin.decision_step(
-            s.frame, self._gaits, a, cfg.dt, cfg.n_substeps, self._exact, noise,
-            cfg.sigma_kappa, cfg.sigma_tau, self._field_kind, self._field_params, err, s.mem,
-            self._norm, s.obs, s.out, self._no_traj, 1,
+            s.frame,
+            self._gaits,
+            a,
+            cfg.dt,
+            cfg.n_substeps,
+            self._exact,
+            noise,
+            cfg.sigma_kappa,
+            cfg.sigma_tau,
+            self._field_kind,
+            self._field_params,
+            err,
+            s.mem,
+            self._norm,
+            s.obs,
+            s.out,
+            self._no_traj,
+            1,
         )
         s.gait = a
         s.decisions += 1
@@ -144,7 +161,8 @@ def _as_action(action: Any, n: int) -> int:
     if isinstance(action, (int, np.integer)) and not isinstance(action, bool):
         a = int(action)
     elif (
-        isinstance(action, np.ndarray) and action.size == 1
+        isinstance(action, np.ndarray)
+        and action.size == 1
         and np.issubdtype(action.dtype, np.integer)
     ):
         a = int(action.reshape(()))

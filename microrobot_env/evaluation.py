@@ -8,8 +8,9 @@ stochastic runs share the same noise streams up to their first diverging action.
 The default ``backend="batch"`` advances all tests together with the jitted
 :func:`~microrobot_env.kinematics.batch_decision_step` and asks the policy for a batch of actions
 per decision (reference policies and SB3 models both accept batched observations). It draws from
-each test's generator in exactly the order ``gym.make`` + :class:`~microrobot_env.wrappers.DecisionNoise`
-do, so it reproduces ``backend="gym"`` bit for bit (tested), only faster.
+each test's generator in exactly the order ``gym.make`` plus
+:class:`~microrobot_env.wrappers.DecisionNoise` do, so it reproduces ``backend="gym"`` bit for
+bit (tested), only faster.
 """
 
 from __future__ import annotations
@@ -72,8 +73,12 @@ class EvalResult:
 
     def summary(self) -> dict[str, Any]:
         return {
-            "n_tests": len(self.gains), "mean": self.mean, "sem": self.sem,
-            "median": self.median, "frac_positive": self.frac_positive, **self.meta,
+            "n_tests": len(self.gains),
+            "mean": self.mean,
+            "sem": self.sem,
+            "median": self.median,
+            "frac_positive": self.frac_positive,
+            **self.meta,
         }
 
     def save(self, path: str | Path) -> None:
@@ -105,7 +110,12 @@ def make_policy(name: str, cfg: SwimmerConfig, seed: int = 0) -> Any:
 
 def _as_actions(actions: Any, m: int, n_gaits: int) -> NDArray[np.int64]:
     a = np.asarray(actions).reshape(-1)
-    if a.shape != (m,) or not np.issubdtype(a.dtype, np.integer) or a.min() < 0 or a.max() >= n_gaits:
+    if (
+        a.shape != (m,)
+        or not np.issubdtype(a.dtype, np.integer)
+        or a.min() < 0
+        or a.max() >= n_gaits
+    ):
         raise ValueError(
             f"policy returned actions {actions!r}: expected {m} integer gaits in [0, {n_gaits})"
         )
@@ -126,9 +136,7 @@ class _Recorder:
         self.theta_h = np.empty((m, n_rec))
         self.helix = np.empty((m, n_rec, 3))
 
-    def put(
-        self, k: int, frames: NDArray, gaits: NDArray, outs: NDArray, c_start: NDArray
-    ) -> None:
+    def put(self, k: int, frames: NDArray, gaits: NDArray, outs: NDArray, c_start: NDArray) -> None:
         self.position[:, k] = frames[:, 0]
         self.centre[:, k] = frames[:, 0] + self.radius[gaits, None] * frames[:, 2]
         self.gait[:, k] = gaits
@@ -140,8 +148,12 @@ class _Recorder:
         n_rec = self.position.shape[1]
         return {
             "time": np.arange(n_rec) * self.cfg.decision_interval,
-            "position": self.position, "centre": self.centre, "gait": self.gait,
-            "kappa": self.kappa[self.gait], "gain": self.gain, "theta_h": self.theta_h,
+            "position": self.position,
+            "centre": self.centre,
+            "gait": self.gait,
+            "kappa": self.kappa[self.gait],
+            "gain": self.gain,
+            "theta_h": self.theta_h,
             "helix": self.helix,
         }
 
@@ -179,8 +191,9 @@ def evaluate(
         policy = make_policy(policy, cfg, seed)
     seeds = test_seeds(seed, n_tests)
     run = _evaluate_batch if backend == "batch" else _evaluate_gym
-    gains, traj = run(policy, cfg, env_kwargs, seeds, epsilon, record, substep_stride,
-                      deterministic, options)
+    gains, traj = run(
+        policy, cfg, env_kwargs, seeds, epsilon, record, substep_stride, deterministic, options
+    )
     if not np.all(np.isfinite(gains)):
         raise FloatingPointError(f"non-finite gains in evaluation: {gains}")
     return EvalResult(gains, seeds, traj, {"seed": seed, "epsilon": epsilon})
@@ -206,9 +219,11 @@ def _evaluate_batch(
     if rec is not None:
         for k in range(cfg.n_warmup + 1):
             rec.put(
-                k, np.stack([h[k][0] for h in histories]),
+                k,
+                np.stack([h[k][0] for h in histories]),
                 np.array([h[k][1] for h in histories]),
-                np.stack([h[k][2] for h in histories]), c_start,
+                np.stack([h[k][2] for h in histories]),
+                c_start,
             )
     stride = int(substep_stride)
     per_dec = cfg.n_substeps // stride if stride > 0 else 0
@@ -232,19 +247,34 @@ def _evaluate_batch(
                 if noise.shape[1]:
                     noise[i] = noise_i
         kin.batch_decision_step(
-            frames, gait_table, actions, cfg.dt, cfg.n_substeps, cfg.integrator == "exact",
-            noise, cfg.sigma_kappa, cfg.sigma_tau, cfg.field.kind_id, p, errs, mems, norm, obs,
-            outs, traj, max(stride, 1),
+            frames,
+            gait_table,
+            actions,
+            cfg.dt,
+            cfg.n_substeps,
+            cfg.integrator == "exact",
+            noise,
+            cfg.sigma_kappa,
+            cfg.sigma_tau,
+            cfg.field.kind_id,
+            p,
+            errs,
+            mems,
+            norm,
+            obs,
+            outs,
+            traj,
+            max(stride, 1),
         )
         gaits = actions
         if rec is not None:
             rec.put(k + 1, frames, gaits, outs, c_start)
         if path is not None:
-            path[:, k * per_dec:(k + 1) * per_dec] = traj
+            path[:, k * per_dec : (k + 1) * per_dec] = traj
     gains = outs[:, kin.OUT_C_TRUE] - c_start
     arrays = rec.arrays() if rec is not None else None
     if arrays is not None and path is not None:
-        arrays["path"] = path[:, cfg.n_warmup * per_dec:]
+        arrays["path"] = path[:, cfg.n_warmup * per_dec :]
     return gains, arrays
 
 
@@ -270,8 +300,13 @@ def _evaluate_gym(
             obs, _, _, done, info = env.step(int(np.asarray(action).reshape(())))
             if rec is not None:
                 st = core._state
-                rec.put(st.decisions, st.frame[None], np.array([st.gait]), st.out[None],
-                        np.array([st.c_start]))
+                rec.put(
+                    st.decisions,
+                    st.frame[None],
+                    np.array([st.gait]),
+                    st.out[None],
+                    np.array([st.c_start]),
+                )
         gains[i] = info["gain"]
         if rec is not None:  # warm-up entries are not visible through the gym API
             rec.position[i, : k0 + 1] = np.nan
@@ -291,8 +326,12 @@ def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
     ap.add_argument("--motility-noise", type=float, default=0.0)
     ap.add_argument("--epsilon", type=float, default=0.0, help="decision randomness")
     ap.add_argument("--t-life", type=float, default=80.0)
-    ap.add_argument("--policy", nargs="+", default=["shortsighted", "alternating"],
-                    help="reference policies: shortsighted, alternating, random, constant:<gait>")
+    ap.add_argument(
+        "--policy",
+        nargs="+",
+        default=["shortsighted", "alternating"],
+        help="reference policies: shortsighted, alternating, random, constant:<gait>",
+    )
     ap.add_argument("--model", nargs="*", default=[], help="trained SB3 model .zip files")
     ap.add_argument("--n-tests", type=int, default=40)
     ap.add_argument("--seed", type=int, default=0)
@@ -305,8 +344,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Command-line entry point ``microrobot-evaluate``."""
     args = _parse(argv)
     env_kwargs = {
-        "case": args.case, "n_memory": args.n_memory, "omega_convention": args.omega_convention,
-        "sensing_noise": args.sensing_noise, "motility_noise": args.motility_noise,
+        "case": args.case,
+        "n_memory": args.n_memory,
+        "omega_convention": args.omega_convention,
+        "sensing_noise": args.sensing_noise,
+        "motility_noise": args.motility_noise,
         "t_life": args.t_life,
     }
     cfg = make_config(**env_kwargs)
@@ -321,8 +363,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         res = evaluate(pol, env_kwargs, args.n_tests, args.seed, args.epsilon, record=args.npz)
         s = res.summary()
         summary["results"][name] = {**s, "gains": res.gains}
-        print(f"{name:>16} {s['mean']:9.3f} {s['sem']:8.3f} {s['median']:9.3f} "
-              f"{s['frac_positive']:7.2f}")
+        print(
+            f"{name:>16} {s['mean']:9.3f} {s['sem']:8.3f} {s['median']:9.3f} "
+            f"{s['frac_positive']:7.2f}"
+        )
         if args.out is not None and args.npz:
             res.save(args.out.with_name(f"{args.out.stem}_{name.replace(':', '_')}.npz"))
     if args.out is not None:

@@ -45,12 +45,16 @@ class Gait:
             if not isinstance(value, (int, float, np.floating, np.integer)) or not math.isfinite(
                 value
             ):
-                raise ValueError(f"Gait.{name}={value!r} is not allowed: it must be a finite number")
+                raise ValueError(
+                    f"Gait.{name}={value!r} is not allowed: it must be a finite number"
+                )
             object.__setattr__(self, name, float(value))
         if self.v <= 0:
             raise ValueError(f"Gait.v={self.v!r} is not allowed: the speed must be > 0")
         if self.kappa < 0:
-            raise ValueError(f"Gait.kappa={self.kappa!r} is not allowed: the curvature must be >= 0")
+            raise ValueError(
+                f"Gait.kappa={self.kappa!r} is not allowed: the curvature must be >= 0"
+            )
         if self.kappa == 0 and self.tau == 0:
             raise ValueError(
                 "Gait(kappa=0, tau=0) is not allowed: a straight swimmer has no helix radius"
@@ -125,9 +129,7 @@ def decision_omega(gaits: Sequence[Gait], convention: str = "midpoint") -> float
         return vbar * math.hypot(kbar, tbar)
     if convention == "eq5":
         return float(np.mean([g.angular_frequency for g in gaits]))
-    raise ValueError(
-        f"omega_convention={convention!r} is not allowed: use 'midpoint' or 'eq5'"
-    )
+    raise ValueError(f"omega_convention={convention!r} is not allowed: use 'midpoint' or 'eq5'")
 
 
 def helix_angle(gait: Gait) -> float:

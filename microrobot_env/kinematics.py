@@ -20,7 +20,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import numba
 from numba import njit, prange
 from numpy.typing import NDArray
 
@@ -97,8 +96,9 @@ def euler_substeps(
             at = tau * dt + sigma_tau * noise[s, 1] * sq
             ab = kappa * dt + sigma_kappa * noise[s, 0] * sq
             # rotation vector v (tau t + kappa b) dt + noise  (Eq. 4)
-            rotate_frame(frame, v * (at * tx + ab * bx), v * (at * ty + ab * by),
-                         v * (at * tz + ab * bz))
+            rotate_frame(
+                frame, v * (at * tx + ab * bx), v * (at * ty + ab * by), v * (at * tz + ab * bz)
+            )
         elif wnorm > 0.0:
             # axis Omega / |Omega| along tau t + kappa b (Eq. 4), normalised explicitly so that
             # round-off in the frame cannot feed back into a non-unit axis
@@ -112,7 +112,9 @@ def euler_substeps(
 
 
 @njit(cache=True)
-def exact_interval(frame: NDArray[np.float64], v: float, kappa: float, tau: float, T: float) -> None:
+def exact_interval(
+    frame: NDArray[np.float64], v: float, kappa: float, tau: float, T: float
+) -> None:
     """Closed-form motion over a time ``T`` at a constant, noise-free gait.
 
     The frame turns rigidly by ``phi = w T`` about ``k = Omega / w``, ``w = |Omega|``, and
@@ -258,9 +260,24 @@ def _batch_parallel(
     out (m, 11), traj (m, k, 3)."""
     for i in prange(frames.shape[0]):
         decision_step(
-            frames[i], gaits, actions[i], dt, n_sub, exact, noise[i], sigma_kappa, sigma_tau,
-            field_kind, field_params, sensing_errors[i], mems[i], norm, obs[i], out[i],
-            traj[i], stride,
+            frames[i],
+            gaits,
+            actions[i],
+            dt,
+            n_sub,
+            exact,
+            noise[i],
+            sigma_kappa,
+            sigma_tau,
+            field_kind,
+            field_params,
+            sensing_errors[i],
+            mems[i],
+            norm,
+            obs[i],
+            out[i],
+            traj[i],
+            stride,
         )
 
 
@@ -288,9 +305,24 @@ def _batch_serial(
     """Serial twin of :func:`_batch_parallel`."""
     for i in range(frames.shape[0]):
         decision_step(
-            frames[i], gaits, actions[i], dt, n_sub, exact, noise[i], sigma_kappa, sigma_tau,
-            field_kind, field_params, sensing_errors[i], mems[i], norm, obs[i], out[i],
-            traj[i], stride,
+            frames[i],
+            gaits,
+            actions[i],
+            dt,
+            n_sub,
+            exact,
+            noise[i],
+            sigma_kappa,
+            sigma_tau,
+            field_kind,
+            field_params,
+            sensing_errors[i],
+            mems[i],
+            norm,
+            obs[i],
+            out[i],
+            traj[i],
+            stride,
         )
 
 

@@ -47,7 +47,8 @@ class _Policy:
         width = 2 * self.n_memory
         if obs.shape[-1:] != (width,) or obs.ndim not in (1, 2):
             raise ValueError(
-                f"observation of shape {obs.shape} is not allowed: expected ({width},) or (m, {width})"
+                f"observation of shape {obs.shape} is not allowed: "
+                f"expected ({width},) or (m, {width})"
             )
         return obs.reshape(-1, width), obs.ndim == 1
 
@@ -86,7 +87,8 @@ class Shortsighted(_Policy):
         newest = c[:, 0]
         current = self.gaits_in_memory(obs)[:, 0]
         return np.where(
-            newest >= c.max(axis=1), self.small_radius,
+            newest >= c.max(axis=1),
+            self.small_radius,
             np.where(newest <= c.min(axis=1), self.large_radius, current),
         ).astype(np.int64)
 
@@ -121,8 +123,10 @@ class ConstantGait(_Policy):
 
     def __init__(self, env: gym.Env | SwimmerConfig, gait: int = 0) -> None:
         super().__init__(env)
-        if isinstance(gait, bool) or not isinstance(gait, (int, np.integer)) or not (
-            0 <= gait < self.config.n_gaits
+        if (
+            isinstance(gait, bool)
+            or not isinstance(gait, (int, np.integer))
+            or not (0 <= gait < self.config.n_gaits)
         ):
             raise ValueError(
                 f"gait={gait!r} is not allowed: use an integer in [0, {self.config.n_gaits})"

@@ -252,10 +252,20 @@ def make_config(
         raise ValueError(f"gaits={resolved!r}: the helix radii must differ (Eq. 16 divides by it)")
     low, high = _start_box(start_box, dim)
     cfg = SwimmerConfig(
-        gaits=resolved, n_memory=int(n_memory), reward=reward, omega_convention=omega_convention,
-        t_life=t_life, dt_pref=dt, field=make_field(field), sensing_noise=sensing_noise,
-        motility_noise=motility_noise, warmup=warmup, start_low=low, start_high=high,  # type: ignore[arg-type]
-        integrator=integrator, dim=dim,
+        gaits=resolved,
+        n_memory=int(n_memory),
+        reward=reward,
+        omega_convention=omega_convention,
+        t_life=t_life,
+        dt_pref=dt,
+        field=make_field(field),
+        sensing_noise=sensing_noise,
+        motility_noise=motility_noise,
+        warmup=warmup,
+        start_low=low,
+        start_high=high,  # type: ignore[arg-type]
+        integrator=integrator,
+        dim=dim,
     )
     if dt > cfg.decision_interval:
         raise ValueError(
@@ -286,11 +296,13 @@ def _haar_frame(rng: np.random.Generator) -> NDArray[np.float64]:
     """Rows t, n, b of a rotation drawn uniformly (Haar) from a random unit quaternion."""
     q = rng.standard_normal(4)
     w, x, y, z = q / np.linalg.norm(q)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)],
-        [2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)],
-        [2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)],
-    ])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)],
+            [2 * (x * y - w * z), 1 - 2 * (x * x + z * z), 2 * (y * z + w * x)],
+            [2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def start_frame(
@@ -339,8 +351,10 @@ def start_frame(
             "z = 0 with binormal t x n = +e_z"
         )
     gait = opts.get("gait", cfg.initial_gait)
-    if isinstance(gait, bool) or not isinstance(gait, (int, np.integer)) or not (
-        0 <= gait < cfg.n_gaits
+    if (
+        isinstance(gait, bool)
+        or not isinstance(gait, (int, np.integer))
+        or not (0 <= gait < cfg.n_gaits)
     ):
         raise ValueError(
             f"options['gait']={gait!r} is not allowed: use an integer in [0, {cfg.n_gaits})"
@@ -358,9 +372,7 @@ def sensing_error(rng: np.random.Generator, cfg: SwimmerConfig) -> float:
     return 0.0
 
 
-def step_noise(
-    rng: np.random.Generator, cfg: SwimmerConfig
-) -> tuple[NDArray[np.float64], float]:
+def step_noise(rng: np.random.Generator, cfg: SwimmerConfig) -> tuple[NDArray[np.float64], float]:
     """Motility normals (n_sub, 2) (or (0, 2)) and the sensing error of one decision, in order."""
     noise = rng.standard_normal((cfg.n_substeps, 2)) if cfg.motility_noise > 0 else _NO_NOISE
     return noise, sensing_error(rng, cfg)
@@ -413,9 +425,24 @@ def reset_swimmer(
         gait = int(rng.integers(cfg.n_gaits))
         noise, err = step_noise(rng, cfg)
         kin.decision_step(
-            frame, gaits, gait, cfg.dt, cfg.n_substeps, cfg.integrator == "exact", noise,
-            cfg.sigma_kappa, cfg.sigma_tau, cfg.field.kind_id, p, err, mem, norm, obs, out,
-            no_traj, 1,
+            frame,
+            gaits,
+            gait,
+            cfg.dt,
+            cfg.n_substeps,
+            cfg.integrator == "exact",
+            noise,
+            cfg.sigma_kappa,
+            cfg.sigma_tau,
+            cfg.field.kind_id,
+            p,
+            err,
+            mem,
+            norm,
+            obs,
+            out,
+            no_traj,
+            1,
         )
         state.gait = gait
         state.decisions += 1

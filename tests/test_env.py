@@ -101,7 +101,7 @@ def test_timing_and_spaces_follow_spec():
 
 
 def test_alternating_centreline_turns_with_midpoint_not_with_eq5():
-    """In case I one alternating period turns 2 pi exactly with eq5, 2.77 deg short with midpoint."""
+    """Case I: an alternating period turns 2 pi exactly with eq5, 2.77 deg short with midpoint."""
     for conv, deficit in (("eq5", 0.0), ("midpoint", 2.77)):
         cfg = make_config(case="I", n_memory=2, omega_convention=conv)
         turn = sum(g.angular_frequency * cfg.decision_interval for g in cfg.gaits)
@@ -111,10 +111,21 @@ def test_alternating_centreline_turns_with_midpoint_not_with_eq5():
 def test_info_keys_and_start_options():
     env = gym.make(ENV_ID, case="IV")
     t, n = np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])
-    obs, info = env.reset(seed=0, options={"position": [1, 2, 3], "tangent": t, "normal": n,
-                                            "gait": 0})
-    keys = {"time", "position", "tangent", "normal", "binormal", "concentration", "gain", "gait",
-            "helix", "theta_h"}
+    obs, info = env.reset(
+        seed=0, options={"position": [1, 2, 3], "tangent": t, "normal": n, "gait": 0}
+    )
+    keys = {
+        "time",
+        "position",
+        "tangent",
+        "normal",
+        "binormal",
+        "concentration",
+        "gain",
+        "gait",
+        "helix",
+        "theta_h",
+    }
     assert keys <= set(info)
     _, _, _, _, info2 = env.step(0)
     assert set(info2) == set(info)
@@ -138,8 +149,10 @@ def test_r1_and_r2_equal_hand_computation():
         assert info["c_sensed"] != info["concentration"]  # noise reaches the memory
         assert r == pytest.approx((sensed[0] - sensed[4]) / r1_norm, rel=1e-12)
         assert r == pytest.approx(
-            (np.mean(sensed[:4]) - np.mean(sensed[1:5])) / (1.0 * abs(
-                CASES["IV"][0].radius - CASES["IV"][1].radius)), rel=1e-9)
+            (np.mean(sensed[:4]) - np.mean(sensed[1:5]))
+            / (1.0 * abs(CASES["IV"][0].radius - CASES["IV"][1].radius)),
+            rel=1e-9,
+        )
         mem = np.array(sensed[:4])
         assert np.allclose(obs[0::2], (mem - mem.mean()) * cfg.kbar, atol=1e-5)
         assert np.allclose(obs[1::2][0], 2 * (CASES["IV"][a].kappa - 6.5) / 2.0)
@@ -156,9 +169,7 @@ def test_r2_is_the_helix_alignment():
     assert r == info["reward_r2"] == pytest.approx(float(info["helix"] @ [0, 1, 0]))
 
 
-@pytest.mark.parametrize(
-    "case, expected", [("II", 162.10), ("III", 0.27), ("IV", 17.23)]
-)
+@pytest.mark.parametrize("case, expected", [("II", 162.10), ("III", 0.27), ("IV", 17.23)])
 def test_steering_step(case, expected):
     assert steering_step(*CASES[case]) == pytest.approx(expected, abs=0.02)
 
@@ -178,13 +189,17 @@ def test_radial_field_points_to_its_source():
     assert field.concentration(r)[0] == pytest.approx(10.0 - 2.0 * 5.0)
     assert np.allclose(field.gradient_direction(r)[0], [-0.6, -0.8, 0.0])
     eps = 1e-6
-    grad = [(field.concentration(r + eps * e) - field.concentration(r - eps * e))[0] / (2 * eps)
-            for e in np.eye(3)]
+    grad = [
+        (field.concentration(r + eps * e) - field.concentration(r - eps * e))[0] / (2 * eps)
+        for e in np.eye(3)
+    ]
     assert np.allclose(grad / np.linalg.norm(grad), field.gradient_direction(r)[0], atol=1e-6)
     g = microrobot_env.GaussianField()
     x = np.array([[3.0, 10.0, 1.0]])
-    grad = [(g.concentration(x + eps * e) - g.concentration(x - eps * e))[0] / (2 * eps)
-            for e in np.eye(3)]
+    grad = [
+        (g.concentration(x + eps * e) - g.concentration(x - eps * e))[0] / (2 * eps)
+        for e in np.eye(3)
+    ]
     assert np.allclose(grad / np.linalg.norm(grad), g.gradient_direction(x)[0], atol=1e-6)
 
 

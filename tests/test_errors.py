@@ -1,4 +1,4 @@
-"""Bad input is refused before any work with a message naming parameter, value and what is allowed."""
+"""Bad input is refused before any work, with a message naming parameter, value and allowed."""
 
 import gymnasium as gym
 import numpy as np
@@ -18,7 +18,10 @@ BAD = [
     (dict(gaits=[(float("nan"), 5.5, 1.0), (1.9, 7.5, 1)]), r"Gait.v=nan is not allowed"),
     (dict(gaits=[(-1.0, 5.5, 1.0), (1.9, 7.5, 1)]), r"the speed must be > 0"),
     (dict(gaits=[(2.0, 5.5, 1.0)]), r"gaits has 1 gait\(s\): at least two gaits"),
-    (dict(dt=0.0), r"dt=0.0 is not allowed: it must be a finite number|dt=0.0 is not allowed: it must be > 0"),
+    (
+        dict(dt=0.0),
+        r"dt=0.0 is not allowed: it must be a finite number|dt=0.0 is not allowed: it must be > 0",
+    ),
     (dict(dt=float("inf")), r"dt=inf is not allowed: it must be a finite number"),
     (dict(dt=0.5), r"dt=0.5 is not allowed: it must not exceed the decision interval"),
     (dict(case="I", reward="R2"), r"reward='R2' is not allowed for a planar \(2D\) case"),
@@ -54,12 +57,16 @@ def test_bad_reset_options_and_actions():
         planar.reset(seed=0, options={"tangent": [0, 0, 1], "normal": [1, 0, 0]})
     env.reset(seed=0)
     for bad in (2, -1, 0.5, "0", np.array([0, 1])):
-        with pytest.raises(ValueError, match=r"is not allowed: use an integer gait index in \[0, 2\)"):
+        with pytest.raises(
+            ValueError, match=r"is not allowed: use an integer gait index in \[0, 2\)"
+        ):
             env.step(bad)
 
 
 def test_gait_validation():
-    with pytest.raises(ValueError, match=r"Gait.kappa=-1.0 is not allowed: the curvature must be >= 0"):
+    with pytest.raises(
+        ValueError, match=r"Gait.kappa=-1.0 is not allowed: the curvature must be >= 0"
+    ):
         Gait(1.0, -1.0, 0.0)
     with pytest.raises(ValueError, match="the curvatures must differ"):
         gym.make(ENV_ID, gaits=[(1.0, 5.0, 1.0), (2.0, 5.0, 2.0)])

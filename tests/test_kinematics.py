@@ -103,8 +103,7 @@ def test_frame_stays_orthonormal_over_a_million_substeps():
     frame = start(q[0], q[1])
     for noise in (np.zeros((0, 2)), rng.standard_normal((1_000_000, 2))):
         f = frame.copy()
-        kin.euler_substeps(f, 2.1, 5.5, 7.7, 0.002, 1_000_000, noise, 0.4, 0.4,
-                           np.zeros((0, 3)), 1)
+        kin.euler_substeps(f, 2.1, 5.5, 7.7, 0.002, 1_000_000, noise, 0.4, 0.4, np.zeros((0, 3)), 1)
         tnb = f[1:]
         assert np.abs(tnb @ tnb.T - np.eye(3)).max() < 1e-10
         assert np.allclose(np.cross(f[1], f[2]), f[3], atol=1e-10)
@@ -119,8 +118,10 @@ def test_motility_noise_enters_as_euler_maruyama_increment():
     kin.euler_substeps(frame, *gait.as_tuple(), dt, 1, noise, sk, st, np.zeros((0, 3)), 1)
     ref = start()
     v = gait.v
-    w = v * ((gait.tau * dt + st * -0.7 * math.sqrt(dt)) * ref[1]
-             + (gait.kappa * dt + sk * 1.3 * math.sqrt(dt)) * ref[3])
+    w = v * (
+        (gait.tau * dt + st * -0.7 * math.sqrt(dt)) * ref[1]
+        + (gait.kappa * dt + sk * 1.3 * math.sqrt(dt)) * ref[3]
+    )
     ref[0] += v * dt * ref[1]
     kin.rotate_frame(ref, *w)
     assert np.allclose(frame, ref, atol=1e-15)

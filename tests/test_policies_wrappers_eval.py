@@ -84,7 +84,9 @@ def test_noise_wrappers_equal_keyword_arguments():
         rollout(MotilityNoise(gym.make(ENV_ID, case="IV"), 0.06)),
         rollout(gym.make(ENV_ID, case="IV", motility_noise=0.06)),
     )
-    assert not np.array_equal(rollout(base), rollout(gym.make(ENV_ID, case="IV", sensing_noise=0.08)))
+    assert not np.array_equal(
+        rollout(base), rollout(gym.make(ENV_ID, case="IV", sensing_noise=0.08))
+    )
 
 
 def test_sensing_noise_has_the_stated_spread():
@@ -100,16 +102,19 @@ def test_sensing_noise_has_the_stated_spread():
 
 def test_motility_noise_spreads_the_heading():
     """sigma_kappa = sigma* kbar: the tangent decorrelates faster with noise than without."""
+
     def final_tangents(sigma):
         env = gym.make(ENV_ID, case="II", motility_noise=sigma, warmup="none")
         ts = []
         for s in range(40):
-            env.reset(seed=s, options={"tangent": [1, 0, 0], "normal": [0, 1, 0],
-                                       "position": [0, 0, 0]})
+            env.reset(
+                seed=s, options={"tangent": [1, 0, 0], "normal": [0, 1, 0], "position": [0, 0, 0]}
+            )
             for _ in range(60):
                 *_, info = env.step(0)
             ts.append(info["tangent"])
         return np.array(ts)
+
     quiet, noisy = final_tangents(0.0), final_tangents(0.3)
     assert np.allclose(quiet, quiet[0])  # deterministic without noise
     assert np.linalg.norm(noisy.mean(axis=0)) < 0.7
@@ -129,8 +134,9 @@ def test_decision_noise_flips_at_rate_epsilon_over_two():
 def test_evaluation_is_paired_and_batch_equals_gym():
     kw = dict(case="IV", n_memory=4, sensing_noise=0.05, motility_noise=0.05, t_life=10.0)
     ss = evaluate(Shortsighted(make_config(**kw)), kw, n_tests=4, seed=11, epsilon=0.1)
-    gym_ss = evaluate(Shortsighted(make_config(**kw)), kw, n_tests=4, seed=11, epsilon=0.1,
-                      backend="gym")
+    gym_ss = evaluate(
+        Shortsighted(make_config(**kw)), kw, n_tests=4, seed=11, epsilon=0.1, backend="gym"
+    )
     assert np.array_equal(ss.gains, gym_ss.gains)
     a = evaluate("alternating", dict(case="II"), n_tests=5, seed=2, record=True)
     b = evaluate("shortsighted", dict(case="II"), n_tests=5, seed=2, record=True)
@@ -157,8 +163,14 @@ def test_eval_summary_statistics():
 
 
 def test_substep_path_and_npz(tmp_path):
-    r = evaluate("alternating", dict(case="I", n_memory=2, t_life=5.0), n_tests=2, seed=0,
-                 record=True, substep_stride=4)
+    r = evaluate(
+        "alternating",
+        dict(case="I", n_memory=2, t_life=5.0),
+        n_tests=2,
+        seed=0,
+        record=True,
+        substep_stride=4,
+    )
     cfg = make_config(case="I", n_memory=2, t_life=5.0)
     path = r.trajectories["path"]
     assert path.shape[1] == (cfg.n_decisions - cfg.n_warmup) * (cfg.n_substeps // 4)
