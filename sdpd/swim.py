@@ -155,13 +155,14 @@ PRESETS: dict[str, SwimPreset] = {
     ),
     "cpu": SwimPreset(
         "cpu",
-        box=(18.0, 14.0, 12.0),
+        box=(17.0, 12.0, 10.0),
         d0=12.0,
         tau_r=2.0,
         transient_beats=1,
         measure_beats=3,
-        description="18 x 14 x 12 at d0 = 12 (~36,000 particles), tau_r = 2, ramp + 1 beat "
-        "skipped, 3 beats measured: ~2 h for the four-frequency bulk table on 2 idle cores",
+        description="17 x 12 x 10 at d0 = 12 (~24,500 particles), tau_r = 2, ramp + 1 beat "
+        "skipped, 3 beats measured: 1.9e9 particle-steps, ~2 h for the four-frequency bulk "
+        "table on 2 idle cores (NUMBA_NUM_THREADS=2, ~3.5 us per particle-step)",
     ),
     "tiny": SwimPreset(
         "tiny",
