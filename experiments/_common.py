@@ -479,3 +479,58 @@ def panel_gains(ax, gains: Mapping[str, Sequence[float]]) -> None:
     ax.set_xticks(range(len(gains)), [STRATEGY_STYLE[n]["label"] for n in gains])
     ax.axhline(0.0, color="k", lw=0.5)
     ax.set_ylabel(r"$\Delta c = c(t_{life}) - c(0)$")
+
+
+def pooled_rows(tests_rows: Sequence[Mapping[str, str]], gains: Mapping[str, Any]) -> list[dict]:
+    """Per (case, N_T, reward, strategy): gains pooled over the training seeds.
+
+    `mean`, `sem`, `frac_positive` over all seeds x tests; `seed_means` and `sem_seeds` (the s.e.
+    of the per-seed means) show how much the training seed matters.
+    """
+    groups: dict[tuple, dict[str, list]] = {}
+    for r in tests_rows:
+        key = (r["case"], r["n_memory"], r["reward"], r["strategy"])
+        run = f"case{r['case']}_NT{r['n_memory']}_{r['reward']}_seed{r['seed']}"
+        g = gains[run][r["strategy"]]
+        d = groups.setdefault(key, {"gains": [], "seed_means": [], "seeds": []})
+        d["gains"] += list(g)
+        d["seed_means"].append(float(np.mean(g)))
+        d["seeds"].append(r["seed"])
+    rows = []
+    for (case, nt, reward, strategy), d in groups.items():
+        m, s = mean_sem(d["gains"])
+        _, s_seeds = mean_sem(d["seed_means"])
+        rows.append(
+            {
+                "case": case,
+                "n_memory": nt,
+                "reward": reward,
+                "strategy": strategy,
+                "n_seeds": len(d["seeds"]),
+                "n": len(d["gains"]),
+                "mean": m,
+                "sem": s,
+                "sem_seeds": s_seeds,
+                "frac_positive": float(np.mean(np.asarray(d["gains"]) > 0)),
+                "seed_means": " ".join(f"{x:.2f}" for x in d["seed_means"]),
+            }
+        )
+    return rows
+
+
+def write_tests(
+    out: Path,
+    rows: list[dict],
+    gains: dict,
+    test_seed: int,
+    results_dir: str | Path,
+    extra: Sequence[str] = (),
+) -> None:
+    """tests.csv, gains.json and pooled.csv under out/, copied to results_dir/<out name>/."""
+    write_csv(out / "tests.csv", rows)
+    write_json(
+        out / "gains.json", {"test_seed": test_seed, "command": command_line(), "gains": gains}
+    )
+    str_rows = [{k: str(v) for k, v in r.items()} for r in rows]
+    write_csv(out / "pooled.csv", pooled_rows(str_rows, gains))
+    copy_results(out, results_dir, ["tests.csv", "gains.json", "pooled.csv", *extra])

@@ -104,9 +104,7 @@ def compute(args, reward: str = REWARD) -> None:
                 gains[run.name] = {k: v.gains.tolist() for k, v in res.items()}
     _common.write_csv(out / "curves.csv", curves)
     _common.write_csv(out / "learning.csv", learning)
-    _common.write_csv(out / "tests.csv", tests)
-    _common.write_json(out / "gains.json", {"test_seed": args.test_seed, "gains": gains})
-    _common.copy_results(out, args.results_dir, ["learning.csv", "tests.csv", "gains.json"])
+    _common.write_tests(out, tests, gains, args.test_seed, args.results_dir, ["learning.csv"])
 
 
 def plot_curves(out: Path, cases, n_memories, window: int, title: str, name: str) -> Path:

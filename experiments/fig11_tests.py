@@ -75,9 +75,7 @@ def compute(args: Args) -> None:
                 tag = {"case": case, "n_memory": nt, "reward": args.reward, "seed": seed}
                 rows += _common.test_table_rows(tag, res)
                 gains[run.name] = {k: v.gains.tolist() for k, v in res.items()}
-    _common.write_csv(out / "tests.csv", rows)
-    _common.write_json(out / "gains.json", {"test_seed": args.test_seed, "gains": gains})
-    _common.copy_results(out, args.results_dir, ["tests.csv", "gains.json"])
+    _common.write_tests(out, rows, gains, args.test_seed, args.results_dir)
 
 
 def plot(args: Args) -> Path:

@@ -121,10 +121,8 @@ def compute(args: Args) -> None:
                     "delta_a": da,
                 }
             )
-    _common.write_csv(out / "tests.csv", rows)
     _common.write_csv(out / "theta.csv", theta_rows)
-    _common.write_json(out / "gains.json", {"test_seed": args.test_seed, "gains": gains})
-    _common.copy_results(out, args.results_dir, ["tests.csv", "theta.csv", "gains.json"])
+    _common.write_tests(out, rows, gains, args.test_seed, args.results_dir, ["theta.csv"])
 
 
 def theta_summary(out: Path, within: float) -> list[dict[str, float]]:
