@@ -113,3 +113,24 @@ def test_smoke_run_resumes_bit_for_bit(tmp_path):
     np.testing.assert_array_equal(a.com, b.com)
     row = swim.result_to_row(b)
     assert row.v > 0 and np.isfinite(row.kappa) and np.isfinite(row.tau)
+
+
+@pytest.mark.slow
+def test_experiment_scripts_smoke(tmp_path):
+    """The SDPD experiment scripts run end to end at their --smoke size: runs -> gait table ->
+    figures -> calibration -> the closed loop on the measured gaits."""
+    from experiments import fig02_03_sdpd, sdpd_calibrate, sdpd_closed_loop, sdpd_gait_table
+
+    runs = str(tmp_path)
+    table = sdpd_gait_table.main(sdpd_gait_table.Args(smoke=True, runs_dir=runs, progress=False))
+    assert table is not None and table.exists()
+    figs = fig02_03_sdpd.main(fig02_03_sdpd.Args(smoke=True, runs_dir=runs))
+    assert figs and all(p.exists() for p in figs)
+    png = sdpd_calibrate.main(sdpd_calibrate.Args(smoke=True, runs_dir=runs, progress=False))
+    assert png.exists()
+    out = sdpd_closed_loop.main(
+        sdpd_closed_loop.Args(
+            smoke=True, runs_dir=runs, table=str(table), omegas=(3.0, 4.0), rewards=("R1",)
+        )
+    )
+    assert {"DRL", "shortsighted"} <= set(out["results"]["R1"])
