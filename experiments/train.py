@@ -115,6 +115,10 @@ class Args:
     """side of the box of random start positions (env default 10)"""
     integrator: str = "euler"
     """euler (the paper's scheme) or exact (closed-form helices)"""
+    gaits: str = ""
+    """custom gaits instead of a case: JSON list of [v, kappa, tau] triples (e.g. a gait table)"""
+    dim: int | None = None
+    """2 (planar) or 3; default: 2 for zero torsion, else 3"""
     # ---- agent (SPEC section 7, Table III) ----
     learning_rate: float = 0.01
     """Adam learning rate of the first gradient step"""
@@ -161,9 +165,8 @@ def resolve(args: Args) -> Args:
             args, episodes=min(args.episodes, 3), t_life=min(args.t_life, 2.0), checkpoint_every=1
         )
     if not args.name:
-        args = replace(
-            args, name=f"case{args.case}_NT{args.n_memory}_{args.reward}_seed{args.seed}"
-        )
+        label = "custom" if args.gaits else f"case{args.case}"
+        args = replace(args, name=f"{label}_NT{args.n_memory}_{args.reward}_seed{args.seed}")
     if args.episodes < 1:
         raise ValueError(f"episodes={args.episodes!r}: must be >= 1")
     if args.checkpoint_every < 0:
@@ -188,6 +191,11 @@ def env_kwargs(args: Args) -> dict[str, Any]:
         if value is None:
             continue
         kw[name] = value
+    if args.gaits:
+        kw.pop("case")
+        kw["gaits"] = json.loads(args.gaits)
+    if args.dim is not None:
+        kw["dim"] = args.dim
     return kw
 
 

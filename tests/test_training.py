@@ -143,6 +143,10 @@ def test_train_cli_parses_every_field():
     assert (args.case, args.n_memory, args.reward, args.net_arch) == ("II", 2, "R2", (16, 16))
     assert args.gamma == 0.5 and args.fast_rollout is False and args.start_box is None
     assert {f.name for f in dataclasses.fields(train.Args)} <= set(_common.field_docs(train.Args))
+    custom = _common.parse_args(train.Args, ["--gaits", "[[2.1, 5.5, 0], [1.9, 7.5, 0]]"])
+    kw = train.env_kwargs(custom)
+    assert "case" not in kw and kw["gaits"] == [[2.1, 5.5, 0], [1.9, 7.5, 0]]
+    assert train.resolve(custom).name == "custom_NT4_R1_seed0"
 
 
 def test_bad_train_arguments_raise(tmp_path):
