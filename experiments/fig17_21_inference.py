@@ -51,9 +51,17 @@ class InferenceTask:
 
     def fields(self) -> dict[str, Any]:
         return {
-            "case": "", "tau0": None, "n_memory": 4, "n_samples": 50_000, "per_swimmer": 10,
-            "test_fraction": 0.2, "seed": 0, "epochs": 60, "batch_size": 512,
-            "learning_rate": 3e-3, "patience": 10,
+            "case": "",
+            "tau0": None,
+            "n_memory": 4,
+            "n_samples": 50_000,
+            "per_swimmer": 10,
+            "test_fraction": 0.2,
+            "seed": 0,
+            "epochs": 60,
+            "batch_size": 512,
+            "learning_rate": 3e-3,
+            "patience": 10,
         }
 
     def run(self, params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
@@ -63,16 +71,30 @@ class InferenceTask:
 
         p = {**self.fields(), **params}
         kw = env_kwargs_of(p)
-        cfg = RegressionConfig(epochs=int(p["epochs"]), batch_size=int(p["batch_size"]),
-                               learning_rate=float(p["learning_rate"]),
-                               patience=int(p["patience"]), seed=int(p["seed"]))
+        cfg = RegressionConfig(
+            epochs=int(p["epochs"]),
+            batch_size=int(p["batch_size"]),
+            learning_rate=float(p["learning_rate"]),
+            patience=int(p["patience"]),
+            seed=int(p["seed"]),
+        )
         run_dir.mkdir(parents=True, exist_ok=True)
         t0 = time.perf_counter()
-        res = inference_error(kw, int(p["n_samples"]), float(p["test_fraction"]), int(p["seed"]),
-                              cfg, per_swimmer=int(p["per_swimmer"]))
+        res = inference_error(
+            kw,
+            int(p["n_samples"]),
+            float(p["test_fraction"]),
+            int(p["seed"]),
+            cfg,
+            per_swimmer=int(p["per_swimmer"]),
+        )
         g = make_config(**kw).gaits
-        res.update(delta_A_deg=steering_step(g[0], g[1]), env_kwargs=kw, params=p,
-                   wall_s=round(time.perf_counter() - t0, 3))
+        res.update(
+            delta_A_deg=steering_step(g[0], g[1]),
+            env_kwargs=kw,
+            params=p,
+            wall_s=round(time.perf_counter() - t0, 3),
+        )
         write_json(run_dir / "result.json", res)
         return self.collect(run_dir)
 
@@ -81,8 +103,18 @@ class InferenceTask:
 
     def collect(self, run_dir: Path) -> dict[str, Any]:
         r = json.loads((run_dir / "result.json").read_text())
-        keys = ("I_err", "I_err_sem", "I_err_median", "train_err", "uninformed_err",
-                "delta_A_deg", "n_train", "n_test", "epochs_run", "wall_s")
+        keys = (
+            "I_err",
+            "I_err_sem",
+            "I_err_median",
+            "train_err",
+            "uninformed_err",
+            "delta_A_deg",
+            "n_train",
+            "n_test",
+            "epochs_run",
+            "wall_s",
+        )
         return {k: r[k] for k in keys}
 
 
@@ -121,19 +153,28 @@ class Args:
 
 
 def grid(args: Args) -> dict[str, Any]:
-    base = {"n_samples": args.n_samples, "per_swimmer": args.per_swimmer, "seed": args.seed,
-            "epochs": args.epochs}
+    base = {
+        "n_samples": args.n_samples,
+        "per_swimmer": args.per_swimmer,
+        "seed": args.seed,
+        "epochs": args.epochs,
+    }
     grids: list[dict[str, Any]] = [
         {"case": ["II", "IV"], "n_memory": [2, 4]},
         {"tau0": list(args.tau0), "n_memory": [2, 4]},
     ]
     name = "fig17_21"
     if args.smoke:
-        base.update(n_samples=300, per_swimmer=3, epochs=2)
+        base.update(n_samples=120, per_swimmer=3, epochs=1)
         grids = [{"case": ["IV"], "n_memory": [2]}, {"tau0": [2.7], "n_memory": [4]}]
         name = "fig17_21smoke"
-    return {"name": name, "task": "experiments.fig17_21_inference:InferenceTask", "base": base,
-            "grid": grids, "run_name": name + "_{case}{tau0}_NT{n_memory}_seed{seed}"}
+    return {
+        "name": name,
+        "task": "experiments.fig17_21_inference:InferenceTask",
+        "base": base,
+        "grid": grids,
+        "run_name": name + "_{case}{tau0}_NT{n_memory}_seed{seed}",
+    }
 
 
 def tables(rows: list[dict[str, Any]], fig20: Path) -> tuple[list[dict], list[dict]]:
@@ -145,21 +186,35 @@ def tables(rows: list[dict[str, Any]], fig20: Path) -> tuple[list[dict], list[di
     for r in rows:
         if r.get("status") == "failed":
             continue
-        base = {"n_memory": int(r["n_memory"]), "I_err": round(r["I_err"], 3),
-                "I_err_sem": round(r["I_err_sem"], 3),
-                "uninformed_err": round(r["uninformed_err"], 2),
-                "delta_A_deg": round(r["delta_A_deg"], 3)}
+        base = {
+            "n_memory": int(r["n_memory"]),
+            "I_err": round(r["I_err"], 3),
+            "I_err_sem": round(r["I_err_sem"], 3),
+            "uninformed_err": round(r["uninformed_err"], 2),
+            "delta_A_deg": round(r["delta_A_deg"], 3),
+        }
         if r.get("case"):
-            f17.append({"case": r["case"], **base,
-                        "paper_I_err": PAPER_I_ERR.get((r["case"], int(r["n_memory"])), "")})
+            f17.append(
+                {
+                    "case": r["case"],
+                    **base,
+                    "paper_I_err": PAPER_I_ERR.get((r["case"], int(r["n_memory"])), ""),
+                }
+            )
         else:
             t = round(float(r["tau0"]), 1)
             dA, ie = r["delta_A_deg"], r["I_err"]
             predicted = "learns" if (dA > ie and dA < MODERATE_DELTA_A) else "fails"
-            f21.append({"tau0": t, **base, "delta_A_gt_I_err": bool(dA > ie),
-                        "moderate_delta_A": bool(dA < MODERATE_DELTA_A),
-                        "criterion_predicts": predicted,
-                        "fig20_verdict": verdicts.get((t, int(r["n_memory"])), "")})
+            f21.append(
+                {
+                    "tau0": t,
+                    **base,
+                    "delta_A_gt_I_err": bool(dA > ie),
+                    "moderate_delta_A": bool(dA < MODERATE_DELTA_A),
+                    "criterion_predicts": predicted,
+                    "fig20_verdict": verdicts.get((t, int(r["n_memory"])), ""),
+                }
+            )
     f17.sort(key=lambda d: (d["case"], d["n_memory"]))
     f21.sort(key=lambda d: (d["n_memory"], d["tau0"]))
     return f17, f21
@@ -177,8 +232,13 @@ def plot(f17: list[dict], f21: list[dict], fig_dir: Path, stem: str) -> None:
     for ax, case in zip(axes[0], cases, strict=True):
         ds = [d for d in f17 if d["case"] == case]
         x = np.arange(len(ds))
-        ax.bar(x - 0.18, [d["I_err"] for d in ds], 0.36, yerr=[d["I_err_sem"] for d in ds],
-               label="this code")
+        ax.bar(
+            x - 0.18,
+            [d["I_err"] for d in ds],
+            0.36,
+            yerr=[d["I_err_sem"] for d in ds],
+            label="this code",
+        )
         ax.bar(x + 0.18, [d["paper_I_err"] or 0 for d in ds], 0.36, label="paper", alpha=0.6)
         ax.axhline(ds[0]["delta_A_deg"], ls="--", color="k", label=r"$\Delta A$")
         ax.set_xticks(x, [f"$N_T$={d['n_memory']}" for d in ds])
@@ -195,8 +255,12 @@ def plot(f17: list[dict], f21: list[dict], fig_dir: Path, stem: str) -> None:
     for nm, marker in ((2, "o"), (4, "s")):
         ds = [d for d in f21 if d["n_memory"] == nm]
         if ds:
-            ax.plot([d["tau0"] for d in ds], [d["I_err"] for d in ds], marker=marker,
-                    label=f"$I_{{err}}$, $N_T$={nm}")
+            ax.plot(
+                [d["tau0"] for d in ds],
+                [d["I_err"] for d in ds],
+                marker=marker,
+                label=f"$I_{{err}}$, $N_T$={nm}",
+            )
     ds = [d for d in f21 if d["n_memory"] == f21[0]["n_memory"]]
     ax.plot([d["tau0"] for d in ds], [d["delta_A_deg"] for d in ds], "k--", label=r"$\Delta A$")
     ax.set_yscale("log")
@@ -219,24 +283,38 @@ def main(args: Args) -> tuple[list[dict], list[dict]]:
         f17, f21 = saved["fig17"], saved["fig21"]
     else:
         rows = sweep_mod.run_sweep(
-            g, args.runs_dir, args.workers, args.ray_address or None, args.ray_local,
-            out=Path(args.runs_dir) / f"{g['name']}_sweep.csv", progress=args.progress,
+            g,
+            args.runs_dir,
+            args.workers,
+            args.ray_address or None,
+            args.ray_local,
+            out=Path(args.runs_dir) / f"{g['name']}_sweep.csv",
+            progress=args.progress,
         )
         f17, f21 = tables(rows, out / "fig20_tau0_sweep.json")
         write_csv(out / f"{stem}_fig17.csv", f17)
         write_csv(out / f"{stem}_fig21.csv", f21)
-        write_json(out / f"{stem}.json", {
-            "grid": g, "fig17": f17, "fig21": f21,
-            "wall_s_total": round(sum(r.get("wall_s", 0) for r in rows), 1),
-        })
+        write_json(
+            out / f"{stem}.json",
+            {
+                "grid": g,
+                "fig17": f17,
+                "fig21": f21,
+                "wall_s_total": round(sum(r.get("wall_s", 0) for r in rows), 1),
+            },
+        )
     plot(f17, f21, Path(args.fig_dir), stem)
     for d in f17:
-        print(f"case {d['case']:>3} N_T={d['n_memory']}  I_err={d['I_err']:6.2f}  "
-              f"paper={d['paper_I_err']}  DeltaA={d['delta_A_deg']:.2f}")
+        print(
+            f"case {d['case']:>3} N_T={d['n_memory']}  I_err={d['I_err']:6.2f}  "
+            f"paper={d['paper_I_err']}  DeltaA={d['delta_A_deg']:.2f}"
+        )
     for d in f21:
-        print(f"tau0={d['tau0']:+.1f} N_T={d['n_memory']}  I_err={d['I_err']:6.2f}  "
-              f"DeltaA={d['delta_A_deg']:7.2f}  predicts {d['criterion_predicts']:>6}  "
-              f"fig20 {d['fig20_verdict']}")
+        print(
+            f"tau0={d['tau0']:+.1f} N_T={d['n_memory']}  I_err={d['I_err']:6.2f}  "
+            f"DeltaA={d['delta_A_deg']:7.2f}  predicts {d['criterion_predicts']:>6}  "
+            f"fig20 {d['fig20_verdict']}"
+        )
     return f17, f21
 
 

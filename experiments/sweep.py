@@ -20,7 +20,8 @@ Every run writes its own ``runs/<run_name>/`` exactly as the task does alone (fo
 and ``summary.json``) is skipped and only collected, so an interrupted sweep picks up where it
 stopped; a run interrupted half-way resumes from its newest checkpoint (``train --resume``).
 
-Backends: by default a pool of local worker processes (``--workers``, one per core), or Ray
+Backends: by default a pool of local worker processes (``--workers``, one per core; with one
+worker, or one run to do, the runs go one after the other in this process), or Ray
 (``--ray-address`` for a running cluster, ``--ray-local`` to start a single-node Ray instance in
 this process; Ray is the optional extra ``pip install -e ".[ray]"``). On a cluster, ``runs_dir``
 must be on a file system the nodes share, and the repository importable on every node
@@ -400,6 +401,12 @@ class _Progress:
             self.runs_bar.close()
 
 
+def _run_inline(jobs, progress: _Progress, on_result) -> None:
+    """``workers=1``: one run after the other in this process (no start-up cost per worker)."""
+    for job in jobs:
+        on_result(job[0], execute(*job[1:]))
+
+
 def _run_local(jobs, workers: int, progress: _Progress, on_result) -> None:
     import concurrent.futures as cf
     import multiprocessing as mp
@@ -505,6 +512,8 @@ def run_sweep(
     try:
         if jobs and (ray_address or ray_local):
             _run_ray(jobs, ray_address, workers, ray_upload, bar, on_result)
+        elif jobs and min(workers, len(jobs)) == 1:
+            _run_inline(jobs, bar, on_result)
         elif jobs:
             _run_local(jobs, min(workers, len(jobs)), bar, on_result)
     finally:
@@ -547,7 +556,7 @@ class Args:
     runs_dir: str = "runs"
     """parent folder of the run folders"""
     workers: int = 0
-    """local worker processes (0: one per core); with --ray-local, the CPUs Ray may use"""
+    """local worker processes (0: one per core; 1: in this process); with --ray-local, Ray's CPUs"""
     ray_address: str = ""
     """run on this Ray cluster ('auto', 'ray://host:10001', ...) instead of local processes"""
     ray_local: bool = False

@@ -1,0 +1,95 @@
+"""Inference error of theta_h (SPEC section 6): data, regressor, script at smoke size."""
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from microrobot_env.inference import (
+    RegressionConfig,
+    collect_samples,
+    inference_error,
+    uninformed_error,
+)
+
+
+def test_samples_shapes_and_isotropy():
+    obs, theta, ids = collect_samples({"case": "IV", "n_memory": 4}, 6000, seed=1, per_swimmer=3)
+    assert obs.shape == (6000, 8) and obs.dtype == np.float32
+    assert theta.shape == (6000,) and ids.shape == (6000,)
+    assert np.all((theta >= 0) & (theta <= 180))
+    assert np.all(np.bincount(ids) == 3)
+    # Haar-random starts: theta_h has density sin(theta) / 2, so E|theta - 90| = 90 - 180/pi deg
+    assert uninformed_error(theta) == pytest.approx(90 - 180 / math.pi, abs=1.5)
+    assert np.mean(np.cos(np.radians(theta))) == pytest.approx(0.0, abs=0.05)
+    # kappa* entries are +-1 (two gaits, Eq. 14)
+    np.testing.assert_allclose(np.abs(obs[:, 1::2]), 1.0, atol=1e-6)
+
+
+def test_first_sample_of_each_swimmer_does_not_depend_on_per_swimmer():
+    kw = {"case": "II", "n_memory": 2}
+    o1, t1, _ = collect_samples(kw, 50, seed=4, per_swimmer=1)
+    o3, t3, ids = collect_samples(kw, 150, seed=4, per_swimmer=3)
+    first = np.flatnonzero(np.r_[True, np.diff(ids) != 0])
+    np.testing.assert_array_equal(o3[first], o1)
+    np.testing.assert_array_equal(t3[first], t1)
+
+
+def test_regressor_beats_the_uninformed_guess_where_theta_is_inferable():
+    cfg = RegressionConfig(epochs=12, batch_size=128, patience=5, seed=0)
+    r = inference_error({"case": "IV", "n_memory": 4}, 2000, seed=0, config=cfg, per_swimmer=5)
+    assert r["n_train"] + r["n_test"] == 2000 and r["n_test"] == 400
+    assert math.isfinite(r["I_err"]) and r["I_err"] < 0.5 * r["uninformed_err"]
+
+
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda: collect_samples({"case": "IV"}, 1), "n_samples=1"),
+        (lambda: collect_samples({"case": "IV"}, 10, per_swimmer=0), "per_swimmer=0"),
+        (lambda: RegressionConfig(epochs=0), "epochs=0"),
+        (lambda: RegressionConfig(val_fraction=0.7), "val_fraction=0.7"),
+        (lambda: inference_error({"case": "IV"}, 10, test_fraction=1.5), "test_fraction=1.5"),
+    ],
+)
+def test_bad_input_is_refused(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
+
+
+def test_task_refuses_case_and_tau0_together():
+    from experiments.fig17_21_inference import env_kwargs_of
+
+    with pytest.raises(ValueError, match="exactly one of case"):
+        env_kwargs_of({"case": "IV", "tau0": 2.7, "n_memory": 4})
+    assert env_kwargs_of({"tau0": 6.7, "n_memory": 2})["gaits"] == [
+        [2.1, 5.5, pytest.approx(7.7)], [1.9, 7.5, pytest.approx(5.7)]]
+
+
+def test_importing_the_package_does_not_import_torch():
+    code = "import sys, microrobot_env, microrobot_env.inference; print('torch' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
+def test_inference_script_smoke(tmp_path):
+    from experiments import fig17_21_inference as fig
+
+    args = fig.Args(smoke=True, workers=1, runs_dir=str(tmp_path / "runs"),
+                    out_dir=str(tmp_path / "results"), fig_dir=str(tmp_path / "fig"),
+                    progress=False)
+    f17, f21 = fig.main(args)
+    assert [d["case"] for d in f17] == ["IV"] and [d["tau0"] for d in f21] == [2.7]
+    for d in f17 + f21:
+        assert 0 < d["I_err"] < 180
+    assert f17[0]["paper_I_err"] == 18.9
+    saved = json.loads((tmp_path / "results" / "fig17_21smoke_inference.json").read_text())
+    assert saved["fig17"] == f17
+    assert (tmp_path / "fig" / "fig17smoke_inference.png").stat().st_size > 0
+    assert (tmp_path / "fig" / "fig21smoke_inference.png").stat().st_size > 0
+    # complete runs are skipped: a second call recomputes nothing and gives the same table
+    again, _ = fig.main(args)
+    assert again == f17

@@ -1,0 +1,182 @@
+"""The sweep runner: grid expansion and validation, local and Ray execution, skip and resume."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from experiments import sweep
+from experiments._common import read_csv
+
+TINY = {
+    "name": "tiny",
+    "base": {"smoke": True, "case": "IV", "reward": "R2"},
+    "grid": {"n_memory": [2], "seed": [0, 1]},
+    "run_name": "tiny_NT{n_memory}_seed{seed}",
+}
+RUN_FILES = {"config.json", "episodes.csv", "model.zip", "summary.json", "tb", "checkpoints"}
+
+
+def test_grid_expands_to_the_cartesian_product_with_names():
+    s = sweep.parse_grid({"name": "g", "base": {"reward": "R2"},
+                          "grid": [{"case": ["II", "IV"], "n_memory": [2, 4]},
+                                   {"case": ["I"], "n_memory": [2]}]})
+    names = [r.name for r in s.runs]
+    assert names == ["g_caseII_n_memory2", "g_caseII_n_memory4", "g_caseIV_n_memory2",
+                     "g_caseIV_n_memory4", "g_caseI_n_memory2"]
+    assert s.runs[1].params == {"reward": "R2", "case": "II", "n_memory": 4}
+    assert s.runs[1].point == {"case": "II", "n_memory": 4}
+    assert s.task == "train"
+
+
+def test_grid_from_json_text_and_file(tmp_path):
+    f = tmp_path / "g.json"
+    f.write_text(json.dumps(TINY))
+    a, b = sweep.parse_grid(f), sweep.parse_grid(json.dumps(TINY))
+    assert [r.name for r in a.runs] == [r.name for r in b.runs] == ["tiny_NT2_seed0",
+                                                                   "tiny_NT2_seed1"]
+
+
+@pytest.mark.parametrize(
+    "grid, match",
+    [
+        ([1, 2], "expected a dict"),
+        ("{not json", "not valid JSON"),
+        ("no/such/file.json", "neither a JSON object nor an existing file"),
+        ({"grid": {"seed": [0]}}, "give the sweep a name"),
+        ({"name": "x", "grid": {"seed": [0]}, "bases": {}}, r"unknown keys \['bases'\]"),
+        ({"name": "x"}, "grid must be a non-empty dict"),
+        ({"name": "x", "grid": {}}, r"grid\[0\] is empty"),
+        ({"name": "x", "grid": {"seed": []}}, "must be a non-empty list"),
+        ({"name": "x", "grid": {"seed": 3}}, "must be a non-empty list"),
+        ({"name": "x", "grid": {"sed": [0]}}, "unknown argument 'sed'"),
+        ({"name": "x", "base": {"episods": 3}, "grid": {"seed": [0]}}, "argument 'episods'"),
+        ({"name": "x", "grid": {"seed": [0, "1"]}}, "grid.seed='1' has the wrong type"),
+        ({"name": "x", "grid": {"episodes": [2.5]}}, "grid.episodes=2.5 has the wrong type"),
+        ({"name": "x", "base": {"seed": 0}, "grid": {"seed": [1]}}, "both in base and in grid"),
+        ({"name": "x", "grid": {"seed": [0, 1]}, "run_name": "x_fixed"}, "both named 'x_fixed'"),
+        ({"name": "x", "grid": {"seed": [0]}, "run_name": "x_{sead}"}, r"uses \['sead'\]"),
+        ({"name": "x", "grid": {"case": ["a b"]}}, "bad characters"),
+        ({"name": "x", "task": "nomodule", "grid": {"seed": [0]}}, "task='nomodule'"),
+        ({"name": "x", "task": "json:nothing", "grid": {"seed": [0]}}, "cannot be loaded"),
+    ],
+)
+def test_malformed_grid_is_refused_with_a_clear_error(grid, match):
+    with pytest.raises(ValueError, match=match):
+        sweep.parse_grid(grid)
+
+
+def test_malformed_grid_is_refused_before_any_work(tmp_path):
+    with pytest.raises(ValueError, match="malformed sweep grid"):
+        sweep.run_sweep({"name": "x", "grid": {"seed": [0, 0.5]}}, tmp_path, progress=False)
+    assert list(tmp_path.iterdir()) == []
+
+
+def _by_run(rows):
+    return {r["run"]: r for r in rows}
+
+
+def test_local_sweep_runs_skips_and_resumes_after_a_run_is_deleted(tmp_path):
+    runs = tmp_path / "runs"
+    rows = sweep.run_sweep(TINY, runs, workers=2, progress=False)
+    assert [r["status"] for r in rows] == ["ran", "ran"]
+    for r in rows:  # each run folder is exactly what a single training writes
+        assert RUN_FILES <= {p.name for p in (runs / r["run"]).iterdir()}
+        assert r["episodes"] == 3 and r["n_memory"] == 2
+    table = read_csv(runs / "tiny_sweep.csv")
+    assert [t["run"] for t in table] == ["tiny_NT2_seed0", "tiny_NT2_seed1"]
+    meta = json.loads((runs / "tiny_sweep.json").read_text())
+    assert meta["ran"] == 2 and meta["n_runs"] == 2
+    # everything complete: nothing runs again
+    again = sweep.run_sweep(TINY, runs, workers=1, progress=False)
+    assert [r["status"] for r in again] == ["skipped", "skipped"]
+    # a deleted run is redone, the other skipped; same seed -> same learning curve
+    import shutil
+
+    shutil.rmtree(runs / "tiny_NT2_seed1")
+    third = _by_run(sweep.run_sweep(TINY, runs, workers=1, progress=False))  # in-process
+    assert third["tiny_NT2_seed0"]["status"] == "skipped"
+    assert third["tiny_NT2_seed1"]["status"] == "ran"
+    first = _by_run(rows)
+    for key in ("return_first", "return_last", "gain_last"):
+        assert third["tiny_NT2_seed1"][key] == first["tiny_NT2_seed1"][key]
+
+
+def test_interrupted_run_resumes_from_its_checkpoint(tmp_path):
+    runs = tmp_path / "runs"
+    grid = {**TINY, "grid": {"n_memory": [2], "seed": [0]}}
+    sweep.run_sweep(grid, runs, workers=1, progress=False)
+    run = runs / "tiny_NT2_seed0"
+    ref = (run / "episodes.csv").read_text().splitlines()
+    # simulate an interruption after episode 2: no final model, checkpoints up to 2
+    (run / "model.zip").unlink()
+    (run / "summary.json").unlink()
+    for p in (run / "checkpoints").glob("episode_00003*"):
+        p.unlink()
+    rows = sweep.run_sweep(grid, runs, workers=1, progress=False)
+    assert rows[0]["status"] == "ran"
+    new = (run / "episodes.csv").read_text().splitlines()
+    assert len(new) == len(ref) == 4
+    def strip(line):  # wall_s differs
+        return line.rsplit(",", 1)[0]
+
+    assert [strip(x) for x in new] == [strip(x) for x in ref]
+
+
+def test_a_failing_run_is_reported_and_the_others_complete(tmp_path, capsys):
+    grid = {"name": "bad", "base": {"smoke": True, "reward": "R1"},
+            "grid": {"case": ["IV", "V"]}, "run_name": "bad_{case}"}
+    rows = _by_run(sweep.run_sweep(grid, tmp_path, workers=1, progress=False))
+    assert rows["bad_IV"]["status"] == "ran"
+    assert rows["bad_V"]["status"] == "failed"
+    assert "case='V' is not allowed" in rows["bad_V"]["error"]
+    assert "FAILED bad_V" in capsys.readouterr().err
+    code = sweep.main(sweep.Args(grid=json.dumps(grid), runs_dir=str(tmp_path), progress=False))
+    assert code == 1
+
+
+def test_dry_run_lists_without_running(tmp_path, capsys):
+    rows = sweep.run_sweep(TINY, tmp_path, dry_run=True, progress=False)
+    assert [r["status"] for r in rows] == ["pending", "pending"]
+    assert "to run" in capsys.readouterr().out
+    assert not any(Path(tmp_path).iterdir())
+
+
+def test_bad_runner_options():
+    with pytest.raises(ValueError, match="workers=-1"):
+        sweep.run_sweep(TINY, "runs", workers=-1)
+    with pytest.raises(ValueError, match="not both"):
+        sweep.run_sweep(TINY, "runs", ray_address="auto", ray_local=True)
+
+
+def test_ray_local_sweep(tmp_path):
+    pytest.importorskip("ray")
+    runs = tmp_path / "runs"
+    grid = {**TINY, "grid": {"n_memory": [2], "seed": [1]}}
+    rows = sweep.run_sweep(grid, runs, workers=1, ray_local=True, progress=False)
+    assert [r["status"] for r in rows] == ["ran"]
+    assert RUN_FILES <= {p.name for p in (runs / rows[0]["run"]).iterdir()}
+    # the same seed run in this process gives the same curve
+    local = sweep.run_sweep(grid, tmp_path / "local", workers=1, progress=False)
+    for key in ("return_first", "return_last", "gain_last"):
+        assert rows[0][key] == local[0][key]
+    # complete runs are skipped before Ray is even started
+    again = sweep.run_sweep(grid, runs, workers=1, ray_local=True, progress=False)
+    assert [r["status"] for r in again] == ["skipped"]
+
+
+def test_fig20_sweep_smoke(tmp_path):
+    from experiments import fig20_tau0_sweep as fig
+
+    args = fig.Args(smoke=True, workers=1, runs_dir=str(tmp_path / "runs"),
+                    out_dir=str(tmp_path / "res"), fig_dir=str(tmp_path / "fig"), n_tests=3,
+                    progress=False)
+    settings = fig.main(args)
+    assert len(settings) == 1 and settings[0]["tau0"] == 6.7 and settings[0]["n_memory"] == 4
+    assert settings[0]["delta_A_deg"] == pytest.approx(17.23, abs=0.01)  # case IV
+    cfg = json.loads((tmp_path / "runs" / "fig20smoke_tau06.7_NT4_seed0" / "config.json")
+                     .read_text())
+    assert cfg["args"]["epsilon_decay"] == 0.992 and cfg["args"]["target_update_episodes"] == 15
+    gaits = [(g["v"], g["kappa"], g["tau"]) for g in cfg["env_config"]["gaits"]]
+    assert gaits == [(2.1, 5.5, pytest.approx(7.7)), (1.9, 7.5, pytest.approx(5.7))]
+    assert (tmp_path / "fig" / "fig20smoke_tau0_sweep.png").is_file()
