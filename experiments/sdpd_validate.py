@@ -59,13 +59,13 @@ def compute(args: Args) -> None:
             progress=not s,
         ),
         "couette": lambda: flows.run_channel(
-            p, length=(4.0, 4.0) if not s else (3.0, 3.0), gap=8.0 if not s else 3.0,
-            wall_speed=0.5, n_steps=6000 if not s else 20, n_avg=2000 if not s else 10,
+            p, length=(4.0, 4.0) if not s else (3.0, 3.0), gap=6.0 if not s else 3.0,
+            wall_speed=0.5, n_steps=3500 if not s else 20, n_avg=1000 if not s else 10,
             seed=args.seed, progress=not s,
         ),
         "wall_poiseuille": lambda: flows.run_channel(
-            p, length=(4.0, 4.0) if not s else (3.0, 3.0), gap=8.0 if not s else 3.0, g=0.2,
-            n_steps=6000 if not s else 20, n_avg=2000 if not s else 10, seed=args.seed,
+            p, length=(4.0, 4.0) if not s else (3.0, 3.0), gap=6.0 if not s else 3.0, g=0.3,
+            n_steps=3500 if not s else 20, n_avg=1000 if not s else 10, seed=args.seed,
             progress=not s,
         ),
         "sound": lambda: flows.run_sound_wave(

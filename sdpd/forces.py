@@ -54,6 +54,7 @@ __all__ = [
     "compute",
     "density_pressure",
     "pair_forces",
+    "pack",
     "step_key",
     "pair_noise_matrix",
     "splitmix64",
@@ -176,14 +177,14 @@ def density_pressure(
         s = wself
         c = start[i]
         for k in range(start[i], start[i + 1]):
-            e = index[k]
+            e = np.uint64(index[k])  # unsigned: no negative-index wraparound test
             dx = xi - xpos[e, 0]
             dy = yi - xpos[e, 1]
             dz = zi - xpos[e, 2]
             r2 = dx * dx + dy * dy + dz * dz
             if r2 < rc2:
                 s += w_quintic(math.sqrt(r2), inv_h, w0)
-                cindex[c] = e
+                cindex[c] = np.int64(e)
                 c += 1
         ccount[i] = c - start[i]
         dens[i] = s
@@ -193,13 +194,28 @@ def density_pressure(
 
 
 @njit(cache=True, parallel=True)
-def pair_forces(
-    xpos: NDArray[np.float64],
-    src: NDArray[np.int64],
+def pack(
     vel: NDArray[np.float64],
     spin: NDArray[np.float64],
     invd: NDArray[np.float64],
     aP: NDArray[np.float64],
+    out: NDArray[np.float64],
+) -> None:
+    """out[i] = (v_i, psi_i, 1/d_i, P_i/d_i^2), (n, 8): what the force loop reads of a neighbour,
+    in one 64-byte row."""
+    for i in prange(vel.shape[0]):
+        for c in range(3):
+            out[i, c] = vel[i, c]
+            out[i, 3 + c] = spin[i, c]
+        out[i, 6] = invd[i]
+        out[i, 7] = aP[i]
+
+
+@njit(cache=True, parallel=True)
+def pair_forces(
+    xpos: NDArray[np.float64],
+    src: NDArray[np.int64],
+    pd: NDArray[np.float64],
     start: NDArray[np.int64],
     ccount: NDArray[np.int64],
     cindex: NDArray[np.int64],
@@ -212,12 +228,12 @@ def pair_forces(
     torque: NDArray[np.float64],
 ) -> None:
     """Force F_i = sum_j F_ij (Eq. A1) and torque T_i = -1/2 sum_j r_ij x F_ij (Eq. A3 with the
-    sign of SPEC 8.2) of every particle, (n, 3) each, written into force and torque.
+    sign of SPEC 8.2) of every real particle, (n, 3) each, written into force and torque.
 
     xpos (n_ext, 3): real and ghost positions; src (n_ext,): real particle of each extended
-    index; invd (n,): 1 / d_i; cgamma = 20 eta / 7 (Eq. A2); cnoise = 2 sqrt(k_B T / dt), 0 for no
-    noise; key: step key of
-    the counter-based random numbers. The neighbours of i are cindex[start[i]:start[i]+ccount[i]].
+    index; pd (n, 8): `pack`ed velocity, spin, 1/d and P/d^2; cgamma = 20 eta / 7 (Eq. A2);
+    cnoise = 2 sqrt(k_B T / dt), 0 for no noise; key: step key of the counter-based random
+    numbers. The neighbours of i are cindex[start[i] : start[i] + ccount[i]] (extended indices).
     """
     n = start.shape[0] - 1
     noise = cnoise > 0.0
@@ -225,23 +241,26 @@ def pair_forces(
         xi = xpos[i, 0]
         yi = xpos[i, 1]
         zi = xpos[i, 2]
-        vxi = vel[i, 0]
-        vyi = vel[i, 1]
-        vzi = vel[i, 2]
-        wxi = spin[i, 0]
-        wyi = spin[i, 1]
-        wzi = spin[i, 2]
-        ei = invd[i]
-        ai = aP[i]
+        vxi = pd[i, 0]
+        vyi = pd[i, 1]
+        vzi = pd[i, 2]
+        wxi = pd[i, 3]
+        wyi = pd[i, 4]
+        wzi = pd[i, 5]
+        ei = pd[i, 6]
+        ai = pd[i, 7]
         fx = 0.0
         fy = 0.0
         fz = 0.0
         tx = 0.0
         ty = 0.0
         tz = 0.0
-        for k in range(start[i], start[i] + ccount[i]):
-            e = cindex[k]
-            j = src[e]
+        k0 = start[i]
+        for k in range(k0, k0 + ccount[i]):
+            # unsigned indices: numba skips the negative-index wraparound test
+            e = np.uint64(cindex[k])
+            jj = src[e]
+            j = np.uint64(jj)
             dx = xi - xpos[e, 0]
             dy = yi - xpos[e, 1]
             dz = zi - xpos[e, 2]
@@ -255,18 +274,18 @@ def pair_forces(
             ey = dy * inv_r
             ez = dz * inv_r
             # Eq. A1, conservative: (P_i/d_i^2 + P_j/d_j^2) F_ij r_ij
-            fc = (ai + aP[j]) * fk
-            # Eq. A2, gamma_ij = (20 eta / 7) F_ij / (d_i d_j)
-            # (1/d_i)(1/d_j) is commutative, so gamma_ij == gamma_ji to the last bit
-            g = cgamma * fk * (ei * invd[j])
-            vx = vxi - vel[j, 0]
-            vy = vyi - vel[j, 1]
-            vz = vzi - vel[j, 2]
+            fc = (ai + pd[j, 7]) * fk
+            # Eq. A2, gamma_ij = (20 eta / 7) F_ij / (d_i d_j); (1/d_i)(1/d_j) is commutative,
+            # so gamma_ij == gamma_ji to the last bit
+            g = cgamma * fk * (ei * pd[j, 6])
+            vx = vxi - pd[j, 0]
+            vy = vyi - pd[j, 1]
+            vz = vzi - pd[j, 2]
             ev = ex * vx + ey * vy + ez * vz
             # Eq. A1, rotational: r_ij x (psi_i + psi_j)
-            wx = wxi + spin[j, 0]
-            wy = wyi + spin[j, 1]
-            wz = wzi + spin[j, 2]
+            wx = wxi + pd[j, 3]
+            wy = wyi + pd[j, 4]
+            wz = wzi + pd[j, 5]
             cx = dy * wz - dz * wy
             cy = dz * wx - dx * wz
             cz = dx * wy - dy * wx
@@ -277,7 +296,7 @@ def pair_forces(
             pz = fc * dz - g * (vz + ev * ez) - hg * cz
             if noise:
                 # Eq. A1, random: 2 sqrt(k_B T gamma_ij / dt) S_ij . e_ij
-                sxx, syy, szz, sxy, sxz, syz = _noise(key, i, j)
+                sxx, syy, szz, sxy, sxz, syz = _noise(key, i, jj)
                 sg = cnoise * math.sqrt(g)
                 px += sg * (sxx * ex + sxy * ey + sxz * ez)
                 py += sg * (sxy * ex + syy * ey + syz * ez)
@@ -306,6 +325,7 @@ class ForceBuffers:
         self.ccount = np.empty(n, dtype=np.int64)
         self.cindex = np.empty(max(m, 1), dtype=np.int64)
         self.xpos = np.empty((0, 3))
+        self.pd = np.empty((n, 8))
 
     def fits(self, n: int, m: int) -> bool:
         return self.aP.shape[0] == n and self.cindex.shape[0] >= m
@@ -355,8 +375,8 @@ def compute(
         buffers.ccount, buffers.cindex,
     )  # fmt: skip
     cnoise = 2.0 * math.sqrt(params.kbt / params.dt) if params.kbt > 0 else 0.0
+    pack(vel, spin, buffers.invd, buffers.aP, buffers.pd)
     pair_forces(
-        xpos, nlist.ext_src, vel, spin, buffers.invd, buffers.aP, nlist.start, buffers.ccount,
-        buffers.cindex, 1.0 / h, w0, params.gamma_prefactor, cnoise, step_key(seed, step), force, torque,
+        xpos, nlist.ext_src, buffers.pd, nlist.start, buffers.ccount, buffers.cindex, 1.0 / h, w0, params.gamma_prefactor, cnoise, step_key(seed, step), force, torque,
     )  # fmt: skip
     return force, torque, density

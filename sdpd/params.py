@@ -131,7 +131,7 @@ class FluidParams:
 class NeighbourParams:
     """Verlet-list settings (numerical, not physics)."""
 
-    skin: float = 0.3
+    skin: float = 0.2
     """Verlet skin (length): the list holds pairs closer than r_c + skin and is rebuilt when a
     particle has moved more than skin / 2 since the last build."""
 
