@@ -13,6 +13,7 @@ import statistics
 import time
 
 import gymnasium as gym
+import numba
 import numpy as np
 
 import microrobot_env  # noqa: F401  (registers the env)
@@ -80,7 +81,7 @@ def main() -> None:
 
     print(
         f"case {args.case}, N_T={args.n_memory}, DeltaT={cfg.decision_interval:.4f}, "
-        f"{cfg.n_substeps} substeps/decision, numba threads={kin.numba.get_num_threads()}"
+        f"{cfg.n_substeps} substeps/decision, numba threads={numba.get_num_threads()}"
     )
     print("| measurement | rate |")
     print("| --- | --- |")

@@ -11,7 +11,13 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from microrobot_env import kinematics as kin
-from microrobot_env.swimmer import SwimmerConfig, make_config, reset_swimmer, step_noise
+from microrobot_env.swimmer import (
+    NO_TRAJ,
+    SwimmerConfig,
+    make_config,
+    reset_swimmer,
+    step_noise,
+)
 
 __all__ = ["MicroRobotChemotaxisEnv"]
 
@@ -79,13 +85,8 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
         """Install a (validated) configuration; used by the noise wrappers. Takes effect now."""
         self.config = config
         cfg = config
-        self._gaits = cfg.gait_array
-        self._norm = cfg.norm
-        self._field_kind = cfg.field.kind_id
-        self._field_params = cfg.field.params()
-        self._exact = cfg.integrator == "exact"
+        self._params = cfg.kernel_params
         self._reward_index = kin.OUT_R1 if cfg.reward == "R1" else kin.OUT_R2
-        self._no_traj = np.zeros((0, 3))
         self.action_space = spaces.Discrete(cfg.n_gaits)
         kb = float(np.max(np.abs(cfg.kappa_star)))
         high = np.tile(np.array([cfg.c_bound, kb], dtype=np.float32), cfg.n_memory)
@@ -110,35 +111,16 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
             else _as_action(action, cfg.n_gaits)
         )
         noise, err = step_noise(self.np_random, cfg)
-        kin.decision_step(
-            s.frame,
-            self._gaits,
-            a,
-            cfg.dt,
-            cfg.n_substeps,
-            self._exact,
-            noise,
-            cfg.sigma_kappa,
-            cfg.sigma_tau,
-            self._field_kind,
-            self._field_params,
-            err,
-            s.mem,
-            self._norm,
-            s.obs,
-            s.out,
-            self._no_traj,
-            1,
-        )
+        kin.decision_step(s.frame, s.work, s.obs, self._params, a, noise, err, NO_TRAJ, 1)
         s.gait = a
         s.decisions += 1
         truncated = s.decisions >= cfg.n_decisions
-        return s.obs.copy(), float(s.out[self._reward_index]), False, truncated, self._info()
+        return s.obs.copy(), float(s.work[self._reward_index]), False, truncated, self._info()
 
     def _info(self) -> dict[str, Any]:
         s = self._state
         f = s.frame.copy()  # one copy; the vectors below are views of it
-        c, sensed, r1, r2, th, hx, hy, hz = s.out[:8].tolist()
+        c, sensed, r1, r2, th, hx, hy, hz = s.work[:8].tolist()
         return {
             "time": s.decisions * self.config.decision_interval,
             "position": f[0],

@@ -210,9 +210,9 @@ def _evaluate_batch(
         for i, rng in enumerate(rngs)
     ]
     frames = np.stack([s.frame for s in states])
-    mems = np.stack([s.mem for s in states])
+    works = np.stack([s.work for s in states])
+    outs = works[:, : kin.N_OUT]
     obs = np.stack([s.obs for s in states])
-    outs = np.stack([s.out for s in states])
     gaits = np.array([s.gait for s in states], dtype=np.int64)
     c_start = np.array([s.c_start for s in states])
     rec = _Recorder(cfg, m, n_dec + 1) if record else None
@@ -232,7 +232,7 @@ def _evaluate_batch(
     noisy = cfg.motility_noise > 0 or cfg.sensing_noise > 0
     noise = np.zeros((m, cfg.n_substeps if cfg.motility_noise > 0 else 0, 2))
     errs = np.zeros(m)
-    gait_table, norm, p = cfg.gait_array, cfg.norm, cfg.field.params()
+    params = cfg.kernel_params
     for k in range(cfg.n_warmup, n_dec):
         actions, _ = policy.predict(obs, deterministic=deterministic)
         actions = _as_actions(actions, m, cfg.n_gaits)
@@ -247,24 +247,7 @@ def _evaluate_batch(
                 if noise.shape[1]:
                     noise[i] = noise_i
         kin.batch_decision_step(
-            frames,
-            gait_table,
-            actions,
-            cfg.dt,
-            cfg.n_substeps,
-            cfg.integrator == "exact",
-            noise,
-            cfg.sigma_kappa,
-            cfg.sigma_tau,
-            cfg.field.kind_id,
-            p,
-            errs,
-            mems,
-            norm,
-            obs,
-            outs,
-            traj,
-            max(stride, 1),
+            frames, works, obs, params, actions, noise, errs, traj, max(stride, 1)
         )
         gaits = actions
         if rec is not None:

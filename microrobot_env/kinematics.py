@@ -33,6 +33,15 @@ N_OUT = 11
 
 # Indices into the normalisation vector ``norm``.
 NORM_KBAR, NORM_KC, NORM_KRANGE, NORM_R1, NORM_CBOUND = 0, 1, 2, 3, 4
+N_NORM = 5
+
+# Layout of the model vector ``params`` of decision_step (built by pack_params): scalars, then
+# the normalisation (5), the field parameters (6, zero-padded) and the gaits (v, kappa, tau)*.
+P_DT, P_NSUB, P_EXACT, P_SIGMA_KAPPA, P_SIGMA_TAU, P_FIELD_KIND = 0, 1, 2, 3, 4, 5
+P_NORM = 6
+P_FIELD = P_NORM + N_NORM
+N_FIELD = 6
+P_GAITS = P_FIELD + N_FIELD
 
 
 @njit(cache=True)
@@ -187,45 +196,90 @@ def helix_of(
         out[j] = st * frame[1, j] + cb * frame[3, j]
 
 
-@njit(cache=True)
-def decision_step(
-    frame: NDArray[np.float64],
-    gaits: NDArray[np.float64],
-    action: int,
+def pack_params(
     dt: float,
     n_sub: int,
     exact: bool,
-    noise: NDArray[np.float64],
     sigma_kappa: float,
     sigma_tau: float,
     field_kind: int,
     field_params: NDArray[np.float64],
-    sensing_error: float,
-    mem: NDArray[np.float64],
     norm: NDArray[np.float64],
+    gaits: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """The model vector of :func:`decision_step` (layout ``P_*``): one array instead of nine
+    arguments, because numba's dispatch cost grows with every argument of a per-step call."""
+    field = np.zeros(N_FIELD)
+    field[: len(field_params)] = field_params
+    head = [dt, n_sub, float(exact), sigma_kappa, sigma_tau, field_kind]
+    return np.concatenate([np.array(head, dtype=np.float64), norm, field, gaits.ravel()])
+
+
+def work_buffer(n_memory: int) -> NDArray[np.float64]:
+    """Per-swimmer scratch ``[out (11) | memory (2 N_T)]`` of :func:`decision_step`."""
+    return np.zeros(N_OUT + 2 * n_memory)
+
+
+def split_work(work: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Views ``out`` (..., 11) and ``mem`` (..., 2, N_T) of a work buffer (..., 11 + 2 N_T)."""
+    n = (work.shape[-1] - N_OUT) // 2
+    return work[..., :N_OUT], work[..., N_OUT:].reshape(*work.shape[:-1], 2, n)
+
+
+@njit(cache=True)
+def decision_step(
+    frame: NDArray[np.float64],
+    work: NDArray[np.float64],
     obs: NDArray[np.float32],
-    out: NDArray[np.float64],
+    params: NDArray[np.float64],
+    action: int,
+    noise: NDArray[np.float64],
+    sensing_error: float,
     traj: NDArray[np.float64],
     stride: int,
 ) -> None:
-    """One decision interval: swim gait ``gaits[action]`` (n_gaits, 3) for ``n_sub`` substeps.
+    """One decision interval of gait ``action`` for the swimmer ``frame`` (4, 3).
 
-    Then sense ``c + sensing_error``, push ``(c_sensed, kappa)`` into ``mem`` (2, N_T), write the
-    observation into ``obs`` and ``[c_true, c_sensed, R1, R2, theta_h, h(3), e_grad(3)]`` into
-    ``out`` (11,). R1 = (c_new - c_dropped) / (N_T |k_c| |r_1 - r_2|) (Eq. 16), on sensed values;
-    R2 = h . e_grad on the end frame (Eq. 17).
+    ``params`` is the model vector of :func:`pack_params`; ``work`` is ``[out | memory]``
+    (11 + 2 N_T). Swims ``n_sub`` substeps (or the exact interval), senses
+    ``c + sensing_error``, pushes ``(c_sensed, kappa)`` into the memory, writes the observation
+    into ``obs`` (2 N_T,) and ``[c_true, c_sensed, R1, R2, theta_h, h(3), e_grad(3)]`` into
+    ``out``. R1 = (c_new - c_dropped) / (N_T |k_c| |r_1 - r_2|) (Eq. 16), on sensed values;
+    R2 = h . e_grad on the end frame (Eq. 17). ``noise`` (n_sub, 2) or (0, 2); ``traj`` as for
+    :func:`euler_substeps`.
     """
-    v, kappa, tau = gaits[action, 0], gaits[action, 1], gaits[action, 2]
-    if exact:
+    n_mem = (work.shape[0] - N_OUT) // 2
+    out = work[:N_OUT]
+    mem = work[N_OUT:].reshape(2, n_mem)
+    norm = params[P_NORM : P_NORM + N_NORM]
+    fp = params[P_FIELD : P_FIELD + N_FIELD]
+    kind = int(params[P_FIELD_KIND])
+    dt, n_sub = params[P_DT], int(params[P_NSUB])
+    g = P_GAITS + 3 * action
+    v, kappa, tau = params[g], params[g + 1], params[g + 2]
+    if params[P_EXACT] != 0.0:
         exact_interval(frame, v, kappa, tau, dt * n_sub)
     else:
-        euler_substeps(frame, v, kappa, tau, dt, n_sub, noise, sigma_kappa, sigma_tau, traj, stride)
-    c = field_value(field_kind, field_params, frame[0, 0], frame[0, 1], frame[0, 2])
+        euler_substeps(
+            frame,
+            v,
+            kappa,
+            tau,
+            dt,
+            n_sub,
+            noise,
+            params[P_SIGMA_KAPPA],
+            params[P_SIGMA_TAU],
+            traj,
+            stride,
+        )
+    x, y, z = frame[0, 0], frame[0, 1], frame[0, 2]
+    c = field_value(kind, fp, x, y, z)
     sensed = c + sensing_error
     dropped = push_memory(mem, sensed, kappa)
     observe(mem, norm, obs)
     helix_of(frame, kappa, tau, out[5:8])
-    field_direction(field_kind, field_params, frame[0, 0], frame[0, 1], frame[0, 2], out[8:11])
+    field_direction(kind, fp, x, y, z, out[8:11])
     r2 = out[5] * out[8] + out[6] * out[9] + out[7] * out[10]
     out[OUT_C_TRUE] = c
     out[OUT_C_SENSED] = sensed
@@ -235,92 +289,32 @@ def decision_step(
 
 
 @njit(cache=True, parallel=True)
-def _batch_parallel(
-    frames: NDArray[np.float64],
-    gaits: NDArray[np.float64],
-    actions: NDArray[np.int64],
-    dt: float,
-    n_sub: int,
-    exact: bool,
-    noise: NDArray[np.float64],
-    sigma_kappa: float,
-    sigma_tau: float,
-    field_kind: int,
-    field_params: NDArray[np.float64],
-    sensing_errors: NDArray[np.float64],
-    mems: NDArray[np.float64],
-    norm: NDArray[np.float64],
-    obs: NDArray[np.float32],
-    out: NDArray[np.float64],
-    traj: NDArray[np.float64],
-    stride: int,
-) -> None:
-    """:func:`decision_step` for m independent swimmers: frames (m, 4, 3), actions (m,),
-    noise (m, n_sub, 2) or (m, 0, 2), sensing_errors (m,), mems (m, 2, N_T), obs (m, 2 N_T),
-    out (m, 11), traj (m, k, 3)."""
+def _batch_parallel(frames, works, obs, params, actions, noise, sensing_errors, traj, stride):
     for i in prange(frames.shape[0]):
         decision_step(
             frames[i],
-            gaits,
-            actions[i],
-            dt,
-            n_sub,
-            exact,
-            noise[i],
-            sigma_kappa,
-            sigma_tau,
-            field_kind,
-            field_params,
-            sensing_errors[i],
-            mems[i],
-            norm,
+            works[i],
             obs[i],
-            out[i],
+            params,
+            actions[i],
+            noise[i],
+            sensing_errors[i],
             traj[i],
             stride,
         )
 
 
 @njit(cache=True)
-def _batch_serial(
-    frames: NDArray[np.float64],
-    gaits: NDArray[np.float64],
-    actions: NDArray[np.int64],
-    dt: float,
-    n_sub: int,
-    exact: bool,
-    noise: NDArray[np.float64],
-    sigma_kappa: float,
-    sigma_tau: float,
-    field_kind: int,
-    field_params: NDArray[np.float64],
-    sensing_errors: NDArray[np.float64],
-    mems: NDArray[np.float64],
-    norm: NDArray[np.float64],
-    obs: NDArray[np.float32],
-    out: NDArray[np.float64],
-    traj: NDArray[np.float64],
-    stride: int,
-) -> None:
-    """Serial twin of :func:`_batch_parallel`."""
+def _batch_serial(frames, works, obs, params, actions, noise, sensing_errors, traj, stride):
     for i in range(frames.shape[0]):
         decision_step(
             frames[i],
-            gaits,
-            actions[i],
-            dt,
-            n_sub,
-            exact,
-            noise[i],
-            sigma_kappa,
-            sigma_tau,
-            field_kind,
-            field_params,
-            sensing_errors[i],
-            mems[i],
-            norm,
+            works[i],
             obs[i],
-            out[i],
+            params,
+            actions[i],
+            noise[i],
+            sensing_errors[i],
             traj[i],
             stride,
         )
@@ -330,10 +324,20 @@ def _batch_serial(
 PARALLEL_MIN_SWIMMERS = 256
 
 
-def batch_decision_step(frames: NDArray[np.float64], *args) -> None:
-    """:func:`decision_step` for m independent swimmers: frames (m, 4, 3), actions (m,),
-    noise (m, n_sub, 2) or (m, 0, 2), sensing_errors (m,), mems (m, 2, N_T), obs (m, 2 N_T),
-    out (m, 11), traj (m, k, 3); the other arguments as for :func:`decision_step`.
-    Swimmers are independent, so the parallel and serial loops give identical results."""
+def batch_decision_step(
+    frames: NDArray[np.float64],
+    works: NDArray[np.float64],
+    obs: NDArray[np.float32],
+    params: NDArray[np.float64],
+    actions: NDArray[np.int64],
+    noise: NDArray[np.float64],
+    sensing_errors: NDArray[np.float64],
+    traj: NDArray[np.float64],
+    stride: int,
+) -> None:
+    """:func:`decision_step` for m independent swimmers: frames (m, 4, 3), works (m, 11 + 2 N_T),
+    obs (m, 2 N_T), actions (m,), noise (m, n_sub, 2) or (m, 0, 2), sensing_errors (m,),
+    traj (m, k, 3). Swimmers are independent, so the parallel loop (large batches) and the serial
+    one give identical results."""
     kernel = _batch_parallel if frames.shape[0] >= PARALLEL_MIN_SWIMMERS else _batch_serial
-    kernel(frames, *args)
+    kernel(frames, works, obs, params, actions, noise, sensing_errors, traj, stride)

@@ -151,6 +151,21 @@ class SwimmerConfig:
         r1 = self.n_memory * kc * self.radius_range
         return np.array([self.kbar, kc, self.kappa_range, r1, self.c_bound])
 
+    @cached_property
+    def kernel_params(self) -> NDArray[np.float64]:
+        """The model vector of :func:`kinematics.decision_step` (layout ``kinematics.P_*``)."""
+        return kin.pack_params(
+            self.dt,
+            self.n_substeps,
+            self.integrator == "exact",
+            self.sigma_kappa,
+            self.sigma_tau,
+            self.field.kind_id,
+            self.field.params(),
+            self.norm,
+            self.gait_array,
+        )
+
 
 def _number(name: str, value: Any, low: float | None = None, strict: bool = True) -> float:
     ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
@@ -380,15 +395,28 @@ def step_noise(rng: np.random.Generator, cfg: SwimmerConfig) -> tuple[NDArray[np
 
 @dataclass
 class SwimmerState:
-    """Mutable state of one swimmer: frame (4, 3), memory (2, N_T), gait, time, counters."""
+    """Mutable state of one swimmer: frame (4, 3) rows r, t, n, b; the kernel's work buffer
+    ``[out | memory]`` (see :func:`kinematics.work_buffer`); the observation; gait and counters."""
 
     frame: NDArray[np.float64]
-    mem: NDArray[np.float64]
+    work: NDArray[np.float64]
     obs: NDArray[np.float32]
-    out: NDArray[np.float64]
     gait: int
     c_start: float
     decisions: int = 0
+
+    @property
+    def out(self) -> NDArray[np.float64]:
+        """``[c_true, c_sensed, R1, R2, theta_h, h(3), e_grad(3)]`` of the last interval."""
+        return self.work[: kin.N_OUT]
+
+    @property
+    def mem(self) -> NDArray[np.float64]:
+        """Memory (2, N_T): sensed concentrations and curvatures, newest first."""
+        return kin.split_work(self.work)[1]
+
+
+NO_TRAJ = np.zeros((0, 3))
 
 
 def reset_swimmer(
@@ -400,50 +428,30 @@ def reset_swimmer(
     """Start state after the warm-up (SPEC section 2). Appends warm-up steps to ``history``."""
     frame, gait = start_frame(rng, cfg, options)
     p = cfg.field.params()
-    c0 = kin.field_value(cfg.field.kind_id, p, frame[0, 0], frame[0, 1], frame[0, 2])
+    x, y, z = frame[0]
+    c0 = kin.field_value(cfg.field.kind_id, p, x, y, z)
     err = sensing_error(rng, cfg)
-    mem = np.empty((2, cfg.n_memory))
+    work = kin.work_buffer(cfg.n_memory)
+    out, mem = kin.split_work(work)
     mem[0], mem[1] = c0 + err, cfg.gaits[gait].kappa
     obs = np.empty(2 * cfg.n_memory, dtype=np.float32)
-    out = np.zeros(kin.N_OUT)
-    out[kin.OUT_C_TRUE] = out[kin.OUT_C_SENSED] = c0
-    out[kin.OUT_C_SENSED] += err
+    out[kin.OUT_C_TRUE] = c0
+    out[kin.OUT_C_SENSED] = c0 + err
     g = cfg.gaits[gait]
     kin.helix_of(frame, g.kappa, g.tau, out[kin.OUT_HELIX])
-    x, y, z = frame[0]
     kin.field_direction(cfg.field.kind_id, p, x, y, z, out[kin.OUT_GRAD])
     cos = float(out[kin.OUT_HELIX] @ out[kin.OUT_GRAD])
     out[kin.OUT_R2] = cos
     out[kin.OUT_THETA_H] = math.degrees(math.acos(min(1.0, max(-1.0, cos))))
     kin.observe(mem, cfg.norm, obs)
-    state = SwimmerState(frame, mem, obs, out, gait, c0)
+    state = SwimmerState(frame, work, obs, gait, c0)
     if history is not None:
         history.append((frame.copy(), gait, out.copy()))
-    gaits, norm = cfg.gait_array, cfg.norm
-    no_traj = np.zeros((0, 3))
+    params = cfg.kernel_params
     for _ in range(cfg.n_warmup):
         gait = int(rng.integers(cfg.n_gaits))
         noise, err = step_noise(rng, cfg)
-        kin.decision_step(
-            frame,
-            gaits,
-            gait,
-            cfg.dt,
-            cfg.n_substeps,
-            cfg.integrator == "exact",
-            noise,
-            cfg.sigma_kappa,
-            cfg.sigma_tau,
-            cfg.field.kind_id,
-            p,
-            err,
-            mem,
-            norm,
-            obs,
-            out,
-            no_traj,
-            1,
-        )
+        kin.decision_step(frame, work, obs, params, gait, noise, err, NO_TRAJ, 1)
         state.gait = gait
         state.decisions += 1
         if history is not None:
