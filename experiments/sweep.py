@@ -413,19 +413,21 @@ def _run_local(jobs, workers: int, progress: _Progress, on_result) -> None:
 
     _limit_threads()  # inherited by the spawned workers
     # spawn: no torch/numba state is forked; each worker imports what its task needs.
-    with cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
-        futures = {pool.submit(execute, *job[1:]): job[0] for job in jobs}
-        pending = set(futures)
-        try:
-            while pending:
-                done, pending = cf.wait(pending, timeout=1.0, return_when=cf.FIRST_COMPLETED)
-                for fut in done:
-                    on_result(futures[fut], fut.result())
-                progress.poll()
-        except BaseException:
-            for fut in pending:
-                fut.cancel()
-            raise
+    pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn"))
+    futures = {pool.submit(execute, *job[1:]): job[0] for job in jobs}
+    pending = set(futures)
+    try:
+        while pending:
+            done, pending = cf.wait(pending, timeout=1.0, return_when=cf.FIRST_COMPLETED)
+            for fut in done:
+                on_result(futures[fut], fut.result())
+            progress.poll()
+    except BaseException:
+        # Ctrl-C: drop the queued runs at once; runs in progress keep their checkpoints and
+        # resume on the next call.
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()
 
 
 def _run_ray(jobs, address: str | None, workers: int, upload: bool, progress: _Progress,
