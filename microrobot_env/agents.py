@@ -388,7 +388,13 @@ class DoubleDQN(DQN):
 
     # ---- persistence --------------------------------------------------------------------------
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "episode_callback", "_greedy_cache"]
+        # _max_episodes is the stop of a learn_episodes() call in progress, not model state.
+        return [
+            *super()._excluded_save_params(),
+            "episode_callback",
+            "_greedy_cache",
+            "_max_episodes",
+        ]
 
     # ---- schedules ------------------------------------------------------------------------------
     @property

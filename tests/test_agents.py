@@ -206,6 +206,7 @@ def test_save_load_keeps_schedules_and_resume_is_exact(tmp_path):
     assert resumed.epsilon_schedule == ExponentialEpsilon(1.0, 0.998, 0.1)
     assert resumed.n_target_copies == 0 and resumed.target_update_episodes == 25
     assert resumed.rng.bit_generator.state == part.rng.bit_generator.state
+    assert resumed._max_episodes is None  # a plain learn() on a loaded model is not stopped
     resumed.episode_callback = part_records.append
     resumed.learn_episodes(40)
     assert resumed.n_target_copies == 1
