@@ -304,23 +304,8 @@ def _batch_parallel(frames, works, obs, params, actions, noise, sensing_errors, 
         )
 
 
-@njit(cache=True)
-def _batch_serial(frames, works, obs, params, actions, noise, sensing_errors, traj, stride):
-    for i in range(frames.shape[0]):
-        decision_step(
-            frames[i],
-            works[i],
-            obs[i],
-            params,
-            actions[i],
-            noise[i],
-            sensing_errors[i],
-            traj[i],
-            stride,
-        )
-
-
-#: Below this many swimmers the thread start-up of the parallel loop costs more than it saves.
+#: Below this many swimmers the thread start-up of the parallel loop costs more than the per-call
+#: dispatch of a Python loop over :func:`decision_step`.
 PARALLEL_MIN_SWIMMERS = 256
 
 
@@ -337,7 +322,20 @@ def batch_decision_step(
 ) -> None:
     """:func:`decision_step` for m independent swimmers: frames (m, 4, 3), works (m, 11 + 2 N_T),
     obs (m, 2 N_T), actions (m,), noise (m, n_sub, 2) or (m, 0, 2), sensing_errors (m,),
-    traj (m, k, 3). Swimmers are independent, so the parallel loop (large batches) and the serial
-    one give identical results."""
-    kernel = _batch_parallel if frames.shape[0] >= PARALLEL_MIN_SWIMMERS else _batch_serial
-    kernel(frames, works, obs, params, actions, noise, sensing_errors, traj, stride)
+    traj (m, k, 3). Swimmers are independent, so the parallel loop (large batches) and the loop of
+    single calls (small ones) give identical results."""
+    if frames.shape[0] >= PARALLEL_MIN_SWIMMERS:
+        _batch_parallel(frames, works, obs, params, actions, noise, sensing_errors, traj, stride)
+        return
+    for i in range(frames.shape[0]):
+        decision_step(
+            frames[i],
+            works[i],
+            obs[i],
+            params,
+            int(actions[i]),
+            noise[i],
+            float(sensing_errors[i]),
+            traj[i],
+            stride,
+        )
