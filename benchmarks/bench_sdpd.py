@@ -38,7 +38,7 @@ def case(n_target: int, threads: int, steps: int, warmup: int, skin: float) -> d
     w0, c0 = time.perf_counter(), time.process_time()
     sim.run(steps, progress=False)
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
-    pairs = float(sim.integrator._buffers.ccount[: st.n].sum()) / 2  # type: ignore[union-attr]
+    pairs = float(sim.integrator._buffers.ccount[: st.n].sum())  # half list  # type: ignore[union-attr]
     return {
         "n": st.n,
         "threads": threads,

@@ -10,10 +10,16 @@ The result is a `NeighbourList` in compressed-row form over the *extended* parti
 particles 0..n-1 first, then ghosts): the neighbours of real particle i are the extended indices
 `index[start[i]:start[i+1]]`; `ext_src[e]` is the real particle an extended index copies and
 `ext_off[e]` the shift that places it, so its current position is `pos[ext_src[e]] + ext_off[e]`
-(`extended_positions`). Every pair is stored in both rows (a full list), and each row is sorted by
-the real index of the neighbour. Sorting makes every later sum over neighbours run in increasing
-j, whatever the cell layout, the ghost layout or the moment of the build, so forces are
-bit-for-bit reproducible across rebuilds, restarts and thread counts.
+(`extended_positions`). Every pair is stored in both rows (a full list), each row sorted by the
+real index of the neighbour, so `index[half[i]:start[i+1]]` is a half list (each pair once, in
+the row of its smaller id).
+
+The force loops run over the half list and scatter into both particles. To do that race-free
+in parallel, real particles are grouped into slabs along x of width >= cutoff (fixed at the
+build, so a pair lies in one slab or two adjacent ones) and the slabs are coloured s mod 3:
+slabs of one colour touch disjoint particles and run in parallel, the colours one after the
+other. The order in which contributions are summed then depends only on the build, never on
+the number of threads; checkpoints store the build positions, so restarts are bit-for-bit.
 
 A periodic axis needs L >= 2 cutoff (one image per pair). The force loops use the list with cutoff
 r_c + skin and skip pairs beyond r_c; the list is rebuilt when a particle has moved more than
@@ -55,6 +61,20 @@ class NeighbourList:
     pos_at_build: NDArray[np.float64]
     ext_src: NDArray[np.int64]
     ext_off: NDArray[np.float64]
+    half: NDArray[np.int64] | None = None
+    """(n,) position in each row where the neighbours with real index > i begin: the suffix
+    index[half[i]:start[i+1]] is the half list (each pair once, in the row of its smaller id)."""
+    slab_start: NDArray[np.int64] | None = None
+    """(S + 1,) offsets of the slabs in slab_members."""
+    slab_members: NDArray[np.int64] | None = None
+    """(n,) real particles slab by slab (increasing within a slab). Slabs are layers along x of
+    width >= cutoff, fixed at the build: a pair's particles lie in the same or adjacent slabs."""
+    colour_start: NDArray[np.int64] | None = None
+    """(4,) offsets into colour_slabs of the three slab colours (slab s has colour s mod 3)."""
+    colour_slabs: NDArray[np.int64] | None = None
+    """(S,) slab ids by colour. Slabs of one colour touch disjoint particles, so the half-list
+    loops scatter into i and j race-free when slabs of one colour run in parallel and colours
+    run one after another; the summation order depends only on the build, not on threads."""
 
     @property
     def n(self) -> int:
@@ -375,10 +395,52 @@ def build(
         start[i0 + 1 : i0 + m + 1] = counts
     np.cumsum(start, out=start)
     index = np.concatenate(rows) if rows else np.empty(0, dtype=np.int64)
+    half = _half_split(start, index, src)
+    slab_start, slab_members, colour_start, colour_slabs = _slabs(
+        xpos[:n, 0], float(box[0]) if periodic[0] else None, cutoff
+    )
     return NeighbourList(
         start=start, index=index, cutoff=float(cutoff), pos_at_build=pos.copy(), ext_src=src,
-        ext_off=off,
+        ext_off=off, half=half, slab_start=slab_start, slab_members=slab_members,
+        colour_start=colour_start, colour_slabs=colour_slabs,
     )  # fmt: skip
+
+
+@njit(cache=True)
+def _half_split(start: NDArray[np.int64], index: NDArray[np.int64], src: NDArray[np.int64]) -> NDArray[np.int64]:
+    n = start.shape[0] - 1
+    out = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        k = start[i]
+        while k < start[i + 1] and src[index[k]] < i:
+            k += 1
+        out[i] = k
+    return out
+
+
+def _slabs(
+    x: NDArray[np.float64], L: float | None, cutoff: float
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """Slabs along x of width >= cutoff and their 3-colouring (see NeighbourList)."""
+    n = x.shape[0]
+    if L is not None:  # periodic: slab s touches s-1, s+1 mod S, so S must be a multiple of 3
+        S = 3 * int(np.floor(L / cutoff) // 3)
+        lo, width = 0.0, (L / S if S >= 3 else L)
+        S = max(S, 1)
+    else:
+        lo = float(x.min()) if n else 0.0
+        ext = (float(x.max()) - lo) if n else 0.0
+        S = max(1, int(np.floor(ext / cutoff)))
+        width = max(ext / S, cutoff)
+    sl = np.clip(np.floor((x - lo) / width).astype(np.int64), 0, S - 1) if S > 1 else np.zeros(n, np.int64)
+    order = np.argsort(sl, kind="stable")
+    slab_start = np.zeros(S + 1, dtype=np.int64)
+    np.cumsum(np.bincount(sl, minlength=S), out=slab_start[1:])
+    ids = np.arange(S)
+    colour_slabs = np.concatenate([ids[ids % 3 == c] for c in range(3)]).astype(np.int64)
+    colour_start = np.zeros(4, dtype=np.int64)
+    colour_start[1:] = np.cumsum([np.count_nonzero(ids % 3 == c) for c in range(3)])
+    return slab_start, order.astype(np.int64), colour_start, colour_slabs
 
 
 @njit(cache=True)

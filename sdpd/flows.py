@@ -320,12 +320,16 @@ def run_channel(
     nbins: int = 16,
     seed: int = 0,
     progress: bool = False,
+    no_slip: bool = True,
 ) -> dict[str, object]:
     """Flow between two frozen walls at z = 0 and z = gap (reflecting for the fluid).
 
     wall_speed > 0: Couette flow, walls moving at -wall_speed (lower) and +wall_speed (upper)
-    along x; the viscosity is the shear stress (tangential force of the fluid on the upper wall
-    per area) over the measured shear rate (slope of the profile in the middle half of the gap).
+    along x; the viscosity is the shear stress over the measured shear rate (slope of the
+    profile in the middle half of the gap). The stress is the tangential force per area that
+    each wall exerts on the fluid: minus the pair force of the fluid on its particles, plus the
+    momentum its bounce-back reflections give the fluid per unit time (averaged over walls).
+    no_slip: mirrored wall velocities in the pair forces (`sdpd.integrate.VelocityVerlet`).
     g > 0: Poiseuille flow driven by the acceleration g along x; the profile is compared with
     rho g z (H - z) / (2 eta). Returns the measurements and the profiles.
     """
@@ -335,14 +339,18 @@ def run_channel(
 
     walls = ReflectingWalls(2, z0, z1, (-wall_speed, 0.0, 0.0), (wall_speed, 0.0, 0.0))
     extra = [ConstantBodyForce(st.mass, st.ptype, (g, 0.0, 0.0))] if g else []
-    sim = _sim(st, params, seed, extra_forces=extra, constraints=[walls])
+    sim = _sim(st, params, seed, extra_forces=extra, constraints=[walls],
+               no_slip_walls=no_slip)  # fmt: skip
     upper = (st.ptype == WALL) & (st.pos[:, 2] > 0.5 * (z0 + z1))
     lower = (st.ptype == WALL) & (st.pos[:, 2] < 0.5 * (z0 + z1))
     acc = np.zeros(nbins)
     cnt = np.zeros(nbins)
     fw = []
+    imp0: dict[str, object] = {}
 
     def sample(s) -> None:  # type: ignore[no-untyped-def]
+        if s.state.step == n_steps - n_avg:
+            imp0.update(t=s.state.time, lo=walls.impulse_lo.copy(), hi=walls.impulse_hi.copy())
         if s.state.step > n_steps - n_avg:
             z, u, c = velocity_profile(s.state, lo=z0, hi=z1, nbins=nbins)
             acc[:] += u * c
@@ -370,11 +378,17 @@ def run_channel(
         mid = (z > z0 + 0.25 * gap) & (z < z1 - 0.25 * gap)
         slope = float(np.polyfit(z[mid], u[mid], 1)[0])
         f_up, f_lo = np.mean(np.array(fw), axis=0)
-        stress = 0.5 * (-f_up + f_lo) / area  # the fluid drags the upper wall back, lower on
+        elapsed = sim.state.time - float(imp0["t"])  # type: ignore[arg-type]
+        b_up = float(walls.impulse_hi[0] - imp0["hi"][0]) / elapsed  # type: ignore[index]
+        b_lo = float(walls.impulse_lo[0] - imp0["lo"][0]) / elapsed  # type: ignore[index]
+        # the upper wall pushes the fluid forward with sigma A, the lower one back
+        stress = 0.5 * ((-f_up + b_up) - (-f_lo + b_lo)) / area
         eta = stress / slope
         out.update(
             wall_speed=wall_speed, shear_rate=slope, nominal_shear_rate=2 * wall_speed / gap,
             stress=stress, eta_measured=eta, eta_input=params.eta, ratio=eta / params.eta,
+            wall_pair_force=[float(f_lo), float(f_up)], wall_reflection_force=[b_lo, b_up],
+            no_slip=no_slip,
             u_theory=(wall_speed * (2 * (z - z0) / gap - 1)).tolist(),
         )  # fmt: skip
     if g:

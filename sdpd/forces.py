@@ -1,13 +1,13 @@
 """SDPD pair forces (paper Eqs. A1-A2), densities and the equation of state.
 
-Two passes over the neighbour list (over real and ghost particles, so no minimum image is
-needed, see `sdpd.cells`), each a `prange` loop over particles that writes only into
-particle i (race-free, and the result does not depend on the number of threads):
+Two passes over the half neighbour list (over real and ghost particles, so no minimum image is
+needed; see `sdpd.cells` for the slab colouring that makes the scatter into both particles of a
+pair race-free and independent of the thread count):
 
-1. `density_pressure`: number density d_i = sum_j W_ij (self term included), the pressure
+1. `density_half`: number density d_i = sum_j W_ij (self term included), the pressure
    P_i = P_0 (d_i / d_0)^nu - P_b, the factor P_i / d_i^2, and a compact per-step list of the
    neighbours closer than r_c (the Verlet list holds r_c + skin).
-2. `pair_forces`: for every neighbour j of i, with r_ij = r_i - r_j, e_ij = r_ij / r_ij,
+2. `forces_half`: for every pair, with r_ij = r_i - r_j, e_ij = r_ij / r_ij,
    v_ij = v_i - v_j and F_ij = -W'(r_ij) / r_ij (sdpd.kernel), the four forces of Eq. A1,
 
        F^C_ij = (P_i / d_i^2 + P_j / d_j^2) F_ij r_ij
@@ -20,8 +20,9 @@ particle i (race-free, and the result does not depend on the number of threads):
    not the paper's printed plus) makes orbital plus spin angular momentum a conserved quantity:
    sum_i r_i x F_i = sum_{i<j} r_ij x F_ij is cancelled exactly by sum_i T_i.
 
-Each pair is evaluated twice, once from each side, with every term negated exactly (IEEE negation
-commutes with rounding), so F_ji = -F_ij to the last bit and momentum is conserved to round-off.
+Each pair is evaluated once and added to i and subtracted from j, so F_ji = -F_ij to the last
+bit and momentum is conserved to round-off. (`density_pressure` and `pair_forces` are the
+full-list versions, each pair computed from both sides; they are kept as a reference.)
 
 Random force. dW^S + tr[dW]/3 1 is the symmetric part of a 3 x 3 matrix of independent Wiener
 increments of variance dt: a symmetric matrix S sqrt(dt) with unit-variance diagonal and
@@ -54,7 +55,10 @@ __all__ = [
     "compute",
     "density_pressure",
     "pair_forces",
+    "density_half",
+    "forces_half",
     "pack",
+    "wall_ghost_velocities",
     "step_key",
     "pair_noise_matrix",
     "splitmix64",
@@ -316,6 +320,249 @@ def pair_forces(
         torque[i, 2] = -0.5 * tz
 
 
+@njit(cache=True, parallel=True)
+def density_half(
+    xpos: NDArray[np.float64],
+    src: NDArray[np.int64],
+    start: NDArray[np.int64],
+    index: NDArray[np.int64],
+    half: NDArray[np.int64],
+    slab_start: NDArray[np.int64],
+    slab_members: NDArray[np.int64],
+    colour_start: NDArray[np.int64],
+    colour_slabs: NDArray[np.int64],
+    rc2: float,
+    inv_h: float,
+    w0: float,
+    d0: float,
+    p0: float,
+    pb: float,
+    nu: float,
+    dens: NDArray[np.float64],
+    aP: NDArray[np.float64],
+    invd: NDArray[np.float64],
+    hcount: NDArray[np.int64],
+    cindex: NDArray[np.int64],
+) -> None:
+    """`density_pressure` over the half list: each pair once, W_ij added to d_i and d_j.
+
+    Slabs of one colour run in parallel, colours in turn (sdpd.cells.NeighbourList), so the
+    scatter into d_j is race-free and its order fixed by the build. Writes the half neighbours
+    within r_c to cindex[half[i] : half[i] + hcount[i]].
+    """
+    n = start.shape[0] - 1
+    wself = w_quintic(0.0, inv_h, w0)
+    for i in prange(n):
+        dens[i] = wself
+    for c in range(3):
+        for q in prange(colour_start[c], colour_start[c + 1]):
+            sl = colour_slabs[q]
+            for m in range(slab_start[sl], slab_start[sl + 1]):
+                i = slab_members[m]
+                xi = xpos[i, 0]
+                yi = xpos[i, 1]
+                zi = xpos[i, 2]
+                acc = 0.0
+                cp = half[i]
+                for k in range(half[i], start[i + 1]):
+                    e = np.uint64(index[k])  # unsigned: no negative-index wraparound test
+                    dx = xi - xpos[e, 0]
+                    dy = yi - xpos[e, 1]
+                    dz = zi - xpos[e, 2]
+                    r2 = dx * dx + dy * dy + dz * dz
+                    if r2 < rc2:
+                        w = w_quintic(math.sqrt(r2), inv_h, w0)
+                        acc += w
+                        dens[src[e]] += w
+                        cindex[cp] = np.int64(e)
+                        cp += 1
+                hcount[i] = cp - half[i]
+                dens[i] += acc
+    for i in prange(n):
+        s = dens[i]
+        p = p0 * (s / d0) ** nu - pb  # equation of state
+        aP[i] = p / (s * s)
+        invd[i] = 1.0 / s
+
+
+@njit(cache=True, parallel=True)
+def forces_half(
+    xpos: NDArray[np.float64],
+    src: NDArray[np.int64],
+    pd: NDArray[np.float64],
+    half: NDArray[np.int64],
+    hcount: NDArray[np.int64],
+    cindex: NDArray[np.int64],
+    slab_start: NDArray[np.int64],
+    slab_members: NDArray[np.int64],
+    colour_start: NDArray[np.int64],
+    colour_slabs: NDArray[np.int64],
+    inv_h: float,
+    w0: float,
+    cgamma: float,
+    cnoise: float,
+    key: np.uint64,
+    force: NDArray[np.float64],
+    torque: NDArray[np.float64],
+) -> None:
+    """`pair_forces` over the half list: each pair computed once, +F_ij into i and -F_ij into j,
+    and -1/2 r_ij x F_ij into the torques of both (r_ji x F_ji = r_ij x F_ij). Same colouring
+    as `density_half`; the neighbours are those it wrote to cindex."""
+    n = half.shape[0]
+    noise = cnoise > 0.0
+    for i in prange(n):
+        for c in range(3):
+            force[i, c] = 0.0
+            torque[i, c] = 0.0
+    for col in range(3):
+        for q in prange(colour_start[col], colour_start[col + 1]):
+            sl = colour_slabs[q]
+            for m in range(slab_start[sl], slab_start[sl + 1]):
+                i = slab_members[m]
+                xi = xpos[i, 0]
+                yi = xpos[i, 1]
+                zi = xpos[i, 2]
+                vxi = pd[i, 0]
+                vyi = pd[i, 1]
+                vzi = pd[i, 2]
+                wxi = pd[i, 3]
+                wyi = pd[i, 4]
+                wzi = pd[i, 5]
+                ei = pd[i, 6]
+                ai = pd[i, 7]
+                fx = 0.0
+                fy = 0.0
+                fz = 0.0
+                tx = 0.0
+                ty = 0.0
+                tz = 0.0
+                k0 = half[i]
+                for k in range(k0, k0 + hcount[i]):
+                    e = np.uint64(cindex[k])
+                    jj = src[e]
+                    j = np.uint64(jj)
+                    dx = xi - xpos[e, 0]
+                    dy = yi - xpos[e, 1]
+                    dz = zi - xpos[e, 2]
+                    r2 = dx * dx + dy * dy + dz * dz
+                    if r2 == 0.0:
+                        continue  # coincident particles: no direction, no force
+                    r = math.sqrt(r2)
+                    inv_r = 1.0 / r
+                    fk = f_quintic_inv(r, inv_r, inv_h, w0)
+                    ex = dx * inv_r
+                    ey = dy * inv_r
+                    ez = dz * inv_r
+                    # Eq. A1, conservative: (P_i/d_i^2 + P_j/d_j^2) F_ij r_ij
+                    fc = (ai + pd[j, 7]) * fk
+                    # Eq. A2, gamma_ij = (20 eta / 7) F_ij / (d_i d_j)
+                    g = cgamma * fk * (ei * pd[j, 6])
+                    vx = vxi - pd[j, 0]
+                    vy = vyi - pd[j, 1]
+                    vz = vzi - pd[j, 2]
+                    ev = ex * vx + ey * vy + ez * vz
+                    # Eq. A1, rotational: r_ij x (psi_i + psi_j)
+                    wx = wxi + pd[j, 3]
+                    wy = wyi + pd[j, 4]
+                    wz = wzi + pd[j, 5]
+                    cx = dy * wz - dz * wy
+                    cy = dz * wx - dx * wz
+                    cz = dx * wy - dy * wx
+                    hg = 0.5 * g
+                    # conservative + dissipative (translational) + dissipative (rotational)
+                    px = fc * dx - g * (vx + ev * ex) - hg * cx
+                    py = fc * dy - g * (vy + ev * ey) - hg * cy
+                    pz = fc * dz - g * (vz + ev * ez) - hg * cz
+                    if noise:
+                        # Eq. A1, random: 2 sqrt(k_B T gamma_ij / dt) S_ij . e_ij
+                        sxx, syy, szz, sxy, sxz, syz = _noise(key, i, jj)
+                        sg = cnoise * math.sqrt(g)
+                        px += sg * (sxx * ex + sxy * ey + sxz * ez)
+                        py += sg * (sxy * ex + syy * ey + syz * ez)
+                        pz += sg * (sxz * ex + syz * ey + szz * ez)
+                    fx += px
+                    fy += py
+                    fz += pz
+                    force[j, 0] -= px  # F_ji = -F_ij (Newton's third law, exactly)
+                    force[j, 1] -= py
+                    force[j, 2] -= pz
+                    # -1/2 r_ij x F_ij for both i and j (SPEC 8.2)
+                    qx = -0.5 * (dy * pz - dz * py)
+                    qy = -0.5 * (dz * px - dx * pz)
+                    qz = -0.5 * (dx * py - dy * px)
+                    tx += qx
+                    ty += qy
+                    tz += qz
+                    torque[j, 0] += qx
+                    torque[j, 1] += qy
+                    torque[j, 2] += qz
+                force[i, 0] += fx
+                force[i, 1] += fy
+                force[i, 2] += fz
+                torque[i, 0] += tx
+                torque[i, 1] += ty
+                torque[i, 2] += tz
+
+
+@njit(cache=True, parallel=True)
+def wall_ghost_velocities(
+    xpos: NDArray[np.float64],
+    src: NDArray[np.int64],
+    start: NDArray[np.int64],
+    index: NDArray[np.int64],
+    ptype: NDArray[np.int64],
+    vel: NDArray[np.float64],
+    spin: NDArray[np.float64],
+    rc2: float,
+    inv_h: float,
+    w0: float,
+    pd: NDArray[np.float64],
+) -> None:
+    """No-slip walls: for every wall particle w with moving neighbours within r_c, set its
+    velocity in pd (the pair forces only) to 2 u_w - <v> and its spin to <psi>, with <.> the
+    kernel-weighted (Shepard) average over its non-wall neighbours (Adami, Hu & Adams,
+    J. Comput. Phys. 231, 7057 (2012)); the prescribed u_w = vel[w] itself is not changed."""
+    n = start.shape[0] - 1
+    for w in prange(n):
+        if ptype[w] != 1:
+            continue
+        xw = xpos[w, 0]
+        yw = xpos[w, 1]
+        zw = xpos[w, 2]
+        sw = 0.0
+        sv0 = 0.0
+        sv1 = 0.0
+        sv2 = 0.0
+        sp0 = 0.0
+        sp1 = 0.0
+        sp2 = 0.0
+        for k in range(start[w], start[w + 1]):
+            e = index[k]
+            j = src[e]
+            if ptype[j] == 1:
+                continue
+            dx = xw - xpos[e, 0]
+            dy = yw - xpos[e, 1]
+            dz = zw - xpos[e, 2]
+            r2 = dx * dx + dy * dy + dz * dz
+            if r2 < rc2:
+                wt = w_quintic(math.sqrt(r2), inv_h, w0)
+                sw += wt
+                sv0 += wt * vel[j, 0]
+                sv1 += wt * vel[j, 1]
+                sv2 += wt * vel[j, 2]
+                sp0 += wt * spin[j, 0]
+                sp1 += wt * spin[j, 1]
+                sp2 += wt * spin[j, 2]
+        if sw > 0.0:
+            pd[w, 0] = 2.0 * vel[w, 0] - sv0 / sw
+            pd[w, 1] = 2.0 * vel[w, 1] - sv1 / sw
+            pd[w, 2] = 2.0 * vel[w, 2] - sv2 / sw
+            pd[w, 3] = sp0 / sw
+            pd[w, 4] = sp1 / sw
+            pd[w, 5] = sp2 / sw
+
+
 class ForceBuffers:
     """Scratch arrays of one force evaluation (pressure factors, compact neighbour list)."""
 
@@ -346,12 +593,19 @@ def compute(
     torque: NDArray[np.float64] | None = None,
     density: NDArray[np.float64] | None = None,
     buffers: ForceBuffers | None = None,
+    full: bool = False,
+    ptype: NDArray[np.int64] | None = None,
+    no_slip_walls: bool = False,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Densities, pair forces and torques of all particles: returns (force, torque, density).
 
     pos, vel, spin: (n, 3); nlist: a list with cutoff >= params.rc built for positions within
     (cutoff - rc) / 2 of these. Outputs are written into the given arrays when passed. The random
-    force uses (seed, step); with params.kbt == 0 it is off.
+    force uses (seed, step); with params.kbt == 0 it is off. full=True uses the full-list
+    reference kernels (each pair from both sides; same forces to round-off, about 2x slower);
+    buffers.ccount then counts full rather than half rows. no_slip_walls (needs ptype): wall
+    particles enter the pair forces with mirrored velocities (`wall_ghost_velocities`); the
+    full-list reference has no such option.
     """
     n = pos.shape[0]
     if nlist.cutoff < params.rc or nlist.start.shape[0] != n + 1:
@@ -369,14 +623,37 @@ def compute(
     buffers.xpos = xpos
     h = params.h
     w0 = w0_quintic(h, 3)
-    density_pressure(
-        xpos, nlist.start, nlist.index, params.rc**2, 1.0 / h, w0,
-        params.d0, params.p0, params.pb, params.nu, density, buffers.aP, buffers.invd,
-        buffers.ccount, buffers.cindex,
-    )  # fmt: skip
+    nl = nlist
     cnoise = 2.0 * math.sqrt(params.kbt / params.dt) if params.kbt > 0 else 0.0
+    key = step_key(seed, step)
+    if full:
+        density_pressure(
+            xpos, nl.start, nl.index, params.rc**2, 1.0 / h, w0, params.d0, params.p0,
+            params.pb, params.nu, density, buffers.aP, buffers.invd, buffers.ccount,
+            buffers.cindex,
+        )  # fmt: skip
+        pack(vel, spin, buffers.invd, buffers.aP, buffers.pd)
+        pair_forces(
+            xpos, nl.ext_src, buffers.pd, nl.start, buffers.ccount, buffers.cindex, 1.0 / h, w0,
+            params.gamma_prefactor, cnoise, key, force, torque,
+        )  # fmt: skip
+        return force, torque, density
+    density_half(
+        xpos, nl.ext_src, nl.start, nl.index, nl.half, nl.slab_start, nl.slab_members,
+        nl.colour_start, nl.colour_slabs, params.rc**2, 1.0 / h, w0, params.d0, params.p0,
+        params.pb, params.nu, density, buffers.aP, buffers.invd, buffers.ccount, buffers.cindex,
+    )  # fmt: skip
     pack(vel, spin, buffers.invd, buffers.aP, buffers.pd)
-    pair_forces(
-        xpos, nlist.ext_src, buffers.pd, nlist.start, buffers.ccount, buffers.cindex, 1.0 / h, w0, params.gamma_prefactor, cnoise, step_key(seed, step), force, torque,
+    if no_slip_walls:
+        if ptype is None:
+            raise ValueError("no_slip_walls=True needs ptype")
+        wall_ghost_velocities(
+            xpos, nl.ext_src, nl.start, nl.index, ptype, vel, spin, params.rc**2, 1.0 / h, w0,
+            buffers.pd,
+        )  # fmt: skip
+    forces_half(
+        xpos, nl.ext_src, buffers.pd, nl.half, buffers.ccount, buffers.cindex, nl.slab_start,
+        nl.slab_members, nl.colour_start, nl.colour_slabs, 1.0 / h, w0, params.gamma_prefactor,
+        cnoise, key, force, torque,
     )  # fmt: skip
     return force, torque, density

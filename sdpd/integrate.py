@@ -88,36 +88,42 @@ def _drift(pos: NDArray[np.float64], vel: NDArray[np.float64], mobile: NDArray[n
                 pos[i, c] += dt * vel[i, c]
 
 
-@dataclass(frozen=True)
 class ReflectingWalls:
     """Bounce-back planes at coordinate `lo` and `hi` along `axis` for fluid particles.
 
     A fluid particle that crossed a plane is mirrored back and its velocity relative to the wall
-    reversed (v -> 2 u_wall - v), which keeps it out of the frozen wall and favours no-slip.
-    vel_lo, vel_hi: the wall velocities (3,) (Couette flow).
+    reversed (v -> 2 u_wall - v), which keeps it out of the frozen wall. vel_lo, vel_hi: the wall
+    velocities (3,) (Couette flow). The momentum the reflections give the fluid is summed in
+    `impulse_lo` / `impulse_hi` (3,) (momentum units), so wall stresses can include it.
     """
 
-    axis: int
-    lo: float
-    hi: float
-    vel_lo: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    vel_hi: tuple[float, float, float] = (0.0, 0.0, 0.0)
-
-    def __post_init__(self) -> None:
-        if self.axis not in (0, 1, 2):
-            raise ValueError(f"axis must be 0, 1 or 2, got {self.axis!r}")
-        if not self.hi > self.lo:
-            raise ValueError(f"hi must be > lo, got lo={self.lo!r}, hi={self.hi!r}")
+    def __init__(
+        self,
+        axis: int,
+        lo: float,
+        hi: float,
+        vel_lo: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        vel_hi: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    ) -> None:
+        if axis not in (0, 1, 2):
+            raise ValueError(f"axis must be 0, 1 or 2, got {axis!r}")
+        if not hi > lo:
+            raise ValueError(f"hi must be > lo, got lo={lo!r}, hi={hi!r}")
+        self.axis, self.lo, self.hi = int(axis), float(lo), float(hi)
+        self.vel_lo = np.asarray(vel_lo, dtype=np.float64)
+        self.vel_hi = np.asarray(vel_hi, dtype=np.float64)
+        self.impulse_lo = np.zeros(3)
+        self.impulse_hi = np.zeros(3)
 
     def apply(self, state: ParticleState) -> None:
         _reflect(
-            state.pos, state.vel, state.ptype, self.axis, self.lo, self.hi,
-            np.asarray(self.vel_lo, dtype=np.float64), np.asarray(self.vel_hi, dtype=np.float64),
+            state.pos, state.vel, state.mass, state.ptype, self.axis, self.lo, self.hi,
+            self.vel_lo, self.vel_hi, self.impulse_lo, self.impulse_hi,
         )  # fmt: skip
 
 
 @njit(cache=True)
-def _reflect(pos, vel, ptype, axis, lo, hi, ulo, uhi):  # type: ignore[no-untyped-def]
+def _reflect(pos, vel, mass, ptype, axis, lo, hi, ulo, uhi, imp_lo, imp_hi):  # type: ignore[no-untyped-def]
     for i in range(pos.shape[0]):
         if ptype[i] != FLUID:
             continue
@@ -125,11 +131,15 @@ def _reflect(pos, vel, ptype, axis, lo, hi, ulo, uhi):  # type: ignore[no-untype
         if x < lo:
             pos[i, axis] = 2.0 * lo - x
             for c in range(3):
-                vel[i, c] = 2.0 * ulo[c] - vel[i, c]
+                v = 2.0 * ulo[c] - vel[i, c]
+                imp_lo[c] += mass[i] * (v - vel[i, c])
+                vel[i, c] = v
         elif x > hi:
             pos[i, axis] = 2.0 * hi - x
             for c in range(3):
-                vel[i, c] = 2.0 * uhi[c] - vel[i, c]
+                v = 2.0 * uhi[c] - vel[i, c]
+                imp_hi[c] += mass[i] * (v - vel[i, c])
+                vel[i, c] = v
 
 
 class VelocityVerlet:
@@ -138,7 +148,10 @@ class VelocityVerlet:
     params: the fluid; seed: seeds the random pair forces (with the step number);
     extra_forces: objects with compute(pos, t, forces_out) (module docstring);
     constraints: objects with apply(state), called after each drift;
-    neighbour: Verlet-list skin. The integrator keeps the neighbour list between steps and
+    neighbour: Verlet-list skin; no_slip_walls: give wall particles, in the pair forces only,
+    the mirrored velocity 2 u_wall - <v> and the spin <psi> of the flow around them (Adami et
+    al. 2012, `forces.wall_ghost_velocities`); False (default): walls enter with their own
+    (prescribed) velocity and zero spin. The integrator keeps the neighbour list between steps and
     rebuilds it when a particle moved more than skin / 2.
     """
 
@@ -150,6 +163,7 @@ class VelocityVerlet:
         extra_forces: Sequence[ExtraForce] = (),
         constraints: Sequence[Constraint] = (),
         neighbour: NeighbourParams | None = None,
+        no_slip_walls: bool = False,
     ) -> None:
         if not isinstance(params, FluidParams):
             raise ValueError(f"params must be a FluidParams, got {type(params).__name__}")
@@ -166,6 +180,7 @@ class VelocityVerlet:
         self.extra_forces = list(extra_forces)
         self.constraints = list(constraints)
         self.neighbour = neighbour or NeighbourParams()
+        self.no_slip_walls = bool(no_slip_walls)
         self.nlist: cells.NeighbourList | None = None
         self.n_rebuilds = 0
         self._buffers: forces.ForceBuffers | None = None
@@ -195,6 +210,14 @@ class VelocityVerlet:
         assert self.nlist is not None
         return self.nlist
 
+    def restore_neighbours(self, state: ParticleState, list_pos: NDArray[np.float64]) -> None:
+        """Rebuild the neighbour list from the positions it was built from in an earlier run
+        (stored in checkpoints), so that a restart repeats the run bit for bit."""
+        self._prepare(state)
+        self.nlist = cells.build(
+            list_pos, state.box, state.periodic, self.params.rc + self.neighbour.skin
+        )
+
     def compute_forces(self, state: ParticleState) -> None:
         """Pair forces, torques and densities at the current state, plus extra forces, into
         state.force / state.torque / state.density. The random force uses key (seed, state.step)."""
@@ -205,7 +228,8 @@ class VelocityVerlet:
         forces.compute(
             state.pos, state.vel, state.spin, state.box, state.periodic, nl, self.params,
             seed=self.seed, step=state.step, force=state.force, torque=state.torque,
-            density=state.density, buffers=self._buffers,
+            density=state.density, buffers=self._buffers, ptype=state.ptype,
+            no_slip_walls=self.no_slip_walls,
         )  # fmt: skip
         for f in self.extra_forces:
             f.compute(state.pos, state.time, state.force)

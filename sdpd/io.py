@@ -6,7 +6,9 @@
 
 `save_checkpoint` stores everything a bit-for-bit restart needs: all state arrays including the
 force, torque and density of the last evaluation (velocity Verlet's first half-kick uses them),
-the step and time, the fluid parameters, the seed and the skin, plus free-form JSON metadata.
+the positions the neighbour list was built from (the summation order of the half-list loops
+follows the build), the step and time, the fluid parameters, the seed and the skin, plus
+free-form JSON metadata.
 `load_checkpoint` returns them. Files are written to a temporary name in the same directory and
 moved into place with os.replace, so a crash never leaves a half-written checkpoint.
 """
@@ -122,8 +124,11 @@ def save_checkpoint(
     seed: int,
     skin: float,
     metadata: dict[str, Any] | None = None,
+    list_pos: NDArray[np.float64] | None = None,
 ) -> None:
-    """Write an npz checkpoint atomically (see module docstring)."""
+    """Write an npz checkpoint atomically (see module docstring). list_pos: the positions the
+    current neighbour list was built from; a restart rebuilds the list from them, so the
+    summation order, and with it every bit of the run, is the same as without the restart."""
     import io as _io
 
     meta = {
@@ -141,7 +146,8 @@ def save_checkpoint(
         buf,
         pos=state.pos, vel=state.vel, spin=state.spin, mass=state.mass, inertia=state.inertia,
         ptype=state.ptype, box=state.box, periodic=state.periodic, force=state.force,
-        torque=state.torque, density=state.density, meta=np.frombuffer(
+        torque=state.torque, density=state.density,
+        list_pos=np.empty((0, 3)) if list_pos is None else list_pos, meta=np.frombuffer(
             json.dumps(meta).encode(), dtype=np.uint8
         ),
     )  # fmt: skip
@@ -151,10 +157,13 @@ def save_checkpoint(
 def load_checkpoint(
     path: str | os.PathLike[str],
 ) -> tuple[ParticleState, FluidParams, dict[str, Any]]:
-    """Read a checkpoint: (state, params, meta) with meta holding seed, skin and metadata."""
+    """Read a checkpoint: (state, params, meta) with meta holding seed, skin, metadata and
+    list_pos (an array, or None)."""
     with np.load(path) as z:
         arrays: dict[str, NDArray[Any]] = {k: z[k] for k in z.files}
     meta = json.loads(arrays.pop("meta").tobytes().decode())
+    lp = arrays.pop("list_pos", np.empty((0, 3)))
+    meta["list_pos"] = lp if lp.shape[0] else None
     if meta.get("format_version") != _FORMAT_VERSION:
         raise ValueError(
             f"checkpoint {path} has format_version {meta.get('format_version')!r}, "

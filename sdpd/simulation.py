@@ -117,7 +117,8 @@ class Simulation:
     neighbour: Verlet skin; limits: stability limits; out_dir: where snapshots
     (`traj.xyz`) and checkpoints (`checkpoint.npz`) go (None: nowhere); snapshot_every,
     checkpoint_every: intervals in steps (0: never); snapshot_types: particle types written;
-    metadata: JSON-serialisable dict stored in checkpoints.
+    metadata: JSON-serialisable dict stored in checkpoints; no_slip_walls: see
+    `sdpd.integrate.VelocityVerlet` (pass it again to `from_checkpoint`).
     """
 
     def __init__(
@@ -135,6 +136,7 @@ class Simulation:
         checkpoint_every: int = 0,
         snapshot_types: tuple[int, ...] = (FLUID, WALL, BODY),
         metadata: dict[str, Any] | None = None,
+        no_slip_walls: bool = False,
     ) -> None:
         if not isinstance(state, ParticleState):
             raise ValueError(f"state must be a ParticleState, got {type(state).__name__}")
@@ -147,7 +149,7 @@ class Simulation:
         self.params = params
         self.integrator = VelocityVerlet(
             params, seed=seed, extra_forces=extra_forces, constraints=constraints,
-            neighbour=neighbour,
+            neighbour=neighbour, no_slip_walls=no_slip_walls,
         )  # fmt: skip
         self.limits = limits or StabilityLimits()
         self.out_dir = Path(out_dir) if out_dir is not None else None
@@ -272,9 +274,10 @@ class Simulation:
         p = path if path is not None else self.checkpoint_path
         if p is None:
             raise ValueError("no path given and out_dir is None")
+        nl = self.integrator.nlist
         io.save_checkpoint(
             p, self.state, self.params, seed=self.seed, skin=self.integrator.neighbour.skin,
-            metadata=self.metadata,
+            metadata=self.metadata, list_pos=None if nl is None else nl.pos_at_build,
         )  # fmt: skip
         self.last_checkpoint = str(p)
         return str(p)
@@ -296,6 +299,8 @@ class Simulation:
             state, params, seed=meta["seed"], extra_forces=extra_forces,
             constraints=constraints, **kwargs,
         )  # fmt: skip
+        if meta.get("list_pos") is not None:
+            sim.integrator.restore_neighbours(state, meta["list_pos"])
         sim.last_checkpoint = str(path)
         return sim
 

@@ -72,6 +72,18 @@ def test_cell_list_forces_equal_all_pairs(periodic, kbt):
     np.testing.assert_allclose(t, tr, rtol=0, atol=1e-11 * np.abs(tr).max())
 
 
+@pytest.mark.parametrize("periodic", [(True, True, True), (False, True, False)])
+def test_half_list_equals_full_list_reference(periodic):
+    """Each pair once with scatter (default) vs. each pair from both sides (reference)."""
+    pos, vel, spin, box, per = system(n=1500, box=(4.0, 4.0, 4.5), periodic=periodic)
+    p = P.replace(kbt=1.0)
+    nl = cells.build(pos, box, per, p.rc + 0.2)
+    half = forces.compute(pos, vel, spin, box, per, nl, p, seed=2, step=3)
+    full = forces.compute(pos, vel, spin, box, per, nl, p, seed=2, step=3, full=True)
+    for a, b in zip(half, full, strict=True):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * np.abs(b).max())
+
+
 def test_pair_forces_antisymmetric_with_noise():
     """Total force vanishes to round-off and orbital + spin torque cancels (SPEC 8.2)."""
     pos, vel, spin, box, per = system(periodic=(False,) * 3, images=False)

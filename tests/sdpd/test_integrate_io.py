@@ -165,3 +165,26 @@ def test_table_iv_preset_and_derived_quantities():
     assert p.rho0 == 30.0 and p.pressure0 == 200.0 and p.h == pytest.approx(1 / 3)
     assert p.sound_speed == pytest.approx(38.6437, rel=1e-5)
     assert p.acoustic_number == pytest.approx(0.2319, rel=1e-3)
+
+
+def test_no_slip_walls_mirror_the_flow_velocity():
+    """Fluid sliding at u over resting walls: with mirrored wall velocities (2*0 - u) the
+    fluid-wall friction doubles exactly (kbt = 0, zero spins)."""
+    from sdpd import cells, forces
+
+    st, _ = flows.channel((3.0, 3.0), 3.0, TABLE_IV.replace(kbt=0.0), jitter=0.3)
+    fluid = st.ptype == FLUID
+    st.vel[fluid, 0] = 0.3
+    p = TABLE_IV.replace(kbt=0.0)
+    nl = cells.build(st.pos, st.box, st.periodic, 1.2)
+
+    def fluid_force(vel, no_slip):
+        f, _, _ = forces.compute(st.pos, vel, st.spin, st.box, st.periodic, nl, p,
+                                 ptype=st.ptype, no_slip_walls=no_slip)  # fmt: skip
+        return f[fluid].sum(axis=0)
+
+    f_rest = fluid_force(0 * st.vel, False)  # conservative part only
+    f_plain = fluid_force(st.vel, False)
+    f_noslip = fluid_force(st.vel, True)
+    assert f_plain[0] - f_rest[0] < -1.0  # the walls drag the fluid back
+    np.testing.assert_allclose(f_noslip - f_rest, 2 * (f_plain - f_rest), rtol=1e-9, atol=1e-9)
