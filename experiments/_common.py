@@ -484,16 +484,21 @@ def panel_gains(ax, gains: Mapping[str, Sequence[float]]) -> None:
 def pooled_rows(tests_rows: Sequence[Mapping[str, str]], gains: Mapping[str, Any]) -> list[dict]:
     """Per (case, N_T, reward, strategy): gains pooled over the training seeds.
 
-    `mean`, `sem`, `frac_positive` over all seeds x tests; `seed_means` and `sem_seeds` (the s.e.
-    of the per-seed means) show how much the training seed matters.
+    `mean`, `sem`, `frac_positive` over all seeds x tests (identical gain lists, as the reference
+    strategies give for every seed, counted once); `seed_means` and `sem_seeds` (the s.e. of the
+    per-seed means) show how much the training seed matters.
     """
     groups: dict[tuple, dict[str, list]] = {}
     for r in tests_rows:
         key = (r["case"], r["n_memory"], r["reward"], r["strategy"])
         run = f"case{r['case']}_NT{r['n_memory']}_{r['reward']}_seed{r['seed']}"
         g = gains[run][r["strategy"]]
-        d = groups.setdefault(key, {"gains": [], "seed_means": [], "seeds": []})
-        d["gains"] += list(g)
+        d = groups.setdefault(key, {"gains": [], "seed_means": [], "seeds": [], "lists": []})
+        # A reference strategy gives the same gains for every training seed (same starts):
+        # count those tests once.
+        if list(g) not in d["lists"]:
+            d["gains"] += list(g)
+            d["lists"].append(list(g))
         d["seed_means"].append(float(np.mean(g)))
         d["seeds"].append(r["seed"])
     rows = []
