@@ -11,7 +11,7 @@ policy of ``runs/case<case>_NT<N_T>_R1_seed<drl_seed>``, trained without noise; 
 decision randomness epsilon (panel a), sensing noise xi (b), motility noise sigma* (c; in case II
 ``sigma_tau = sigma* |taubar| = 0``, so only the curvature fluctuates). Bars: mean and standard
 error of the final gain ``c(t_life) - c(0)``. Each condition is also re-run on ``n_check`` starts
-(default 1000) to tell trends from the sampling noise of 40 tests. Panel (d): trajectories of 10
+(default 400) to tell trends from the sampling noise of 40 tests. Panel (d): trajectories of 10
 DRL-guided robots at N_T = 4 under sigma* = 0.06 (case II) or xi = 0.08 (case IV).
 """
 
@@ -50,7 +50,7 @@ class Args:
     """motility noise levels sigma*"""
     n_tests: int = 40
     """paired tests per bar (paper: 40)"""
-    n_check: int = 1000
+    n_check: int = 400
     """paired tests of the large-sample check (0: skip)"""
     test_seed: int = 1000
     """seed of the test starts (shared by every bar)"""
