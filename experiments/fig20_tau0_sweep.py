@@ -11,9 +11,8 @@ Gaits: Table II's speeds and curvatures, ``tau_1 = tau_0 + 1``, ``tau_2 = tau_0 
 seed) is one ``experiments.train`` run in ``runs/fig20_tau0<tau_0>_NT<N_T>_seed<seed>/``, run by
 :mod:`experiments.sweep` (so an interrupted sweep resumes and ``--ray-address`` scales it out).
 
-Adapter: ``experiments.train.Args`` has no ``gaits`` argument, only named ``case`` presets, so
-:func:`register_tau0_case` adds the preset ``"tau0<+x.x>"`` to ``microrobot_env.gaits.CASES`` in
-the process that trains or loads such a run (:class:`Tau0TrainTask` does it in every sweep worker).
+:class:`Tau0TrainTask` turns the sweep's ``tau0`` parameter into ``experiments.train``'s
+``--gaits`` (the two gait triples as JSON), so each run's ``config.json`` records its gaits.
 
 Judging a run ("learns"): the greedy policy of the final model is tested on 40 paired starts and
 scored by its mean R2 per decision, i.e. the mean cos(theta_h) over the lifespan after warm-up; the
@@ -50,19 +49,12 @@ def tau0_gaits(tau0: float, dtau: float = 2.0) -> list[list[float]]:
     return [[V[0], KAPPA[0], tau0 + dtau / 2], [V[1], KAPPA[1], tau0 - dtau / 2]]
 
 
-def tau0_case(tau0: float) -> str:
-    return f"tau0{tau0:+.1f}"
-
-
-def register_tau0_case(tau0: float) -> str:
-    """Add the preset ``tau0<+x.x>`` to ``CASES`` (idempotent); return its name."""
-    from microrobot_env.gaits import CASES, as_gaits
-
-    if not (isinstance(tau0, (int, float)) and math.isfinite(tau0)):
+def tau0_gaits_json(tau0: Any) -> str:
+    """The sweep's gaits for ``experiments.train --gaits``; refuses a non-finite ``tau0``."""
+    ok = isinstance(tau0, (int, float)) and not isinstance(tau0, bool) and math.isfinite(tau0)
+    if not ok:
         raise ValueError(f"tau0={tau0!r} is not allowed: it must be a finite number")
-    name = tau0_case(tau0)
-    CASES.setdefault(name, as_gaits(tau0_gaits(round(float(tau0), 1))))  # type: ignore[arg-type]
-    return name
+    return json.dumps(tau0_gaits(round(float(tau0), 1)))
 
 
 class Tau0TrainTask(sweep_mod.TrainTask):
@@ -75,7 +67,7 @@ class Tau0TrainTask(sweep_mod.TrainTask):
 
     def args(self, params: Mapping[str, Any], run_dir: Path):
         p = dict(params)
-        p["case"] = register_tau0_case(p.pop("tau0"))
+        p["gaits"] = tau0_gaits_json(p.pop("tau0"))
         return super().args(p, run_dir)
 
 
