@@ -23,7 +23,6 @@ import time
 from pathlib import Path
 
 import gymnasium as gym
-import numpy as np
 import torch as th
 from torch import nn
 
@@ -35,6 +34,8 @@ ENV_KW = dict(case="IV", n_memory=4, reward="R1")
 
 def bench_env(episodes: int) -> tuple[int, float]:
     env = gym.make("MicroRobotChemotaxis-v0", **ENV_KW)
+    env.reset(seed=0)
+    env.step(0)  # load the jitted kernels before timing
     n, t0 = 0, time.perf_counter()
     for ep in range(episodes):
         env.reset(seed=ep)
@@ -130,7 +131,6 @@ def main() -> None:
     out = Path("runs/bench_training")
     out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(json.dumps(results, indent=2, default=float) + "\n")
-    _ = np  # numpy imported for users extending the benchmark
 
 
 if __name__ == "__main__":
