@@ -15,8 +15,8 @@ real index of the neighbour, so `index[half[i]:start[i+1]]` is a half list (each
 the row of its smaller id).
 
 The force loops run over the half list and scatter into both particles. To do that race-free
-in parallel, real particles are grouped into slabs along x of width >= cutoff (fixed at the
-build, so a pair lies in one slab or two adjacent ones) and the slabs are coloured s mod 3:
+in parallel, real particles are grouped into slabs along x of width >= cutoff / 2 (fixed at the
+build, so a pair spans at most two slab boundaries) and the slabs are coloured s mod 5:
 slabs of one colour touch disjoint particles and run in parallel, the colours one after the
 other. The order in which contributions are summed then depends only on the build, never on
 the number of threads; checkpoints store the build positions, so restarts are bit-for-bit.
@@ -68,9 +68,9 @@ class NeighbourList:
     """(S + 1,) offsets of the slabs in slab_members."""
     slab_members: NDArray[np.int64] | None = None
     """(n,) real particles slab by slab (increasing within a slab). Slabs are layers along x of
-    width >= cutoff, fixed at the build: a pair's particles lie in the same or adjacent slabs."""
+    width >= cutoff / 2, fixed at the build: a pair's particles lie at most 2 slabs apart."""
     colour_start: NDArray[np.int64] | None = None
-    """(4,) offsets into colour_slabs of the three slab colours (slab s has colour s mod 3)."""
+    """(6,) offsets into colour_slabs of the five slab colours (slab s has colour s mod 5)."""
     colour_slabs: NDArray[np.int64] | None = None
     """(S,) slab ids by colour. Slabs of one colour touch disjoint particles, so the half-list
     loops scatter into i and j race-free when slabs of one colour run in parallel and colours
@@ -335,6 +335,7 @@ def _compact(buf: NDArray[np.int64], counts: NDArray[np.int64], out: NDArray[np.
 
 
 _BLOCK = 16384  # rows scanned per buffer, bounds the scratch memory
+_SLAB_REACH = 2  # slabs of width >= cutoff / 2: a pair spans at most 2 slab boundaries
 _REACH = 2  # cells of side >= cutoff / 2 and a 5 x 5 x 5 stencil: fewer candidates than 3 x 3 x 3
 
 
@@ -421,25 +422,27 @@ def _half_split(start: NDArray[np.int64], index: NDArray[np.int64], src: NDArray
 def _slabs(
     x: NDArray[np.float64], L: float | None, cutoff: float
 ) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
-    """Slabs along x of width >= cutoff and their 3-colouring (see NeighbourList)."""
+    """Slabs along x of width >= cutoff / 2 and their 5-colouring (see NeighbourList)."""
     n = x.shape[0]
-    if L is not None:  # periodic: slab s touches s-1, s+1 mod S, so S must be a multiple of 3
-        S = 3 * int(np.floor(L / cutoff) // 3)
-        lo, width = 0.0, (L / S if S >= 3 else L)
+    side = cutoff / _SLAB_REACH
+    nc = 2 * _SLAB_REACH + 1  # a slab touches the _SLAB_REACH slabs on each side
+    if L is not None:  # periodic: slab s touches s-2 .. s+2 mod S, so S is a multiple of nc
+        S = nc * int(np.floor(L / side) // nc)
+        lo, width = 0.0, (L / S if S >= nc else L)
         S = max(S, 1)
     else:
         lo = float(x.min()) if n else 0.0
         ext = (float(x.max()) - lo) if n else 0.0
-        S = max(1, int(np.floor(ext / cutoff)))
-        width = max(ext / S, cutoff)
+        S = max(1, int(np.floor(ext / side)))
+        width = max(ext / S, side)
     sl = np.clip(np.floor((x - lo) / width).astype(np.int64), 0, S - 1) if S > 1 else np.zeros(n, np.int64)
     order = np.argsort(sl, kind="stable")
     slab_start = np.zeros(S + 1, dtype=np.int64)
     np.cumsum(np.bincount(sl, minlength=S), out=slab_start[1:])
     ids = np.arange(S)
-    colour_slabs = np.concatenate([ids[ids % 3 == c] for c in range(3)]).astype(np.int64)
-    colour_start = np.zeros(4, dtype=np.int64)
-    colour_start[1:] = np.cumsum([np.count_nonzero(ids % 3 == c) for c in range(3)])
+    colour_slabs = np.concatenate([ids[ids % nc == c] for c in range(nc)]).astype(np.int64)
+    colour_start = np.zeros(nc + 1, dtype=np.int64)
+    colour_start[1:] = np.cumsum([np.count_nonzero(ids % nc == c) for c in range(nc)])
     return slab_start, order.astype(np.int64), colour_start, colour_slabs
 
 

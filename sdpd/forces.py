@@ -354,7 +354,7 @@ def density_half(
     wself = w_quintic(0.0, inv_h, w0)
     for i in prange(n):
         dens[i] = wself
-    for c in range(3):
+    for c in range(colour_start.shape[0] - 1):
         for q in prange(colour_start[c], colour_start[c + 1]):
             sl = colour_slabs[q]
             for m in range(slab_start[sl], slab_start[sl + 1]):
@@ -414,7 +414,7 @@ def forces_half(
         for c in range(3):
             force[i, c] = 0.0
             torque[i, c] = 0.0
-    for col in range(3):
+    for col in range(colour_start.shape[0] - 1):
         for q in prange(colour_start[col], colour_start[col + 1]):
             sl = colour_slabs[q]
             for m in range(slab_start[sl], slab_start[sl + 1]):
