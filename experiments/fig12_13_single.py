@@ -79,7 +79,7 @@ def figure_single(
 ) -> Path:
     """Four panels of one test: kappa(t), 3D trajectory, gain(t), theta_h(t)."""
     plt = _common.setup_matplotlib()
-    fig = plt.figure(figsize=(12, 3.2))
+    fig = plt.figure(figsize=(14, 3.4))
     ax = [
         fig.add_subplot(1, 4, 1),
         fig.add_subplot(1, 4, 2, projection="3d"),
@@ -119,6 +119,7 @@ def figure_single(
         x.set_title(f"({label})", loc="left")
     fig.suptitle(title)
     fig.tight_layout()
+    fig.subplots_adjust(wspace=0.45)
     fig.savefig(path)
     plt.close(fig)
     return path
