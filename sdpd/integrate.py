@@ -3,16 +3,16 @@
 One step of `VelocityVerlet.step(state)` reads as its half-steps:
 
     kick   v += dt/2 F / m,  psi += dt/2 T / I      (forces of the previous step)
-    drift  r += dt v                                 (fluid and body particles; walls stay)
+    drift  r += dt v                                 (all particles; walls at their set velocity)
     (constraints, e.g. reflecting walls)
     forces F, T = SDPD pair forces at the new positions (and the half-step velocities)
            + every extra force: f.compute(pos, t, F) adds into F
     kick   v += dt/2 F / m,  psi += dt/2 T / I
 
 Pair forces that depend on velocity see the half-step velocity (DPD velocity Verlet with
-lambda = 1/2). Wall particles (ptype WALL) are frozen: never kicked or drifted, but their
-(prescribed) velocity enters the dissipative forces and their forces are computed (for wall
-stresses).
+lambda = 1/2). Wall particles (ptype WALL) are frozen: forces never change their velocity, so a
+wall at rest never moves and a wall given a velocity (Couette flow) translates rigidly with it;
+their velocity enters the dissipative forces and their forces are computed (for wall stresses).
 
 Extra forces. Anything with a method `compute(pos, t, forces_out) -> None` can be passed in
 `extra_forces`: pos is the (n, 3) array of unwrapped positions after the drift, t the time of the
@@ -81,9 +81,10 @@ def _kick(
 
 @njit(cache=True, parallel=True)
 def _drift(pos: NDArray[np.float64], vel: NDArray[np.float64], mobile: NDArray[np.bool_], dt: float) -> None:
-    """r += dt v for mobile particles."""
+    """r += dt v for mobile particles and for walls that have a velocity (a wall at rest keeps
+    its position to the last bit)."""
     for i in prange(pos.shape[0]):
-        if mobile[i]:
+        if mobile[i] or vel[i, 0] != 0.0 or vel[i, 1] != 0.0 or vel[i, 2] != 0.0:
             for c in range(3):
                 pos[i, c] += dt * vel[i, c]
 

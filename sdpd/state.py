@@ -4,9 +4,10 @@ Every SDPD particle (Appendix) carries a position, velocity, spin (angular veloc
 moment of inertia and a type:
 
 - `FLUID` (0): integrated with velocity Verlet, interacts through the pair forces of Eq. A1.
-- `WALL` (1): frozen. Its position and velocity are never changed by the integrator (a wall
-  velocity may be prescribed, e.g. for Couette flow, and enters the dissipative force), but it
-  interacts with every other particle like a fluid particle and its density is summed like theirs.
+- `WALL` (1): frozen. Forces never change its velocity: a wall particle at rest never moves, one
+  given a velocity (Couette flow) translates rigidly with it. It interacts with every other
+  particle like a fluid particle (its velocity enters the dissipative force) and its density is
+  summed like theirs.
 - `BODY` (2): integrated like fluid and interacting through the same pair forces; extra (bonded)
   forces of a body such as the microrobot's springs are added by the caller (see `sdpd.integrate`).
 

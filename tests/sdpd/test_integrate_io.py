@@ -127,13 +127,17 @@ def test_extra_force_is_integrated_with_the_pair_forces():
 
 
 def test_walls_stay_frozen_and_keep_their_velocity():
-    st, _ = flows.channel((3.0, 3.0), 3.0, TABLE_IV, wall_velocity=(-0.5, 0.5), jitter=0.3)
+    st, _ = flows.channel((3.0, 3.0), 3.0, TABLE_IV, wall_velocity=(0.0, 0.5), jitter=0.3)
     wall = st.ptype == WALL
-    pos0, vel0 = st.pos[wall].copy(), st.vel[wall].copy()
+    rest = wall & (st.vel[:, 0] == 0.0)
+    moving = wall & ~rest
+    pos0, vel0 = st.pos.copy(), st.vel[wall].copy()
     Simulation(st, TABLE_IV).run(20, progress=False)
-    np.testing.assert_array_equal(st.pos[wall], pos0)
-    np.testing.assert_array_equal(st.vel[wall], vel0)
-    assert np.abs(st.vel[st.ptype == FLUID, 0]).max() > 0.01  # the moving walls drag the fluid
+    np.testing.assert_array_equal(st.pos[rest], pos0[rest])  # a wall at rest never moves
+    np.testing.assert_array_equal(st.vel[wall], vel0)  # forces never change wall velocities
+    shift = st.pos[moving] - pos0[moving]
+    np.testing.assert_allclose(shift, np.tile([0.5 * st.time, 0, 0], (moving.sum(), 1)), atol=1e-12)
+    assert np.abs(st.vel[st.ptype == FLUID, 0]).max() > 0.01  # the moving wall drags the fluid
 
 
 def test_input_validation():
