@@ -21,7 +21,6 @@ import time
 from pathlib import Path
 
 import numba
-import numpy as np
 
 from sdpd import TABLE_IV, Simulation, flows
 
@@ -64,8 +63,10 @@ def main() -> None:
     ap.add_argument("--out", default="runs/bench_sdpd/bench.json")
     a = ap.parse_args()
     rows = []
-    print("| particles | threads | particle-steps/s (wall) | per CPU-s | pairs/particle "
-          "| pair interactions/s | rebuilds | load avg |")
+    print(
+        "| particles | threads | particle-steps/s (wall) | per CPU-s | pairs/particle "
+        "| pair interactions/s | rebuilds | load avg |"
+    )
     print("|---|---|---|---|---|---|---|---|")
     for n in a.sizes:
         for t in a.threads:

@@ -123,7 +123,10 @@ def _min_image(d: float, L: float, half: float) -> float:
 
 @njit(cache=True, parallel=True)
 def _extend(
-    pos: NDArray[np.float64], src: NDArray[np.int64], off: NDArray[np.float64], out: NDArray[np.float64]
+    pos: NDArray[np.float64],
+    src: NDArray[np.int64],
+    off: NDArray[np.float64],
+    out: NDArray[np.float64],
 ) -> None:
     for e in prange(src.shape[0]):
         s = src[e]
@@ -378,7 +381,9 @@ def build(
     # Row capacity from the largest cell occupancy times the number of cells within the cutoff;
     # rows that still overflow are rescanned with their exact length.
     occ = int(np.diff(cell_start).max()) if n else 0
-    cap = max(16, min(xpos.shape[0], int(occ * (4.0 / 3.0 * np.pi * cutoff**3) / np.prod(cell_len)) + 32))
+    cap = max(
+        16, min(xpos.shape[0], int(occ * (4.0 / 3.0 * np.pi * cutoff**3) / np.prod(cell_len)) + 32)
+    )
     rows: list[NDArray[np.int64]] = []
     start = np.zeros(n + 1, dtype=np.int64)
     for i0 in range(0, n, _BLOCK):
@@ -408,7 +413,9 @@ def build(
 
 
 @njit(cache=True)
-def _half_split(start: NDArray[np.int64], index: NDArray[np.int64], src: NDArray[np.int64]) -> NDArray[np.int64]:
+def _half_split(
+    start: NDArray[np.int64], index: NDArray[np.int64], src: NDArray[np.int64]
+) -> NDArray[np.int64]:
     n = start.shape[0] - 1
     out = np.empty(n, dtype=np.int64)
     for i in range(n):
@@ -435,7 +442,11 @@ def _slabs(
         ext = (float(x.max()) - lo) if n else 0.0
         S = max(1, int(np.floor(ext / side)))
         width = max(ext / S, side)
-    sl = np.clip(np.floor((x - lo) / width).astype(np.int64), 0, S - 1) if S > 1 else np.zeros(n, np.int64)
+    sl = (
+        np.clip(np.floor((x - lo) / width).astype(np.int64), 0, S - 1)
+        if S > 1
+        else np.zeros(n, np.int64)
+    )
     order = np.argsort(sl, kind="stable")
     slab_start = np.zeros(S + 1, dtype=np.int64)
     np.cumsum(np.bincount(sl, minlength=S), out=slab_start[1:])

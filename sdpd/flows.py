@@ -355,9 +355,7 @@ def run_channel(
             z, u, c = velocity_profile(s.state, lo=z0, hi=z1, nbins=nbins)
             acc[:] += u * c
             cnt[:] += c
-            fw.append(
-                (float(s.state.force[upper, 0].sum()), float(s.state.force[lower, 0].sum()))
-            )
+            fw.append((float(s.state.force[upper, 0].sum()), float(s.state.force[lower, 0].sum())))
 
     sim.run(n_steps, callbacks=[(sample_every, sample)], progress=progress, desc="channel")
     edges = np.linspace(z0, z1, nbins + 1)
@@ -442,7 +440,9 @@ def run_sound_wave(
 
     def rec(s) -> None:  # type: ignore[no-untyped-def]
         ts.append(s.state.time - t0)
-        amps.append(float(2.0 / s.state.n * np.dot(s.state.vel[:, 0], np.sin(k * s.state.pos[:, 0]))))
+        amps.append(
+            float(2.0 / s.state.n * np.dot(s.state.vel[:, 0], np.sin(k * s.state.pos[:, 0])))
+        )
         dens.append(float(s.state.density.mean()))
 
     sim.run(n_steps, callbacks=[(1, rec)], progress=progress, desc="sound")
@@ -457,7 +457,14 @@ def run_sound_wave(
     A, gam, w, ph = popt
     c = float(np.sqrt(w * w + gam * gam) / k)
     dmean = float(np.mean(dens))
-    c_dmean = float(np.sqrt(params.p0 * params.nu * (dmean / params.d0) ** (params.nu - 1) / (params.mass * params.d0)))
+    c_dmean = float(
+        np.sqrt(
+            params.p0
+            * params.nu
+            * (dmean / params.d0) ** (params.nu - 1)
+            / (params.mass * params.d0)
+        )
+    )
     return {
         "c_measured": c,
         "c_theory": params.sound_speed,

@@ -125,7 +125,9 @@ def _noise(key: np.uint64, i: int, j: int) -> tuple[float, float, float, float, 
 
 
 @njit(cache=True)
-def _noise_matrices(key: np.uint64, ii: NDArray[np.int64], jj: NDArray[np.int64]) -> NDArray[np.float64]:
+def _noise_matrices(
+    key: np.uint64, ii: NDArray[np.int64], jj: NDArray[np.int64]
+) -> NDArray[np.float64]:
     out = np.empty((ii.shape[0], 3, 3))
     for k in range(ii.shape[0]):
         sxx, syy, szz, sxy, sxz, syz = _noise(key, ii[k], jj[k])

@@ -28,7 +28,6 @@ Constraints are objects with `apply(state) -> None`, called right after the drif
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -80,7 +79,9 @@ def _kick(
 
 
 @njit(cache=True, parallel=True)
-def _drift(pos: NDArray[np.float64], vel: NDArray[np.float64], mobile: NDArray[np.bool_], dt: float) -> None:
+def _drift(
+    pos: NDArray[np.float64], vel: NDArray[np.float64], mobile: NDArray[np.bool_], dt: float
+) -> None:
     """r += dt v for mobile particles and for walls that have a velocity (a wall at rest keeps
     its position to the last bit)."""
     for i in prange(pos.shape[0]):

@@ -86,7 +86,9 @@ def f_quintic_inv(r: float, inv_r: float, inv_h: float, w0: float) -> float:
 
 
 @njit(cache=True)
-def _weight_array(r: NDArray[np.float64], inv_h: float, w0: float, out: NDArray[np.float64]) -> None:
+def _weight_array(
+    r: NDArray[np.float64], inv_h: float, w0: float, out: NDArray[np.float64]
+) -> None:
     for k in range(r.shape[0]):
         out[k] = w_quintic(r[k], inv_h, w0)
 

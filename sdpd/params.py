@@ -1,10 +1,10 @@
 """Parameters of the SDPD fluid as typed, frozen values.
 
 `FluidParams` holds what the paper's Table IV gives for the fluid (Appendix, Eqs. A1-A4), with
-`SPEC.md` section 8's errata applied: the mass density is `rho = m d0 = 30` (Table IV's 12 contradicts
-`m = 1`, `d0 = 30`) and the background pressure is `P_b = P0 - 200 = 6200`. Quantities that follow
-from others (smoothing length, sound speed, kinematic viscosity, the dissipative prefactor of Eq. A2)
-are properties, never stored defaults, so they cannot go stale.
+`SPEC.md` section 8's errata applied: the mass density is `rho = m d0 = 30` (Table IV's 12
+contradicts `m = 1`, `d0 = 30`) and the background pressure is `P_b = P0 - 200 = 6200`.
+Quantities that follow from others (smoothing length, sound speed, kinematic viscosity, the
+dissipative prefactor of Eq. A2) are properties, never stored defaults, so they cannot go stale.
 
 `NeighbourParams` and `StabilityLimits` are numerical choices of this implementation, not physics.
 All values are in SDPD reduced units (length: cutoff r_c = 1; mass: particle mass m = 1; energy:
@@ -81,7 +81,7 @@ class FluidParams:
 
     @property
     def sound_speed(self) -> float:
-        """Isothermal sound speed c = sqrt(P_0 nu / (m d_0)) at d = d_0 (paper: sqrt(P0 nu / d0))."""
+        """Sound speed c = sqrt(P_0 nu / (m d_0)) at d = d_0 (paper: sqrt(P0 nu / d0))."""
         return math.sqrt(self.p0 * self.nu / (self.mass * self.d0))
 
     @property

@@ -28,7 +28,6 @@ from typing import Any
 
 import numpy as np
 from numba import njit
-from numpy.typing import NDArray
 
 from . import io
 from .integrate import Constraint, ExtraForce, VelocityVerlet
@@ -303,5 +302,3 @@ class Simulation:
             sim.integrator.restore_neighbours(state, meta["list_pos"])
         sim.last_checkpoint = str(path)
         return sim
-
-

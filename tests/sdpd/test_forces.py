@@ -18,7 +18,6 @@ P = TABLE_IV
 
 def reference(pos, vel, spin, box, periodic, params, seed=0, step=0):
     """Eqs. A1-A2 summed over all pairs with numpy (minimum image), (force, torque, density)."""
-    n = len(pos)
     L = np.where(periodic, box, 0.0)
     d = pos[:, None, :] - pos[None, :, :]
     d -= L * np.rint(np.divide(d, L, out=np.zeros_like(d), where=L > 0))
