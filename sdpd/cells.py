@@ -433,14 +433,19 @@ def _slabs(
     n = x.shape[0]
     side = cutoff / _SLAB_REACH
     nc = 2 * _SLAB_REACH + 1  # a slab touches the _SLAB_REACH slabs on each side
+    # An even number of slabs per colour balances two threads; the choice depends only on the
+    # geometry, never on the thread count, so results stay thread-count independent.
     if L is not None:  # periodic: slab s touches s-2 .. s+2 mod S, so S is a multiple of nc
-        S = nc * int(np.floor(L / side) // nc)
+        q = int(np.floor(L / side) // nc)
+        S = nc * (2 * (q // 2) if q >= 2 else q)
         lo, width = 0.0, (L / S if S >= nc else L)
         S = max(S, 1)
     else:
         lo = float(x.min()) if n else 0.0
         ext = (float(x.max()) - lo) if n else 0.0
         S = max(1, int(np.floor(ext / side)))
+        if S >= 2 * nc:
+            S = 2 * nc * (S // (2 * nc))
         width = max(ext / S, side)
     sl = (
         np.clip(np.floor((x - lo) / width).astype(np.int64), 0, S - 1)
