@@ -10,56 +10,24 @@ the first and last 100 episodes, and paired tests against the reference strategi
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 from experiments import _common, fig05_r1_learning
 
 
 @dataclass
-class Args:
+class Args(fig05_r1_learning.Args):
     """Fig. 16: R2 learning curves (cases II, IV; N_T = 2, 4) and paired tests of the runs."""
 
     out: str = "runs/fig16"
-    """output folder"""
-    runs_dir: str = "runs"
-    """folder of the training runs"""
+    """output folder of the figure and its data"""
     cases: tuple[str, ...] = ("II", "IV")
     """Table II cases (R2 needs 3D)"""
-    n_memories: tuple[int, ...] = (2, 4)
-    """N_T values"""
-    seeds: tuple[int, ...] = (0, 1, 2)
-    """training seeds"""
-    n_tests: int = 40
-    """paired test starts per run"""
-    test_seed: int = 1000
-    """seed of the test starts"""
-    window: int = 50
-    """moving-average window of the plotted return (episodes)"""
-    results_dir: str = "results"
-    """copy the small tables here (empty: do not)"""
-    train_missing: bool = True
-    """train runs that do not exist yet"""
-    plot_only: bool = False
-    """redraw from out/ without computing"""
-    smoke: bool = False
-    """tiny sizes for tests"""
 
 
 REWARD = "R2"
-
-
-def smoke_args(args: Args) -> Args:
-    if not args.smoke:
-        return args
-    return replace(
-        args,
-        seeds=args.seeds[:1],
-        n_tests=3,
-        runs_dir=str(Path(args.out) / "runs"),
-        results_dir="",
-        window=2,
-    )
+smoke_args = fig05_r1_learning.smoke_args
 
 
 def compute(args: Args) -> None:
