@@ -12,11 +12,9 @@ import inspect
 import io
 import json
 import math
-import os
 import platform
 import subprocess
 import sys
-import tempfile
 import types
 import typing
 from collections.abc import Iterable, Mapping, Sequence
@@ -108,17 +106,10 @@ def parse_args(cls: type[T], argv: Sequence[str] | None = None, description: str
 # ---- files --------------------------------------------------------------------------------------
 def atomic_write_bytes(path: Path | str, data: bytes) -> None:
     """Write `data` to a temporary file next to `path`, then rename it over `path`."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    from microrobot_env.io import atomic_open
+
+    with atomic_open(path, "wb") as fh:
+        fh.write(data)
 
 
 def atomic_write_text(path: Path | str, text: str) -> None:
