@@ -119,7 +119,7 @@ class InferenceTask:
 
 
 @dataclass
-class Args:
+class Args(sweep_mod.FigureSweepArgs):
     """Figs. 17 and 21: inference error of theta_h (regression on random-action data)."""
 
     n_samples: int = 50_000
@@ -132,24 +132,6 @@ class Args:
     """maximum training epochs (early stopping on a validation split)"""
     tau0: tuple[float, ...] = TAU0
     """mean torsions of Fig. 21"""
-    workers: int = 0
-    """local worker processes (0: one per core)"""
-    ray_address: str = ""
-    """run on this Ray cluster"""
-    ray_local: bool = False
-    """run on a local single-node Ray instance"""
-    runs_dir: str = "runs"
-    """parent of the run folders"""
-    out_dir: str = "results"
-    """tables (CSV/JSON)"""
-    fig_dir: str = "runs/figures"
-    """PNGs"""
-    plot_only: bool = False
-    """redraw from the saved tables"""
-    smoke: bool = False
-    """tiny run for tests"""
-    progress: bool = True
-    """progress bars"""
 
 
 def grid(args: Args) -> dict[str, Any]:

@@ -72,7 +72,7 @@ class Tau0TrainTask(sweep_mod.TrainTask):
 
 
 @dataclass
-class Args:
+class Args(sweep_mod.FigureSweepArgs):
     """Fig. 20: R2 learning across tau_0 for N_T = 2 and 4 (400 episodes each)."""
 
     seeds: tuple[int, ...] = (0,)
@@ -91,24 +91,6 @@ class Args:
     """paired greedy tests per trained model"""
     learn_threshold: float = 0.3
     """greedy minus random mean cos(theta_h) above which a setting 'learns'"""
-    workers: int = 0
-    """local worker processes (0: one per core)"""
-    ray_address: str = ""
-    """run the trainings on this Ray cluster"""
-    ray_local: bool = False
-    """run the trainings on a local single-node Ray instance"""
-    runs_dir: str = "runs"
-    """parent of the run folders"""
-    out_dir: str = "results"
-    """where the table (CSV/JSON) goes"""
-    fig_dir: str = "runs/figures"
-    """where the PNG goes"""
-    plot_only: bool = False
-    """redraw from the saved table and the runs' episodes.csv; train nothing"""
-    smoke: bool = False
-    """tiny sweep for tests: two settings, smoke-size trainings"""
-    progress: bool = True
-    """progress bars"""
 
 
 def grid(args: Args) -> dict[str, Any]:

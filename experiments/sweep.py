@@ -550,6 +550,30 @@ def _write_table(path: Path, rows: list[dict[str, Any]], sweep: Sweep, wall: flo
 
 # ---- command line -------------------------------------------------------------------------------
 @dataclass
+class FigureSweepArgs:
+    """Options shared by the figure scripts that run their work as a sweep (Figs. 17/21, 20)."""
+
+    workers: int = 0
+    """local worker processes (0: one per core; 1: in this process)"""
+    ray_address: str = ""
+    """run on this Ray cluster instead of local processes"""
+    ray_local: bool = False
+    """run on a single-node Ray instance started in this process"""
+    runs_dir: str = "runs"
+    """parent of the run folders"""
+    out_dir: str = "results"
+    """where the tables (CSV/JSON) go"""
+    fig_dir: str = "runs/figures"
+    """where the PNGs go"""
+    plot_only: bool = False
+    """redraw from the saved tables; compute nothing"""
+    smoke: bool = False
+    """tiny sizes for tests"""
+    progress: bool = True
+    """progress bars"""
+
+
+@dataclass
 class Args:
     """Run a grid of runs (trainings by default), skipping complete ones; collect a table."""
 
