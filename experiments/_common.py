@@ -103,6 +103,28 @@ def parse_args(cls: type[T], argv: Sequence[str] | None = None, description: str
     return cls(**values)
 
 
+@dataclasses.dataclass
+class TestedRunsArgs:
+    """Options shared by the figure scripts that train (if missing) and test a set of runs."""
+
+    runs_dir: str = "runs"
+    """folder of the training runs (shared by the figure scripts)"""
+    seeds: tuple[int, ...] = (0, 1, 2)
+    """training seeds"""
+    n_tests: int = 40
+    """paired test starts per run"""
+    test_seed: int = 1000
+    """seed of the test starts (the same for every strategy)"""
+    results_dir: str = "results"
+    """copy the small tables here (empty: do not)"""
+    train_missing: bool = True
+    """train runs that do not exist yet"""
+    plot_only: bool = False
+    """redraw from out/ without computing"""
+    smoke: bool = False
+    """tiny sizes for tests"""
+
+
 # ---- files --------------------------------------------------------------------------------------
 def atomic_write_bytes(path: Path | str, data: bytes) -> None:
     """Write `data` to a temporary file next to `path`, then rename it over `path`."""

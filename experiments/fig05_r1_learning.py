@@ -22,33 +22,17 @@ from experiments import _common, test_model
 
 
 @dataclass
-class Args:
+class Args(_common.TestedRunsArgs):
     """Fig. 5: R1 learning curves (cases I-IV, N_T = 2, 4) and paired tests of the trained runs."""
 
     out: str = "runs/fig05"
     """output folder of the figure and its data"""
-    runs_dir: str = "runs"
-    """folder of the training runs (reused by the other figure scripts)"""
     cases: tuple[str, ...] = ("I", "II", "III", "IV")
     """Table II cases"""
     n_memories: tuple[int, ...] = (2, 4)
     """N_T values"""
-    seeds: tuple[int, ...] = (0, 1, 2)
-    """training seeds"""
-    n_tests: int = 40
-    """paired test starts per run"""
-    test_seed: int = 1000
-    """seed of the test starts"""
     window: int = 50
     """moving-average window of the plotted return (episodes)"""
-    results_dir: str = "results"
-    """copy the small tables here (empty: do not)"""
-    train_missing: bool = True
-    """train runs that do not exist yet"""
-    plot_only: bool = False
-    """redraw the figure from out/ without computing"""
-    smoke: bool = False
-    """tiny sizes for tests (3-episode runs, 3 tests, one seed, under out/runs)"""
 
 
 REWARD = "R1"

@@ -19,37 +19,21 @@ from experiments import _common, test_model
 
 
 @dataclass
-class Args:
+class Args(_common.TestedRunsArgs):
     """Figs. 6-9: case I tests of the learned strategy against the reference strategies."""
 
     out: str = "runs/fig06_09"
     """output folder"""
-    runs_dir: str = "runs"
-    """folder of the training runs"""
     n_memories: tuple[int, ...] = (2, 4)
     """N_T values (2: Figs. 6-7, 4: Figs. 8-9)"""
-    seeds: tuple[int, ...] = (0, 1, 2)
-    """training seeds tested for the results table"""
     fig_seed: int = 0
     """training seed of the run shown in the figures"""
-    n_tests: int = 40
-    """paired test starts"""
-    test_seed: int = 1000
-    """seed of the test starts"""
     test_index: int = 0
     """test shown in Figs. 6 and 8"""
     t_show: float = 10.0
     """time shown in Figs. 6 and 8 (s)"""
     n_centrelines: int = 6
     """tests whose centrelines are drawn in Figs. 7 and 9"""
-    results_dir: str = "results"
-    """copy the small tables here (empty: do not)"""
-    train_missing: bool = True
-    """train runs that do not exist yet"""
-    plot_only: bool = False
-    """redraw from out/ without computing"""
-    smoke: bool = False
-    """tiny sizes for tests"""
 
 
 CASE, REWARD = "I", "R1"

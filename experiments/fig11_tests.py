@@ -17,35 +17,19 @@ from experiments import _common, test_model
 
 
 @dataclass
-class Args:
+class Args(_common.TestedRunsArgs):
     """Fig. 11: paired tests of the R1 strategies of cases II and IV."""
 
     out: str = "runs/fig11"
     """output folder"""
-    runs_dir: str = "runs"
-    """folder of the training runs"""
     cases: tuple[str, ...] = ("II", "IV")
     """Table II cases"""
     n_memories: tuple[int, ...] = (2, 4)
     """N_T values"""
-    seeds: tuple[int, ...] = (0, 1, 2)
-    """training seeds tested for the results table"""
     fig_seed: int = 0
     """training seed of the runs shown in the figure"""
-    n_tests: int = 40
-    """paired test starts"""
-    test_seed: int = 1000
-    """seed of the test starts"""
     reward: str = "R1"
     """reward the runs were trained with"""
-    results_dir: str = "results"
-    """copy the small tables here (empty: do not)"""
-    train_missing: bool = True
-    """train runs that do not exist yet"""
-    plot_only: bool = False
-    """redraw from out/ without computing"""
-    smoke: bool = False
-    """tiny sizes for tests"""
 
 
 def smoke_args(args: Args) -> Args:

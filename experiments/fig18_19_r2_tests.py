@@ -23,25 +23,17 @@ from experiments import _common, fig12_13_single
 
 
 @dataclass
-class Args:
+class Args(_common.TestedRunsArgs):
     """Figs. 18-19: R2 case IV N_T = 4 tests and theta_h of the DRL robots."""
 
     out: str = "runs/fig18_19"
     """output folder"""
-    runs_dir: str = "runs"
-    """folder of the training runs"""
     case: str = "IV"
     """Table II case"""
     n_memory: int = 4
     """N_T"""
-    seeds: tuple[int, ...] = (0, 1, 2)
-    """training seeds tested"""
     fig_seed: int = 0
     """training seed of the run shown"""
-    n_tests: int = 40
-    """paired test starts"""
-    test_seed: int = 1000
-    """seed of the test starts"""
     n_theta: int = 10
     """DRL robots in Fig. 18(b)"""
     t_theta: float = 20.0
@@ -52,14 +44,6 @@ class Args:
     """time shown in Fig. 19 (s)"""
     align_within: float = 2.0
     """claim: theta_h falls below DeltaA within this time (s)"""
-    results_dir: str = "results"
-    """copy the small tables here (empty: do not)"""
-    train_missing: bool = True
-    """train runs that do not exist yet"""
-    plot_only: bool = False
-    """redraw from out/ without computing"""
-    smoke: bool = False
-    """tiny sizes for tests"""
 
 
 REWARD = "R2"
