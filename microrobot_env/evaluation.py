@@ -129,20 +129,30 @@ class _Recorder:
         self.cfg = cfg
         self.radius = np.array([g.radius for g in cfg.gaits])
         self.kappa = np.array([g.kappa for g in cfg.gaits])
-        self.position = np.empty((m, n_rec, 3))
-        self.centre = np.empty((m, n_rec, 3))
-        self.gait = np.empty((m, n_rec), dtype=np.int64)
-        self.gain = np.empty((m, n_rec))
-        self.theta_h = np.empty((m, n_rec))
-        self.helix = np.empty((m, n_rec, 3))
+        # NaN / -1 mark entries never recorded (the warm-up is invisible through the gym API)
+        self.position = np.full((m, n_rec, 3), np.nan)
+        self.centre = np.full((m, n_rec, 3), np.nan)
+        self.gait = np.full((m, n_rec), -1, dtype=np.int64)
+        self.gain = np.full((m, n_rec), np.nan)
+        self.theta_h = np.full((m, n_rec), np.nan)
+        self.helix = np.full((m, n_rec, 3), np.nan)
 
-    def put(self, k: int, frames: NDArray, gaits: NDArray, outs: NDArray, c_start: NDArray) -> None:
-        self.position[:, k] = frames[:, 0]
-        self.centre[:, k] = frames[:, 0] + self.radius[gaits, None] * frames[:, 2]
-        self.gait[:, k] = gaits
-        self.gain[:, k] = outs[:, kin.OUT_C_TRUE] - c_start
-        self.theta_h[:, k] = outs[:, kin.OUT_THETA_H]
-        self.helix[:, k] = outs[:, kin.OUT_HELIX]
+    def put(
+        self,
+        k: int,
+        frames: NDArray,
+        gaits: NDArray,
+        outs: NDArray,
+        c_start: NDArray,
+        rows: slice = slice(None),
+    ) -> None:
+        """Record decision ``k`` of the swimmers ``rows`` (all of them by default)."""
+        self.position[rows, k] = frames[:, 0]
+        self.centre[rows, k] = frames[:, 0] + self.radius[gaits, None] * frames[:, 2]
+        self.gait[rows, k] = gaits
+        self.gain[rows, k] = outs[:, kin.OUT_C_TRUE] - c_start
+        self.theta_h[rows, k] = outs[:, kin.OUT_THETA_H]
+        self.helix[rows, k] = outs[:, kin.OUT_HELIX]
 
     def arrays(self) -> dict[str, NDArray]:
         n_rec = self.position.shape[1]
@@ -151,7 +161,7 @@ class _Recorder:
             "position": self.position,
             "centre": self.centre,
             "gait": self.gait,
-            "kappa": self.kappa[self.gait],
+            "kappa": np.where(self.gait >= 0, self.kappa[self.gait], np.nan),
             "gain": self.gain,
             "theta_h": self.theta_h,
             "helix": self.helix,
@@ -276,7 +286,6 @@ def _evaluate_gym(
     for i, s in enumerate(seeds):
         obs, info = env.reset(seed=s, options=options[i] if options else None)
         core = env.unwrapped
-        k0 = cfg.n_warmup
         done = False
         while not done:
             action, _ = policy.predict(obs, deterministic=deterministic)
@@ -289,10 +298,9 @@ def _evaluate_gym(
                     np.array([st.gait]),
                     st.out[None],
                     np.array([st.c_start]),
+                    slice(i, i + 1),
                 )
         gains[i] = info["gain"]
-        if rec is not None:  # warm-up entries are not visible through the gym API
-            rec.position[i, : k0 + 1] = np.nan
     env.close()
     return gains, rec.arrays() if rec is not None else None
 

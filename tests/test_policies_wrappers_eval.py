@@ -187,3 +187,16 @@ def test_cli_writes_summary(tmp_path, capsys):
     assert main(["--case", "II", "--n-tests", "3", "--t-life", "5", "--out", str(out)]) == 0
     text = capsys.readouterr().out
     assert "shortsighted" in text and out.exists()
+
+
+def test_gym_backend_records_each_test_in_its_own_row():
+    """Recorded trajectories agree between backends after the warm-up (NaN in the gym backend,
+    which cannot see the warm-up), test by test."""
+    kw = dict(case="IV", t_life=3.0, sensing_noise=0.05)
+    b = evaluate("shortsighted", kw, n_tests=3, seed=1, record=True, epsilon=0.1)
+    g = evaluate("shortsighted", kw, n_tests=3, seed=1, record=True, epsilon=0.1, backend="gym")
+    k0 = make_config(**kw).n_warmup + 1
+    for key in ("position", "centre", "gain", "theta_h", "kappa", "helix"):
+        assert np.isnan(g.trajectories[key][:, :k0]).all(), key
+        assert np.array_equal(b.trajectories[key][:, k0:], g.trajectories[key][:, k0:]), key
+    assert not np.array_equal(b.trajectories["position"][0], b.trajectories["position"][1])
