@@ -46,6 +46,7 @@ __all__ = [
     "trajectory_helix",
     "mean_sem",
     "estimate_gait",
+    "beat_mean_shape",
 ]
 
 
@@ -357,3 +358,27 @@ def estimate_gait(
         loo = np.array([helix_from_twist(U[m].mean(axis=0), W[m].mean(axis=0)) for m in keep])
         err = np.sqrt((n - 1) / n * np.sum((loo - loo.mean(axis=0)) ** 2, axis=0))
     return GaitEstimate(*map(float, est), *map(float, err), n)
+
+
+def beat_mean_shape(
+    times: NDArray, points: NDArray, rot: NDArray, period: float
+) -> NDArray[np.float64]:
+    """Beat-averaged shape of a body in its own frame: (n_beats, m, 3) from t = 0.
+
+    points (n, m, 3): lab positions of m material points (e.g. the flagellum centreline); rot
+    (n, 3, 3): body rotations. Each sample is written in the body frame relative to its first
+    point, R^T (x_k - x_0), and averaged over the samples of each whole beat (start included,
+    end excluded). A shape that beats periodically about a steady mean gives the same row every
+    beat: the change from beat to beat shows how far the start-up transient still runs.
+    """
+    times = np.asarray(times, dtype=np.float64)
+    points = np.asarray(points, dtype=np.float64)
+    rot = np.asarray(rot, dtype=np.float64)
+    if points.ndim != 3 or points.shape[0] != times.shape[0] or points.shape[2] != 3:
+        raise ValueError(f"points: shape (n, m, 3) with n = {times.shape[0]}, got {points.shape}")
+    if rot.shape != (times.shape[0], 3, 3):
+        raise ValueError(f"rot: shape ({times.shape[0]}, 3, 3), got {rot.shape}")
+    idx = _strobe_indices(times, 0.0, period)
+    body = np.einsum("kji,kmj->kmi", rot, points - points[:, :1])
+    rows = [body[a:b].mean(axis=0) for a, b in zip(idx[:-1], idx[1:], strict=True)]
+    return np.asarray(rows, dtype=np.float64).reshape(-1, points.shape[1], 3)

@@ -78,6 +78,9 @@ class SwimPreset:
     whole beats (C(3 tau_r) = 0.95)."""
     transient_beats: int = 1
     """Whole beats skipped after the ramp before measuring."""
+    transient_time: float = 0.0
+    """At least this much time is skipped, rounded up to whole beats (the beat-averaged flagellum
+    shape relaxes in time, not in beats: docs/sdpd_robot.md) [time]."""
     measure_beats: int = 3
     """Beats measured after the transient (the paper preset replaces this by max_steps)."""
     max_steps: int | None = None
@@ -97,6 +100,10 @@ class SwimPreset:
     def __post_init__(self) -> None:
         if len(self.box) != 3 or min(self.box) <= 0:
             raise ValueError(f"SwimPreset.box={self.box!r}: three lengths > 0")
+        if not (math.isfinite(self.transient_time) and self.transient_time >= 0):
+            raise ValueError(
+                f"SwimPreset {self.name}: transient_time={self.transient_time!r} must be >= 0"
+            )
         if self.d0 <= 0 or self.samples_per_beat < 2 or self.measure_beats < 1:
             raise ValueError(
                 f"SwimPreset {self.name}: d0={self.d0!r} > 0, samples_per_beat="
@@ -116,7 +123,10 @@ class SwimPreset:
     def beats(self, omega: float) -> tuple[int, int]:
         """(beats skipped as start-up transient, total beats) at frequency omega."""
         T = 2 * math.pi / omega
-        skip = math.ceil(self.ramp_multiple * self.tau_r / T - 1e-9) + self.transient_beats
+        skip = max(
+            math.ceil(self.ramp_multiple * self.tau_r / T - 1e-9) + self.transient_beats,
+            math.ceil(self.transient_time / T - 1e-9),
+        )
         if self.max_steps is not None:
             total = int(self.max_steps * self.dt_pref // T)
             if total <= skip:
@@ -157,12 +167,13 @@ PRESETS: dict[str, SwimPreset] = {
         box=(17.0, 12.0, 10.0),
         d0=12.0,
         tau_r=2.0,
-        transient_beats=3,
-        measure_beats=3,
-        description="17 x 12 x 10 at d0 = 12 (~24,500 particles), tau_r = 2, ramp + 3 beats "
-        "skipped (the start-up transient of the per-beat curvature lasts about 4 beats), 3 "
-        "beats measured: 2.6e9 particle-steps, 75 min (measured) for the four-frequency bulk "
-        "table as two one-thread processes on 2 cores (docs/sdpd_robot.md)",
+        transient_beats=1,
+        transient_time=40.0,
+        measure_beats=5,
+        description="17 x 12 x 10 at d0 = 12 (~24,500 particles), tau_r = 2, the first 40 time "
+        "units skipped (the beat-averaged flagellum shape relaxes with an e-folding time of "
+        "~8-10 at every omega), 5 beats measured: 3.9e9 particle-steps for the four-frequency "
+        "bulk table, about 90 min as two one-thread processes on 2 cores (docs/sdpd_robot.md)",
     ),
     "tiny": SwimPreset(
         "tiny",
@@ -317,6 +328,11 @@ class SwimResult:
     def gait(self) -> analysis.GaitEstimate:
         """Mean and standard error of the per-beat helices after the transient."""
         return analysis.estimate_gait(self.t, self.com, self.rot, self.period, self.t_start)
+
+    def mean_shapes(self) -> NDArray[np.float64]:
+        """Beat-averaged flagellum centreline in the body frame, (n_beats, N + 1, 3) from t = 0
+        (sdpd.analysis.beat_mean_shape)."""
+        return analysis.beat_mean_shape(self.t, self.centerline, self.rot, self.period)
 
     def trajectory_fit(self) -> dict[str, float] | None:
         """Helix fitted to the stroboscopic centre of mass after the transient (>= 3 beats)."""
@@ -486,6 +502,7 @@ _RUN_LENGTH_FIELDS = (
     "name",
     "ramp_multiple",
     "transient_beats",
+    "transient_time",
     "measure_beats",
     "max_steps",
     "description",
@@ -525,6 +542,10 @@ def result_to_row(res: SwimResult) -> GaitRow:
             extra["err_kind"] = "change from the previous beat (one beat measured)"
     else:
         extra["err_kind"] = "jackknife standard error over beats"
+    shapes = res.mean_shapes()
+    if len(shapes) >= 2:
+        # how far the beat-averaged flagellum tip still moved over the last beat (body frame)
+        extra["shape_tip_change_last_beat"] = float(np.linalg.norm(shapes[-1, -1] - shapes[-2, -1]))
     fit = res.trajectory_fit()
     if fit is not None:
         extra["trajectory_fit"] = {k: float(v) for k, v in fit.items()}

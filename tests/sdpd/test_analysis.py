@@ -131,3 +131,30 @@ def test_estimate_is_the_helix_of_the_mean_twist_with_jackknife_errors():
     np.testing.assert_allclose([g.v_err, g.kappa_err, g.tau_err], jack, rtol=1e-10)
     per_beat = np.mean([an.helix_from_twist(u, w)[1] for u, w in tw])
     assert per_beat > g.kappa  # the per-beat mean is biased up by the scatter of W
+
+
+def test_beat_mean_shape_recovers_the_mean_of_a_beating_body_on_a_helix():
+    """Body-frame points beating sinusoidally about a mean shape, carried along a helix: the beat
+    average is the mean shape relative to the first point, every beat; a drift of the mean
+    shows up as the change from beat to beat."""
+    period = 0.7
+    t = np.arange(0, 4 * period + 1e-12, period / 16)
+    pos, rot = an.synthetic_helix(t, 0.6, 1.1, -0.4, R0=_random_rotation(np.random.default_rng(3)))
+    s = np.linspace(0.0, 1.0, 5)
+    mean = np.stack([s, 0.3 * s**2, -0.1 * s], axis=1)  # (5, 3), first point at the origin
+    ph = 2 * np.pi * t / period
+    beat = 0.2 * np.sin(ph)[:, None, None] * np.stack([0 * s, s, s**2], axis=1)[None]
+    drift = 0.05 * t[:, None, None] * np.stack([0 * s, 0 * s, s], axis=1)[None]
+    body = mean[None] + beat + drift
+    lab = pos[:, None, :] + np.einsum("kij,kmj->kmi", rot, body) + np.array([1.0, -2.0, 0.5])
+    shapes = an.beat_mean_shape(t, lab, rot, period)
+    assert shapes.shape == (4, 5, 3)
+    for b in range(4):
+        t_mid = np.mean(t[16 * b : 16 * (b + 1)])
+        np.testing.assert_allclose(shapes[b], mean + drift[0] + 0.05 * t_mid * np.stack(
+            [0 * s, 0 * s, s], axis=1), atol=1e-12)  # fmt: skip
+    np.testing.assert_allclose(shapes[1:, -1, 2] - shapes[:-1, -1, 2], 0.05 * period, rtol=1e-9)
+    with pytest.raises(ValueError, match="points"):
+        an.beat_mean_shape(t, lab[:, :, :2], rot, period)
+    with pytest.raises(ValueError, match="rot"):
+        an.beat_mean_shape(t, lab, rot[:-1], period)

@@ -72,6 +72,20 @@ def test_presets_document_their_cost():
     assert tiny.fluid(0.002).sound_speed == pytest.approx(paper.fluid(0.002).sound_speed)
 
 
+def test_transient_time_rounds_up_to_whole_beats_and_is_checked():
+    p = swim.with_(swim.PRESETS["tiny"], transient_time=40.0, transient_beats=0, measure_beats=2)
+    for omega in (0.6, 0.8, 1.0, 1.2):
+        skip, total = p.beats(omega)
+        T = 2 * np.pi / omega
+        assert (skip - 1) * T < 40.0 <= skip * T and total == skip + 2
+    # the ramp rule still applies when it asks for more
+    q = swim.with_(p, transient_time=1.0, transient_beats=2)
+    assert q.beats(1.0)[0] == int(np.ceil(3 * q.tau_r / (2 * np.pi))) + 2
+    for bad in (-1.0, float("nan")):
+        with pytest.raises(ValueError, match="transient_time"):
+            swim.with_(p, transient_time=bad)
+
+
 @pytest.mark.parametrize("omega", [0.6, 0.8, 1.0, 1.2])
 def test_beats_are_whole_numbers_of_steps(omega):
     n = swim.steps_per_beat(omega, 32, 0.002)
