@@ -11,8 +11,11 @@ particles 0..n-1 first, then ghosts): the neighbours of real particle i are the 
 `index[start[i]:start[i+1]]`; `ext_src[e]` is the real particle an extended index copies and
 `ext_off[e]` the shift that places it, so its current position is `pos[ext_src[e]] + ext_off[e]`
 (`extended_positions`). Every pair is stored in both rows (a full list), each row sorted by the
-real index of the neighbour, so `index[half[i]:start[i+1]]` is a half list (each pair once, in
-the row of its smaller id).
+real index of the neighbour. The half list `half_index[half_start[i]:half_start[i+1]]` keeps each
+pair once, in the row of i if j > i and i + j is even or j < i and i + j is odd: every particle
+owns about half of its neighbours wherever it sits (the rule "the smaller id owns the pair" gave
+the particles of the first slabs along x, lattice-ordered, also the pairs across the periodic
+face, and the first slab 2.8x the work of the last).
 
 The force loops run over the half list and scatter into both particles. To do that race-free
 in parallel, real particles are grouped into slabs along x of width >= cutoff / 2 (fixed at the
@@ -61,9 +64,12 @@ class NeighbourList:
     pos_at_build: NDArray[np.float64]
     ext_src: NDArray[np.int64]
     ext_off: NDArray[np.float64]
-    half: NDArray[np.int64] | None = None
-    """(n,) position in each row where the neighbours with real index > i begin: the suffix
-    index[half[i]:start[i+1]] is the half list (each pair once, in the row of its smaller id)."""
+    half_start: NDArray[np.int64] | None = None
+    """(n + 1,) row offsets of the half list."""
+    half_index: NDArray[np.int64] | None = None
+    """(start[n] / 2,) extended indices of the half list: each pair once, in the row of i when
+    j > i and i + j is even or j < i and i + j is odd (j = ext_src of the entry), rows
+    increasing in real index like the full list."""
     slab_start: NDArray[np.int64] | None = None
     """(S + 1,) offsets of the slabs in slab_members."""
     slab_members: NDArray[np.int64] | None = None
@@ -401,29 +407,48 @@ def build(
         start[i0 + 1 : i0 + m + 1] = counts
     np.cumsum(start, out=start)
     index = np.concatenate(rows) if rows else np.empty(0, dtype=np.int64)
-    half = _half_split(start, index, src)
+    half_start, half_index = _half_rows(start, index, src)
     slab_start, slab_members, colour_start, colour_slabs = _slabs(
         xpos[:n, 0], float(box[0]) if periodic[0] else None, cutoff
     )
     return NeighbourList(
         start=start, index=index, cutoff=float(cutoff), pos_at_build=pos.copy(), ext_src=src,
-        ext_off=off, half=half, slab_start=slab_start, slab_members=slab_members,
+        ext_off=off, half_start=half_start, half_index=half_index, slab_start=slab_start, slab_members=slab_members,
         colour_start=colour_start, colour_slabs=colour_slabs,
     )  # fmt: skip
 
 
-@njit(cache=True)
-def _half_split(
+@njit(cache=True, inline="always")
+def _owns(i: int, j: int) -> bool:
+    """Whether the pair (i, j) lives in row i of the half list (exactly one of _owns(i, j),
+    _owns(j, i) holds for i != j)."""
+    if (i + j) % 2 == 0:
+        return j >= i
+    return j < i
+
+
+@njit(cache=True, parallel=True)
+def _half_rows(
     start: NDArray[np.int64], index: NDArray[np.int64], src: NDArray[np.int64]
-) -> NDArray[np.int64]:
+) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """The half list (NeighbourList.half_start, .half_index) of a full list."""
     n = start.shape[0] - 1
-    out = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        k = start[i]
-        while k < start[i + 1] and src[index[k]] < i:
-            k += 1
-        out[i] = k
-    return out
+    counts = np.zeros(n + 1, dtype=np.int64)
+    for i in prange(n):
+        c = 0
+        for k in range(start[i], start[i + 1]):
+            if _owns(i, src[index[k]]):
+                c += 1
+        counts[i + 1] = c
+    hstart = np.cumsum(counts)
+    hindex = np.empty(hstart[n], dtype=np.int64)
+    for i in prange(n):
+        m = hstart[i]
+        for k in range(start[i], start[i + 1]):
+            if _owns(i, src[index[k]]):
+                hindex[m] = index[k]
+                m += 1
+    return hstart, hindex
 
 
 def _slabs(

@@ -326,9 +326,8 @@ def pair_forces(
 def density_half(
     xpos: NDArray[np.float64],
     src: NDArray[np.int64],
-    start: NDArray[np.int64],
-    index: NDArray[np.int64],
-    half: NDArray[np.int64],
+    hstart: NDArray[np.int64],
+    hindex: NDArray[np.int64],
     slab_start: NDArray[np.int64],
     slab_members: NDArray[np.int64],
     colour_start: NDArray[np.int64],
@@ -350,9 +349,9 @@ def density_half(
 
     Slabs of one colour run in parallel, colours in turn (sdpd.cells.NeighbourList), so the
     scatter into d_j is race-free and its order fixed by the build. Writes the half neighbours
-    within r_c to cindex[half[i] : half[i] + hcount[i]].
+    within r_c to cindex[hstart[i] : hstart[i] + hcount[i]].
     """
-    n = start.shape[0] - 1
+    n = hstart.shape[0] - 1
     wself = w_quintic(0.0, inv_h, w0)
     for i in prange(n):
         dens[i] = wself
@@ -365,9 +364,9 @@ def density_half(
                 yi = xpos[i, 1]
                 zi = xpos[i, 2]
                 acc = 0.0
-                cp = half[i]
-                for k in range(half[i], start[i + 1]):
-                    e = np.uint64(index[k])  # unsigned: no negative-index wraparound test
+                cp = hstart[i]
+                for k in range(hstart[i], hstart[i + 1]):
+                    e = np.uint64(hindex[k])  # unsigned: no negative-index wraparound test
                     dx = xi - xpos[e, 0]
                     dy = yi - xpos[e, 1]
                     dz = zi - xpos[e, 2]
@@ -378,7 +377,7 @@ def density_half(
                         dens[src[e]] += w
                         cindex[cp] = np.int64(e)
                         cp += 1
-                hcount[i] = cp - half[i]
+                hcount[i] = cp - hstart[i]
                 dens[i] += acc
     for i in prange(n):
         s = dens[i]
@@ -392,7 +391,7 @@ def forces_half(
     xpos: NDArray[np.float64],
     src: NDArray[np.int64],
     pd: NDArray[np.float64],
-    half: NDArray[np.int64],
+    hstart: NDArray[np.int64],
     hcount: NDArray[np.int64],
     cindex: NDArray[np.int64],
     slab_start: NDArray[np.int64],
@@ -410,7 +409,7 @@ def forces_half(
     """`pair_forces` over the half list: each pair computed once, +F_ij into i and -F_ij into j,
     and -1/2 r_ij x F_ij into the torques of both (r_ji x F_ji = r_ij x F_ij). Same colouring
     as `density_half`; the neighbours are those it wrote to cindex."""
-    n = half.shape[0]
+    n = hstart.shape[0] - 1
     noise = cnoise > 0.0
     for i in prange(n):
         for c in range(3):
@@ -438,7 +437,7 @@ def forces_half(
                 tx = 0.0
                 ty = 0.0
                 tz = 0.0
-                k0 = half[i]
+                k0 = hstart[i]
                 for k in range(k0, k0 + hcount[i]):
                     e = np.uint64(cindex[k])
                     jj = src[e]
@@ -641,7 +640,7 @@ def compute(
         )  # fmt: skip
         return force, torque, density
     density_half(
-        xpos, nl.ext_src, nl.start, nl.index, nl.half, nl.slab_start, nl.slab_members,
+        xpos, nl.ext_src, nl.half_start, nl.half_index, nl.slab_start, nl.slab_members,
         nl.colour_start, nl.colour_slabs, params.rc**2, 1.0 / h, w0, params.d0, params.p0,
         params.pb, params.nu, density, buffers.aP, buffers.invd, buffers.ccount, buffers.cindex,
     )  # fmt: skip
@@ -654,7 +653,7 @@ def compute(
             buffers.pd,
         )  # fmt: skip
     forces_half(
-        xpos, nl.ext_src, buffers.pd, nl.half, buffers.ccount, buffers.cindex, nl.slab_start,
+        xpos, nl.ext_src, buffers.pd, nl.half_start, buffers.ccount, buffers.cindex, nl.slab_start,
         nl.slab_members, nl.colour_start, nl.colour_slabs, 1.0 / h, w0, params.gamma_prefactor,
         cnoise, key, force, torque,
     )  # fmt: skip

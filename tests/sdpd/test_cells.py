@@ -63,3 +63,34 @@ def test_rejects_small_periodic_box_and_bad_cutoff():
     bad = np.array([[0.0, np.nan, 0.0]])
     with pytest.raises(FloatingPointError, match="particle 0"):
         cells.build(bad, np.ones(3) * 5, np.array([True] * 3), 1.0)
+
+
+@pytest.mark.parametrize("periodic", [(True, True, True), (False, True, False)])
+def test_half_list_holds_every_pair_once_and_balances_rows(periodic):
+    """The half list is the full list with each unordered pair once, rows increasing; on a
+    lattice numbered along x (as the flows build them) the particles of every slab own about
+    half of their neighbours, so the colour phases are balanced across threads."""
+    box = np.array([8.0, 4.0, 4.0])
+    per = np.array(periodic)
+    g = [np.arange(0.0, L, 0.33) + 0.1 for L in box]
+    pos = np.stack(np.meshgrid(*g, indexing="ij"), axis=-1).reshape(-1, 3)
+    pos += np.random.default_rng(4).normal(scale=0.05, size=pos.shape)
+    nl = cells.build(pos, box, per, 1.2)
+    n = nl.n
+    full = {(i, int(j)) for i in range(n) for j in nl.row(i)}
+    half = [
+        (i, int(nl.ext_src[e]))
+        for i in range(n)
+        for e in nl.half_index[nl.half_start[i] : nl.half_start[i + 1]]
+    ]
+    assert len(half) == len(set(half)) == nl.n_pairs
+    assert {(min(a, b), max(a, b)) for a, b in half} == {(min(a, b), max(a, b)) for a, b in full}
+    for i in range(n):
+        row = nl.ext_src[nl.half_index[nl.half_start[i] : nl.half_start[i + 1]]]
+        assert np.all(np.diff(row) > 0)
+    own = np.diff(nl.half_start) / np.maximum(np.diff(nl.start), 1)
+    S = len(nl.slab_start) - 1
+    per_slab = [
+        own[nl.slab_members[nl.slab_start[s] : nl.slab_start[s + 1]]].mean() for s in range(S)
+    ]
+    assert S >= 5 and np.allclose(per_slab, 0.5, atol=0.03)
