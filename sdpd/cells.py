@@ -413,8 +413,8 @@ def build(
     )
     return NeighbourList(
         start=start, index=index, cutoff=float(cutoff), pos_at_build=pos.copy(), ext_src=src,
-        ext_off=off, half_start=half_start, half_index=half_index, slab_start=slab_start, slab_members=slab_members,
-        colour_start=colour_start, colour_slabs=colour_slabs,
+        ext_off=off, half_start=half_start, half_index=half_index, slab_start=slab_start,
+        slab_members=slab_members, colour_start=colour_start, colour_slabs=colour_slabs,
     )  # fmt: skip
 
 

@@ -149,6 +149,96 @@ def pair_noise_matrix(
     )
 
 
+@njit(cache=True, inline="always")
+def pair_terms(
+    pd: NDArray[np.float64],
+    j: int,
+    dx: float,
+    dy: float,
+    dz: float,
+    inv_r: float,
+    fk: float,
+    vxi: float,
+    vyi: float,
+    vzi: float,
+    wxi: float,
+    wyi: float,
+    wzi: float,
+    ei: float,
+    ai: float,
+    cgamma: float,
+) -> tuple[float, ...]:
+    """The deterministic pair force F_ij of Eq. A1 on i from j, by part, for every kernel.
+
+    (dx, dy, dz) = r_ij = r_i - r_j, inv_r = 1 / |r_ij|, fk = F(r) / r (`f_quintic_inv`); the
+    i-values (velocity, spin, 1/d_i, P_i/d_i^2) come hoisted, j's are read from pd (`pack`).
+    Returns conservative (P_i/d_i^2 + P_j/d_j^2) F_ij r_ij, dissipative -gamma_ij [v_ij + (e.v)
+    e], rotational -gamma_ij (r_ij / 2) x (psi_i + psi_j) (3 components each), gamma_ij = cgamma
+    F_ij (1/d_i)(1/d_j) (Eq. A2; the product commutes, so gamma_ij == gamma_ji to the last bit)
+    and e_ij. The total is (conservative + dissipative) + rotational, component by component.
+    """
+    ex = dx * inv_r
+    ey = dy * inv_r
+    ez = dz * inv_r
+    fc = (ai + pd[j, 7]) * fk
+    g = cgamma * fk * (ei * pd[j, 6])
+    vx = vxi - pd[j, 0]
+    vy = vyi - pd[j, 1]
+    vz = vzi - pd[j, 2]
+    ev = ex * vx + ey * vy + ez * vz
+    wx = wxi + pd[j, 3]
+    wy = wyi + pd[j, 4]
+    wz = wzi + pd[j, 5]
+    hg = 0.5 * g
+    return (
+        fc * dx, fc * dy, fc * dz,
+        -(g * (vx + ev * ex)), -(g * (vy + ev * ey)), -(g * (vz + ev * ez)),
+        -(hg * (dy * wz - dz * wy)), -(hg * (dz * wx - dx * wz)), -(hg * (dx * wy - dy * wx)),
+        g, ex, ey, ez,
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def _pair_force(
+    key: np.uint64,
+    i: int,
+    jj: int,
+    pd: NDArray[np.float64],
+    j: int,
+    dx: float,
+    dy: float,
+    dz: float,
+    inv_r: float,
+    fk: float,
+    vxi: float,
+    vyi: float,
+    vzi: float,
+    wxi: float,
+    wyi: float,
+    wzi: float,
+    ei: float,
+    ai: float,
+    cgamma: float,
+    cnoise: float,
+    noise: bool,
+) -> tuple[float, float, float]:
+    """F_ij of Eq. A1: `pair_terms` summed, plus the random force 2 sqrt(k_B T gamma_ij / dt)
+    S_ij . e_ij of the pair (i, jj) (real ids) when noise is on."""
+    cx, cy, cz, dxx, dyy, dzz, rx, ry, rz, g, ex, ey, ez = pair_terms(
+        pd, j, dx, dy, dz, inv_r, fk, vxi, vyi, vzi, wxi, wyi, wzi, ei, ai, cgamma
+    )
+    px = cx + dxx + rx
+    py = cy + dyy + ry
+    pz = cz + dzz + rz
+    if noise:
+        sxx, syy, szz, sxy, sxz, syz = _noise(key, i, jj)
+        sg = cnoise * math.sqrt(g)
+        px += sg * (sxx * ex + sxy * ey + sxz * ez)
+        py += sg * (sxy * ex + syy * ey + syz * ez)
+        pz += sg * (sxz * ex + syz * ey + szz * ez)
+    return px, py, pz
+
+
 @njit(cache=True, parallel=True)
 def density_pressure(
     xpos: NDArray[np.float64],
@@ -276,37 +366,10 @@ def pair_forces(
             r = math.sqrt(r2)
             inv_r = 1.0 / r
             fk = f_quintic_inv(r, inv_r, inv_h, w0)
-            ex = dx * inv_r
-            ey = dy * inv_r
-            ez = dz * inv_r
-            # Eq. A1, conservative: (P_i/d_i^2 + P_j/d_j^2) F_ij r_ij
-            fc = (ai + pd[j, 7]) * fk
-            # Eq. A2, gamma_ij = (20 eta / 7) F_ij / (d_i d_j); (1/d_i)(1/d_j) is commutative,
-            # so gamma_ij == gamma_ji to the last bit
-            g = cgamma * fk * (ei * pd[j, 6])
-            vx = vxi - pd[j, 0]
-            vy = vyi - pd[j, 1]
-            vz = vzi - pd[j, 2]
-            ev = ex * vx + ey * vy + ez * vz
-            # Eq. A1, rotational: r_ij x (psi_i + psi_j)
-            wx = wxi + pd[j, 3]
-            wy = wyi + pd[j, 4]
-            wz = wzi + pd[j, 5]
-            cx = dy * wz - dz * wy
-            cy = dz * wx - dx * wz
-            cz = dx * wy - dy * wx
-            hg = 0.5 * g
-            # conservative + dissipative (translational) + dissipative (rotational)
-            px = fc * dx - g * (vx + ev * ex) - hg * cx
-            py = fc * dy - g * (vy + ev * ey) - hg * cy
-            pz = fc * dz - g * (vz + ev * ez) - hg * cz
-            if noise:
-                # Eq. A1, random: 2 sqrt(k_B T gamma_ij / dt) S_ij . e_ij
-                sxx, syy, szz, sxy, sxz, syz = _noise(key, i, jj)
-                sg = cnoise * math.sqrt(g)
-                px += sg * (sxx * ex + sxy * ey + sxz * ez)
-                py += sg * (sxy * ex + syy * ey + syz * ez)
-                pz += sg * (sxz * ex + syz * ey + szz * ez)
+            px, py, pz = _pair_force(
+                key, i, jj, pd, j, dx, dy, dz, inv_r, fk, vxi, vyi, vzi, wxi, wyi, wzi, ei, ai,
+                cgamma, cnoise, noise,
+            )  # fmt: skip
             fx += px
             fy += py
             fz += pz
@@ -451,36 +514,10 @@ def forces_half(
                     r = math.sqrt(r2)
                     inv_r = 1.0 / r
                     fk = f_quintic_inv(r, inv_r, inv_h, w0)
-                    ex = dx * inv_r
-                    ey = dy * inv_r
-                    ez = dz * inv_r
-                    # Eq. A1, conservative: (P_i/d_i^2 + P_j/d_j^2) F_ij r_ij
-                    fc = (ai + pd[j, 7]) * fk
-                    # Eq. A2, gamma_ij = (20 eta / 7) F_ij / (d_i d_j)
-                    g = cgamma * fk * (ei * pd[j, 6])
-                    vx = vxi - pd[j, 0]
-                    vy = vyi - pd[j, 1]
-                    vz = vzi - pd[j, 2]
-                    ev = ex * vx + ey * vy + ez * vz
-                    # Eq. A1, rotational: r_ij x (psi_i + psi_j)
-                    wx = wxi + pd[j, 3]
-                    wy = wyi + pd[j, 4]
-                    wz = wzi + pd[j, 5]
-                    cx = dy * wz - dz * wy
-                    cy = dz * wx - dx * wz
-                    cz = dx * wy - dy * wx
-                    hg = 0.5 * g
-                    # conservative + dissipative (translational) + dissipative (rotational)
-                    px = fc * dx - g * (vx + ev * ex) - hg * cx
-                    py = fc * dy - g * (vy + ev * ey) - hg * cy
-                    pz = fc * dz - g * (vz + ev * ez) - hg * cz
-                    if noise:
-                        # Eq. A1, random: 2 sqrt(k_B T gamma_ij / dt) S_ij . e_ij
-                        sxx, syy, szz, sxy, sxz, syz = _noise(key, i, jj)
-                        sg = cnoise * math.sqrt(g)
-                        px += sg * (sxx * ex + sxy * ey + sxz * ez)
-                        py += sg * (sxy * ex + syy * ey + syz * ez)
-                        pz += sg * (sxz * ex + syz * ey + szz * ez)
+                    px, py, pz = _pair_force(
+                        key, i, jj, pd, j, dx, dy, dz, inv_r, fk, vxi, vyi, vzi, wxi, wyi, wzi,
+                        ei, ai, cgamma, cnoise, noise,
+                    )  # fmt: skip
                     fx += px
                     fy += py
                     fz += pz

@@ -68,8 +68,6 @@ def pair_virial(
     n = start.shape[0] - 1
     out[:] = 0.0
     count = 0
-    d = np.empty(3)
-    f = np.empty((3, 3))
     for i in range(n):
         if not use[i]:
             continue
@@ -83,30 +81,23 @@ def pair_virial(
                 mid -= period * math.floor(mid / period)
             if mid < lo or mid >= hi:
                 continue
-            for a in range(3):
-                d[a] = xpos[i, a] - xpos[e, a]
-            r = math.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+            dx = xpos[i, 0] - xpos[e, 0]
+            dy = xpos[i, 1] - xpos[e, 1]
+            dz = xpos[i, 2] - xpos[e, 2]
+            r = math.sqrt(dx * dx + dy * dy + dz * dz)
             if r == 0.0:
                 continue
             inv_r = 1.0 / r
             fk = f_quintic_inv(r, inv_r, inv_h, w0)
-            fc = (pd[i, 7] + pd[j, 7]) * fk
-            g = cgamma * fk * (pd[i, 6] * pd[j, 6])
-            ev = 0.0
-            for a in range(3):
-                ev += d[a] * inv_r * (pd[i, a] - pd[j, a])
-            for b in range(3):
-                b1 = (b + 1) % 3
-                b2 = (b + 2) % 3
-                f[0, b] = fc * d[b]  # Eq. A1, conservative
-                f[1, b] = -g * (pd[i, b] - pd[j, b] + ev * d[b] * inv_r)  # Eq. A1, dissipative
-                w1 = pd[i, 3 + b2] + pd[j, 3 + b2]
-                w2 = pd[i, 3 + b1] + pd[j, 3 + b1]
-                f[2, b] = -0.5 * g * (d[b1] * w1 - d[b2] * w2)  # Eq. A1, rotational
-            for p in range(3):
+            t = forces.pair_terms(
+                pd, j, dx, dy, dz, inv_r, fk, pd[i, 0], pd[i, 1], pd[i, 2], pd[i, 3], pd[i, 4],
+                pd[i, 5], pd[i, 6], pd[i, 7], cgamma,
+            )  # fmt: skip
+            d = (dx, dy, dz)
+            for p in range(3):  # conservative, dissipative, rotational
                 for a in range(3):
                     for b in range(3):
-                        out[p, a, b] += d[a] * f[p, b]
+                        out[p, a, b] += d[a] * t[3 * p + b]
             count += 1
     return count
 
