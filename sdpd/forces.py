@@ -200,37 +200,18 @@ def pair_terms(
 
 @njit(cache=True, inline="always")
 def _pair_force(
-    key: np.uint64,
-    i: int,
-    jj: int,
-    pd: NDArray[np.float64],
-    j: int,
-    dx: float,
-    dy: float,
-    dz: float,
-    inv_r: float,
-    fk: float,
-    vxi: float,
-    vyi: float,
-    vzi: float,
-    wxi: float,
-    wyi: float,
-    wzi: float,
-    ei: float,
-    ai: float,
-    cgamma: float,
-    cnoise: float,
-    noise: bool,
+    terms: tuple[float, ...], key: np.uint64, i: int, jj: int, cnoise: float, noise: bool
 ) -> tuple[float, float, float]:
-    """F_ij of Eq. A1: `pair_terms` summed, plus the random force 2 sqrt(k_B T gamma_ij / dt)
-    S_ij . e_ij of the pair (i, jj) (real ids) when noise is on."""
-    cx, cy, cz, dxx, dyy, dzz, rx, ry, rz, g, ex, ey, ez = pair_terms(
-        pd, j, dx, dy, dz, inv_r, fk, vxi, vyi, vzi, wxi, wyi, wzi, ei, ai, cgamma
-    )
-    px = cx + dxx + rx
-    py = cy + dyy + ry
-    pz = cz + dzz + rz
+    """F_ij of Eq. A1 from the `pair_terms` of the pair (i, jj) (real ids), plus its random force
+    2 sqrt(k_B T gamma_ij / dt) S_ij . e_ij when noise is on."""
+    px = terms[0] + terms[3] + terms[6]
+    py = terms[1] + terms[4] + terms[7]
+    pz = terms[2] + terms[5] + terms[8]
     if noise:
+        g = terms[9]
+        ex = terms[10]
+        ey = terms[11]
+        ez = terms[12]
         sxx, syy, szz, sxy, sxz, syz = _noise(key, i, jj)
         sg = cnoise * math.sqrt(g)
         px += sg * (sxx * ex + sxy * ey + sxz * ez)
@@ -366,10 +347,10 @@ def pair_forces(
             r = math.sqrt(r2)
             inv_r = 1.0 / r
             fk = f_quintic_inv(r, inv_r, inv_h, w0)
-            px, py, pz = _pair_force(
-                key, i, jj, pd, j, dx, dy, dz, inv_r, fk, vxi, vyi, vzi, wxi, wyi, wzi, ei, ai,
-                cgamma, cnoise, noise,
-            )  # fmt: skip
+            terms = pair_terms(
+                pd, j, dx, dy, dz, inv_r, fk, vxi, vyi, vzi, wxi, wyi, wzi, ei, ai, cgamma
+            )
+            px, py, pz = _pair_force(terms, key, i, jj, cnoise, noise)
             fx += px
             fy += py
             fz += pz
@@ -514,10 +495,10 @@ def forces_half(
                     r = math.sqrt(r2)
                     inv_r = 1.0 / r
                     fk = f_quintic_inv(r, inv_r, inv_h, w0)
-                    px, py, pz = _pair_force(
-                        key, i, jj, pd, j, dx, dy, dz, inv_r, fk, vxi, vyi, vzi, wxi, wyi, wzi,
-                        ei, ai, cgamma, cnoise, noise,
-                    )  # fmt: skip
+                    terms = pair_terms(
+                        pd, j, dx, dy, dz, inv_r, fk, vxi, vyi, vzi, wxi, wyi, wzi, ei, ai, cgamma
+                    )
+                    px, py, pz = _pair_force(terms, key, i, jj, cnoise, noise)
                     fx += px
                     fy += py
                     fz += pz
