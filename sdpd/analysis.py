@@ -211,15 +211,15 @@ def beat_series(
 ) -> dict[str, NDArray[np.float64]]:
     """Per-beat (t_mid, v, kappa, tau) from the body-frame twist of each beat after t_start."""
     idx = _strobe_indices(times, t_start, period)
-    out = {k: [] for k in ("t", "v", "kappa", "tau")}
-    for a, b in zip(idx[:-1], idx[1:], strict=True):
-        U, W = twist_per_beat(rot[a], rot[b], com[b] - com[a], period)
-        v, kap, tau = helix_from_twist(U, W)
-        out["t"].append(0.5 * (times[a] + times[b]))
-        out["v"].append(v)
-        out["kappa"].append(kap)
-        out["tau"].append(tau)
-    return {k: np.asarray(v, dtype=np.float64) for k, v in out.items()}
+    U, W = beat_twists(times, com, rot, period, t_start)
+    helix = np.array([helix_from_twist(u, w) for u, w in zip(U, W, strict=True)]).reshape(-1, 3)
+    t = np.asarray(times, dtype=np.float64)
+    return {
+        "t": 0.5 * (t[idx[:-1]] + t[idx[1:]]),
+        "v": helix[:, 0].copy(),
+        "kappa": helix[:, 1].copy(),
+        "tau": helix[:, 2].copy(),
+    }
 
 
 def sliding_series(

@@ -173,7 +173,8 @@ PRESETS: dict[str, SwimPreset] = {
         description="17 x 12 x 10 at d0 = 12 (~24,500 particles), tau_r = 2, the first 40 time "
         "units skipped (the beat-averaged flagellum shape relaxes with an e-folding time of "
         "~8-10 at every omega), 5 beats measured: 3.9e9 particle-steps for the four-frequency "
-        "bulk table, about 90 min as two one-thread processes on 2 cores (docs/sdpd_robot.md)",
+        "bulk table, about 90 min (estimated) as two one-thread processes on 2 cores "
+        "(docs/sdpd_robot.md)",
     ),
     "tiny": SwimPreset(
         "tiny",
@@ -326,7 +327,8 @@ class SwimResult:
         return analysis.beat_series(self.t, self.com, self.rot, self.period, 0.0)
 
     def gait(self) -> analysis.GaitEstimate:
-        """Mean and standard error of the per-beat helices after the transient."""
+        """Helix of the beat-averaged body-frame twist after the transient, jackknife errors
+        (sdpd.analysis.estimate_gait)."""
         return analysis.estimate_gait(self.t, self.com, self.rot, self.period, self.t_start)
 
     def mean_shapes(self) -> NDArray[np.float64]:
