@@ -32,6 +32,8 @@ ALL = (
     "sound", "equipartition", "reverse_poiseuille", "couette", "wall_poiseuille", "stability",
     "resolution",
 )  # fmt: skip
+START = 2500
+"""Start-up steps of the three flows before their profiles are averaged (t = 5)."""
 RESOLUTIONS = (12.0, 30.0, 60.0)
 """Number densities of the resolution scan (Table IV is 30; the robot presets use 12)."""
 
@@ -51,6 +53,12 @@ class Args:
     d0: float = 30.0
     """Number density resolving the Table IV fluid (same mass density, viscosity and sound
     speed; FluidParams.at_density). Table IV: 30."""
+    kbt: float | None = None
+    """k_B T of the three flows (reverse Poiseuille, Couette, wall Poiseuille) and the
+    resolution scan; None keeps Table IV's 1e-6 (athermal)."""
+    n_avg: int | None = None
+    """Averaging steps of the three flows after their start-up (2,500 steps); None: 1,500
+    (reverse Poiseuille) and 1,000 (walls). Thermal fluids need many more (k_B T = 1: 36,000)."""
 
 
 def _write_json(path: Path, obj: object) -> None:
@@ -61,20 +69,23 @@ def compute(args: Args) -> None:
     out = Path(args.out)
     s = args.smoke
     p = TABLE_IV.at_density(args.d0)
+    flow_p = p if args.kbt is None else p.replace(kbt=args.kbt)
+    n_rp = 1500 if args.n_avg is None else args.n_avg
+    n_ch = 1000 if args.n_avg is None else args.n_avg
     jobs = {
         "reverse_poiseuille": lambda: flows.run_reverse_poiseuille(
-            p, box=(4.0, 4.0, 12.0) if not s else (3.0, 3.0, 6.0), g=0.35,
-            n_steps=4000 if not s else 20, n_avg=1500 if not s else 10, seed=args.seed,
+            flow_p, box=(4.0, 4.0, 12.0) if not s else (3.0, 3.0, 6.0), g=0.35,
+            n_steps=START + n_rp if not s else 20, n_avg=n_rp if not s else 10, seed=args.seed,
             progress=not s,
         ),
         "couette": lambda: flows.run_channel(
-            p, length=(4.0, 4.0) if not s else (3.0, 3.0), gap=6.0 if not s else 3.0,
-            wall_speed=0.5, n_steps=3500 if not s else 20, n_avg=1000 if not s else 10,
+            flow_p, length=(4.0, 4.0) if not s else (3.0, 3.0), gap=6.0 if not s else 3.0,
+            wall_speed=0.5, n_steps=START + n_ch if not s else 40, n_avg=n_ch if not s else 30,
             seed=args.seed, progress=not s,
         ),
         "wall_poiseuille": lambda: flows.run_channel(
-            p, length=(4.0, 4.0) if not s else (3.0, 3.0), gap=6.0 if not s else 3.0, g=0.3,
-            n_steps=3500 if not s else 20, n_avg=1000 if not s else 10, seed=args.seed,
+            flow_p, length=(4.0, 4.0) if not s else (3.0, 3.0), gap=6.0 if not s else 3.0, g=0.3,
+            n_steps=START + n_ch if not s else 40, n_avg=n_ch if not s else 30, seed=args.seed,
             progress=not s,
         ),
         "sound": lambda: flows.run_sound_wave(
@@ -91,9 +102,9 @@ def compute(args: Args) -> None:
         # particles per unit volume, with the shear stress split by force (sdpd.stress)
         "resolution": lambda: {"scan": [
             {"d0": d0, **flows.run_channel(
-                p.at_density(d0), length=(4.0, 4.0) if not s else (3.0, 3.0),
-                gap=6.0 if not s else 3.0, wall_speed=0.5, n_steps=3500 if not s else 20,
-                n_avg=1000 if not s else 10, seed=args.seed, progress=not s,
+                flow_p.at_density(d0), length=(4.0, 4.0) if not s else (3.0, 3.0),
+                gap=6.0 if not s else 3.0, wall_speed=0.5, n_steps=START + n_ch if not s else 40,
+                n_avg=n_ch if not s else 30, seed=args.seed, progress=not s,
             )} for d0 in (RESOLUTIONS if not s else (12.0,))
         ]},
         "stability": lambda: {"scan": flows.run_stability_scan(
@@ -108,7 +119,8 @@ def compute(args: Args) -> None:
         res = jobs[name]()
         res["wall_seconds"] = time.perf_counter() - t0
         res["numba_threads"] = int(os.environ.get("NUMBA_NUM_THREADS", "0") or 0)
-        res["params"] = (p.replace(kbt=1.0) if name == "equipartition" else p).to_dict()
+        used = {"equipartition": p.replace(kbt=1.0), "sound": p, "stability": p}.get(name, flow_p)
+        res["params"] = used.to_dict()
         _write_json(out / f"{name}.json", res)
         rows = res["scan"] if name == "resolution" else [res]
         for r in rows:
@@ -188,10 +200,19 @@ def parse(argv: list[str] | None = None) -> Args:
     ap.add_argument("--plot-only", action="store_true")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--d0", type=float, default=Args.d0)
+    ap.add_argument("--kbt", type=float, default=None,
+                    help="k_B T of the three flows and the resolution scan (default Table IV)")
+    ap.add_argument("--n-avg", type=int, default=None,
+                    help="averaging steps of the three flows (default 1500 / 1000)")  # fmt: skip
     a = ap.parse_args(argv)
     if not a.d0 > 0:
         ap.error(f"--d0 must be > 0, got {a.d0}")
-    return Args(out=a.out, only=a.only, smoke=a.smoke, plot_only=a.plot_only, seed=a.seed, d0=a.d0)
+    if a.kbt is not None and not a.kbt > 0:
+        ap.error(f"--kbt must be > 0, got {a.kbt}")
+    if a.n_avg is not None and a.n_avg < 10:
+        ap.error(f"--n-avg must be >= 10 steps (10 samples), got {a.n_avg}")
+    return Args(out=a.out, only=a.only, smoke=a.smoke, plot_only=a.plot_only, seed=a.seed, d0=a.d0,
+                kbt=a.kbt, n_avg=a.n_avg)  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -37,6 +37,7 @@ __all__ = [
     "velocity_profile",
     "reverse_poiseuille_profile",
     "fit_reverse_poiseuille",
+    "block_profile",
 ]
 
 
@@ -232,6 +233,27 @@ def velocity_profile(
     return 0.5 * (edges[1:] + edges[:-1]), s / np.maximum(cnt, 1), cnt
 
 
+def block_profile(
+    u: NDArray[np.float64], c: NDArray[np.float64], nblocks: int = 10
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Count-weighted time average of binned profiles and its blocked standard error.
+
+    u, c: (n_samples, nbins) per-sample bin means and counts, in time order. The samples are cut
+    into nblocks contiguous blocks (correlated samples stay in one block); the error is the
+    spread of the block means over sqrt(nblocks). Returns (mean, sem), (nbins,) each.
+    """
+    u = np.asarray(u, dtype=np.float64)
+    c = np.asarray(c, dtype=np.float64)
+    if u.ndim != 2 or u.shape != c.shape:
+        raise ValueError(f"u, c must be equal (n_samples, nbins) arrays, got {u.shape}, {c.shape}")
+    if not 2 <= nblocks <= u.shape[0]:
+        raise ValueError(f"nblocks must be in [2, n_samples={u.shape[0]}], got {nblocks!r}")
+    mean = (u * c).sum(axis=0) / np.maximum(c.sum(axis=0), 1)
+    pieces = zip(np.array_split(u, nblocks), np.array_split(c, nblocks), strict=True)
+    blocks = [(ub * cb).sum(axis=0) / np.maximum(cb.sum(axis=0), 1) for ub, cb in pieces]
+    return mean, np.std(blocks, axis=0, ddof=1) / np.sqrt(nblocks)
+
+
 def reverse_poiseuille_profile(
     z: NDArray[np.float64], g: float, L: float, rho: float, eta: float
 ) -> NDArray[np.float64]:
@@ -334,6 +356,11 @@ def run_channel(
     g > 0: Poiseuille flow driven by the acceleration g along x; the profile is compared with
     rho g z (H - z) / (2 eta). Returns the measurements and the profiles.
     """
+    if not 2 * sample_every <= n_avg <= n_steps:
+        raise ValueError(
+            f"n_avg must be in [2 sample_every, n_steps] = [{2 * sample_every}, {n_steps}] "
+            f"(two profile samples at least), got {n_avg!r}"
+        )
     st, (z0, z1) = channel(length, gap, params, wall_velocity=(-wall_speed, wall_speed),
                            kbt=params.kbt, jitter=0.5, seed=seed)  # fmt: skip
     from .integrate import ReflectingWalls
@@ -344,8 +371,8 @@ def run_channel(
                no_slip_walls=no_slip)  # fmt: skip
     upper = (st.ptype == WALL) & (st.pos[:, 2] > 0.5 * (z0 + z1))
     lower = (st.ptype == WALL) & (st.pos[:, 2] < 0.5 * (z0 + z1))
-    acc = np.zeros(nbins)
-    cnt = np.zeros(nbins)
+    us: list[NDArray[np.float64]] = []
+    cs: list[NDArray[np.int64]] = []
     fw = []
     imp0: dict[str, object] = {}
     parts: list[dict[str, float]] = []  # shear stress of the middle half by part (sdpd.stress)
@@ -355,8 +382,8 @@ def run_channel(
             imp0.update(t=s.state.time, lo=walls.impulse_lo.copy(), hi=walls.impulse_hi.copy())
         if s.state.step > n_steps - n_avg:
             z, u, c = velocity_profile(s.state, lo=z0, hi=z1, nbins=nbins)
-            acc[:] += u * c
-            cnt[:] += c
+            us.append(u)
+            cs.append(c)
             fw.append((float(s.state.force[upper, 0].sum()), float(s.state.force[lower, 0].sum())))
             if wall_speed and (s.state.step % (5 * sample_every) == 0 or s.state.step == n_steps):
                 sig = stress.shear_stress(s.state, params, axis=2, lo=z0 + 0.25 * gap,
@@ -366,7 +393,7 @@ def run_channel(
     sim.run(n_steps, callbacks=[(sample_every, sample)], progress=progress, desc="channel")
     edges = np.linspace(z0, z1, nbins + 1)
     z = 0.5 * (edges[1:] + edges[:-1])
-    u = acc / np.maximum(cnt, 1)
+    u, u_err = block_profile(np.array(us), np.array(cs), min(10, len(us)))
     area = float(length[0] * length[1])
     out: dict[str, object] = {
         "n_particles": st.n,
@@ -376,6 +403,8 @@ def run_channel(
         "n_steps": n_steps,
         "z": z.tolist(),
         "u": u.tolist(),
+        "u_err": u_err.tolist(),
+        "kbt": params.kbt,
         "max_acoustic": sim.max_acoustic,
     }
     if wall_speed:
@@ -408,6 +437,7 @@ def run_channel(
         out.update(
             g=g, u_theory=th.tolist(), u_max_theory=umax, u_max_measured=float(u.max()),
             max_rel_dev=float(np.max(np.abs(u - th)) / umax),
+            max_rel_err=float(np.max(u_err) / umax),
             rms_rel_dev=float(np.sqrt(np.mean((u - th) ** 2)) / umax),
             eta_from_curvature=float(-params.rho0 * g / (2 * c2)),
             fitted_no_slip=[float(roots[0]), float(roots[1])],

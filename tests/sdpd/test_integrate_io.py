@@ -240,3 +240,25 @@ def test_parallel_checks_equal_the_plain_loop(n):
             want = _check_reference(*a, d, mass, ptype, *args[:4], lim)
             assert got[0] == want[0] and got[1] == want[1]
             assert got[2] == want[2] or (np.isnan(got[2]) and np.isnan(want[2]))
+
+
+def test_block_profile_is_the_count_weighted_mean_with_blocked_errors():
+    rng = np.random.default_rng(3)
+    u = rng.normal(size=(40, 5))
+    c = rng.integers(1, 9, size=(40, 5)).astype(float)
+    mean, sem = flows.block_profile(u, c, nblocks=4)
+    np.testing.assert_allclose(mean, (u * c).sum(0) / c.sum(0), rtol=1e-14)
+    # brute force: the four blocks of ten samples, their weighted means, their spread / 2
+    b = np.array([(u[k : k + 10] * c[k : k + 10]).sum(0) / c[k : k + 10].sum(0)
+                  for k in range(0, 40, 10)])  # fmt: skip
+    np.testing.assert_allclose(sem, b.std(axis=0, ddof=1) / 2.0, rtol=1e-14)
+    # a steady profile has zero error; an empty bin has mean 0 and no NaN
+    c[:, 2] = 0.0
+    mean, sem = flows.block_profile(np.ones((40, 5)), c, nblocks=4)
+    assert np.all(sem == 0.0) and mean[2] == 0.0 and np.all(mean[[0, 1, 3, 4]] == 1.0)
+    with pytest.raises(ValueError, match="nblocks"):
+        flows.block_profile(u, c, nblocks=41)
+    with pytest.raises(ValueError, match="n_samples, nbins"):
+        flows.block_profile(u, c[:, :3])
+    with pytest.raises(ValueError, match="n_avg"):
+        flows.run_channel(TABLE_IV, g=0.3, n_steps=100, n_avg=10, sample_every=10)
