@@ -38,6 +38,7 @@ __all__ = [
     "reverse_poiseuille_profile",
     "fit_reverse_poiseuille",
     "block_profile",
+    "profile_blocks",
 ]
 
 
@@ -248,10 +249,20 @@ def block_profile(
         raise ValueError(f"u, c must be equal (n_samples, nbins) arrays, got {u.shape}, {c.shape}")
     if not 2 <= nblocks <= u.shape[0]:
         raise ValueError(f"nblocks must be in [2, n_samples={u.shape[0]}], got {nblocks!r}")
-    mean = (u * c).sum(axis=0) / np.maximum(c.sum(axis=0), 1)
+    blocks = profile_blocks(u, c, nblocks)
+    return _count_mean(u, c), np.std(blocks, axis=0, ddof=1) / np.sqrt(nblocks)
+
+
+def _count_mean(u: NDArray[np.float64], c: NDArray[np.float64]) -> NDArray[np.float64]:
+    return (u * c).sum(axis=0) / np.maximum(c.sum(axis=0), 1)
+
+
+def profile_blocks(
+    u: NDArray[np.float64], c: NDArray[np.float64], nblocks: int
+) -> list[NDArray[np.float64]]:
+    """The count-weighted mean profile of each of nblocks contiguous blocks of samples."""
     pieces = zip(np.array_split(u, nblocks), np.array_split(c, nblocks), strict=True)
-    blocks = [(ub * cb).sum(axis=0) / np.maximum(cb.sum(axis=0), 1) for ub, cb in pieces]
-    return mean, np.std(blocks, axis=0, ddof=1) / np.sqrt(nblocks)
+    return [_count_mean(ub, cb) for ub, cb in pieces]
 
 
 def reverse_poiseuille_profile(
@@ -301,22 +312,32 @@ def run_reverse_poiseuille(
     the profile and the analytic curve."""
     st = periodic_box(box, params, kbt=params.kbt, jitter=0.5, seed=seed)
     Lz = float(box[2])
+    if not 2 * sample_every <= n_avg <= n_steps:
+        raise ValueError(
+            f"n_avg must be in [2 sample_every, n_steps] = [{2 * sample_every}, {n_steps}] "
+            f"(two profile samples at least), got {n_avg!r}"
+        )
     sim = _sim(st, params, seed, extra_forces=[ReversePoiseuilleForce(st.mass, g, Lz)])
-    acc = np.zeros(nbins)
-    cnt = np.zeros(nbins)
+    us: list[NDArray[np.float64]] = []
+    cs: list[NDArray[np.int64]] = []
 
     def sample(s) -> None:  # type: ignore[no-untyped-def]
         if s.state.step > n_steps - n_avg:
             z, u, c = velocity_profile(s.state, lo=0.0, hi=Lz, nbins=nbins)
-            acc[:] += u * c
-            cnt[:] += c
+            us.append(u)
+            cs.append(c)
 
     sim.run(n_steps, callbacks=[(sample_every, sample)], progress=progress, desc="rev. Poiseuille")
     z = 0.5 * (np.linspace(0, Lz, nbins + 1)[1:] + np.linspace(0, Lz, nbins + 1)[:-1])
-    u = acc / np.maximum(cnt, 1)
+    nb = min(10, len(us))
+    u, u_err = block_profile(np.array(us), np.array(cs), nb)
     eta = fit_reverse_poiseuille(z, u, g, Lz, params.rho0)
+    # blocked error of eta: the fit of each block's profile
+    blocks = [fit_reverse_poiseuille(z, ub, g, Lz, params.rho0)
+              for ub in profile_blocks(np.array(us), np.array(cs), nb)]  # fmt: skip
     return {
         "eta_measured": eta,
+        "eta_err": float(np.std(blocks, ddof=1) / np.sqrt(nb)),
         "eta_input": params.eta,
         "ratio": eta / params.eta,
         "n_particles": st.n,
@@ -325,6 +346,8 @@ def run_reverse_poiseuille(
         "n_steps": n_steps,
         "z": z.tolist(),
         "u": u.tolist(),
+        "u_err": u_err.tolist(),
+        "kbt": params.kbt,
         "u_theory": reverse_poiseuille_profile(z, g, Lz, params.rho0, params.eta).tolist(),
         "max_acoustic": sim.max_acoustic,
     }
@@ -354,7 +377,9 @@ def run_channel(
     momentum its bounce-back reflections give the fluid per unit time (averaged over walls).
     no_slip: mirrored wall velocities in the pair forces (`sdpd.integrate.VelocityVerlet`).
     g > 0: Poiseuille flow driven by the acceleration g along x; the profile is compared with
-    rho g z (H - z) / (2 eta). Returns the measurements and the profiles.
+    rho g z (H - z) / (2 eta); centre_history, the mean velocity of the middle quarter every
+    5 samples over the whole run, shows whether the flow is steady. Profiles carry blocked
+    standard errors (u_err, `block_profile`). Returns the measurements and the profiles.
     """
     if not 2 * sample_every <= n_avg <= n_steps:
         raise ValueError(
@@ -376,8 +401,13 @@ def run_channel(
     fw = []
     imp0: dict[str, object] = {}
     parts: list[dict[str, float]] = []  # shear stress of the middle half by part (sdpd.stress)
+    centre: list[tuple[float, float]] = []  # Poiseuille: (t, mean u_x of the middle quarter)
+    fluid = st.ptype == FLUID
 
     def sample(s) -> None:  # type: ignore[no-untyped-def]
+        if g and s.state.step % (5 * sample_every) == 0:
+            mid = fluid & (np.abs(s.state.pos[:, 2] - 0.5 * (z0 + z1)) < 0.125 * gap)
+            centre.append((float(s.state.time), float(s.state.vel[mid, 0].mean())))
         if s.state.step == n_steps - n_avg:
             imp0.update(t=s.state.time, lo=walls.impulse_lo.copy(), hi=walls.impulse_hi.copy())
         if s.state.step > n_steps - n_avg:
@@ -438,6 +468,7 @@ def run_channel(
             g=g, u_theory=th.tolist(), u_max_theory=umax, u_max_measured=float(u.max()),
             max_rel_dev=float(np.max(np.abs(u - th)) / umax),
             max_rel_err=float(np.max(u_err) / umax),
+            centre_history=centre,
             rms_rel_dev=float(np.sqrt(np.mean((u - th) ** 2)) / umax),
             eta_from_curvature=float(-params.rho0 * g / (2 * c2)),
             fitted_no_slip=[float(roots[0]), float(roots[1])],
