@@ -141,11 +141,23 @@ def plot(args: Args) -> None:
         if not f.exists():
             continue
         r = json.loads(f.read_text())
-        fig, ax = plt.subplots(figsize=(4.5, 3.2))
-        ax.plot(r["z"], r["u"], "o", ms=4, label="SDPD")
+        hist = r.get("centre_history")
+        fig, axes = plt.subplots(1, 2 if hist else 1, figsize=(8.0 if hist else 4.5, 3.2))
+        ax = axes[0] if hist else axes
+        ax.errorbar(r["z"], r["u"], yerr=r.get("u_err"), fmt="o", ms=4, label="SDPD")
         ax.plot(r["z"], r["u_theory"], "-", label=f"theory, eta = {r['params']['eta']:g}")
         ax.set_xlabel("z")
         ax.set_ylabel("u_x")
+        if hist:  # is the flow steady? the middle quarter's mean velocity over the run
+            t, uc = np.array(hist).T
+            axes[1].plot(t, uc, "-", lw=1)
+            axes[1].axhline(max(r["u_theory"]), color="k", ls="--", lw=0.8, label="theory, u_max")
+            if "n_avg" in r:
+                t0 = t[-1] * (1 - r["n_avg"] / r["n_steps"])
+                axes[1].axvspan(t0, t[-1], alpha=0.15, label="averaged")
+            axes[1].set_xlabel("t")
+            axes[1].set_ylabel("mean u_x, middle quarter")
+            axes[1].legend(fontsize=7)
         extra = f"eta ratio {r['ratio']:.3f}" if "ratio" in r else ""
         if "max_rel_dev" in r:
             extra = f"max dev {100 * r['max_rel_dev']:.1f}% of u_max"

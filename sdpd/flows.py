@@ -431,6 +431,7 @@ def run_channel(
         "length": list(length),
         "gap": gap,
         "n_steps": n_steps,
+        "n_avg": n_avg,
         "z": z.tolist(),
         "u": u.tolist(),
         "u_err": u_err.tolist(),
