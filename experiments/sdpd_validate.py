@@ -75,7 +75,7 @@ def compute(args: Args) -> None:
     jobs = {
         "reverse_poiseuille": lambda: flows.run_reverse_poiseuille(
             flow_p, box=(4.0, 4.0, 12.0) if not s else (3.0, 3.0, 6.0), g=0.35,
-            n_steps=START + n_rp if not s else 20, n_avg=n_rp if not s else 10, seed=args.seed,
+            n_steps=START + n_rp if not s else 40, n_avg=n_rp if not s else 30, seed=args.seed,
             progress=not s,
         ),
         "couette": lambda: flows.run_channel(
@@ -221,8 +221,8 @@ def parse(argv: list[str] | None = None) -> Args:
         ap.error(f"--d0 must be > 0, got {a.d0}")
     if a.kbt is not None and not a.kbt > 0:
         ap.error(f"--kbt must be > 0, got {a.kbt}")
-    if a.n_avg is not None and a.n_avg < 10:
-        ap.error(f"--n-avg must be >= 10 steps (10 samples), got {a.n_avg}")
+    if a.n_avg is not None and a.n_avg < 20:
+        ap.error(f"--n-avg must be >= 20 steps (two profile samples, one every 10), got {a.n_avg}")
     return Args(out=a.out, only=a.only, smoke=a.smoke, plot_only=a.plot_only, seed=a.seed, d0=a.d0,
                 kbt=a.kbt, n_avg=a.n_avg)  # fmt: skip
 

@@ -289,6 +289,14 @@ def fit_reverse_poiseuille(
 # profiles; experiments/sdpd_validate.py and the slow tests call them.
 
 
+def _check_averaging(n_steps: int, n_avg: int, sample_every: int) -> None:
+    if not 2 * sample_every <= n_avg <= n_steps:
+        raise ValueError(
+            f"n_avg must be in [2 sample_every, n_steps] = [{2 * sample_every}, {n_steps}] "
+            f"(two profile samples at least), got {n_avg!r}"
+        )
+
+
 def _sim(state: ParticleState, params: FluidParams, seed: int, **kw: object):  # type: ignore[no-untyped-def]
     from .simulation import Simulation
 
@@ -310,13 +318,9 @@ def run_reverse_poiseuille(
     """Periodic reverse Poiseuille flow (flows module docstring): shear viscosity from a fit of
     the time-averaged profile of the last n_avg steps. Returns eta, its ratio to params.eta,
     the profile and the analytic curve."""
+    _check_averaging(n_steps, n_avg, sample_every)
     st = periodic_box(box, params, kbt=params.kbt, jitter=0.5, seed=seed)
     Lz = float(box[2])
-    if not 2 * sample_every <= n_avg <= n_steps:
-        raise ValueError(
-            f"n_avg must be in [2 sample_every, n_steps] = [{2 * sample_every}, {n_steps}] "
-            f"(two profile samples at least), got {n_avg!r}"
-        )
     sim = _sim(st, params, seed, extra_forces=[ReversePoiseuilleForce(st.mass, g, Lz)])
     us: list[NDArray[np.float64]] = []
     cs: list[NDArray[np.int64]] = []
@@ -381,11 +385,7 @@ def run_channel(
     5 samples over the whole run, shows whether the flow is steady. Profiles carry blocked
     standard errors (u_err, `block_profile`). Returns the measurements and the profiles.
     """
-    if not 2 * sample_every <= n_avg <= n_steps:
-        raise ValueError(
-            f"n_avg must be in [2 sample_every, n_steps] = [{2 * sample_every}, {n_steps}] "
-            f"(two profile samples at least), got {n_avg!r}"
-        )
+    _check_averaging(n_steps, n_avg, sample_every)
     st, (z0, z1) = channel(length, gap, params, wall_velocity=(-wall_speed, wall_speed),
                            kbt=params.kbt, jitter=0.5, seed=seed)  # fmt: skip
     from .integrate import ReflectingWalls

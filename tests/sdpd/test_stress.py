@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sdpd import TABLE_IV, cells, forces, stress
+from sdpd import TABLE_IV, cells, flows, forces, stress
 from sdpd.kernel import grad_factor, w0_quintic
 from sdpd.state import FLUID, ParticleState
 
@@ -145,6 +145,27 @@ def test_validation_script_resolution_scan_smoke(tmp_path):
     assert abs(sum(parts[p] for p in stress.PARTS) - parts["total"]) < 1e-9 * abs(parts["total"])
     assert (tmp_path / "resolution.png").stat().st_size > 0
 
+
+
+def test_validation_script_flows_at_a_chosen_temperature_carry_errors_and_history(tmp_path):
+    import json
+
+    from experiments import sdpd_validate
+
+    args = ["--smoke", "--kbt", "1", "--only", "reverse_poiseuille", "couette", "wall_poiseuille"]
+    sdpd_validate.main(sdpd_validate.parse(args + ["--out", str(tmp_path)]))
+    for name in ("reverse_poiseuille", "couette", "wall_poiseuille"):
+        r = json.loads((tmp_path / f"{name}.json").read_text())
+        assert r["kbt"] == 1.0 and r["params"]["kbt"] == 1.0  # the flow ran at the chosen k_B T
+        assert len(r["u_err"]) == len(r["u"]) and min(r["u_err"]) >= 0.0
+        assert (tmp_path / f"{name}.png").stat().st_size > 0
+    # the centre velocity is recorded every 5 samples over the whole run, not only the average
+    wall = flows.run_channel(TABLE_IV.replace(kbt=1.0), length=(3.0, 3.0), gap=3.0, g=0.3,
+                             n_steps=100, n_avg=20)  # fmt: skip
+    assert [round(t, 9) for t, _ in wall["centre_history"]] == [0.1, 0.2]
+    assert wall["max_rel_err"] > 0.0
+    with pytest.raises(SystemExit):
+        sdpd_validate.parse(["--kbt", "-1"])
 
 def test_at_density_keeps_the_fluid_and_refuses_bad_densities():
     assert TABLE_IV.at_density(30.0) == TABLE_IV
