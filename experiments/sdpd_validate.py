@@ -56,6 +56,9 @@ class Args:
     kbt: float | None = None
     """k_B T of the three flows (reverse Poiseuille, Couette, wall Poiseuille) and the
     resolution scan; None keeps Table IV's 1e-6 (athermal)."""
+    wall_rule: str = "mirror"
+    """No-slip rule of the wall flows: "mirror" (Adami et al.) or "extrapolated" (planar walls,
+    sdpd.forces.NoSlipPlanes)."""
     n_avg: int | None = None
     """Averaging steps of the three flows after their start-up (2,500 steps); None: 1,500
     (reverse Poiseuille) and 1,000 (walls). Thermal fluids need many more (k_B T = 1: 36,000)."""
@@ -81,12 +84,12 @@ def compute(args: Args) -> None:
         "couette": lambda: flows.run_channel(
             flow_p, length=(4.0, 4.0) if not s else (3.0, 3.0), gap=6.0 if not s else 3.0,
             wall_speed=0.5, n_steps=START + n_ch if not s else 40, n_avg=n_ch if not s else 30,
-            seed=args.seed, progress=not s,
+            seed=args.seed, progress=not s, wall_rule=args.wall_rule,
         ),
         "wall_poiseuille": lambda: flows.run_channel(
             flow_p, length=(4.0, 4.0) if not s else (3.0, 3.0), gap=6.0 if not s else 3.0, g=0.3,
             n_steps=START + n_ch if not s else 40, n_avg=n_ch if not s else 30, seed=args.seed,
-            progress=not s,
+            progress=not s, wall_rule=args.wall_rule,
         ),
         "sound": lambda: flows.run_sound_wave(
             p, box=(12.0, 3.0, 3.0) if not s else (6.0, 3.0, 3.0),
@@ -214,6 +217,8 @@ def parse(argv: list[str] | None = None) -> Args:
     ap.add_argument("--d0", type=float, default=Args.d0)
     ap.add_argument("--kbt", type=float, default=None,
                     help="k_B T of the three flows and the resolution scan (default Table IV)")
+    ap.add_argument("--wall-rule", default=Args.wall_rule, choices=("mirror", "extrapolated"),
+                    help="no-slip rule of the wall flows")  # fmt: skip
     ap.add_argument("--n-avg", type=int, default=None,
                     help="averaging steps of the three flows (default 1500 / 1000)")  # fmt: skip
     a = ap.parse_args(argv)
@@ -224,7 +229,7 @@ def parse(argv: list[str] | None = None) -> Args:
     if a.n_avg is not None and a.n_avg < 20:
         ap.error(f"--n-avg must be >= 20 steps (two profile samples, one every 10), got {a.n_avg}")
     return Args(out=a.out, only=a.only, smoke=a.smoke, plot_only=a.plot_only, seed=a.seed, d0=a.d0,
-                kbt=a.kbt, n_avg=a.n_avg)  # fmt: skip
+                kbt=a.kbt, n_avg=a.n_avg, wall_rule=a.wall_rule)  # fmt: skip
 
 
 if __name__ == "__main__":

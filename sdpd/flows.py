@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import stress
+from .forces import NoSlipPlanes
 from .params import FluidParams
 from .state import FLUID, WALL, ParticleState
 
@@ -371,6 +372,7 @@ def run_channel(
     seed: int = 0,
     progress: bool = False,
     no_slip: bool = True,
+    wall_rule: str = "mirror",
 ) -> dict[str, object]:
     """Flow between two frozen walls at z = 0 and z = gap (reflecting for the fluid).
 
@@ -379,21 +381,26 @@ def run_channel(
     profile in the middle half of the gap). The stress is the tangential force per area that
     each wall exerts on the fluid: minus the pair force of the fluid on its particles, plus the
     momentum its bounce-back reflections give the fluid per unit time (averaged over walls).
-    no_slip: mirrored wall velocities in the pair forces (`sdpd.integrate.VelocityVerlet`).
+    no_slip: wall velocities in the pair forces from the flow (`sdpd.integrate.VelocityVerlet`),
+    by wall_rule "mirror" (2 u_w - <v>, Adami et al.) or "extrapolated" (linear through the
+    wall planes, `forces.NoSlipPlanes`).
     g > 0: Poiseuille flow driven by the acceleration g along x; the profile is compared with
     rho g z (H - z) / (2 eta); centre_history, the mean velocity of the middle quarter every
     5 samples over the whole run, shows whether the flow is steady. Profiles carry blocked
     standard errors (u_err, `block_profile`). Returns the measurements and the profiles.
     """
     _check_averaging(n_steps, n_avg, sample_every)
+    if wall_rule not in ("mirror", "extrapolated"):
+        raise ValueError(f"wall_rule must be 'mirror' or 'extrapolated', got {wall_rule!r}")
     st, (z0, z1) = channel(length, gap, params, wall_velocity=(-wall_speed, wall_speed),
                            kbt=params.kbt, jitter=0.5, seed=seed)  # fmt: skip
     from .integrate import ReflectingWalls
 
     walls = ReflectingWalls(2, z0, z1, (-wall_speed, 0.0, 0.0), (wall_speed, 0.0, 0.0))
     extra = [ConstantBodyForce(st.mass, st.ptype, (g, 0.0, 0.0))] if g else []
+    rule = NoSlipPlanes(2, z0, z1) if wall_rule == "extrapolated" else True
     sim = _sim(st, params, seed, extra_forces=extra, constraints=[walls],
-               no_slip_walls=no_slip)  # fmt: skip
+               no_slip_walls=rule if no_slip else False)  # fmt: skip
     upper = (st.ptype == WALL) & (st.pos[:, 2] > 0.5 * (z0 + z1))
     lower = (st.ptype == WALL) & (st.pos[:, 2] < 0.5 * (z0 + z1))
     us: list[NDArray[np.float64]] = []
@@ -436,6 +443,7 @@ def run_channel(
         "u": u.tolist(),
         "u_err": u_err.tolist(),
         "kbt": params.kbt,
+        "wall_rule": wall_rule if no_slip else "none",
         "max_acoustic": sim.max_acoustic,
     }
     if wall_speed:

@@ -40,6 +40,7 @@ noise is skipped entirely.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit, prange
@@ -59,6 +60,7 @@ __all__ = [
     "forces_half",
     "pack",
     "wall_ghost_velocities",
+    "NoSlipPlanes",
     "step_key",
     "pair_noise_matrix",
     "splitmix64",
@@ -536,11 +538,21 @@ def wall_ghost_velocities(
     inv_h: float,
     w0: float,
     pd: NDArray[np.float64],
+    axis: int = -1,
+    lo: float = 0.0,
+    hi: float = 0.0,
+    ratio_max: float = 1.0,
 ) -> None:
     """No-slip walls: for every wall particle w with moving neighbours within r_c, set its
     velocity in pd (the pair forces only) to 2 u_w - <v> and its spin to <psi>, with <.> the
     kernel-weighted (Shepard) average over its non-wall neighbours (Adami, Hu & Adams,
-    J. Comput. Phys. 231, 7057 (2012)); the prescribed u_w = vel[w] itself is not changed."""
+    J. Comput. Phys. 231, 7057 (2012)); the prescribed u_w = vel[w] itself is not changed.
+
+    axis >= 0: planar walls beyond the fluid's lo <= x_axis < hi (`NoSlipPlanes`). The velocity
+    is then extrapolated linearly through the wall surface, u_w - beta (<v> - u_w) with
+    beta = min(d / <h>, ratio_max), d the wall particle's depth below its surface and <h> the
+    Shepard mean height of its fluid neighbours above it: exact for a linear shear flow where
+    beta <= ratio_max (the mirror rule, beta = 1, is exact only for d = <h>)."""
     n = start.shape[0] - 1
     for w in prange(n):
         if ptype[w] != 1:
@@ -555,6 +567,8 @@ def wall_ghost_velocities(
         sp0 = 0.0
         sp1 = 0.0
         sp2 = 0.0
+        sh = 0.0
+        below = axis >= 0 and xpos[w, max(axis, 0)] < lo
         for k in range(start[w], start[w + 1]):
             e = index[k]
             j = src[e]
@@ -573,13 +587,49 @@ def wall_ghost_velocities(
                 sp0 += wt * spin[j, 0]
                 sp1 += wt * spin[j, 1]
                 sp2 += wt * spin[j, 2]
+                if axis >= 0:
+                    xj = xpos[e, axis]
+                    sh += wt * ((xj - lo) if below else (hi - xj))
         if sw > 0.0:
-            pd[w, 0] = 2.0 * vel[w, 0] - sv0 / sw
-            pd[w, 1] = 2.0 * vel[w, 1] - sv1 / sw
-            pd[w, 2] = 2.0 * vel[w, 2] - sv2 / sw
+            if axis >= 0 and sh > 0.0:
+                xa = xpos[w, axis]
+                beta = min(((lo - xa) if below else (xa - hi)) * sw / sh, ratio_max)
+                pd[w, 0] = vel[w, 0] - beta * (sv0 / sw - vel[w, 0])
+                pd[w, 1] = vel[w, 1] - beta * (sv1 / sw - vel[w, 1])
+                pd[w, 2] = vel[w, 2] - beta * (sv2 / sw - vel[w, 2])
+            else:
+                pd[w, 0] = 2.0 * vel[w, 0] - sv0 / sw
+                pd[w, 1] = 2.0 * vel[w, 1] - sv1 / sw
+                pd[w, 2] = 2.0 * vel[w, 2] - sv2 / sw
             pd[w, 3] = sp0 / sw
             pd[w, 4] = sp1 / sw
             pd[w, 5] = sp2 / sw
+
+
+@dataclass(frozen=True)
+class NoSlipPlanes:
+    """Planar no-slip walls for `wall_ghost_velocities`' linear extrapolation.
+
+    The fluid occupies lo <= x_axis < hi; wall particles lie below lo or above hi. ratio_max
+    caps the extrapolation factor d / <h> of the deepest wall particles, whose few fluid
+    neighbours sit at the edge of their kernel (default 4: exact for wall particles down to
+    about 0.35 r_c below the surface with the quintic kernel, h = r_c / 3).
+    """
+
+    axis: int
+    lo: float
+    hi: float
+    ratio_max: float = 4.0
+
+    def __post_init__(self) -> None:
+        if self.axis not in (0, 1, 2):
+            raise ValueError(f"NoSlipPlanes.axis must be 0, 1 or 2, got {self.axis!r}")
+        if not (math.isfinite(self.lo) and math.isfinite(self.hi) and self.hi > self.lo):
+            raise ValueError(f"NoSlipPlanes needs finite lo < hi, got {self.lo!r}, {self.hi!r}")
+        if not (math.isfinite(self.ratio_max) and self.ratio_max >= 1.0):
+            raise ValueError(
+                f"NoSlipPlanes.ratio_max must be a finite number >= 1, got {self.ratio_max!r}"
+            )
 
 
 class ForceBuffers:
@@ -614,7 +664,7 @@ def compute(
     buffers: ForceBuffers | None = None,
     full: bool = False,
     ptype: NDArray[np.int64] | None = None,
-    no_slip_walls: bool = False,
+    no_slip_walls: bool | NoSlipPlanes = False,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Densities, pair forces and torques of all particles: returns (force, torque, density).
 
@@ -623,8 +673,9 @@ def compute(
     force uses (seed, step); with params.kbt == 0 it is off. full=True uses the full-list
     reference kernels (each pair from both sides; same forces to round-off, about 2x slower);
     buffers.ccount then counts full rather than half rows. no_slip_walls (needs ptype): wall
-    particles enter the pair forces with mirrored velocities (`wall_ghost_velocities`); the
-    full-list reference has no such option.
+    particles enter the pair forces with mirrored velocities (`wall_ghost_velocities`), or, given
+    `NoSlipPlanes`, with velocities extrapolated linearly through planar walls; the full-list
+    reference has no such option.
     """
     n = pos.shape[0]
     if nlist.cutoff < params.rc or nlist.start.shape[0] != n + 1:
@@ -666,9 +717,11 @@ def compute(
     if no_slip_walls:
         if ptype is None:
             raise ValueError("no_slip_walls=True needs ptype")
+        pl = no_slip_walls if isinstance(no_slip_walls, NoSlipPlanes) else None
         wall_ghost_velocities(
             xpos, nl.ext_src, nl.start, nl.index, ptype, vel, spin, params.rc**2, 1.0 / h, w0,
-            buffers.pd,
+            buffers.pd, -1 if pl is None else pl.axis, 0.0 if pl is None else pl.lo,
+            0.0 if pl is None else pl.hi, 1.0 if pl is None else pl.ratio_max,
         )  # fmt: skip
     forces_half(
         xpos, nl.ext_src, buffers.pd, nl.half_start, buffers.ccount, buffers.cindex, nl.slab_start,

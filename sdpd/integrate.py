@@ -152,9 +152,10 @@ class VelocityVerlet:
     constraints: objects with apply(state), called after each drift;
     neighbour: Verlet-list skin; no_slip_walls: give wall particles, in the pair forces only,
     the mirrored velocity 2 u_wall - <v> and the spin <psi> of the flow around them (Adami et
-    al. 2012, `forces.wall_ghost_velocities`); False (default): walls enter with their own
-    (prescribed) velocity and zero spin. The integrator keeps the neighbour list between steps and
-    rebuilds it when a particle moved more than skin / 2.
+    al. 2012, `forces.wall_ghost_velocities`), or a `forces.NoSlipPlanes` for planar walls:
+    velocities extrapolated linearly through the wall surface; False (default): walls enter
+    with their own (prescribed) velocity and zero spin. The integrator keeps the neighbour list
+    between steps and rebuilds it when a particle moved more than skin / 2.
     """
 
     def __init__(
@@ -165,7 +166,7 @@ class VelocityVerlet:
         extra_forces: Sequence[ExtraForce] = (),
         constraints: Sequence[Constraint] = (),
         neighbour: NeighbourParams | None = None,
-        no_slip_walls: bool = False,
+        no_slip_walls: bool | forces.NoSlipPlanes = False,
     ) -> None:
         if not isinstance(params, FluidParams):
             raise ValueError(f"params must be a FluidParams, got {type(params).__name__}")
@@ -182,7 +183,9 @@ class VelocityVerlet:
         self.extra_forces = list(extra_forces)
         self.constraints = list(constraints)
         self.neighbour = neighbour or NeighbourParams()
-        self.no_slip_walls = bool(no_slip_walls)
+        self.no_slip_walls = (
+            no_slip_walls if isinstance(no_slip_walls, forces.NoSlipPlanes) else bool(no_slip_walls)
+        )
         self.nlist: cells.NeighbourList | None = None
         self.n_rebuilds = 0
         self._buffers: forces.ForceBuffers | None = None

@@ -30,6 +30,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import io
+from .forces import NoSlipPlanes
 from .integrate import Constraint, ExtraForce, VelocityVerlet
 from .params import TABLE_IV, FluidParams, NeighbourParams, StabilityLimits
 from .state import BODY, FLUID, PTYPE_NAMES, WALL, ParticleState
@@ -165,7 +166,7 @@ class Simulation:
         checkpoint_every: int = 0,
         snapshot_types: tuple[int, ...] = (FLUID, WALL, BODY),
         metadata: dict[str, Any] | None = None,
-        no_slip_walls: bool = False,
+        no_slip_walls: bool | NoSlipPlanes = False,
     ) -> None:
         if not isinstance(state, ParticleState):
             raise ValueError(f"state must be a ParticleState, got {type(state).__name__}")

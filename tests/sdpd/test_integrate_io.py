@@ -262,3 +262,45 @@ def test_block_profile_is_the_count_weighted_mean_with_blocked_errors():
         flows.block_profile(u, c[:, :3])
     with pytest.raises(ValueError, match="n_avg"):
         flows.run_channel(TABLE_IV, g=0.3, n_steps=100, n_avg=10, sample_every=10)
+
+
+def test_planar_no_slip_walls_extrapolate_a_linear_shear_exactly():
+    """u_x = gamma z above a resting wall at z = 0: the extrapolated ghost velocity of a wall
+    particle at depth d is -gamma d (where d / <h> <= ratio_max); the mirror rule gives
+    -gamma <h> instead, which differs from the mirror value except where d = <h>."""
+    from sdpd import cells, forces
+
+    p = TABLE_IV.replace(kbt=0.0)
+    st, (lo, hi) = flows.channel((3.0, 3.0), 3.0, p, jitter=0.3)
+    fluid = st.ptype == FLUID
+    gamma = 0.7
+    st.vel[:] = 0.0
+    st.vel[fluid, 0] = gamma * st.pos[fluid, 2]
+    nl = cells.build(st.pos, st.box, st.periodic, 1.2)
+    lower = np.flatnonzero((st.ptype == WALL) & (st.pos[:, 2] < lo))
+    # only wall particles with fluid within r_c get a ghost velocity (brute force, minimum image)
+    dx = st.pos[lower, None, :] - st.pos[None, fluid, :]
+    dx[..., :2] -= st.box[:2] * np.round(dx[..., :2] / st.box[:2])
+    seen = (np.einsum("ijk,ijk->ij", dx, dx) < p.rc**2).any(axis=1)
+    assert 0 < seen.sum() < len(lower)
+    lower = lower[seen]
+    depth = lo - st.pos[lower, 2]
+
+    def ghosts(rule):
+        buf = forces.ForceBuffers(st.n, nl.index.shape[0])
+        forces.compute(st.pos, st.vel, st.spin, st.box, st.periodic, nl, p, ptype=st.ptype,
+                       no_slip_walls=rule, buffers=buf)  # fmt: skip
+        return buf.pd[lower, 0].copy()
+
+    planes = forces.NoSlipPlanes(2, lo, hi, ratio_max=1e6)
+    np.testing.assert_allclose(ghosts(planes), -gamma * depth, rtol=1e-12, atol=1e-13)
+    mirror = ghosts(True)
+    assert np.max(np.abs(mirror + gamma * depth)) > 0.05 * gamma  # the mirror rule is not exact
+    # capped: deep particles get at most ratio_max times the mirror rule's correction
+    capped = ghosts(forces.NoSlipPlanes(2, lo, hi, ratio_max=2.0))
+    np.testing.assert_allclose(capped, np.maximum(-gamma * depth, 2.0 * mirror), rtol=1e-12,
+                               atol=1e-13)  # fmt: skip
+    for bad in [dict(axis=3, lo=0.0, hi=1.0), dict(axis=2, lo=1.0, hi=1.0),
+                dict(axis=2, lo=0.0, hi=1.0, ratio_max=0.5)]:  # fmt: skip
+        with pytest.raises(ValueError, match="NoSlipPlanes"):
+            forces.NoSlipPlanes(**bad)
