@@ -74,3 +74,11 @@ def test_poiseuille_between_walls_at_d0_60_is_a_no_slip_parabola(wall_poiseuille
 )
 def test_poiseuille_profile_between_walls_within_3_percent_at_d0_60(wall_poiseuille_fine):
     assert wall_poiseuille_fine["max_rel_dev"] < 0.03
+
+
+def test_extrapolated_no_slip_walls_put_the_zero_velocity_planes_on_the_walls_at_d0_60():
+    r = flows.run_channel(FINE, length=(4.0, 4.0), gap=6.0, g=0.3, n_steps=3500, n_avg=1000,
+                          wall_rule="extrapolated")  # fmt: skip
+    lo, hi = r["fitted_no_slip"]
+    assert abs(lo) < 0.01 and abs(hi - 6.0) < 0.01  # 0.005 and 6.000 (mirror: 0.015, 5.988)
+    assert r["max_rel_dev"] < 0.052  # 4.85 % (mirror 5.65 %): what is left is the interior
