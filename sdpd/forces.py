@@ -552,7 +552,9 @@ def wall_ghost_velocities(
     is then extrapolated linearly through the wall surface, u_w - beta (<v> - u_w) with
     beta = min(d / <h>, ratio_max), d the wall particle's depth below its surface and <h> the
     Shepard mean height of its fluid neighbours above it: exact for a linear shear flow where
-    beta <= ratio_max (the mirror rule, beta = 1, is exact only for d = <h>)."""
+    beta <= ratio_max (the mirror rule, beta = 1, is exact only for d = <h>). A wall particle
+    whose fluid neighbours all sit on its surface (<h> = 0) gets the mirror rule. `compute`
+    refuses planes with wall particles between them."""
     n = start.shape[0] - 1
     for w in prange(n):
         if ptype[w] != 1:
@@ -568,7 +570,7 @@ def wall_ghost_velocities(
         sp1 = 0.0
         sp2 = 0.0
         sh = 0.0
-        below = axis >= 0 and xpos[w, max(axis, 0)] < lo
+        below = axis >= 0 and xpos[w, axis] < lo
         for k in range(start[w], start[w + 1]):
             e = index[k]
             j = src[e]
@@ -718,6 +720,15 @@ def compute(
         if ptype is None:
             raise ValueError("no_slip_walls=True needs ptype")
         pl = no_slip_walls if isinstance(no_slip_walls, NoSlipPlanes) else None
+        if pl is not None:
+            x = pos[ptype == 1, pl.axis]
+            inside = (x >= pl.lo) & (x < pl.hi)
+            if inside.any():
+                raise ValueError(
+                    f"NoSlipPlanes(axis={pl.axis}, lo={pl.lo}, hi={pl.hi}): {int(inside.sum())} "
+                    f"wall particles lie between the planes (e.g. at {float(x[inside][0])!r}); "
+                    "walls must lie below lo or at/above hi"
+                )
         wall_ghost_velocities(
             xpos, nl.ext_src, nl.start, nl.index, ptype, vel, spin, params.rc**2, 1.0 / h, w0,
             buffers.pd, -1 if pl is None else pl.axis, 0.0 if pl is None else pl.lo,

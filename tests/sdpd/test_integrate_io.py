@@ -300,6 +300,8 @@ def test_planar_no_slip_walls_extrapolate_a_linear_shear_exactly():
     capped = ghosts(forces.NoSlipPlanes(2, lo, hi, ratio_max=2.0))
     np.testing.assert_allclose(capped, np.maximum(-gamma * depth, 2.0 * mirror), rtol=1e-12,
                                atol=1e-13)  # fmt: skip
+    with pytest.raises(ValueError, match="wall particles lie between the planes"):
+        ghosts(forces.NoSlipPlanes(2, lo - 0.5, hi))  # the plane is not the wall surface
     for bad in [dict(axis=3, lo=0.0, hi=1.0), dict(axis=2, lo=1.0, hi=1.0),
                 dict(axis=2, lo=0.0, hi=1.0, ratio_max=0.5)]:  # fmt: skip
         with pytest.raises(ValueError, match="NoSlipPlanes"):
