@@ -373,6 +373,7 @@ def run_channel(
     progress: bool = False,
     no_slip: bool = True,
     wall_rule: str = "mirror",
+    wall_ratio_max: float = 4.0,
 ) -> dict[str, object]:
     """Flow between two frozen walls at z = 0 and z = gap (reflecting for the fluid).
 
@@ -383,7 +384,7 @@ def run_channel(
     momentum its bounce-back reflections give the fluid per unit time (averaged over walls).
     no_slip: wall velocities in the pair forces from the flow (`sdpd.integrate.VelocityVerlet`),
     by wall_rule "mirror" (2 u_w - <v>, Adami et al.) or "extrapolated" (linear through the
-    wall planes, `forces.NoSlipPlanes`).
+    wall planes, `forces.NoSlipPlanes`, whose extrapolation factor is capped at wall_ratio_max).
     g > 0: Poiseuille flow driven by the acceleration g along x; the profile is compared with
     rho g z (H - z) / (2 eta); centre_history, the mean velocity of the middle quarter every
     5 samples over the whole run, shows whether the flow is steady. Profiles carry blocked
@@ -392,13 +393,14 @@ def run_channel(
     _check_averaging(n_steps, n_avg, sample_every)
     if wall_rule not in ("mirror", "extrapolated"):
         raise ValueError(f"wall_rule must be 'mirror' or 'extrapolated', got {wall_rule!r}")
+    NoSlipPlanes(2, 0.0, 1.0, wall_ratio_max)  # refuses a bad cap before the box is built
     st, (z0, z1) = channel(length, gap, params, wall_velocity=(-wall_speed, wall_speed),
                            kbt=params.kbt, jitter=0.5, seed=seed)  # fmt: skip
     from .integrate import ReflectingWalls
 
     walls = ReflectingWalls(2, z0, z1, (-wall_speed, 0.0, 0.0), (wall_speed, 0.0, 0.0))
     extra = [ConstantBodyForce(st.mass, st.ptype, (g, 0.0, 0.0))] if g else []
-    rule = NoSlipPlanes(2, z0, z1) if wall_rule == "extrapolated" else True
+    rule = NoSlipPlanes(2, z0, z1, wall_ratio_max) if wall_rule == "extrapolated" else True
     sim = _sim(st, params, seed, extra_forces=extra, constraints=[walls],
                no_slip_walls=rule if no_slip else False)  # fmt: skip
     upper = (st.ptype == WALL) & (st.pos[:, 2] > 0.5 * (z0 + z1))
@@ -444,6 +446,7 @@ def run_channel(
         "u_err": u_err.tolist(),
         "kbt": params.kbt,
         "wall_rule": wall_rule if no_slip else "none",
+        "wall_ratio_max": wall_ratio_max if no_slip and wall_rule == "extrapolated" else None,
         "max_acoustic": sim.max_acoustic,
     }
     if wall_speed:

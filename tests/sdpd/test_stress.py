@@ -163,7 +163,7 @@ def test_validation_script_flows_at_a_chosen_temperature_carry_errors_and_histor
     wall = flows.run_channel(TABLE_IV.replace(kbt=1.0), length=(3.0, 3.0), gap=3.0, g=0.3,
                              n_steps=100, n_avg=20)  # fmt: skip
     assert [round(t, 9) for t, _ in wall["centre_history"]] == [0.1, 0.2]
-    assert wall["max_rel_err"] > 0.0
+    assert wall["max_rel_err"] > 0.0 and wall["wall_ratio_max"] is None  # mirror walls: no cap
     with pytest.raises(SystemExit):
         sdpd_validate.parse(["--kbt", "-1"])
 
