@@ -262,8 +262,8 @@ def test_block_profile_is_the_count_weighted_mean_with_blocked_errors():
         flows.block_profile(u, c[:, :3])
     with pytest.raises(ValueError, match="n_avg"):
         flows.run_channel(TABLE_IV, g=0.3, n_steps=100, n_avg=10, sample_every=10)
-    for bad in (0.5, float("nan")):
-        with pytest.raises(ValueError, match="ratio_max must be a finite number >= 1"):
+    for bad in (0.5, float("nan"), "4", True):
+        with pytest.raises(ValueError, match="wall_ratio_max must be a finite number >= 1"):
             flows.run_channel(TABLE_IV, g=0.3, wall_rule="extrapolated", wall_ratio_max=bad)
 
 
