@@ -394,9 +394,8 @@ def run_channel(
     _check_averaging(n_steps, n_avg, sample_every)
     if wall_rule not in ("mirror", "extrapolated"):
         raise ValueError(f"wall_rule must be 'mirror' or 'extrapolated', got {wall_rule!r}")
-    if not (isinstance(wall_ratio_max, (int, float)) and not isinstance(wall_ratio_max, bool)
-            and math.isfinite(wall_ratio_max)
-            and wall_ratio_max >= 1.0):  # fmt: skip
+    number = isinstance(wall_ratio_max, (int, float)) and not isinstance(wall_ratio_max, bool)
+    if not (number and math.isfinite(wall_ratio_max) and wall_ratio_max >= 1.0):
         raise ValueError(f"wall_ratio_max must be a finite number >= 1, got {wall_ratio_max!r}")
     st, (z0, z1) = channel(length, gap, params, wall_velocity=(-wall_speed, wall_speed),
                            kbt=params.kbt, jitter=0.5, seed=seed)  # fmt: skip
