@@ -62,6 +62,9 @@ class Args:
     n_avg: int | None = None
     """Averaging steps of the three flows after their start-up (2,500 steps); None: 1,500
     (reverse Poiseuille) and 1,000 (walls). Thermal fluids need many more (k_B T = 1: 36,000)."""
+    checkpoint_every: int = 0
+    """Steps between checkpoints of the wall flows (Couette, wall Poiseuille) in
+    OUT/<flow>.checkpoint.npz; the same command run again resumes from them. 0: none."""
 
 
 def _write_json(path: Path, obj: object) -> None:
@@ -75,6 +78,13 @@ def compute(args: Args) -> None:
     flow_p = p if args.kbt is None else p.replace(kbt=args.kbt)
     n_rp = 1500 if args.n_avg is None else args.n_avg
     n_ch = 1000 if args.n_avg is None else args.n_avg
+
+    def _checkpoints(name: str) -> dict[str, object]:
+        if not args.checkpoint_every:
+            return {}
+        ck = out / f"{name}.checkpoint.npz"
+        return {"checkpoint": ck, "checkpoint_every": args.checkpoint_every}
+
     jobs = {
         "reverse_poiseuille": lambda: flows.run_reverse_poiseuille(
             flow_p, box=(4.0, 4.0, 12.0) if not s else (3.0, 3.0, 6.0), g=0.35,
@@ -84,12 +94,12 @@ def compute(args: Args) -> None:
         "couette": lambda: flows.run_channel(
             flow_p, length=(4.0, 4.0) if not s else (3.0, 3.0), gap=6.0 if not s else 3.0,
             wall_speed=0.5, n_steps=START + n_ch if not s else 40, n_avg=n_ch if not s else 30,
-            seed=args.seed, progress=not s, wall_rule=args.wall_rule,
+            seed=args.seed, progress=not s, wall_rule=args.wall_rule, **_checkpoints("couette"),
         ),
         "wall_poiseuille": lambda: flows.run_channel(
             flow_p, length=(4.0, 4.0) if not s else (3.0, 3.0), gap=6.0 if not s else 3.0, g=0.3,
             n_steps=START + n_ch if not s else 40, n_avg=n_ch if not s else 30, seed=args.seed,
-            progress=not s, wall_rule=args.wall_rule,
+            progress=not s, wall_rule=args.wall_rule, **_checkpoints("wall_poiseuille"),
         ),
         "sound": lambda: flows.run_sound_wave(
             p, box=(12.0, 3.0, 3.0) if not s else (6.0, 3.0, 3.0),
@@ -221,6 +231,8 @@ def parse(argv: list[str] | None = None) -> Args:
                     help="no-slip rule of the wall flows")  # fmt: skip
     ap.add_argument("--n-avg", type=int, default=None,
                     help="averaging steps of the three flows (default 1500 / 1000)")  # fmt: skip
+    ap.add_argument("--checkpoint-every", type=int, default=0,
+                    help="steps between wall-flow checkpoints; rerun to resume")  # fmt: skip
     a = ap.parse_args(argv)
     if not a.d0 > 0:
         ap.error(f"--d0 must be > 0, got {a.d0}")
@@ -228,8 +240,11 @@ def parse(argv: list[str] | None = None) -> Args:
         ap.error(f"--kbt must be > 0, got {a.kbt}")
     if a.n_avg is not None and a.n_avg < 20:
         ap.error(f"--n-avg must be >= 20 steps (two profile samples, one every 10), got {a.n_avg}")
+    if a.checkpoint_every < 0:
+        ap.error(f"--checkpoint-every must be >= 0 steps, got {a.checkpoint_every}")
     return Args(out=a.out, only=a.only, smoke=a.smoke, plot_only=a.plot_only, seed=a.seed, d0=a.d0,
-                kbt=a.kbt, n_avg=a.n_avg, wall_rule=a.wall_rule)  # fmt: skip
+                kbt=a.kbt, n_avg=a.n_avg, wall_rule=a.wall_rule,
+                checkpoint_every=a.checkpoint_every)  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -17,8 +17,12 @@ gives the shear viscosity from a parabola fit.
 
 from __future__ import annotations
 
+import json
 import math
-from dataclasses import dataclass
+import os
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -375,6 +379,8 @@ def run_channel(
     no_slip: bool = True,
     wall_rule: str = "mirror",
     wall_ratio_max: float = 4.0,
+    checkpoint: str | os.PathLike[str] | None = None,
+    checkpoint_every: int = 0,
 ) -> dict[str, object]:
     """Flow between two frozen walls at z = 0 and z = gap (reflecting for the fluid).
 
@@ -390,8 +396,16 @@ def run_channel(
     rho g z (H - z) / (2 eta); centre_history, the mean velocity of the middle quarter every
     5 samples over the whole run, shows whether the flow is steady. Profiles carry blocked
     standard errors (u_err, `block_profile`). Returns the measurements and the profiles.
+    checkpoint, checkpoint_every: every checkpoint_every steps the particles and the running
+    averages are written atomically to the checkpoint file (one .npz); if that file exists, the
+    run resumes from it (refused unless it was written by a call with the same arguments) and
+    ends with the result the uninterrupted run gives.
     """
     _check_averaging(n_steps, n_avg, sample_every)
+    if not isinstance(checkpoint_every, int) or checkpoint_every < 0:
+        raise ValueError(f"checkpoint_every must be an int >= 0, got {checkpoint_every!r}")
+    if checkpoint_every and checkpoint is None:
+        raise ValueError("checkpoint (a file path) is required when checkpoint_every > 0")
     if wall_rule not in ("mirror", "extrapolated"):
         raise ValueError(f"wall_rule must be 'mirror' or 'extrapolated', got {wall_rule!r}")
     number = isinstance(wall_ratio_max, (int, float)) and not isinstance(wall_ratio_max, bool)
@@ -404,16 +418,36 @@ def run_channel(
     walls = ReflectingWalls(2, z0, z1, (-wall_speed, 0.0, 0.0), (wall_speed, 0.0, 0.0))
     extra = [ConstantBodyForce(st.mass, st.ptype, (g, 0.0, 0.0))] if g else []
     rule = NoSlipPlanes(2, z0, z1, wall_ratio_max) if wall_rule == "extrapolated" else True
-    sim = _sim(st, params, seed, extra_forces=extra, constraints=[walls],
-               no_slip_walls=rule if no_slip else False)  # fmt: skip
+    call = {"length": list(length), "gap": gap, "wall_speed": wall_speed, "g": g,
+            "n_steps": n_steps, "n_avg": n_avg, "sample_every": sample_every, "nbins": nbins,
+            "seed": seed, "no_slip": no_slip, "wall_rule": wall_rule,
+            "wall_ratio_max": wall_ratio_max, "params": asdict(params)}  # fmt: skip
+    kw = {"extra_forces": extra, "constraints": [walls],
+          "no_slip_walls": rule if no_slip else False}  # fmt: skip
+    acc: dict[str, Any] = {}  # running averages of a resumed run
+    if checkpoint is not None and Path(checkpoint).exists():
+        from .simulation import Simulation
+
+        sim = Simulation.from_checkpoint(checkpoint, **kw)  # type: ignore[arg-type]
+        acc = dict(sim.metadata.get("run_channel", {}))
+        if acc.get("call") != json.loads(json.dumps(call)):
+            raise ValueError(
+                f"checkpoint {str(checkpoint)!r} was written by run_channel with other arguments "
+                f"({acc.get('call')!r}); remove it or use another path"
+            )
+        walls.impulse_lo[:] = acc["impulse_lo"]
+        walls.impulse_hi[:] = acc["impulse_hi"]
+        sim.max_acoustic = float(acc["max_acoustic"])
+    else:
+        sim = _sim(st, params, seed, **kw)
     upper = (st.ptype == WALL) & (st.pos[:, 2] > 0.5 * (z0 + z1))
     lower = (st.ptype == WALL) & (st.pos[:, 2] < 0.5 * (z0 + z1))
-    us: list[NDArray[np.float64]] = []
-    cs: list[NDArray[np.int64]] = []
-    fw = []
-    imp0: dict[str, object] = {}
-    parts: list[dict[str, float]] = []  # shear stress of the middle half by part (sdpd.stress)
-    centre: list[tuple[float, float]] = []  # Poiseuille: (t, mean u_x of the middle quarter)
+    us: list[NDArray[np.float64]] = [np.array(u) for u in acc.get("us", [])]
+    cs: list[NDArray[np.int64]] = [np.array(c) for c in acc.get("cs", [])]
+    fw = [tuple(f) for f in acc.get("fw", [])]
+    imp0 = {k: v if k == "t" else np.array(v) for k, v in acc.get("imp0", {}).items()}
+    parts: list[dict[str, float]] = list(acc.get("parts", []))  # middle-half stress by part
+    centre = [tuple(c) for c in acc.get("centre", [])]  # Poiseuille: (t, u_x of the middle quarter)
     fluid = st.ptype == FLUID
 
     def sample(s) -> None:  # type: ignore[no-untyped-def]
@@ -432,7 +466,20 @@ def run_channel(
                                           hi=z1 - 0.25 * gap)  # fmt: skip
                 parts.append({k: float(v[2, 0]) for k, v in sig.items()})
 
-    sim.run(n_steps, callbacks=[(sample_every, sample)], progress=progress, desc="channel")
+    def save(s) -> None:  # type: ignore[no-untyped-def]
+        s.metadata = {**s.metadata, "run_channel": {
+            "call": call, "us": [u.tolist() for u in us], "cs": [c.tolist() for c in cs],
+            "fw": fw, "parts": parts, "centre": centre,
+            "imp0": {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in imp0.items()},
+            "impulse_lo": walls.impulse_lo.tolist(), "impulse_hi": walls.impulse_hi.tolist(),
+            "max_acoustic": s.max_acoustic,
+        }}  # fmt: skip
+        s.save_checkpoint(checkpoint)
+
+    cbs = [(sample_every, sample)] + ([(checkpoint_every, save)] if checkpoint_every else [])
+    sim.run(n_steps - sim.state.step, callbacks=cbs, progress=progress, desc="channel")
+    if checkpoint is not None:
+        save(sim)  # the finished run: calling again returns the same result without stepping
     edges = np.linspace(z0, z1, nbins + 1)
     z = 0.5 * (edges[1:] + edges[:-1])
     u, u_err = block_profile(np.array(us), np.array(cs), min(10, len(us)))

@@ -3,6 +3,8 @@ callbacks, extra forces, frozen walls, input validation."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -309,3 +311,40 @@ def test_planar_no_slip_walls_extrapolate_a_linear_shear_exactly():
                 dict(axis=2, lo=0.0, hi=1.0, ratio_max=0.5)]:  # fmt: skip
         with pytest.raises(ValueError, match="NoSlipPlanes"):
             forces.NoSlipPlanes(**bad)
+
+
+@pytest.mark.parametrize("flow", [{"g": 0.3}, {"wall_speed": 0.5}], ids=["poiseuille", "couette"])
+def test_channel_run_resumes_from_its_checkpoint_to_the_same_result(tmp_path, monkeypatch, flow):
+    """A channel run stopped after its step-80 checkpoint and called again ends with exactly
+    the result of the uninterrupted run (particles, running averages, wall impulses)."""
+    from sdpd import simulation
+
+    kw = dict(length=(3.0, 3.0), gap=3.0, n_steps=120, n_avg=60, seed=3, **flow)
+    ref = flows.run_channel(TABLE_IV, **kw)
+    ck = tmp_path / "channel.npz"
+    save = simulation.Simulation.save_checkpoint
+
+    class Interrupted(Exception):
+        pass
+
+    def save_then_stop(self, path=None):  # type: ignore[no-untyped-def]
+        out = save(self, path)
+        if self.state.step == 80:
+            raise Interrupted
+        return out
+
+    monkeypatch.setattr(simulation.Simulation, "save_checkpoint", save_then_stop)
+    with pytest.raises(Interrupted):
+        flows.run_channel(TABLE_IV, checkpoint=ck, checkpoint_every=40, **kw)
+    monkeypatch.setattr(simulation.Simulation, "save_checkpoint", save)
+    res = flows.run_channel(TABLE_IV, checkpoint=ck, checkpoint_every=40, **kw)
+    assert json.dumps(res, sort_keys=True) == json.dumps(ref, sort_keys=True)
+    # the finished checkpoint returns the result again; other arguments are refused
+    assert json.dumps(flows.run_channel(TABLE_IV, checkpoint=ck, **kw), sort_keys=True) == \
+        json.dumps(ref, sort_keys=True)  # fmt: skip
+    with pytest.raises(ValueError, match="other arguments"):
+        flows.run_channel(TABLE_IV, checkpoint=ck, **{**kw, "seed": 4})
+    with pytest.raises(ValueError, match="checkpoint_every must be an int >= 0"):
+        flows.run_channel(TABLE_IV, checkpoint=ck, checkpoint_every=-1, **kw)
+    with pytest.raises(ValueError, match="checkpoint .a file path. is required"):
+        flows.run_channel(TABLE_IV, checkpoint_every=40, **kw)

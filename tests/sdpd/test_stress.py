@@ -167,6 +167,24 @@ def test_validation_script_flows_at_a_chosen_temperature_carry_errors_and_histor
     with pytest.raises(SystemExit):
         sdpd_validate.parse(["--kbt", "-1"])
 
+def test_validation_script_wall_flows_checkpoint_and_resume(tmp_path):
+    import json
+
+    from experiments import sdpd_validate
+
+    args = ["--smoke", "--only", "wall_poiseuille", "--checkpoint-every", "20"]
+    args += ["--out", str(tmp_path)]
+    sdpd_validate.main(sdpd_validate.parse(args))
+    first = json.loads((tmp_path / "wall_poiseuille.json").read_text())
+    assert (tmp_path / "wall_poiseuille.checkpoint.npz").stat().st_size > 0
+    sdpd_validate.main(sdpd_validate.parse(args))  # resumes from the finished checkpoint
+    again = json.loads((tmp_path / "wall_poiseuille.json").read_text())
+    assert {k: v for k, v in again.items() if k != "wall_seconds"} == \
+        {k: v for k, v in first.items() if k != "wall_seconds"}  # fmt: skip
+    with pytest.raises(SystemExit):
+        sdpd_validate.parse(["--checkpoint-every", "-1"])
+
+
 def test_at_density_keeps_the_fluid_and_refuses_bad_densities():
     assert TABLE_IV.at_density(30.0) == TABLE_IV
     fine = TABLE_IV.at_density(60.0)
