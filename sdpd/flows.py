@@ -18,7 +18,6 @@ gives the shear viscosity from a parabola fit.
 from __future__ import annotations
 
 import json
-import math
 import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -28,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import stress
-from .forces import NoSlipPlanes
+from .forces import NoSlipPlanes, check_ratio_max
 from .params import FluidParams
 from .state import FLUID, WALL, ParticleState
 
@@ -408,9 +407,7 @@ def run_channel(
         raise ValueError("checkpoint (a file path) is required when checkpoint_every > 0")
     if wall_rule not in ("mirror", "extrapolated"):
         raise ValueError(f"wall_rule must be 'mirror' or 'extrapolated', got {wall_rule!r}")
-    number = isinstance(wall_ratio_max, (int, float)) and not isinstance(wall_ratio_max, bool)
-    if not (number and math.isfinite(wall_ratio_max) and wall_ratio_max >= 1.0):
-        raise ValueError(f"wall_ratio_max must be a finite number >= 1, got {wall_ratio_max!r}")
+    check_ratio_max("wall_ratio_max", wall_ratio_max)
     st, (z0, z1) = channel(length, gap, params, wall_velocity=(-wall_speed, wall_speed),
                            kbt=params.kbt, jitter=0.5, seed=seed)  # fmt: skip
     from .integrate import ReflectingWalls

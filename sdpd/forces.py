@@ -50,6 +50,7 @@ from . import cells
 from .cells import NeighbourList
 from .kernel import f_quintic_inv, w0_quintic, w_quintic
 from .params import FluidParams
+from .state import WALL
 
 __all__ = [
     "ForceBuffers",
@@ -574,7 +575,7 @@ def wall_ghost_velocities(
         for k in range(start[w], start[w + 1]):
             e = index[k]
             j = src[e]
-            if ptype[j] == 1:
+            if ptype[j] == WALL:
                 continue
             dx = xw - xpos[e, 0]
             dy = yw - xpos[e, 1]
@@ -628,10 +629,14 @@ class NoSlipPlanes:
             raise ValueError(f"NoSlipPlanes.axis must be 0, 1 or 2, got {self.axis!r}")
         if not (math.isfinite(self.lo) and math.isfinite(self.hi) and self.hi > self.lo):
             raise ValueError(f"NoSlipPlanes needs finite lo < hi, got {self.lo!r}, {self.hi!r}")
-        if not (math.isfinite(self.ratio_max) and self.ratio_max >= 1.0):
-            raise ValueError(
-                f"NoSlipPlanes.ratio_max must be a finite number >= 1, got {self.ratio_max!r}"
-            )
+        check_ratio_max("NoSlipPlanes.ratio_max", self.ratio_max)
+
+
+def check_ratio_max(name: str, value: object) -> None:
+    """Refuse an extrapolation cap that is not a finite number >= 1 (bools and strings too)."""
+    number = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if not (number and math.isfinite(value) and value >= 1.0):  # type: ignore[arg-type,operator]
+        raise ValueError(f"{name} must be a finite number >= 1, got {value!r}")
 
 
 class ForceBuffers:
@@ -721,7 +726,7 @@ def compute(
             raise ValueError("no_slip_walls=True needs ptype")
         pl = no_slip_walls if isinstance(no_slip_walls, NoSlipPlanes) else None
         if pl is not None:
-            x = pos[ptype == 1, pl.axis]
+            x = pos[ptype == WALL, pl.axis]
             inside = (x >= pl.lo) & (x < pl.hi)
             if inside.any():
                 raise ValueError(

@@ -311,6 +311,9 @@ def test_planar_no_slip_walls_extrapolate_a_linear_shear_exactly():
                 dict(axis=2, lo=0.0, hi=1.0, ratio_max=0.5)]:  # fmt: skip
         with pytest.raises(ValueError, match="NoSlipPlanes"):
             forces.NoSlipPlanes(**bad)
+    for cap in (True, "4", float("inf")):
+        with pytest.raises(ValueError, match="NoSlipPlanes.ratio_max must be a finite number"):
+            forces.NoSlipPlanes(2, 0.0, 1.0, ratio_max=cap)  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize("flow", [{"g": 0.3}, {"wall_speed": 0.5}], ids=["poiseuille", "couette"])
