@@ -18,6 +18,7 @@ gives the shear viscosity from a parabola fit.
 from __future__ import annotations
 
 import json
+import math
 import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -378,6 +379,8 @@ def run_channel(
     no_slip: bool = True,
     wall_rule: str = "mirror",
     wall_ratio_max: float = 4.0,
+    wall_thickness: float | None = None,
+    reflection: str = "bounce-back",
     checkpoint: str | os.PathLike[str] | None = None,
     checkpoint_every: int = 0,
 ) -> dict[str, object]:
@@ -391,6 +394,10 @@ def run_channel(
     no_slip: wall velocities in the pair forces from the flow (`sdpd.integrate.VelocityVerlet`),
     by wall_rule "mirror" (2 u_w - <v>, Adami et al.) or "extrapolated" (linear through the
     wall planes, `forces.NoSlipPlanes`, whose extrapolation factor is capped at wall_ratio_max).
+    wall_thickness: of each wall slab (default r_c, `channel`). reflection: how the planes z = 0
+    and z = gap turn back fluid particles that cross them (`integrate.ReflectingWalls` mode):
+    "bounce-back" reverses the whole velocity relative to the wall, and so adds a friction of
+    its own at the wall; "specular" reverses only the normal component.
     g > 0: Poiseuille flow driven by the acceleration g along x; the profile is compared with
     rho g z (H - z) / (2 eta); centre_history, the mean velocity of the middle quarter every
     5 samples over the whole run, shows whether the flow is steady. Profiles carry blocked
@@ -408,17 +415,30 @@ def run_channel(
     if wall_rule not in ("mirror", "extrapolated"):
         raise ValueError(f"wall_rule must be 'mirror' or 'extrapolated', got {wall_rule!r}")
     check_ratio_max("wall_ratio_max", wall_ratio_max)
-    st, (z0, z1) = channel(length, gap, params, wall_velocity=(-wall_speed, wall_speed),
-                           kbt=params.kbt, jitter=0.5, seed=seed)  # fmt: skip
     from .integrate import ReflectingWalls
 
-    walls = ReflectingWalls(2, z0, z1, (-wall_speed, 0.0, 0.0), (wall_speed, 0.0, 0.0))
+    if reflection not in ReflectingWalls.MODES:
+        raise ValueError(f"reflection must be one of {ReflectingWalls.MODES}, got {reflection!r}")
+    if wall_thickness is not None and not (
+        isinstance(wall_thickness, (int, float)) and not isinstance(wall_thickness, bool)
+        and math.isfinite(wall_thickness) and wall_thickness >= params.rc
+    ):  # fmt: skip
+        raise ValueError(
+            f"wall_thickness must be None or a finite number >= rc={params.rc}, "
+            f"got {wall_thickness!r}"
+        )
+    st, (z0, z1) = channel(length, gap, params, wall_thickness=wall_thickness,
+                           wall_velocity=(-wall_speed, wall_speed), kbt=params.kbt, jitter=0.5,
+                           seed=seed)  # fmt: skip
+    walls = ReflectingWalls(2, z0, z1, (-wall_speed, 0.0, 0.0), (wall_speed, 0.0, 0.0),
+                            mode=reflection)  # fmt: skip
     extra = [ConstantBodyForce(st.mass, st.ptype, (g, 0.0, 0.0))] if g else []
     rule = NoSlipPlanes(2, z0, z1, wall_ratio_max) if wall_rule == "extrapolated" else True
     call = {"length": list(length), "gap": gap, "wall_speed": wall_speed, "g": g,
             "n_steps": n_steps, "n_avg": n_avg, "sample_every": sample_every, "nbins": nbins,
             "seed": seed, "no_slip": no_slip, "wall_rule": wall_rule,
-            "wall_ratio_max": wall_ratio_max, "params": asdict(params)}  # fmt: skip
+            "wall_ratio_max": wall_ratio_max, "wall_thickness": wall_thickness,
+            "reflection": reflection, "params": asdict(params)}  # fmt: skip
     kw = {"extra_forces": extra, "constraints": [walls],
           "no_slip_walls": rule if no_slip else False}  # fmt: skip
     acc: dict[str, Any] = {}  # running averages of a resumed run
@@ -494,6 +514,8 @@ def run_channel(
         "kbt": params.kbt,
         "wall_rule": wall_rule if no_slip else "none",
         "wall_ratio_max": wall_ratio_max if no_slip and wall_rule == "extrapolated" else None,
+        "wall_thickness": float(params.rc if wall_thickness is None else wall_thickness),
+        "reflection": reflection,
         "max_acoustic": sim.max_acoustic,
     }
     if wall_speed:

@@ -94,10 +94,15 @@ class ReflectingWalls:
     """Bounce-back planes at coordinate `lo` and `hi` along `axis` for fluid particles.
 
     A fluid particle that crossed a plane is mirrored back and its velocity relative to the wall
-    reversed (v -> 2 u_wall - v), which keeps it out of the frozen wall. vel_lo, vel_hi: the wall
-    velocities (3,) (Couette flow). The momentum the reflections give the fluid is summed in
-    `impulse_lo` / `impulse_hi` (3,) (momentum units), so wall stresses can include it.
+    reversed (v -> 2 u_wall - v, `mode="bounce-back"`), which keeps it out of the frozen wall;
+    `mode="specular"` reverses only the normal component and leaves the tangential velocity
+    alone, so the reflections exert no friction and the no-slip condition is left to the pair
+    forces of the wall particles. vel_lo, vel_hi: the wall velocities (3,) (Couette flow). The
+    momentum the reflections give the fluid is summed in `impulse_lo` / `impulse_hi` (3,)
+    (momentum units), so wall stresses can include it.
     """
+
+    MODES = ("bounce-back", "specular")
 
     def __init__(
         self,
@@ -106,12 +111,16 @@ class ReflectingWalls:
         hi: float,
         vel_lo: tuple[float, float, float] = (0.0, 0.0, 0.0),
         vel_hi: tuple[float, float, float] = (0.0, 0.0, 0.0),
+        mode: str = "bounce-back",
     ) -> None:
         if axis not in (0, 1, 2):
             raise ValueError(f"axis must be 0, 1 or 2, got {axis!r}")
         if not hi > lo:
             raise ValueError(f"hi must be > lo, got lo={lo!r}, hi={hi!r}")
+        if mode not in self.MODES:
+            raise ValueError(f"mode must be one of {self.MODES}, got {mode!r}")
         self.axis, self.lo, self.hi = int(axis), float(lo), float(hi)
+        self.mode = mode
         self.vel_lo = np.asarray(vel_lo, dtype=np.float64)
         self.vel_hi = np.asarray(vel_hi, dtype=np.float64)
         self.impulse_lo = np.zeros(3)
@@ -120,12 +129,12 @@ class ReflectingWalls:
     def apply(self, state: ParticleState) -> None:
         _reflect(
             state.pos, state.vel, state.mass, state.ptype, self.axis, self.lo, self.hi,
-            self.vel_lo, self.vel_hi, self.impulse_lo, self.impulse_hi,
+            self.vel_lo, self.vel_hi, self.impulse_lo, self.impulse_hi, self.mode == "specular",
         )  # fmt: skip
 
 
 @njit(cache=True)
-def _reflect(pos, vel, mass, ptype, axis, lo, hi, ulo, uhi, imp_lo, imp_hi):  # type: ignore[no-untyped-def]
+def _reflect(pos, vel, mass, ptype, axis, lo, hi, ulo, uhi, imp_lo, imp_hi, specular):  # type: ignore[no-untyped-def]
     for i in range(pos.shape[0]):
         if ptype[i] != FLUID:
             continue
@@ -133,12 +142,16 @@ def _reflect(pos, vel, mass, ptype, axis, lo, hi, ulo, uhi, imp_lo, imp_hi):  # 
         if x < lo:
             pos[i, axis] = 2.0 * lo - x
             for c in range(3):
+                if specular and c != axis:
+                    continue
                 v = 2.0 * ulo[c] - vel[i, c]
                 imp_lo[c] += mass[i] * (v - vel[i, c])
                 vel[i, c] = v
         elif x > hi:
             pos[i, axis] = 2.0 * hi - x
             for c in range(3):
+                if specular and c != axis:
+                    continue
                 v = 2.0 * uhi[c] - vel[i, c]
                 imp_hi[c] += mass[i] * (v - vel[i, c])
                 vel[i, c] = v

@@ -31,7 +31,7 @@ from .kernel import f_quintic_inv, w0_quintic
 from .params import FluidParams
 from .state import FLUID, ParticleState
 
-__all__ = ["PARTS", "pair_virial", "shear_stress"]
+__all__ = ["PARTS", "pair_virial", "plane_stress", "plane_virial", "shear_stress"]
 
 PARTS = ("conservative", "dissipative", "rotational", "kinetic")
 
@@ -154,3 +154,110 @@ def shear_stress(
     out["kinetic"] = -kinetic / volume
     out["total"] = sum(out[p] for p in PARTS)
     return out
+
+
+@njit(cache=True)
+def plane_virial(
+    xpos: NDArray[np.float64],
+    src: NDArray[np.int64],
+    pd: NDArray[np.float64],
+    hstart: NDArray[np.int64],
+    hcount: NDArray[np.int64],
+    cindex: NDArray[np.int64],
+    inv_h: float,
+    w0: float,
+    cgamma: float,
+    axis: int,
+    planes: NDArray[np.float64],
+    period: float,
+    out: NDArray[np.float64],
+) -> None:
+    """Sum of the pair forces F_ij across each plane x_axis = c (method of planes), by part.
+
+    out (len(planes), 3 parts, 3): for every pair of the half list (hstart, hcount, cindex, as
+    `forces.density_half` writes them) with one particle above the plane and one at or below
+    it, the force on the upper particle from the lower one, split as in `pair_virial`. With
+    period > 0 the plane's periodic images c + k period are crossed too.
+    """
+    n = hstart.shape[0] - 1
+    out[:] = 0.0
+    for i in range(n):
+        for k in range(hstart[i], hstart[i] + hcount[i]):
+            e = cindex[k]
+            j = src[e]
+            zi = xpos[i, axis]
+            ze = xpos[e, axis]
+            lo_z = min(zi, ze)
+            hi_z = max(zi, ze)
+            dx = xpos[i, 0] - xpos[e, 0]
+            dy = xpos[i, 1] - xpos[e, 1]
+            dz = xpos[i, 2] - xpos[e, 2]
+            r = math.sqrt(dx * dx + dy * dy + dz * dz)
+            if r == 0.0:
+                continue
+            inv_r = 1.0 / r
+            done = False
+            t = (0.0,) * 13
+            for q in range(planes.shape[0]):
+                c = planes[q]
+                if period > 0.0:  # the image of the plane nearest above the pair's lower end
+                    c += period * math.ceil((lo_z - c) / period)
+                    if c == lo_z:
+                        c += period
+                if not (lo_z < c <= hi_z):
+                    continue
+                if not done:
+                    fk = f_quintic_inv(r, inv_r, inv_h, w0)
+                    t = forces.pair_terms(
+                        pd, j, dx, dy, dz, inv_r, fk, pd[i, 0], pd[i, 1], pd[i, 2], pd[i, 3],
+                        pd[i, 4], pd[i, 5], pd[i, 6], pd[i, 7], cgamma,
+                    )  # fmt: skip
+                    done = True
+                sign = 1.0 if zi > ze else -1.0  # t is the force on i from j
+                for p in range(3):
+                    for b in range(3):
+                        out[q, p, b] += sign * t[3 * p + b]
+
+
+def plane_stress(
+    state: ParticleState,
+    params: FluidParams,
+    *,
+    axis: int,
+    planes: Sequence[float],
+    flow_axis: int = 0,
+    no_slip_walls: bool | forces.NoSlipPlanes = False,
+) -> dict[str, NDArray[np.float64]]:
+    """Shear stress sigma[axis, flow_axis] across planes normal to `axis`, by force part.
+
+    Method of planes (Todd, Evans & Daivis, Phys. Rev. E 52, 1627 (1995)): the flow_axis
+    component of the force that the particles at or below each plane exert on those above it,
+    over the plane's area, with the sign of a Newtonian eta du/dx_axis:
+    sigma(c) = -(1/A) sum_{i above c, j below} F_ij. Unlike `shear_stress` it needs no slab and
+    no assignment of pairs to midpoints, so it resolves the stress right at a wall, and it
+    counts every pair, walls included: no_slip_walls as in `forces.compute` gives the wall
+    particles the velocities the integrator gives them (pass the run's rule). Configurational
+    part only: the kinetic flux needs crossings over time (zero in an athermal flow at rest
+    normal to the planes). Returns {part: (len(planes),)} for the three force parts of
+    `PARTS` and "total".
+    """
+    if axis not in (0, 1, 2) or flow_axis not in (0, 1, 2) or axis == flow_axis:
+        raise ValueError(f"axis={axis!r}, flow_axis={flow_axis!r}: two different axes in 0, 1, 2")
+    c = np.asarray(planes, dtype=np.float64).ravel()
+    if c.size == 0 or not np.all(np.isfinite(c)):
+        raise ValueError(f"planes must be a non-empty sequence of finite numbers, got {planes!r}")
+    nlist = cells.build(state.pos, state.box, state.periodic, params.rc)
+    buf = forces.ForceBuffers(state.n, nlist.index.shape[0])
+    forces.compute(state.pos, state.vel, state.spin, state.box, state.periodic, nlist,
+                   params.replace(kbt=0.0), buffers=buf, ptype=state.ptype,
+                   no_slip_walls=no_slip_walls)  # fmt: skip
+    out = np.zeros((c.size, 3, 3))
+    period = float(state.box[axis]) if state.periodic[axis] else 0.0
+    plane_virial(
+        buf.xpos, nlist.ext_src, buf.pd, nlist.half_start, buf.ccount, buf.cindex,
+        1.0 / params.h, w0_quintic(params.h, 3), params.gamma_prefactor, axis, c, period, out,
+    )  # fmt: skip
+    area = float(np.prod([state.box[a] for a in range(3) if a != axis]))
+    res = {part: -out[:, k, flow_axis] / area for k, part in enumerate(PARTS[:3])}
+    res["total"] = res["conservative"] + res["dissipative"] + res["rotational"]
+    return res

@@ -267,6 +267,38 @@ def test_block_profile_is_the_count_weighted_mean_with_blocked_errors():
     for bad in (0.5, float("nan"), "4", True):
         with pytest.raises(ValueError, match="wall_ratio_max must be a finite number >= 1"):
             flows.run_channel(TABLE_IV, g=0.3, wall_rule="extrapolated", wall_ratio_max=bad)
+    with pytest.raises(ValueError, match="reflection must be one of"):
+        flows.run_channel(TABLE_IV, g=0.3, reflection="diffuse")
+    for bad in (0.5, float("nan"), "2", True):
+        with pytest.raises(ValueError, match="wall_thickness must be None or a finite number"):
+            flows.run_channel(TABLE_IV, g=0.3, wall_thickness=bad)
+
+
+@pytest.mark.parametrize("mode", ["bounce-back", "specular"])
+def test_reflecting_walls_turn_back_crossing_particles_by_mode(mode):
+    from sdpd.integrate import ReflectingWalls
+    from sdpd.state import FLUID, WALL, ParticleState
+
+    pos = np.array([[1.0, 1.0, -0.1], [1.0, 1.0, 2.3], [2.0, 2.0, 1.0], [1.5, 1.5, -0.2]])
+    ptype = np.array([FLUID, FLUID, FLUID, WALL])
+    st = ParticleState.from_positions(pos, np.array([3.0, 3.0, 3.0]), (True, True, False),
+                                      ptype=ptype, mass=2.0)  # fmt: skip
+    v0 = np.array([[0.3, -0.2, -1.0], [0.5, 0.1, 0.4], [0.7, 0.7, 0.7], [0.0, 0.0, 0.0]])
+    st.vel[:] = v0
+    walls = ReflectingWalls(2, 0.0, 2.0, (-0.5, 0.0, 0.0), (0.5, 0.0, 0.0), mode=mode)
+    walls.apply(st)
+    np.testing.assert_allclose(st.pos[:, 2], [0.1, 1.7, 1.0, -0.2])  # walls and insiders stay
+    if mode == "bounce-back":  # v -> 2 u_wall - v
+        np.testing.assert_allclose(st.vel[0], [-1.3, 0.2, 1.0])
+        np.testing.assert_allclose(st.vel[1], [0.5, -0.1, -0.4])
+    else:  # only the normal component, tangential velocity (and no friction) kept
+        np.testing.assert_allclose(st.vel[0], [0.3, -0.2, 1.0])
+        np.testing.assert_allclose(st.vel[1], [0.5, 0.1, -0.4])
+    np.testing.assert_array_equal(st.vel[2:], v0[2:])
+    np.testing.assert_allclose(walls.impulse_lo, 2.0 * (st.vel[0] - v0[0]))
+    np.testing.assert_allclose(walls.impulse_hi, 2.0 * (st.vel[1] - v0[1]))
+    with pytest.raises(ValueError, match="mode must be one of"):
+        ReflectingWalls(2, 0.0, 2.0, mode="diffuse")
 
 
 def test_planar_no_slip_walls_extrapolate_a_linear_shear_exactly():

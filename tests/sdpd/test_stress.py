@@ -131,6 +131,61 @@ def test_bad_slab_is_refused(kw, match):
         stress.shear_stress(st, P, types=(FLUID,), **kw)
 
 
+def test_plane_stress_is_the_force_across_the_plane_walls_and_ghost_velocities_included():
+    # sigma(c) A = -(x-force on the particles above c): pairs with both ends above cancel
+    st, (z0, z1) = flows.channel((4.0, 4.0), 3.0, P, jitter=0.5, seed=1)
+    rng = np.random.default_rng(0)
+    st.vel[:] = rng.normal(size=st.vel.shape)
+    st.spin[:] = rng.normal(size=st.spin.shape)
+    st.vel[st.ptype != FLUID] = 0.0
+    planes = [-0.3, 0.0, 0.4, 1.5, 2.9, 3.2]
+    for rule in (False, True, forces.NoSlipPlanes(2, z0, z1)):
+        res = stress.plane_stress(st, P, axis=2, planes=planes, no_slip_walls=rule)
+        nl = cells.build(st.pos, st.box, st.periodic, P.rc)
+        f, _, _ = forces.compute(st.pos, st.vel, st.spin, st.box, st.periodic, nl, P,
+                                 ptype=st.ptype, no_slip_walls=rule)  # fmt: skip
+        expect = [-f[st.pos[:, 2] > c, 0].sum() / 16.0 for c in planes]
+        atol = 1e-9 * np.abs(expect).max()
+        np.testing.assert_allclose(res["total"], expect, rtol=1e-10, atol=atol)
+        parts = res["conservative"] + res["dissipative"] + res["rotational"]
+        np.testing.assert_array_equal(parts, res["total"])
+    # the ghost velocities matter: without them the wall pairs give another dissipative stress
+    mirror = stress.plane_stress(st, P, axis=2, planes=[0.0], no_slip_walls=True)
+    frozen = stress.plane_stress(st, P, axis=2, planes=[0.0])
+    assert abs(mirror["dissipative"][0] - frozen["dissipative"][0]) > 1.0
+
+
+def test_plane_stress_in_a_periodic_box_balances_the_force_on_each_slab():
+    # periodic axis: the force on the slab c1 < z <= c2 is A (sigma(c2) - sigma(c1)), for slabs
+    # that wrap around the box too
+    rng = np.random.default_rng(5)
+    pos = rng.random((1500, 3)) * 3.0
+    st, nl = state_of(pos, rng.normal(size=(1500, 3)), rng.normal(size=(1500, 3)), (3, 3, 3),
+                      (True,) * 3)  # fmt: skip
+    c = np.array([0.2, 1.1, 2.0, 2.95])
+    sig = stress.plane_stress(st, P, axis=2, planes=c)["total"]
+    z = st.pos[:, 2] % 3.0
+    for a, b in [(0, 1), (1, 2), (2, 3)]:
+        inside = (z > c[a]) & (z <= c[b])
+        np.testing.assert_allclose(st.force[inside, 0].sum(), 9.0 * (sig[b] - sig[a]), rtol=1e-9)
+    wrap = (z > c[3]) | (z <= c[0])
+    np.testing.assert_allclose(st.force[wrap, 0].sum(), 9.0 * (sig[0] - sig[3]), rtol=1e-9)
+    # a plane and its periodic image are the same plane
+    np.testing.assert_allclose(stress.plane_stress(st, P, axis=2, planes=c + 3.0)["total"], sig,
+                               rtol=1e-12)  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("kw", "match"),
+    [({"axis": 2, "planes": []}, "planes"), ({"axis": 2, "planes": [np.nan]}, "planes"),
+     ({"axis": 0, "planes": [1.0]}, "flow_axis")],
+)  # fmt: skip
+def test_bad_planes_are_refused(kw, match):
+    st, _ = flows.channel((4.0, 4.0), 3.0, P)
+    with pytest.raises(ValueError, match=match):
+        stress.plane_stress(st, P, **kw)
+
+
 def test_validation_script_resolution_scan_smoke(tmp_path):
     import json
 
