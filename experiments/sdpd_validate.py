@@ -65,6 +65,12 @@ class Args:
     checkpoint_every: int = 0
     """Steps between checkpoints of the wall flows (Couette, wall Poiseuille) in
     OUT/<flow>.checkpoint.npz; the same command run again resumes from them. 0: none."""
+    melt_steps: int = 0
+    """Steps at k_B T = 1 that melt the starting lattice of the wall flows before they are
+    driven (sdpd.flows.melt; 2,000 do it at d0 = 60). 0: start from the jittered lattice."""
+    reflection: str = "bounce-back"
+    """How the wall planes turn back fluid particles in the wall flows: "bounce-back" (adds a
+    friction of its own) or "specular" (sdpd.integrate.ReflectingWalls)."""
 
 
 def _write_json(path: Path, obj: object) -> None:
@@ -80,10 +86,12 @@ def compute(args: Args) -> None:
     n_ch = 1000 if args.n_avg is None else args.n_avg
 
     def _checkpoints(name: str) -> dict[str, object]:
+        walls = {"melt_steps": args.melt_steps if not s else min(args.melt_steps, 10),
+                 "reflection": args.reflection}  # fmt: skip
         if not args.checkpoint_every:
-            return {}
+            return walls
         ck = out / f"{name}.checkpoint.npz"
-        return {"checkpoint": ck, "checkpoint_every": args.checkpoint_every}
+        return {"checkpoint": ck, "checkpoint_every": args.checkpoint_every, **walls}
 
     jobs = {
         "reverse_poiseuille": lambda: flows.run_reverse_poiseuille(
@@ -233,6 +241,10 @@ def parse(argv: list[str] | None = None) -> Args:
                     help="averaging steps of the three flows (default 1500 / 1000)")  # fmt: skip
     ap.add_argument("--checkpoint-every", type=int, default=0,
                     help="steps between wall-flow checkpoints; rerun to resume")  # fmt: skip
+    ap.add_argument("--melt-steps", type=int, default=0,
+                    help="steps at k_B T = 1 melting the wall flows' starting lattice")  # fmt: skip
+    ap.add_argument("--reflection", default=Args.reflection, choices=("bounce-back", "specular"),
+                    help="how the wall planes turn back fluid particles")  # fmt: skip
     a = ap.parse_args(argv)
     if not a.d0 > 0:
         ap.error(f"--d0 must be > 0, got {a.d0}")
@@ -242,9 +254,12 @@ def parse(argv: list[str] | None = None) -> Args:
         ap.error(f"--n-avg must be >= 20 steps (two profile samples, one every 10), got {a.n_avg}")
     if a.checkpoint_every < 0:
         ap.error(f"--checkpoint-every must be >= 0 steps, got {a.checkpoint_every}")
+    if a.melt_steps < 0:
+        ap.error(f"--melt-steps must be >= 0 steps, got {a.melt_steps}")
     return Args(out=a.out, only=a.only, smoke=a.smoke, plot_only=a.plot_only, seed=a.seed, d0=a.d0,
                 kbt=a.kbt, n_avg=a.n_avg, wall_rule=a.wall_rule,
-                checkpoint_every=a.checkpoint_every)  # fmt: skip
+                checkpoint_every=a.checkpoint_every, melt_steps=a.melt_steps,
+                reflection=a.reflection)  # fmt: skip
 
 
 if __name__ == "__main__":

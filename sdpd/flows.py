@@ -34,7 +34,10 @@ from .state import FLUID, WALL, ParticleState
 
 __all__ = [
     "lattice",
+    "lattice_spacing",
     "maxwell_boltzmann",
+    "melt",
+    "layer_order",
     "periodic_box",
     "channel",
     "droplet",
@@ -69,9 +72,8 @@ def lattice(
     if not d0 > 0:
         raise ValueError(f"d0 must be > 0, got {d0!r}")
     rng = rng or np.random.default_rng(0)
-    a0 = d0 ** (-1.0 / 3.0)
-    n = np.maximum(1, np.ceil((hi - lo) / a0 - 1e-9).astype(int))
-    sp = (hi - lo) / n
+    sp = np.array([lattice_spacing(float(x), d0) for x in hi - lo])
+    n = np.rint((hi - lo) / sp).astype(int)
     axes = [lo[k] + (np.arange(n[k]) + 0.5) * sp[k] for k in range(3)]
     g = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
     want = int(round(d0 * float(np.prod(hi - lo))))
@@ -81,6 +83,12 @@ def lattice(
     if jitter:
         g = g + (rng.random(g.shape) - 0.5) * jitter * sp
     return np.ascontiguousarray(g)
+
+
+def lattice_spacing(length: float, d0: float) -> float:
+    """Spacing of the planes `lattice` puts along an edge of that length: length / ceil(length
+    d0^(1/3)) (at least one plane)."""
+    return length / max(1, math.ceil(length * d0 ** (1.0 / 3.0) - 1e-9))
 
 
 def maxwell_boltzmann(
@@ -100,6 +108,63 @@ def maxwell_boltzmann(
     if spin:
         state.spin[sel] = rng.normal(size=(k, 3)) * np.sqrt(kbt / state.inertia[sel])[:, None]
     state.forces_valid = False
+
+
+def melt(
+    state: ParticleState,
+    params: FluidParams,
+    *,
+    n_steps: int,
+    kbt: float = 1.0,
+    seed: int = 0,
+    constraints_factory: Any = None,
+    no_slip_walls: bool | NoSlipPlanes = False,
+    progress: bool = False,
+) -> ParticleState:
+    """Melt a lattice start: n_steps at temperature kbt with no external force, in place.
+
+    The builders place particles on a jittered simple cubic lattice. The athermal Table IV
+    fluid (k_B T = 1e-6) never forgets it: sheared, its lattice planes slide over each other
+    and stay in place (`layer_order` about 0.64 after 3,500 steps of wall Poiseuille flow at
+    d0 = 60, as at the start), so a flow measured from such a start is that of a sliding
+    crystal. At k_B T = 1 the planes are gone within about 2,000 steps (order 0.01 at d0 = 60,
+    the noise level of 5,000 particles). Afterwards the velocities and spins are redrawn at
+    params.kbt, and step and time are reset to 0 (the caller's run starts from here).
+    constraints_factory: a callable returning the constraints of the melt run (for example
+    fresh `ReflectingWalls`, so that the melt's reflections are not counted in the run's).
+    """
+    if not isinstance(n_steps, int) or isinstance(n_steps, bool) or n_steps < 0:
+        raise ValueError(f"melt n_steps must be an int >= 0, got {n_steps!r}")
+    if not (isinstance(kbt, (int, float)) and math.isfinite(kbt) and kbt > 0):
+        raise ValueError(f"melt kbt must be a finite number > 0, got {kbt!r}")
+    if n_steps == 0:
+        return state
+    cons = list(constraints_factory()) if constraints_factory is not None else []
+    sim = _sim(state, params.replace(kbt=float(kbt)), seed + 7919, constraints=cons,
+               no_slip_walls=no_slip_walls)  # fmt: skip
+    sim.run(n_steps, progress=progress, desc="melt")
+    st = sim.state
+    st.vel[st.ptype != WALL] = 0.0
+    st.spin[st.ptype != WALL] = 0.0
+    maxwell_boltzmann(st, params.kbt, np.random.default_rng(seed + 104729))
+    st.step = 0
+    st.time = 0.0
+    st.forces_valid = False
+    return st
+
+
+def layer_order(
+    state: ParticleState, *, axis: int = 2, spacing: float, lo: float, hi: float
+) -> float:
+    """|<exp(2 pi i x_axis / spacing)>| over the fluid particles with lo <= x_axis < hi.
+
+    1 for particles on lattice planes of that spacing normal to axis, about 1/sqrt(n) for a
+    liquid of n particles: how much of the starting lattice (`lattice`) a fluid still holds."""
+    x = state.pos[:, axis]
+    sel = (state.ptype == FLUID) & (x >= lo) & (x < hi)
+    if not sel.any():
+        raise ValueError(f"no fluid particles with {lo!r} <= x_{axis} < {hi!r}")
+    return float(abs(np.exp(2j * np.pi * x[sel] / spacing).mean()))
 
 
 def periodic_box(
@@ -381,6 +446,9 @@ def run_channel(
     wall_ratio_max: float = 4.0,
     wall_thickness: float | None = None,
     reflection: str = "bounce-back",
+    jitter: float = 0.5,
+    melt_steps: int = 0,
+    melt_kbt: float = 1.0,
     checkpoint: str | os.PathLike[str] | None = None,
     checkpoint_every: int = 0,
 ) -> dict[str, object]:
@@ -427,9 +495,13 @@ def run_channel(
             f"wall_thickness must be None or a finite number >= rc={params.rc}, "
             f"got {wall_thickness!r}"
         )
+    if not isinstance(melt_steps, int) or isinstance(melt_steps, bool) or melt_steps < 0:
+        raise ValueError(f"melt_steps must be an int >= 0, got {melt_steps!r}")
+    if not (isinstance(melt_kbt, (int, float)) and math.isfinite(melt_kbt) and melt_kbt > 0):
+        raise ValueError(f"melt_kbt must be a finite number > 0, got {melt_kbt!r}")
     st, (z0, z1) = channel(length, gap, params, wall_thickness=wall_thickness,
-                           wall_velocity=(-wall_speed, wall_speed), kbt=params.kbt, jitter=0.5,
-                           seed=seed)  # fmt: skip
+                           wall_velocity=(-wall_speed, wall_speed), kbt=params.kbt,
+                           jitter=jitter, seed=seed)  # fmt: skip
     walls = ReflectingWalls(2, z0, z1, (-wall_speed, 0.0, 0.0), (wall_speed, 0.0, 0.0),
                             mode=reflection)  # fmt: skip
     extra = [ConstantBodyForce(st.mass, st.ptype, (g, 0.0, 0.0))] if g else []
@@ -438,7 +510,8 @@ def run_channel(
             "n_steps": n_steps, "n_avg": n_avg, "sample_every": sample_every, "nbins": nbins,
             "seed": seed, "no_slip": no_slip, "wall_rule": wall_rule,
             "wall_ratio_max": wall_ratio_max, "wall_thickness": wall_thickness,
-            "reflection": reflection, "params": asdict(params)}  # fmt: skip
+            "reflection": reflection, "jitter": jitter, "melt_steps": melt_steps,
+            "melt_kbt": melt_kbt, "params": asdict(params)}  # fmt: skip
     kw = {"extra_forces": extra, "constraints": [walls],
           "no_slip_walls": rule if no_slip else False}  # fmt: skip
     acc: dict[str, Any] = {}  # running averages of a resumed run
@@ -456,6 +529,15 @@ def run_channel(
         walls.impulse_hi[:] = acc["impulse_hi"]
         sim.max_acoustic = float(acc["max_acoustic"])
     else:
+        if melt_steps:
+
+            def melt_walls() -> list[ReflectingWalls]:
+                return [ReflectingWalls(2, z0, z1, (-wall_speed, 0.0, 0.0),
+                                        (wall_speed, 0.0, 0.0), mode=reflection)]  # fmt: skip
+
+            st = melt(st, params, n_steps=melt_steps, kbt=melt_kbt, seed=seed,
+                      constraints_factory=melt_walls, no_slip_walls=kw["no_slip_walls"],
+                      progress=progress)  # fmt: skip
         sim = _sim(st, params, seed, **kw)
     upper = (st.ptype == WALL) & (st.pos[:, 2] > 0.5 * (z0 + z1))
     lower = (st.ptype == WALL) & (st.pos[:, 2] < 0.5 * (z0 + z1))
@@ -516,6 +598,11 @@ def run_channel(
         "wall_ratio_max": wall_ratio_max if no_slip and wall_rule == "extrapolated" else None,
         "wall_thickness": float(params.rc if wall_thickness is None else wall_thickness),
         "reflection": reflection,
+        "jitter": jitter,
+        "melt_steps": melt_steps,
+        "melt_kbt": melt_kbt if melt_steps else None,
+        "layer_order": layer_order(sim.state, spacing=lattice_spacing(gap, params.d0),
+                                   lo=z0 + 0.25 * gap, hi=z1 - 0.25 * gap),  # fmt: skip
         "max_acoustic": sim.max_acoustic,
     }
     if wall_speed:

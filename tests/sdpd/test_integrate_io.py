@@ -21,6 +21,7 @@ from sdpd import (
     flows,
     io,
 )
+from sdpd.integrate import ReflectingWalls
 
 P1 = TABLE_IV.replace(kbt=1.0)
 
@@ -276,8 +277,6 @@ def test_block_profile_is_the_count_weighted_mean_with_blocked_errors():
 
 @pytest.mark.parametrize("mode", ["bounce-back", "specular"])
 def test_reflecting_walls_turn_back_crossing_particles_by_mode(mode):
-    from sdpd.integrate import ReflectingWalls
-    from sdpd.state import FLUID, WALL, ParticleState
 
     pos = np.array([[1.0, 1.0, -0.1], [1.0, 1.0, 2.3], [2.0, 2.0, 1.0], [1.5, 1.5, -0.2]])
     ptype = np.array([FLUID, FLUID, FLUID, WALL])
@@ -383,3 +382,36 @@ def test_channel_run_resumes_from_its_checkpoint_to_the_same_result(tmp_path, mo
         flows.run_channel(TABLE_IV, checkpoint=ck, checkpoint_every=-1, **kw)
     with pytest.raises(ValueError, match="checkpoint .a file path. is required"):
         flows.run_channel(TABLE_IV, checkpoint_every=40, **kw)
+
+
+def test_melt_erases_the_starting_lattice_planes_and_hands_over_a_fresh_state():
+    p = TABLE_IV.replace(kbt=1e-6)
+    st, (z0, z1) = flows.channel((3.0, 3.0), 3.0, p, jitter=0.5, seed=2)
+    cold, _ = flows.channel((3.0, 3.0), 3.0, p, jitter=0.5, seed=2)
+    spacing = 3.0 / np.ceil(3.0 * p.d0 ** (1 / 3) - 1e-9)
+    before = flows.layer_order(st, spacing=spacing, lo=0.5, hi=2.5)
+    walls = st.pos[st.ptype == WALL].copy()
+    st.step, st.time = 5, 0.01
+    out = flows.melt(st, p, n_steps=400, kbt=1.0, seed=3,
+                     constraints_factory=lambda: [ReflectingWalls(2, z0, z1)])  # fmt: skip
+    after = flows.layer_order(out, spacing=spacing, lo=0.5, hi=2.5)
+    assert before > 0.5 and after < 0.15, (before, after)
+    fluid = out.ptype == FLUID
+    assert out.step == 0 and out.time == 0.0 and not out.forces_valid
+    assert np.all((out.pos[fluid, 2] >= z0) & (out.pos[fluid, 2] <= z1))  # the walls held
+    np.testing.assert_array_equal(out.pos[out.ptype == WALL], walls)
+    # velocities redrawn at the fluid's own (athermal) temperature, zero momentum
+    ke = 0.5 * (out.mass[fluid, None] * out.vel[fluid] ** 2).sum() / fluid.sum()
+    assert ke < 1e-5 and np.abs((out.mass[:, None] * out.vel).sum(0)).max() < 1e-10
+    # the same steps at the athermal temperature keep the planes: the melt is thermal
+    cold = flows.melt(cold, p, n_steps=400, kbt=1e-6, seed=3,
+                      constraints_factory=lambda: [ReflectingWalls(2, z0, z1)])  # fmt: skip
+    kept = flows.layer_order(cold, spacing=spacing, lo=0.5, hi=2.5)
+    assert kept > 0.35 and kept > 3 * after, (kept, after)
+    for bad, match in (({"n_steps": -1}, "n_steps"), ({"n_steps": 10, "kbt": 0.0}, "kbt")):
+        with pytest.raises(ValueError, match=match):
+            flows.melt(st, p, **bad)
+    with pytest.raises(ValueError, match="melt_steps"):
+        flows.run_channel(p, g=0.3, melt_steps=1.5)
+    with pytest.raises(ValueError, match="layer_order|no fluid"):
+        flows.layer_order(out, spacing=spacing, lo=10.0, hi=11.0)

@@ -238,6 +238,16 @@ def test_validation_script_wall_flows_checkpoint_and_resume(tmp_path):
         {k: v for k, v in first.items() if k != "wall_seconds"}  # fmt: skip
     with pytest.raises(SystemExit):
         sdpd_validate.parse(["--checkpoint-every", "-1"])
+    # a melted, specularly reflected start is passed through and recorded
+    out = tmp_path / "melted"
+    melt = ["--smoke", "--only", "wall_poiseuille", "--melt-steps", "5", "--reflection", "specular"]
+    sdpd_validate.main(sdpd_validate.parse(melt + ["--out", str(out)]))
+    melted = json.loads((out / "wall_poiseuille.json").read_text())
+    assert melted["melt_steps"] == 5 and melted["reflection"] == "specular"
+    assert first["melt_steps"] == 0 and first["reflection"] == "bounce-back"
+    for bad in (["--melt-steps", "-1"], ["--reflection", "diffuse"]):
+        with pytest.raises(SystemExit):
+            sdpd_validate.parse(bad)
 
 
 def test_at_density_keeps_the_fluid_and_refuses_bad_densities():
