@@ -66,8 +66,9 @@ class Args:
     """Steps between checkpoints of the wall flows (Couette, wall Poiseuille) in
     OUT/<flow>.checkpoint.npz; the same command run again resumes from them. 0: none."""
     melt_steps: int = 0
-    """Steps at k_B T = 1 that melt the starting lattice of the wall flows before they are
-    driven (sdpd.flows.melt; 2,000 do it at d0 = 60). 0: start from the jittered lattice."""
+    """Steps at k_B T = 1 that melt the starting lattice of the three flows and the resolution
+    scan before they are driven (sdpd.flows.melt; 2,000 do it at d0 = 60). 0: start from the
+    jittered lattice (whose planes the athermal fluid keeps: a sliding crystal)."""
     reflection: str = "bounce-back"
     """How the wall planes turn back fluid particles in the wall flows: "bounce-back" (adds a
     friction of its own) or "specular" (sdpd.integrate.ReflectingWalls)."""
@@ -85,9 +86,10 @@ def compute(args: Args) -> None:
     n_rp = 1500 if args.n_avg is None else args.n_avg
     n_ch = 1000 if args.n_avg is None else args.n_avg
 
+    melt = {"melt_steps": args.melt_steps if not s else min(args.melt_steps, 10)}
+
     def _checkpoints(name: str) -> dict[str, object]:
-        walls = {"melt_steps": args.melt_steps if not s else min(args.melt_steps, 10),
-                 "reflection": args.reflection}  # fmt: skip
+        walls = {**melt, "reflection": args.reflection}
         if not args.checkpoint_every:
             return walls
         ck = out / f"{name}.checkpoint.npz"
@@ -97,7 +99,7 @@ def compute(args: Args) -> None:
         "reverse_poiseuille": lambda: flows.run_reverse_poiseuille(
             flow_p, box=(4.0, 4.0, 12.0) if not s else (3.0, 3.0, 6.0), g=0.35,
             n_steps=START + n_rp if not s else 40, n_avg=n_rp if not s else 30, seed=args.seed,
-            progress=not s,
+            progress=not s, **melt,
         ),
         "couette": lambda: flows.run_channel(
             flow_p, length=(4.0, 4.0) if not s else (3.0, 3.0), gap=6.0 if not s else 3.0,
@@ -125,7 +127,8 @@ def compute(args: Args) -> None:
             {"d0": d0, **flows.run_channel(
                 flow_p.at_density(d0), length=(4.0, 4.0) if not s else (3.0, 3.0),
                 gap=6.0 if not s else 3.0, wall_speed=0.5, n_steps=START + n_ch if not s else 40,
-                n_avg=n_ch if not s else 30, seed=args.seed, progress=not s,
+                n_avg=n_ch if not s else 30, seed=args.seed, progress=not s, **melt,
+                reflection=args.reflection,
             )} for d0 in (RESOLUTIONS if not s else (12.0,))
         ]},
         "stability": lambda: {"scan": flows.run_stability_scan(
@@ -242,7 +245,7 @@ def parse(argv: list[str] | None = None) -> Args:
     ap.add_argument("--checkpoint-every", type=int, default=0,
                     help="steps between wall-flow checkpoints; rerun to resume")  # fmt: skip
     ap.add_argument("--melt-steps", type=int, default=0,
-                    help="steps at k_B T = 1 melting the wall flows' starting lattice")  # fmt: skip
+                    help="steps at k_B T = 1 melting the flows' starting lattice")  # fmt: skip
     ap.add_argument("--reflection", default=Args.reflection, choices=("bounce-back", "specular"),
                     help="how the wall planes turn back fluid particles")  # fmt: skip
     a = ap.parse_args(argv)

@@ -133,10 +133,7 @@ def melt(
     constraints_factory: a callable returning the constraints of the melt run (for example
     fresh `ReflectingWalls`, so that the melt's reflections are not counted in the run's).
     """
-    if not isinstance(n_steps, int) or isinstance(n_steps, bool) or n_steps < 0:
-        raise ValueError(f"melt n_steps must be an int >= 0, got {n_steps!r}")
-    if not (isinstance(kbt, (int, float)) and math.isfinite(kbt) and kbt > 0):
-        raise ValueError(f"melt kbt must be a finite number > 0, got {kbt!r}")
+    _check_melt(n_steps, kbt, ("n_steps", "kbt"))
     if n_steps == 0:
         return state
     cons = list(constraints_factory()) if constraints_factory is not None else []
@@ -368,6 +365,16 @@ def _check_averaging(n_steps: int, n_avg: int, sample_every: int) -> None:
         )
 
 
+def _check_melt(
+    melt_steps: object, melt_kbt: object, names: tuple[str, str] = ("melt_steps", "melt_kbt")
+) -> None:
+    if not isinstance(melt_steps, int) or isinstance(melt_steps, bool) or melt_steps < 0:
+        raise ValueError(f"{names[0]} must be an int >= 0, got {melt_steps!r}")
+    ok = isinstance(melt_kbt, (int, float)) and not isinstance(melt_kbt, bool)
+    if not (ok and math.isfinite(melt_kbt) and melt_kbt > 0):  # type: ignore[arg-type,operator]
+        raise ValueError(f"{names[1]} must be a finite number > 0, got {melt_kbt!r}")
+
+
 def _sim(state: ParticleState, params: FluidParams, seed: int, **kw: object):  # type: ignore[no-untyped-def]
     from .simulation import Simulation
 
@@ -385,12 +392,18 @@ def run_reverse_poiseuille(
     nbins: int = 24,
     seed: int = 0,
     progress: bool = False,
+    melt_steps: int = 0,
+    melt_kbt: float = 1.0,
 ) -> dict[str, object]:
     """Periodic reverse Poiseuille flow (flows module docstring): shear viscosity from a fit of
     the time-averaged profile of the last n_avg steps. Returns eta, its ratio to params.eta,
-    the profile and the analytic curve."""
+    the profile and the analytic curve. melt_steps > 0: the starting lattice is first melted
+    at melt_kbt (`melt`); layer_order in the result: how much of it is left at the end."""
     _check_averaging(n_steps, n_avg, sample_every)
+    _check_melt(melt_steps, melt_kbt)
     st = periodic_box(box, params, kbt=params.kbt, jitter=0.5, seed=seed)
+    if melt_steps:
+        st = melt(st, params, n_steps=melt_steps, kbt=melt_kbt, seed=seed, progress=progress)
     Lz = float(box[2])
     sim = _sim(st, params, seed, extra_forces=[ReversePoiseuilleForce(st.mass, g, Lz)])
     us: list[NDArray[np.float64]] = []
@@ -419,6 +432,10 @@ def run_reverse_poiseuille(
         "box": list(box),
         "g": g,
         "n_steps": n_steps,
+        "melt_steps": melt_steps,
+        "melt_kbt": melt_kbt if melt_steps else None,
+        "layer_order": layer_order(sim.state, spacing=lattice_spacing(Lz, params.d0),
+                                   lo=0.0, hi=Lz),  # fmt: skip
         "z": z.tolist(),
         "u": u.tolist(),
         "u_err": u_err.tolist(),
@@ -495,10 +512,7 @@ def run_channel(
             f"wall_thickness must be None or a finite number >= rc={params.rc}, "
             f"got {wall_thickness!r}"
         )
-    if not isinstance(melt_steps, int) or isinstance(melt_steps, bool) or melt_steps < 0:
-        raise ValueError(f"melt_steps must be an int >= 0, got {melt_steps!r}")
-    if not (isinstance(melt_kbt, (int, float)) and math.isfinite(melt_kbt) and melt_kbt > 0):
-        raise ValueError(f"melt_kbt must be a finite number > 0, got {melt_kbt!r}")
+    _check_melt(melt_steps, melt_kbt)
     st, (z0, z1) = channel(length, gap, params, wall_thickness=wall_thickness,
                            wall_velocity=(-wall_speed, wall_speed), kbt=params.kbt,
                            jitter=jitter, seed=seed)  # fmt: skip

@@ -413,5 +413,9 @@ def test_melt_erases_the_starting_lattice_planes_and_hands_over_a_fresh_state():
             flows.melt(st, p, **bad)
     with pytest.raises(ValueError, match="melt_steps"):
         flows.run_channel(p, g=0.3, melt_steps=1.5)
+    with pytest.raises(ValueError, match="melt_kbt"):
+        flows.run_reverse_poiseuille(p, melt_steps=10, melt_kbt=float("nan"))
+    rp = flows.run_reverse_poiseuille(p, box=(3.0, 3.0, 6.0), n_steps=40, n_avg=30, melt_steps=5)
+    assert rp["melt_steps"] == 5 and rp["melt_kbt"] == 1.0 and 0.0 <= rp["layer_order"] <= 1.0
     with pytest.raises(ValueError, match="layer_order|no fluid"):
         flows.layer_order(out, spacing=spacing, lo=10.0, hi=11.0)
