@@ -238,6 +238,14 @@ def test_validation_script_wall_flows_checkpoint_and_resume(tmp_path):
         {k: v for k, v in first.items() if k != "wall_seconds"}  # fmt: skip
     with pytest.raises(SystemExit):
         sdpd_validate.parse(["--checkpoint-every", "-1"])
+    # the stress across planes from that checkpoint balances the driving force
+    from experiments import sdpd_wall_stress
+
+    sdpd_wall_stress.main([str(tmp_path / "wall_poiseuille.checkpoint.npz")])
+    ws = json.loads((tmp_path / "wall_poiseuille.wall_stress.json").read_text())
+    assert (tmp_path / "wall_poiseuille.wall_stress.png").stat().st_size > 0
+    assert max(ws["z"]) < 1.5 and len(ws["z"]) == len(ws["total"]) == len(ws["force_balance"])
+    assert 0.0 <= ws["layer_order"] <= 1.0 and all(d >= 0 for d in ws["density"])
     # a melted, specularly reflected start is passed through and recorded
     out = tmp_path / "melted"
     melt = ["--smoke", "--only", "wall_poiseuille", "--melt-steps", "5", "--reflection", "specular"]
