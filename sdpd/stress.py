@@ -36,6 +36,21 @@ __all__ = ["PARTS", "pair_virial", "plane_stress", "plane_virial", "shear_stress
 PARTS = ("conservative", "dissipative", "rotational", "kinetic")
 
 
+@njit(cache=True, inline="always")
+def _terms(
+    pd: NDArray[np.float64], i: int, j: int, dx: float, dy: float, dz: float, inv_h: float,
+    w0: float, cgamma: float,
+) -> tuple[float, ...]:
+    """`forces.pair_terms` of the pair (i, j) at separation r_ij = (dx, dy, dz) != 0."""
+    r = math.sqrt(dx * dx + dy * dy + dz * dz)
+    inv_r = 1.0 / r
+    fk = f_quintic_inv(r, inv_r, inv_h, w0)
+    return forces.pair_terms(
+        pd, j, dx, dy, dz, inv_r, fk, pd[i, 0], pd[i, 1], pd[i, 2], pd[i, 3], pd[i, 4], pd[i, 5],
+        pd[i, 6], pd[i, 7], cgamma,
+    )  # fmt: skip
+
+
 @njit(cache=True)
 def pair_virial(
     xpos: NDArray[np.float64],
@@ -84,15 +99,9 @@ def pair_virial(
             dx = xpos[i, 0] - xpos[e, 0]
             dy = xpos[i, 1] - xpos[e, 1]
             dz = xpos[i, 2] - xpos[e, 2]
-            r = math.sqrt(dx * dx + dy * dy + dz * dz)
-            if r == 0.0:
+            if dx == 0.0 and dy == 0.0 and dz == 0.0:
                 continue
-            inv_r = 1.0 / r
-            fk = f_quintic_inv(r, inv_r, inv_h, w0)
-            t = forces.pair_terms(
-                pd, j, dx, dy, dz, inv_r, fk, pd[i, 0], pd[i, 1], pd[i, 2], pd[i, 3], pd[i, 4],
-                pd[i, 5], pd[i, 6], pd[i, 7], cgamma,
-            )  # fmt: skip
+            t = _terms(pd, i, j, dx, dy, dz, inv_h, w0, cgamma)
             d = (dx, dy, dz)
             for p in range(3):  # conservative, dissipative, rotational
                 for a in range(3):
@@ -192,10 +201,8 @@ def plane_virial(
             dx = xpos[i, 0] - xpos[e, 0]
             dy = xpos[i, 1] - xpos[e, 1]
             dz = xpos[i, 2] - xpos[e, 2]
-            r = math.sqrt(dx * dx + dy * dy + dz * dz)
-            if r == 0.0:
+            if dx == 0.0 and dy == 0.0 and dz == 0.0:
                 continue
-            inv_r = 1.0 / r
             done = False
             t = (0.0,) * 13
             for q in range(planes.shape[0]):
@@ -207,11 +214,7 @@ def plane_virial(
                 if not (lo_z < c <= hi_z):
                     continue
                 if not done:
-                    fk = f_quintic_inv(r, inv_r, inv_h, w0)
-                    t = forces.pair_terms(
-                        pd, j, dx, dy, dz, inv_r, fk, pd[i, 0], pd[i, 1], pd[i, 2], pd[i, 3],
-                        pd[i, 4], pd[i, 5], pd[i, 6], pd[i, 7], cgamma,
-                    )  # fmt: skip
+                    t = _terms(pd, i, j, dx, dy, dz, inv_h, w0, cgamma)
                     done = True
                 sign = 1.0 if zi > ze else -1.0  # t is the force on i from j
                 for p in range(3):
