@@ -482,7 +482,10 @@ def run_channel(
     wall_thickness: of each wall slab (default r_c, `channel`). reflection: how the planes z = 0
     and z = gap turn back fluid particles that cross them (`integrate.ReflectingWalls` mode):
     "bounce-back" reverses the whole velocity relative to the wall, and so adds a friction of
-    its own at the wall; "specular" reverses only the normal component.
+    its own at the wall; "specular" reverses only the normal component. jitter: of the starting
+    lattice (`lattice`). melt_steps > 0: that lattice is first melted at melt_kbt (`melt`), the
+    walls and reflections in place; layer_order in the result: how much of the lattice the
+    middle half of the gap still holds at the end (docs/sdpd_solver.md).
     g > 0: Poiseuille flow driven by the acceleration g along x; the profile is compared with
     rho g z (H - z) / (2 eta); centre_history, the mean velocity of the middle quarter every
     5 samples over the whole run, shows whether the flow is steady. Profiles carry blocked
@@ -513,6 +516,9 @@ def run_channel(
             f"got {wall_thickness!r}"
         )
     _check_melt(melt_steps, melt_kbt)
+    if not (isinstance(jitter, (int, float)) and not isinstance(jitter, bool)
+            and math.isfinite(jitter) and 0.0 <= jitter <= 1.0):  # fmt: skip
+        raise ValueError(f"jitter must be a number in [0, 1] (lattice spacings), got {jitter!r}")
     st, (z0, z1) = channel(length, gap, params, wall_thickness=wall_thickness,
                            wall_velocity=(-wall_speed, wall_speed), kbt=params.kbt,
                            jitter=jitter, seed=seed)  # fmt: skip

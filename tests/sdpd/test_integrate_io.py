@@ -268,6 +268,9 @@ def test_block_profile_is_the_count_weighted_mean_with_blocked_errors():
     for bad in (0.5, float("nan"), "4", True):
         with pytest.raises(ValueError, match="wall_ratio_max must be a finite number >= 1"):
             flows.run_channel(TABLE_IV, g=0.3, wall_rule="extrapolated", wall_ratio_max=bad)
+    for bad in (-0.1, 1.5, float("nan"), "0.5"):
+        with pytest.raises(ValueError, match="jitter must be a number in"):
+            flows.run_channel(TABLE_IV, g=0.3, jitter=bad)
     with pytest.raises(ValueError, match="reflection must be one of"):
         flows.run_channel(TABLE_IV, g=0.3, reflection="diffuse")
     for bad in (0.5, float("nan"), "2", True):
