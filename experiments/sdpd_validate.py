@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from sdpd import TABLE_IV, flows
+from sdpd.integrate import ReflectingWalls
 from sdpd.io import atomic_write_bytes
 
 ALL = (
@@ -246,7 +247,7 @@ def parse(argv: list[str] | None = None) -> Args:
                     help="steps between wall-flow checkpoints; rerun to resume")  # fmt: skip
     ap.add_argument("--melt-steps", type=int, default=0,
                     help="steps at k_B T = 1 melting the flows' starting lattice")  # fmt: skip
-    ap.add_argument("--reflection", default=Args.reflection, choices=("bounce-back", "specular"),
+    ap.add_argument("--reflection", default=Args.reflection, choices=ReflectingWalls.MODES,
                     help="how the wall planes turn back fluid particles")  # fmt: skip
     a = ap.parse_args(argv)
     if not a.d0 > 0:

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sdpd import flows, forces, io, stress
+from sdpd import flows, io, stress
 from sdpd.io import atomic_write_bytes
 from sdpd.state import FLUID
 
@@ -40,12 +40,7 @@ def analyse(path: Path, heights: tuple[float, ...] = HEIGHTS) -> dict[str, objec
     if min(heights) < 0:
         raise ValueError(f"heights must be >= 0, got {heights}")
     heights = tuple(h for h in heights if h < 0.5 * gap)  # planes in the lower half only
-    if not call["no_slip"]:
-        rule: bool | forces.NoSlipPlanes = False
-    elif call["wall_rule"] == "extrapolated":
-        rule = forces.NoSlipPlanes(2, 0.0, gap, call["wall_ratio_max"])
-    else:
-        rule = True
+    rule = flows.no_slip_rule(call["no_slip"], call["wall_rule"], 0.0, gap, call["wall_ratio_max"])
     z = np.asarray(heights, dtype=np.float64)
     lo = stress.plane_stress(st, params, axis=2, planes=z, no_slip_walls=rule)
     hi = stress.plane_stress(st, params, axis=2, planes=gap - z, no_slip_walls=rule)

@@ -38,6 +38,7 @@ __all__ = [
     "maxwell_boltzmann",
     "melt",
     "layer_order",
+    "no_slip_rule",
     "periodic_box",
     "channel",
     "droplet",
@@ -365,13 +366,29 @@ def _check_averaging(n_steps: int, n_avg: int, sample_every: int) -> None:
         )
 
 
+def _finite(x: object) -> bool:
+    """x is a finite int or float (bools and strings are not)."""
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
+def no_slip_rule(
+    no_slip: bool, wall_rule: str, lo: float, hi: float, ratio_max: float = 4.0
+) -> bool | NoSlipPlanes:
+    """The `no_slip_walls` argument of a `channel` run between walls at z = lo and z = hi:
+    False (frozen wall velocities), True (mirror) or `NoSlipPlanes` ("extrapolated")."""
+    if wall_rule not in ("mirror", "extrapolated"):
+        raise ValueError(f"wall_rule must be 'mirror' or 'extrapolated', got {wall_rule!r}")
+    if not no_slip:
+        return False
+    return NoSlipPlanes(2, lo, hi, ratio_max) if wall_rule == "extrapolated" else True
+
+
 def _check_melt(
     melt_steps: object, melt_kbt: object, names: tuple[str, str] = ("melt_steps", "melt_kbt")
 ) -> None:
     if not isinstance(melt_steps, int) or isinstance(melt_steps, bool) or melt_steps < 0:
         raise ValueError(f"{names[0]} must be an int >= 0, got {melt_steps!r}")
-    ok = isinstance(melt_kbt, (int, float)) and not isinstance(melt_kbt, bool)
-    if not (ok and math.isfinite(melt_kbt) and melt_kbt > 0):  # type: ignore[arg-type,operator]
+    if not (_finite(melt_kbt) and melt_kbt > 0):  # type: ignore[operator]
         raise ValueError(f"{names[1]} must be a finite number > 0, got {melt_kbt!r}")
 
 
@@ -500,24 +517,19 @@ def run_channel(
         raise ValueError(f"checkpoint_every must be an int >= 0, got {checkpoint_every!r}")
     if checkpoint_every and checkpoint is None:
         raise ValueError("checkpoint (a file path) is required when checkpoint_every > 0")
-    if wall_rule not in ("mirror", "extrapolated"):
-        raise ValueError(f"wall_rule must be 'mirror' or 'extrapolated', got {wall_rule!r}")
     check_ratio_max("wall_ratio_max", wall_ratio_max)
+    rule = no_slip_rule(no_slip, wall_rule, 0.0, float(gap), wall_ratio_max)
     from .integrate import ReflectingWalls
 
     if reflection not in ReflectingWalls.MODES:
         raise ValueError(f"reflection must be one of {ReflectingWalls.MODES}, got {reflection!r}")
-    if wall_thickness is not None and not (
-        isinstance(wall_thickness, (int, float)) and not isinstance(wall_thickness, bool)
-        and math.isfinite(wall_thickness) and wall_thickness >= params.rc
-    ):  # fmt: skip
+    if wall_thickness is not None and not (_finite(wall_thickness) and wall_thickness >= params.rc):
         raise ValueError(
             f"wall_thickness must be None or a finite number >= rc={params.rc}, "
             f"got {wall_thickness!r}"
         )
     _check_melt(melt_steps, melt_kbt)
-    if not (isinstance(jitter, (int, float)) and not isinstance(jitter, bool)
-            and math.isfinite(jitter) and 0.0 <= jitter <= 1.0):  # fmt: skip
+    if not (_finite(jitter) and 0.0 <= jitter <= 1.0):
         raise ValueError(f"jitter must be a number in [0, 1] (lattice spacings), got {jitter!r}")
     st, (z0, z1) = channel(length, gap, params, wall_thickness=wall_thickness,
                            wall_velocity=(-wall_speed, wall_speed), kbt=params.kbt,
@@ -525,7 +537,6 @@ def run_channel(
     walls = ReflectingWalls(2, z0, z1, (-wall_speed, 0.0, 0.0), (wall_speed, 0.0, 0.0),
                             mode=reflection)  # fmt: skip
     extra = [ConstantBodyForce(st.mass, st.ptype, (g, 0.0, 0.0))] if g else []
-    rule = NoSlipPlanes(2, z0, z1, wall_ratio_max) if wall_rule == "extrapolated" else True
     call = {"length": list(length), "gap": gap, "wall_speed": wall_speed, "g": g,
             "n_steps": n_steps, "n_avg": n_avg, "sample_every": sample_every, "nbins": nbins,
             "seed": seed, "no_slip": no_slip, "wall_rule": wall_rule,
@@ -533,7 +544,7 @@ def run_channel(
             "reflection": reflection, "jitter": jitter, "melt_steps": melt_steps,
             "melt_kbt": melt_kbt, "params": asdict(params)}  # fmt: skip
     kw = {"extra_forces": extra, "constraints": [walls],
-          "no_slip_walls": rule if no_slip else False}  # fmt: skip
+          "no_slip_walls": rule}  # fmt: skip
     acc: dict[str, Any] = {}  # running averages of a resumed run
     if checkpoint is not None and Path(checkpoint).exists():
         from .simulation import Simulation
@@ -625,13 +636,16 @@ def run_channel(
                                    lo=z0 + 0.25 * gap, hi=z1 - 0.25 * gap),  # fmt: skip
         "max_acoustic": sim.max_acoustic,
     }
+    # x-forces on the fluid's walls over the averaging window (lower, upper): the pair force of
+    # the fluid on the wall particles, and the momentum the reflections give the fluid per time
+    f_up, f_lo = np.mean(np.array(fw), axis=0)
+    elapsed = sim.state.time - float(imp0["t"])  # type: ignore[arg-type]
+    b_up = float(walls.impulse_hi[0] - imp0["hi"][0]) / elapsed  # type: ignore[index]
+    b_lo = float(walls.impulse_lo[0] - imp0["lo"][0]) / elapsed  # type: ignore[index]
+    out.update(wall_pair_force=[float(f_lo), float(f_up)], wall_reflection_force=[b_lo, b_up])
     if wall_speed:
         mid = (z > z0 + 0.25 * gap) & (z < z1 - 0.25 * gap)
         slope = float(np.polyfit(z[mid], u[mid], 1)[0])
-        f_up, f_lo = np.mean(np.array(fw), axis=0)
-        elapsed = sim.state.time - float(imp0["t"])  # type: ignore[arg-type]
-        b_up = float(walls.impulse_hi[0] - imp0["hi"][0]) / elapsed  # type: ignore[index]
-        b_lo = float(walls.impulse_lo[0] - imp0["lo"][0]) / elapsed  # type: ignore[index]
         # the upper wall pushes the fluid forward with sigma A, the lower one back
         wall_stress = 0.5 * ((-f_up + b_up) - (-f_lo + b_lo)) / area
         eta = wall_stress / slope
@@ -640,9 +654,7 @@ def run_channel(
         out.update(
             wall_speed=wall_speed, shear_rate=slope, nominal_shear_rate=2 * wall_speed / gap,
             stress=wall_stress, eta_measured=eta, eta_input=params.eta, ratio=eta / params.eta,
-            eta_parts=eta_parts, eta_parts_samples=len(parts),
-            wall_pair_force=[float(f_lo), float(f_up)], wall_reflection_force=[b_lo, b_up],
-            no_slip=no_slip,
+            eta_parts=eta_parts, eta_parts_samples=len(parts), no_slip=no_slip,
             u_theory=(wall_speed * (2 * (z - z0) / gap - 1)).tolist(),
         )  # fmt: skip
     if g:
