@@ -69,7 +69,8 @@ def test_viscosity_of_the_thermal_liquid_from_reverse_poiseuille_at_d0_60():
 
 def test_viscosity_of_the_thermal_liquid_from_couette_at_d0_60():
     # `sdpd_validate.py --d0 60 --only couette --kbt 1 --melt-steps 2000 --drive 4 --n-avg 4000`
-    # measured 103.41 +- 1.01 (21 min); the stress inside the fluid gave 103.0
+    # measured 103.41 +- 1.01 (21 min); the stress inside the fluid gave 103.0. Seeds 1 and 2
+    # give 105.77 and 105.53: the mean of three, 104.9 +- 0.8, is at the 5 % edge (docs)
     r = flows.run_channel(FINE.replace(kbt=1.0), length=(4.0, 4.0), gap=6.0, wall_speed=2.0,
                           n_steps=6500, n_avg=4000, melt_steps=2000)  # fmt: skip
     assert abs(r["ratio"] - 1) < 0.05
