@@ -6,7 +6,8 @@ start, as the script's defaults do, from the jittered lattice, which the atherma
 the viscosity targets they assert at d0 = 60 are met by that sliding crystal, not by the melted
 liquid (reverse Poiseuille 108.9 at d0 = 60 from `flows.melt`; docs/sdpd_solver.md, "The
 starting lattice survives"). The one liquid that meets the targets is the thermal one (k_B T = 1,
-melted start), in reverse Poiseuille and Couette flow at d0 = 60: its tests are here too. Its
+melted start), in reverse Poiseuille and Couette flow at d0 = 60 (Couette only at the 5 % edge
+over three seeds, 104.9; seed 0, tested here, gives 103.4): its tests are here too. Its
 3 % wall-Poiseuille profile at d0 = 100 (1.70 %, 6,202 s) is a script run, not a test:
 `sdpd_validate.py --d0 100 --only wall_poiseuille --wall-rule extrapolated --reflection specular
 --kbt 1 --melt-steps 2000 --drive 4 --n-avg 12000 --checkpoint-every 1000`.
