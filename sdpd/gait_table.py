@@ -23,6 +23,8 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
+from .io import atomic_write_bytes
+
 __all__ = [
     "FORMAT",
     "GaitRow",
@@ -140,8 +142,6 @@ def _fmt(x: Any) -> str:
 
 def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
     """Write text to path through a temporary file in the same directory and os.replace."""
-    from .io import atomic_write_bytes
-
     atomic_write_bytes(path, text.encode())
     return Path(path)
 

@@ -5,9 +5,9 @@ in docs/sdpd_solver.md; runs are deterministic, so these tests reproduce those n
 start, as the script's defaults do, from the jittered lattice, which the athermal fluid keeps:
 the viscosity targets they assert at d0 = 60 are met by that sliding crystal, not by the melted
 liquid (reverse Poiseuille 108.9 at d0 = 60 from `flows.melt`; docs/sdpd_solver.md, "The
-starting lattice survives"). The one liquid that meets the targets is the thermal one (k_B T = 1,
-melted start), in reverse Poiseuille and Couette flow at d0 = 60 (Couette only at the 5 % edge
-over three seeds, 104.9; seed 0, tested here, gives 103.4): its tests are here too. Its
+starting lattice survives"). The one liquid that comes to the targets is the thermal one (k_B T = 1,
+melted start): reverse Poiseuille at d0 = 60 within 5 %, and Couette at d0 = 60 only at the 5 %
+edge over three seeds (104.9; seed 0, tested here, gives 103.4): its tests are here too. Its
 3 % wall-Poiseuille profile at d0 = 100 (1.70 %, 6,202 s) is a script run, not a test:
 `sdpd_validate.py --d0 100 --only wall_poiseuille --wall-rule extrapolated --reflection specular
 --kbt 1 --melt-steps 2000 --drive 4 --n-avg 12000 --checkpoint-every 1000`.
