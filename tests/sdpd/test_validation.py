@@ -9,7 +9,7 @@ starting lattice survives"). The one liquid that comes to the targets is the the
 melted start): reverse Poiseuille at d0 = 60 within 5 %, and Couette at d0 = 60 only at the 5 %
 edge over three seeds (104.9; seed 0, tested here, gives 103.4): its tests are here too. Its
 3 % wall-Poiseuille profile at d0 = 100 (1.70 %, 6,202 s) and its Couette viscosity at d0 = 100
-(101.9 and 103.1 for seeds 0 and 1, about 50 min each) are script runs, not tests:
+(101.9 / 103.1 / 103.8 for seeds 0 / 1 / 2, about 50 min each) are script runs, not tests:
 `sdpd_validate.py --d0 100 --only wall_poiseuille --wall-rule extrapolated --reflection specular
 --kbt 1 --melt-steps 2000 --drive 4 --n-avg 12000 --checkpoint-every 1000` and
 `sdpd_validate.py --d0 100 --only couette --kbt 1 --melt-steps 2000 --drive 4 --n-avg 4000`.
