@@ -162,6 +162,7 @@ def compute(args: Args) -> None:
         res = jobs[name]()
         res["wall_seconds"] = time.perf_counter() - t0
         res["numba_threads"] = int(os.environ.get("NUMBA_NUM_THREADS", "0") or 0)
+        res["seed"] = args.seed
         used = {"equipartition": p.replace(kbt=1.0), "sound": p, "stability": p}.get(name, flow_p)
         res["params"] = used.to_dict()
         _write_json(out / f"{name}.json", res)

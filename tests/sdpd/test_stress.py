@@ -247,10 +247,11 @@ def test_validation_script_wall_flows_checkpoint_and_resume(tmp_path):
 
     from experiments import sdpd_validate
 
-    args = ["--smoke", "--only", "wall_poiseuille", "--checkpoint-every", "20"]
+    args = ["--smoke", "--only", "wall_poiseuille", "--checkpoint-every", "20", "--seed", "3"]
     args += ["--out", str(tmp_path)]
     sdpd_validate.main(sdpd_validate.parse(args))
     first = json.loads((tmp_path / "wall_poiseuille.json").read_text())
+    assert first["seed"] == 3  # the result file records the seed that made it
     assert (tmp_path / "wall_poiseuille.checkpoint.npz").stat().st_size > 0
     sdpd_validate.main(sdpd_validate.parse(args))  # resumes from the finished checkpoint
     again = json.loads((tmp_path / "wall_poiseuille.json").read_text())
