@@ -157,3 +157,13 @@ def steering_step(gait_a: Gait | Sequence[float], gait_b: Gait | Sequence[float]
     a, b = as_gaits([gait_a, gait_b], name="steering_step gaits")
     t, bn = np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])
     return theta_h(helix_vector(a, t, bn), helix_vector(b, t, bn))
+
+
+TAU0 = (-6.7, -4.7, -2.7, -0.7, 0.7, 2.7, 4.7, 6.7)
+"""The mean torsions tau_0 of Fig. 20's sweep (6.7 is case IV, -6.7 case III)."""
+
+
+def tau0_gaits(tau0: float, dtau: float = 2.0) -> list[list[float]]:
+    """The two gaits of Fig. 20's sweep: Table II's ``v = (2.1, 1.9)`` and ``kappa = (5.5, 7.5)``,
+    torsions ``tau_0 +- dtau / 2``, as ``[v, kappa, tau]`` rows (plain JSON for ``gym.make``)."""
+    return [[2.1, 5.5, tau0 + dtau / 2], [1.9, 7.5, tau0 - dtau / 2]]

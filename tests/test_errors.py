@@ -1,5 +1,7 @@
 """Bad input is refused before any work, with a message naming parameter, value and allowed."""
 
+import json
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -86,6 +88,7 @@ def test_atomic_write_leaves_no_partial_file(tmp_path):
         fh.write("x")
     assert target.stat().st_mode & 0o777 == (tmp_path / "plain").stat().st_mode & 0o777
     (tmp_path / "plain").unlink()
-    with pytest.raises(ValueError):
-        write_json(tmp_path / "nan.json", {"x": float("nan")})
-    assert not (tmp_path / "nan.json").exists()
+    # The one JSON policy of microrobot_env.io: NaN is written as null, infinities as strings.
+    write_json(tmp_path / "nan.json", {"x": float("nan"), "y": [np.inf, -np.inf], "z": np.nan})
+    assert json.loads((tmp_path / "nan.json").read_text()) == {
+        "x": None, "y": ["inf", "-inf"], "z": None}

@@ -10,8 +10,9 @@ from dataclasses import replace
 
 import pytest
 
-from experiments import (
-    _common,
+from microrobot_env import io as mrio
+from microrobot_experiments import (
+    cli,
     fig05_r1_learning,
     fig06_09_case1,
     fig11_tests,
@@ -29,12 +30,12 @@ def smoke_runs(tmp_path_factory):
 
 def _smoke(module, out, runs, **kw):
     args = replace(module.Args(out=str(out), smoke=True), **kw)
-    args = module.smoke_args(args)
+    args = cli.smoke(args, **module.SMOKE)
     return replace(args, runs_dir=str(runs))
 
 
 def test_train_smoke_cli(tmp_path):
-    args = _common.parse_args(
+    args = cli.parse_args(
         train.Args,
         [
             "--smoke",
@@ -51,7 +52,7 @@ def test_train_smoke_cli(tmp_path):
     )
     run = train.main(args)
     assert run.name == "caseII_NT2_R1_seed0"
-    assert len(_common.read_csv(run / "episodes.csv")) == 3
+    assert len(mrio.read_csv(run / "episodes.csv")) == 3
     assert len(json.loads((run / "test_seed1000.json").read_text())["gains"]["drl"]) == 3
 
 
@@ -59,7 +60,7 @@ def test_fig05_and_fig16_smoke(tmp_path, smoke_runs):
     args = _smoke(fig05_r1_learning, tmp_path / "f5", smoke_runs, cases=("I", "IV"))
     png = fig05_r1_learning.main(args)
     assert png.exists() and png.stat().st_size > 10_000
-    rows = _common.read_csv(tmp_path / "f5" / "tests.csv")
+    rows = mrio.read_csv(tmp_path / "f5" / "tests.csv")
     assert {r["strategy"] for r in rows} == {"drl", "shortsighted", "alternating"}
     assert len(rows) == 2 * 2 * 3  # cases x N_T x strategies
     png.unlink()

@@ -2,13 +2,15 @@
 
 import json
 import math
+import pkgutil
 import subprocess
 import sys
 
 import numpy as np
 import pytest
 
-from microrobot_env.inference import (
+import microrobot_env
+from microrobot_env.agents.inference import (
     RegressionConfig,
     collect_samples,
     inference_error,
@@ -61,7 +63,7 @@ def test_bad_input_is_refused(call, match):
 
 
 def test_task_refuses_case_and_tau0_together():
-    from experiments.fig17_21_inference import env_kwargs_of
+    from microrobot_experiments.fig17_21_inference import env_kwargs_of
 
     with pytest.raises(ValueError, match="exactly one of case"):
         env_kwargs_of({"case": "IV", "tau0": 2.7, "n_memory": 4})
@@ -70,13 +72,20 @@ def test_task_refuses_case_and_tau0_together():
 
 
 def test_importing_the_package_does_not_import_torch():
-    code = "import sys, microrobot_env, microrobot_env.inference; print('torch' in sys.modules)"
+    # Every module of the env core; only microrobot_env.agents (and the I_err regression in it)
+    # may import torch or SB3.
+    core = [m.name for m in pkgutil.iter_modules(microrobot_env.__path__) if m.name != "agents"]
+    code = (
+        "import sys, importlib\n"
+        f"for m in {core!r}: importlib.import_module('microrobot_env.' + m)\n"
+        "print('torch' in sys.modules, 'stable_baselines3' in sys.modules)"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "False"
+    assert out.stdout.strip() == "False False"
 
 
 def test_inference_script_smoke(tmp_path):
-    from experiments import fig17_21_inference as fig
+    from microrobot_experiments import fig17_21_inference as fig
 
     args = fig.Args(smoke=True, workers=1, runs_dir=str(tmp_path / "runs"),
                     out_dir=str(tmp_path / "results"), fig_dir=str(tmp_path / "fig"),

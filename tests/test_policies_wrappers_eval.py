@@ -5,9 +5,10 @@ import numpy as np
 import pytest
 
 from microrobot_env import make_config
-from microrobot_env.evaluation import evaluate, main, test_seeds
+from microrobot_env.evaluation import evaluate, test_seeds
 from microrobot_env.policies import Alternating, ConstantGait, RandomGait, Shortsighted
 from microrobot_env.wrappers import DecisionNoise, MotilityNoise, SensingNoise
+from microrobot_experiments.evaluate import main
 
 ENV_ID = "MicroRobotChemotaxis-v0"
 

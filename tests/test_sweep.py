@@ -5,8 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from experiments import sweep
-from experiments._common import read_csv
+from microrobot_env.io import read_csv
+from microrobot_experiments import sweep
 
 TINY = {
     "name": "tiny",
@@ -166,7 +166,7 @@ def test_ray_local_sweep(tmp_path):
 
 
 def test_fig20_sweep_smoke(tmp_path):
-    from experiments import fig20_tau0_sweep as fig
+    from microrobot_experiments import fig20_tau0_sweep as fig
 
     args = fig.Args(smoke=True, workers=1, runs_dir=str(tmp_path / "runs"),
                     out_dir=str(tmp_path / "res"), fig_dir=str(tmp_path / "fig"), n_tests=3,

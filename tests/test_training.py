@@ -12,8 +12,9 @@ import pytest
 import torch as th
 
 import microrobot_env  # noqa: F401
-from experiments import _common, test_model, train
+from microrobot_env import io as mrio
 from microrobot_env.agents import DoubleDQN, paper_protocol
+from microrobot_experiments import cli, test_model, train
 
 th.set_num_threads(1)
 
@@ -61,7 +62,7 @@ def small_args(tmp_path, **kw) -> train.Args:
 def _rows(run):
     return [
         {k: v for k, v in r.items() if k != "wall_s"}
-        for r in _common.read_csv(run / "episodes.csv")
+        for r in mrio.read_csv(run / "episodes.csv")
     ]
 
 
@@ -121,7 +122,7 @@ def test_resume_refuses_changed_arguments(tmp_path):
 
 
 def test_train_cli_parses_every_field():
-    args = _common.parse_args(
+    args = cli.parse_args(
         train.Args,
         [
             "--case",
@@ -142,8 +143,8 @@ def test_train_cli_parses_every_field():
     )
     assert (args.case, args.n_memory, args.reward, args.net_arch) == ("II", 2, "R2", (16, 16))
     assert args.gamma == 0.5 and args.fast_rollout is False and args.start_box is None
-    assert {f.name for f in dataclasses.fields(train.Args)} <= set(_common.field_docs(train.Args))
-    custom = _common.parse_args(train.Args, ["--gaits", "[[2.1, 5.5, 0], [1.9, 7.5, 0]]"])
+    assert {f.name for f in dataclasses.fields(train.Args)} <= set(cli.field_docs(train.Args))
+    custom = cli.parse_args(train.Args, ["--gaits", "[[2.1, 5.5, 0], [1.9, 7.5, 0]]"])
     kw = train.env_kwargs(custom)
     assert "case" not in kw and kw["gaits"] == [[2.1, 5.5, 0], [1.9, 7.5, 0]]
     assert train.resolve(custom).name == "custom_NT4_R1_seed0"

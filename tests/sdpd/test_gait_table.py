@@ -139,7 +139,12 @@ def test_smoke_run_resumes_bit_for_bit(tmp_path):
 def test_experiment_scripts_smoke(tmp_path):
     """The SDPD experiment scripts run end to end at their --smoke size: runs -> gait table ->
     figures -> calibration -> the closed loop on the measured gaits."""
-    from experiments import fig02_03_sdpd, sdpd_calibrate, sdpd_closed_loop, sdpd_gait_table
+    from microrobot_experiments import (
+        fig02_03_sdpd,
+        sdpd_calibrate,
+        sdpd_closed_loop,
+        sdpd_gait_table,
+    )
 
     runs = str(tmp_path)
     table = sdpd_gait_table.main(sdpd_gait_table.Args(smoke=True, runs_dir=runs, progress=False))

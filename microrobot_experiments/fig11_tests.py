@@ -1,7 +1,7 @@
 """Fig. 11: tests of the strategies learned with R1 in cases II and IV, N_T = 2 and 4.
 
-    python -m experiments.fig11_tests
-    python -m experiments.fig11_tests --plot-only
+    python -m microrobot_experiments.fig11_tests
+    python -m microrobot_experiments.fig11_tests --plot-only
 
 Final gains c(t_life) - c(0) of `n_tests` paired tests for DRL (the run of `fig_seed`), the
 shortsighted strategy and the alternating pattern, one panel per (case, N_T); `tests.csv` and
@@ -10,14 +10,15 @@ shortsighted strategy and the alternating pattern, one panel per (case, N_T); `t
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
-from experiments import _common, test_model
+from microrobot_env import io as mrio
+from microrobot_experiments import cli, plotting, runs, stats, test_model
 
 
 @dataclass
-class Args(_common.TestedRunsArgs):
+class Args(cli.TestedRunsArgs):
     """Fig. 11: paired tests of the R1 strategies of cases II and IV."""
 
     out: str = "runs/fig11"
@@ -32,12 +33,10 @@ class Args(_common.TestedRunsArgs):
     """reward the runs were trained with"""
 
 
-def smoke_args(args: Args) -> Args:
-    if not args.smoke:
-        return args
-    return replace(
-        args, seeds=args.seeds[:1], n_tests=3, runs_dir=str(Path(args.out) / "runs"), results_dir=""
-    )
+
+
+SMOKE = dict()
+"""What ``--smoke`` shrinks beyond the common sizes of :func:`cli.smoke`."""
 
 
 def compute(args: Args) -> None:
@@ -46,7 +45,7 @@ def compute(args: Args) -> None:
     for case in args.cases:
         for nt in args.n_memories:
             for seed in args.seeds:
-                run = _common.ensure_run(
+                run = runs.ensure_run(
                     args.runs_dir,
                     case,
                     nt,
@@ -57,15 +56,15 @@ def compute(args: Args) -> None:
                 )
                 res = test_model.compare(run, args.n_tests, args.test_seed)
                 tag = {"case": case, "n_memory": nt, "reward": args.reward, "seed": seed}
-                rows += _common.test_table_rows(tag, res)
+                rows += stats.test_table_rows(tag, res)
                 gains[run.name] = {k: v.gains.tolist() for k, v in res.items()}
-    _common.write_tests(out, rows, gains, args.test_seed, args.results_dir)
+    runs.write_tests(out, rows, gains, args.test_seed, args.results_dir)
 
 
 def plot(args: Args) -> Path:
     import json
 
-    plt = _common.setup_matplotlib()
+    plt = plotting.setup_matplotlib()
     out = Path(args.out)
     gains = json.loads((out / "gains.json").read_text())["gains"]
     panels = [(c, nt) for c in args.cases for nt in args.n_memories]
@@ -73,7 +72,7 @@ def plot(args: Args) -> Path:
     for ax, (case, nt), label in zip(axes[0], panels, "abcdefgh", strict=False):
         name = f"case{case}_NT{nt}_{args.reward}_seed{args.fig_seed}"
         if name in gains:
-            _common.panel_gains(ax, gains[name])
+            plotting.panel_gains(ax, gains[name])
         ax.set_title(f"({label}) case {case}, $N_T$ = {nt}", loc="left")
     fig.suptitle(
         f"Fig. 11: tests of the learned strategies ({args.reward}, training seed {args.fig_seed})"
@@ -86,14 +85,14 @@ def plot(args: Args) -> Path:
 
 
 def main(args: Args) -> Path:
-    args = smoke_args(args)
+    args = cli.smoke(args, **SMOKE)
     if not args.plot_only:
         compute(args)
     path = plot(args)
-    _common.print_tests(_common.read_csv(Path(args.out) / "tests.csv"))
+    runs.print_tests(mrio.read_csv(Path(args.out) / "tests.csv"))
     print(f"wrote {path}")
     return path
 
 
 if __name__ == "__main__":
-    main(_common.parse_args(Args))
+    raise SystemExit(cli.run(main, Args))

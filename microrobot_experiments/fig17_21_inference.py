@@ -1,13 +1,13 @@
 """Figs. 17 and 21: inference error I_err of theta_h against the steering step DeltaA (Sec. V).
 
-    python -m experiments.fig17_21_inference                 # compute (sweep) + tables + figures
-    python -m experiments.fig17_21_inference --plot-only     # redraw from results/
-    python -m experiments.fig17_21_inference --smoke         # seconds, for tests
+    python -m microrobot_experiments.fig17_21_inference                 # compute (sweep) + tables + figures
+    python -m microrobot_experiments.fig17_21_inference --plot-only     # redraw from results/
+    python -m microrobot_experiments.fig17_21_inference --smoke         # seconds, for tests
 
 Fig. 17: cases II and IV at N_T = 2 and 4 (paper: 33.8, 13.3, 18.9, 3.5 degrees). Fig. 21: the
 tau_0 sweep of Fig. 20 (tau_1 - tau_2 = 2). Each (setting, N_T) is one regression run of
-:func:`microrobot_env.inference.inference_error` in ``runs/fig17_21_<setting>_NT<N_T>_seed<s>/``
-(``result.json``), run through :mod:`experiments.sweep` (resumable; ``--ray-address`` scales it
+:func:`microrobot_env.agents.inference.inference_error` in ``runs/fig17_21_<setting>_NT<N_T>_seed<s>/``
+(``result.json``), run through :mod:`microrobot_experiments.sweep` (resumable; ``--ray-address`` scales it
 out). If ``results/fig20_tau0_sweep.json`` exists, the Fig. 21 table also carries Fig. 20's
 verdicts, to check the paper's explanation: learning succeeds where DeltaA > I_err and DeltaA is
 moderate (not the ~160 degrees of a torsion sign flip).
@@ -24,8 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from experiments import sweep as sweep_mod
-from experiments.fig20_tau0_sweep import TAU0, tau0_gaits
+from microrobot_env.gaits import TAU0, tau0_gaits
+from microrobot_experiments import sweep as sweep_mod
 
 PAPER_I_ERR = {("II", 2): 33.8, ("II", 4): 13.3, ("IV", 2): 18.9, ("IV", 4): 3.5}
 #: "moderate" steering step: below the ~160 degrees of a torsion sign flip (Fig. 10, 21).
@@ -65,9 +65,9 @@ class InferenceTask:
         }
 
     def run(self, params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
-        from experiments._common import write_json
         from microrobot_env import make_config, steering_step
-        from microrobot_env.inference import RegressionConfig, inference_error
+        from microrobot_env.agents.inference import RegressionConfig, inference_error
+        from microrobot_env.io import write_json
 
         p = {**self.fields(), **params}
         kw = env_kwargs_of(p)
@@ -152,7 +152,7 @@ def grid(args: Args) -> dict[str, Any]:
         name = "fig17_21smoke"
     return {
         "name": name,
-        "task": "experiments.fig17_21_inference:InferenceTask",
+        "task": "microrobot_experiments.fig17_21_inference:InferenceTask",
         "base": base,
         "grid": grids,
         "run_name": name + "_{case}{tau0}_NT{n_memory}_seed{seed}",
@@ -255,7 +255,7 @@ def plot(f17: list[dict], f21: list[dict], fig_dir: Path, stem: str) -> None:
 
 
 def main(args: Args) -> tuple[list[dict], list[dict]]:
-    from experiments._common import write_csv, write_json
+    from microrobot_env.io import write_csv, write_json
 
     g = grid(args)
     stem = g["name"] + "_inference"
@@ -301,7 +301,7 @@ def main(args: Args) -> tuple[list[dict], list[dict]]:
 
 
 if __name__ == "__main__":
-    from experiments import _common
-    from experiments import fig17_21_inference as _self
+    from microrobot_experiments import cli
+    from microrobot_experiments import fig17_21_inference as _self
 
-    _self.main(_common.parse_args(_self.Args))
+    raise SystemExit(cli.run(_self.main, _self.Args))

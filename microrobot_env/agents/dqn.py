@@ -20,7 +20,8 @@
    and exploration and minibatch draws come from a generator stored with the model, so a run that is
    saved at an episode boundary and resumed gives the same result as an uninterrupted one.
 
-`paper_protocol(reward=...)` returns the keyword arguments of SPEC section 7 (Table III).
+`microrobot_env.agents.protocol.paper_protocol(reward=...)` returns the keyword arguments of
+Table III.
 The end of an episode (the end of the lifespan, `truncated=True`) is stored as terminal
 (`timeout_as_terminal=True`): the target does not bootstrap past the lifespan. This is what
 SB3's `ReplayBuffer(handle_timeout_termination=False)` does; the fallback path sets that.
@@ -37,77 +38,23 @@ from typing import Any, ClassVar
 import numpy as np
 import torch as th
 from gymnasium import spaces
-from numba import njit
 from numpy.typing import NDArray
 from stable_baselines3 import DQN
 from stable_baselines3.common.buffers import ReplayBuffer
-from stable_baselines3.common.callbacks import BaseCallback, CallbackList, ConvertCallback
-from stable_baselines3.common.torch_layers import FlattenExtractor
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.type_aliases import RolloutReturn, TrainFreq
 from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
-from torch import nn
 from torch.nn import functional as F
 
-__all__ = [
-    "DoubleDQN",
-    "EpisodeRecord",
-    "ExponentialEpsilon",
-    "GreedyPolicy",
-    "InverseTimeDecay",
-    "double_q_target",
-    "paper_protocol",
-]
+from microrobot_env.agents.greedy import GreedyPolicy, pack_mlp
+from microrobot_env.agents.initialisation import INITS, initialise_
+from microrobot_env.agents.rollout import run_episode
+from microrobot_env.agents.schedules import ExponentialEpsilon, InverseTimeDecay
+
+__all__ = ["DoubleDQN", "EpisodeRecord", "double_q_target"]
 
 LOSSES = ("mse", "huber")
-_ACTIVATIONS: dict[type[nn.Module], int] = {nn.Tanh: 0, nn.ReLU: 1, nn.Identity: 2}
-
-
-# --------------------------------------------------------------------------------------------------
-# Schedules (picklable, so they travel inside model.zip)
-# --------------------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class ExponentialEpsilon:
-    """Exploration rate of episode `e` (0-based): `max(minimum, initial * decay**e)` (Table III)."""
-
-    initial: float = 1.0
-    """epsilon of the first episode"""
-    decay: float = 0.998
-    """factor per episode"""
-    minimum: float = 0.1
-    """floor (epsilon_min)"""
-
-    def __post_init__(self) -> None:
-        for name, lo, hi in (("initial", 0.0, 1.0), ("decay", 0.0, 1.0), ("minimum", 0.0, 1.0)):
-            value = getattr(self, name)
-            if not lo <= value <= hi:
-                raise ValueError(f"ExponentialEpsilon.{name}={value!r}: must lie in [{lo}, {hi}]")
-
-    def __call__(self, episode: int) -> float:
-        return max(self.minimum, self.initial * self.decay**episode)
-
-
-@dataclass(frozen=True)
-class InverseTimeDecay:
-    """Learning rate at gradient step `k` (0-based): `initial / (1 + rate * k)`.
-
-    Keras' `InverseTimeDecay(initial, decay_steps=1, decay_rate=rate)`, the "learning-rate decay
-    0.1" of Table III read per gradient step (SPEC section 7).
-    """
-
-    initial: float = 0.01
-    """learning rate of the first gradient step"""
-    rate: float = 0.1
-    """decay rate per gradient step"""
-
-    def __post_init__(self) -> None:
-        if not self.initial > 0.0:
-            raise ValueError(f"InverseTimeDecay.initial={self.initial!r}: must be > 0")
-        if not self.rate >= 0.0:
-            raise ValueError(f"InverseTimeDecay.rate={self.rate!r}: must be >= 0")
-
-    def __call__(self, step: int) -> float:
-        return self.initial / (1.0 + self.rate * step)
 
 
 @dataclass
@@ -141,136 +88,7 @@ class EpisodeRecord:
         return dataclasses.asdict(self)
 
 
-# --------------------------------------------------------------------------------------------------
-# Numba forward pass of an MLP Q-network
-# --------------------------------------------------------------------------------------------------
-@njit(cache=True)
-def _mlp_forward(x, params, layout, acts):  # pragma: no cover - compiled
-    """Q-values of one observation.
 
-    x (n_in,) observation; params flat float64 holding, per layer, W (n_out, n_in) row-major then
-    b (n_out,); layout (L, 3) int64 rows (n_in, n_out, offset); acts (L,) 0 tanh, 1 relu, 2 linear.
-    Returns (n_actions,) float64.
-    """
-    h = np.empty(x.shape[0])
-    for i in range(x.shape[0]):
-        h[i] = x[i]
-    for layer in range(layout.shape[0]):
-        n_in = layout[layer, 0]
-        n_out = layout[layer, 1]
-        off = layout[layer, 2]
-        boff = off + n_in * n_out
-        out = np.empty(n_out)
-        for j in range(n_out):
-            s = params[boff + j]
-            row = off + j * n_in
-            for i in range(n_in):
-                s += params[row + i] * h[i]
-            a = acts[layer]
-            if a == 0:
-                s = math.tanh(s)
-            elif a == 1:
-                s = max(s, 0.0)
-            out[j] = s
-        h = out
-    return h
-
-
-@njit(cache=True)
-def _mlp_argmax(x, params, layout, acts):  # pragma: no cover - compiled
-    """Greedy action (first maximum, as torch.argmax) of one observation x (n_in,)."""
-    q = _mlp_forward(x, params, layout, acts)
-    best = 0
-    for j in range(1, q.shape[0]):
-        if q[j] > q[best]:
-            best = j
-    return best
-
-
-@njit(cache=True)
-def _mlp_argmax_batch(x, params, layout, acts):  # pragma: no cover - compiled
-    """Greedy actions (m,) of a batch of observations x (m, n_in)."""
-    out = np.empty(x.shape[0], dtype=np.int64)
-    for i in range(x.shape[0]):
-        out[i] = _mlp_argmax(x[i], params, layout, acts)
-    return out
-
-
-def _pack_mlp(q_net: nn.Module) -> tuple[NDArray, NDArray, NDArray] | None:
-    """Flat float64 copy of an SB3 QNetwork's MLP for the numba forward pass, or None if the
-    network is not a plain Sequential of Linear layers and tanh/relu/identity activations on a
-    flattened observation."""
-    if not isinstance(getattr(q_net, "features_extractor", None), FlattenExtractor):
-        return None
-    seq = getattr(q_net, "q_net", None)
-    if not isinstance(seq, nn.Sequential):
-        return None
-    chunks, layout, acts = [], [], []
-    offset = 0
-    for module in seq:
-        if isinstance(module, nn.Linear):
-            w = module.weight.detach().cpu().double().numpy()
-            b = (
-                module.bias.detach().cpu().double().numpy()
-                if module.bias is not None
-                else np.zeros(w.shape[0])
-            )
-            chunks += [w.ravel(), b]
-            layout.append((w.shape[1], w.shape[0], offset))
-            acts.append(2)
-            offset += w.size + b.size
-        elif type(module) in _ACTIVATIONS and acts:
-            if acts[-1] != 2:
-                return None
-            acts[-1] = _ACTIVATIONS[type(module)]
-        else:
-            return None
-    if not layout:
-        return None
-    return (
-        np.concatenate(chunks),
-        np.asarray(layout, dtype=np.int64),
-        np.asarray(acts, dtype=np.int64),
-    )
-
-
-class GreedyPolicy:
-    """A frozen greedy copy of a `DoubleDQN`'s Q-network, with SB3's `predict` signature.
-
-    For fast testing of a trained model (numba forward pass instead of torch); `model.predict`
-    gives the same actions up to float rounding at exact ties.
-    """
-
-    def __init__(self, model: DoubleDQN) -> None:
-        packed = _pack_mlp(model.q_net)
-        if packed is None:
-            raise ValueError("GreedyPolicy: the Q-network is not a plain MLP on a flat observation")
-        self._params, self._layout, self._acts = packed
-        self.observation_space = model.observation_space
-        self.action_space = model.action_space
-
-    def q_values(self, observation: NDArray) -> NDArray[np.float64]:
-        """Q-values (n_actions,) of one observation."""
-        obs = np.asarray(observation, dtype=np.float64).reshape(-1)
-        return _mlp_forward(obs, self._params, self._layout, self._acts)
-
-    def predict(
-        self,
-        observation: NDArray,
-        state: Any = None,
-        episode_start: Any = None,
-        deterministic: bool = True,
-    ) -> tuple[NDArray, None]:
-        obs = np.asarray(observation, dtype=np.float64)
-        if obs.ndim == 1:
-            return np.asarray(_mlp_argmax(obs, self._params, self._layout, self._acts)), None
-        obs = np.ascontiguousarray(obs.reshape(-1, obs.shape[-1]))
-        return _mlp_argmax_batch(obs, self._params, self._layout, self._acts), None
-
-
-# --------------------------------------------------------------------------------------------------
-# The double-Q target (Eq. 10)
-# --------------------------------------------------------------------------------------------------
 def double_q_target(
     q_online_next: th.Tensor,
     q_target_next: th.Tensor,
@@ -287,9 +105,6 @@ def double_q_target(
     return rewards + (1.0 - dones) * gamma * next_q
 
 
-# --------------------------------------------------------------------------------------------------
-# The agent
-# --------------------------------------------------------------------------------------------------
 class DoubleDQN(DQN):
     """Double DQN (van Hasselt et al. 2016) with episode-based schedules; see the module docstring.
 
@@ -306,6 +121,11 @@ class DoubleDQN(DQN):
         bootstrap).
     :param fast_rollout: use the numba episode loop when the setup allows it (one env, MLP).
     :param max_grad_norm: gradient-norm clip; None for none (the paper).
+    :param init: initial weights of the online and target Q-networks: ``"torch"`` (PyTorch's
+        default, the target a copy of the online network, as in SB3) or ``"keras"`` (the paper's
+        Keras default: Glorot-uniform weights and zero biases, the target drawn independently and
+        equal to the online network only from the first target copy on). The draws come from a
+        generator seeded by ``seed``.
     Other arguments are SB3 DQN's. `train_freq` defaults to one episode and `gradient_steps` to 1.
     """
 
@@ -332,6 +152,7 @@ class DoubleDQN(DQN):
         gradient_steps: int = 1,
         learning_starts: int = 0,
         max_grad_norm: float | None = None,
+        init: str = "torch",
         replay_buffer_kwargs: dict[str, Any] | None = None,
         seed: int | None = None,
         **kwargs: Any,
@@ -342,6 +163,8 @@ class DoubleDQN(DQN):
             raise ValueError(f"learning_rate={learning_rate!r}: must be a positive float")
         if int(target_update_episodes) < 1:
             raise ValueError(f"target_update_episodes={target_update_episodes!r}: must be >= 1")
+        if init not in INITS:
+            raise ValueError(f"init={init!r} is not allowed: use one of {', '.join(INITS)}")
         if int(batch_size) < 1:
             raise ValueError(f"batch_size={batch_size!r}: must be >= 1")
         for name in ("exploration_fraction", "exploration_initial_eps", "exploration_final_eps"):
@@ -354,6 +177,7 @@ class DoubleDQN(DQN):
         self.sample_without_replacement = bool(sample_without_replacement)
         self.timeout_as_terminal = bool(timeout_as_terminal)
         self.fast_rollout = bool(fast_rollout)
+        self.init = init
         # Lifetime counters; SB3 resets _episode_num on learn(reset_num_timesteps=True), these stay.
         self.n_episodes = 0
         self.n_target_copies = 0
@@ -385,6 +209,16 @@ class DoubleDQN(DQN):
             seed=seed,
             **kwargs,
         )
+
+    def _setup_model(self) -> None:
+        super()._setup_model()
+        # SB3 builds the target as a copy of the online network; the Keras start redraws both,
+        # independently (a loaded model overwrites these weights with its saved ones).
+        if self.init != "torch":
+            gen = th.Generator().manual_seed(int(self.seed_entropy) % 2**63)
+            initialise_(self.q_net, self.init, gen)
+            initialise_(self.q_net_target, self.init, gen)
+        self._greedy_cache = None
 
     # ---- persistence --------------------------------------------------------------------------
     def _excluded_save_params(self) -> list[str]:
@@ -538,7 +372,7 @@ class DoubleDQN(DQN):
             and isinstance(self.observation_space, spaces.Box)
             and len(self.observation_space.shape) == 1
             and train_freq.unit.value == "episode"
-            and _pack_mlp(self.q_net) is not None
+            and pack_mlp(self.q_net) is not None
         )
 
     def collect_rollouts(
@@ -566,7 +400,7 @@ class DoubleDQN(DQN):
         callback.on_rollout_start()
         steps = 0
         for _ in range(train_freq.frequency):
-            n, ok = self._run_episode(env.envs[0], callback, replay_buffer)
+            n, ok = run_episode(self, env.envs[0], callback, replay_buffer)
             steps += n
             if not ok:
                 return RolloutReturn(steps, 0, continue_training=False)
@@ -587,160 +421,7 @@ class DoubleDQN(DQN):
             )
         return out
 
-    def _run_episode(
-        self, env: Any, callback: BaseCallback, replay_buffer: ReplayBuffer
-    ) -> tuple[int, bool]:
-        """One episode with the numba greedy policy; transitions go to the buffer in one slice."""
-        if self._greedy_cache is None:
-            self._greedy_cache = _pack_mlp(self.q_net)
-        params, layout, acts = self._greedy_cache
-        eps = self.epsilon
-        self.exploration_rate = eps
-        n_actions = int(self.action_space.n)
-        rng = self.rng
-        per_step_callback = not _is_noop_callback(callback)
-
-        obs, _ = env.reset(seed=self.episode_seed(self.n_episodes))
-        observations = [obs]
-        actions: list[int] = []
-        rewards: list[float] = []
-        chunk = 1024
-        u = rng.random(chunk)
-        random_actions = rng.integers(0, n_actions, size=chunk)
-        k = 0
-        ret = 0.0
-        terminated = truncated = False
-        info: dict[str, Any] = {}
-        step = env.step
-        greedy = _mlp_argmax
-        ok = True
-        while True:
-            if k == chunk:
-                u = rng.random(chunk)
-                random_actions = rng.integers(0, n_actions, size=chunk)
-                k = 0
-            a = int(random_actions[k]) if u[k] < eps else greedy(obs, params, layout, acts)
-            k += 1
-            obs, r, terminated, truncated, info = step(a)
-            observations.append(obs)
-            actions.append(a)
-            rewards.append(r)
-            ret += r
-            self.num_timesteps += 1
-            done = terminated or truncated
-            if per_step_callback:
-                callback.update_locals(
-                    {
-                        "new_obs": obs[None],
-                        "rewards": np.array([r]),
-                        "dones": np.array([done]),
-                        "infos": [info],
-                        "actions": np.array([a]),
-                    }
-                )
-                if not callback.on_step():
-                    ok = False
-            if done or not ok:
-                break
-        length = len(actions)
-        dones = np.zeros(length, dtype=np.float32)
-        if terminated or (truncated and self.timeout_as_terminal):
-            dones[-1] = 1.0
-        elif not ok:
-            length = 0  # an interrupted episode is not stored
-        if length:
-            obs_arr = np.asarray(observations, dtype=self.observation_space.dtype)
-            self._store_episode(
-                replay_buffer,
-                obs_arr[:-1],
-                obs_arr[1:],
-                np.asarray(actions),
-                np.asarray(rewards, dtype=np.float32),
-                dones,
-                truncated and not terminated,
-            )
-        if not ok:
-            return len(actions), False
-        if "episode" in info:
-            self.ep_info_buffer.extend([info["episode"]])
-        self._episode_num += 1
-        self._update_current_progress_remaining(self.num_timesteps, self._total_timesteps)
-        self._finish_episode(length, ret, eps, info)
-        return length, True
-
-    @staticmethod
-    def _store_episode(buf, obs, next_obs, actions, rewards, dones, timed_out) -> None:
-        """Write n transitions at buf.pos with wrap-around, as n calls of ReplayBuffer.add would."""
-        n = len(actions)
-        size = buf.buffer_size
-        if n > size:  # only the last `size` survive a sequence of add() calls
-            obs, next_obs, actions, rewards, dones = (
-                x[n - size :] for x in (obs, next_obs, actions, rewards, dones)
-            )
-            buf.pos = (buf.pos + n - size) % size
-            buf.full = True
-            n = size
-        idx = (buf.pos + np.arange(n)) % size
-        buf.observations[idx, 0] = obs
-        buf.next_observations[idx, 0] = next_obs
-        buf.actions[idx, 0, 0] = actions
-        buf.rewards[idx, 0] = rewards
-        buf.dones[idx, 0] = dones
-        buf.timeouts[idx, 0] = 0.0
-        if buf.handle_timeout_termination and timed_out:
-            buf.timeouts[idx[-1], 0] = 1.0
-        if buf.pos + n >= size:
-            buf.full = True
-        buf.pos = (buf.pos + n) % size
 
     def greedy_policy(self) -> GreedyPolicy:
         """A frozen numba copy of the current greedy policy (for fast tests of a trained model)."""
         return GreedyPolicy(self)
-
-
-def _is_noop_callback(callback: BaseCallback) -> bool:
-    """True for what SB3 makes of `callback=None` (or an empty list): no per-step work needed."""
-    if isinstance(callback, ConvertCallback):
-        return callback.callback is None
-    if isinstance(callback, CallbackList):
-        return all(_is_noop_callback(c) for c in callback.callbacks)
-    return False
-
-
-def paper_protocol(reward: str = "R1", **overrides: Any) -> dict[str, Any]:
-    """Keyword arguments of `DoubleDQN` for the protocol of SPEC section 7 / Table III.
-
-    4 x 32 tanh Q-network, linear output; Adam, lr 0.01 / (1 + 0.1 k) per gradient step k; one
-    gradient step on min(buffer, 128) transitions at each episode's end; 10,000-transition buffer;
-    epsilon max(0.1, 0.998^episode); target copy every 25 episodes; MSE loss, no clipping; end of
-    lifespan terminal; gamma 0.9 (R1) or 0.1 (R2). The number of episodes (1600) is
-    `PAPER_EPISODES`; pass it to `learn_episodes`. `overrides` replace any entry.
-    """
-    gammas = {"R1": 0.9, "R2": 0.1}
-    if reward not in gammas:
-        raise ValueError(f"reward={reward!r}: must be one of {tuple(gammas)}")
-    kwargs: dict[str, Any] = dict(
-        policy="MlpPolicy",
-        learning_rate=0.01,
-        lr_decay=0.1,
-        loss="mse",
-        max_grad_norm=None,
-        epsilon_schedule=ExponentialEpsilon(1.0, 0.998, 0.1),
-        target_update_episodes=25,
-        buffer_size=10_000,
-        batch_size=128,
-        gamma=gammas[reward],
-        tau=1.0,
-        train_freq=(1, "episode"),
-        gradient_steps=1,
-        learning_starts=0,
-        timeout_as_terminal=True,
-        sample_without_replacement=True,
-        policy_kwargs=dict(net_arch=[32, 32, 32, 32], activation_fn=nn.Tanh),
-    )
-    kwargs.update(overrides)
-    return kwargs
-
-
-PAPER_EPISODES = 1600
-"""Training episodes of Table III."""

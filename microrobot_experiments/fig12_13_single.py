@@ -1,7 +1,7 @@
 """Figs. 12-13: one test in case II (Fig. 12) and case IV (Fig. 13), R1, N_T = 4.
 
-    python -m experiments.fig12_13_single
-    python -m experiments.fig12_13_single --plot-only
+    python -m microrobot_experiments.fig12_13_single
+    python -m microrobot_experiments.fig12_13_single --plot-only
 
 For DRL (the run of `fig_seed`), the shortsighted strategy and the alternating pattern from the
 same start: (a) kappa(t), (b) the 3D trajectory, (c) the gain c(t) - c(0), (d) theta_h(t), the
@@ -10,12 +10,12 @@ angle between the helix vector and the gradient; first `t_show` seconds as in th
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from experiments import _common
+from microrobot_experiments import cli, plotting, runs
 
 
 @dataclass
@@ -53,16 +53,16 @@ class Args:
 FIG_NUMBER = {"II": 12, "IV": 13}
 
 
-def smoke_args(args: Args) -> Args:
-    if not args.smoke:
-        return args
-    return replace(args, n_tests=2, runs_dir=str(Path(args.out) / "runs"), t_show=1.0)
+
+
+SMOKE = dict(n_tests=2, t_show=1.0)
+"""What ``--smoke`` shrinks beyond the common sizes of :func:`cli.smoke`."""
 
 
 def compute(args: Args) -> None:
     out = Path(args.out)
     for case in args.cases:
-        run = _common.ensure_run(
+        run = runs.ensure_run(
             args.runs_dir,
             case,
             args.n_memory,
@@ -71,58 +71,7 @@ def compute(args: Args) -> None:
             smoke=args.smoke,
             train_missing=args.train_missing,
         )
-        _common.record_tests(run, out, f"case{case}", args.n_tests, args.test_seed)
-
-
-def figure_single(
-    data, test: int, t_show: float, title: str, path: Path, delta_a: float | None = None
-) -> Path:
-    """Four panels of one test: kappa(t), 3D trajectory, gain(t), theta_h(t)."""
-    plt = _common.setup_matplotlib()
-    fig = plt.figure(figsize=(14, 3.4))
-    ax = [
-        fig.add_subplot(1, 4, 1),
-        fig.add_subplot(1, 4, 2, projection="3d"),
-        fig.add_subplot(1, 4, 3),
-        fig.add_subplot(1, 4, 4),
-    ]
-    _common.panel_kappa(ax[0], data, test, t_show)
-    for name, d in data.items():
-        style = _common.STRATEGY_STYLE[name]
-        if "path" in d and test < d["path"].shape[0]:
-            p = d["path"][test]
-            frac = min(1.0, t_show / float(d["time"][-1]))
-            p = p[: max(2, int(frac * len(p)))]
-        else:
-            p = d["position"][test][d["time"] <= t_show]
-        ax[1].plot(
-            p[:, 0],
-            p[:, 2],
-            p[:, 1],
-            color=style["color"],
-            lw=0.6,
-            ls=style["ls"],
-            label=style["label"],
-        )
-        ax[1].scatter([p[-1, 0]], [p[-1, 2]], [p[-1, 1]], marker="*", color="red", s=20)
-    p0 = next(iter(data.values()))["position"][test][0]
-    ax[1].scatter([p0[0]], [p0[2]], [p0[1]], color="k", s=10)
-    ax[1].set_xlabel("x")
-    ax[1].set_ylabel("z")
-    ax[1].set_zlabel("y (gradient)")
-    _common.panel_series(ax[2], data, "gain", test, t_show, r"$\Delta c = c(t) - c(0)$")
-    _common.panel_series(ax[3], data, "theta_h", test, t_show, r"$\theta_h$ (deg)")
-    if delta_a is not None:
-        ax[3].axhline(delta_a, color="k", lw=0.8, ls=":", label=r"$\Delta A$")
-        ax[3].legend(fontsize=7)
-    for x, label in zip(ax, "abcd", strict=True):
-        x.set_title(f"({label})", loc="left")
-    fig.suptitle(title)
-    fig.tight_layout()
-    fig.subplots_adjust(wspace=0.45)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+        runs.record_tests(run, out, f"case{case}", args.n_tests, args.test_seed)
 
 
 def plot(args: Args) -> list[Path]:
@@ -131,11 +80,11 @@ def plot(args: Args) -> list[Path]:
     out = Path(args.out)
     paths = []
     for case in args.cases:
-        data = _common.load_recorded(out, f"case{case}")
+        data = plotting.load_recorded(out, f"case{case}")
         n = FIG_NUMBER.get(case, case)
         da = me.steering_step(*me.CASES[case])
         paths.append(
-            figure_single(
+            plotting.figure_single(
                 data,
                 args.test_index,
                 args.t_show,
@@ -151,7 +100,7 @@ def plot(args: Args) -> list[Path]:
 
 
 def main(args: Args) -> list[Path]:
-    args = smoke_args(args)
+    args = cli.smoke(args, **SMOKE)
     if not args.plot_only:
         compute(args)
     paths = plot(args)
@@ -161,4 +110,4 @@ def main(args: Args) -> list[Path]:
 
 
 if __name__ == "__main__":
-    main(_common.parse_args(Args))
+    raise SystemExit(cli.run(main, Args))

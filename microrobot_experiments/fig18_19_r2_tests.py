@@ -1,7 +1,7 @@
 """Figs. 18-19: tests of the strategy learned with R2 in case IV, N_T = 4.
 
-    python -m experiments.fig18_19_r2_tests
-    python -m experiments.fig18_19_r2_tests --plot-only
+    python -m microrobot_experiments.fig18_19_r2_tests
+    python -m microrobot_experiments.fig18_19_r2_tests --plot-only
 
 Fig. 18: (a) final gains of `n_tests` paired tests (DRL of `fig_seed`, shortsighted,
 alternating); (b) theta_h(t) of `n_theta` DRL robots with the steering step DeltaA_IV (Eq. 19).
@@ -14,16 +14,17 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from experiments import _common, fig12_13_single
+from microrobot_env import io as mrio
+from microrobot_experiments import cli, plotting, runs, stats
 
 
 @dataclass
-class Args(_common.TestedRunsArgs):
+class Args(cli.TestedRunsArgs):
     """Figs. 18-19: R2 case IV N_T = 4 tests and theta_h of the DRL robots."""
 
     out: str = "runs/fig18_19"
@@ -49,19 +50,10 @@ class Args(_common.TestedRunsArgs):
 REWARD = "R2"
 
 
-def smoke_args(args: Args) -> Args:
-    if not args.smoke:
-        return args
-    return replace(
-        args,
-        seeds=args.seeds[:1],
-        n_tests=3,
-        n_theta=2,
-        t_show=1.0,
-        t_theta=1.0,
-        runs_dir=str(Path(args.out) / "runs"),
-        results_dir="",
-    )
+
+
+SMOKE = dict(n_theta=2, t_show=1.0, t_theta=1.0)
+"""What ``--smoke`` shrinks beyond the common sizes of :func:`cli.smoke`."""
 
 
 def delta_a(case: str) -> float:
@@ -80,7 +72,7 @@ def compute(args: Args) -> None:
     da = delta_a(args.case)
     rows, theta_rows, gains = [], [], {}
     for seed in args.seeds:
-        run = _common.ensure_run(
+        run = runs.ensure_run(
             args.runs_dir,
             args.case,
             args.n_memory,
@@ -89,9 +81,9 @@ def compute(args: Args) -> None:
             smoke=args.smoke,
             train_missing=args.train_missing,
         )
-        res = _common.record_tests(run, out, f"seed{seed}", args.n_tests, args.test_seed)
+        res = runs.record_tests(run, out, f"seed{seed}", args.n_tests, args.test_seed)
         tag = {"case": args.case, "n_memory": args.n_memory, "reward": REWARD, "seed": seed}
-        rows += _common.test_table_rows(tag, res)
+        rows += stats.test_table_rows(tag, res)
         gains[run.name] = {k: v.gains.tolist() for k, v in res.items()}
         tr = res["drl"].trajectories
         for i in range(args.n_tests):
@@ -105,12 +97,12 @@ def compute(args: Args) -> None:
                     "delta_a": da,
                 }
             )
-    _common.write_csv(out / "theta.csv", theta_rows)
-    _common.write_tests(out, rows, gains, args.test_seed, args.results_dir, ["theta.csv"])
+    mrio.write_csv(out / "theta.csv", theta_rows)
+    runs.write_tests(out, rows, gains, args.test_seed, args.results_dir, ["theta.csv"])
 
 
 def theta_summary(out: Path, within: float) -> list[dict[str, float]]:
-    rows = _common.read_csv(out / "theta.csv")
+    rows = mrio.read_csv(out / "theta.csv")
     summary = []
     for seed in sorted({r["seed"] for r in rows}, key=int):
         t = np.array([float(r["t_below_delta_a"]) for r in rows if r["seed"] == seed])
@@ -127,12 +119,12 @@ def theta_summary(out: Path, within: float) -> list[dict[str, float]]:
 
 
 def plot(args: Args) -> list[Path]:
-    plt = _common.setup_matplotlib()
+    plt = plotting.setup_matplotlib()
     out = Path(args.out)
     da = delta_a(args.case)
-    data = _common.load_recorded(out, f"seed{args.fig_seed}")
+    data = plotting.load_recorded(out, f"seed{args.fig_seed}")
     fig, ax = plt.subplots(1, 2, figsize=(9, 3.4))
-    _common.panel_gains(ax[0], {k: d["gains"] for k, d in data.items()})
+    plotting.panel_gains(ax[0], {k: d["gains"] for k, d in data.items()})
     d = data["drl"]
     sel = d["time"] <= args.t_theta
     for i in range(min(args.n_theta, d["theta_h"].shape[0])):
@@ -152,7 +144,7 @@ def plot(args: Args) -> list[Path]:
     fig.savefig(paths[0])
     plt.close(fig)
     paths.append(
-        fig12_13_single.figure_single(
+        plotting.figure_single(
             data,
             args.test_index,
             args.t_show,
@@ -166,21 +158,21 @@ def plot(args: Args) -> list[Path]:
 
 
 def main(args: Args) -> list[Path]:
-    args = smoke_args(args)
+    args = cli.smoke(args, **SMOKE)
     out = Path(args.out)
     if not args.plot_only:
         compute(args)
     paths = plot(args)
-    _common.print_tests(_common.read_csv(out / "tests.csv"))
+    runs.print_tests(mrio.read_csv(out / "tests.csv"))
     summary = theta_summary(out, args.align_within)
-    _common.write_json(out / "theta_summary.json", summary)
+    mrio.write_json(out / "theta_summary.json", summary)
     print(json.dumps(summary, indent=1))
     if not args.plot_only:
-        _common.copy_results(out, args.results_dir, ["theta_summary.json"])
+        runs.copy_results(out, args.results_dir, ["theta_summary.json"])
     for p in paths:
         print(f"wrote {p}")
     return paths
 
 
 if __name__ == "__main__":
-    main(_common.parse_args(Args))
+    raise SystemExit(cli.run(main, Args))

@@ -1,7 +1,7 @@
 """Fig. 10: steering step DeltaA (Eq. 19) over (tau_1/kappa_1, tau_2/kappa_2), cases II-IV marked.
 
-    python -m experiments.fig10_steering              # writes runs/fig10/
-    python -m experiments.fig10_steering --plot-only  # redraws from runs/fig10/
+    python -m microrobot_experiments.fig10_steering              # writes runs/fig10/
+    python -m microrobot_experiments.fig10_steering --plot-only  # redraws from runs/fig10/
 
 Compute: ``DeltaA = acos(h(tau_1/kappa_1) . h(tau_2/kappa_2))`` on a grid (``deltaA.csv``: ratio_1,
 ratio_2, DeltaA in degrees) and at the paper's cases (``cases.json``). Plot: ``fig10.png``.
@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from experiments import _common
 from microrobot_env import CASES, Gait, steering_step
 from microrobot_env.io import write_csv, write_json
+from microrobot_experiments import cli, plotting
 
 
 @dataclass
@@ -52,7 +52,7 @@ def compute(args: Args) -> None:
     ratios = np.linspace(-args.ratio_max, args.ratio_max, args.n_grid)
     grid = delta_a_grid(ratios)
     rows = ((r1, r2, grid[j, i]) for j, r2 in enumerate(ratios) for i, r1 in enumerate(ratios))
-    write_csv(out / "deltaA.csv", ["tau1_over_kappa1", "tau2_over_kappa2", "deltaA_deg"], rows)
+    write_csv(out / "deltaA.csv", rows, ["tau1_over_kappa1", "tau2_over_kappa2", "deltaA_deg"])
     cases = {
         name: {
             "ratio_1": g1.tau / g1.kappa,
@@ -72,7 +72,7 @@ def compute(args: Args) -> None:
 
 
 def plot(args: Args) -> Path:
-    plt = _common.setup_matplotlib()
+    plt = plotting.setup_matplotlib()
     out = Path(args.out)
     data = np.loadtxt(out / "deltaA.csv", delimiter=",", skiprows=1)
     n = int(round(math.sqrt(len(data))))
@@ -114,4 +114,4 @@ def main(args: Args) -> Path:
 
 
 if __name__ == "__main__":
-    main(_common.parse_args(Args))
+    raise SystemExit(cli.run(main, Args))

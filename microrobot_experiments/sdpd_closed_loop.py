@@ -1,13 +1,13 @@
 """Closing the loop: chemotaxis on gaits measured by this project's own SDPD runs.
 
-    python -m experiments.sdpd_closed_loop                      # shipped bulk table, R1 and R2
-    python -m experiments.sdpd_closed_loop --episodes 1600      # the paper's training length
+    python -m microrobot_experiments.sdpd_closed_loop                      # shipped bulk table, R1 and R2
+    python -m microrobot_experiments.sdpd_closed_loop --episodes 1600      # the paper's training length
 
 Two rows of a gait table (default `microrobot_env/data/sdpd_gaits_bulk.json`, frequencies 0.6
 and 1.2) are converted to the environment's units (`microrobot_env.gait_table`, scale 'match':
 mean curvature 6.5 and mean speed 2.0 as in Table II, the measured ratios between the rows and
 tau / kappa kept). For each reward (R1, Eq. 16; R2, Eq. 17, 3D only) a double-DQN agent is
-trained with the paper's protocol (`experiments.train.agent_kwargs`, SPEC section 7) and tested
+trained with the paper's protocol (`microrobot_experiments.train.agent_kwargs`, SPEC section 7) and tested
 on 40 paired random starts against the shortsighted strategy (Algorithm 1), the alternating
 pattern, random and constant gaits (`microrobot_env.evaluation`). If the training code is not
 importable, only the reference strategies are evaluated (and the result says so).
@@ -24,7 +24,8 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from experiments import _common
+from microrobot_env import io as mrio
+from microrobot_experiments import cli, provenance
 
 
 @dataclass
@@ -32,7 +33,7 @@ class Args:
     """Train and test the chemotaxis agent on SDPD-derived gaits."""
 
     table: str = "microrobot_env/data/sdpd_gaits_bulk.json"
-    """gait table (JSON) written by experiments.sdpd_gait_table"""
+    """gait table (JSON) written by microrobot_experiments.sdpd_gait_table"""
     omegas: tuple[float, ...] = (0.6, 1.2)
     """frequencies (rows of the table) that become the robot's gaits"""
     scale: str = "match"
@@ -100,8 +101,8 @@ def main(args: Args) -> dict[str, Any]:
         "results": {},
     }
     try:
-        from experiments import train
         from microrobot_env.agents import DoubleDQN
+        from microrobot_experiments import train
     except ImportError as err:  # the training helper's code is optional here
         train, DoubleDQN = None, None
         out["training"] = f"not available ({err}); reference strategies only"
@@ -139,9 +140,9 @@ def main(args: Args) -> dict[str, Any]:
             if isinstance(v, dict):
                 rows.append({"reward": reward, **v})
     run = Path(args.runs_dir) / (args.name + ("_smoke" if args.smoke else ""))
-    out["git"] = _common.git_commit()
-    _common.write_json(run / "results.json", out)
-    _common.write_csv(run / "tests.csv", rows)
+    out["git"] = provenance.git_commit()
+    mrio.write_json(run / "results.json", out)
+    mrio.write_csv(run / "tests.csv", rows)
     for r in rows:
         print(
             f"{r['reward']} {r['strategy']:>13}: dc = {r['mean']:7.3f} +- {r['sem']:.3f} "
@@ -151,4 +152,4 @@ def main(args: Args) -> dict[str, Any]:
 
 
 if __name__ == "__main__":
-    main(_common.parse_args(Args, description=__doc__))
+    raise SystemExit(cli.run(main, Args))

@@ -1,7 +1,7 @@
 """Figs. 2 and 3 from the SDPD swimming runs: trajectories, and v, kappa, tau against time.
 
-    python -m experiments.fig02_03_sdpd --preset tiny            # after experiments.sdpd_gait_table
-    python -m experiments.fig02_03_sdpd --preset tiny --plot-only
+    python -m microrobot_experiments.fig02_03_sdpd --preset tiny            # after microrobot_experiments.sdpd_gait_table
+    python -m microrobot_experiments.fig02_03_sdpd --preset tiny --plot-only
 
 For each environment found (bulk: Fig. 2, wall: Fig. 3) it reads
 `runs/sdpd_gaits_<preset>_<env>/omega_<w>/result.npz`, computes (a) the centre-of-mass trajectories,
@@ -19,7 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from experiments import _common
+from microrobot_env import io as mrio
+from microrobot_experiments import cli, plotting
 from sdpd import analysis, swim
 
 
@@ -38,7 +39,7 @@ class Args:
     plot_only: bool = False
     """only redraw from series.json"""
     smoke: bool = False
-    """use the smoke runs of experiments.sdpd_gait_table --smoke"""
+    """use the smoke runs of microrobot_experiments.sdpd_gait_table --smoke"""
 
 
 def source(args: Args, env: str) -> Path:
@@ -77,7 +78,7 @@ def compute(args: Args) -> dict:
 
 
 def plot(run: Path) -> list[Path]:
-    plt = _common.setup_matplotlib()
+    plt = plotting.setup_matplotlib()
     d = json.loads((run / "series.json").read_text())
     paths = []
     for env, runs in d["envs"].items():
@@ -144,10 +145,10 @@ def main(args: Args) -> list[Path]:
         args.preset, args.omegas, args.name = "smoke", (3.0, 4.0), args.name + "_smoke"
     run = Path(args.runs_dir) / args.name
     if not args.plot_only:
-        _common.write_json(run / "series.json", compute(args))
+        mrio.write_json(run / "series.json", compute(args))
     return plot(run)
 
 
 if __name__ == "__main__":
-    for p in main(_common.parse_args(Args, description=__doc__)):
+    for p in main(cli.parse_args(Args, description=__doc__)):
         print(p)

@@ -1,17 +1,17 @@
 """Fig. 20: R2 learning curves across the mean torsion tau_0 = (tau_1 + tau_2) / 2 (Sec. V).
 
-    python -m experiments.fig20_tau0_sweep                       # compute (sweep) + table + figure
-    python -m experiments.fig20_tau0_sweep --seeds 0 1 2 --workers 2
-    python -m experiments.fig20_tau0_sweep --plot-only           # redraw from runs/ and results/
-    python -m experiments.fig20_tau0_sweep --smoke               # seconds, for tests
+    python -m microrobot_experiments.fig20_tau0_sweep                       # compute (sweep) + table + figure
+    python -m microrobot_experiments.fig20_tau0_sweep --seeds 0 1 2 --workers 2
+    python -m microrobot_experiments.fig20_tau0_sweep --plot-only           # redraw from runs/ and results/
+    python -m microrobot_experiments.fig20_tau0_sweep --smoke               # seconds, for tests
 
 Gaits: Table II's speeds and curvatures, ``tau_1 = tau_0 + 1``, ``tau_2 = tau_0 - 1``
 (``tau_0 = 6.7`` is case IV, ``-6.7`` is case III). Training: R2, 400 episodes, epsilon decay
 0.992, target copy every 15 episodes, the rest of Table III (SPEC section 7). Each (tau_0, N_T,
-seed) is one ``experiments.train`` run in ``runs/fig20_tau0<tau_0>_NT<N_T>_seed<seed>/``, run by
-:mod:`experiments.sweep` (so an interrupted sweep resumes and ``--ray-address`` scales it out).
+seed) is one ``microrobot_experiments.train`` run in ``runs/fig20_tau0<tau_0>_NT<N_T>_seed<seed>/``, run by
+:mod:`microrobot_experiments.sweep` (so an interrupted sweep resumes and ``--ray-address`` scales it out).
 
-:class:`Tau0TrainTask` turns the sweep's ``tau0`` parameter into ``experiments.train``'s
+:class:`Tau0TrainTask` turns the sweep's ``tau0`` parameter into ``microrobot_experiments.train``'s
 ``--gaits`` (the two gait triples as JSON), so each run's ``config.json`` records its gaits.
 
 Judging a run ("learns"): the greedy policy of the final model is tested on 40 paired starts and
@@ -32,25 +32,16 @@ from typing import Any
 
 import numpy as np
 
-from experiments import sweep as sweep_mod
+from microrobot_env.gaits import TAU0, tau0_gaits
+from microrobot_experiments import sweep as sweep_mod
 
-TAU0 = (-6.7, -4.7, -2.7, -0.7, 0.7, 2.7, 4.7, 6.7)
 #: Paper, Fig. 20 text: N_T = 2 all fail; N_T = 4 all learn except -6.7, and +-0.7 are poor.
 PAPER = {
     2: {t: "fails" for t in TAU0},
     4: {**{t: "learns" for t in TAU0}, -6.7: "fails", -0.7: "poor", 0.7: "poor"},
 }
-V = (2.1, 1.9)
-KAPPA = (5.5, 7.5)
-
-
-def tau0_gaits(tau0: float, dtau: float = 2.0) -> list[list[float]]:
-    """The two gaits of the sweep: Table II's v and kappa, torsions tau_0 +- dtau / 2."""
-    return [[V[0], KAPPA[0], tau0 + dtau / 2], [V[1], KAPPA[1], tau0 - dtau / 2]]
-
-
 def tau0_gaits_json(tau0: Any) -> str:
-    """The sweep's gaits for ``experiments.train --gaits``; refuses a non-finite ``tau0``."""
+    """The sweep's gaits for ``microrobot_experiments.train --gaits``; refuses a non-finite ``tau0``."""
     ok = isinstance(tau0, (int, float)) and not isinstance(tau0, bool) and math.isfinite(tau0)
     if not ok:
         raise ValueError(f"tau0={tau0!r} is not allowed: it must be a finite number")
@@ -58,7 +49,7 @@ def tau0_gaits_json(tau0: Any) -> str:
 
 
 class Tau0TrainTask(sweep_mod.TrainTask):
-    """``experiments.train`` with a ``tau0`` argument in place of ``case``."""
+    """``microrobot_experiments.train`` with a ``tau0`` argument in place of ``case``."""
 
     def fields(self) -> dict[str, Any]:
         out = super().fields()
@@ -108,7 +99,7 @@ def grid(args: Args) -> dict[str, Any]:
         tau0, nm, seeds, name = tau0[-1:], nm[-1:], seeds[:1], "fig20smoke"
     return {
         "name": name,
-        "task": "experiments.fig20_tau0_sweep:Tau0TrainTask",
+        "task": "microrobot_experiments.fig20_tau0_sweep:Tau0TrainTask",
         "base": base,
         "grid": {"tau0": tau0, "n_memory": nm, "seed": seeds},
         "run_name": name + "_tau0{tau0}_NT{n_memory}_seed{seed}",
@@ -195,7 +186,8 @@ def plot(args: Args, settings: list[dict[str, Any]], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from experiments import _common
+    from microrobot_env import io as mrio
+    from microrobot_experiments import stats
 
     nms = sorted({s["n_memory"] for s in settings})
     fig, axes = plt.subplots(1, len(nms), figsize=(5.5 * len(nms), 4), squeeze=False)
@@ -208,7 +200,7 @@ def plot(args: Args, settings: list[dict[str, Any]], path: Path) -> None:
                 name = f"{'fig20smoke' if args.smoke else 'fig20'}_tau0{t:g}_NT{nm}_seed{seed}"
                 f = Path(args.runs_dir) / name / "episodes.csv"
                 if f.exists():
-                    curves.append([float(r["episode_return"]) for r in _common.read_csv(f)])
+                    curves.append([float(r["episode_return"]) for r in mrio.read_csv(f)])
             if not curves:
                 continue
             n = min(map(len, curves))
@@ -216,7 +208,7 @@ def plot(args: Args, settings: list[dict[str, Any]], path: Path) -> None:
             colour = cmap((t - min(TAU0)) / (max(TAU0) - min(TAU0)))
             ax.plot(
                 np.arange(1, n + 1),
-                _common.moving_average(mean, 20),
+                stats.moving_average(mean, 20),
                 color=colour,
                 label=f"$\\tau_0$={t:+.1f} ({s['verdict']})",
             )
@@ -231,7 +223,7 @@ def plot(args: Args, settings: list[dict[str, Any]], path: Path) -> None:
 
 
 def main(args: Args) -> list[dict[str, Any]]:
-    from experiments._common import write_csv, write_json
+    from microrobot_env.io import write_csv, write_json
 
     g = grid(args)
     stem = "fig20smoke_tau0_sweep" if args.smoke else "fig20_tau0_sweep"
@@ -274,7 +266,7 @@ def main(args: Args) -> list[dict[str, Any]]:
 
 
 if __name__ == "__main__":
-    from experiments import _common
-    from experiments import fig20_tau0_sweep as _self
+    from microrobot_experiments import cli
+    from microrobot_experiments import fig20_tau0_sweep as _self
 
-    _self.main(_common.parse_args(_self.Args))
+    raise SystemExit(cli.run(_self.main, _self.Args))

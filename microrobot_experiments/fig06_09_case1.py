@@ -1,7 +1,7 @@
 """Figs. 6-9: case I (planar), R1: DRL vs the shortsighted strategy vs the alternating pattern.
 
-    python -m experiments.fig06_09_case1
-    python -m experiments.fig06_09_case1 --plot-only
+    python -m microrobot_experiments.fig06_09_case1
+    python -m microrobot_experiments.fig06_09_case1 --plot-only
 
 For N_T = 2 (Figs. 6, 7) and N_T = 4 (Figs. 8, 9), with the run of `fig_seed`:
 - Fig. 6/8: kappa(t), the trajectories and the gain c(t) - c(0) of one test (`test_index`);
@@ -12,14 +12,15 @@ All strategies swim from the same starts. Also tests the runs of every seed in `
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
-from experiments import _common, test_model
+from microrobot_env import io as mrio
+from microrobot_experiments import cli, plotting, runs, stats, test_model
 
 
 @dataclass
-class Args(_common.TestedRunsArgs):
+class Args(cli.TestedRunsArgs):
     """Figs. 6-9: case I tests of the learned strategy against the reference strategies."""
 
     out: str = "runs/fig06_09"
@@ -39,18 +40,10 @@ class Args(_common.TestedRunsArgs):
 CASE, REWARD = "I", "R1"
 
 
-def smoke_args(args: Args) -> Args:
-    if not args.smoke:
-        return args
-    return replace(
-        args,
-        seeds=args.seeds[:1],
-        n_tests=3,
-        runs_dir=str(Path(args.out) / "runs"),
-        results_dir="",
-        n_centrelines=2,
-        t_show=1.0,
-    )
+
+
+SMOKE = dict(n_centrelines=2, t_show=1.0)
+"""What ``--smoke`` shrinks beyond the common sizes of :func:`cli.smoke`."""
 
 
 def compute(args: Args) -> None:
@@ -58,7 +51,7 @@ def compute(args: Args) -> None:
     rows, gains = [], {}
     for nt in args.n_memories:
         for seed in args.seeds:
-            run = _common.ensure_run(
+            run = runs.ensure_run(
                 args.runs_dir,
                 CASE,
                 nt,
@@ -69,26 +62,26 @@ def compute(args: Args) -> None:
             )
             tag = {"case": CASE, "n_memory": nt, "reward": REWARD, "seed": seed}
             if seed == args.fig_seed:
-                res = _common.record_tests(run, out, f"NT{nt}", args.n_tests, args.test_seed)
+                res = runs.record_tests(run, out, f"NT{nt}", args.n_tests, args.test_seed)
             else:
                 res = test_model.compare(run, args.n_tests, args.test_seed)
-            rows += _common.test_table_rows(tag, res)
+            rows += stats.test_table_rows(tag, res)
             gains[run.name] = {k: v.gains.tolist() for k, v in res.items()}
-    _common.write_tests(out, rows, gains, args.test_seed, args.results_dir)
+    runs.write_tests(out, rows, gains, args.test_seed, args.results_dir)
 
 
 def plot(args: Args) -> list[Path]:
-    plt = _common.setup_matplotlib()
+    plt = plotting.setup_matplotlib()
     out = Path(args.out)
     paths = []
     figs = {2: (6, 7), 4: (8, 9)}
     for nt in args.n_memories:
-        data = _common.load_recorded(out, f"NT{nt}")
+        data = plotting.load_recorded(out, f"NT{nt}")
         a, b = figs.get(nt, (f"NT{nt}a", f"NT{nt}b"))
         fig, ax = plt.subplots(1, 3, figsize=(11, 3.2))
-        _common.panel_kappa(ax[0], data, args.test_index, args.t_show)
-        _common.panel_trajectory(ax[1], data, args.test_index, args.t_show)
-        _common.panel_series(
+        plotting.panel_kappa(ax[0], data, args.test_index, args.t_show)
+        plotting.panel_trajectory(ax[1], data, args.test_index, args.t_show)
+        plotting.panel_series(
             ax[2], data, "gain", args.test_index, args.t_show, r"$\Delta c = c(t) - c(0)$"
         )
         for x, label in zip(ax, "abc", strict=True):
@@ -100,8 +93,8 @@ def plot(args: Args) -> list[Path]:
         plt.close(fig)
 
         fig, ax = plt.subplots(1, 2, figsize=(9, 3.6))
-        _common.panel_centrelines(ax[0], data, args.n_centrelines)
-        _common.panel_gains(ax[1], {k: d["gains"] for k, d in data.items()})
+        plotting.panel_centrelines(ax[0], data, args.n_centrelines)
+        plotting.panel_gains(ax[1], {k: d["gains"] for k, d in data.items()})
         ax[0].set_title("(a) centrelines", loc="left")
         ax[1].set_title(f"(b) final gains of {len(data['drl']['gains'])} tests", loc="left")
         fig.suptitle(f"Fig. {b}: case I, $N_T$ = {nt}")
@@ -113,15 +106,15 @@ def plot(args: Args) -> list[Path]:
 
 
 def main(args: Args) -> list[Path]:
-    args = smoke_args(args)
+    args = cli.smoke(args, **SMOKE)
     if not args.plot_only:
         compute(args)
     paths = plot(args)
-    _common.print_tests(_common.read_csv(Path(args.out) / "tests.csv"))
+    runs.print_tests(mrio.read_csv(Path(args.out) / "tests.csv"))
     for p in paths:
         print(f"wrote {p}")
     return paths
 
 
 if __name__ == "__main__":
-    main(_common.parse_args(Args))
+    raise SystemExit(cli.run(main, Args))

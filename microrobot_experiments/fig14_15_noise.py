@@ -1,12 +1,12 @@
 """Figs. 14 and 15: the effect of stochasticity on the DRL and shortsighted strategies (Sec. IV.C).
 
-    python -m experiments.fig14_15_noise               # compute + tables + figures
-    python -m experiments.fig14_15_noise --plot-only   # redraw from results/ and runs/fig14_15/
-    python -m experiments.fig14_15_noise --smoke       # seconds, for tests
+    python -m microrobot_experiments.fig14_15_noise               # compute + tables + figures
+    python -m microrobot_experiments.fig14_15_noise --plot-only   # redraw from results/ and runs/fig14_15/
+    python -m microrobot_experiments.fig14_15_noise --smoke       # seconds, for tests
 
 For cases II (Fig. 14) and IV (Fig. 15), N_T = 2 and 4, the R1 strategy learned by DRL (greedy
 policy of ``runs/case<case>_NT<N_T>_R1_seed<drl_seed>``, trained without noise; trained here under
-``runs/fig14_15_...`` through :mod:`experiments.sweep` if absent) and the shortsighted strategy
+``runs/fig14_15_...`` through :mod:`microrobot_experiments.sweep` if absent) and the shortsighted strategy
 (Algorithm 1) are tested on the same 40 seeded starts under each noise separately (SPEC section 4):
 decision randomness epsilon (panel a), sensing noise xi (b), motility noise sigma* (c; in case II
 ``sigma_tau = sigma* |taubar| = 0``, so only the curvature fluctuates). Bars: mean and standard
@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from experiments import sweep as sweep_mod
+from microrobot_experiments import sweep as sweep_mod
 
 NOISES = ("epsilon", "xi", "sigma")
 NOISE_LABEL = {"epsilon": r"decision randomness $\epsilon$", "xi": r"sensing noise $\xi$",
@@ -271,7 +271,7 @@ def plot(args: Args, rows: list[dict[str, Any]], traj_meta: dict[str, Any]) -> N
 
 
 def main(args: Args) -> dict[str, Any]:
-    from experiments._common import write_csv, write_json
+    from microrobot_env.io import write_csv, write_json
 
     args = _smoke(args)
     stem = "fig14_15_noise" + ("_smoke" if args.smoke else "")
@@ -299,7 +299,7 @@ def main(args: Args) -> dict[str, Any]:
 
 
 if __name__ == "__main__":
-    from experiments import _common
-    from experiments import fig14_15_noise as _self
+    from microrobot_experiments import cli
+    from microrobot_experiments import fig14_15_noise as _self
 
-    _self.main(_common.parse_args(_self.Args))
+    raise SystemExit(cli.run(_self.main, _self.Args))

@@ -1,9 +1,9 @@
 """Fig. 16: learning curves with reward R2, cases II and IV, N_T in {2, 4}; tests of every run.
 
-    python -m experiments.fig16_r2_learning
-    python -m experiments.fig16_r2_learning --plot-only
+    python -m microrobot_experiments.fig16_r2_learning
+    python -m microrobot_experiments.fig16_r2_learning --plot-only
 
-Same layout as Fig. 5 (`experiments.fig05_r1_learning`): the runs
+Same layout as Fig. 5: the runs
 `runs/case<case>_NT<N_T>_R2_seed<seed>` (discount 0.1), their learning curves, the mean return of
 the first and last 100 episodes, and paired tests against the reference strategies.
 """
@@ -13,11 +13,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from experiments import _common, fig05_r1_learning
+from microrobot_env import io as mrio
+from microrobot_experiments import cli, plotting, runs
 
 
 @dataclass
-class Args(fig05_r1_learning.Args):
+class Args(cli.LearningArgs):
     """Fig. 16: R2 learning curves (cases II, IV; N_T = 2, 4) and paired tests of the runs."""
 
     out: str = "runs/fig16"
@@ -27,25 +28,26 @@ class Args(fig05_r1_learning.Args):
 
 
 REWARD = "R2"
-smoke_args = fig05_r1_learning.smoke_args
+SMOKE = dict(window=2)
+"""What ``--smoke`` shrinks beyond the common sizes of :func:`cli.smoke`."""
 
 
 def compute(args: Args) -> None:
-    fig05_r1_learning.compute(args, REWARD)
+    runs.learning_grid(args, REWARD)
 
 
 def main(args: Args) -> Path:
-    args = smoke_args(args)
+    args = cli.smoke(args, **SMOKE)
     out = Path(args.out)
     if not args.plot_only:
         compute(args)
-    path = fig05_r1_learning.plot_curves(
+    path = plotting.plot_curves(
         out, args.cases, args.n_memories, args.window, "Fig. 16: learning with R2", "fig16.png"
     )
-    _common.print_tests(_common.read_csv(out / "tests.csv"))
+    runs.print_tests(mrio.read_csv(out / "tests.csv"))
     print(f"wrote {path}")
     return path
 
 
 if __name__ == "__main__":
-    main(_common.parse_args(Args))
+    raise SystemExit(cli.run(main, Args))

@@ -1,6 +1,6 @@
 """Test a trained model against the shortsighted strategy and the alternating pattern.
 
-    python -m experiments.test_model --run runs/caseIV_NT4_R1_seed0
+    python -m microrobot_experiments.test_model --run runs/caseIV_NT4_R1_seed0
 
 Every strategy swims from the same `n_tests` seeded random starts (paired tests,
 `microrobot_env.evaluation.evaluate`), in the environment the model was trained in (read from the
@@ -17,7 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from experiments import _common
+from microrobot_env import io as mrio
+from microrobot_experiments import cli, provenance
 
 STRATEGIES = ("drl", "shortsighted", "alternating")
 
@@ -27,7 +28,7 @@ class Args:
     """Test a trained DoubleDQN model against the reference strategies on paired starts."""
 
     run: str = "runs/caseIV_NT4_R1_seed0"
-    """run folder written by experiments.train (holds model.zip and config.json)"""
+    """run folder written by microrobot_experiments.train (holds model.zip and config.json)"""
     n_tests: int = 40
     """number of paired random starts"""
     seed: int = 1000
@@ -103,13 +104,13 @@ def print_table(summary: dict[str, dict[str, float]], title: str = "") -> None:
 def main(args: Args) -> dict[str, Any]:
     run = Path(args.run)
     if not (run / "model.zip").exists() and "drl" in args.strategies:
-        raise ValueError(f"run={args.run!r}: no model.zip there (train it with experiments.train)")
+        raise ValueError(f"run={args.run!r}: no model.zip there (train it with microrobot_experiments.train)")
     results = compare(
         run, args.n_tests, args.seed, args.epsilon, tuple(args.strategies), args.record, args.t_life
     )
     summary = summarise(results)
     stem = run / f"test_seed{args.seed}"
-    _common.write_json(
+    mrio.write_json(
         stem.with_suffix(".json"),
         {
             "run": str(run),
@@ -120,7 +121,7 @@ def main(args: Args) -> dict[str, Any]:
             "summary": summary,
             "gains": {k: r.gains for k, r in results.items()},
             "seeds": results[args.strategies[0]].seeds,
-            "command": _common.command_line(),
+            "command": provenance.command_line(),
         },
     )
     rows = []
@@ -129,7 +130,7 @@ def main(args: Args) -> dict[str, Any]:
         for k, r in results.items():
             row[f"gain_{k}"] = float(r.gains[i])
         rows.append(row)
-    _common.write_csv(stem.with_suffix(".csv"), rows)
+    mrio.write_csv(stem.with_suffix(".csv"), rows)
     if args.record:
         for k, r in results.items():
             r.save(stem.parent / f"{stem.name}_{k.replace(':', '_')}.npz")
@@ -138,5 +139,10 @@ def main(args: Args) -> dict[str, Any]:
     return summary
 
 
+def cli_main(argv: list[str] | None = None) -> int:
+    """Console script ``microrobot-test``."""
+    return cli.run(main, Args, argv)
+
+
 if __name__ == "__main__":
-    main(_common.parse_args(Args))
+    raise SystemExit(cli_main())

@@ -1,7 +1,7 @@
 """Quickstart: a short double-DQN training and its test against the reference strategies.
 
-    python -m experiments.quickstart                  # case I, N_T = 4, R1, 300 episodes (minutes)
-    python -m experiments.quickstart --episodes 1600  # the paper's length
+    python -m microrobot_experiments.quickstart                  # case I, N_T = 4, R1, 300 episodes (minutes)
+    python -m microrobot_experiments.quickstart --episodes 1600  # the paper's length
 
 Trains with the paper protocol (SPEC section 7) into ``runs/quickstart_<case>_NT<N_T>_<reward>/``
 (TensorBoard events, model.zip, config.json, episodes.csv, checkpoints), then tests the greedy
@@ -14,7 +14,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from experiments import _common, test_model, train
+from microrobot_env import io as mrio
+from microrobot_experiments import cli, test_model, train
 
 
 @dataclass
@@ -61,10 +62,10 @@ def main(args: Args) -> dict:
     results = test_model.compare(run, n_tests=n_tests, t_life=5.0 if args.smoke else None)
     summary = test_model.summarise(results)
     test_model.print_table(summary, title=f"\n{name}: final gain on {n_tests} paired starts")
-    _common.write_json(run / "quickstart.json", {"run": str(run), "summary": summary})
+    mrio.write_json(run / "quickstart.json", {"run": str(run), "summary": summary})
     print(f"\nrun folder: {run}  (tensorboard --logdir {run})")
     return summary
 
 
 if __name__ == "__main__":
-    main(_common.parse_args(Args))
+    raise SystemExit(cli.run(main, Args))

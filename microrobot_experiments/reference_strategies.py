@@ -1,8 +1,8 @@
 """Reference-strategy panels of Figs. 6-9 and 12-13: alternating pattern vs shortsighted strategy.
 
-    python -m experiments.reference_strategies              # cases I-IV, N_T 2 and 4, both omegas
-    python -m experiments.reference_strategies --plot-only     # redraw from runs/reference/
-    python -m experiments.reference_strategies --cases I --n-memories 2 --conventions midpoint
+    python -m microrobot_experiments.reference_strategies              # cases I-IV, N_T 2 and 4, both omegas
+    python -m microrobot_experiments.reference_strategies --plot-only     # redraw from runs/reference/
+    python -m microrobot_experiments.reference_strategies --cases I --n-memories 2 --conventions midpoint
 
 For each (case, N_T, omega convention) both strategies swim from the same ``n_tests`` paired,
 seeded starts (the evaluation module's protocol). Compute writes to ``out/``: ``summary.csv`` (mean,
@@ -21,9 +21,10 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from experiments import _common
+from microrobot_env import io as mrio
 from microrobot_env.evaluation import evaluate
 from microrobot_env.io import write_csv, write_json, write_npz
+from microrobot_experiments import cli, plotting
 
 STRATEGIES = ("alternating", "shortsighted")
 COLORS = {"alternating": "tab:gray", "shortsighted": "tab:orange"}
@@ -94,7 +95,7 @@ def compute(args: Args) -> list[dict]:
             arrays[f"{name}/gains"] = res.gains
         write_npz(out / f"{tag(case, nt, conv)}.npz", arrays)
     header = list(rows[0])
-    write_csv(out / "summary.csv", header, ([r[k] for k in header] for r in rows))
+    write_csv(out / "summary.csv", ([r[k] for k in header] for r in rows), header)
     write_json(out / "gains.json", gains)
     return rows
 
@@ -159,7 +160,7 @@ def plot_setting(plt, path: Path, t_plot: float) -> Path:
 
 
 def plot_summary(plt, out: Path) -> Path:
-    rows = _common.read_csv(out / "summary.csv")
+    rows = mrio.read_csv(out / "summary.csv")
     labels = list(
         dict.fromkeys(f"{r['case']}/{r['n_memory']}/{r['omega_convention']}" for r in rows)
     )
@@ -199,7 +200,7 @@ def main(args: Args) -> list[Path]:
                 f"{r['strategy']:>12}: {r['mean']:7.2f} ± {r['sem']:.2f} "
                 f"(median {r['median']:.2f}, frac>0 {r['frac_positive']:.2f})"
             )
-    plt = _common.setup_matplotlib()
+    plt = plotting.setup_matplotlib()
     pngs = [plot_setting(plt, p, args.t_plot) for p in sorted(out.glob("case*.npz"))]
     pngs.append(plot_summary(plt, out))
     print(f"wrote {len(pngs)} figures to {out}")
@@ -207,4 +208,4 @@ def main(args: Args) -> list[Path]:
 
 
 if __name__ == "__main__":
-    main(_common.parse_args(Args))
+    raise SystemExit(cli.run(main, Args))

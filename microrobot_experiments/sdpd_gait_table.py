@@ -1,6 +1,6 @@
 """Gait table from SDPD swimming runs (Figs. 2, 3): one run per beating frequency, then the table.
 
-    NUMBA_NUM_THREADS=1 python -m experiments.sdpd_gait_table --preset tiny --ship
+    NUMBA_NUM_THREADS=1 python -m microrobot_experiments.sdpd_gait_table --preset tiny --ship
 
 runs the robot at each frequency (bulk, or near a wall with `--wall`), each in
 `runs/<name>/omega_<w>/` with checkpoints (`checkpoint.npz`) and samples (`result.npz`), so an
@@ -21,7 +21,7 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from experiments import _common
+from microrobot_experiments import cli
 from sdpd import swim
 from sdpd.gait_table import GaitTable, git_commit, write_gait_table
 
@@ -128,7 +128,7 @@ def assemble(args: Args) -> Path | None:
         "estimator": "body-frame twist (U, W) of the centre of mass per beat, averaged over the "
         "beats after the start-up transient -> v=|U|, kappa=|WxU|/|U|^2, tau=W.U/|U|^2; "
         "leave-one-beat-out jackknife errors (sdpd.analysis.estimate_gait)",
-        "command": "python -m experiments.sdpd_gait_table " + " ".join(sys.argv[1:]),
+        "command": "python -m microrobot_experiments.sdpd_gait_table " + " ".join(sys.argv[1:]),
         "commit": git_commit(REPO),
         "args": asdict(args),
     }
@@ -158,4 +158,4 @@ def main(args: Args) -> Path | None:
 
 
 if __name__ == "__main__":
-    main(_common.parse_args(Args, description=__doc__))
+    raise SystemExit(cli.run(main, Args))

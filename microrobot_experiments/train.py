@@ -1,6 +1,6 @@
 """Train a double-DQN chemotaxis agent with the paper's protocol (Table III, SPEC section 7).
 
-    python -m experiments.train --case IV --reward R1 --n-memory 4 --seed 0
+    python -m microrobot_experiments.train --case IV --reward R1 --n-memory 4 --seed 0
 
 writes `runs/<name>/`:
 - `config.json`: every resolved parameter (script arguments, environment configuration, agent
@@ -28,7 +28,9 @@ from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
-from experiments import _common
+from microrobot_env import io as mrio
+from microrobot_env.agents.protocol import TableIII
+from microrobot_experiments import cli, provenance
 
 CSV_FIELDS = (
     "episode",
@@ -63,8 +65,9 @@ RESUME_FREE = ("resume", "progress", "episodes", "checkpoint_every", "runs_dir",
 
 
 @dataclass
-class Args:
-    """Train a double-DQN agent on MicroRobotChemotaxis-v0 (paper protocol by default)."""
+class Args(TableIII):
+    """Train a double-DQN agent on MicroRobotChemotaxis-v0 (paper protocol by default; the agent
+    options and their defaults are those of :class:`microrobot_env.agents.TableIII`)."""
 
     # ---- run ----
     name: str = ""
@@ -73,8 +76,6 @@ class Args:
     """parent folder of the run folders"""
     seed: int = 0
     """seed of the agent (network init, exploration, minibatches) and of every episode's start"""
-    episodes: int = 1600
-    """training episodes (Table III: 1600)"""
     checkpoint_every: int = 100
     """save a resumable checkpoint every this many episodes (0: only at the end)"""
     resume: bool = False
@@ -119,41 +120,6 @@ class Args:
     """custom gaits instead of a case: JSON list of [v, kappa, tau] triples (e.g. a gait table)"""
     dim: int | None = None
     """2 (planar) or 3; default: 2 for zero torsion, else 3"""
-    # ---- agent (SPEC section 7, Table III) ----
-    learning_rate: float = 0.01
-    """Adam learning rate of the first gradient step"""
-    lr_decay: float = 0.1
-    """inverse-time decay per gradient step: lr_k = learning_rate / (1 + lr_decay k)"""
-    gamma: float | None = None
-    """discount; default 0.9 for R1, 0.1 for R2"""
-    buffer_size: int = 10_000
-    """replay buffer capacity (transitions)"""
-    batch_size: int = 128
-    """minibatch size (min(buffer, batch_size) transitions)"""
-    gradient_steps: int = 1
-    """gradient steps at the end of each episode"""
-    epsilon_initial: float = 1.0
-    """exploration rate of the first episode"""
-    epsilon_decay: float = 0.998
-    """exploration decay per episode"""
-    epsilon_min: float = 0.1
-    """exploration floor"""
-    target_update_episodes: int = 25
-    """copy the online network into the target network every this many episodes"""
-    net_arch: tuple[int, ...] = (32, 32, 32, 32)
-    """hidden layer widths of the Q-network"""
-    activation: str = "tanh"
-    """hidden activation: tanh (paper) or relu"""
-    loss: str = "mse"
-    """mse (paper, Eq. 11) or huber (SB3 default)"""
-    max_grad_norm: float | None = None
-    """gradient-norm clip; None: no clipping (paper)"""
-    bootstrap_timeout: bool = False
-    """bootstrap past the end of the lifespan (SB3 style); the paper treats it as terminal"""
-    sample_with_replacement: bool = False
-    """draw minibatches with replacement (SB3 style) instead of distinct transitions"""
-    fast_rollout: bool = True
-    """numba episode loop (same computation as SB3's loop, about 20x faster)"""
 
 
 def resolve(args: Args) -> Args:
@@ -171,8 +137,6 @@ def resolve(args: Args) -> Args:
         raise ValueError(f"episodes={args.episodes!r}: must be >= 1")
     if args.checkpoint_every < 0:
         raise ValueError(f"checkpoint_every={args.checkpoint_every!r}: must be >= 0")
-    if args.activation not in ("tanh", "relu"):
-        raise ValueError(f"activation={args.activation!r}: must be 'tanh' or 'relu'")
     if not re.fullmatch(r"[A-Za-z0-9_.\-]+", args.name):
         raise ValueError(f"name={args.name!r}: use letters, digits, '_', '-', '.' only")
     return args
@@ -212,31 +176,9 @@ def make_env(args: Args):
 
 
 def agent_kwargs(args: Args) -> dict[str, Any]:
-    from torch import nn
-
-    from microrobot_env.agents import ExponentialEpsilon, paper_protocol
-
-    act = {"tanh": nn.Tanh, "relu": nn.ReLU}[args.activation]
-    overrides: dict[str, Any] = dict(
-        learning_rate=args.learning_rate,
-        lr_decay=args.lr_decay,
-        buffer_size=args.buffer_size,
-        batch_size=args.batch_size,
-        gradient_steps=args.gradient_steps,
-        epsilon_schedule=ExponentialEpsilon(
-            args.epsilon_initial, args.epsilon_decay, args.epsilon_min
-        ),
-        target_update_episodes=args.target_update_episodes,
-        policy_kwargs=dict(net_arch=list(args.net_arch), activation_fn=act),
-        loss=args.loss,
-        max_grad_norm=args.max_grad_norm,
-        timeout_as_terminal=not args.bootstrap_timeout,
-        sample_without_replacement=not args.sample_with_replacement,
-        fast_rollout=args.fast_rollout,
-    )
-    if args.gamma is not None:
-        overrides["gamma"] = args.gamma
-    return paper_protocol(args.reward, **overrides)
+    """``DoubleDQN`` keyword arguments of the agent options of ``args`` (a :class:`TableIII`)."""
+    names = [f.name for f in fields(TableIII)]
+    return TableIII(**{k: getattr(args, k) for k in names}).agent_kwargs(args.reward)
 
 
 def _checkpoints(run: Path) -> list[tuple[int, Path]]:
@@ -271,8 +213,8 @@ class _Recorder:
         path = run / "episodes.csv"
         new = not path.exists() or start_episode == 0
         if not new:  # cut the CSV back to the checkpoint we resume from
-            rows = [r for r in _common.read_csv(path) if int(r["episode"]) <= start_episode]
-            _common.write_csv(path, rows)
+            rows = [r for r in mrio.read_csv(path) if int(r["episode"]) <= start_episode]
+            mrio.write_csv(path, rows)
         self.fh = open(path, "w" if new else "a", newline="")  # noqa: SIM115
         self.writer_csv = csv.DictWriter(self.fh, fieldnames=CSV_FIELDS, lineterminator="\n")
         if new:
@@ -342,14 +284,14 @@ def main(args: Args) -> Path:
         clash = {
             k: (old[k], mine[k])
             for k in old
-            if k not in RESUME_FREE and _common._jsonable(mine.get(k)) != old[k]
+            if k not in RESUME_FREE and mrio.jsonable(mine.get(k)) != old[k]
         }
         if clash:
             raise ValueError(f"resume: arguments differ from the interrupted run: {clash}")
         start, ckpt = _checkpoints(run)[-1]
         model = DoubleDQN.load(ckpt, env=env)
         model.load_replay_buffer(ckpt.with_name(f"episode_{start:05d}_buffer.pkl"))
-        rows = _common.read_csv(run / "episodes.csv")
+        rows = mrio.read_csv(run / "episodes.csv")
         wall0 = float(next((r["wall_s"] for r in rows if int(r["episode"]) == start), 0.0))
     else:
         if (run / "model.zip").exists() and not args.resume:
@@ -359,7 +301,7 @@ def main(args: Args) -> Path:
         run.mkdir(parents=True, exist_ok=True)
         model = DoubleDQN(env=env, seed=args.seed, **kwargs)
         core = env.unwrapped
-        _common.write_json(
+        mrio.write_json(
             run / "config.json",
             {
                 "args": asdict(args),
@@ -388,9 +330,9 @@ def main(args: Args) -> Path:
                 },
                 "q_network": str(model.q_net.q_net),
                 "optimizer": repr(model.policy.optimizer),
-                "versions": _common.package_versions(),
-                "git": _common.git_commit(),
-                "command": _common.command_line(),
+                "versions": provenance.package_versions(),
+                "git": provenance.git_commit(),
+                "command": provenance.command_line(),
             },
         )
     recorder = _Recorder(model, args, run, start, wall0)
@@ -406,7 +348,7 @@ def main(args: Args) -> Path:
     tmp = run / ".model.tmp.zip"
     model.save(tmp)
     os.replace(tmp, run / "model.zip")
-    _common.write_json(
+    mrio.write_json(
         run / "summary.json",
         {
             "episodes": model.n_episodes,
@@ -419,7 +361,7 @@ def main(args: Args) -> Path:
     )
     env.close()
     if args.test_after > 0:
-        from experiments import test_model
+        from microrobot_experiments import test_model
 
         test_model.main(test_model.Args(run=str(run), n_tests=args.test_after))
     return run
@@ -445,5 +387,10 @@ def _env_summary(core) -> dict[str, Any]:
     return out
 
 
+def cli_main(argv: list[str] | None = None) -> int:
+    """Console script ``microrobot-train``."""
+    return cli.run(main, Args, argv)
+
+
 if __name__ == "__main__":
-    main(_common.parse_args(Args))
+    raise SystemExit(cli_main())

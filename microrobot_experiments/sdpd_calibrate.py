@@ -1,7 +1,7 @@
 """Calibrations of the SDPD microrobot (Appendix): bending stiffness, normal drag, Sp and Re.
 
-    NUMBA_NUM_THREADS=1 python -m experiments.sdpd_calibrate            # compute + plot
-    python -m experiments.sdpd_calibrate --plot-only                    # redraw the figure
+    NUMBA_NUM_THREADS=1 python -m microrobot_experiments.sdpd_calibrate            # compute + plot
+    python -m microrobot_experiments.sdpd_calibrate --plot-only                    # redraw the figure
 
 - beam: the fluid-free beam test of Eq. A5 (head held, q = 0.1), kappa_f with its fit error, also
   with the paper's printed x' = x - x_h + R_h;
@@ -22,7 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from experiments import _common
+from microrobot_env import io as mrio
+from microrobot_experiments import cli, plotting, provenance
 from sdpd import calibrate, swim
 
 
@@ -95,12 +96,12 @@ def compute(args: Args) -> dict:
         }
         out["Re_table"] = str(table)
     out["args"] = asdict(args)
-    out["git"] = _common.git_commit()
+    out["git"] = provenance.git_commit()
     return out
 
 
 def plot(run: Path) -> Path:
-    plt = _common.setup_matplotlib()
+    plt = plotting.setup_matplotlib()
     d = json.loads((run / "calibration.json").read_text())
     fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
     b = d["beam"]
@@ -145,9 +146,9 @@ def main(args: Args) -> Path:
         args.name = args.name + "_smoke"
     run = Path(args.runs_dir) / args.name
     if not args.plot_only:
-        _common.write_json(run / "calibration.json", compute(args))
+        mrio.write_json(run / "calibration.json", compute(args))
     return plot(run)
 
 
 if __name__ == "__main__":
-    print(main(_common.parse_args(Args, description=__doc__)))
+    print(main(cli.parse_args(Args, description=__doc__)))

@@ -1,22 +1,22 @@
 """Run a grid of independent runs (trainings by default), skip the complete ones, collect a table.
 
-    python -m experiments.sweep --grid sweeps/fig20.json                 # local processes
-    python -m experiments.sweep --grid sweeps/fig20.json --workers 1     # one core
-    python -m experiments.sweep --grid sweeps/fig20.json --ray-local     # a local Ray instance
-    python -m experiments.sweep --grid sweeps/fig20.json --ray-address auto   # a Ray cluster
+    python -m microrobot_experiments.sweep --grid sweeps/fig20.json                 # local processes
+    python -m microrobot_experiments.sweep --grid sweeps/fig20.json --workers 1     # one core
+    python -m microrobot_experiments.sweep --grid sweeps/fig20.json --ray-local     # a local Ray instance
+    python -m microrobot_experiments.sweep --grid sweeps/fig20.json --ray-address auto   # a Ray cluster
 
 A grid is a JSON file (or the same dict in Python, :func:`run_sweep`)::
 
     {
       "name": "fig20",                         # the sweep; names the results table
-      "task": "train",                         # "train" (experiments.train) or "module:attr"
+      "task": "train",                         # "train" (microrobot_experiments.train) or "module:attr"
       "base": {"reward": "R2", "episodes": 400},          # fixed arguments of every run
       "grid": {"n_memory": [2, 4], "seed": [0, 1, 2]},    # cartesian product (or a list of such)
       "run_name": "fig20_NT{n_memory}_seed{seed}"         # optional; default from the grid keys
     }
 
 Every run writes its own ``runs/<run_name>/`` exactly as the task does alone (for ``train``: what
-``python -m experiments.train`` writes). A run whose folder is complete (``train``: ``model.zip``
+``python -m microrobot_experiments.train`` writes). A run whose folder is complete (``train``: ``model.zip``
 and ``summary.json``) is skipped and only collected, so an interrupted sweep picks up where it
 stopped; a run interrupted half-way resumes from its newest checkpoint (``train --resume``).
 
@@ -80,15 +80,15 @@ class Task(Protocol):
         """Units of work already in ``run_dir``."""
 
 
-#: Arguments of experiments.train that the sweep sets itself.
+#: Arguments of microrobot_experiments.train that the sweep sets itself.
 TRAIN_RESERVED = ("name", "runs_dir", "resume", "progress")
 
 
 class TrainTask:
-    """One ``experiments.train`` run (paper protocol unless the grid overrides arguments)."""
+    """One ``microrobot_experiments.train`` run (paper protocol unless the grid overrides arguments)."""
 
     def fields(self) -> dict[str, Any]:
-        from experiments.train import Args
+        from microrobot_experiments.train import Args
 
         out = {}
         for f in dataclasses.fields(Args):
@@ -98,7 +98,7 @@ class TrainTask:
         return out
 
     def args(self, params: Mapping[str, Any], run_dir: Path):
-        from experiments import train
+        from microrobot_experiments import train
 
         kw = {k: tuple(v) if isinstance(v, list) else v for k, v in params.items()}
         return train.Args(
@@ -106,7 +106,7 @@ class TrainTask:
         )
 
     def run(self, params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
-        from experiments import train
+        from microrobot_experiments import train
 
         train.main(self.args(params, run_dir))
         return self.collect(run_dir)
@@ -140,10 +140,11 @@ def summarise_training(run_dir: Path, window: int = 50) -> dict[str, Any]:
     """
     import numpy as np
 
-    from experiments import _common
+    from microrobot_env import io as mrio
+    from microrobot_experiments import stats
 
     summary = json.loads((run_dir / "summary.json").read_text())
-    rows = _common.read_csv(run_dir / "episodes.csv")
+    rows = mrio.read_csv(run_dir / "episodes.csv")
     ret = np.array([float(r["episode_return"]) for r in rows])
     length = np.array([float(r["length"]) for r in rows])
     gain = np.array([float(r["gain"]) for r in rows])
@@ -151,7 +152,7 @@ def summarise_training(run_dir: Path, window: int = 50) -> dict[str, Any]:
     per = ret / np.maximum(length, 1.0)
 
     def stat(x):
-        m, s = _common.mean_sem(x)
+        m, s = stats.mean_sem(x)
         return round(m, 6), (round(s, 6) if math.isfinite(s) else None)
 
     (rf, _), (rl, _) = stat(ret[:w]), stat(ret[-w:])
@@ -535,7 +536,7 @@ def _row(spec: RunSpec, result: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def _write_table(path: Path, rows: list[dict[str, Any]], sweep: Sweep, wall: float) -> None:
-    from experiments._common import write_csv, write_json
+    from microrobot_env.io import write_csv, write_json
 
     cols: list[str] = []
     for r in rows:
@@ -607,10 +608,15 @@ def main(args: Args) -> int:
     return 1 if any(r.get("status") == "failed" for r in rows) else 0
 
 
-if __name__ == "__main__":
+def cli_main(argv: list[str] | None = None) -> int:
+    """Console script ``microrobot-sweep``."""
     # Import ourselves by module name, so workers (spawned processes, Ray) unpickle
-    # experiments.sweep.execute rather than a function of __main__.
-    from experiments import _common
-    from experiments import sweep as _sweep
+    # microrobot_experiments.sweep.execute rather than a function of __main__.
+    from microrobot_experiments import cli
+    from microrobot_experiments import sweep as _sweep
 
-    sys.exit(_sweep.main(_common.parse_args(_sweep.Args)))
+    return cli.run(_sweep.main, _sweep.Args, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(cli_main())

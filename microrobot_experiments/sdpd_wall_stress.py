@@ -1,7 +1,7 @@
 """Where a wall flow carries its shear stress: the stress across planes parallel to the walls,
 split by force, and the layering of the fluid, from the checkpoint of a channel run.
 
-Reads a `sdpd.flows.run_channel` checkpoint (`experiments/sdpd_validate.py --checkpoint-every N`
+Reads a `sdpd.flows.run_channel` checkpoint (`microrobot_experiments/sdpd_validate.py --checkpoint-every N`
 writes `OUT/wall_poiseuille.checkpoint.npz`; a finished run's checkpoint holds its last state),
 evaluates `sdpd.stress.plane_stress` with the run's own no-slip rule at heights z above each
 wall (both walls folded together, signs made to match), and writes `<stem>.wall_stress.json`
@@ -10,7 +10,7 @@ dissipative and rotational parts, their sum over the force-balance stress rho g 
 (Poiseuille), the fluid's number density per 0.05 slab, and `flows.layer_order`, how much of the
 starting lattice the middle half still holds.
 
-    python experiments/sdpd_wall_stress.py runs/sdpd_validate_d60/wall_poiseuille.checkpoint.npz
+    python microrobot_experiments/sdpd_wall_stress.py runs/sdpd_validate_d60/wall_poiseuille.checkpoint.npz
 """
 
 from __future__ import annotations

@@ -1,0 +1,30 @@
+"""The learning agents: double DQN on Stable-Baselines3 with the paper's protocol.
+
+This subpackage is the only part of :mod:`microrobot_env` that imports torch and SB3. Its
+modules, as SB3 lays out an algorithm:
+
+- :mod:`~microrobot_env.agents.dqn`: :class:`DoubleDQN`, the double-Q target (Eq. 10);
+- :mod:`~microrobot_env.agents.schedules`: epsilon per episode, learning rate per gradient step;
+- :mod:`~microrobot_env.agents.rollout`: the fast numba episode loop;
+- :mod:`~microrobot_env.agents.greedy`: the numba forward pass and :class:`GreedyPolicy`;
+- :mod:`~microrobot_env.agents.initialisation`: PyTorch's or Keras' initial weights;
+- :mod:`~microrobot_env.agents.protocol`: Table III, declared once (:func:`paper_protocol`);
+- :mod:`~microrobot_env.agents.inference`: the regression behind the inference error I_err.
+"""
+
+from microrobot_env.agents.dqn import DoubleDQN, EpisodeRecord, double_q_target
+from microrobot_env.agents.greedy import GreedyPolicy
+from microrobot_env.agents.protocol import PAPER_EPISODES, TableIII, paper_protocol
+from microrobot_env.agents.schedules import ExponentialEpsilon, InverseTimeDecay
+
+__all__ = [
+    "PAPER_EPISODES",
+    "DoubleDQN",
+    "EpisodeRecord",
+    "ExponentialEpsilon",
+    "GreedyPolicy",
+    "InverseTimeDecay",
+    "TableIII",
+    "double_q_target",
+    "paper_protocol",
+]

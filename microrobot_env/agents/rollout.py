@@ -1,0 +1,138 @@
+"""The fast episode loop of :class:`~microrobot_env.agents.DoubleDQN`.
+
+For the common case (one environment, an MLP Q-network) one episode runs in a plain Python loop
+over ``env.step`` with the greedy action from the numba forward pass
+(:func:`~microrobot_env.agents.greedy.mlp_argmax`) on weights refreshed after every gradient step,
+and its transitions are written into SB3's ``ReplayBuffer`` arrays in one slice. The episode starts
+with ``reset(seed=model.episode_seed(...))`` and draws its exploration from ``model.rng``, so a
+saved and resumed run gives the same result as an uninterrupted one. This module writes SB3
+internals (``ReplayBuffer.pos``/``full`` and the model's counters) on purpose: it is the one place
+that does.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList, ConvertCallback
+
+from microrobot_env.agents.greedy import mlp_argmax, pack_mlp
+
+__all__ = ["is_noop_callback", "run_episode", "store_episode"]
+
+
+def is_noop_callback(callback: BaseCallback) -> bool:
+    """True for what SB3 makes of `callback=None` (or an empty list): no per-step work needed."""
+    if isinstance(callback, ConvertCallback):
+        return callback.callback is None
+    if isinstance(callback, CallbackList):
+        return all(is_noop_callback(c) for c in callback.callbacks)
+    return False
+
+
+def run_episode(
+    model: Any, env: Any, callback: BaseCallback, replay_buffer: ReplayBuffer
+) -> tuple[int, bool]:
+    """One episode with the numba greedy policy; transitions go to the buffer in one slice."""
+    if model._greedy_cache is None:
+        model._greedy_cache = pack_mlp(model.q_net)
+    params, layout, acts = model._greedy_cache
+    eps = model.epsilon
+    model.exploration_rate = eps
+    n_actions = int(model.action_space.n)
+    rng = model.rng
+    per_step_callback = not is_noop_callback(callback)
+
+    obs, _ = env.reset(seed=model.episode_seed(model.n_episodes))
+    observations = [obs]
+    actions: list[int] = []
+    rewards: list[float] = []
+    chunk = 1024
+    u = rng.random(chunk)
+    random_actions = rng.integers(0, n_actions, size=chunk)
+    k = 0
+    ret = 0.0
+    terminated = truncated = False
+    info: dict[str, Any] = {}
+    step = env.step
+    greedy = mlp_argmax
+    ok = True
+    while True:
+        if k == chunk:
+            u = rng.random(chunk)
+            random_actions = rng.integers(0, n_actions, size=chunk)
+            k = 0
+        a = int(random_actions[k]) if u[k] < eps else greedy(obs, params, layout, acts)
+        k += 1
+        obs, r, terminated, truncated, info = step(a)
+        observations.append(obs)
+        actions.append(a)
+        rewards.append(r)
+        ret += r
+        model.num_timesteps += 1
+        done = terminated or truncated
+        if per_step_callback:
+            callback.update_locals(
+                {
+                    "new_obs": obs[None],
+                    "rewards": np.array([r]),
+                    "dones": np.array([done]),
+                    "infos": [info],
+                    "actions": np.array([a]),
+                }
+            )
+            if not callback.on_step():
+                ok = False
+        if done or not ok:
+            break
+    length = len(actions)
+    dones = np.zeros(length, dtype=np.float32)
+    if terminated or (truncated and model.timeout_as_terminal):
+        dones[-1] = 1.0
+    elif not ok:
+        length = 0  # an interrupted episode is not stored
+    if length:
+        obs_arr = np.asarray(observations, dtype=model.observation_space.dtype)
+        store_episode(
+            replay_buffer,
+            obs_arr[:-1],
+            obs_arr[1:],
+            np.asarray(actions),
+            np.asarray(rewards, dtype=np.float32),
+            dones,
+            truncated and not terminated,
+        )
+    if not ok:
+        return len(actions), False
+    if "episode" in info:
+        model.ep_info_buffer.extend([info["episode"]])
+    model._episode_num += 1
+    model._update_current_progress_remaining(model.num_timesteps, model._total_timesteps)
+    model._finish_episode(length, ret, eps, info)
+    return length, True
+
+def store_episode(buf, obs, next_obs, actions, rewards, dones, timed_out) -> None:
+    """Write n transitions at buf.pos with wrap-around, as n calls of ReplayBuffer.add would."""
+    n = len(actions)
+    size = buf.buffer_size
+    if n > size:  # only the last `size` survive a sequence of add() calls
+        obs, next_obs, actions, rewards, dones = (
+            x[n - size :] for x in (obs, next_obs, actions, rewards, dones)
+        )
+        buf.pos = (buf.pos + n - size) % size
+        buf.full = True
+        n = size
+    idx = (buf.pos + np.arange(n)) % size
+    buf.observations[idx, 0] = obs
+    buf.next_observations[idx, 0] = next_obs
+    buf.actions[idx, 0, 0] = actions
+    buf.rewards[idx, 0] = rewards
+    buf.dones[idx, 0] = dones
+    buf.timeouts[idx, 0] = 0.0
+    if buf.handle_timeout_termination and timed_out:
+        buf.timeouts[idx[-1], 0] = 1.0
+    if buf.pos + n >= size:
+        buf.full = True
+    buf.pos = (buf.pos + n) % size

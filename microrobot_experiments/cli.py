@@ -1,0 +1,170 @@
+"""Command lines from dataclasses: one ``--kebab-case`` option per field, its help the field's
+docstring (CleanRL style), and the options shared by the figure scripts that train and test runs."""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import dataclasses
+import inspect
+import os
+import sys
+import types
+import typing
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, TypeVar
+
+T = TypeVar("T")
+
+
+def field_docs(cls: type) -> dict[str, str]:
+    """Attribute docstrings of a dataclass (the string literal under each field), base classes
+    first so that a subclass's own docstring of a field wins."""
+    docs: dict[str, str] = {}
+    for klass in reversed(cls.__mro__):
+        if klass is object or not dataclasses.is_dataclass(klass):
+            continue
+        try:
+            tree = ast.parse(inspect.getsource(klass))
+        except (OSError, TypeError):
+            continue
+        body = tree.body[0].body  # type: ignore[attr-defined]
+        for node, nxt in zip(body, body[1:], strict=False):
+            if (
+                isinstance(node, ast.AnnAssign)
+                and isinstance(node.target, ast.Name)
+                and isinstance(nxt, ast.Expr)
+                and isinstance(nxt.value, ast.Constant)
+                and isinstance(nxt.value.value, str)
+            ):
+                docs[node.target.id] = " ".join(nxt.value.value.split())
+    return docs
+
+
+def _parser_for(tp: Any) -> tuple[Any, dict[str, Any]]:
+    """argparse `type` and extra kwargs for an annotation (after `from __future__` evaluation)."""
+    origin = typing.get_origin(tp)
+    args = typing.get_args(tp)
+    if origin in (typing.Union, types.UnionType):
+        inner = [a for a in args if a is not type(None)]
+        conv, extra = _parser_for(inner[0])
+
+        def optional(text: str, conv: Any = conv) -> Any:
+            return None if text.lower() == "none" else conv(text)
+
+        return optional, extra
+    if origin is typing.Literal:
+        return type(args[0]), {"choices": list(args)}
+    if origin in (tuple, list, Sequence):
+        return args[0] if args and args[0] is not Ellipsis else str, {"nargs": "+"}
+    return tp, {}
+
+
+def parse_args(cls: type[T], argv: Sequence[str] | None = None, description: str = "") -> T:
+    """Parse `argv` into the dataclass `cls`: one `--kebab-case` option per field."""
+    docs = field_docs(cls)
+    hints = typing.get_type_hints(cls)
+    parser = argparse.ArgumentParser(
+        description=description or (cls.__doc__ or ""),
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    for f in dataclasses.fields(cls):
+        flag = "--" + f.name.replace("_", "-")
+        default = f.default if f.default is not dataclasses.MISSING else f.default_factory()  # type: ignore[misc]
+        tp = hints[f.name]
+        if tp is bool:
+            parser.add_argument(
+                flag,
+                action=argparse.BooleanOptionalAction,
+                default=default,
+                help=docs.get(f.name, ""),
+            )
+            continue
+        conv, extra = _parser_for(tp)
+        parser.add_argument(flag, type=conv, default=default, help=docs.get(f.name, ""), **extra)
+    ns = parser.parse_args(argv)
+    values = {}
+    for f in dataclasses.fields(cls):
+        v = getattr(ns, f.name)
+        if isinstance(v, list) and typing.get_origin(hints[f.name]) is tuple:
+            v = tuple(v)
+        values[f.name] = v
+    return cls(**values)
+
+
+@dataclasses.dataclass
+class TestedRunsArgs:
+    """Options shared by the figure scripts that train (if missing) and test a set of runs."""
+
+    runs_dir: str = "runs"
+    """folder of the training runs (shared by the figure scripts)"""
+    seeds: tuple[int, ...] = (0, 1, 2)
+    """training seeds"""
+    n_tests: int = 40
+    """paired test starts per run"""
+    test_seed: int = 1000
+    """seed of the test starts (the same for every strategy)"""
+    results_dir: str = "results"
+    """copy the small tables here (empty: do not)"""
+    train_missing: bool = True
+    """train runs that do not exist yet"""
+    plot_only: bool = False
+    """redraw from out/ without computing"""
+    smoke: bool = False
+    """tiny sizes for tests"""
+
+
+@dataclasses.dataclass
+class LearningArgs(TestedRunsArgs):
+    """Options of the learning-curve figures (Figs. 5 and 16): a grid of runs, curves and tests."""
+
+    out: str = "runs/learning"
+    """output folder of the figure and its data"""
+    cases: tuple[str, ...] = ("I", "II", "III", "IV")
+    """Table II cases"""
+    n_memories: tuple[int, ...] = (2, 4)
+    """N_T values"""
+    window: int = 50
+    """moving-average window of the plotted return (episodes)"""
+
+
+def smoke(args: T, **sizes: Any) -> T:
+    """The one smoke-size mechanism of the figure scripts: ``args`` unchanged unless
+    ``args.smoke``; else ``args`` with the tiny ``sizes`` of the script, one training seed, three
+    tests, training runs kept under the output folder, nothing copied to ``results/``, and a
+    default output folder renamed ``<out>_smoke`` so that a smoke run never overwrites real
+    outputs."""
+    if not getattr(args, "smoke", False):
+        return args
+    names = {f.name: f for f in dataclasses.fields(args)}  # type: ignore[arg-type]
+    changes: dict[str, Any] = {}
+    if "out" in names and args.out == names["out"].default:  # type: ignore[attr-defined]
+        changes["out"] = f"{args.out}_smoke"  # type: ignore[attr-defined]
+    out = changes.get("out", getattr(args, "out", ""))
+    for name, value in (("seeds", getattr(args, "seeds", ())[:1]), ("n_tests", 3),
+                        ("runs_dir", f"{out}/runs"), ("results_dir", "")):
+        if name in names:
+            changes[name] = value
+    changes.update(sizes)
+    return dataclasses.replace(args, **changes)  # type: ignore[type-var]
+
+
+def run(main: Any, args_cls: type, argv: Sequence[str] | None = None) -> int:
+    """Parse ``argv`` into ``args_cls`` and call ``main(args)``, the way every console script
+    runs: a user error (a bad value, a missing file, a run that cannot be resumed: ``ValueError``,
+    ``FileNotFoundError``, ``FileExistsError``) ends in one line on stderr and exit status 2, an
+    interruption (Ctrl-C) in one line and status 130; only bugs print a traceback. Set
+    ``MICROROBOT_TRACEBACK=1`` to see the traceback of a user error too."""
+    prog = Path(sys.argv[0]).name or "microrobot"
+    try:
+        code = main(parse_args(args_cls, argv))
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return 130
+    except (ValueError, FileNotFoundError, FileExistsError) as err:
+        if os.environ.get("MICROROBOT_TRACEBACK"):
+            raise
+        print(f"{prog}: error: {err}", file=sys.stderr)
+        return 2
+    return code if isinstance(code, int) else 0

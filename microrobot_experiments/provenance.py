@@ -1,0 +1,43 @@
+"""Where a result came from: package versions, the git commit of the checkout, the command line."""
+
+from __future__ import annotations
+
+import platform
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+REPO = Path(__file__).resolve().parents[1]
+"""The checkout (or installed location) whose git commit is recorded."""
+
+
+def package_versions() -> dict[str, str]:
+    from importlib import metadata
+
+    out = {"python": platform.python_version()}
+    for name in ("numpy", "numba", "torch", "stable-baselines3", "gymnasium", "matplotlib"):
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "not installed"
+    return out
+
+
+def git_commit() -> dict[str, Any]:
+    def run(*cmd: str) -> str:
+        return subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, check=False).stdout
+
+    commit = run("git", "rev-parse", "HEAD").strip() or "unknown"
+    dirty = bool(run("git", "status", "--porcelain", "--untracked-files=no").strip())
+    return {"commit": commit, "dirty": dirty}
+
+
+def command_line() -> str:
+    return " ".join(["python", "-m", _module_name(), *sys.argv[1:]])
+
+
+def _module_name() -> str:
+    main = sys.modules.get("__main__")
+    spec = getattr(main, "__spec__", None)
+    return spec.name if spec is not None else Path(sys.argv[0]).stem
