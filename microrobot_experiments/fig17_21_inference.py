@@ -62,22 +62,30 @@ class InferenceTask:
             "batch_size": 512,
             "learning_rate": 3e-3,
             "patience": 10,
+            "regression": "converged",
         }
 
     def run(self, params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
         from microrobot_env import make_config, steering_step
-        from microrobot_env.agents.inference import RegressionConfig, inference_error
+        from microrobot_env.agents.inference import (
+            RegressionConfig,
+            inference_error,
+            regression_preset,
+        )
         from microrobot_env.io import write_json
 
         p = {**self.fields(), **params}
         kw = env_kwargs_of(p)
-        cfg = RegressionConfig(
-            epochs=int(p["epochs"]),
-            batch_size=int(p["batch_size"]),
-            learning_rate=float(p["learning_rate"]),
-            patience=int(p["patience"]),
-            seed=int(p["seed"]),
-        )
+        if p["regression"] == "converged":
+            cfg = RegressionConfig(
+                epochs=int(p["epochs"]),
+                batch_size=int(p["batch_size"]),
+                learning_rate=float(p["learning_rate"]),
+                patience=int(p["patience"]),
+                seed=int(p["seed"]),
+            )
+        else:  # a fixed protocol: the paper's regression ignores the optimiser fields above
+            cfg = regression_preset(str(p["regression"]), int(p["seed"]))
         run_dir.mkdir(parents=True, exist_ok=True)
         t0 = time.perf_counter()
         res = inference_error(
@@ -132,6 +140,10 @@ class Args(sweep_mod.FigureSweepArgs):
     """maximum training epochs (early stopping on a validation split)"""
     tau0: tuple[float, ...] = TAU0
     """mean torsions of Fig. 21"""
+    regressions: tuple[str, ...] = ("converged", "paper")
+    """regression protocols: converged (the information limit) and paper (the paper's Keras
+    regression: Adam 0.01 with inverse-time decay 0.1 per step, batch 32, 100 epochs, one sample
+    per swimmer)"""
 
 
 def grid(args: Args) -> dict[str, Any]:
@@ -141,21 +153,26 @@ def grid(args: Args) -> dict[str, Any]:
         "seed": args.seed,
         "epochs": args.epochs,
     }
-    grids: list[dict[str, Any]] = [
+    settings: list[dict[str, Any]] = [
         {"case": ["II", "IV"], "n_memory": [2, 4]},
         {"tau0": list(args.tau0), "n_memory": [2, 4]},
     ]
     name = "fig17_21"
     if args.smoke:
         base.update(n_samples=120, per_swimmer=3, epochs=1)
-        grids = [{"case": ["IV"], "n_memory": [2]}, {"tau0": [2.7], "n_memory": [4]}]
+        settings = [{"case": ["IV"], "n_memory": [2]}, {"tau0": [2.7], "n_memory": [4]}]
         name = "fig17_21smoke"
+    grids: list[dict[str, Any]] = []
+    for reg in args.regressions:
+        # The paper's data are one sample per swimmer; the converged fit reuses swimmers.
+        extra = {"per_swimmer": [1]} if reg == "paper" and not args.smoke else {}
+        grids += [{**g, "regression": [reg], **extra} for g in settings]
     return {
         "name": name,
         "task": "microrobot_experiments.fig17_21_inference:InferenceTask",
         "base": base,
         "grid": grids,
-        "run_name": name + "_{case}{tau0}_NT{n_memory}_seed{seed}",
+        "run_name": name + "_{case}{tau0}_NT{n_memory}_{regression}_seed{seed}",
     }
 
 
@@ -169,6 +186,7 @@ def tables(rows: list[dict[str, Any]], fig20: Path) -> tuple[list[dict], list[di
         if r.get("status") == "failed":
             continue
         base = {
+            "regression": r.get("regression", "converged"),
             "n_memory": int(r["n_memory"]),
             "I_err": round(r["I_err"], 3),
             "I_err_sem": round(r["I_err_sem"], 3),
@@ -197,8 +215,8 @@ def tables(rows: list[dict[str, Any]], fig20: Path) -> tuple[list[dict], list[di
                     "fig20_verdict": verdicts.get((t, int(r["n_memory"])), ""),
                 }
             )
-    f17.sort(key=lambda d: (d["case"], d["n_memory"]))
-    f21.sort(key=lambda d: (d["n_memory"], d["tau0"]))
+    f17.sort(key=lambda d: (d["regression"], d["case"], d["n_memory"]))
+    f21.sort(key=lambda d: (d["regression"], d["n_memory"], d["tau0"]))
     return f17, f21
 
 
@@ -212,16 +230,26 @@ def plot(f17: list[dict], f21: list[dict], fig_dir: Path, stem: str) -> None:
     cases = sorted({d["case"] for d in f17})
     fig, axes = plt.subplots(1, len(cases), figsize=(4.2 * len(cases), 3.6), squeeze=False)
     for ax, case in zip(axes[0], cases, strict=True):
-        ds = [d for d in f17 if d["case"] == case]
+        regs = sorted({d["regression"] for d in f17})
+        ds = [d for d in f17 if d["case"] == case and d["regression"] == regs[0]]
         x = np.arange(len(ds))
+        width = 0.8 / (len(regs) + 1)
+        for k, reg in enumerate(regs):
+            dr = [d for d in f17 if d["case"] == case and d["regression"] == reg]
+            ax.bar(
+                x + (k - len(regs) / 2) * width,
+                [d["I_err"] for d in dr],
+                width,
+                yerr=[d["I_err_sem"] for d in dr],
+                label=f"this code, {reg} regression",
+            )
         ax.bar(
-            x - 0.18,
-            [d["I_err"] for d in ds],
-            0.36,
-            yerr=[d["I_err_sem"] for d in ds],
-            label="this code",
+            x + (len(regs) / 2) * width,
+            [d["paper_I_err"] or 0 for d in ds],
+            width,
+            label="paper (Fig. 17)",
+            alpha=0.6,
         )
-        ax.bar(x + 0.18, [d["paper_I_err"] or 0 for d in ds], 0.36, label="paper", alpha=0.6)
         ax.axhline(ds[0]["delta_A_deg"], ls="--", color="k", label=r"$\Delta A$")
         ax.set_xticks(x, [f"$N_T$={d['n_memory']}" for d in ds])
         ax.set_yscale("log")
@@ -234,16 +262,18 @@ def plot(f17: list[dict], f21: list[dict], fig_dir: Path, stem: str) -> None:
     if not f21:
         return
     fig, ax = plt.subplots(figsize=(5.5, 3.8))
-    for nm, marker in ((2, "o"), (4, "s")):
-        ds = [d for d in f21 if d["n_memory"] == nm]
-        if ds:
-            ax.plot(
-                [d["tau0"] for d in ds],
-                [d["I_err"] for d in ds],
-                marker=marker,
-                label=f"$I_{{err}}$, $N_T$={nm}",
-            )
-    ds = [d for d in f21 if d["n_memory"] == f21[0]["n_memory"]]
+    for reg, ls in zip(sorted({d["regression"] for d in f21}), ("-", ":"), strict=False):
+        for nm, marker in ((2, "o"), (4, "s")):
+            ds = [d for d in f21 if d["n_memory"] == nm and d["regression"] == reg]
+            if ds:
+                ax.plot(
+                    [d["tau0"] for d in ds],
+                    [d["I_err"] for d in ds],
+                    marker=marker,
+                    ls=ls,
+                    label=f"$I_{{err}}$, $N_T$={nm}, {reg}",
+                )
+    ds = [d for d in f21 if (d["n_memory"], d["regression"]) == (f21[0]["n_memory"], f21[0]["regression"])]
     ax.plot([d["tau0"] for d in ds], [d["delta_A_deg"] for d in ds], "k--", label=r"$\Delta A$")
     ax.set_yscale("log")
     ax.set_xlabel(r"$\tau_0 = (\tau_1 + \tau_2)/2$")
@@ -288,12 +318,12 @@ def main(args: Args) -> tuple[list[dict], list[dict]]:
     plot(f17, f21, Path(args.fig_dir), stem)
     for d in f17:
         print(
-            f"case {d['case']:>3} N_T={d['n_memory']}  I_err={d['I_err']:6.2f}  "
+            f"{d['regression']:>9} case {d['case']:>3} N_T={d['n_memory']}  I_err={d['I_err']:6.2f}  "
             f"paper={d['paper_I_err']}  DeltaA={d['delta_A_deg']:.2f}"
         )
     for d in f21:
         print(
-            f"tau0={d['tau0']:+.1f} N_T={d['n_memory']}  I_err={d['I_err']:6.2f}  "
+            f"{d['regression']:>9} tau0={d['tau0']:+.1f} N_T={d['n_memory']}  I_err={d['I_err']:6.2f}  "
             f"DeltaA={d['delta_A_deg']:7.2f}  predicts {d['criterion_predicts']:>6}  "
             f"fig20 {d['fig20_verdict']}"
         )

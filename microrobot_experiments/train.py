@@ -326,6 +326,7 @@ def main(args: Args) -> Path:
                         "sample_without_replacement",
                         "max_grad_norm",
                         "seed_entropy",
+                        "init",
                     )
                 },
                 "q_network": str(model.q_net.q_net),

@@ -91,7 +91,9 @@ def test_inference_script_smoke(tmp_path):
                     out_dir=str(tmp_path / "results"), fig_dir=str(tmp_path / "fig"),
                     progress=False)
     f17, f21 = fig.main(args)
-    assert [d["case"] for d in f17] == ["IV"] and [d["tau0"] for d in f21] == [2.7]
+    # both regression protocols, each on the smoke grid
+    assert [(d["regression"], d["case"]) for d in f17] == [("converged", "IV"), ("paper", "IV")]
+    assert [(d["regression"], d["tau0"]) for d in f21] == [("converged", 2.7), ("paper", 2.7)]
     for d in f17 + f21:
         assert 0 < d["I_err"] < 180
     assert f17[0]["paper_I_err"] == 18.9
@@ -102,3 +104,49 @@ def test_inference_script_smoke(tmp_path):
     # complete runs are skipped: a second call recomputes nothing and gives the same table
     again, _ = fig.main(args)
     assert again == f17
+
+
+def test_paper_regression_preset_is_the_papers_protocol():
+    from microrobot_env.agents.inference import PRESETS, RegressionConfig, regression_preset
+
+    assert set(PRESETS) == {"converged", "paper"}
+    assert regression_preset("converged", seed=2) == RegressionConfig(seed=2)
+    paper = regression_preset("paper")
+    assert (paper.epochs, paper.batch_size, paper.learning_rate, paper.lr_decay) == (
+        100, 32, 0.01, 0.1)
+    assert (paper.init, paper.val_fraction, paper.patience, paper.plateau) == (
+        "keras", 0.0, None, False)
+    with pytest.raises(ValueError, match=r"regression='keras' is not allowed: use one of"):
+        regression_preset("keras")
+    with pytest.raises(ValueError, match=r"val_fraction=0 is not allowed with early stopping"):
+        RegressionConfig(val_fraction=0.0)
+
+
+def test_paper_regression_decays_the_rate_per_gradient_step():
+    # 100 samples, batch 32: 4 gradient steps per epoch; the rate of step k is 0.01 / (1 + 0.1 k).
+    from dataclasses import replace
+
+    import torch as th
+
+    from microrobot_env.agents.inference import fit_theta_regressor, regression_preset
+
+    rng = np.random.default_rng(0)
+    obs = rng.standard_normal((100, 4)).astype(np.float32)
+    theta = rng.uniform(0, 180, 100)
+    cfg = replace(regression_preset("paper", seed=1), epochs=3)
+    seen = []
+    step = th.optim.Adam.step
+
+    def spy(self, *a, **k):
+        seen.append(self.param_groups[0]["lr"])
+        return step(self, *a, **k)
+
+    th.optim.Adam.step = spy
+    try:
+        net, hist = fit_theta_regressor(obs, theta, cfg)
+    finally:
+        th.optim.Adam.step = step
+    assert hist["gradient_steps"] == 12 and hist["epochs_run"] == 3
+    assert seen == pytest.approx([0.01 / (1 + 0.1 * k) for k in range(12)], rel=1e-12)
+    first = next(m for m in net.modules() if isinstance(m, th.nn.Linear))
+    assert first.weight.shape == (32, 4)

@@ -5,7 +5,7 @@ helix vector and the gradient. Fig. 17 and Fig. 21 measure how well that can be 
 regression network with the Q-network's body (4 hidden layers of 32 tanh units) and one tanh output
 (``theta_h`` normalised to ``theta_h / 90 deg - 1`` in [-1, 1]) is trained on swimmers taking random
 actions and tested on held-out swimmers. ``I_err`` is the mean absolute test error in degrees
-(SPEC section 6).
+(Sec. V).
 
 Data (:func:`collect_samples`): each swimmer starts at a random position and orientation (Haar),
 takes ``N_T`` uniformly random actions (the ``N_T - 1`` of the random warm-up, then one more) and
@@ -15,7 +15,12 @@ random actions (disjoint memories; much cheaper, since resets dominate the cost)
 then split by swimmer. Swimmers are seeded by :func:`~microrobot_env.evaluation.test_seeds`, so
 the data of a given ``seed`` are reproducible.
 
-Torch is imported inside the functions that train, so ``import microrobot_env`` stays light.
+Two regression protocols (:data:`PRESETS`): ``"converged"`` (the default: Adam with a plateau
+schedule, early stopping on a validation split) estimates the information limit of the observation;
+``"paper"`` is the regression behind the paper's Fig. 17 (Keras start, Adam 0.01 with inverse-time
+decay 0.1 per gradient step, so the learning rate is about 8e-5 after one epoch, batch 32, 100
+epochs, no validation split), which is still far from converged at N_T = 4: its 13.3 and 3.5 deg
+there are set by that optimiser, not by the information in the observation.
 """
 
 from __future__ import annotations
@@ -27,12 +32,23 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
+import torch as th
 from numpy.typing import NDArray
+from torch import nn
 
+from microrobot_env.agents.initialisation import INITS, initialise_
+from microrobot_env.agents.schedules import InverseTimeDecay
 from microrobot_env.swimmer import make_config
 
-__all__ = ["RegressionConfig", "collect_samples", "fit_theta_regressor", "inference_error",
-           "uninformed_error"]
+__all__ = [
+    "PRESETS",
+    "RegressionConfig",
+    "collect_samples",
+    "fit_theta_regressor",
+    "inference_error",
+    "regression_preset",
+    "uninformed_error",
+]
 
 
 class _RecordingRandom:
@@ -99,27 +115,67 @@ class RegressionConfig:
     """Minibatch size."""
     learning_rate: float = 3e-3
     """Adam learning rate at the start; halved when the validation loss stalls for 4 epochs."""
-    patience: int = 10
-    """Stop after this many epochs without a better validation loss."""
+    patience: int | None = 10
+    """Stop after this many epochs without a better validation loss (None: run every epoch)."""
     val_fraction: float = 0.1
-    """Share of the training data held out to pick the best epoch."""
+    """Share of the training data held out to pick the best epoch (0: none, keep the last)."""
     seed: int = 0
     """Seed of the initial weights and the minibatch order."""
+    plateau: bool = True
+    """Halve the learning rate when the validation loss stalls for 4 epochs."""
+    lr_decay: float = 0.0
+    """Inverse-time decay per gradient step, ``lr_k = learning_rate / (1 + lr_decay k)``."""
+    init: str = "torch"
+    """Initial weights: 'torch' (PyTorch's default) or 'keras' (Glorot-uniform, zero biases)."""
 
     def __post_init__(self) -> None:
         for name in ("epochs", "batch_size", "patience"):
             v = getattr(self, name)
+            if name == "patience" and v is None:
+                continue
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
                 raise ValueError(f"{name}={v!r} is not allowed: it must be an integer >= 1")
-        if not (0.0 < self.val_fraction < 0.5):
-            raise ValueError(f"val_fraction={self.val_fraction!r} is not allowed: use (0, 0.5)")
+        if not (0.0 <= self.val_fraction < 0.5):
+            raise ValueError(f"val_fraction={self.val_fraction!r} is not allowed: use [0, 0.5)")
+        if self.val_fraction == 0.0 and (self.patience is not None or self.plateau):
+            raise ValueError(
+                "val_fraction=0 is not allowed with early stopping or the plateau schedule: "
+                "set patience=None and plateau=False"
+            )
+        if not (self.lr_decay >= 0.0 and math.isfinite(self.lr_decay)):
+            raise ValueError(f"lr_decay={self.lr_decay!r} is not allowed: it must be >= 0")
+        if self.init not in INITS:
+            raise ValueError(f"init={self.init!r} is not allowed: use one of {', '.join(INITS)}")
         if not (self.learning_rate > 0 and math.isfinite(self.learning_rate)):
             raise ValueError(f"learning_rate={self.learning_rate!r} is not allowed: must be > 0")
 
 
-def _network(n_in: int, hidden: tuple[int, ...]):
-    from torch import nn
+PRESETS: dict[str, dict[str, Any]] = {
+    "converged": {},
+    "paper": dict(
+        epochs=100,
+        batch_size=32,
+        learning_rate=0.01,
+        lr_decay=0.1,
+        plateau=False,
+        patience=None,
+        val_fraction=0.0,
+        init="keras",
+    ),
+}
+"""Regression protocols: ``converged`` (the information limit) and ``paper`` (Fig. 17's)."""
 
+
+def regression_preset(name: str, seed: int = 0) -> RegressionConfig:
+    """The :class:`RegressionConfig` of the preset ``name`` (one of :data:`PRESETS`)."""
+    if name not in PRESETS:
+        raise ValueError(
+            f"regression={name!r} is not allowed: use one of {', '.join(map(repr, PRESETS))}"
+        )
+    return RegressionConfig(seed=seed, **PRESETS[name])
+
+
+def _network(n_in: int, hidden: tuple[int, ...]):
     layers: list[Any] = []
     width = n_in
     for h in hidden:
@@ -133,8 +189,6 @@ def fit_theta_regressor(
     obs: NDArray[np.float32], theta: NDArray[np.float64], config: RegressionConfig | None = None
 ):
     """Train the regressor on (obs, theta_h degrees); return (network, history dict)."""
-    import torch as th
-
     cfg = config or RegressionConfig()
     obs = np.asarray(obs, dtype=np.float32)
     theta = np.asarray(theta, dtype=np.float64)
@@ -147,43 +201,55 @@ def fit_theta_regressor(
     th.manual_seed(cfg.seed)
     x = th.from_numpy(obs)
     y = th.from_numpy((theta / 90.0 - 1.0).astype(np.float32)).unsqueeze(1)
-    n_val = max(1, int(round(cfg.val_fraction * len(x))))
+    n_val = int(round(cfg.val_fraction * len(x)))
+    if cfg.val_fraction > 0:
+        n_val = max(1, n_val)
     perm = th.randperm(len(x), generator=gen)
     xv, yv = x[perm[:n_val]], y[perm[:n_val]]
     xt, yt = x[perm[n_val:]], y[perm[n_val:]]
-    net = _network(x.shape[1], tuple(cfg.hidden))
+    net = initialise_(_network(x.shape[1], tuple(cfg.hidden)), cfg.init, gen)
     opt = th.optim.Adam(net.parameters(), lr=cfg.learning_rate)
-    sched = th.optim.lr_scheduler.ReduceLROnPlateau(opt, factor=0.5, patience=4)
-    best, best_state, stale, history = math.inf, None, 0, []
+    plateau = th.optim.lr_scheduler.ReduceLROnPlateau(opt, factor=0.5, patience=4)
+    decay = InverseTimeDecay(cfg.learning_rate, cfg.lr_decay)
+    best, best_state, stale, history, step = math.inf, None, 0, [], 0
     for _epoch in range(cfg.epochs):
         net.train()
         order = th.randperm(len(xt), generator=gen)
         for i in range(0, len(xt), cfg.batch_size):
-            idx = order[i:i + cfg.batch_size]
+            if cfg.lr_decay > 0:  # Keras' InverseTimeDecay(decay_steps=1), per gradient step
+                for group in opt.param_groups:
+                    group["lr"] = decay(step)
+            idx = order[i : i + cfg.batch_size]
             loss = th.nn.functional.mse_loss(net(xt[idx]), yt[idx])
             opt.zero_grad()
             loss.backward()
             opt.step()
+            step += 1
+        if n_val == 0:
+            continue
         net.eval()
         with th.no_grad():
             val = float(th.nn.functional.mse_loss(net(xv), yv))
         history.append(val)
-        sched.step(val)
+        if cfg.plateau:
+            plateau.step(val)
         if val < best - 1e-7:
             best, stale = val, 0
             best_state = {k: v.clone() for k, v in net.state_dict().items()}
         else:
             stale += 1
-            if stale >= cfg.patience:
+            if cfg.patience is not None and stale >= cfg.patience:
                 break
     if best_state is not None:
         net.load_state_dict(best_state)
-    return net, {"val_mse": history, "epochs_run": len(history), "best_val_mse": best}
+    epochs_run = len(history) if n_val else cfg.epochs
+    return net, {"val_mse": history, "epochs_run": epochs_run,
+                 "best_val_mse": best if n_val else math.nan,
+                 "gradient_steps": step}
 
 
 def predict_theta(net, obs: NDArray[np.float32]) -> NDArray[np.float64]:
     """theta_h (degrees) predicted by a trained regressor."""
-    import torch as th
 
     with th.no_grad():
         y = net(th.from_numpy(np.asarray(obs, dtype=np.float32))).numpy()[:, 0]
@@ -204,8 +270,6 @@ def inference_error(
     Returns ``I_err`` (mean |error| on the held-out ``test_fraction``), the train error, the
     no-information baseline of the test set (:func:`uninformed_error`), sample counts and timings.
     """
-    import torch as th
-
     if not (0.0 < test_fraction < 1.0):
         raise ValueError(f"test_fraction={test_fraction!r} is not allowed: use (0, 1)")
     if torch_threads:

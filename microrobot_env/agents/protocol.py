@@ -70,7 +70,7 @@ class TableIII:
     """bootstrap past the end of the lifespan (SB3 style); the paper treats it as terminal"""
     sample_with_replacement: bool = False
     """draw minibatches with replacement (SB3 style) instead of distinct transitions"""
-    init: str = "torch"
+    init: str = "keras"
     """initial Q-network weights: keras (the paper's models: Glorot-uniform, zero biases, target
     drawn independently) or torch (PyTorch's default, target a copy)"""
     fast_rollout: bool = True
