@@ -32,6 +32,7 @@ __all__ = [
     "atomic_write_text",
     "jsonable",
     "read_csv",
+    "read_json",
     "write_csv",
     "write_json",
     "write_npz",
@@ -126,6 +127,12 @@ def write_csv(
         for row in rows:
             buf.write(",".join(_cell(x) for x in row) + "\n")
     atomic_write_text(path, buf.getvalue())
+
+
+def read_json(path: str | os.PathLike) -> Any:
+    """The JSON data of a file."""
+    with open(path) as fh:
+        return json.load(fh)
 
 
 def read_csv(path: str | os.PathLike) -> list[dict[str, str]]:

@@ -18,6 +18,7 @@ from typing import Any
 from microrobot_env.evaluation import evaluate, make_policy
 from microrobot_env.io import write_json
 from microrobot_env.swimmer import make_config
+from microrobot_experiments.test_model import DEFAULT_TEST_SEED
 
 
 def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
@@ -40,7 +41,7 @@ def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
     )
     ap.add_argument("--model", nargs="*", default=[], help="trained SB3 model .zip files")
     ap.add_argument("--n-tests", type=int, default=40)
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--seed", type=int, default=DEFAULT_TEST_SEED, help="seed of the paired test starts")
     ap.add_argument("--out", type=Path, default=None, help="write a JSON summary here")
     ap.add_argument("--npz", action="store_true", help="also save trajectories next to --out")
     return ap.parse_args(argv)

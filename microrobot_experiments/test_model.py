@@ -21,6 +21,8 @@ from microrobot_env import io as mrio
 from microrobot_experiments import cli, provenance
 
 STRATEGIES = ("drl", "shortsighted", "alternating")
+DEFAULT_TEST_SEED = 1000
+"""Seed of the paired test starts of every command (test, evaluate, the figures)."""
 
 
 @dataclass
@@ -31,7 +33,7 @@ class Args:
     """run folder written by microrobot_experiments.train (holds model.zip and config.json)"""
     n_tests: int = 40
     """number of paired random starts"""
-    seed: int = 1000
+    seed: int = DEFAULT_TEST_SEED
     """seed of the test starts (the same for every strategy)"""
     epsilon: float = 0.0
     """decision randomness during the tests (DecisionNoise)"""

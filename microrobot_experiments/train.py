@@ -132,7 +132,10 @@ def resolve(args: Args) -> Args:
         )
     if not args.name:
         label = "custom" if args.gaits else f"case{args.case}"
-        args = replace(args, name=f"{label}_NT{args.n_memory}_{args.reward}_seed{args.seed}")
+        init = "" if args.init == TableIII.init else f"_init{args.init}"  # keep both starts apart
+        args = replace(
+            args, name=f"{label}_NT{args.n_memory}_{args.reward}{init}_seed{args.seed}"
+        )
     if args.episodes < 1:
         raise ValueError(f"episodes={args.episodes!r}: must be >= 1")
     if args.checkpoint_every < 0:
