@@ -27,8 +27,9 @@ from microrobot_env.fields import field_direction, field_value
 
 # Indices into the per-step output vector of decision_step.
 OUT_C_TRUE, OUT_C_SENSED, OUT_R1, OUT_R2, OUT_THETA_H = 0, 1, 2, 3, 4
-OUT_HELIX = slice(5, 8)
-OUT_GRAD = slice(8, 11)
+OUT_H0, OUT_G0 = 5, 8  # first index of the helix vector h (3) and of the gradient direction (3)
+OUT_HELIX = slice(OUT_H0, OUT_H0 + 3)
+OUT_GRAD = slice(OUT_G0, OUT_G0 + 3)
 N_OUT = 11
 
 # Indices into the normalisation vector ``norm``.
@@ -196,6 +197,34 @@ def helix_of(
         out[j] = st * frame[1, j] + cb * frame[3, j]
 
 
+@njit(cache=True)
+def sense(
+    frame: NDArray[np.float64],
+    out: NDArray[np.float64],
+    kind: int,
+    fp: NDArray[np.float64],
+    kappa: float,
+    tau: float,
+    sensing_error: float,
+) -> float:
+    """What the swimmer senses and what is known of it at ``frame`` (4, 3) with gait
+    ``(kappa, tau)``: writes ``c_true``, ``c_sensed = c + sensing_error``, the helix vector h
+    (Eq. 18), the gradient direction, R2 = h . e_grad (Eq. 17) and theta_h into ``out`` (11,);
+    returns ``c_sensed``. Shared by the start of an episode and every decision interval."""
+    x, y, z = frame[0, 0], frame[0, 1], frame[0, 2]
+    c = field_value(kind, fp, x, y, z)
+    helix_of(frame, kappa, tau, out[OUT_H0 : OUT_H0 + 3])
+    field_direction(kind, fp, x, y, z, out[OUT_G0 : OUT_G0 + 3])
+    r2 = 0.0
+    for j in range(3):
+        r2 += out[OUT_H0 + j] * out[OUT_G0 + j]
+    out[OUT_C_TRUE] = c
+    out[OUT_C_SENSED] = c + sensing_error
+    out[OUT_R2] = r2
+    out[OUT_THETA_H] = math.degrees(math.acos(min(1.0, max(-1.0, r2))))
+    return c + sensing_error
+
+
 def pack_params(
     dt: float,
     n_sub: int,
@@ -273,19 +302,10 @@ def decision_step(
             traj,
             stride,
         )
-    x, y, z = frame[0, 0], frame[0, 1], frame[0, 2]
-    c = field_value(kind, fp, x, y, z)
-    sensed = c + sensing_error
+    sensed = sense(frame, out, kind, fp, kappa, tau, sensing_error)
     dropped = push_memory(mem, sensed, kappa)
     observe(mem, norm, obs)
-    helix_of(frame, kappa, tau, out[5:8])
-    field_direction(kind, fp, x, y, z, out[8:11])
-    r2 = out[5] * out[8] + out[6] * out[9] + out[7] * out[10]
-    out[OUT_C_TRUE] = c
-    out[OUT_C_SENSED] = sensed
     out[OUT_R1] = (sensed - dropped) / norm[NORM_R1]
-    out[OUT_R2] = r2
-    out[OUT_THETA_H] = math.degrees(math.acos(min(1.0, max(-1.0, r2))))
 
 
 @njit(cache=True, parallel=True)

@@ -427,24 +427,15 @@ def reset_swimmer(
 ) -> SwimmerState:
     """Start state after the warm-up (SPEC section 2). Appends warm-up steps to ``history``."""
     frame, gait = start_frame(rng, cfg, options)
-    p = cfg.field.params()
-    x, y, z = frame[0]
-    c0 = kin.field_value(cfg.field.kind_id, p, x, y, z)
     err = sensing_error(rng, cfg)
     work = kin.work_buffer(cfg.n_memory)
     out, mem = kin.split_work(work)
-    mem[0], mem[1] = c0 + err, cfg.gaits[gait].kappa
-    obs = np.empty(2 * cfg.n_memory, dtype=np.float32)
-    out[kin.OUT_C_TRUE] = c0
-    out[kin.OUT_C_SENSED] = c0 + err
     g = cfg.gaits[gait]
-    kin.helix_of(frame, g.kappa, g.tau, out[kin.OUT_HELIX])
-    kin.field_direction(cfg.field.kind_id, p, x, y, z, out[kin.OUT_GRAD])
-    cos = float(out[kin.OUT_HELIX] @ out[kin.OUT_GRAD])
-    out[kin.OUT_R2] = cos
-    out[kin.OUT_THETA_H] = math.degrees(math.acos(min(1.0, max(-1.0, cos))))
+    sensed = kin.sense(frame, out, cfg.field.kind_id, cfg.field.params(), g.kappa, g.tau, err)
+    mem[0], mem[1] = sensed, g.kappa  # warmup="none": the memory holds copies of this sample
+    obs = np.empty(2 * cfg.n_memory, dtype=np.float32)
     kin.observe(mem, cfg.norm, obs)
-    state = SwimmerState(frame, work, obs, gait, c0)
+    state = SwimmerState(frame, work, obs, gait, float(out[kin.OUT_C_TRUE]))
     if history is not None:
         history.append((frame.copy(), gait, out.copy()))
     params = cfg.kernel_params
