@@ -69,33 +69,39 @@ nav:
   - API reference:
       - microrobot_env:
           - microrobot_env: api/microrobot_env/index.md
-          - env: api/microrobot_env/env.md
-          - swimmer: api/microrobot_env/swimmer.md
-          - kinematics: api/microrobot_env/kinematics.md
-          - fields: api/microrobot_env/fields.md
-          - gaits: api/microrobot_env/gaits.md
-          - wrappers: api/microrobot_env/wrappers.md
-          - policies: api/microrobot_env/policies.md
-          - evaluation: api/microrobot_env/evaluation.md
           - agents: api/microrobot_env/agents.md
-          - inference: api/microrobot_env/inference.md
+          - agents.dqn: api/microrobot_env/agents.dqn.md
+          - agents.greedy: api/microrobot_env/agents.greedy.md
+          - agents.inference: api/microrobot_env/agents.inference.md
+          - agents.initialisation: api/microrobot_env/agents.initialisation.md
+          - agents.protocol: api/microrobot_env/agents.protocol.md
+          - agents.rollout: api/microrobot_env/agents.rollout.md
+          - agents.schedules: api/microrobot_env/agents.schedules.md
+          - env: api/microrobot_env/env.md
+          - evaluation: api/microrobot_env/evaluation.md
+          - fields: api/microrobot_env/fields.md
           - gait_table: api/microrobot_env/gait_table.md
+          - gaits: api/microrobot_env/gaits.md
           - io: api/microrobot_env/io.md
+          - kinematics: api/microrobot_env/kinematics.md
+          - policies: api/microrobot_env/policies.md
+          - swimmer: api/microrobot_env/swimmer.md
+          - wrappers: api/microrobot_env/wrappers.md
       - sdpd:
           - sdpd: api/sdpd/index.md
-          - params: api/sdpd/params.md
-          - state: api/sdpd/state.md
-          - kernel: api/sdpd/kernel.md
-          - cells: api/sdpd/cells.md
-          - forces: api/sdpd/forces.md
-          - integrate: api/sdpd/integrate.md
-          - simulation: api/sdpd/simulation.md
-          - io: api/sdpd/io.md
-          - flows: api/sdpd/flows.md
-          - stress: api/sdpd/stress.md
-          - robot: api/sdpd/robot.md
           - analysis: api/sdpd/analysis.md
           - calibrate: api/sdpd/calibrate.md
-          - swim: api/sdpd/swim.md
+          - cells: api/sdpd/cells.md
+          - flows: api/sdpd/flows.md
+          - forces: api/sdpd/forces.md
           - gait_table: api/sdpd/gait_table.md
+          - integrate: api/sdpd/integrate.md
+          - io: api/sdpd/io.md
+          - kernel: api/sdpd/kernel.md
+          - params: api/sdpd/params.md
+          - robot: api/sdpd/robot.md
+          - simulation: api/sdpd/simulation.md
+          - state: api/sdpd/state.md
+          - stress: api/sdpd/stress.md
+          - swim: api/sdpd/swim.md
   - Development: development.md
