@@ -31,7 +31,7 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
     Every decision interval ``DeltaT`` it senses the concentration, remembers the last ``N_T``
     samples of ``(c, kappa)`` and chooses the gait for the next interval. ``N_T DeltaT = 2 pi /
     omega`` with ``omega`` the mean helical frequency (``omega_convention``). Each interval is a
-    whole number of substeps of a jitted Euler/Rodrigues kernel (SPEC section 1).
+    whole number of substeps of a jitted Euler/Rodrigues kernel (docs/model.md, Swimmer kinematics).
 
     ## Action space
     ``Discrete(n_gaits)``: the gait to swim during the next interval (two gaits in Table II).

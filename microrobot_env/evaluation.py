@@ -1,4 +1,4 @@
-"""Evaluation of strategies on paired, seeded random starts (SPEC section 5).
+"""Evaluation of strategies on paired, seeded random starts (the paper's test protocol: every strategy from the same seeded starts).
 
 Test ``i`` of an evaluation with ``seed`` resets the environment with the ``i``-th seed of
 ``numpy.random.SeedSequence(seed)``: start position, orientation and warm-up gaits depend on the

@@ -1,7 +1,7 @@
 """Jitted Frenet-Serret kinematics of the swimmer, and one decision interval of the environment.
 
 The swimmer's state is a ``frame`` array of shape (4, 3) whose rows are the position ``r`` and the
-Frenet frame ``t, n, b``. Eq. 3 is integrated as the paper does (SPEC section 1): each substep of
+Frenet frame ``t, n, b``. Eq. 3 is integrated as the paper does: each substep of
 length ``dt`` moves ``r += v t dt`` with the tangent from *before* the rotation, then rotates
 ``t, n, b`` exactly (Rodrigues) about the Darboux vector ``Omega = v (tau t + kappa b)`` (Eq. 4) by
 the angle ``|Omega| dt``. Motility noise (Sec. IV.C) is Euler-Maruyama: the rotation vector of a

@@ -71,7 +71,8 @@ class SensingNoise(gym.Wrapper):
 
 
 class MotilityNoise(gym.Wrapper):
-    """Curvature/torsion white noise of strength ``sigma*`` (SPEC section 4), Euler-Maruyama."""
+    """Curvature/torsion white noise of strength ``sigma*``: sigma_kappa = sigma* kbar,
+    sigma_tau = sigma* |taubar|, integrated Euler-Maruyama (docs/model.md, Noise)."""
 
     def __init__(self, env: gym.Env, sigma: float) -> None:
         super().__init__(env)

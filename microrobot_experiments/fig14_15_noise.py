@@ -7,7 +7,7 @@
 For cases II (Fig. 14) and IV (Fig. 15), N_T = 2 and 4, the R1 strategy learned by DRL (greedy
 policy of ``runs/case<case>_NT<N_T>_R1_seed<drl_seed>``, trained without noise; trained here under
 ``runs/fig14_15_...`` through :mod:`microrobot_experiments.sweep` if absent) and the shortsighted strategy
-(Algorithm 1) are tested on the same 40 seeded starts under each noise separately (SPEC section 4):
+(Algorithm 1) are tested on the same 40 seeded starts under each noise separately (Sec. IV.C):
 decision randomness epsilon (panel a), sensing noise xi (b), motility noise sigma* (c; in case II
 ``sigma_tau = sigma* |taubar| = 0``, so only the curvature fluctuates). Bars: mean and standard
 error of the final gain ``c(t_life) - c(0)``. Each condition is also re-run on ``n_check`` starts

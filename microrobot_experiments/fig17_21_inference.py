@@ -131,9 +131,9 @@ class Args(sweep_mod.FigureSweepArgs):
     """Figs. 17 and 21: inference error of theta_h (regression on random-action data)."""
 
     n_samples: int = 50_000
-    """samples per setting (SPEC section 6: about 50,000)"""
+    """samples per setting (the paper: about 50,000)"""
     per_swimmer: int = 10
-    """samples per swimmer, every N_T random actions (1: one swimmer per sample, as SPEC)"""
+    """samples per swimmer, every N_T random actions (1: one sample per swimmer, the paper's protocol)"""
     seed: int = 0
     """seed of the data and of the regressor"""
     epochs: int = 60

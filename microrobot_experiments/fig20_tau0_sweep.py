@@ -7,7 +7,7 @@
 
 Gaits: Table II's speeds and curvatures, ``tau_1 = tau_0 + 1``, ``tau_2 = tau_0 - 1``
 (``tau_0 = 6.7`` is case IV, ``-6.7`` is case III). Training: R2, 400 episodes, epsilon decay
-0.992, target copy every 15 episodes, the rest of Table III (SPEC section 7). Each (tau_0, N_T,
+0.992, target copy every 15 episodes, the rest of Table III. Each (tau_0, N_T,
 seed) is one ``microrobot_experiments.train`` run in ``runs/fig20_tau0<tau_0>_NT<N_T>_seed<seed>/``, run by
 :mod:`microrobot_experiments.sweep` (so an interrupted sweep resumes and ``--ray-address`` scales it out).
 

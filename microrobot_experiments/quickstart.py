@@ -3,7 +3,7 @@
     python -m microrobot_experiments.quickstart                  # case I, N_T = 4, R1, 300 episodes (minutes)
     python -m microrobot_experiments.quickstart --episodes 1600  # the paper's length
 
-Trains with the paper protocol (SPEC section 7) into ``runs/quickstart_<case>_NT<N_T>_<reward>/``
+Trains with the paper protocol (Table III) into ``runs/quickstart_<case>_NT<N_T>_<reward>/``
 (TensorBoard events, model.zip, config.json, episodes.csv, checkpoints), then tests the greedy
 policy, the shortsighted strategy and the alternating pattern on the same ``n_tests`` paired
 starts and prints the table of final gains (also written to ``quickstart.json`` in the run folder).

@@ -7,7 +7,7 @@ Two rows of a gait table (default `microrobot_env/data/sdpd_gaits_bulk.json`, fr
 and 1.2) are converted to the environment's units (`microrobot_env.gait_table`, scale 'match':
 mean curvature 6.5 and mean speed 2.0 as in Table II, the measured ratios between the rows and
 tau / kappa kept). For each reward (R1, Eq. 16; R2, Eq. 17, 3D only) a double-DQN agent is
-trained with the paper's protocol (`microrobot_experiments.train.agent_kwargs`, SPEC section 7) and tested
+trained with the paper's protocol (`microrobot_experiments.train.agent_kwargs`, Table III) and tested
 on 40 paired random starts against the shortsighted strategy (Algorithm 1), the alternating
 pattern, random and constant gaits (`microrobot_env.evaluation`). If the training code is not
 importable, only the reference strategies are evaluated (and the result says so).
@@ -49,7 +49,7 @@ class Args:
     test_seed: int = 12345
     """seed of the 40 paired test starts"""
     n_tests: int = 40
-    """test swimmers per strategy (SPEC section 5: 40)"""
+    """test swimmers per strategy (the paper's protocol: 40)"""
     name: str = "sdpd_closed_loop"
     """run folder under runs_dir"""
     runs_dir: str = "runs"

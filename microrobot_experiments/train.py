@@ -1,4 +1,4 @@
-"""Train a double-DQN chemotaxis agent with the paper's protocol (Table III, SPEC section 7).
+"""Train a double-DQN chemotaxis agent with the paper's protocol (Table III).
 
     python -m microrobot_experiments.train --case IV --reward R1 --n-memory 4 --seed 0
 
@@ -89,7 +89,7 @@ class Args(TableIII):
     test_after: int = 0
     """after training, test the model against the reference strategies on this many paired
     starts and print the comparison (0: no test)"""
-    # ---- environment (SPEC sections 1-4) ----
+    # ---- environment (docs/model.md) ----
     case: str = "IV"
     """Table II case: I (planar), II (flipping torsion), III (negative), IV (positive)"""
     n_memory: int = 4

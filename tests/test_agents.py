@@ -1,6 +1,6 @@
 """Contracts of `microrobot_env.agents.DoubleDQN` on a tiny stand-in environment.
 
-The double-Q target against a hand computation, the episode-based schedules of SPEC section 7
+The double-Q target against a hand computation, the episode-based schedules of Table III
 (gradient steps, epsilon, learning rate, target copies), the buffer bookkeeping, same-seed
 determinism, save/load and exact resume, and the numba forward pass against torch.
 """
@@ -114,7 +114,7 @@ def test_train_step_loss_is_mse_to_double_q_target():
     assert model.last_learning_rate == pytest.approx(0.01)
 
 
-# ---- SPEC section 7 counters --------------------------------------------------------------------
+# ---- Table III counters -------------------------------------------------------------------------
 def test_counters_after_n_episodes_match_protocol():
     model = make_agent(epsilon_schedule=ExponentialEpsilon(1.0, 0.9, 0.1))
     records = []

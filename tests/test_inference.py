@@ -1,4 +1,4 @@
-"""Inference error of theta_h (SPEC section 6): data, regressor, script at smoke size."""
+"""Inference error of theta_h (Sec. V, Figs. 17 and 21): data, regressor, script at smoke size."""
 
 import json
 import math

@@ -1,4 +1,4 @@
-"""Each noise of SPEC section 4 reaches the level it should, shown on scripted episodes.
+"""Each noise of Sec. IV.C reaches the level it should, shown on scripted episodes.
 
 - decision randomness epsilon: a constant-gait script is overridden by the other gait in a
   fraction epsilon / 2 of its decisions (Eq. 12), through the batched evaluator and the wrapper;
@@ -124,7 +124,7 @@ def test_motility_noise_heading_diffuses_at_the_euler_maruyama_rate(sigma):
 
 
 def test_motility_noise_amplitudes_follow_spec():
-    # SPEC 4: sigma_kappa = sigma* kbar, sigma_tau = sigma* |taubar| (zero in case II)
+    # sigma_kappa = sigma* kbar, sigma_tau = sigma* |taubar| (zero in case II)
     c2 = make_config(case="II", motility_noise=0.06)
     c4 = make_config(case="IV", motility_noise=0.06)
     assert c2.sigma_kappa == pytest.approx(0.06 * 6.5) and c2.sigma_tau == 0.0

@@ -37,7 +37,7 @@ class InverseTimeDecay:
     """Learning rate at gradient step `k` (0-based): `initial / (1 + rate * k)`.
 
     Keras' `InverseTimeDecay(initial, decay_steps=1, decay_rate=rate)`, the "learning-rate decay
-    0.1" of Table III read per gradient step (SPEC section 7).
+    0.1" of Table III read per gradient step.
     """
 
     initial: float = 0.01
