@@ -1,4 +1,5 @@
-"""Evaluation of strategies on paired, seeded random starts (the paper's test protocol: every strategy from the same seeded starts).
+"""Evaluation of strategies on paired, seeded random starts (the paper's test protocol: every
+strategy swims from the same seeded starts).
 
 Test ``i`` of an evaluation with ``seed`` resets the environment with the ``i``-th seed of
 ``numpy.random.SeedSequence(seed)``: start position, orientation and warm-up gaits depend on the

@@ -1,7 +1,8 @@
 """The swimmer model behind the environment: validated configuration, start states and noise.
 
 :func:`make_config` turns the environment's keyword arguments into a frozen :class:`SwimmerConfig`
-whose properties are the derived quantities of the model (docs/model.md: decision interval, substeps,
+whose properties are the derived quantities of the model (docs/model.md: decision interval,
+substeps,
 normalisations, noise amplitudes). :func:`reset_swimmer` and :func:`step_noise` draw from a numpy
 generator in one fixed order, so the Gymnasium environment and the batched evaluator, given the
 same seed, produce bit-identical episodes.
@@ -425,7 +426,8 @@ def reset_swimmer(
     options: Mapping[str, Any] | None = None,
     history: list | None = None,
 ) -> SwimmerState:
-    """Start state after the warm-up (docs/model.md, Start and warm-up). Appends warm-up steps to ``history``."""
+    """Start state after the warm-up (docs/model.md, Start and warm-up); appends the warm-up
+    steps to ``history``."""
     frame, gait = start_frame(rng, cfg, options)
     err = sensing_error(rng, cfg)
     work = kin.work_buffer(cfg.n_memory)

@@ -29,7 +29,7 @@ FIGURES = {
     "fig17_21_inference": "Figs. 17, 21: the inference error I_err",
     "fig18_19_r2_tests": "Figs. 18, 19: R2 case IV tests and theta_h(t)",
     "fig20_tau0_sweep": "Fig. 20: R2 learning across the mean torsion tau_0",
-    "reference_strategies": "reference panels: shortsighted and alternating, both omega conventions",
+    "reference_strategies": "reference panels: shortsighted, alternating, both omega conventions",
     "quickstart": "a 300-episode training and its paired test (under a minute)",
 }
 """Figure modules and what each draws."""

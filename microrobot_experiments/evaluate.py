@@ -41,7 +41,9 @@ def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
     )
     ap.add_argument("--model", nargs="*", default=[], help="trained SB3 model .zip files")
     ap.add_argument("--n-tests", type=int, default=40)
-    ap.add_argument("--seed", type=int, default=DEFAULT_TEST_SEED, help="seed of the paired test starts")
+    ap.add_argument(
+        "--seed", type=int, default=DEFAULT_TEST_SEED, help="seed of the paired test starts"
+    )
     ap.add_argument("--out", type=Path, default=None, help="write a JSON summary here")
     ap.add_argument("--npz", action="store_true", help="also save trajectories next to --out")
     return ap.parse_args(argv)

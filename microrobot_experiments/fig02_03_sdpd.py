@@ -1,7 +1,7 @@
 """Figs. 2 and 3 from the SDPD swimming runs: trajectories, and v, kappa, tau against time.
 
-    python -m microrobot_experiments.fig02_03_sdpd --preset tiny            # after microrobot_experiments.sdpd_gait_table
-    python -m microrobot_experiments.fig02_03_sdpd --preset tiny --plot-only
+    microrobot-sdpd swim --preset tiny            # after microrobot_experiments.sdpd_gait_table
+    microrobot-sdpd swim --preset tiny --plot-only
 
 For each environment found (bulk: Fig. 2, wall: Fig. 3) it reads
 `runs/sdpd_gaits_<preset>_<env>/omega_<w>/result.npz`, computes (a) the centre-of-mass trajectories,

@@ -1,7 +1,7 @@
 """Fig. 5: learning curves with reward R1, cases I-IV, N_T in {2, 4}; and tests of every run.
 
-    python -m microrobot_experiments.fig05_r1_learning            # trains missing runs (1600 episodes each)
-    python -m microrobot_experiments.fig05_r1_learning --plot-only
+    microrobot-figure fig05_r1_learning            # trains missing runs (1600 episodes each)
+    microrobot-figure fig05_r1_learning --plot-only
 
 Compute: for every (case, N_T, seed) the training run `runs/case<case>_NT<N_T>_R1_seed<seed>`
 (trained here if missing), its per-episode return and gain, the mean return of its first and last

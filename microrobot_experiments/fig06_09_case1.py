@@ -1,7 +1,7 @@
 """Figs. 6-9: case I (planar), R1: DRL vs the shortsighted strategy vs the alternating pattern.
 
-    python -m microrobot_experiments.fig06_09_case1
-    python -m microrobot_experiments.fig06_09_case1 --plot-only
+    microrobot-figure fig06_09_case1
+    microrobot-figure fig06_09_case1 --plot-only
 
 For N_T = 2 (Figs. 6, 7) and N_T = 4 (Figs. 8, 9), with the run of `fig_seed`:
 - Fig. 6/8: kappa(t), the trajectories and the gain c(t) - c(0) of one test (`test_index`);

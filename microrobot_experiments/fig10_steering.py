@@ -1,7 +1,7 @@
 """Fig. 10: steering step DeltaA (Eq. 19) over (tau_1/kappa_1, tau_2/kappa_2), cases II-IV marked.
 
-    python -m microrobot_experiments.fig10_steering              # writes runs/fig10/
-    python -m microrobot_experiments.fig10_steering --plot-only  # redraws from runs/fig10/
+    microrobot-figure fig10_steering              # writes runs/fig10/
+    microrobot-figure fig10_steering --plot-only  # redraws from runs/fig10/
 
 Compute: ``DeltaA = acos(h(tau_1/kappa_1) . h(tau_2/kappa_2))`` on a grid (``deltaA.csv``: ratio_1,
 ratio_2, DeltaA in degrees) and at the paper's cases (``cases.json``). Plot: ``fig10.png``.

@@ -1,7 +1,7 @@
 """Fig. 11: tests of the strategies learned with R1 in cases II and IV, N_T = 2 and 4.
 
-    python -m microrobot_experiments.fig11_tests
-    python -m microrobot_experiments.fig11_tests --plot-only
+    microrobot-figure fig11_tests
+    microrobot-figure fig11_tests --plot-only
 
 Final gains c(t_life) - c(0) of `n_tests` paired tests for DRL (the run of `fig_seed`), the
 shortsighted strategy and the alternating pattern, one panel per (case, N_T); `tests.csv` and

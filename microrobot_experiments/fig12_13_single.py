@@ -1,7 +1,7 @@
 """Figs. 12-13: one test in case II (Fig. 12) and case IV (Fig. 13), R1, N_T = 4.
 
-    python -m microrobot_experiments.fig12_13_single
-    python -m microrobot_experiments.fig12_13_single --plot-only
+    microrobot-figure fig12_13_single
+    microrobot-figure fig12_13_single --plot-only
 
 For DRL (the run of `fig_seed`), the shortsighted strategy and the alternating pattern from the
 same start: (a) kappa(t), (b) the 3D trajectory, (c) the gain c(t) - c(0), (d) theta_h(t), the

@@ -1,12 +1,13 @@
 """Figs. 14 and 15: the effect of stochasticity on the DRL and shortsighted strategies (Sec. IV.C).
 
-    python -m microrobot_experiments.fig14_15_noise               # compute + tables + figures
-    python -m microrobot_experiments.fig14_15_noise --plot-only   # redraw from results/ and runs/fig14_15/
-    python -m microrobot_experiments.fig14_15_noise --smoke       # seconds, for tests
+    microrobot-figure fig14_15_noise               # compute + tables + figures
+    microrobot-figure fig14_15_noise --plot-only   # redraw from results/ and runs/fig14_15/
+    microrobot-figure fig14_15_noise --smoke       # seconds, for tests
 
 For cases II (Fig. 14) and IV (Fig. 15), N_T = 2 and 4, the R1 strategy learned by DRL (greedy
 policy of ``runs/case<case>_NT<N_T>_R1_seed<drl_seed>``, trained without noise; trained here under
-``runs/fig14_15_...`` through :mod:`microrobot_experiments.sweep` if absent) and the shortsighted strategy
+``runs/fig14_15_...`` through :mod:`microrobot_experiments.sweep` if absent) and the shortsighted
+strategy
 (Algorithm 1) are tested on the same 40 seeded starts under each noise separately (Sec. IV.C):
 decision randomness epsilon (panel a), sensing noise xi (b), motility noise sigma* (c; in case II
 ``sigma_tau = sigma* |taubar| = 0``, so only the curvature fluctuates). Bars: mean and standard

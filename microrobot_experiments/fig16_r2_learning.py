@@ -1,7 +1,7 @@
 """Fig. 16: learning curves with reward R2, cases II and IV, N_T in {2, 4}; tests of every run.
 
-    python -m microrobot_experiments.fig16_r2_learning
-    python -m microrobot_experiments.fig16_r2_learning --plot-only
+    microrobot-figure fig16_r2_learning
+    microrobot-figure fig16_r2_learning --plot-only
 
 Same layout as Fig. 5: the runs
 `runs/case<case>_NT<N_T>_R2_seed<seed>` (discount 0.1), their learning curves, the mean return of

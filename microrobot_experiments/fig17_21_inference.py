@@ -1,13 +1,14 @@
 """Figs. 17 and 21: inference error I_err of theta_h against the steering step DeltaA (Sec. V).
 
-    python -m microrobot_experiments.fig17_21_inference                 # compute (sweep) + tables + figures
-    python -m microrobot_experiments.fig17_21_inference --plot-only     # redraw from results/
-    python -m microrobot_experiments.fig17_21_inference --smoke         # seconds, for tests
+    microrobot-figure fig17_21_inference                 # compute (sweep) + tables + figures
+    microrobot-figure fig17_21_inference --plot-only     # redraw from results/
+    microrobot-figure fig17_21_inference --smoke         # seconds, for tests
 
 Fig. 17: cases II and IV at N_T = 2 and 4 (paper: 33.8, 13.3, 18.9, 3.5 degrees). Fig. 21: the
 tau_0 sweep of Fig. 20 (tau_1 - tau_2 = 2). Each (setting, N_T) is one regression run of
-:func:`microrobot_env.agents.inference.inference_error` in ``runs/fig17_21_<setting>_NT<N_T>_seed<s>/``
-(``result.json``), run through :mod:`microrobot_experiments.sweep` (resumable; ``--ray-address`` scales it
+:func:`microrobot_env.agents.inference.inference_error` in
+``runs/fig17_21_<setting>_NT<N_T>_<regression>_seed<s>/`` (``result.json``), run through
+:mod:`microrobot_experiments.sweep` (resumable; ``--ray-address`` scales it
 out). If ``results/fig20_tau0_sweep.json`` exists, the Fig. 21 table also carries Fig. 20's
 verdicts, to check the paper's explanation: learning succeeds where DeltaA > I_err and DeltaA is
 moderate (not the ~160 degrees of a torsion sign flip).
@@ -133,7 +134,8 @@ class Args(sweep_mod.FigureSweepArgs):
     n_samples: int = 50_000
     """samples per setting (the paper: about 50,000)"""
     per_swimmer: int = 10
-    """samples per swimmer, every N_T random actions (1: one sample per swimmer, the paper's protocol)"""
+    """samples per swimmer of the converged regression, every N_T random actions (the paper
+    regression always takes 1: one sample per swimmer, the paper's protocol)"""
     seed: int = 0
     """seed of the data and of the regressor"""
     epochs: int = 60
@@ -273,7 +275,8 @@ def plot(f17: list[dict], f21: list[dict], fig_dir: Path, stem: str) -> None:
                     ls=ls,
                     label=f"$I_{{err}}$, $N_T$={nm}, {reg}",
                 )
-    ds = [d for d in f21 if (d["n_memory"], d["regression"]) == (f21[0]["n_memory"], f21[0]["regression"])]
+    first = (f21[0]["n_memory"], f21[0]["regression"])
+    ds = [d for d in f21 if (d["n_memory"], d["regression"]) == first]
     ax.plot([d["tau0"] for d in ds], [d["delta_A_deg"] for d in ds], "k--", label=r"$\Delta A$")
     ax.set_yscale("log")
     ax.set_xlabel(r"$\tau_0 = (\tau_1 + \tau_2)/2$")
@@ -318,12 +321,14 @@ def main(args: Args) -> tuple[list[dict], list[dict]]:
     plot(f17, f21, Path(args.fig_dir), stem)
     for d in f17:
         print(
-            f"{d['regression']:>9} case {d['case']:>3} N_T={d['n_memory']}  I_err={d['I_err']:6.2f}  "
+            f"{d['regression']:>9} case {d['case']:>3} N_T={d['n_memory']}  "
+            f"I_err={d['I_err']:6.2f}  "
             f"paper={d['paper_I_err']}  DeltaA={d['delta_A_deg']:.2f}"
         )
     for d in f21:
         print(
-            f"{d['regression']:>9} tau0={d['tau0']:+.1f} N_T={d['n_memory']}  I_err={d['I_err']:6.2f}  "
+            f"{d['regression']:>9} tau0={d['tau0']:+.1f} N_T={d['n_memory']}  "
+            f"I_err={d['I_err']:6.2f}  "
             f"DeltaA={d['delta_A_deg']:7.2f}  predicts {d['criterion_predicts']:>6}  "
             f"fig20 {d['fig20_verdict']}"
         )

@@ -1,7 +1,7 @@
 """Figs. 18-19: tests of the strategy learned with R2 in case IV, N_T = 4.
 
-    python -m microrobot_experiments.fig18_19_r2_tests
-    python -m microrobot_experiments.fig18_19_r2_tests --plot-only
+    microrobot-figure fig18_19_r2_tests
+    microrobot-figure fig18_19_r2_tests --plot-only
 
 Fig. 18: (a) final gains of `n_tests` paired tests (DRL of `fig_seed`, shortsighted,
 alternating); (b) theta_h(t) of `n_theta` DRL robots with the steering step DeltaA_IV (Eq. 19).

@@ -1,15 +1,16 @@
 """Fig. 20: R2 learning curves across the mean torsion tau_0 = (tau_1 + tau_2) / 2 (Sec. V).
 
-    python -m microrobot_experiments.fig20_tau0_sweep                       # compute (sweep) + table + figure
-    python -m microrobot_experiments.fig20_tau0_sweep --seeds 0 1 2 --workers 2
-    python -m microrobot_experiments.fig20_tau0_sweep --plot-only           # redraw from runs/ and results/
-    python -m microrobot_experiments.fig20_tau0_sweep --smoke               # seconds, for tests
+    microrobot-figure fig20_tau0_sweep                       # compute (sweep) + table + figure
+    microrobot-figure fig20_tau0_sweep --seeds 0 1 2 --workers 2
+    microrobot-figure fig20_tau0_sweep --plot-only           # redraw from runs/ and results/
+    microrobot-figure fig20_tau0_sweep --smoke               # seconds, for tests
 
 Gaits: Table II's speeds and curvatures, ``tau_1 = tau_0 + 1``, ``tau_2 = tau_0 - 1``
 (``tau_0 = 6.7`` is case IV, ``-6.7`` is case III). Training: R2, 400 episodes, epsilon decay
 0.992, target copy every 15 episodes, the rest of Table III. Each (tau_0, N_T,
-seed) is one ``microrobot_experiments.train`` run in ``runs/fig20_tau0<tau_0>_NT<N_T>_seed<seed>/``, run by
-:mod:`microrobot_experiments.sweep` (so an interrupted sweep resumes and ``--ray-address`` scales it out).
+seed) is one ``microrobot_experiments.train`` run in ``runs/fig20_tau0<tau_0>_NT<N_T>_seed<seed>/``,
+run by :mod:`microrobot_experiments.sweep` (so an interrupted sweep resumes and
+``--ray-address`` scales it out).
 
 :class:`Tau0TrainTask` turns the sweep's ``tau0`` parameter into ``microrobot_experiments.train``'s
 ``--gaits`` (the two gait triples as JSON), so each run's ``config.json`` records its gaits.
@@ -41,7 +42,7 @@ PAPER = {
     4: {**{t: "learns" for t in TAU0}, -6.7: "fails", -0.7: "poor", 0.7: "poor"},
 }
 def tau0_gaits_json(tau0: Any) -> str:
-    """The sweep's gaits for ``microrobot_experiments.train --gaits``; refuses a non-finite ``tau0``."""
+    """The sweep's gaits for ``microrobot-train --gaits``; refuses a non-finite ``tau0``."""
     ok = isinstance(tau0, (int, float)) and not isinstance(tau0, bool) and math.isfinite(tau0)
     if not ok:
         raise ValueError(f"tau0={tau0!r} is not allowed: it must be a finite number")

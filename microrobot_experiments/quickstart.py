@@ -1,7 +1,7 @@
 """Quickstart: a short double-DQN training and its test against the reference strategies.
 
-    python -m microrobot_experiments.quickstart                  # case I, N_T = 4, R1, 300 episodes (minutes)
-    python -m microrobot_experiments.quickstart --episodes 1600  # the paper's length
+    microrobot-figure quickstart                  # case I, N_T = 4, R1, 300 episodes (minutes)
+    microrobot-figure quickstart --episodes 1600  # the paper's length
 
 Trains with the paper protocol (Table III) into ``runs/quickstart_<case>_NT<N_T>_<reward>/``
 (TensorBoard events, model.zip, config.json, episodes.csv, checkpoints), then tests the greedy

@@ -1,8 +1,8 @@
 """Reference-strategy panels of Figs. 6-9 and 12-13: alternating pattern vs shortsighted strategy.
 
-    python -m microrobot_experiments.reference_strategies              # cases I-IV, N_T 2 and 4, both omegas
-    python -m microrobot_experiments.reference_strategies --plot-only     # redraw from runs/reference/
-    python -m microrobot_experiments.reference_strategies --cases I --n-memories 2 --conventions midpoint
+    microrobot-figure reference_strategies              # cases I-IV, N_T 2 and 4, both omegas
+    microrobot-figure reference_strategies --plot-only     # redraw from runs/reference/
+    microrobot-figure reference_strategies --cases I --n-memories 2 --conventions midpoint
 
 For each (case, N_T, omega convention) both strategies swim from the same ``n_tests`` paired,
 seeded starts (the evaluation module's protocol). Compute writes to ``out/``: ``summary.csv`` (mean,

@@ -1,8 +1,9 @@
 """Training runs and recorded paired tests shared by the figure scripts.
 
-The figure scripts call :func:`ensure_run` for each (case, N_T, reward, seed) they show: it trains the
-run if it is missing (resuming an interrupted one) and returns its folder. :func:`record_tests`
-tests a run against the reference strategies on paired starts and keeps the trajectories.
+The figure scripts call :func:`ensure_run` for each (case, N_T, reward, seed) they show: it
+trains the run if it is missing (resuming an interrupted one) and returns its folder.
+:func:`record_tests` tests a run against the reference strategies on paired starts and keeps the
+trajectories.
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Calibrations of the SDPD microrobot (Appendix): bending stiffness, normal drag, Sp and Re.
 
     NUMBA_NUM_THREADS=1 python -m microrobot_experiments.sdpd_calibrate            # compute + plot
-    python -m microrobot_experiments.sdpd_calibrate --plot-only                    # redraw the figure
+    microrobot-sdpd calibrate --plot-only                    # redraw the figure
 
 - beam: the fluid-free beam test of Eq. A5 (head held, q = 0.1), kappa_f with its fit error, also
   with the paper's printed x' = x - x_h + R_h;

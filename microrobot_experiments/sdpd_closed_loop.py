@@ -1,7 +1,7 @@
 """Closing the loop: chemotaxis on gaits measured by this project's own SDPD runs.
 
-    python -m microrobot_experiments.sdpd_closed_loop                      # shipped bulk table, R1 and R2
-    python -m microrobot_experiments.sdpd_closed_loop --episodes 1600      # the paper's training length
+    microrobot-sdpd closed-loop                      # shipped bulk table, R1 and R2
+    microrobot-sdpd closed-loop --episodes 1600      # the paper's training length
 
 Two rows of a gait table (default `microrobot_env/data/sdpd_gaits_bulk.json`, frequencies 0.6
 and 1.2) are converted to the environment's units (`microrobot_env.gait_table`, scale 'match':

@@ -1,22 +1,22 @@
 """Run a grid of independent runs (trainings by default), skip the complete ones, collect a table.
 
-    python -m microrobot_experiments.sweep --grid sweeps/fig20.json                 # local processes
-    python -m microrobot_experiments.sweep --grid sweeps/fig20.json --workers 1     # one core
-    python -m microrobot_experiments.sweep --grid sweeps/fig20.json --ray-local     # a local Ray instance
-    python -m microrobot_experiments.sweep --grid sweeps/fig20.json --ray-address auto   # a Ray cluster
+    microrobot-sweep --grid sweeps/fig20.json                 # local processes
+    microrobot-sweep --grid sweeps/fig20.json --workers 1     # one core
+    microrobot-sweep --grid sweeps/fig20.json --ray-local     # a local Ray instance
+    microrobot-sweep --grid sweeps/fig20.json --ray-address auto   # a Ray cluster
 
 A grid is a JSON file (or the same dict in Python, :func:`run_sweep`)::
 
     {
       "name": "fig20",                         # the sweep; names the results table
-      "task": "train",                         # "train" (microrobot_experiments.train) or "module:attr"
+      "task": "train",                         # "train" (microrobot-train) or "module:attr"
       "base": {"reward": "R2", "episodes": 400},          # fixed arguments of every run
       "grid": {"n_memory": [2, 4], "seed": [0, 1, 2]},    # cartesian product (or a list of such)
       "run_name": "fig20_NT{n_memory}_seed{seed}"         # optional; default from the grid keys
     }
 
 Every run writes its own ``runs/<run_name>/`` exactly as the task does alone (for ``train``: what
-``python -m microrobot_experiments.train`` writes). A run whose folder is complete (``train``: ``model.zip``
+``microrobot-train`` writes). A run whose folder is complete (``train``: ``model.zip``
 and ``summary.json``) is skipped and only collected, so an interrupted sweep picks up where it
 stopped; a run interrupted half-way resumes from its newest checkpoint (``train --resume``).
 
@@ -85,7 +85,7 @@ TRAIN_RESERVED = ("name", "runs_dir", "resume", "progress")
 
 
 class TrainTask:
-    """One ``microrobot_experiments.train`` run (paper protocol unless the grid overrides arguments)."""
+    """One ``microrobot-train`` run (paper protocol unless the grid overrides arguments)."""
 
     def fields(self) -> dict[str, Any]:
         from microrobot_experiments.train import Args

@@ -1,6 +1,6 @@
 """Test a trained model against the shortsighted strategy and the alternating pattern.
 
-    python -m microrobot_experiments.test_model --run runs/caseIV_NT4_R1_seed0
+    microrobot-test --run runs/caseIV_NT4_R1_seed0
 
 Every strategy swims from the same `n_tests` seeded random starts (paired tests,
 `microrobot_env.evaluation.evaluate`), in the environment the model was trained in (read from the
@@ -106,7 +106,7 @@ def print_table(summary: dict[str, dict[str, float]], title: str = "") -> None:
 def main(args: Args) -> dict[str, Any]:
     run = Path(args.run)
     if not (run / "model.zip").exists() and "drl" in args.strategies:
-        raise ValueError(f"run={args.run!r}: no model.zip there (train it with microrobot_experiments.train)")
+        raise ValueError(f"run={args.run!r}: no model.zip there (train it with microrobot-train)")
     results = compare(
         run, args.n_tests, args.seed, args.epsilon, tuple(args.strategies), args.record, args.t_life
     )

@@ -1,6 +1,6 @@
 """Train a double-DQN chemotaxis agent with the paper's protocol (Table III).
 
-    python -m microrobot_experiments.train --case IV --reward R1 --n-memory 4 --seed 0
+    microrobot-train --case IV --reward R1 --n-memory 4 --seed 0
 
 writes `runs/<name>/`:
 - `config.json`: every resolved parameter (script arguments, environment configuration, agent

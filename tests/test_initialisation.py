@@ -47,7 +47,8 @@ def test_glorot_uniform_weight_statistics():
 def test_keras_start_of_both_q_networks():
     model = _model("keras")
     online, target = _linears(model.q_net), _linears(model.q_net_target)
-    assert [tuple(m.weight.shape) for m in online] == [(32, 8), (32, 32), (32, 32), (32, 32), (2, 32)]
+    shapes = [tuple(m.weight.shape) for m in online]
+    assert shapes == [(32, 8), (32, 32), (32, 32), (32, 32), (2, 32)]
     for a, b in zip(online, target, strict=True):
         fan_out, fan_in = a.weight.shape
         limit = math.sqrt(6.0 / (fan_in + fan_out))

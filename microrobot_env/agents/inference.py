@@ -72,7 +72,8 @@ def collect_samples(
 
     Each of ``ceil(n_samples / per_swimmer)`` swimmers gives ``per_swimmer`` samples, the ``j``-th
     after ``j N_T`` random actions, so no two samples of a swimmer share a memory entry.
-    ``per_swimmer=1`` is the paper's protocol (one sample per swimmer, after ``N_T`` random actions).
+    ``per_swimmer=1`` is the paper's protocol (one sample per swimmer, after ``N_T`` random
+    actions).
     """
     from microrobot_env.evaluation import evaluate
 
