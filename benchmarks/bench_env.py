@@ -20,7 +20,7 @@ import microrobot_env  # noqa: F401  (registers the env)
 from microrobot_env import kinematics as kin
 from microrobot_env.evaluation import evaluate
 from microrobot_env.policies import Shortsighted
-from microrobot_env.swimmer import make_config
+from microrobot_env.settings import make_config
 
 
 def median_rate(fn, work: float, repeats: int) -> float:

@@ -15,10 +15,12 @@ from gymnasium.envs.registration import register, registry
 from microrobot_env.env import MicroRobotChemotaxisEnv
 from microrobot_env.fields import GaussianField, LinearField, RadialField, make_field
 from microrobot_env.gaits import CASES, Gait, helix_vector, steering_step, theta_h
-from microrobot_env.swimmer import SwimmerConfig, make_config
+from microrobot_env.settings import EnvSettings, make_config
+from microrobot_env.swimmer import SwimmerConfig
 
 __all__ = [
     "CASES",
+    "EnvSettings",
     "GaussianField",
     "Gait",
     "LinearField",

@@ -11,13 +11,8 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from microrobot_env import kinematics as kin
-from microrobot_env.swimmer import (
-    NO_TRAJ,
-    SwimmerConfig,
-    make_config,
-    reset_swimmer,
-    step_noise,
-)
+from microrobot_env.settings import EnvSettings
+from microrobot_env.swimmer import NO_TRAJ, SwimmerConfig, reset_swimmer, step_noise
 
 __all__ = ["MicroRobotChemotaxisEnv"]
 
@@ -78,11 +73,11 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
     metadata = {"render_modes": []}
 
     def __init__(self, **kwargs: Any) -> None:
-        self._kwargs = kwargs
-        self.configure(make_config(**kwargs))
+        self.settings = EnvSettings.from_kwargs(kwargs)
+        self.configure(self.settings.resolve())
 
     def configure(self, config: SwimmerConfig) -> None:
-        """Install a (validated) configuration; used by the noise wrappers. Takes effect now."""
+        """Install a configuration resolved from :attr:`settings`. Takes effect now."""
         self.config = config
         cfg = config
         self._params = cfg.kernel_params

@@ -29,7 +29,8 @@ from numpy.typing import NDArray
 from microrobot_env import kinematics as kin
 from microrobot_env.io import write_npz
 from microrobot_env.policies import Alternating, ConstantGait, RandomGait, Shortsighted
-from microrobot_env.swimmer import SwimmerConfig, make_config, reset_swimmer, step_noise
+from microrobot_env.settings import make_config
+from microrobot_env.swimmer import SwimmerConfig, reset_swimmer, step_noise
 from microrobot_env.wrappers import noisy_decision
 
 __all__ = ["EvalResult", "evaluate", "make_policy", "test_seeds"]

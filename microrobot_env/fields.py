@@ -22,24 +22,20 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from microrobot_env import checks
+
 __all__ = ["GaussianField", "LinearField", "RadialField", "make_field"]
 
 LINEAR, RADIAL, GAUSSIAN = 0, 1, 2
 
 
 def _vec3(name: str, value: Any) -> tuple[float, float, float]:
-    arr = np.asarray(value, dtype=float)
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name}={value!r} is not allowed: it must be 3 finite numbers")
+    arr = checks.vector3(name, value)
     return (float(arr[0]), float(arr[1]), float(arr[2]))
 
 
 def _finite(name: str, value: float, positive: bool = False) -> float:
-    if not isinstance(value, (int, float, np.floating, np.integer)) or not math.isfinite(value):
-        raise ValueError(f"{name}={value!r} is not allowed: it must be a finite number")
-    if positive and value <= 0:
-        raise ValueError(f"{name}={value!r} is not allowed: it must be > 0")
-    return float(value)
+    return checks.number(name, value, 0.0 if positive else None)
 
 
 class _Field:
@@ -55,6 +51,10 @@ class _Field:
 
     def to_dict(self) -> dict[str, Any]:
         return {"kind": self.kind, **asdict(self)}
+
+    def magnitude_bound(self, reach: float) -> float:
+        """An upper bound of ``|c|`` within distance ``reach`` of the origin."""
+        raise NotImplementedError
 
     def concentration(self, positions: NDArray[np.float64]) -> NDArray[np.float64]:
         """``c`` at positions of shape (..., 3)."""
@@ -97,6 +97,9 @@ class LinearField(_Field):
     def k_c(self) -> float:
         return abs(self.gradient)
 
+    def magnitude_bound(self, reach: float) -> float:
+        return abs(self.c0) + abs(self.gradient) * reach
+
     def params(self) -> NDArray[np.float64]:
         return np.array([self.gradient, self.c0, *self.direction])
 
@@ -123,6 +126,9 @@ class RadialField(_Field):
     def k_c(self) -> float:
         return self.gradient
 
+    def magnitude_bound(self, reach: float) -> float:
+        return abs(self.c0) + self.gradient * (float(np.linalg.norm(self.source)) + reach)
+
     def params(self) -> NDArray[np.float64]:
         return np.array([self.gradient, self.c0, *self.source])
 
@@ -147,6 +153,16 @@ class GaussianField(_Field):
         object.__setattr__(self, "amplitude", _finite("field.amplitude", self.amplitude, True))
         object.__setattr__(self, "width", _finite("field.width", self.width, True))
         object.__setattr__(self, "c0", _finite("field.c0", self.c0))
+        # exp(-d^2 / (2 w^2)) and the gradient amplitude / w^2 must stay finite numbers
+        w2 = self.width * self.width
+        if not (math.isfinite(self.k_c) and w2 > 0.0 and math.isfinite(1.0 / (2.0 * w2))):
+            raise ValueError(
+                f"field.width={self.width!r} is not allowed: with amplitude={self.amplitude!r} "
+                "its gradient or 1 / (2 width^2) is not a finite number; use a wider source"
+            )
+
+    def magnitude_bound(self, reach: float) -> float:
+        return abs(self.c0) + self.amplitude
 
     @property
     def k_c(self) -> float:

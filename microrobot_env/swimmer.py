@@ -1,30 +1,30 @@
 """The swimmer model behind the environment: validated configuration, start states and noise.
 
-:func:`make_config` turns the environment's keyword arguments into a frozen :class:`SwimmerConfig`
-whose properties are the derived quantities of the model (docs/model.md: decision interval,
-substeps,
-normalisations, noise amplitudes). :func:`reset_swimmer` and :func:`step_noise` draw from a numpy
-generator in one fixed order, so the Gymnasium environment and the batched evaluator, given the
-same seed, produce bit-identical episodes.
+:func:`microrobot_env.settings.make_config` turns the environment's keyword arguments into a
+frozen :class:`SwimmerConfig` whose properties are the derived quantities of the model
+(docs/model.md: decision interval, substeps, normalisations, noise amplitudes).
+:func:`reset_swimmer` and :func:`step_noise` draw from a numpy generator in one fixed order, so
+the Gymnasium environment and the batched evaluator, given the same seed, produce bit-identical
+episodes.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
-from dataclasses import field as dc_field
 from functools import cached_property
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from microrobot_env import checks
 from microrobot_env import kinematics as kin
-from microrobot_env.fields import Field, make_field
-from microrobot_env.gaits import CASES, Gait, as_gaits, decision_omega
+from microrobot_env.fields import Field
+from microrobot_env.gaits import Gait, decision_omega
 
-__all__ = ["SwimmerConfig", "make_config", "reset_swimmer", "step_noise"]
+__all__ = ["SwimmerConfig", "reset_swimmer", "step_noise"]
 
 REWARDS = ("R1", "R2")
 WARMUPS = ("random", "none")
@@ -33,35 +33,39 @@ INTEGRATORS = ("euler", "exact")
 
 @dataclass(frozen=True)
 class SwimmerConfig:
-    """Resolved, validated parameters of one environment; derived values are properties."""
+    """Resolved, validated parameters of one environment; derived values are properties.
+
+    Built by :meth:`microrobot_env.settings.EnvSettings.resolve` (validation lives there), never by
+    hand; every field is therefore required.
+    """
 
     gaits: tuple[Gait, ...]
     """The gaits the robot switches between (Table II or a gait table)."""
-    n_memory: int = 4
+    n_memory: int
     """N_T: number of (c, kappa) samples in memory; the observation has 2 N_T entries."""
-    reward: str = "R1"
+    reward: str
     """'R1' (autonomous, Eq. 16) or 'R2' (omniscient helix alignment, Eq. 17; 3D only)."""
-    omega_convention: str = "midpoint"
+    omega_convention: str
     """How the decision interval is set: 'midpoint' (published figures) or 'eq5'."""
-    t_life: float = 80.0
+    t_life: float
     """Lifespan of one episode (s), warm-up included; rounded to whole decision intervals."""
-    dt_pref: float = 0.002
+    dt_pref: float
     """Preferred substep (s); the actual dt divides the decision interval exactly."""
-    field: Field = dc_field(default_factory=make_field)
+    field: Field
     """Chemoattractant field (linear Eq. 15 by default)."""
-    sensing_noise: float = 0.0
+    sensing_noise: float
     """xi: sensed c = c + N(0, (xi |k_c|)^2)."""
-    motility_noise: float = 0.0
+    motility_noise: float
     """sigma*: sigma_kappa = sigma* kbar, sigma_tau = sigma* |taubar|."""
-    warmup: str = "random"
+    warmup: str
     """'random': N_T - 1 random-gait intervals in reset; 'none': memory of start copies."""
-    start_low: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    start_low: tuple[float, float, float]
     """Lower corner of the box of random start positions."""
-    start_high: tuple[float, float, float] = (10.0, 10.0, 10.0)
+    start_high: tuple[float, float, float]
     """Upper corner of the box of random start positions."""
-    integrator: str = "euler"
+    integrator: str
     """'euler' (the paper's scheme, default) or 'exact' (closed-form helices, noise-free)."""
-    dim: int = 3
+    dim: int
     """2: planar motion in z = 0 with b = e_z (case I); 3: bulk."""
 
     @cached_property
@@ -168,138 +172,8 @@ class SwimmerConfig:
         )
 
 
-def _number(name: str, value: Any, low: float | None = None, strict: bool = True) -> float:
-    ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
-    if not ok or not math.isfinite(value):
-        raise ValueError(f"{name}={value!r} is not allowed: it must be a finite number")
-    if low is not None and (value <= low if strict else value < low):
-        op = ">" if strict else ">="
-        raise ValueError(f"{name}={value!r} is not allowed: it must be {op} {low}")
-    return float(value)
-
-
-def _choice(name: str, value: Any, allowed: Sequence[str]) -> str:
-    if value not in allowed:
-        raise ValueError(
-            f"{name}={value!r} is not allowed: use one of {', '.join(map(repr, allowed))}"
-        )
-    return value
-
-
-def _start_box(value: Any, dim: int) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    if value is None:
-        value = 10.0
-    if isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool):
-        size = _number("start_box", value, 0.0)
-        low, high = np.zeros(3), np.full(3, size)
-    else:
-        try:
-            low, high = (np.asarray(x, dtype=float) for x in value)
-        except (TypeError, ValueError):
-            low = high = None
-        if low is None or low.shape != (3,) or high.shape != (3,):
-            raise ValueError(
-                f"start_box={value!r} is not allowed: give an edge length L (the box [0, L]^d) "
-                "or a pair (low, high) of 3-vectors"
-            )
-        if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high)) and np.all(high >= low)):
-            raise ValueError(f"start_box={value!r} is not allowed: need finite low <= high")
-    if dim == 2:
-        low[2] = high[2] = 0.0
-    return tuple(map(float, low)), tuple(map(float, high))
-
-
-def make_config(
-    case: str | None = None,
-    gaits: Sequence[Gait | Sequence[float]] | None = None,
-    n_memory: int = 4,
-    reward: str = "R1",
-    omega_convention: str = "midpoint",
-    t_life: float = 80.0,
-    dt: float = 0.002,
-    field: Field | Mapping[str, Any] | str | None = None,
-    sensing_noise: float = 0.0,
-    motility_noise: float = 0.0,
-    warmup: str = "random",
-    start_box: Any = None,
-    integrator: str = "euler",
-    dim: int | None = None,
-) -> SwimmerConfig:
-    """Validate the environment's keyword arguments; raise ValueError before any work."""
-    if case is not None and gaits is not None:
-        raise ValueError(f"case={case!r} and gaits={gaits!r}: give one of them, not both")
-    if gaits is None:
-        case = "IV" if case is None else case
-        if case not in CASES:
-            raise ValueError(f"case={case!r} is not allowed: use one of {', '.join(CASES)}")
-        resolved = CASES[case]
-    else:
-        resolved = as_gaits(gaits)
-    if dim is None:
-        dim = 2 if case == "I" or all(g.tau == 0 for g in resolved) else 3
-    if dim not in (2, 3) or isinstance(dim, bool):
-        raise ValueError(f"dim={dim!r} is not allowed: use 2 (planar) or 3")
-    if dim == 2 and any(g.tau != 0 for g in resolved):
-        raise ValueError("dim=2 is not allowed with non-zero torsion: planar gaits have tau = 0")
-    if isinstance(n_memory, bool) or not isinstance(n_memory, (int, np.integer)) or n_memory < 1:
-        raise ValueError(f"n_memory={n_memory!r} is not allowed: N_T must be an integer >= 1")
-    _choice("reward", reward, REWARDS)
-    if reward == "R2" and dim == 2:
-        raise ValueError(
-            "reward='R2' is not allowed for a planar (2D) case: the helix vector is fixed at e_z"
-        )
-    _choice("omega_convention", omega_convention, ("midpoint", "eq5"))
-    _choice("warmup", warmup, WARMUPS)
-    _choice("integrator", integrator, INTEGRATORS)
-    t_life = _number("t_life", t_life, 0.0)
-    dt = _number("dt", dt, 0.0)
-    sensing_noise = _number("sensing_noise", sensing_noise, 0.0, strict=False)
-    motility_noise = _number("motility_noise", motility_noise, 0.0, strict=False)
-    if integrator == "exact" and motility_noise > 0:
-        raise ValueError(
-            f"integrator='exact' with motility_noise={motility_noise!r} is not allowed: the "
-            "closed form is noise-free; use integrator='euler'"
-        )
-    ks = [g.kappa for g in resolved]
-    if max(ks) == min(ks):
-        raise ValueError(f"gaits={resolved!r}: the curvatures must differ (Eq. 14 divides by it)")
-    rs = [g.radius for g in resolved]
-    if max(rs) == min(rs):
-        raise ValueError(f"gaits={resolved!r}: the helix radii must differ (Eq. 16 divides by it)")
-    low, high = _start_box(start_box, dim)
-    cfg = SwimmerConfig(
-        gaits=resolved,
-        n_memory=int(n_memory),
-        reward=reward,
-        omega_convention=omega_convention,
-        t_life=t_life,
-        dt_pref=dt,
-        field=make_field(field),
-        sensing_noise=sensing_noise,
-        motility_noise=motility_noise,
-        warmup=warmup,
-        start_low=low,
-        start_high=high,  # type: ignore[arg-type]
-        integrator=integrator,
-        dim=dim,
-    )
-    if dt > cfg.decision_interval:
-        raise ValueError(
-            f"dt={dt!r} is not allowed: it must not exceed the decision interval "
-            f"DeltaT={cfg.decision_interval:.6g}"
-        )
-    if cfg.n_decisions < cfg.n_memory:
-        raise ValueError(
-            f"t_life={t_life!r} is not allowed: it must hold at least N_T={n_memory} decision "
-            f"intervals of {cfg.decision_interval:.6g}"
-        )
-    return cfg
-
-
 def _unit(name: str, value: Any) -> NDArray[np.float64]:
-    arr = np.asarray(value, dtype=float)
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
-        raise ValueError(f"options[{name!r}]={value!r} is not allowed: it must be 3 finite numbers")
+    arr = checks.vector3(f"options[{name!r}]", value)
     if abs(np.linalg.norm(arr) - 1.0) > 1e-6:
         raise ValueError(
             f"options[{name!r}]={value!r} is not allowed: it must be a unit vector "
@@ -325,7 +199,7 @@ def start_frame(
     rng: np.random.Generator, cfg: SwimmerConfig, options: Mapping[str, Any] | None
 ) -> tuple[NDArray[np.float64], int]:
     """Start ``frame`` (4, 3) and gait from ``options`` where given, else drawn from ``rng``."""
-    opts = dict(options or {})
+    opts = checks.mapping("reset options", options)
     unknown = set(opts) - {"position", "tangent", "normal", "gait"}
     if unknown:
         raise ValueError(
@@ -333,13 +207,7 @@ def start_frame(
         )
     frame = np.empty((4, 3))
     if "position" in opts:
-        pos = np.asarray(opts["position"], dtype=float)
-        if pos.shape != (3,) or not np.all(np.isfinite(pos)):
-            raise ValueError(
-                f"options['position']={opts['position']!r} is not allowed: "
-                "it must be 3 finite numbers"
-            )
-        frame[0] = pos
+        frame[0] = checks.vector3("options['position']", opts["position"])
     else:
         frame[0] = rng.uniform(cfg.start_low, cfg.start_high)
     if ("tangent" in opts) != ("normal" in opts):

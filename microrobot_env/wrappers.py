@@ -11,7 +11,6 @@ environment's ``np_random``, seeded through ``reset(seed=...)``.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from typing import Any
 
@@ -45,6 +44,13 @@ def _level(name: str, value: Any, upper: float | None = None) -> float:
     return float(value)
 
 
+def _reconfigure(core: MicroRobotChemotaxisEnv, **changes: float) -> None:
+    """New settings for the core env, validated as at construction (EnvSettings.resolve)."""
+    settings = core.settings.replace(**changes)
+    core.configure(settings.resolve())
+    core.settings = settings
+
+
 class DecisionNoise(gym.ActionWrapper):
     """Replace the action by a uniformly random gait with probability ``epsilon``."""
 
@@ -67,7 +73,7 @@ class SensingNoise(gym.Wrapper):
     def __init__(self, env: gym.Env, xi: float) -> None:
         super().__init__(env)
         core = _core(env, "SensingNoise")
-        core.configure(dataclasses.replace(core.config, sensing_noise=_level("xi", xi)))
+        _reconfigure(core, sensing_noise=_level("xi", xi))
 
 
 class MotilityNoise(gym.Wrapper):
@@ -77,9 +83,4 @@ class MotilityNoise(gym.Wrapper):
     def __init__(self, env: gym.Env, sigma: float) -> None:
         super().__init__(env)
         core = _core(env, "MotilityNoise")
-        sigma = _level("sigma", sigma)
-        if core.config.integrator == "exact" and sigma > 0:
-            raise ValueError(
-                f"sigma={sigma!r} is not allowed with integrator='exact': use integrator='euler'"
-            )
-        core.configure(dataclasses.replace(core.config, motility_noise=sigma))
+        _reconfigure(core, motility_noise=_level("sigma", sigma))

@@ -17,7 +17,7 @@ from typing import Any
 
 from microrobot_env.evaluation import evaluate, make_policy
 from microrobot_env.io import write_json
-from microrobot_env.swimmer import make_config
+from microrobot_env.settings import make_config
 from microrobot_experiments.test_model import DEFAULT_TEST_SEED
 
 

@@ -57,7 +57,9 @@ def test_keras_start_of_both_q_networks():
             assert float(m.bias.detach().abs().max()) == 0.0
         # drawn independently: the target is not a copy of the online network before a sync
         assert not th.equal(a.weight, b.weight)
-    pooled = th.cat([m.weight.flatten() / math.sqrt(6.0 / sum(m.weight.shape)) for m in online])
+    pooled = th.cat(
+        [m.weight.detach().flatten() / math.sqrt(6.0 / sum(m.weight.shape)) for m in online]
+    )
     assert float(pooled.var()) == pytest.approx(1.0 / 3.0, rel=0.1)  # U(-1, 1) after scaling
 
 

@@ -38,7 +38,7 @@ from torch import nn
 
 from microrobot_env.agents.initialisation import INITS, initialise_
 from microrobot_env.agents.schedules import InverseTimeDecay
-from microrobot_env.swimmer import make_config
+from microrobot_env.settings import make_config
 
 __all__ = [
     "PRESETS",
