@@ -94,12 +94,14 @@ class EnvSettings:
         return dataclasses.replace(self, **changes)
 
     def to_kwargs(self) -> dict[str, Any]:
-        """The arguments that differ from the defaults: plain JSON for ``gym.make``."""
+        """The arguments that differ from the defaults, JSON text decoded: plain JSON for
+        ``gym.make`` (and ``env.spec``) when the values are plain."""
         out = {}
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if value is not f.default and value != f.default:
-                out[f.name] = value
+            if value is f.default or (not isinstance(value, np.ndarray) and value == f.default):
+                continue
+            out[f.name] = _json(value, f.name) if f.name in ("gaits", "field") else value
         return out
 
     def resolve(self) -> SwimmerConfig:

@@ -28,8 +28,10 @@ from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
+from microrobot_env import EnvSettings, checks
 from microrobot_env import io as mrio
 from microrobot_env.agents.protocol import TableIII
+from microrobot_env.gaits import CASES
 from microrobot_experiments import cli, provenance
 
 CSV_FIELDS = (
@@ -46,28 +48,15 @@ CSV_FIELDS = (
     "n_target_copies",
     "wall_s",
 )
-ENV_FIELDS = (
-    "case",
-    "n_memory",
-    "reward",
-    "omega_convention",
-    "t_life",
-    "dt",
-    "field",
-    "sensing_noise",
-    "motility_noise",
-    "warmup",
-    "start_box",
-    "integrator",
-)
 # Arguments that may differ between an interrupted run and its resumption.
 RESUME_FREE = ("resume", "progress", "episodes", "checkpoint_every", "runs_dir", "test_after")
 
 
-@dataclass
-class Args(TableIII):
-    """Train a double-DQN agent on MicroRobotChemotaxis-v0 (paper protocol by default; the agent
-    options and their defaults are those of :class:`microrobot_env.agents.TableIII`)."""
+@dataclass(frozen=True)
+class Args(TableIII, EnvSettings):
+    """Train a double-DQN agent on MicroRobotChemotaxis-v0 (paper protocol by default). The
+    environment options are those of :class:`microrobot_env.EnvSettings` and the agent options
+    those of :class:`microrobot_env.agents.TableIII`, with their defaults."""
 
     # ---- run ----
     name: str = ""
@@ -89,37 +78,8 @@ class Args(TableIII):
     test_after: int = 0
     """after training, test the model against the reference strategies on this many paired
     starts and print the comparison (0: no test)"""
-    # ---- environment (docs/model.md) ----
-    case: str = "IV"
-    """Table II case: I (planar), II (flipping torsion), III (negative), IV (positive)"""
-    n_memory: int = 4
-    """N_T: samples of (c, kappa) in memory; observation size 2 N_T"""
-    reward: str = "R1"
-    """R1 (autonomous, Eq. 16) or R2 (omniscient helix alignment, Eq. 17; 3D only)"""
-    omega_convention: str = "midpoint"
-    """decision interval convention: midpoint (published figures) or eq5"""
-    t_life: float = 80.0
-    """lifespan per episode (s), warm-up included"""
-    dt: float = 0.002
-    """preferred integration substep (s)"""
-    field: str = ""
-    """chemoattractant field: empty for the linear field of Eq. 15, a kind name or a JSON dict"""
-    sensing_noise: float = 0.0
-    """xi: sensing noise in units of |k_c|"""
-    motility_noise: float = 0.0
-    """sigma*: curvature/torsion noise"""
     decision_noise: float = 0.0
     """probability that the env replaces the chosen gait by a random one (DecisionNoise wrapper)"""
-    warmup: str = "random"
-    """random: N_T-1 random decisions inside reset (never stored); none: memory of start copies"""
-    start_box: float | None = None
-    """side of the box of random start positions (env default 10)"""
-    integrator: str = "euler"
-    """euler (the paper's scheme) or exact (closed-form helices)"""
-    gaits: str = ""
-    """custom gaits instead of a case: JSON list of [v, kappa, tau] triples (e.g. a gait table)"""
-    dim: int | None = None
-    """2 (planar) or 3; default: 2 for zero torsion, else 3"""
 
 
 def resolve(args: Args) -> Args:
@@ -130,8 +90,11 @@ def resolve(args: Args) -> Args:
         args = replace(
             args, episodes=min(args.episodes, 3), t_life=min(args.t_life, 2.0), checkpoint_every=1
         )
+    settings = env_settings(args)
+    settings.resolve()  # every environment value checked before any work
     if not args.name:
-        label = "custom" if args.gaits else f"case{args.case}"
+        case = checks.choice("case", args.case or "IV", tuple(CASES), casefold=True, quote=False)
+        label = "custom" if args.gaits is not None else f"case{case}"
         init = "" if args.init == TableIII.init else f"_init{args.init}"  # keep both starts apart
         args = replace(
             args, name=f"{label}_NT{args.n_memory}_{args.reward}{init}_seed{args.seed}"
@@ -145,25 +108,14 @@ def resolve(args: Args) -> Args:
     return args
 
 
+def env_settings(args: Args) -> EnvSettings:
+    """The environment part of ``args``."""
+    return EnvSettings(**{name: getattr(args, name) for name in EnvSettings.names()})
+
+
 def env_kwargs(args: Args) -> dict[str, Any]:
-    """The keyword arguments of gym.make (JSON-serialisable), leaving env defaults alone."""
-    kw: dict[str, Any] = {}
-    for name in ENV_FIELDS:
-        value = getattr(args, name)
-        if name == "field":
-            if value:
-                value = json.loads(value) if value.lstrip().startswith("{") else value
-            else:
-                continue
-        if value is None:
-            continue
-        kw[name] = value
-    if args.gaits:
-        kw.pop("case")
-        kw["gaits"] = json.loads(args.gaits)
-    if args.dim is not None:
-        kw["dim"] = args.dim
-    return kw
+    """The keyword arguments of gym.make (plain JSON), leaving env defaults alone."""
+    return env_settings(args).to_kwargs()
 
 
 def make_env(args: Args):

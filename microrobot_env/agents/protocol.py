@@ -31,8 +31,7 @@ GAMMAS = {"R1": 0.9, "R2": 0.1}
 ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU}
 
 
-# Not frozen: the training command line's `Args` subclasses it to inherit these options.
-@dataclass
+@dataclass(frozen=True)
 class TableIII:
     """The agent settings of Table III (paper protocol by default)."""
 

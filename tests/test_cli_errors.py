@@ -1,0 +1,73 @@
+"""The console scripts: user errors end in one line and exit status 2 (no traceback), the
+figure dispatcher lists and finds figures, and the commands work from outside the clone."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from microrobot_experiments import commands, evaluate, reproduce, test_model, train
+
+
+def _one_line_error(capsys, code: int, pattern: str) -> None:
+    err = capsys.readouterr().err.strip()
+    assert code == 2
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    assert pattern in err, err
+
+
+def test_train_bad_value_is_one_line(capsys, tmp_path):
+    code = train.cli_main(["--case", "V", "--runs-dir", str(tmp_path)])
+    _one_line_error(capsys, code, "case='V' is not allowed: use one of I, II, III, IV")
+    code = train.cli_main(["--episodes", "0", "--runs-dir", str(tmp_path)])
+    _one_line_error(capsys, code, "episodes=0")
+
+
+def test_test_model_missing_run_is_one_line(capsys, tmp_path):
+    code = test_model.cli_main(["--run", str(tmp_path / "nothing")])
+    _one_line_error(capsys, code, "no model.zip there")
+
+
+def test_evaluate_refuses_an_environment_the_model_was_not_trained_in(capsys, tmp_path):
+    run = train.main(train.Args(runs_dir=str(tmp_path), case="II", n_memory=2, smoke=True,
+                                progress=False))
+    model = str(run / "model.zip")
+    code = evaluate.cli_main(["--model", model, "--case", "IV"])
+    _one_line_error(capsys, code, "was trained in another environment: case='IV'")
+    # without contradicting options the model's own environment is used
+    code = evaluate.cli_main(["--model", model, "--n-tests", "2", "--t-life", "2.0"])
+    assert code == 0
+    assert "caseII_NT2_R1_seed0" in capsys.readouterr().out
+
+
+def test_figure_dispatcher_lists_resolves_and_refuses(capsys):
+    assert commands.figure([]) == 2
+    listing = capsys.readouterr().out
+    assert all(name in listing for name in commands.FIGURES)
+    assert commands._resolve("fig05", commands.FIGURES) == "fig05_r1_learning"
+    assert commands.figure(["fig99"]) == 2
+    assert "unknown name 'fig99'" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as done:  # argparse answers --help and exits 0
+        commands.sdpd(["gait-table", "--help"])
+    assert done.value.code == 0 and "--ship" in capsys.readouterr().out
+
+
+def test_reproduce_bad_step_is_one_line(capsys, tmp_path):
+    code = reproduce.cli_main(["--only", "fig99", "--out", str(tmp_path)])
+    _one_line_error(capsys, code, "only='fig99' is not allowed")
+
+
+@pytest.mark.skipif(shutil.which("microrobot-figure") is None, reason="package not installed")
+def test_console_scripts_run_outside_the_clone(tmp_path):
+    out = subprocess.run(
+        ["microrobot-figure", "fig10_steering", "--smoke", "--out", str(tmp_path / "f10")],
+        cwd=tmp_path, capture_output=True, text=True, timeout=300,
+    )
+    assert out.returncode == 0, out.stderr
+    assert (tmp_path / "f10" / "fig10.png").stat().st_size > 0
+    bad = subprocess.run([sys.executable, "-m", "microrobot_experiments.train", "--case", "V"],
+                         cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1
