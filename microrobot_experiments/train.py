@@ -157,12 +157,35 @@ def _save_checkpoint(model, run: Path, episode: int) -> None:
     os.replace(tmp, ck / f"episode_{episode:05d}.zip")
 
 
+def _tensorboard_logger(model, folder: Path, start_episode: int):
+    """SB3's logger writing TensorBoard events into ``folder`` with the episode as the x-axis
+    (the paper's learning curves); the events of an interrupted attempt after the checkpoint
+    ``start_episode`` are purged."""
+    from stable_baselines3.common.logger import Logger, TensorBoardOutputFormat
+    from torch.utils.tensorboard import SummaryWriter
+
+    class EpisodeLogger(Logger):
+        def dump(self, step: int = 0) -> None:
+            super().dump(step=model.n_episodes)
+
+    fmt = TensorBoardOutputFormat(str(folder))
+    fmt.writer.close()
+    fmt.writer = SummaryWriter(str(folder), purge_step=start_episode + 1)
+    return EpisodeLogger(str(folder), [fmt])
+
+
+def _hparams(args: Args):
+    """The run's settings as a TensorBoard hparams record, with the metrics to compare."""
+    from stable_baselines3.common.logger import HParam
+
+    plain = {k: v for k, v in asdict(args).items() if isinstance(v, (int, float, str, bool))}
+    return HParam(plain, {"episode/return": 0.0, "episode/gain": 0.0})
+
+
 class _Recorder:
     """Per-episode bookkeeping: CSV row, TensorBoard scalars, progress bar, checkpoints."""
 
     def __init__(self, model, args: Args, run: Path, start_episode: int, wall0: float) -> None:
-        from torch.utils.tensorboard import SummaryWriter
-
         self.model, self.args, self.run = model, args, run
         self.t0 = time.perf_counter() - wall0
         path = run / "episodes.csv"
@@ -174,8 +197,10 @@ class _Recorder:
         self.writer_csv = csv.DictWriter(self.fh, fieldnames=CSV_FIELDS, lineterminator="\n")
         if new:
             self.writer_csv.writeheader()
-        # purge_step drops events of episodes after the checkpoint from an interrupted attempt.
-        self.tb = SummaryWriter(str(run / "tb"), purge_step=start_episode + 1)
+        # The model's SB3 logger writes the TensorBoard scalars (one source: the EpisodeRecord);
+        # purge_step drops the events of an interrupted attempt after the checkpoint.
+        model.set_logger(_tensorboard_logger(model, run / "tb", start_episode))
+        model.logger.record("hparams", _hparams(args))
         self.bar = None
         if args.progress:
             from tqdm.auto import tqdm
@@ -194,16 +219,6 @@ class _Recorder:
         self.writer_csv.writerow({k: row[k] for k in CSV_FIELDS})
         self.fh.flush()
         ep = rec.episode
-        for key, tag in (
-            ("episode_return", "episode/return"),
-            ("gain", "episode/gain"),
-            ("theta_h", "episode/theta_h_final"),
-            ("epsilon", "train/epsilon"),
-            ("learning_rate", "train/learning_rate"),
-            ("loss", "train/loss"),
-            ("length", "episode/length"),
-        ):
-            self.tb.add_scalar(tag, row[key], ep)
         if self.bar is not None:
             self.bar.update(1)
             self.bar.set_postfix(
@@ -215,7 +230,7 @@ class _Recorder:
 
     def close(self) -> float:
         self.fh.close()
-        self.tb.close()
+        self.model.logger.close()
         if self.bar is not None:
             self.bar.close()
         return time.perf_counter() - self.t0

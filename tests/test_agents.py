@@ -266,3 +266,30 @@ def test_bad_schedules_and_reward_raise():
         paper_protocol("R3")
     assert paper_protocol("R2")["gamma"] == 0.1
     assert math.isclose(paper_protocol("R1")["gamma"], 0.9)
+
+
+# ---- SB3 logging ----------------------------------------------------------------------------------
+def test_episode_scalars_reach_sb3s_logger_and_tensorboard(tmp_path, capsys):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    model = DoubleDQN(env=TinyEnv(), seed=0, tensorboard_log=str(tmp_path), verbose=1,
+                      **paper_protocol("R1", policy_kwargs=dict(net_arch=[8])))
+    model.learn_episodes(4, progress_bar=True)
+    out = capsys.readouterr().out  # verbose=1: SB3 prints its table (sections "episode/", ...)
+    assert "| episode/" in out and "|    return " in out and "| train/" in out
+    (run,) = list(tmp_path.iterdir())
+    acc = EventAccumulator(str(run))
+    acc.Reload()
+    tags = set(acc.Tags()["scalars"])
+    assert {"episode/return", "episode/gain", "train/epsilon", "train/learning_rate",
+            "train/loss", "episode/theta_h_final", "rollout/ep_rew_mean"} <= tags
+    returns = [e.value for e in acc.Scalars("episode/return")]
+    assert len(returns) == 4
+
+
+def test_several_envs_with_episode_training_are_refused():
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    venv = DummyVecEnv([TinyEnv, TinyEnv])
+    with pytest.raises(ValueError, match=r"needs one environment, got n_envs=2: pass a single"):
+        DoubleDQN(env=venv, **paper_protocol("R1"))

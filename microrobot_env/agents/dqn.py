@@ -191,6 +191,9 @@ class DoubleDQN(DQN):
         self._pending: dict[str, Any] | None = None
         self.episode_callback: Callable[[EpisodeRecord], None] | None = None
         self._greedy_cache: tuple[NDArray, NDArray, NDArray] | None = None
+        self._log_interval: int | None = None
+        self._sb3_loop = False
+        self._episode_bar: Any = None
         rb_kwargs = dict(replay_buffer_kwargs or {})
         rb_kwargs.setdefault("handle_timeout_termination", not timeout_as_terminal)
         super().__init__(
@@ -211,6 +214,13 @@ class DoubleDQN(DQN):
         )
 
     def _setup_model(self) -> None:
+        n_envs = getattr(self.env, "num_envs", 1) if self.env is not None else 1
+        if n_envs > 1 and self.train_freq_unit_is_episode():
+            raise ValueError(
+                f"DoubleDQN with train_freq={self.train_freq!r} (episodes) needs one environment, "
+                f"got n_envs={n_envs}: pass a single env, or train_freq=(k, 'step') to train on "
+                "several (the paper's protocol is one env and one gradient step per episode)"
+            )
         super()._setup_model()
         # SB3 builds the target as a copy of the online network; the Keras start redraws both,
         # independently (a loaded model overwrites these weights with its saved ones).
@@ -220,6 +230,11 @@ class DoubleDQN(DQN):
             initialise_(self.q_net_target, self.init, gen)
         self._greedy_cache = None
 
+    def train_freq_unit_is_episode(self) -> bool:
+        freq = self.train_freq
+        unit = freq[1] if isinstance(freq, tuple) else getattr(freq, "unit", "step")
+        return str(getattr(unit, "value", unit)) == "episode"
+
     # ---- persistence --------------------------------------------------------------------------
     def _excluded_save_params(self) -> list[str]:
         # _max_episodes is the stop of a learn_episodes() call in progress, not model state.
@@ -228,6 +243,9 @@ class DoubleDQN(DQN):
             "episode_callback",
             "_greedy_cache",
             "_max_episodes",
+            "_log_interval",
+            "_episode_bar",
+            "_sb3_loop",
         ]
 
     # ---- schedules ------------------------------------------------------------------------------
@@ -261,16 +279,25 @@ class DoubleDQN(DQN):
         self,
         total_episodes: int,
         callback: Any = None,
-        log_interval: int | None = None,
+        log_interval: int | None = 1,
         tb_log_name: str = "DoubleDQN",
+        progress_bar: bool = False,
     ) -> DoubleDQN:
         """Train until the agent's lifetime episode count reaches `total_episodes`.
 
         A model loaded from a checkpoint after `k` episodes trains the remaining `total - k`.
+        The per-episode scalars go to SB3's logger (``tensorboard_log=``, ``verbose=1``) and are
+        dumped every ``log_interval`` episodes; ``progress_bar`` shows a bar over episodes.
         """
         if int(total_episodes) < 0:
             raise ValueError(f"total_episodes={total_episodes!r}: must be >= 0")
         self._max_episodes = int(total_episodes)
+        if progress_bar:
+            from tqdm.auto import tqdm
+
+            self._episode_bar = tqdm(
+                total=self._max_episodes, initial=self.n_episodes, unit="ep", dynamic_ncols=True
+            )
         try:
             if self.n_episodes < self._max_episodes:
                 self.learn(
@@ -282,6 +309,9 @@ class DoubleDQN(DQN):
                 )
         finally:
             self._max_episodes = None
+            if self._episode_bar is not None:
+                self._episode_bar.close()
+                self._episode_bar = None
         return self
 
     def train(self, gradient_steps: int, batch_size: int = 128) -> None:
@@ -337,8 +367,29 @@ class DoubleDQN(DQN):
             n_target_copies=self.n_target_copies,
         )
         self._pending = None
+        self._log_episode(rec)
         if self.episode_callback is not None:
             self.episode_callback(rec)
+
+    def _log_episode(self, rec: EpisodeRecord) -> None:
+        """The episode's scalars through SB3's logger, dumped every ``log_interval`` episodes."""
+        for key, value in (
+            ("episode/return", rec.episode_return),
+            ("episode/gain", rec.gain),
+            ("episode/theta_h_final", rec.theta_h),
+            ("episode/length", rec.length),
+            ("train/epsilon", rec.epsilon),
+            ("train/learning_rate", rec.learning_rate),
+            ("train/loss", rec.loss),
+            ("train/n_target_copies", rec.n_target_copies),
+        ):
+            self.logger.record(key, value)
+        if self._episode_bar is not None:
+            self._episode_bar.update(1)
+            self._episode_bar.set_postfix(ret=f"{rec.episode_return:.2f}", eps=f"{rec.epsilon:.2f}")
+        k = self._log_interval
+        if k and rec.episode % k == 0 and not self._sb3_loop:
+            self.dump_logs()
 
     def _finish_episode(self, length: int, ret: float, eps: float, info: dict[str, Any]) -> None:
         self.n_episodes += 1
@@ -387,7 +438,9 @@ class DoubleDQN(DQN):
     ) -> RolloutReturn:
         if self._max_episodes is not None and self.n_episodes >= self._max_episodes:
             return RolloutReturn(0, 0, continue_training=False)
-        if not self._fast_path_ok(env, train_freq):
+        self._log_interval = log_interval
+        self._sb3_loop = not self._fast_path_ok(env, train_freq)  # SB3's loop dumps by itself
+        if self._sb3_loop:
             return self._collect_sb3(
                 env,
                 callback,
