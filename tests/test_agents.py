@@ -268,7 +268,7 @@ def test_bad_schedules_and_reward_raise():
     assert math.isclose(paper_protocol("R1")["gamma"], 0.9)
 
 
-# ---- SB3 logging ----------------------------------------------------------------------------------
+# ---- SB3 logging ----------------------------------------------------------------------------
 def test_episode_scalars_reach_sb3s_logger_and_tensorboard(tmp_path, capsys):
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
