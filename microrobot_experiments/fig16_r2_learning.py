@@ -13,8 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from microrobot_env import io as mrio
-from microrobot_experiments import cli, plotting, runs
+from microrobot_experiments import cli, runs
 
 
 @dataclass
@@ -32,21 +31,8 @@ SMOKE = dict(window=2)
 """What ``--smoke`` shrinks beyond the common sizes of :func:`cli.smoke`."""
 
 
-def compute(args: Args) -> None:
-    runs.learning_grid(args, REWARD)
-
-
 def main(args: Args) -> Path:
-    args = cli.smoke(args, **SMOKE)
-    out = Path(args.out)
-    if not args.plot_only:
-        compute(args)
-    path = plotting.plot_curves(
-        out, args.cases, args.n_memories, args.window, "Fig. 16: learning with R2", "fig16.png"
-    )
-    runs.print_tests(mrio.read_csv(out / "tests.csv"))
-    print(f"wrote {path}")
-    return path
+    return runs.learning_figure(cli.smoke(args, **SMOKE), REWARD, "Fig. 16: learning with R2", "fig16.png")
 
 
 if __name__ == "__main__":

@@ -165,3 +165,17 @@ def learning_grid(args: Any, reward: str) -> None:
     mrio.write_csv(out / "curves.csv", curves)
     mrio.write_csv(out / "learning.csv", learning)
     write_tests(out, tests, gains, args.test_seed, args.results_dir, ["learning.csv"])
+
+
+def learning_figure(args: Any, reward: str, title: str, png: str) -> Path:
+    """Figs. 5 and 16: train and test the grid (unless ``plot_only``), draw the learning curves,
+    print the tests; ``args`` is a :class:`~microrobot_experiments.cli.LearningArgs`."""
+    from microrobot_experiments import plotting
+
+    out = Path(args.out)
+    if not args.plot_only:
+        learning_grid(args, reward)
+    path = plotting.plot_curves(out, args.cases, args.n_memories, args.window, title, png)
+    print_tests(mrio.read_csv(out / "tests.csv"))
+    print(f"wrote {path}")
+    return path
