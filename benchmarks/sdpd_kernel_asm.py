@@ -5,8 +5,8 @@
     NUMBA_CACHE_DIR=$(mktemp -d) NUMBA_NUM_THREADS=1 python benchmarks/sdpd_kernel_asm.py > b.txt
     diff a.txt b.txt
 
-Compiles `forces.forces_half` (production) and `forces.pair_forces` (full-list reference) for a
-small box and prints, per kernel, the number of machine instructions and how often each opcode
+Compiles the two passes `forces.density_half` and `forces.forces_half` for a small box and
+prints, per kernel, the number of machine instructions and how often each opcode
 occurs. Numba cannot show the assembly of cached code, hence the fresh cache directory. The same
 opcode counts mean the same work per pair whatever the machine's load (wall-clock timings on a
 shared machine cannot resolve a few per cent).
@@ -23,9 +23,7 @@ def main() -> None:
     st = flows.periodic_box((5.1, 5.1, 5.1), TABLE_IV, kbt=TABLE_IV.kbt, jitter=0.3, seed=0)
     sim = Simulation(st, TABLE_IV, seed=1)
     sim.run(1, progress=False)
-    forces.compute(st.pos, st.vel, st.spin, st.box, st.periodic, sim.integrator.nlist, TABLE_IV,
-                   full=True)  # fmt: skip
-    for name in ("forces_half", "pair_forces"):
+    for name in ("density_half", "forces_half"):
         for asm in getattr(forces, name).inspect_asm().values():
             ops = [line.split()[0] for line in asm.splitlines()
                    if line.startswith("\t") and not line.strip().startswith(".")]  # fmt: skip

@@ -28,8 +28,8 @@ from pathlib import Path
 import numpy as np
 
 from sdpd import TABLE_IV, flows
-from sdpd.integrate import ReflectingWalls
 from sdpd.io import atomic_write_bytes
+from sdpd.walls import ReflectingWalls
 
 ALL = (
     "sound", "equipartition", "reverse_poiseuille", "couette", "wall_poiseuille", "stability",
@@ -63,7 +63,7 @@ class Args:
     resolution scan; None keeps Table IV's 1e-6 (athermal)."""
     wall_rule: str = "mirror"
     """No-slip rule of the wall flows: "mirror" (Adami et al.) or "extrapolated" (planar walls,
-    sdpd.forces.NoSlipPlanes)."""
+    sdpd.walls.NoSlipPlanes)."""
     n_avg: int | None = None
     """Averaging steps of the three flows after their start-up (2,500 steps); None: 1,500
     (reverse Poiseuille) and 1,000 (walls). Thermal fluids need many more (k_B T = 1: 36,000)."""
@@ -80,7 +80,7 @@ class Args:
     a stronger signal over their velocity noise."""
     reflection: str = "bounce-back"
     """How the wall planes turn back fluid particles in the wall flows: "bounce-back" (adds a
-    friction of its own) or "specular" (sdpd.integrate.ReflectingWalls)."""
+    friction of its own) or "specular" (sdpd.walls.ReflectingWalls)."""
 
 
 def _write_json(path: Path, obj: object) -> None:
@@ -106,9 +106,14 @@ def compute(args: Args) -> None:
 
     def reverse_poiseuille(g: float) -> dict[str, object]:
         return flows.run_reverse_poiseuille(
-            flow_p, box=(4.0, 4.0, 12.0) if not s else (3.0, 3.0, 6.0), g=g * args.drive,
-            n_steps=START + n_rp if not s else 40, n_avg=n_rp if not s else 30, seed=args.seed,
-            progress=not s, **melt,
+            flow_p,
+            box=(4.0, 4.0, 12.0) if not s else (3.0, 3.0, 6.0),
+            g=g * args.drive,
+            n_steps=START + n_rp if not s else 40,
+            n_avg=n_rp if not s else 30,
+            seed=args.seed,
+            progress=not s,
+            **melt,
         )
 
     jobs = {
@@ -281,8 +286,12 @@ def parse(argv: list[str] | None = None) -> Args:
     ap.add_argument("--plot-only", action="store_true")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--d0", type=float, default=Args.d0)
-    ap.add_argument("--kbt", type=float, default=None,
-                    help="k_B T of the three flows and the resolution scan (default Table IV)")
+    ap.add_argument(
+        "--kbt",
+        type=float,
+        default=None,
+        help="k_B T of the three flows and the resolution scan (default Table IV)",
+    )
     ap.add_argument("--wall-rule", default=Args.wall_rule, choices=("mirror", "extrapolated"),
                     help="no-slip rule of the wall flows")  # fmt: skip
     ap.add_argument("--n-avg", type=int, default=None,

@@ -41,7 +41,6 @@ from numpy.typing import NDArray
 __all__ = [
     "NeighbourList",
     "build",
-    "brute_force",
     "needs_rebuild",
     "min_image_arrays",
     "extended_positions",
@@ -485,42 +484,6 @@ def _slabs(
     colour_start = np.zeros(nc + 1, dtype=np.int64)
     colour_start[1:] = np.cumsum([np.count_nonzero(ids % nc == c) for c in range(nc)])
     return slab_start, order.astype(np.int64), colour_start, colour_slabs
-
-
-@njit(cache=True)
-def _brute(pos, L, cut2):  # type: ignore[no-untyped-def]
-    n = pos.shape[0]
-    counts = np.zeros(n + 1, dtype=np.int64)
-    rows = []
-    for i in range(n):
-        row = []
-        for j in range(n):
-            if j != i:
-                r2 = 0.0
-                for a in range(3):
-                    d = pos[i, a] - pos[j, a]
-                    if L[a] > 0.0:
-                        d -= L[a] * np.rint(d / L[a])  # minimum image, any number of boxes apart
-                    r2 += d * d
-                if r2 < cut2:
-                    row.append(j)
-        counts[i + 1] = counts[i] + len(row)
-        rows.append(row)
-    index = np.empty(counts[n], dtype=np.int64)
-    for i in range(n):
-        for m in range(len(rows[i])):
-            index[counts[i] + m] = rows[i][m]
-    return counts, index
-
-
-def brute_force(
-    pos: NDArray[np.float64], box: NDArray[np.float64], periodic: NDArray[np.bool_], cutoff: float
-) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """All-pairs O(n^2) minimum-image reference for `build`: (start, real indices) with rows
-    increasing, to compare with `build(...).start` and `.real_index`. For tests only."""
-    pos = np.ascontiguousarray(pos, dtype=np.float64)
-    L, _ = min_image_arrays(np.asarray(box, float), np.asarray(periodic, bool))
-    return _brute(pos, L, cutoff * cutoff)
 
 
 @njit(cache=True, parallel=True)

@@ -28,9 +28,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import stress
-from .forces import NoSlipPlanes, check_ratio_max
 from .params import FluidParams
 from .state import FLUID, WALL, ParticleState
+from .walls import NoSlipPlanes, ReflectingWalls, check_ratio_max, no_slip_rule
 
 __all__ = [
     "lattice",
@@ -371,18 +371,6 @@ def _finite(x: object) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
 
 
-def no_slip_rule(
-    no_slip: bool, wall_rule: str, lo: float, hi: float, ratio_max: float = 4.0
-) -> bool | NoSlipPlanes:
-    """The `no_slip_walls` argument of a `channel` run between walls at z = lo and z = hi:
-    False (frozen wall velocities), True (mirror) or `NoSlipPlanes` ("extrapolated")."""
-    if wall_rule not in ("mirror", "extrapolated"):
-        raise ValueError(f"wall_rule must be 'mirror' or 'extrapolated', got {wall_rule!r}")
-    if not no_slip:
-        return False
-    return NoSlipPlanes(2, lo, hi, ratio_max) if wall_rule == "extrapolated" else True
-
-
 def _check_melt(
     melt_steps: object, melt_kbt: object, names: tuple[str, str] = ("melt_steps", "melt_kbt")
 ) -> None:
@@ -453,8 +441,9 @@ def run_reverse_poiseuille(
         "n_steps": n_steps,
         "melt_steps": melt_steps,
         "melt_kbt": melt_kbt if melt_steps else None,
-        "layer_order": layer_order(sim.state, spacing=lattice_spacing(Lz, params.d0),
-                                   lo=0.0, hi=Lz),  # fmt: skip
+        "layer_order": layer_order(
+            sim.state, spacing=lattice_spacing(Lz, params.d0), lo=0.0, hi=Lz
+        ),  # fmt: skip
         "z": z.tolist(),
         "u": u.tolist(),
         "u_err": u_err.tolist(),
@@ -524,8 +513,6 @@ def run_channel(
         raise ValueError("checkpoint (a file path) is required when checkpoint_every > 0")
     check_ratio_max("wall_ratio_max", wall_ratio_max)
     rule = no_slip_rule(no_slip, wall_rule, 0.0, float(gap), wall_ratio_max)
-    from .integrate import ReflectingWalls
-
     if reflection not in ReflectingWalls.MODES:
         raise ValueError(f"reflection must be one of {ReflectingWalls.MODES}, got {reflection!r}")
     if wall_thickness is not None and not (_finite(wall_thickness) and wall_thickness >= params.rc):
@@ -649,8 +636,12 @@ def run_channel(
         "jitter": jitter,
         "melt_steps": melt_steps,
         "melt_kbt": melt_kbt if melt_steps else None,
-        "layer_order": layer_order(sim.state, spacing=lattice_spacing(gap, params.d0),
-                                   lo=z0 + 0.25 * gap, hi=z1 - 0.25 * gap),  # fmt: skip
+        "layer_order": layer_order(
+            sim.state,
+            spacing=lattice_spacing(gap, params.d0),
+            lo=z0 + 0.25 * gap,
+            hi=z1 - 0.25 * gap,
+        ),  # fmt: skip
         "max_acoustic": sim.max_acoustic,
     }
     # x-forces on the fluid's walls over the averaging window (lower, upper): the pair force of

@@ -22,7 +22,7 @@ at every force evaluation, so they are integrated together with the fluid. Force
 particles are ignored by the integrator.
 
 Constraints are objects with `apply(state) -> None`, called right after the drift
-(`ReflectingWalls` is one).
+(`sdpd.walls.ReflectingWalls` is one).
 """
 
 from __future__ import annotations
@@ -36,9 +36,10 @@ from numpy.typing import NDArray
 
 from . import cells, forces
 from .params import FluidParams, NeighbourParams
-from .state import FLUID, WALL, ParticleState
+from .state import WALL, ParticleState
+from .walls import NoSlipPlanes
 
-__all__ = ["ExtraForce", "Constraint", "ReflectingWalls", "VelocityVerlet"]
+__all__ = ["ExtraForce", "Constraint", "VelocityVerlet"]
 
 
 @runtime_checkable
@@ -90,73 +91,6 @@ def _drift(
                 pos[i, c] += dt * vel[i, c]
 
 
-class ReflectingWalls:
-    """Bounce-back planes at coordinate `lo` and `hi` along `axis` for fluid particles.
-
-    A fluid particle that crossed a plane is mirrored back and its velocity relative to the wall
-    reversed (v -> 2 u_wall - v, `mode="bounce-back"`), which keeps it out of the frozen wall;
-    `mode="specular"` reverses only the normal component and leaves the tangential velocity
-    alone, so the reflections exert no friction and the no-slip condition is left to the pair
-    forces of the wall particles. vel_lo, vel_hi: the wall velocities (3,) (Couette flow). The
-    momentum the reflections give the fluid is summed in `impulse_lo` / `impulse_hi` (3,)
-    (momentum units), so wall stresses can include it.
-    """
-
-    MODES = ("bounce-back", "specular")
-
-    def __init__(
-        self,
-        axis: int,
-        lo: float,
-        hi: float,
-        vel_lo: tuple[float, float, float] = (0.0, 0.0, 0.0),
-        vel_hi: tuple[float, float, float] = (0.0, 0.0, 0.0),
-        mode: str = "bounce-back",
-    ) -> None:
-        if axis not in (0, 1, 2):
-            raise ValueError(f"axis must be 0, 1 or 2, got {axis!r}")
-        if not hi > lo:
-            raise ValueError(f"hi must be > lo, got lo={lo!r}, hi={hi!r}")
-        if mode not in self.MODES:
-            raise ValueError(f"mode must be one of {self.MODES}, got {mode!r}")
-        self.axis, self.lo, self.hi = int(axis), float(lo), float(hi)
-        self.mode = mode
-        self.vel_lo = np.asarray(vel_lo, dtype=np.float64)
-        self.vel_hi = np.asarray(vel_hi, dtype=np.float64)
-        self.impulse_lo = np.zeros(3)
-        self.impulse_hi = np.zeros(3)
-
-    def apply(self, state: ParticleState) -> None:
-        _reflect(
-            state.pos, state.vel, state.mass, state.ptype, self.axis, self.lo, self.hi,
-            self.vel_lo, self.vel_hi, self.impulse_lo, self.impulse_hi, self.mode == "specular",
-        )  # fmt: skip
-
-
-@njit(cache=True)
-def _reflect(pos, vel, mass, ptype, axis, lo, hi, ulo, uhi, imp_lo, imp_hi, specular):  # type: ignore[no-untyped-def]
-    for i in range(pos.shape[0]):
-        if ptype[i] != FLUID:
-            continue
-        x = pos[i, axis]
-        if x < lo:
-            pos[i, axis] = 2.0 * lo - x
-            for c in range(3):
-                if specular and c != axis:
-                    continue
-                v = 2.0 * ulo[c] - vel[i, c]
-                imp_lo[c] += mass[i] * (v - vel[i, c])
-                vel[i, c] = v
-        elif x > hi:
-            pos[i, axis] = 2.0 * hi - x
-            for c in range(3):
-                if specular and c != axis:
-                    continue
-                v = 2.0 * uhi[c] - vel[i, c]
-                imp_hi[c] += mass[i] * (v - vel[i, c])
-                vel[i, c] = v
-
-
 class VelocityVerlet:
     """The SDPD integrator: neighbour list, pair forces, extra forces and the Verlet step.
 
@@ -165,7 +99,7 @@ class VelocityVerlet:
     constraints: objects with apply(state), called after each drift;
     neighbour: Verlet-list skin; no_slip_walls: give wall particles, in the pair forces only,
     the mirrored velocity 2 u_wall - <v> and the spin <psi> of the flow around them (Adami et
-    al. 2012, `forces.wall_ghost_velocities`), or a `forces.NoSlipPlanes` for planar walls:
+    al. 2012, `walls.wall_ghost_velocities`), or a `NoSlipPlanes` for planar walls:
     velocities extrapolated linearly through the wall surface; False (default): walls enter
     with their own (prescribed) velocity and zero spin. The integrator keeps the neighbour list
     between steps and rebuilds it when a particle moved more than skin / 2.
@@ -179,7 +113,7 @@ class VelocityVerlet:
         extra_forces: Sequence[ExtraForce] = (),
         constraints: Sequence[Constraint] = (),
         neighbour: NeighbourParams | None = None,
-        no_slip_walls: bool | forces.NoSlipPlanes = False,
+        no_slip_walls: bool | NoSlipPlanes = False,
     ) -> None:
         if not isinstance(params, FluidParams):
             raise ValueError(f"params must be a FluidParams, got {type(params).__name__}")
@@ -197,7 +131,7 @@ class VelocityVerlet:
         self.constraints = list(constraints)
         self.neighbour = neighbour or NeighbourParams()
         self.no_slip_walls = (
-            no_slip_walls if isinstance(no_slip_walls, forces.NoSlipPlanes) else bool(no_slip_walls)
+            no_slip_walls if isinstance(no_slip_walls, NoSlipPlanes) else bool(no_slip_walls)
         )
         self.nlist: cells.NeighbourList | None = None
         self.n_rebuilds = 0

@@ -30,10 +30,10 @@ import numpy as np
 from numba import njit, prange
 
 from . import io
-from .forces import NoSlipPlanes
 from .integrate import Constraint, ExtraForce, VelocityVerlet
 from .params import TABLE_IV, FluidParams, NeighbourParams, StabilityLimits
 from .state import BODY, FLUID, PTYPE_NAMES, WALL, ParticleState
+from .walls import NoSlipPlanes
 
 __all__ = ["Simulation", "StabilityError", "Callback"]
 

@@ -23,32 +23,95 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 from numpy.typing import NDArray
 
 from . import cells, forces
-from .kernel import f_quintic_inv, w0_quintic
+from .kernel import f_quintic_inv, w0_quintic, w_quintic
+from .pairdata import PD_AP, PD_INVD, PD_VX, PD_VY, PD_VZ, PD_WX, PD_WY, PD_WZ, pack
 from .params import FluidParams
 from .state import FLUID, ParticleState
+from .walls import NoSlipPlanes
 
-__all__ = ["PARTS", "pair_virial", "plane_stress", "plane_virial", "shear_stress"]
+__all__ = ["PARTS", "density_full", "pair_virial", "plane_stress", "plane_virial", "shear_stress"]
 
 PARTS = ("conservative", "dissipative", "rotational", "kinetic")
 
 
 @njit(cache=True, inline="always")
 def _terms(
-    pd: NDArray[np.float64], i: int, j: int, dx: float, dy: float, dz: float, inv_h: float,
-    w0: float, cgamma: float,
+    pd: NDArray[np.float64],
+    i: int,
+    j: int,
+    dx: float,
+    dy: float,
+    dz: float,
+    inv_h: float,
+    w0: float,
+    cgamma: float,
 ) -> tuple[float, ...]:
     """`forces.pair_terms` of the pair (i, j) at separation r_ij = (dx, dy, dz) != 0."""
     r = math.sqrt(dx * dx + dy * dy + dz * dz)
     inv_r = 1.0 / r
     fk = f_quintic_inv(r, inv_r, inv_h, w0)
     return forces.pair_terms(
-        pd, j, dx, dy, dz, inv_r, fk, pd[i, 0], pd[i, 1], pd[i, 2], pd[i, 3], pd[i, 4], pd[i, 5],
-        pd[i, 6], pd[i, 7], cgamma,
+        pd, j, dx, dy, dz, inv_r, fk, pd[i, PD_VX], pd[i, PD_VY], pd[i, PD_VZ], pd[i, PD_WX],
+        pd[i, PD_WY], pd[i, PD_WZ], pd[i, PD_INVD], pd[i, PD_AP], cgamma,
     )  # fmt: skip
+
+
+@njit(cache=True, parallel=True)
+def density_full(
+    xpos: NDArray[np.float64],
+    start: NDArray[np.int64],
+    index: NDArray[np.int64],
+    rc2: float,
+    inv_h: float,
+    w0: float,
+    d0: float,
+    p0: float,
+    pb: float,
+    nu: float,
+    dens: NDArray[np.float64],
+    aP: NDArray[np.float64],
+    invd: NDArray[np.float64],
+    ccount: NDArray[np.int64],
+    cindex: NDArray[np.int64],
+) -> None:
+    """d_i = W(0) + sum_j W_ij; P_i = P_0 (d_i/d_0)^nu - P_b; aP_i = P_i / d_i^2 (Eq. A1, EoS);
+    invd_i = 1 / d_i, for the n real particles, over the *full* Verlet list.
+
+    The slab virial (`pair_virial`) takes each pair from the row of its smaller id, so it needs
+    every row complete within r_c; this pass writes them (the solver's own density pass,
+    `forces.density_half`, keeps each pair once).
+
+    xpos (n_ext, 3): positions of real and ghost particles (`cells.extended_positions`);
+    start (n + 1,), index (m,): Verlet list of extended indices. Writes dens, aP, invd (n,) and
+    the neighbours within r_c: cindex[start[i] : start[i] + ccount[i]] (extended indices).
+    """
+    n = start.shape[0] - 1
+    wself = w_quintic(0.0, inv_h, w0)
+    for i in prange(n):
+        xi = xpos[i, 0]
+        yi = xpos[i, 1]
+        zi = xpos[i, 2]
+        s = wself
+        c = start[i]
+        for k in range(start[i], start[i + 1]):
+            e = np.uint64(index[k])  # unsigned: no negative-index wraparound test
+            dx = xi - xpos[e, 0]
+            dy = yi - xpos[e, 1]
+            dz = zi - xpos[e, 2]
+            r2 = dx * dx + dy * dy + dz * dz
+            if r2 < rc2:
+                s += w_quintic(math.sqrt(r2), inv_h, w0)
+                cindex[c] = np.int64(e)
+                c += 1
+        ccount[i] = c - start[i]
+        dens[i] = s
+        p = p0 * (s / d0) ** nu - pb
+        aP[i] = p / (s * s)
+        invd[i] = 1.0 / s
 
 
 @njit(cache=True)
@@ -71,8 +134,8 @@ def pair_virial(
 ) -> int:
     """sum over pairs of r_ij,a F_ij,b, (3 parts, 3, 3) into out, for the forces of Eq. A1.
 
-    The inputs are those of `forces.pair_forces` (filled by `forces.compute(..., full=True)`):
-    pd (n, 8) the packed velocity, spin, 1/d and P/d^2; the neighbours within r_c of i are
+    The inputs come from `density_full` and `pairdata.pack`:
+    pd (n, PD_WIDTH) the packed velocity, spin, 1/d and P/d^2; the neighbours within r_c of i are
     cindex[start[i] : start[i] + ccount[i]] (extended indices). Each pair is taken once (from the
     row of its smaller id), if both particles are flagged in use (n,) and the midpoint's
     coordinate `axis`, wrapped into [0, period) when period > 0 (a periodic axis), lies in
@@ -123,12 +186,13 @@ def shear_stress(
 ) -> dict[str, NDArray[np.float64]]:
     """Stress tensors sigma (3, 3) of the slab lo <= x_axis < hi, by part (module docstring).
 
-    Densities, pressures and the pair list come from one `forces.compute(..., full=True)` at the
-    state's positions. The slab spans the whole box in the other two directions; its coordinate
-    is wrapped into [0, L) along a periodic axis. Only particles of the given types enter (pairs
-    with both particles of those types; wall particles are left out by default, so keep the slab
-    at least r_c away from walls). The kinetic part removes a straight-line fit of the flow_axis
-    velocity across the slab. Returns {part: sigma} for PARTS and "total" (their sum).
+    Densities, pressures and the pair list come from one full-list density pass
+    (`density_full`) at the state's positions. The slab spans the whole box in the other two
+    directions; its coordinate is wrapped into [0, L) along a periodic axis. Only particles of
+    the given types enter (pairs with both particles of those types; wall particles are left out
+    by default, so keep the slab at least r_c away from walls). The kinetic part removes a
+    straight-line fit of the flow_axis velocity across the slab. Returns {part: sigma} for
+    PARTS and "total" (their sum).
     """
     if axis not in (0, 1, 2) or flow_axis not in (0, 1, 2) or axis == flow_axis:
         raise ValueError(f"axis={axis!r}, flow_axis={flow_axis!r}: two different axes in 0, 1, 2")
@@ -140,8 +204,13 @@ def shear_stress(
     use = np.isin(state.ptype, np.asarray(types, dtype=np.int64))
     nlist = cells.build(state.pos, state.box, state.periodic, params.rc)
     buf = forces.ForceBuffers(state.n, nlist.index.shape[0])
-    forces.compute(state.pos, state.vel, state.spin, state.box, state.periodic, nlist,
-                   params.replace(kbt=0.0), buffers=buf, full=True)  # fmt: skip
+    buf.xpos = cells.extended_positions(nlist, state.pos)
+    density_full(
+        buf.xpos, nlist.start, nlist.index, params.rc**2, 1.0 / params.h, w0_quintic(params.h, 3),
+        params.d0, params.p0, params.pb, params.nu, np.empty(state.n), buf.aP, buf.invd,
+        buf.ccount, buf.cindex,
+    )  # fmt: skip
+    pack(state.vel, state.spin, buf.invd, buf.aP, buf.pd)
     virial = np.zeros((3, 3, 3))
     pair_virial(
         buf.xpos, nlist.ext_src, buf.pd, nlist.start, buf.ccount, buf.cindex, use,
@@ -229,7 +298,7 @@ def plane_stress(
     axis: int,
     planes: Sequence[float],
     flow_axis: int = 0,
-    no_slip_walls: bool | forces.NoSlipPlanes = False,
+    no_slip_walls: bool | NoSlipPlanes = False,
 ) -> dict[str, NDArray[np.float64]]:
     """Shear stress sigma[axis, flow_axis] across planes normal to `axis`, by force part.
 

@@ -39,11 +39,11 @@ from numpy.typing import NDArray
 
 from . import analysis
 from .gait_table import GaitRow
-from .integrate import ReflectingWalls
 from .params import TABLE_IV, FluidParams, StabilityLimits
 from .robot import Robot, RobotParams, build_robot
 from .simulation import Simulation
 from .state import BODY, FLUID, WALL, ParticleState
+from .walls import ReflectingWalls
 
 __all__ = [
     "SwimPreset",

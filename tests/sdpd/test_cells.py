@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from sdpd_reference import brute_force
 
 from sdpd import cells
 
@@ -18,7 +19,7 @@ def test_build_equals_brute_force(periodic, cutoff):
     per = np.array(periodic)
     pos = rng.random((1500, 3)) * box + rng.integers(-3, 4, (1500, 3)) * box * per
     nl = cells.build(pos, box, per, cutoff)
-    start, index = cells.brute_force(pos, box, per, cutoff)
+    start, index = brute_force(pos, box, per, cutoff)
     np.testing.assert_array_equal(nl.start, start)
     np.testing.assert_array_equal(nl.real_index, index)  # rows sorted by real index
     assert nl.n_pairs * 2 == len(index)

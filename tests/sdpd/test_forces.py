@@ -9,8 +9,9 @@ import sys
 
 import numpy as np
 import pytest
+from sdpd_reference import compute_full
 
-from sdpd import TABLE_IV, cells, forces
+from sdpd import TABLE_IV, cells, forces, noise
 from sdpd.kernel import grad_factor, weight
 
 P = TABLE_IV
@@ -38,7 +39,7 @@ def reference(pos, vel, spin, box, periodic, params, seed=0, step=0):
     f -= 0.5 * gam[..., None] * np.cross(d, w)
     if params.kbt > 0:
         ii, jj = np.nonzero(near)
-        S = forces.pair_noise_matrix(seed, step, ii, jj)
+        S = noise.pair_noise_matrix(seed, step, ii, jj)
         sig = 2 * np.sqrt(params.kbt * gam[ii, jj] / params.dt)
         f[ii, jj] += sig[:, None] * np.einsum("kab,kb->ka", S, e[ii, jj])
     f = np.where(near[..., None], f, 0.0)
@@ -78,7 +79,7 @@ def test_half_list_equals_full_list_reference(periodic):
     p = P.replace(kbt=1.0)
     nl = cells.build(pos, box, per, p.rc + 0.2)
     half = forces.compute(pos, vel, spin, box, per, nl, p, seed=2, step=3)
-    full = forces.compute(pos, vel, spin, box, per, nl, p, seed=2, step=3, full=True)
+    full = compute_full(pos, vel, spin, box, per, nl, p, seed=2, step=3)
     for a, b in zip(half, full, strict=True):
         np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * np.abs(b).max())
 
@@ -119,12 +120,12 @@ def test_rigid_rotation_feels_no_dissipative_force():
 def test_noise_is_symmetric_reproducible_and_unit_variance():
     i = np.arange(100_000)
     j = (i * 7919 + 13) % 1_000_003
-    S = forces.pair_noise_matrix(5, 9, i, j)
-    np.testing.assert_array_equal(S, forces.pair_noise_matrix(5, 9, j, i))
+    S = noise.pair_noise_matrix(5, 9, i, j)
+    np.testing.assert_array_equal(S, noise.pair_noise_matrix(5, 9, j, i))
     np.testing.assert_array_equal(S, np.swapaxes(S, 1, 2))
-    np.testing.assert_array_equal(S, forces.pair_noise_matrix(5, 9, i, j))
-    assert not np.array_equal(S, forces.pair_noise_matrix(5, 10, i, j))
-    assert not np.array_equal(S, forces.pair_noise_matrix(6, 9, i, j))
+    np.testing.assert_array_equal(S, noise.pair_noise_matrix(5, 9, i, j))
+    assert not np.array_equal(S, noise.pair_noise_matrix(5, 10, i, j))
+    assert not np.array_equal(S, noise.pair_noise_matrix(6, 9, i, j))
     flat = S.reshape(-1, 9)[:, [0, 4, 8, 1, 2, 5]]
     assert np.abs(flat.mean(axis=0)).max() < 0.01
     np.testing.assert_allclose(flat.var(axis=0), [1, 1, 1, 0.5, 0.5, 0.5], rtol=0.02)

@@ -21,7 +21,7 @@ from sdpd import (
     flows,
     io,
 )
-from sdpd.integrate import ReflectingWalls
+from sdpd.walls import NoSlipPlanes, ReflectingWalls
 
 P1 = TABLE_IV.replace(kbt=1.0)
 
@@ -331,23 +331,23 @@ def test_planar_no_slip_walls_extrapolate_a_linear_shear_exactly():
                        no_slip_walls=rule, buffers=buf)  # fmt: skip
         return buf.pd[lower, 0].copy()
 
-    planes = forces.NoSlipPlanes(2, lo, hi, ratio_max=1e6)
+    planes = NoSlipPlanes(2, lo, hi, ratio_max=1e6)
     np.testing.assert_allclose(ghosts(planes), -gamma * depth, rtol=1e-12, atol=1e-13)
     mirror = ghosts(True)
     assert np.max(np.abs(mirror + gamma * depth)) > 0.05 * gamma  # the mirror rule is not exact
     # capped: deep particles get at most ratio_max times the mirror rule's correction
-    capped = ghosts(forces.NoSlipPlanes(2, lo, hi, ratio_max=2.0))
+    capped = ghosts(NoSlipPlanes(2, lo, hi, ratio_max=2.0))
     np.testing.assert_allclose(capped, np.maximum(-gamma * depth, 2.0 * mirror), rtol=1e-12,
                                atol=1e-13)  # fmt: skip
     with pytest.raises(ValueError, match="wall particles lie between the planes"):
-        ghosts(forces.NoSlipPlanes(2, lo - 0.5, hi))  # the plane is not the wall surface
+        ghosts(NoSlipPlanes(2, lo - 0.5, hi))  # the plane is not the wall surface
     for bad in [dict(axis=3, lo=0.0, hi=1.0), dict(axis=2, lo=1.0, hi=1.0),
                 dict(axis=2, lo=0.0, hi=1.0, ratio_max=0.5)]:  # fmt: skip
         with pytest.raises(ValueError, match="NoSlipPlanes"):
-            forces.NoSlipPlanes(**bad)
+            NoSlipPlanes(**bad)
     for cap in (True, "4", float("inf")):
         with pytest.raises(ValueError, match="NoSlipPlanes.ratio_max must be a finite number"):
-            forces.NoSlipPlanes(2, 0.0, 1.0, ratio_max=cap)  # type: ignore[arg-type]
+            NoSlipPlanes(2, 0.0, 1.0, ratio_max=cap)  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize("flow", [{"g": 0.3}, {"wall_speed": 0.5}], ids=["poiseuille", "couette"])

@@ -5,10 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from sdpd_reference import compute_full
 
 from sdpd import TABLE_IV, cells, flows, forces, stress
 from sdpd.kernel import grad_factor, w0_quintic
 from sdpd.state import FLUID, ParticleState
+from sdpd.walls import NoSlipPlanes
 
 P = TABLE_IV.replace(kbt=0.0)
 
@@ -25,7 +27,7 @@ def state_of(pos, vel, spin, box, periodic):
 
 def raw_virial(st, nl, lo=-np.inf, hi=np.inf, axis=2):
     buf = forces.ForceBuffers(st.n, nl.index.shape[0])
-    forces.compute(st.pos, st.vel, st.spin, st.box, st.periodic, nl, P, buffers=buf, full=True)
+    compute_full(st.pos, st.vel, st.spin, st.box, st.periodic, nl, P, buffers=buf)
     out = np.zeros((3, 3, 3))
     h = P.rc / 3
     stress.pair_virial(
@@ -139,7 +141,7 @@ def test_plane_stress_is_the_force_across_the_plane_walls_and_ghost_velocities_i
     st.spin[:] = rng.normal(size=st.spin.shape)
     st.vel[st.ptype != FLUID] = 0.0
     planes = [-0.3, 0.0, 0.4, 1.5, 2.9, 3.2]
-    for rule in (False, True, forces.NoSlipPlanes(2, z0, z1)):
+    for rule in (False, True, NoSlipPlanes(2, z0, z1)):
         res = stress.plane_stress(st, P, axis=2, planes=planes, no_slip_walls=rule)
         nl = cells.build(st.pos, st.box, st.periodic, P.rc)
         f, _, _ = forces.compute(st.pos, st.vel, st.spin, st.box, st.periodic, nl, P,
@@ -201,7 +203,6 @@ def test_validation_script_resolution_scan_smoke(tmp_path):
     assert (tmp_path / "resolution.png").stat().st_size > 0
 
 
-
 def test_validation_script_shear_rate_scan_smoke(tmp_path):
     import json
 
@@ -241,6 +242,7 @@ def test_validation_script_flows_at_a_chosen_temperature_carry_errors_and_histor
     assert wall["max_rel_err"] > 0.0 and wall["wall_ratio_max"] is None  # mirror walls: no cap
     with pytest.raises(SystemExit):
         sdpd_validate.parse(["--kbt", "-1"])
+
 
 def test_validation_script_wall_flows_checkpoint_and_resume(tmp_path):
     import json
