@@ -28,7 +28,7 @@ from typing import Any
 import numba
 import numpy as np
 
-from sdpd import TABLE_IV, Simulation, flows
+from sdpd import TABLE_IV, Simulation, systems
 
 
 def make_sim(n_target: int, skin: float, warmup: int) -> Simulation:
@@ -36,7 +36,7 @@ def make_sim(n_target: int, skin: float, warmup: int) -> Simulation:
     from sdpd.params import NeighbourParams
 
     L = (n_target / TABLE_IV.d0) ** (1 / 3)
-    st = flows.periodic_box((L, L, L), TABLE_IV, kbt=TABLE_IV.kbt, jitter=0.3, seed=0)
+    st = systems.periodic_box((L, L, L), TABLE_IV, kbt=TABLE_IV.kbt, jitter=0.3, seed=0)
     sim = Simulation(st, TABLE_IV, seed=1, neighbour=NeighbourParams(skin=skin))
     sim.run(warmup, progress=False)
     return sim

@@ -16,12 +16,12 @@ import sys
 
 import numpy as np
 
-from sdpd import TABLE_IV, cells, flows
+from sdpd import TABLE_IV, cells, systems
 
 
 def main(n_target: int = 30_000, threads: int = 2) -> None:
     L = (n_target / TABLE_IV.d0) ** (1 / 3)
-    st = flows.periodic_box((L, L, L), TABLE_IV, kbt=TABLE_IV.kbt, jitter=0.3, seed=0)
+    st = systems.periodic_box((L, L, L), TABLE_IV, kbt=TABLE_IV.kbt, jitter=0.3, seed=0)
     nl = cells.build(st.pos, st.box, st.periodic, TABLE_IV.rc + 0.2)
     rows = np.diff(nl.half_start)
     S = len(nl.slab_start) - 1

@@ -16,11 +16,11 @@ from __future__ import annotations
 
 import collections
 
-from sdpd import TABLE_IV, Simulation, flows, forces
+from sdpd import TABLE_IV, Simulation, forces, systems
 
 
 def main() -> None:
-    st = flows.periodic_box((5.1, 5.1, 5.1), TABLE_IV, kbt=TABLE_IV.kbt, jitter=0.3, seed=0)
+    st = systems.periodic_box((5.1, 5.1, 5.1), TABLE_IV, kbt=TABLE_IV.kbt, jitter=0.3, seed=0)
     sim = Simulation(st, TABLE_IV, seed=1)
     sim.run(1, progress=False)
     for name in ("density_half", "forces_half"):

@@ -18,7 +18,7 @@ from typing import Any
 import numba
 
 import sdpd.forces as F
-from sdpd import TABLE_IV, Simulation, flows
+from sdpd import TABLE_IV, Simulation, systems
 from sdpd.params import NeighbourParams
 
 PASSES = ("density_half", "forces_half", "pack")
@@ -38,7 +38,7 @@ def timed(name: str, acc: dict[str, float]) -> Callable[..., Any]:
 
 def main(n_target: int = 30_000, steps: int = 40) -> None:
     L = (n_target / TABLE_IV.d0) ** (1 / 3)
-    st = flows.periodic_box((L, L, L), TABLE_IV, kbt=TABLE_IV.kbt, jitter=0.3, seed=0)
+    st = systems.periodic_box((L, L, L), TABLE_IV, kbt=TABLE_IV.kbt, jitter=0.3, seed=0)
     sim = Simulation(st, TABLE_IV, seed=1, neighbour=NeighbourParams(skin=0.2))
     sim.run(20, progress=False)
     orig = {name: getattr(F, name) for name in PASSES}

@@ -1,7 +1,7 @@
 """Statistical validation of the SDPD fluid solver (issue 5): viscosity, sound speed,
 equipartition, wall flows and the acoustic time-step limit.
 
-Runs each validation flow of `sdpd.flows` on a small system at Table IV parameters (k_B T = 1
+Runs each validation flow of `sdpd.validation` on a small system at Table IV parameters (k_B T = 1
 for equipartition), writes `runs/sdpd_validate/<name>.json` with the measured numbers and draws
 PNG profiles from those files (`--plot-only` redraws without recomputing).
 
@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sdpd import TABLE_IV, flows
+from sdpd import TABLE_IV, validation
 from sdpd.io import atomic_write_bytes
 from sdpd.walls import ReflectingWalls
 
@@ -72,7 +72,7 @@ class Args:
     OUT/<flow>.checkpoint.npz; the same command run again resumes from them. 0: none."""
     melt_steps: int = 0
     """Steps at k_B T = 1 that melt the starting lattice of the three flows and the resolution
-    scan before they are driven (sdpd.flows.melt; 2,000 do it at d0 = 60). 0: start from the
+    scan before they are driven (sdpd.systems.melt; 2,000 do it at d0 = 60). 0: start from the
     jittered lattice (whose planes the athermal fluid keeps: a sliding crystal)."""
     drive: float = 1.0
     """Factor on the driving of the three flows and both scans (reverse Poiseuille
@@ -105,7 +105,7 @@ def compute(args: Args) -> None:
         return {"checkpoint": ck, "checkpoint_every": args.checkpoint_every, **walls}
 
     def reverse_poiseuille(g: float) -> dict[str, object]:
-        return flows.run_reverse_poiseuille(
+        return validation.run_reverse_poiseuille(
             flow_p,
             box=(4.0, 4.0, 12.0) if not s else (3.0, 3.0, 6.0),
             g=g * args.drive,
@@ -122,24 +122,24 @@ def compute(args: Args) -> None:
         "shear_rate": lambda: {
             "scan": [reverse_poiseuille(g) for g in (SHEAR_G if not s else (0.35,))]
         },
-        "couette": lambda: flows.run_channel(
+        "couette": lambda: validation.run_channel(
             flow_p, length=(4.0, 4.0) if not s else (3.0, 3.0), gap=6.0 if not s else 3.0,
             wall_speed=0.5 * args.drive, n_steps=START + n_ch if not s else 40,
             n_avg=n_ch if not s else 30, seed=args.seed, progress=not s,
             wall_rule=args.wall_rule, **_checkpoints("couette"),
         ),
-        "wall_poiseuille": lambda: flows.run_channel(
+        "wall_poiseuille": lambda: validation.run_channel(
             flow_p, length=(4.0, 4.0) if not s else (3.0, 3.0), gap=6.0 if not s else 3.0,
             g=0.3 * args.drive,
             n_steps=START + n_ch if not s else 40, n_avg=n_ch if not s else 30, seed=args.seed,
             progress=not s, wall_rule=args.wall_rule, **_checkpoints("wall_poiseuille"),
         ),
-        "sound": lambda: flows.run_sound_wave(
+        "sound": lambda: validation.run_sound_wave(
             p, box=(12.0, 3.0, 3.0) if not s else (6.0, 3.0, 3.0),
             n_steps=1000 if not s else 60, relax_steps=300 if not s else 10, seed=args.seed,
             progress=not s,
         ),
-        "equipartition": lambda: flows.run_equipartition(
+        "equipartition": lambda: validation.run_equipartition(
             p.replace(kbt=1.0), box=(4.0, 4.0, 4.0) if not s else (3.0, 3.0, 3.0),
             n_steps=3000 if not s else 20, n_avg=2000 if not s else 10, seed=args.seed,
             progress=not s,
@@ -147,7 +147,7 @@ def compute(args: Args) -> None:
         # Couette flow (same set-up as "couette") at the same fluid resolved by 12, 30 and 60
         # particles per unit volume, with the shear stress split by force (sdpd.stress)
         "resolution": lambda: {"scan": [
-            {"d0": d0, **flows.run_channel(
+            {"d0": d0, **validation.run_channel(
                 flow_p.at_density(d0), length=(4.0, 4.0) if not s else (3.0, 3.0),
                 gap=6.0 if not s else 3.0, wall_speed=0.5 * args.drive,
                 n_steps=START + n_ch if not s else 40,
@@ -155,7 +155,7 @@ def compute(args: Args) -> None:
                 reflection=args.reflection,
             )} for d0 in (RESOLUTIONS if not s else (12.0,))
         ]},
-        "stability": lambda: {"scan": flows.run_stability_scan(
+        "stability": lambda: {"scan": validation.run_stability_scan(
             p, (0.002, 0.004, 0.006, 0.008, 0.010) if not s else (0.002,),
             n_steps=1000 if not s else 100, seed=args.seed,
         )},

@@ -1,13 +1,14 @@
 """Where a wall flow carries its shear stress: the stress across planes parallel to the walls,
 split by force, and the layering of the fluid, from the checkpoint of a channel run.
 
-Reads a `sdpd.flows.run_channel` checkpoint (`experiments/sdpd_validate.py --checkpoint-every N`
+Reads a `sdpd.validation.run_channel` checkpoint
+(`experiments/sdpd_validate.py --checkpoint-every N`
 writes `OUT/wall_poiseuille.checkpoint.npz`; a finished run's checkpoint holds its last state),
 evaluates `sdpd.stress.plane_stress` with the run's own no-slip rule at heights z above each
 wall (both walls folded together, signs made to match), and writes `<stem>.wall_stress.json`
 and `.png` next to it: per height the conservative (pressure) share of the stress, the
 dissipative and rotational parts, their sum over the force-balance stress rho g (H/2 - z)
-(Poiseuille), the fluid's number density per 0.05 slab, and `flows.layer_order`, how much of the
+(Poiseuille), the fluid's number density per 0.05 slab, and `systems.layer_order`, how much of the
 starting lattice the middle half still holds.
 
     python experiments/sdpd_wall_stress.py runs/sdpd_validate_d60/wall_poiseuille.checkpoint.npz
@@ -22,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sdpd import flows, io, stress
+from sdpd import io, stress, systems, walls
 from sdpd.io import atomic_write_bytes
 from sdpd.state import FLUID
 
@@ -34,13 +35,13 @@ def analyse(path: Path, heights: tuple[float, ...] = HEIGHTS) -> dict[str, objec
     st, params, meta = io.load_checkpoint(path)
     run = meta.get("metadata", {}).get("run_channel")
     if run is None:
-        raise ValueError(f"{path} is not a checkpoint of sdpd.flows.run_channel")
+        raise ValueError(f"{path} is not a checkpoint of sdpd.validation.run_channel")
     call = run["call"]
     gap, g = float(call["gap"]), float(call["g"])
     if min(heights) < 0:
         raise ValueError(f"heights must be >= 0, got {heights}")
     heights = tuple(h for h in heights if h < 0.5 * gap)  # planes in the lower half only
-    rule = flows.no_slip_rule(call["no_slip"], call["wall_rule"], 0.0, gap, call["wall_ratio_max"])
+    rule = walls.no_slip_rule(call["no_slip"], call["wall_rule"], 0.0, gap, call["wall_ratio_max"])
     z = np.asarray(heights, dtype=np.float64)
     lo = stress.plane_stress(st, params, axis=2, planes=z, no_slip_walls=rule)
     hi = stress.plane_stress(st, params, axis=2, planes=gap - z, no_slip_walls=rule)
@@ -64,8 +65,8 @@ def analyse(path: Path, heights: tuple[float, ...] = HEIGHTS) -> dict[str, objec
         "conservative_share": (part["conservative"] / total).tolist(),
         "density_z": (0.5 * (edges[1:] + edges[:-1])).tolist(),
         "density": (counts / (2 * area * 0.05 * params.d0)).tolist(),
-        "layer_order": flows.layer_order(
-            st, spacing=flows.lattice_spacing(gap, params.d0), lo=0.25 * gap, hi=0.75 * gap
+        "layer_order": systems.layer_order(
+            st, spacing=systems.lattice_spacing(gap, params.d0), lo=0.25 * gap, hi=0.75 * gap
         ),
     }
     if g:

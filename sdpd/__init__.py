@@ -1,10 +1,12 @@
 """SDPD: smoothed dissipative particle dynamics with angular-momentum conservation.
 
 The particle solver of Mo et al., Phys. Rev. E 108, 044408 (2023), Appendix (Eqs. A1-A4,
-Table IV), with the errata of SPEC.md section 8. Modules: `params` (Table IV), `state`
-(particles), `kernel` (quintic spline), `cells` (neighbour lists), `forces` (pair forces),
-`integrate` (velocity Verlet), `simulation` (run loop, checks, checkpoints), `io` (XYZ
-snapshots, checkpoints), `flows` (builders and validation set-ups).
+Table IV). The module map is in docs/sdpd_solver.md ("Layout"): parameters (`params`),
+particles (`state`), systems (`systems`), the kernel, neighbour search (`cells`, `binning`),
+pair noise (`noise`), forces (`forces`, `pairdata`), walls (`walls`), integration
+(`integrate`), the run loop (`simulation`, `checks`), output (`io`, `files`), analysis
+(`profiles`, `stress`, `analysis`), the validation flows (`validation`), the robot and its
+swimming runs (`robot`, `swim`) and gait tables (`gait_table`).
 """
 
 from .params import PRESETS, TABLE_IV, FluidParams, NeighbourParams, StabilityLimits

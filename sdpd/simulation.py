@@ -167,14 +167,18 @@ class Simulation:
         snapshot_types: tuple[int, ...] = (FLUID, WALL, BODY),
         metadata: dict[str, Any] | None = None,
         no_slip_walls: bool | NoSlipPlanes = False,
+        checkpoint_file: str | os.PathLike[str] | None = None,
     ) -> None:
         if not isinstance(state, ParticleState):
             raise ValueError(f"state must be a ParticleState, got {type(state).__name__}")
         for name, v in (("snapshot_every", snapshot_every), ("checkpoint_every", checkpoint_every)):
             if not isinstance(v, (int, np.integer)) or v < 0:
                 raise ValueError(f"{name} must be an int >= 0, got {v!r}")
-        if (snapshot_every or checkpoint_every) and out_dir is None:
-            raise ValueError("out_dir is required when snapshot_every or checkpoint_every > 0")
+        if (snapshot_every or (checkpoint_every and checkpoint_file is None)) and out_dir is None:
+            raise ValueError(
+                "out_dir is required when snapshot_every or checkpoint_every > 0 "
+                "(or checkpoint_file, for checkpoints only)"
+            )
         self.state = state
         self.params = params
         self.integrator = VelocityVerlet(
@@ -187,7 +191,12 @@ class Simulation:
         self.checkpoint_every = int(checkpoint_every)
         self.snapshot_types = tuple(snapshot_types)
         self.metadata = dict(metadata or {})
+        self.checkpoint_file = Path(checkpoint_file) if checkpoint_file is not None else None
+        self.checkpoint_hooks: list[Callable[[Simulation], None]] = []
+        """Called with the simulation right before each checkpoint is written (to store the
+        caller's running sums in `metadata`)."""
         self.last_checkpoint: str | None = None
+        self.last_checkpoint_step = -1
         self.max_acoustic = 0.0
         """Largest acoustic number (c_i + |v_i|) dt / h met so far."""
 
@@ -198,6 +207,9 @@ class Simulation:
 
     @property
     def checkpoint_path(self) -> Path | None:
+        """checkpoint_file, else out_dir/checkpoint.npz (None: no checkpoints)."""
+        if self.checkpoint_file is not None:
+            return self.checkpoint_file
         return None if self.out_dir is None else self.out_dir / "checkpoint.npz"
 
     @property
@@ -287,7 +299,8 @@ class Simulation:
         finally:
             if bar is not None:
                 bar.close()
-        if self.checkpoint_every and self.out_dir is not None:
+        saved = self.last_checkpoint_step == self.state.step
+        if self.checkpoint_every and self.checkpoint_path is not None and not saved:
             self.save_checkpoint()
         return self.state
 
@@ -304,12 +317,15 @@ class Simulation:
         p = path if path is not None else self.checkpoint_path
         if p is None:
             raise ValueError("no path given and out_dir is None")
+        for hook in self.checkpoint_hooks:
+            hook(self)
         nl = self.integrator.nlist
         io.save_checkpoint(
             p, self.state, self.params, seed=self.seed, skin=self.integrator.neighbour.skin,
             metadata=self.metadata, list_pos=None if nl is None else nl.pos_at_build,
         )  # fmt: skip
         self.last_checkpoint = str(p)
+        self.last_checkpoint_step = self.state.step
         return str(p)
 
     @classmethod
@@ -332,4 +348,5 @@ class Simulation:
         if meta.get("list_pos") is not None:
             sim.integrator.restore_neighbours(state, meta["list_pos"])
         sim.last_checkpoint = str(path)
+        sim.last_checkpoint_step = state.step
         return sim

@@ -6,13 +6,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from sdpd import TABLE_IV, Simulation, flows
+from sdpd import TABLE_IV, Simulation, systems
 
 P1 = TABLE_IV.replace(kbt=1.0)
 
 
 def test_linear_momentum_conserved_with_noise_in_periodic_box():
-    st = flows.periodic_box((3.0, 3.0, 3.0), P1, kbt=1.0, jitter=0.3, seed=1)
+    st = systems.periodic_box((3.0, 3.0, 3.0), P1, kbt=1.0, jitter=0.3, seed=1)
     st.vel += np.array([0.3, -0.2, 0.1])  # a non-zero total momentum to keep
     p0 = st.momentum()
     scale = np.sqrt((st.mass[:, None] * st.vel**2).sum())
@@ -26,7 +26,7 @@ def test_linear_momentum_conserved_with_noise_in_periodic_box():
 
 def test_angular_momentum_of_droplet_conserved_over_1e4_steps():
     """Orbital + spin angular momentum to 1e-10 relative, with noise and spin on."""
-    st = flows.droplet(1.0, P1, kbt=1.0, seed=3)
+    st = systems.droplet(1.0, P1, kbt=1.0, seed=3)
     st.pos += np.array([2.0, -1.0, 0.5])  # away from the origin: orbital and spin parts mix
     omega = np.array([0.5, 0.2, -0.8])
     st.vel += np.cross(omega, st.pos - st.pos.mean(axis=0))
@@ -48,7 +48,7 @@ def test_angular_momentum_of_droplet_conserved_over_1e4_steps():
 
 def test_momentum_exchange_with_frozen_walls_only():
     """With walls, fluid momentum changes only by the force the walls exert."""
-    st, _ = flows.channel((3.0, 3.0), 3.0, TABLE_IV, kbt=0.0, jitter=0.3, seed=2)
+    st, _ = systems.channel((3.0, 3.0), 3.0, TABLE_IV, kbt=0.0, jitter=0.3, seed=2)
     st.vel[st.ptype == 0, 0] = 0.2
     sim = Simulation(st, TABLE_IV, seed=1)
     sim.run(1, progress=False)

@@ -146,8 +146,8 @@ def test_no_noise_path_equals_zero_temperature_limit():
 
 _THREADS_SCRIPT = """
 import numpy as np, numba, sys
-from sdpd import TABLE_IV, flows, Simulation
-st = flows.periodic_box((3.0, 3.0, 3.0), TABLE_IV.replace(kbt=1.0), kbt=1.0, jitter=0.3, seed=1)
+from sdpd import TABLE_IV, Simulation, systems
+st = systems.periodic_box((3.0, 3.0, 3.0), TABLE_IV.replace(kbt=1.0), kbt=1.0, jitter=0.3, seed=1)
 Simulation(st, TABLE_IV.replace(kbt=1.0), seed=4).run(5, progress=False)
 sys.stdout.write(str(numba.get_num_threads()) + " " + st.pos.tobytes().hex()[:0] +
                  str(hash(st.pos.tobytes() + st.vel.tobytes() + st.spin.tobytes())))

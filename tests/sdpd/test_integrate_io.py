@@ -18,8 +18,11 @@ from sdpd import (
     Simulation,
     StabilityError,
     StabilityLimits,
-    flows,
+    body_forces,
     io,
+    profiles,
+    systems,
+    validation,
 )
 from sdpd.walls import NoSlipPlanes, ReflectingWalls
 
@@ -27,11 +30,11 @@ P1 = TABLE_IV.replace(kbt=1.0)
 
 
 def small_box(seed=1):
-    return flows.periodic_box((2.8, 2.8, 2.8), P1, kbt=1.0, jitter=0.3, seed=seed)
+    return systems.periodic_box((2.8, 2.8, 2.8), P1, kbt=1.0, jitter=0.3, seed=seed)
 
 
 def test_restart_from_checkpoint_is_bit_for_bit(tmp_path):
-    body = flows.ConstantBodyForce
+    body = body_forces.ConstantBodyForce
     st = small_box()
     sim = Simulation(st, P1, seed=11, extra_forces=[body(st.mass, st.ptype, (0.5, 0, 0))])
     sim.run(20, progress=False)
@@ -119,7 +122,7 @@ class _Pull:
 
 
 def test_extra_force_is_integrated_with_the_pair_forces():
-    st = flows.droplet(0.9, TABLE_IV, seed=1)
+    st = systems.droplet(0.9, TABLE_IV, seed=1)
     pull = _Pull([3.0, 0.0, -1.0])
     sim = Simulation(st, TABLE_IV, extra_forces=[pull])
     p0 = st.momentum()
@@ -130,7 +133,7 @@ def test_extra_force_is_integrated_with_the_pair_forces():
 
 
 def test_walls_stay_frozen_and_keep_their_velocity():
-    st, _ = flows.channel((3.0, 3.0), 3.0, TABLE_IV, wall_velocity=(0.0, 0.5), jitter=0.3)
+    st, _ = systems.channel((3.0, 3.0), 3.0, TABLE_IV, wall_velocity=(0.0, 0.5), jitter=0.3)
     wall = st.ptype == WALL
     rest = wall & (st.vel[:, 0] == 0.0)
     moving = wall & ~rest
@@ -179,7 +182,7 @@ def test_no_slip_walls_mirror_the_flow_velocity():
     fluid-wall friction doubles exactly (kbt = 0, zero spins)."""
     from sdpd import cells, forces
 
-    st, _ = flows.channel((3.0, 3.0), 3.0, TABLE_IV.replace(kbt=0.0), jitter=0.3)
+    st, _ = systems.channel((3.0, 3.0), 3.0, TABLE_IV.replace(kbt=0.0), jitter=0.3)
     fluid = st.ptype == FLUID
     st.vel[fluid, 0] = 0.3
     p = TABLE_IV.replace(kbt=0.0)
@@ -249,7 +252,7 @@ def test_block_profile_is_the_count_weighted_mean_with_blocked_errors():
     rng = np.random.default_rng(3)
     u = rng.normal(size=(40, 5))
     c = rng.integers(1, 9, size=(40, 5)).astype(float)
-    mean, sem = flows.block_profile(u, c, nblocks=4)
+    mean, sem = profiles.block_profile(u, c, nblocks=4)
     np.testing.assert_allclose(mean, (u * c).sum(0) / c.sum(0), rtol=1e-14)
     # brute force: the four blocks of ten samples, their weighted means, their spread / 2
     b = np.array([(u[k : k + 10] * c[k : k + 10]).sum(0) / c[k : k + 10].sum(0)
@@ -257,25 +260,25 @@ def test_block_profile_is_the_count_weighted_mean_with_blocked_errors():
     np.testing.assert_allclose(sem, b.std(axis=0, ddof=1) / 2.0, rtol=1e-14)
     # a steady profile has zero error; an empty bin has mean 0 and no NaN
     c[:, 2] = 0.0
-    mean, sem = flows.block_profile(np.ones((40, 5)), c, nblocks=4)
+    mean, sem = profiles.block_profile(np.ones((40, 5)), c, nblocks=4)
     assert np.all(sem == 0.0) and mean[2] == 0.0 and np.all(mean[[0, 1, 3, 4]] == 1.0)
     with pytest.raises(ValueError, match="nblocks"):
-        flows.block_profile(u, c, nblocks=41)
+        profiles.block_profile(u, c, nblocks=41)
     with pytest.raises(ValueError, match="n_samples, nbins"):
-        flows.block_profile(u, c[:, :3])
+        profiles.block_profile(u, c[:, :3])
     with pytest.raises(ValueError, match="n_avg"):
-        flows.run_channel(TABLE_IV, g=0.3, n_steps=100, n_avg=10, sample_every=10)
+        validation.run_channel(TABLE_IV, g=0.3, n_steps=100, n_avg=10, sample_every=10)
     for bad in (0.5, float("nan"), "4", True):
         with pytest.raises(ValueError, match="wall_ratio_max must be a finite number >= 1"):
-            flows.run_channel(TABLE_IV, g=0.3, wall_rule="extrapolated", wall_ratio_max=bad)
+            validation.run_channel(TABLE_IV, g=0.3, wall_rule="extrapolated", wall_ratio_max=bad)
     for bad in (-0.1, 1.5, float("nan"), "0.5"):
         with pytest.raises(ValueError, match="jitter must be a number in"):
-            flows.run_channel(TABLE_IV, g=0.3, jitter=bad)
+            validation.run_channel(TABLE_IV, g=0.3, jitter=bad)
     with pytest.raises(ValueError, match="reflection must be one of"):
-        flows.run_channel(TABLE_IV, g=0.3, reflection="diffuse")
+        validation.run_channel(TABLE_IV, g=0.3, reflection="diffuse")
     for bad in (0.5, float("nan"), "2", True):
         with pytest.raises(ValueError, match="wall_thickness must be None or a finite number"):
-            flows.run_channel(TABLE_IV, g=0.3, wall_thickness=bad)
+            validation.run_channel(TABLE_IV, g=0.3, wall_thickness=bad)
 
 
 @pytest.mark.parametrize("mode", ["bounce-back", "specular"])
@@ -310,7 +313,7 @@ def test_planar_no_slip_walls_extrapolate_a_linear_shear_exactly():
     from sdpd import cells, forces
 
     p = TABLE_IV.replace(kbt=0.0)
-    st, (lo, hi) = flows.channel((3.0, 3.0), 3.0, p, jitter=0.3)
+    st, (lo, hi) = systems.channel((3.0, 3.0), 3.0, p, jitter=0.3)
     fluid = st.ptype == FLUID
     gamma = 0.7
     st.vel[:] = 0.0
@@ -358,7 +361,7 @@ def test_channel_run_resumes_from_its_checkpoint_to_the_same_result(tmp_path, mo
     from sdpd import simulation
 
     kw = dict(length=(3.0, 3.0), gap=3.0, n_steps=120, n_avg=60, seed=3, **flow)
-    ref = flows.run_channel(TABLE_IV, **kw)
+    ref = validation.run_channel(TABLE_IV, **kw)
     ck = tmp_path / "channel.npz"
     save = simulation.Simulation.save_checkpoint
 
@@ -373,19 +376,19 @@ def test_channel_run_resumes_from_its_checkpoint_to_the_same_result(tmp_path, mo
 
     monkeypatch.setattr(simulation.Simulation, "save_checkpoint", save_then_stop)
     with pytest.raises(Interrupted):
-        flows.run_channel(TABLE_IV, checkpoint=ck, checkpoint_every=35, **kw)
+        validation.run_channel(TABLE_IV, checkpoint=ck, checkpoint_every=35, **kw)
     monkeypatch.setattr(simulation.Simulation, "save_checkpoint", save)
-    res = flows.run_channel(TABLE_IV, checkpoint=ck, checkpoint_every=35, **kw)
+    res = validation.run_channel(TABLE_IV, checkpoint=ck, checkpoint_every=35, **kw)
     assert json.dumps(res, sort_keys=True) == json.dumps(ref, sort_keys=True)
     # the finished checkpoint returns the result again; other arguments are refused
-    assert json.dumps(flows.run_channel(TABLE_IV, checkpoint=ck, **kw), sort_keys=True) == \
+    assert json.dumps(validation.run_channel(TABLE_IV, checkpoint=ck, **kw), sort_keys=True) == \
         json.dumps(ref, sort_keys=True)  # fmt: skip
     with pytest.raises(ValueError, match="other arguments"):
-        flows.run_channel(TABLE_IV, checkpoint=ck, **{**kw, "seed": 4})
+        validation.run_channel(TABLE_IV, checkpoint=ck, **{**kw, "seed": 4})
     with pytest.raises(ValueError, match="checkpoint_every must be an int >= 0"):
-        flows.run_channel(TABLE_IV, checkpoint=ck, checkpoint_every=-1, **kw)
+        validation.run_channel(TABLE_IV, checkpoint=ck, checkpoint_every=-1, **kw)
     with pytest.raises(ValueError, match="checkpoint .a file path. is required"):
-        flows.run_channel(TABLE_IV, checkpoint_every=40, **kw)
+        validation.run_channel(TABLE_IV, checkpoint_every=40, **kw)
 
 
 def test_channel_wall_forces_are_averaged_over_every_step_of_the_window():
@@ -394,23 +397,23 @@ def test_channel_wall_forces_are_averaged_over_every_step_of_the_window():
     round-off. At k_B T = 1 a single step's force is dominated by the random pair forces."""
     p = TABLE_IV.at_density(12.0).replace(kbt=1.0)
     kw = dict(length=(3.0, 3.0), gap=3.0, wall_speed=0.5, n_steps=80, n_avg=40, seed=1)
-    every = flows.run_channel(p, sample_every=1, **kw)
-    tenth = flows.run_channel(p, sample_every=10, **kw)
+    every = validation.run_channel(p, sample_every=1, **kw)
+    tenth = validation.run_channel(p, sample_every=10, **kw)
     np.testing.assert_allclose(tenth["wall_pair_force"], every["wall_pair_force"], rtol=1e-12)
     assert 0 < tenth["eta_err"] < np.inf
 
 
 def test_melt_erases_the_starting_lattice_planes_and_hands_over_a_fresh_state():
     p = TABLE_IV.replace(kbt=1e-6)
-    st, (z0, z1) = flows.channel((3.0, 3.0), 3.0, p, jitter=0.5, seed=2)
-    cold, _ = flows.channel((3.0, 3.0), 3.0, p, jitter=0.5, seed=2)
+    st, (z0, z1) = systems.channel((3.0, 3.0), 3.0, p, jitter=0.5, seed=2)
+    cold, _ = systems.channel((3.0, 3.0), 3.0, p, jitter=0.5, seed=2)
     spacing = 3.0 / np.ceil(3.0 * p.d0 ** (1 / 3) - 1e-9)
-    before = flows.layer_order(st, spacing=spacing, lo=0.5, hi=2.5)
+    before = systems.layer_order(st, spacing=spacing, lo=0.5, hi=2.5)
     walls = st.pos[st.ptype == WALL].copy()
     st.step, st.time = 5, 0.01
-    out = flows.melt(st, p, n_steps=400, kbt=1.0, seed=3,
+    out = systems.melt(st, p, n_steps=400, kbt=1.0, seed=3,
                      constraints_factory=lambda: [ReflectingWalls(2, z0, z1)])  # fmt: skip
-    after = flows.layer_order(out, spacing=spacing, lo=0.5, hi=2.5)
+    after = systems.layer_order(out, spacing=spacing, lo=0.5, hi=2.5)
     assert before > 0.5 and after < 0.15, (before, after)
     fluid = out.ptype == FLUID
     assert out.step == 0 and out.time == 0.0 and not out.forces_valid
@@ -420,18 +423,20 @@ def test_melt_erases_the_starting_lattice_planes_and_hands_over_a_fresh_state():
     ke = 0.5 * (out.mass[fluid, None] * out.vel[fluid] ** 2).sum() / fluid.sum()
     assert ke < 1e-5 and np.abs((out.mass[:, None] * out.vel).sum(0)).max() < 1e-10
     # the same steps at the athermal temperature keep the planes: the melt is thermal
-    cold = flows.melt(cold, p, n_steps=400, kbt=1e-6, seed=3,
+    cold = systems.melt(cold, p, n_steps=400, kbt=1e-6, seed=3,
                       constraints_factory=lambda: [ReflectingWalls(2, z0, z1)])  # fmt: skip
-    kept = flows.layer_order(cold, spacing=spacing, lo=0.5, hi=2.5)
+    kept = systems.layer_order(cold, spacing=spacing, lo=0.5, hi=2.5)
     assert kept > 0.35 and kept > 3 * after, (kept, after)
     for bad, match in (({"n_steps": -1}, "n_steps"), ({"n_steps": 10, "kbt": 0.0}, "kbt")):
         with pytest.raises(ValueError, match=match):
-            flows.melt(st, p, **bad)
+            systems.melt(st, p, **bad)
     with pytest.raises(ValueError, match="melt_steps"):
-        flows.run_channel(p, g=0.3, melt_steps=1.5)
+        validation.run_channel(p, g=0.3, melt_steps=1.5)
     with pytest.raises(ValueError, match="melt_kbt"):
-        flows.run_reverse_poiseuille(p, melt_steps=10, melt_kbt=float("nan"))
-    rp = flows.run_reverse_poiseuille(p, box=(3.0, 3.0, 6.0), n_steps=40, n_avg=30, melt_steps=5)
+        validation.run_reverse_poiseuille(p, melt_steps=10, melt_kbt=float("nan"))
+    rp = validation.run_reverse_poiseuille(
+        p, box=(3.0, 3.0, 6.0), n_steps=40, n_avg=30, melt_steps=5
+    )
     assert rp["melt_steps"] == 5 and rp["melt_kbt"] == 1.0 and 0.0 <= rp["layer_order"] <= 1.0
     with pytest.raises(ValueError, match="layer_order|no fluid"):
-        flows.layer_order(out, spacing=spacing, lo=10.0, hi=11.0)
+        systems.layer_order(out, spacing=spacing, lo=10.0, hi=11.0)

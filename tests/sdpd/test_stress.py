@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from sdpd_reference import compute_full
 
-from sdpd import TABLE_IV, cells, flows, forces, stress
+from sdpd import TABLE_IV, cells, forces, profiles, stress, systems, validation
 from sdpd.kernel import grad_factor, w0_quintic
 from sdpd.state import FLUID, ParticleState
 from sdpd.walls import NoSlipPlanes
@@ -135,7 +135,7 @@ def test_bad_slab_is_refused(kw, match):
 
 def test_plane_stress_is_the_force_across_the_plane_walls_and_ghost_velocities_included():
     # sigma(c) A = -(x-force on the particles above c): pairs with both ends above cancel
-    st, (z0, z1) = flows.channel((4.0, 4.0), 3.0, P, jitter=0.5, seed=1)
+    st, (z0, z1) = systems.channel((4.0, 4.0), 3.0, P, jitter=0.5, seed=1)
     rng = np.random.default_rng(0)
     st.vel[:] = rng.normal(size=st.vel.shape)
     st.spin[:] = rng.normal(size=st.spin.shape)
@@ -183,7 +183,7 @@ def test_plane_stress_in_a_periodic_box_balances_the_force_on_each_slab():
      ({"axis": 0, "planes": [1.0]}, "flow_axis")],
 )  # fmt: skip
 def test_bad_planes_are_refused(kw, match):
-    st, _ = flows.channel((4.0, 4.0), 3.0, P)
+    st, _ = systems.channel((4.0, 4.0), 3.0, P)
     with pytest.raises(ValueError, match=match):
         stress.plane_stress(st, P, **kw)
 
@@ -207,7 +207,6 @@ def test_validation_script_shear_rate_scan_smoke(tmp_path):
     import json
 
     from experiments import sdpd_validate
-    from sdpd import flows
 
     sdpd_validate.main(
         sdpd_validate.parse(["--smoke", "--only", "shear_rate", "--out", str(tmp_path)])
@@ -218,7 +217,7 @@ def test_validation_script_shear_rate_scan_smoke(tmp_path):
     L, g, eta = row["box"][2], row["g"], row["eta_measured"]
     rho = res["params"]["mass"] * res["params"]["d0"]
     eps = 1e-6
-    slope = flows.reverse_poiseuille_profile(np.array([eps]), g, L, rho, eta)[0] / eps
+    slope = profiles.reverse_poiseuille_profile(np.array([eps]), g, L, rho, eta)[0] / eps
     assert row["max_shear_rate"] == pytest.approx(slope, rel=1e-5)
     assert (tmp_path / "shear_rate.png").stat().st_size > 0
 
@@ -236,7 +235,7 @@ def test_validation_script_flows_at_a_chosen_temperature_carry_errors_and_histor
         assert len(r["u_err"]) == len(r["u"]) and min(r["u_err"]) >= 0.0
         assert (tmp_path / f"{name}.png").stat().st_size > 0
     # the centre velocity is recorded every 5 samples over the whole run, not only the average
-    wall = flows.run_channel(TABLE_IV.replace(kbt=1.0), length=(3.0, 3.0), gap=3.0, g=0.3,
+    wall = validation.run_channel(TABLE_IV.replace(kbt=1.0), length=(3.0, 3.0), gap=3.0, g=0.3,
                              n_steps=100, n_avg=20)  # fmt: skip
     assert [round(t, 9) for t, _ in wall["centre_history"]] == [0.1, 0.2]
     assert wall["max_rel_err"] > 0.0 and wall["wall_ratio_max"] is None  # mirror walls: no cap

@@ -4,7 +4,7 @@ The same set-ups, sizes and seeds as `experiments/sdpd_validate.py`, whose measu
 in docs/sdpd_solver.md; runs are deterministic, so these tests reproduce those numbers. They
 start, as the script's defaults do, from the jittered lattice, which the athermal fluid keeps:
 the viscosity targets they assert at d0 = 60 are met by that sliding crystal, not by the melted
-liquid (reverse Poiseuille 108.9 at d0 = 60 from `flows.melt`; docs/sdpd_solver.md, "The
+liquid (reverse Poiseuille 108.9 at d0 = 60 from `systems.melt`; docs/sdpd_solver.md, "The
 starting lattice survives"). The one liquid that comes to the targets is the thermal one (k_B T = 1,
 melted start): reverse Poiseuille at d0 = 60 within 5 %, and Couette at d0 = 60 only at the 5 %
 edge over three seeds (104.9; seed 0, tested here, gives 103.4): its tests are here too. Its
@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import pytest
 
-from sdpd import TABLE_IV, flows
+from sdpd import TABLE_IV, validation
 
 pytestmark = pytest.mark.slow
 
@@ -30,19 +30,19 @@ FINE = TABLE_IV.at_density(60.0)
 
 
 def test_equipartition_translational_and_spin_at_kbt_1():
-    r = flows.run_equipartition(TABLE_IV.replace(kbt=1.0), box=(4.0, 4.0, 4.0), n_steps=3000,
+    r = validation.run_equipartition(TABLE_IV.replace(kbt=1.0), box=(4.0, 4.0, 4.0), n_steps=3000,
                                 n_avg=2000)  # fmt: skip
     assert abs(r["ratio_translational"] - 1) < 0.03
     assert abs(r["ratio_spin"] - 1) < 0.03
 
 
 def test_sound_speed():
-    r = flows.run_sound_wave(TABLE_IV, box=(12.0, 3.0, 3.0), n_steps=1000, relax_steps=300)
+    r = validation.run_sound_wave(TABLE_IV, box=(12.0, 3.0, 3.0), n_steps=1000, relax_steps=300)
     assert abs(r["ratio"] - 1) < 0.05
 
 
 def test_couette_at_table_iv_friction_carries_eta_and_pressure_forces_the_rest():
-    r = flows.run_channel(TABLE_IV, length=(4.0, 4.0), gap=6.0, wall_speed=0.5, n_steps=3500,
+    r = validation.run_channel(TABLE_IV, length=(4.0, 4.0), gap=6.0, wall_speed=0.5, n_steps=3500,
                           n_avg=1000)  # fmt: skip
     parts = r["eta_parts"]
     # Eq. A2 gives the dissipative and rotational forces the shear viscosity eta
@@ -55,7 +55,7 @@ def test_couette_at_table_iv_friction_carries_eta_and_pressure_forces_the_rest()
 
 
 def test_viscosity_from_reverse_poiseuille_at_d0_60():
-    r = flows.run_reverse_poiseuille(FINE, box=(4.0, 4.0, 12.0), g=0.35, n_steps=4000,
+    r = validation.run_reverse_poiseuille(FINE, box=(4.0, 4.0, 12.0), g=0.35, n_steps=4000,
                                      n_avg=1500)  # fmt: skip
     assert abs(r["ratio"] - 1) < 0.05
 
@@ -64,7 +64,7 @@ def test_viscosity_of_the_thermal_liquid_from_reverse_poiseuille_at_d0_60():
     # the melted lattice at k_B T = 1: a liquid whose structure relaxes by thermal motion
     # (the athermal liquid gives 108.9 here); `sdpd_validate.py --d0 60 --only
     # reverse_poiseuille --kbt 1 --melt-steps 2000 --n-avg 4500` measured 100.29 (21 min)
-    r = flows.run_reverse_poiseuille(FINE.replace(kbt=1.0), box=(4.0, 4.0, 12.0), g=0.35,
+    r = validation.run_reverse_poiseuille(FINE.replace(kbt=1.0), box=(4.0, 4.0, 12.0), g=0.35,
                                      n_steps=7000, n_avg=4500, melt_steps=2000)  # fmt: skip
     assert r["layer_order"] < 0.05
     assert abs(r["ratio"] - 1) < 0.05
@@ -74,21 +74,21 @@ def test_viscosity_of_the_thermal_liquid_from_couette_at_d0_60():
     # `sdpd_validate.py --d0 60 --only couette --kbt 1 --melt-steps 2000 --drive 4 --n-avg 4000`
     # measured 103.41 +- 1.01 (21 min); the stress inside the fluid gave 103.0. Seeds 1 and 2
     # give 105.77 and 105.53: the mean of three, 104.9 +- 0.8, is at the 5 % edge (docs)
-    r = flows.run_channel(FINE.replace(kbt=1.0), length=(4.0, 4.0), gap=6.0, wall_speed=2.0,
+    r = validation.run_channel(FINE.replace(kbt=1.0), length=(4.0, 4.0), gap=6.0, wall_speed=2.0,
                           n_steps=6500, n_avg=4000, melt_steps=2000)  # fmt: skip
     assert abs(r["ratio"] - 1) < 0.05
     assert abs(r["eta_measured"] - r["eta_parts"]["total"]) < 0.04 * r["eta_parts"]["total"]
 
 
 def test_viscosity_from_couette_between_walls_at_d0_60():
-    r = flows.run_channel(FINE, length=(4.0, 4.0), gap=6.0, wall_speed=0.5, n_steps=3500,
+    r = validation.run_channel(FINE, length=(4.0, 4.0), gap=6.0, wall_speed=0.5, n_steps=3500,
                           n_avg=1000)  # fmt: skip
     assert abs(r["ratio"] - 1) < 0.05
 
 
 @pytest.fixture(scope="module")
 def wall_poiseuille_fine():
-    return flows.run_channel(FINE, length=(4.0, 4.0), gap=6.0, g=0.3, n_steps=3500, n_avg=1000)
+    return validation.run_channel(FINE, length=(4.0, 4.0), gap=6.0, g=0.3, n_steps=3500, n_avg=1000)
 
 
 def test_poiseuille_between_walls_at_d0_60_is_a_no_slip_parabola(wall_poiseuille_fine):
@@ -108,7 +108,7 @@ def test_poiseuille_profile_between_walls_within_3_percent_at_d0_60(wall_poiseui
 
 
 def test_extrapolated_no_slip_walls_put_the_zero_velocity_planes_on_the_walls_at_d0_60():
-    r = flows.run_channel(FINE, length=(4.0, 4.0), gap=6.0, g=0.3, n_steps=3500, n_avg=1000,
+    r = validation.run_channel(FINE, length=(4.0, 4.0), gap=6.0, g=0.3, n_steps=3500, n_avg=1000,
                           wall_rule="extrapolated")  # fmt: skip
     lo, hi = r["fitted_no_slip"]
     assert abs(lo) < 0.01 and abs(hi - 6.0) < 0.01  # 0.005 and 6.000 (mirror: 0.015, 5.988)

@@ -1,0 +1,25 @@
+"""The validation flows of the SDPD solver: each runs one small system and measures what the
+model predicts (viscosity, sound speed, temperatures, wall flows, the acoustic time-step limit).
+
+- `channel`: flow between two walls, Couette and Poiseuille (`run_channel`, typed results in
+  `channel_analysis`).
+- `periodic`: reverse Poiseuille flow, a standing sound wave, equipartition and a time-step scan
+  in periodic boxes.
+
+experiments/sdpd_validate.py runs them at full size; the tests run them small.
+"""
+
+from .channel import ChannelFlow, ChannelResult, channel_flow, run_channel, setup_channel
+from .periodic import run_equipartition, run_reverse_poiseuille, run_sound_wave, run_stability_scan
+
+__all__ = [
+    "ChannelFlow",
+    "ChannelResult",
+    "channel_flow",
+    "run_channel",
+    "setup_channel",
+    "run_equipartition",
+    "run_reverse_poiseuille",
+    "run_sound_wave",
+    "run_stability_scan",
+]
