@@ -18,17 +18,16 @@ CPU-time rate of one thread is the better estimate of an idle core.
 from __future__ import annotations
 
 import argparse
-import json
 import multiprocessing as mp
 import os
 import time
-from pathlib import Path
 from typing import Any
 
 import numba
 import numpy as np
 
 from sdpd import TABLE_IV, Simulation, systems
+from sdpd.files import write_json
 
 
 def make_sim(n_target: int, skin: float, warmup: int) -> Simulation:
@@ -166,11 +165,7 @@ def main() -> None:
             print(f"| {two[0]['n']} | 2 processes x 1 | {total:.3g} (sum) | | | | | "
                   f"{two[0]['load_average_1min']:.1f} |  two-core ceiling {total / solo:.2f}x",
                   flush=True)  # fmt: skip
-    out = Path(a.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".tmp")
-    tmp.write_text(json.dumps(rows, indent=1))
-    os.replace(tmp, out)
+    write_json(a.out, rows, indent=1)
 
 
 if __name__ == "__main__":

@@ -15,7 +15,6 @@ loader finds it. `--assemble-only` rebuilds the table from finished runs without
 from __future__ import annotations
 
 import math
-import shutil
 import sys
 import time
 from dataclasses import asdict, dataclass
@@ -23,7 +22,8 @@ from pathlib import Path
 
 from experiments import _common
 from sdpd import swim
-from sdpd.gait_table import GaitTable, git_commit, write_gait_table
+from sdpd.files import atomic_write_bytes, git_commit
+from sdpd.gait_table import GaitTable, write_gait_table
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -138,9 +138,8 @@ def assemble(args: Args) -> Path | None:
     if args.ship and not args.smoke:
         dst = REPO / "microrobot_env" / "data" / f"sdpd_gaits_{table.environment}.json"
         dst.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(path, dst.with_suffix(".json.tmp"))
-        dst.with_suffix(".json.tmp").replace(dst)
-        shutil.copyfile(path.with_suffix(".csv"), dst.with_suffix(".csv"))
+        atomic_write_bytes(dst, path.read_bytes())
+        atomic_write_bytes(dst.with_suffix(".csv"), path.with_suffix(".csv").read_bytes())
         print(f"shipped to {dst}")
     return path
 

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from sdpd import TABLE_IV, validation
-from sdpd.io import atomic_write_bytes
+from sdpd.files import atomic_write_bytes, write_json
 from sdpd.walls import ReflectingWalls
 
 ALL = (
@@ -84,7 +84,7 @@ class Args:
 
 
 def _write_json(path: Path, obj: object) -> None:
-    atomic_write_bytes(path, json.dumps(obj, indent=1).encode())
+    write_json(path, obj, indent=1)
 
 
 def compute(args: Args) -> None:

@@ -17,14 +17,13 @@ starting lattice the middle half still holds.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from sdpd import io, stress, systems, walls
-from sdpd.io import atomic_write_bytes
+from sdpd.files import write_json
 from sdpd.state import FLUID
 
 HEIGHTS = (0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.75, 1.0, 1.5, 2.0, 2.5)
@@ -105,7 +104,7 @@ def main(argv: list[str] | None = None) -> None:
     stem = a.checkpoint.with_suffix("")
     stem = stem.with_suffix("") if stem.suffix == ".checkpoint" else stem
     js = stem.with_name(stem.name + ".wall_stress.json")
-    atomic_write_bytes(js, json.dumps(res, indent=1).encode())
+    write_json(js, res, indent=1)
     plot(res, js.with_suffix(".png"))
     for k, zk in enumerate(res["z"]):
         row = f"z {zk:5.2f}  conservative {100 * res['conservative_share'][k]:6.2f} %"

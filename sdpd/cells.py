@@ -40,11 +40,38 @@ from numpy.typing import NDArray
 
 __all__ = [
     "NeighbourList",
+    "NonFinitePosition",
+    "BlownApart",
     "build",
     "needs_rebuild",
     "min_image_arrays",
     "extended_positions",
 ]
+
+
+class NonFinitePosition(FloatingPointError):
+    """A particle position is NaN or infinite (a blown-up run): the list cannot be built.
+    Attributes: particle (its index) and value (its position)."""
+
+    def __init__(self, particle: int, value: NDArray[np.float64]) -> None:
+        self.particle = int(particle)
+        self.value = np.asarray(value, dtype=np.float64)
+        super().__init__(f"non-finite position of particle {particle}: {self.value.tolist()}")
+
+
+class BlownApart(FloatingPointError):
+    """The particles span a region of more than 8 list cells per particle (at least 65536):
+    they have flown apart, as in a blow-up whose acoustic check was relaxed. Building the cell
+    grid would exhaust the memory; this error stops the run instead. Attributes:
+    cells_per_particle, extent (3,)."""
+
+    def __init__(self, cells_per_particle: float, extent: NDArray[np.float64]) -> None:
+        self.cells_per_particle = float(cells_per_particle)
+        self.extent = np.asarray(extent, dtype=np.float64)
+        super().__init__(
+            f"the particles span {self.extent.tolist()} ({self.cells_per_particle:.3g} list "
+            f"cells per particle, more than {MAX_CELLS_PER_PARTICLE}): they have flown apart"
+        )
 
 
 @dataclass
@@ -347,6 +374,21 @@ _SLAB_REACH = 2  # slabs of width >= cutoff / 2: a pair spans at most 2 slab bou
 _REACH = 2  # cells of side >= cutoff / 2 and a 5 x 5 x 5 stencil: fewer candidates than 3 x 3 x 3
 
 
+MAX_CELLS_PER_PARTICLE = 8  # a liquid has ~0.2-0.3 cells per particle; a blown-up one far more
+_MIN_MAX_CELLS = 1 << 16
+
+
+def _cell_counts(ext: NDArray[np.float64], side: float, n_ext: int) -> NDArray[np.int64]:
+    """Cells per axis, floor(extent / side) and at least 1, for a grid of at most
+    max(65536, 8 n_ext) cells; more means the particles have flown apart (`BlownApart`)."""
+    n = np.maximum(1.0, np.floor(ext / side))
+    cells = float(np.prod(n))
+    cap = float(max(_MIN_MAX_CELLS, MAX_CELLS_PER_PARTICLE * n_ext))
+    if not cells <= cap:  # also NaN / inf extents
+        raise BlownApart(cells / max(n_ext, 1), ext)
+    return n.astype(np.int64)
+
+
 def build(
     pos: NDArray[np.float64],
     box: NDArray[np.float64],
@@ -362,7 +404,7 @@ def build(
     pos = np.ascontiguousarray(pos, dtype=np.float64)
     if not np.all(np.isfinite(pos)):
         bad = int(np.flatnonzero(~np.isfinite(pos).all(axis=1))[0])
-        raise FloatingPointError(f"non-finite position of particle {bad}: {pos[bad].tolist()}")
+        raise NonFinitePosition(bad, pos[bad])
     box = np.asarray(box, dtype=np.float64)
     periodic = np.asarray(periodic, dtype=bool)
     n = pos.shape[0]
@@ -377,7 +419,7 @@ def build(
     else:
         lo = np.zeros(3)
         ext = np.zeros(3)
-    ncell = np.maximum(1, np.floor(ext / side)).astype(np.int64)
+    ncell = _cell_counts(ext, side, xpos.shape[0])
     cell_len = np.maximum(ext / ncell, side)
     zero_L = np.zeros(3)
     lin, cell_start, members, spos = _bin(xpos, lo, cell_len, ncell, zero_L)

@@ -4,7 +4,8 @@ A gait table is one JSON document (format ``microrobot-gait-table/1``) with a ro
 frequency, ``omega, v, kappa, tau`` and their standard errors, in SDPD units, plus what produced it:
 the preset and its parameters, the resolution (number density, particle count, box), the units, the
 command and the git commit. A CSV with the same rows is written next to it for reading by eye.
-Files are written atomically (temporary file in the same directory, then ``os.replace``).
+Files are written atomically and durably (`sdpd.files`; NaN errors are JSON null, empty CSV
+fields).
 
 The environment reads these files with ``microrobot_env.gait_table`` (which does not import this
 package: the file format is the interface).
@@ -12,18 +13,15 @@ package: the file format is the interface).
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import math
 import os
-import subprocess
 from dataclasses import asdict, dataclass, field, fields
 from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
-from .io import atomic_write_bytes
+from .files import atomic_write_text, csv_text, git_commit, json_safe, write_json
 
 __all__ = [
     "FORMAT",
@@ -31,8 +29,6 @@ __all__ = [
     "GaitTable",
     "write_gait_table",
     "read_gait_table",
-    "atomic_write_text",
-    "git_commit",
 ]
 
 FORMAT = "microrobot-gait-table/1"
@@ -86,11 +82,8 @@ class GaitRow:
             raise ValueError(f"GaitRow.kappa={self.kappa!r}: the curvature must be >= 0")
 
     def to_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        for k, v in d.items():
-            if isinstance(v, float) and not math.isfinite(v):
-                d[k] = None  # JSON has no nan
-        return d
+        """The row as JSON data (nan errors as None: `files.json_safe`)."""
+        return json_safe(asdict(self))
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> GaitRow:
@@ -125,52 +118,10 @@ class GaitTable:
         }
 
     def to_csv(self) -> str:
-        buf = io.StringIO()
+        """The rows as CSV (`files.csv_text`: a nan error is an empty field)."""
         cols = ["omega", "v", "v_err", "kappa", "kappa_err", "tau", "tau_err", "n_beats"]
-        w = csv.writer(buf, lineterminator="\n")
-        w.writerow(cols)
-        for r in sorted(self.rows, key=lambda r: r.omega):
-            w.writerow([_fmt(getattr(r, c)) for c in cols])
-        return buf.getvalue()
-
-
-def _fmt(x: Any) -> str:
-    if isinstance(x, float):
-        return "nan" if not math.isfinite(x) else f"{x:.6g}"
-    return str(x)
-
-
-def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
-    """Write text to path through a temporary file in the same directory and os.replace."""
-    atomic_write_bytes(path, text.encode())
-    return Path(path)
-
-
-def git_commit(
-    cwd: str | os.PathLike[str] | None = None,
-    paths: tuple[str, ...] = ("sdpd", "experiments/sdpd_gait_table.py"),
-) -> str:
-    """HEAD commit of the repository at cwd, with '+dirty' when tracked files under paths
-    (relative to the repository root) differ from it; 'unknown' outside git."""
-    cwd = cwd or Path(__file__).resolve().parent
-    try:
-        head = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True, text=True, check=True
-        ).stdout.strip()
-        top = subprocess.run(
-            ["git", "rev-parse", "--show-toplevel"], cwd=cwd, capture_output=True, text=True,
-            check=True,
-        ).stdout.strip()  # fmt: skip
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no", "--", *paths],
-            cwd=top,
-            capture_output=True,
-            text=True,
-            check=True,
-        ).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-    return head + ("+dirty" if dirty else "")
+        rows = sorted(self.rows, key=lambda r: r.omega)
+        return csv_text(cols, ([getattr(r, c) for c in cols] for r in rows))
 
 
 def write_gait_table(path: str | os.PathLike[str], table: GaitTable, csv_too: bool = True) -> Path:
@@ -183,7 +134,7 @@ def write_gait_table(path: str | os.PathLike[str], table: GaitTable, csv_too: bo
     table.meta.setdefault("created", datetime.now(timezone.utc).isoformat(timespec="seconds"))
     table.meta.setdefault("commit", git_commit())
     path = Path(path)
-    atomic_write_text(path, json.dumps(table.to_dict(), indent=2) + "\n")
+    write_json(path, table.to_dict(), indent=2)
     if csv_too:
         atomic_write_text(path.with_suffix(".csv"), table.to_csv())
     return path

@@ -1,4 +1,4 @@
-"""Snapshots (extended XYZ, read by OVITO and ParaView) and checkpoints (npz), written atomically.
+"""Snapshots (extended XYZ, read by OVITO and ParaView) and checkpoints (npz).
 
 `write_xyz` appends one frame to an extended-XYZ trajectory: a count line, a comment line with
 `Lattice`, `Properties`, `pbc`, `Time` and `Step`, then one line per particle
@@ -9,54 +9,45 @@ force, torque and density of the last evaluation (velocity Verlet's first half-k
 the positions the neighbour list was built from (the summation order of the half-list loops
 follows the build), the step and time, the fluid parameters, the seed and the skin, plus
 free-form JSON metadata.
-`load_checkpoint` returns them. Files are written to a temporary name in the same directory and
-moved into place with os.replace, so a crash never leaves a half-written checkpoint.
+`load_checkpoint` returns them.
+
+Checkpoints are written atomically and durably (`files.atomic_write_bytes`), and the one they
+replace is kept as `<name>.prev.npz` (`previous_checkpoint`). `load_latest_checkpoint` reads the
+newest and, if it cannot be read, warns naming the file and why and falls back to the previous
+one; every load error names the file. On a restart the trajectory is cut back to the
+checkpoint's step (`truncate_xyz`), so no frame appears twice.
 """
 
 from __future__ import annotations
 
 import json
 import os
-import tempfile
+import warnings
+import zipfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from .files import atomic_write_bytes, fsync_dir
 from .params import FluidParams
 from .state import BODY, FLUID, WALL, ParticleState
 
-__all__ = ["write_xyz", "read_xyz", "save_checkpoint", "load_checkpoint", "atomic_write_bytes"]
+__all__ = [
+    "write_xyz",
+    "read_xyz",
+    "truncate_xyz",
+    "save_checkpoint",
+    "load_checkpoint",
+    "load_latest_checkpoint",
+    "previous_checkpoint",
+    "checkpoint_exists",
+    "CheckpointError",
+]
 
 _SPECIES = {FLUID: "F", WALL: "W", BODY: "B"}
 _FORMAT_VERSION = 1
-
-
-def default_file_mode() -> int:
-    """The permissions open() gives a new file under the current umask (mkstemp's are 0600)."""
-    umask = os.umask(0)
-    os.umask(umask)
-    return 0o666 & ~umask
-
-
-def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
-    """Write bytes to path via a temporary file in the same directory and os.replace; the file
-    gets the permissions a plain open() would give it."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, default_file_mode())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def write_xyz(
@@ -137,9 +128,10 @@ def save_checkpoint(
     metadata: dict[str, Any] | None = None,
     list_pos: NDArray[np.float64] | None = None,
 ) -> None:
-    """Write an npz checkpoint atomically (see module docstring). list_pos: the positions the
-    current neighbour list was built from; a restart rebuilds the list from them, so the
-    summation order, and with it every bit of the run, is the same as without the restart."""
+    """Write an npz checkpoint atomically and durably, keeping the one it replaces as
+    `previous_checkpoint(path)` (module docstring). list_pos: the positions the current
+    neighbour list was built from; a restart rebuilds the list from them, so the summation
+    order, and with it every bit of the run, is the same as without the restart."""
     import io as _io
 
     meta = {
@@ -162,21 +154,44 @@ def save_checkpoint(
             json.dumps(meta).encode(), dtype=np.uint8
         ),
     )  # fmt: skip
-    atomic_write_bytes(path, buf.getvalue())
+    atomic_write_bytes(path, buf.getvalue(), previous=previous_checkpoint(path))
+
+
+class CheckpointError(ValueError):
+    """A checkpoint file that cannot be read (missing, truncated, corrupt or of another format);
+    the message names the file and the reason."""
+
+
+def previous_checkpoint(path: str | os.PathLike[str]) -> Path:
+    """Where the checkpoint before the newest is kept: checkpoint.npz -> checkpoint.prev.npz."""
+    p = Path(path)
+    return p.with_name(f"{p.stem}.prev{p.suffix}")
+
+
+def checkpoint_exists(path: str | os.PathLike[str]) -> bool:
+    """Whether a run can resume from path: it or its previous checkpoint exists."""
+    return Path(path).exists() or previous_checkpoint(path).exists()
 
 
 def load_checkpoint(
     path: str | os.PathLike[str],
 ) -> tuple[ParticleState, FluidParams, dict[str, Any]]:
     """Read a checkpoint: (state, params, meta) with meta holding seed, skin, metadata and
-    list_pos (an array, or None)."""
-    with np.load(path) as z:
-        arrays: dict[str, NDArray[Any]] = {k: z[k] for k in z.files}
-    meta = json.loads(arrays.pop("meta").tobytes().decode())
+    list_pos (an array, or None). Raises CheckpointError naming the file if it cannot."""
+    try:
+        with np.load(path) as z:
+            arrays: dict[str, NDArray[Any]] = {k: z[k] for k in z.files}
+        meta = json.loads(arrays.pop("meta").tobytes().decode())
+    except FileNotFoundError as e:
+        raise CheckpointError(f"checkpoint {str(path)!r} does not exist") from e
+    except (OSError, EOFError, zipfile.BadZipFile, ValueError, KeyError) as e:
+        raise CheckpointError(
+            f"checkpoint {str(path)!r} cannot be read ({type(e).__name__}: {e})"
+        ) from e
     lp = arrays.pop("list_pos", np.empty((0, 3)))
     meta["list_pos"] = lp if lp.shape[0] else None
     if meta.get("format_version") != _FORMAT_VERSION:
-        raise ValueError(
+        raise CheckpointError(
             f"checkpoint {path} has format_version {meta.get('format_version')!r}, "
             f"this code reads {_FORMAT_VERSION}"
         )
@@ -185,3 +200,53 @@ def load_checkpoint(
         forces_valid=bool(meta["forces_valid"]),
     )  # fmt: skip
     return state, FluidParams.from_dict(meta["params"]), meta
+
+
+def load_latest_checkpoint(
+    path: str | os.PathLike[str],
+) -> tuple[ParticleState, FluidParams, dict[str, Any], Path]:
+    """`load_checkpoint` of path, or, if that fails, of `previous_checkpoint(path)` with a
+    warning naming the rejected file and why. Returns (state, params, meta, the file read)."""
+    try:
+        return (*load_checkpoint(path), Path(path))
+    except CheckpointError as newest:
+        prev = previous_checkpoint(path)
+        if not prev.exists():
+            raise
+        warnings.warn(f"{newest}; falling back to the previous checkpoint {str(prev)!r}",
+                      RuntimeWarning, stacklevel=2)  # fmt: skip
+        try:
+            return (*load_checkpoint(prev), prev)
+        except CheckpointError as older:
+            raise CheckpointError(f"{newest}; and the previous one: {older}") from older
+
+
+def truncate_xyz(path: str | os.PathLike[str], step: int) -> int:
+    """Cut an extended-XYZ trajectory back to its frames with Step <= step (and drop a partly
+    written last frame), durably; returns the number of frames kept. For a restart from the
+    checkpoint of that step: the frames after it are written again."""
+    keep = 0
+    frames = 0
+    with open(path, "rb") as fh:
+        while True:
+            line = fh.readline()
+            if not line.strip():
+                break
+            try:
+                k = int(line)
+                header = fh.readline().decode()
+                fields = dict(item.split("=", 1) for item in header.split() if "=" in item)
+                frame_step = int(fields["Step"])
+            except (ValueError, KeyError):
+                break  # a torn frame header
+            complete = all(fh.readline().endswith(b"\n") for _ in range(k))
+            if not complete or frame_step > step:
+                break
+            keep = fh.tell()
+            frames += 1
+    with open(path, "r+b") as fh:
+        fh.truncate(keep)
+        fh.flush()
+        os.fsync(fh.fileno())
+    fsync_dir(Path(path).parent)
+    return frames

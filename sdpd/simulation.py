@@ -19,7 +19,6 @@ code, not data, so the caller passes them again.
 
 from __future__ import annotations
 
-import math
 import os
 import time
 from collections.abc import Callable, Sequence
@@ -27,116 +26,19 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numba import njit, prange
 
-from . import io
+from . import files, io
+from .cells import MAX_CELLS_PER_PARTICLE, BlownApart, NonFinitePosition
+from .checks import CODE_ACOUSTIC, QUANTITIES, StabilityError, check_state
 from .integrate import Constraint, ExtraForce, VelocityVerlet
 from .params import TABLE_IV, FluidParams, NeighbourParams, StabilityLimits
-from .state import BODY, FLUID, PTYPE_NAMES, WALL, ParticleState
+from .state import BODY, FLUID, WALL, ParticleState
 from .walls import NoSlipPlanes
 
 __all__ = ["Simulation", "StabilityError", "Callback"]
 
 Callback = tuple[int, Callable[["Simulation"], None]]
 """(every, fn): fn(sim) is called after each step whose number is a multiple of every."""
-
-_QUANTITIES = ("position", "velocity", "spin", "force", "torque", "density")
-
-
-class StabilityError(RuntimeError):
-    """A value turned non-finite or a stability limit was broken.
-
-    Attributes: step, particle (-1 if not particle-specific), quantity, value, limit,
-    checkpoint (path of the last good checkpoint or None).
-    """
-
-    def __init__(
-        self,
-        step: int,
-        particle: int,
-        quantity: str,
-        value: float,
-        limit: float | None = None,
-        checkpoint: str | None = None,
-        ptype: int | None = None,
-    ) -> None:
-        self.step = step
-        self.particle = particle
-        self.quantity = quantity
-        self.value = value
-        self.limit = limit
-        self.checkpoint = checkpoint
-        who = f"particle {particle}" + (f" ({PTYPE_NAMES[ptype]})" if ptype is not None else "")
-        if particle < 0:
-            who = "the run"
-        lim = f" > limit {limit:g}" if limit is not None else ""
-        ck = f"; last good checkpoint: {checkpoint}" if checkpoint else "; no checkpoint written"
-        super().__init__(f"step {step}: {who}: {quantity} = {value!r}{lim}{ck}")
-
-
-_CHUNKS = 64  # fixed work split of the checks: the result never depends on the thread count
-
-
-@njit(cache=True, parallel=True)
-def _check(pos, vel, spin, force, torque, dens, mass, ptype, c2coef, d0, nu, dt_over_h, lim):  # type: ignore[no-untyped-def]
-    """First non-finite value (code 0-5 = position .. density) or the largest acoustic number
-    above lim (code 6). Returns (code, particle, value); code -1 if all is well.
-
-    Fixed chunks of particles in parallel, then the chunks in order: the same answer as one
-    loop over the particles (the first bad particle, the first of equal largest numbers)."""
-    n = pos.shape[0]
-    size = (n + _CHUNKS - 1) // _CHUNKS
-    bad_code = np.full(_CHUNKS, -1, dtype=np.int64)
-    bad_i = np.zeros(_CHUNKS, dtype=np.int64)
-    bad_v = np.zeros(_CHUNKS)
-    worst_i = np.full(_CHUNKS, -1, dtype=np.int64)
-    worst_v = np.zeros(_CHUNKS)
-    for b in prange(_CHUNKS):
-        wv = 0.0
-        for i in range(b * size, min(n, (b + 1) * size)):
-            code = -1
-            val = 0.0
-            for c in range(3):
-                if not math.isfinite(pos[i, c]):
-                    code, val = 0, pos[i, c]
-                elif not math.isfinite(vel[i, c]):
-                    code, val = 1, vel[i, c]
-                elif not math.isfinite(spin[i, c]):
-                    code, val = 2, spin[i, c]
-                elif not math.isfinite(force[i, c]):
-                    code, val = 3, force[i, c]
-                elif not math.isfinite(torque[i, c]):
-                    code, val = 4, torque[i, c]
-                if code >= 0:
-                    break
-            if code < 0 and not (math.isfinite(dens[i]) and dens[i] > 0.0):
-                code, val = 5, dens[i]
-            if code >= 0:
-                bad_code[b] = code
-                bad_i[b] = i
-                bad_v[b] = val
-                break
-            if ptype[i] == 1:
-                continue
-            cs = math.sqrt(c2coef * (dens[i] / d0) ** (nu - 1.0) / mass[i])
-            v = math.sqrt(vel[i, 0] ** 2 + vel[i, 1] ** 2 + vel[i, 2] ** 2)
-            a = (cs + v) * dt_over_h
-            if a > wv:
-                wv = a
-                worst_i[b] = i
-        worst_v[b] = wv
-    for b in range(_CHUNKS):
-        if bad_code[b] >= 0:
-            return bad_code[b], bad_i[b], bad_v[b]
-    worst = -1
-    wv = 0.0
-    for b in range(_CHUNKS):
-        if worst_v[b] > wv:
-            wv = worst_v[b]
-            worst = worst_i[b]
-    if wv > lim:
-        return 6, worst, wv
-    return -1, worst, wv
 
 
 class Simulation:
@@ -229,15 +131,16 @@ class Simulation:
     def check(self) -> float:
         """Check the current state (module docstring); returns the max acoustic number."""
         s, p = self.state, self.params
-        code, i, val = _check(
+        code, i, val = check_state(
             s.pos, s.vel, s.spin, s.force, s.torque, s.density, s.mass, s.ptype,
             p.p0 * p.nu / p.d0, p.d0, p.nu, p.dt / p.h, self.limits.acoustic,
         )  # fmt: skip
         if code >= 0:
-            q = _QUANTITIES[code] if code < 6 else "acoustic number (c_i + |v_i|) dt / h"
-            if code < 6:
+            acoustic = code == CODE_ACOUSTIC
+            q = "acoustic number (c_i + |v_i|) dt / h" if acoustic else QUANTITIES[code]
+            if not acoustic:
                 q = f"non-finite or invalid {q}"
-            lim = self.limits.acoustic if code == 6 else None
+            lim = self.limits.acoustic if acoustic else None
             raise StabilityError(
                 s.step, int(i), q, float(val), lim, self.last_checkpoint, int(s.ptype[i])
             )
@@ -246,8 +149,22 @@ class Simulation:
 
     # ---- stepping -------------------------------------------------------------------------
     def step(self) -> None:
-        """One velocity-Verlet step followed by the checks."""
-        self.integrator.step(self.state)
+        """One velocity-Verlet step followed by the checks. A blow-up always ends in a
+        StabilityError naming the last good checkpoint: also when the neighbour search meets
+        a non-finite position first, or particles that flew apart (`cells.BlownApart`)."""
+        try:
+            self.integrator.step(self.state)
+        except BlownApart as e:
+            raise StabilityError(
+                self.state.step, -1, "runaway positions: list cells per particle",
+                e.cells_per_particle, float(MAX_CELLS_PER_PARTICLE), self.last_checkpoint,
+            ) from e  # fmt: skip
+        except NonFinitePosition as e:
+            raise StabilityError(
+                self.state.step, e.particle, "non-finite or invalid position",
+                float(e.value[~np.isfinite(e.value)][0]), None, self.last_checkpoint,
+                int(self.state.ptype[e.particle]),
+            ) from e  # fmt: skip
         self.check()
 
     def run(
@@ -319,6 +236,9 @@ class Simulation:
             raise ValueError("no path given and out_dir is None")
         for hook in self.checkpoint_hooks:
             hook(self)
+        xyz = self.snapshot_path
+        if xyz is not None and xyz.exists():
+            files.fsync_file(xyz)  # the frames up to this checkpoint are on disk before it
         nl = self.integrator.nlist
         io.save_checkpoint(
             p, self.state, self.params, seed=self.seed, skin=self.integrator.neighbour.skin,
@@ -337,8 +257,13 @@ class Simulation:
         constraints: Sequence[Constraint] = (),
         **kwargs: Any,
     ) -> Simulation:
-        """Restart from a checkpoint (seed, skin, params from the file). kwargs go to __init__."""
-        state, params, meta = io.load_checkpoint(path)
+        """Restart from a checkpoint (seed, skin, params from the file). kwargs go to __init__.
+
+        If the newest checkpoint cannot be read, the previous one is used, with a warning
+        naming the rejected file and why (`io.load_latest_checkpoint`). With out_dir, the
+        trajectory there is cut back to the checkpoint's step (`io.truncate_xyz`): the frames
+        after it are written again by the resumed run."""
+        state, params, meta, path = io.load_latest_checkpoint(path)
         kwargs.setdefault("neighbour", NeighbourParams(skin=meta["skin"]))
         kwargs.setdefault("metadata", meta.get("metadata", {}))
         sim = cls(
@@ -349,4 +274,7 @@ class Simulation:
             sim.integrator.restore_neighbours(state, meta["list_pos"])
         sim.last_checkpoint = str(path)
         sim.last_checkpoint_step = state.step
+        xyz = sim.snapshot_path
+        if xyz is not None and xyz.exists():
+            io.truncate_xyz(xyz, state.step)
         return sim

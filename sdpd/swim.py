@@ -38,7 +38,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import analysis
+from .files import atomic_write_bytes
 from .gait_table import GaitRow
+from .io import checkpoint_exists
 from .params import TABLE_IV, FluidParams, StabilityLimits
 from .robot import Robot, RobotParams, build_robot
 from .simulation import Simulation
@@ -346,8 +348,6 @@ class SwimResult:
     def save(self, path: str | os.PathLike[str]) -> None:
         import io as _io
 
-        from .io import atomic_write_bytes
-
         buf = _io.BytesIO()
         np.savez(
             buf, t=self.t, com=self.com, rot=self.rot, centerline=self.centerline,
@@ -462,7 +462,8 @@ def run_swim(
         metadata={"swim": _config_key(meta)},
     )
     sim = None
-    if out is not None and (out / "checkpoint.npz").exists() and (out / "result.npz").exists():
+    resumable = out is not None and checkpoint_exists(out / "checkpoint.npz")
+    if resumable and (out / "result.npz").exists():  # type: ignore[operator]
         sim = Simulation.from_checkpoint(
             out / "checkpoint.npz", extra_forces=[r], constraints=system.constraints,
             out_dir=out, checkpoint_every=ckpt_every,

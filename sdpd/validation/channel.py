@@ -21,7 +21,6 @@ from __future__ import annotations
 import json
 import os
 from dataclasses import asdict, dataclass, fields
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -29,6 +28,7 @@ from numpy.typing import NDArray
 
 from .. import stress
 from ..body_forces import ConstantBodyForce
+from ..io import checkpoint_exists
 from ..params import FluidParams
 from ..profiles import check_averaging, velocity_profile
 from ..simulation import Simulation
@@ -174,7 +174,7 @@ def setup_channel(
         "checkpoint_file": checkpoint, "checkpoint_every": checkpoint_every,
     }  # fmt: skip
     resumed: dict[str, Any] = {}
-    if checkpoint is not None and Path(checkpoint).exists():
+    if checkpoint is not None and checkpoint_exists(checkpoint):
         sim = Simulation.from_checkpoint(checkpoint, **kw)
         resumed = dict(sim.metadata.get(METADATA_KEY, {}))
         if resumed.get("call") != json.loads(json.dumps(flow.record(params))):

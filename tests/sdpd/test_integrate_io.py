@@ -217,7 +217,7 @@ def _check_reference(pos, vel, spin, force, torque, dens, mass, ptype, c2, d0, n
 
 @pytest.mark.parametrize("n", [1, 63, 64, 1000, 4097])
 def test_parallel_checks_equal_the_plain_loop(n):
-    from sdpd.simulation import _check
+    from sdpd.checks import check_state as _check
 
     rng = np.random.default_rng(n)
     arrs = [rng.normal(size=(n, 3)) for _ in range(5)]
