@@ -23,7 +23,8 @@ from pathlib import Path
 import numpy as np
 
 from experiments import _common
-from sdpd import calibrate, swim
+from sdpd import calibrate
+from sdpd.drag import normal_drag
 
 
 @dataclass
@@ -64,7 +65,7 @@ def compute(args: Args) -> dict:
     }
     xi = calibrate.PAPER["xi_perp"]
     if args.drag:
-        drag = swim.normal_drag(
+        drag = normal_drag(
             args.preset, force_total=args.force, t_run=args.t_run, seed=args.seed,
             progress=args.progress,
         )  # fmt: skip

@@ -10,7 +10,7 @@
   exerts no net force on a static beam; its pair forces between robot particles are left out).
 - Normal drag: a straight flagellum pulled through the fluid normal to its axis by a total force
   ``F_r`` moves at ``v``; ``xi_perp = F_r / (L v)`` (paper: 1840, 0.366, 502.7). Needs the SDPD
-  solver: ``sdpd.swim.normal_drag``.
+  solver: ``sdpd.drag.normal_drag``.
 - ``Sp = L (xi_perp omega / kappa_f)^(1/4)`` and ``Re = rho L V / eta``.
 """
 

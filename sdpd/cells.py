@@ -38,10 +38,12 @@ import numpy as np
 from numba import njit, prange
 from numpy.typing import NDArray
 
+from .binning import scan_pairs
+from .slabs import half_rows, slabs
+
 __all__ = [
     "NeighbourList",
     "NonFinitePosition",
-    "BlownApart",
     "build",
     "needs_rebuild",
     "min_image_arrays",
@@ -57,21 +59,6 @@ class NonFinitePosition(FloatingPointError):
         self.particle = int(particle)
         self.value = np.asarray(value, dtype=np.float64)
         super().__init__(f"non-finite position of particle {particle}: {self.value.tolist()}")
-
-
-class BlownApart(FloatingPointError):
-    """The particles span a region of more than 8 list cells per particle (at least 65536):
-    they have flown apart, as in a blow-up whose acoustic check was relaxed. Building the cell
-    grid would exhaust the memory; this error stops the run instead. Attributes:
-    cells_per_particle, extent (3,)."""
-
-    def __init__(self, cells_per_particle: float, extent: NDArray[np.float64]) -> None:
-        self.cells_per_particle = float(cells_per_particle)
-        self.extent = np.asarray(extent, dtype=np.float64)
-        super().__init__(
-            f"the particles span {self.extent.tolist()} ({self.cells_per_particle:.3g} list "
-            f"cells per particle, more than {MAX_CELLS_PER_PARTICLE}): they have flown apart"
-        )
 
 
 @dataclass
@@ -207,188 +194,6 @@ def _ghosts(
     return src, np.ascontiguousarray(off)
 
 
-@njit(cache=True)
-def _bin(
-    pos: NDArray[np.float64],
-    lo: NDArray[np.float64],
-    cell_len: NDArray[np.float64],
-    ncell: NDArray[np.int64],
-    periodic_L: NDArray[np.float64],
-) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.float64]]:
-    """Counting sort into cells: linear cell of each particle (n,), cell_start (ncells + 1,),
-    members (n,) (particle indices cell by cell, increasing within a cell) and their positions
-    in that order (n, 3), so the candidate scan reads contiguous memory."""
-    n = pos.shape[0]
-    ntot = ncell[0] * ncell[1] * ncell[2]
-    counts = np.zeros(ntot + 1, dtype=np.int64)
-    lin = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        c3 = 0
-        for a in range(3):
-            x = pos[i, a]
-            if periodic_L[a] > 0.0:
-                x = x - periodic_L[a] * np.floor(x / periodic_L[a])
-            else:
-                x = x - lo[a]
-            c = int(x / cell_len[a])
-            if c < 0:
-                c = 0
-            if c >= ncell[a]:
-                c = ncell[a] - 1
-            c3 = c3 * ncell[a] + c
-        lin[i] = c3
-        counts[c3 + 1] += 1
-    for c in range(ntot):
-        counts[c + 1] += counts[c]
-    fill = counts[:-1].copy()
-    members = np.empty(n, dtype=np.int64)
-    spos = np.empty((n, 3))
-    for i in range(n):  # stable: members of a cell in increasing particle index
-        k = fill[lin[i]]
-        members[k] = i
-        spos[k, 0] = pos[i, 0]
-        spos[k, 1] = pos[i, 1]
-        spos[k, 2] = pos[i, 2]
-        fill[lin[i]] += 1
-    return lin, counts, members, spos
-
-
-@njit(cache=True)
-def _stencil(
-    ncell: NDArray[np.int64], periodic_L: NDArray[np.float64], reach: NDArray[np.int64]
-) -> NDArray[np.int64]:
-    """For every cell, the linear indices of the cells within `reach[a]` cells along each axis
-    a (-1: outside a non-periodic axis), (ncells, prod(2 reach + 1)). A periodic axis has either
-    one cell (reach 0) or at least 2 reach + 1 cells, so no cell appears twice."""
-    ntot = ncell[0] * ncell[1] * ncell[2]
-    w = (2 * reach[0] + 1) * (2 * reach[1] + 1) * (2 * reach[2] + 1)
-    out = np.full((ntot, w), -1, dtype=np.int64)
-    for cx in range(ncell[0]):
-        for cy in range(ncell[1]):
-            for cz in range(ncell[2]):
-                c = (cx * ncell[1] + cy) * ncell[2] + cz
-                m = 0
-                for ox in range(-reach[0], reach[0] + 1):
-                    for oy in range(-reach[1], reach[1] + 1):
-                        for oz in range(-reach[2], reach[2] + 1):
-                            nx = cx + ox
-                            ny = cy + oy
-                            nz = cz + oz
-                            ok = True
-                            if periodic_L[0] > 0.0:
-                                nx = nx % ncell[0]
-                            elif nx < 0 or nx >= ncell[0]:
-                                ok = False
-                            if periodic_L[1] > 0.0:
-                                ny = ny % ncell[1]
-                            elif ny < 0 or ny >= ncell[1]:
-                                ok = False
-                            if periodic_L[2] > 0.0:
-                                nz = nz % ncell[2]
-                            elif nz < 0 or nz >= ncell[2]:
-                                ok = False
-                            if ok:
-                                out[c, m] = (nx * ncell[1] + ny) * ncell[2] + nz
-                            m += 1
-    return out
-
-
-@njit(cache=True, inline="always")
-def _scan_row(
-    i: int,
-    xpos: NDArray[np.float64],
-    src: NDArray[np.int64],
-    lin: NDArray[np.int64],
-    stencil: NDArray[np.int64],
-    cell_start: NDArray[np.int64],
-    members: NDArray[np.int64],
-    spos: NDArray[np.float64],
-    cut2: float,
-    out: NDArray[np.int64],
-) -> int:
-    """Keys src[e] * n_ext + e of the extended particles e within the cutoff of real particle i."""
-    xi = xpos[i, 0]
-    yi = xpos[i, 1]
-    zi = xpos[i, 2]
-    next_ = xpos.shape[0]
-    cnt = 0
-    cap = out.shape[0]
-    cells = stencil[lin[i]]
-    for m in range(cells.shape[0]):
-        c = cells[m]
-        if c < 0:
-            continue
-        for k in range(cell_start[c], cell_start[c + 1]):
-            dx = xi - spos[k, 0]
-            dy = yi - spos[k, 1]
-            dz = zi - spos[k, 2]
-            if dx * dx + dy * dy + dz * dz < cut2:
-                e = members[k]
-                if e != i:
-                    if cnt < cap:
-                        out[cnt] = src[e] * next_ + e
-                    cnt += 1
-    return cnt
-
-
-@njit(cache=True, parallel=True)
-def _scan_block(
-    i0: int,
-    xpos: NDArray[np.float64],
-    src: NDArray[np.int64],
-    lin: NDArray[np.int64],
-    stencil: NDArray[np.int64],
-    cell_start: NDArray[np.int64],
-    members: NDArray[np.int64],
-    spos: NDArray[np.float64],
-    cut2: float,
-    buf: NDArray[np.int64],
-    counts: NDArray[np.int64],
-) -> None:
-    """Scan rows i0 .. i0 + len(counts) - 1 into buf (rows, cap), row lengths into counts (a
-    length above cap means the row did not fit); sort each row that fitted and decode the keys
-    to extended indices."""
-    cap = buf.shape[1]
-    next_ = xpos.shape[0]
-    for r in prange(counts.shape[0]):
-        c = _scan_row(i0 + r, xpos, src, lin, stencil, cell_start, members, spos, cut2, buf[r])
-        counts[r] = c
-        if c <= cap:
-            row = buf[r, :c]
-            row.sort()
-            for m in range(c):
-                row[m] = row[m] % next_
-
-
-@njit(cache=True)
-def _compact(buf: NDArray[np.int64], counts: NDArray[np.int64], out: NDArray[np.int64]) -> None:
-    k = 0
-    for r in range(counts.shape[0]):
-        for m in range(counts[r]):
-            out[k] = buf[r, m]
-            k += 1
-
-
-_BLOCK = 16384  # rows scanned per buffer, bounds the scratch memory
-_SLAB_REACH = 2  # slabs of width >= cutoff / 2: a pair spans at most 2 slab boundaries
-_REACH = 2  # cells of side >= cutoff / 2 and a 5 x 5 x 5 stencil: fewer candidates than 3 x 3 x 3
-
-
-MAX_CELLS_PER_PARTICLE = 8  # a liquid has ~0.2-0.3 cells per particle; a blown-up one far more
-_MIN_MAX_CELLS = 1 << 16
-
-
-def _cell_counts(ext: NDArray[np.float64], side: float, n_ext: int) -> NDArray[np.int64]:
-    """Cells per axis, floor(extent / side) and at least 1, for a grid of at most
-    max(65536, 8 n_ext) cells; more means the particles have flown apart (`BlownApart`)."""
-    n = np.maximum(1.0, np.floor(ext / side))
-    cells = float(np.prod(n))
-    cap = float(max(_MIN_MAX_CELLS, MAX_CELLS_PER_PARTICLE * n_ext))
-    if not cells <= cap:  # also NaN / inf extents
-        raise BlownApart(cells / max(n_ext, 1), ext)
-    return n.astype(np.int64)
-
-
 def build(
     pos: NDArray[np.float64],
     box: NDArray[np.float64],
@@ -412,44 +217,9 @@ def build(
     xpos = extended_positions(
         NeighbourList(np.zeros(n + 1, np.int64), np.empty(0, np.int64), cutoff, pos, src, off), pos
     )
-    side = cutoff / _REACH
-    if xpos.shape[0]:
-        lo = xpos.min(axis=0)
-        ext = xpos.max(axis=0) - lo
-    else:
-        lo = np.zeros(3)
-        ext = np.zeros(3)
-    ncell = _cell_counts(ext, side, xpos.shape[0])
-    cell_len = np.maximum(ext / ncell, side)
-    zero_L = np.zeros(3)
-    lin, cell_start, members, spos = _bin(xpos, lo, cell_len, ncell, zero_L)
-    stencil = _stencil(ncell, zero_L, np.full(3, _REACH, dtype=np.int64))
-    cut2 = cutoff * cutoff
-    # Row capacity from the largest cell occupancy times the number of cells within the cutoff;
-    # rows that still overflow are rescanned with their exact length.
-    occ = int(np.diff(cell_start).max()) if n else 0
-    cap = max(
-        16, min(xpos.shape[0], int(occ * (4.0 / 3.0 * np.pi * cutoff**3) / np.prod(cell_len)) + 32)
-    )
-    rows: list[NDArray[np.int64]] = []
-    start = np.zeros(n + 1, dtype=np.int64)
-    for i0 in range(0, n, _BLOCK):
-        m = min(_BLOCK, n - i0)
-        buf = np.empty((m, cap), dtype=np.int64)
-        counts = np.empty(m, dtype=np.int64)
-        _scan_block(i0, xpos, src, lin, stencil, cell_start, members, spos, cut2, buf, counts)
-        big = int(counts.max()) if m else 0
-        if big > cap:
-            buf = np.empty((m, big), dtype=np.int64)
-            _scan_block(i0, xpos, src, lin, stencil, cell_start, members, spos, cut2, buf, counts)
-        out = np.empty(int(counts.sum()), dtype=np.int64)
-        _compact(buf, counts, out)
-        rows.append(out)
-        start[i0 + 1 : i0 + m + 1] = counts
-    np.cumsum(start, out=start)
-    index = np.concatenate(rows) if rows else np.empty(0, dtype=np.int64)
-    half_start, half_index = _half_rows(start, index, src)
-    slab_start, slab_members, colour_start, colour_slabs = _slabs(
+    start, index = scan_pairs(xpos, src, n, cutoff)
+    half_start, half_index = half_rows(start, index, src)
+    slab_start, slab_members, colour_start, colour_slabs = slabs(
         xpos[:n, 0], float(box[0]) if periodic[0] else None, cutoff
     )
     return NeighbourList(
@@ -457,75 +227,6 @@ def build(
         ext_off=off, half_start=half_start, half_index=half_index, slab_start=slab_start,
         slab_members=slab_members, colour_start=colour_start, colour_slabs=colour_slabs,
     )  # fmt: skip
-
-
-@njit(cache=True, inline="always")
-def _owns(i: int, j: int) -> bool:
-    """Whether the pair (i, j) lives in row i of the half list (exactly one of _owns(i, j),
-    _owns(j, i) holds for i != j)."""
-    if (i + j) % 2 == 0:
-        return j >= i
-    return j < i
-
-
-@njit(cache=True, parallel=True)
-def _half_rows(
-    start: NDArray[np.int64], index: NDArray[np.int64], src: NDArray[np.int64]
-) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """The half list (NeighbourList.half_start, .half_index) of a full list."""
-    n = start.shape[0] - 1
-    counts = np.zeros(n + 1, dtype=np.int64)
-    for i in prange(n):
-        c = 0
-        for k in range(start[i], start[i + 1]):
-            if _owns(i, src[index[k]]):
-                c += 1
-        counts[i + 1] = c
-    hstart = np.cumsum(counts)
-    hindex = np.empty(hstart[n], dtype=np.int64)
-    for i in prange(n):
-        m = hstart[i]
-        for k in range(start[i], start[i + 1]):
-            if _owns(i, src[index[k]]):
-                hindex[m] = index[k]
-                m += 1
-    return hstart, hindex
-
-
-def _slabs(
-    x: NDArray[np.float64], L: float | None, cutoff: float
-) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
-    """Slabs along x of width >= cutoff / 2 and their 5-colouring (see NeighbourList)."""
-    n = x.shape[0]
-    side = cutoff / _SLAB_REACH
-    nc = 2 * _SLAB_REACH + 1  # a slab touches the _SLAB_REACH slabs on each side
-    # An even number of slabs per colour balances two threads; the choice depends only on the
-    # geometry, never on the thread count, so results stay thread-count independent.
-    if L is not None:  # periodic: slab s touches s-2 .. s+2 mod S, so S is a multiple of nc
-        q = int(np.floor(L / side) // nc)
-        S = nc * (2 * (q // 2) if q >= 2 else q)
-        lo, width = 0.0, (L / S if S >= nc else L)
-        S = max(S, 1)
-    else:
-        lo = float(x.min()) if n else 0.0
-        ext = (float(x.max()) - lo) if n else 0.0
-        S = max(1, int(np.floor(ext / side)))
-        if S >= 2 * nc:
-            S = 2 * nc * (S // (2 * nc))
-        width = max(ext / S, side)
-    sl = (
-        np.clip(np.floor((x - lo) / width).astype(np.int64), 0, S - 1)
-        if S > 1
-        else np.zeros(n, np.int64)
-    )
-    order = np.argsort(sl, kind="stable")
-    slab_start = np.zeros(S + 1, dtype=np.int64)
-    np.cumsum(np.bincount(sl, minlength=S), out=slab_start[1:])
-    ids = np.arange(S)
-    colour_slabs = np.concatenate([ids[ids % nc == c] for c in range(nc)]).astype(np.int64)
-    colour_start = np.zeros(nc + 1, dtype=np.int64)
-    colour_start[1:] = np.cumsum([np.count_nonzero(ids % nc == c) for c in range(nc)])
-    return slab_start, order.astype(np.int64), colour_start, colour_slabs
 
 
 @njit(cache=True, parallel=True)

@@ -23,10 +23,12 @@ Spring families, all harmonic ``U = k_l / 2 (r - l0)^2``:
 - *junction* springs from every bead of section 0 to the head particles within ``junction_cutoff``,
   which clamp the flagellum to the head.
 
-The spring kernels add into a preallocated force array of the whole particle system; the robot's
-particles occupy the slice ``offset : offset + n_particles`` of it. ``Robot.compute(pos, t,
-forces)`` is the bonded-force hook the SDPD integrator calls each step. Robot particles interact
-with the fluid (and with one another) through the SDPD pair forces, which the solver computes.
+The spring kernels (`sdpd.springs`, re-exported here) add into a preallocated force array of the
+whole particle system; the robot's particles occupy the slice ``offset : offset + n_particles``
+of it. ``Robot.compute(pos, t, forces)`` is the bonded-force hook the SDPD integrator calls each
+step. Robot particles interact with the fluid (and with one another) through the SDPD pair
+forces, which the solver computes. The fluid-free mechanics (`sdpd.robot_mechanics`) are
+re-exported here too.
 """
 
 from __future__ import annotations
@@ -35,8 +37,10 @@ import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
+
+from .robot_mechanics import all_springs, dry_dynamics, spring_hessian, static_equilibrium
+from .springs import diagonal_rest_lengths, filament_rest_lengths, harmonic_springs, ramp
 
 __all__ = [
     "RobotParams",
@@ -150,103 +154,6 @@ class RobotParams:
     def with_(self, **changes: float) -> RobotParams:
         """A copy with some fields changed (validated again)."""
         return replace(self, **changes)
-
-
-# --------------------------------------------------------------------------------------------------
-# Kernels
-# --------------------------------------------------------------------------------------------------
-
-
-@njit(cache=True)
-def harmonic_springs(
-    pos: NDArray, pairs: NDArray, rest: NDArray, k: float, box: NDArray, forces: NDArray
-) -> float:
-    """Add harmonic spring forces ``F_i = -k (r - l0) e_ij``, ``F_j = -F_i`` into ``forces``.
-
-    pos (n, 3), pairs (m, 2) int, rest (m,), box (3,) periodic lengths (0 = not periodic, minimum
-    image otherwise), forces (n, 3) accumulated in place. Returns the energy sum k/2 (r - l0)^2.
-    """
-    energy = 0.0
-    for s in range(pairs.shape[0]):
-        i = pairs[s, 0]
-        j = pairs[s, 1]
-        dx = pos[i, 0] - pos[j, 0]
-        dy = pos[i, 1] - pos[j, 1]
-        dz = pos[i, 2] - pos[j, 2]
-        if box[0] > 0.0:
-            dx -= box[0] * np.rint(dx / box[0])
-        if box[1] > 0.0:
-            dy -= box[1] * np.rint(dy / box[1])
-        if box[2] > 0.0:
-            dz -= box[2] * np.rint(dz / box[2])
-        r = math.sqrt(dx * dx + dy * dy + dz * dz)
-        stretch = r - rest[s]
-        energy += 0.5 * k * stretch * stretch
-        if r > 0.0:
-            f = -k * stretch / r
-            forces[i, 0] += f * dx
-            forces[i, 1] += f * dy
-            forces[i, 2] += f * dz
-            forces[j, 0] -= f * dx
-            forces[j, 1] -= f * dy
-            forces[j, 2] -= f * dz
-    return energy
-
-
-@njit(cache=True)
-def ramp(t: float, tau_r: float) -> float:
-    """C(t) / C = 1 - exp(-t / tau_r) for t >= 0 (Appendix); 1 when tau_r = 0, 0 for t < 0."""
-    if t <= 0.0:
-        return 0.0
-    if tau_r <= 0.0:
-        return 1.0
-    return 1.0 - math.exp(-t / tau_r)
-
-
-@njit(cache=True)
-def filament_rest_lengths(
-    t: float,
-    l_b: float,
-    amplitude: float,
-    wave_number: float,
-    b1: float,
-    b2: float,
-    omega: float,
-    tau_r: float,
-    out: NDArray,
-) -> None:
-    """Rest lengths of the four filaments' springs at time t, Eq. 1 with the ramp of A, b1, b2.
-
-    out (4, N): row f - 1 for filament f, column i - 1 for segment i = 1 .. N (from the head):
-    l_1 = l_b + C (A sin(k l_b i - omega t) + b1), l_2 = l_b + C b2, l_3 = l_b - C (A sin + b1),
-    l_4 = l_b - C b2, with C = 1 - exp(-t / tau_r).
-    """
-    c = ramp(t, tau_r)
-    n = out.shape[1]
-    for s in range(n):
-        i = s + 1
-        act = c * (amplitude * math.sin(wave_number * l_b * i - omega * t) + b1)
-        out[0, s] = l_b + act
-        out[1, s] = l_b + c * b2
-        out[2, s] = l_b - act
-        out[3, s] = l_b - c * b2
-
-
-@njit(cache=True)
-def diagonal_rest_lengths(fil_rest: NDArray, edge: float, out: NDArray) -> None:
-    """Rest lengths of the face-diagonal springs, sqrt(s^2 + l_a l_b) (isosceles trapezoid).
-
-    fil_rest (4, N) from filament_rest_lengths; out (8, N): rows 2 f and 2 f + 1 are the two
-    diagonals of the face between filaments f and f + 1 (mod 4), segment s.
-    """
-    n = fil_rest.shape[1]
-    e2 = edge * edge
-    for f in range(4):
-        g = (f + 1) % 4
-        for s in range(n):
-            d = math.sqrt(e2 + fil_rest[f, s] * fil_rest[g, s])
-            out[2 * f, s] = d
-            out[2 * f + 1, s] = d
 
 
 # --------------------------------------------------------------------------------------------------
@@ -441,134 +348,3 @@ def build_robot(
         center=c,
     )
     return robot.place(offset, box)
-
-
-# --------------------------------------------------------------------------------------------------
-# Fluid-free dynamics (tests, rest shapes, the dry beam test)
-# --------------------------------------------------------------------------------------------------
-
-
-def dry_dynamics(
-    robot: Robot,
-    pos: NDArray,
-    t0: float,
-    t1: float,
-    dt: float,
-    gamma: float,
-    external: NDArray | None = None,
-    fixed: NDArray | None = None,
-    time_frozen: bool = False,
-) -> NDArray[np.float64]:
-    """Overdamped (Brownian-free Stokes-drag) motion ``gamma dr/dt = F_springs + external``.
-
-    A fluid-free stand-in used by the tests (planarity); not a hydrodynamic model.
-    pos (n_particles, 3) local positions, copied. ``fixed`` local indices are held. Explicit
-    Euler; stable for dt < gamma / (k_l * ~30). ``time_frozen`` keeps the rest lengths at t0.
-    """
-    if gamma <= 0 or dt <= 0:
-        raise ValueError(f"dry_dynamics: gamma={gamma!r} and dt={dt!r} must be > 0")
-    saved = robot.offset
-    robot.place(0)
-    x = np.array(pos, dtype=np.float64, copy=True)
-    f = np.zeros_like(x)
-    n_steps = int(round((t1 - t0) / dt))
-    for step in range(n_steps):
-        t = t0 if time_frozen else t0 + step * dt
-        f[:] = 0.0
-        robot.compute(x, t, f)
-        if external is not None:
-            f += external
-        if fixed is not None:
-            f[fixed] = 0.0
-        x += (dt / gamma) * f
-    robot.place(saved)
-    return x
-
-
-def all_springs(robot: Robot, t: float) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
-    """Every spring of the robot as local pairs (m, 2) and rest lengths (m,) at time t."""
-    fil, diag = robot.rest_lengths(t)
-    pairs = np.concatenate(
-        [
-            robot.static_pairs,
-            robot.filament_pairs.reshape(-1, 2),
-            robot.diagonal_pairs.reshape(-1, 2),
-        ]
-    )
-    rest = np.concatenate([robot.static_rest, fil.reshape(-1), diag.reshape(-1)])
-    return pairs, rest
-
-
-def spring_hessian(pos: NDArray, pairs: NDArray, rest: NDArray, k: float) -> NDArray[np.float64]:
-    """Dense Hessian (3n, 3n) of the harmonic spring energy at pos (n, 3).
-
-    Block of one spring: k [e e^T + (1 - l0 / r)(I - e e^T)] on (i, i), (j, j), minus it on (i, j).
-    """
-    n = pos.shape[0]
-    d = pos[pairs[:, 0]] - pos[pairs[:, 1]]
-    r = np.linalg.norm(d, axis=1)
-    e = d / r[:, None]
-    ee = e[:, :, None] * e[:, None, :]
-    blocks = k * (ee + (1.0 - rest / r)[:, None, None] * (np.eye(3)[None] - ee))
-    H = np.zeros((n, 3, n, 3))
-    i, j = pairs[:, 0], pairs[:, 1]
-    np.add.at(H, (i, slice(None), i, slice(None)), blocks)
-    np.add.at(H, (j, slice(None), j, slice(None)), blocks)
-    np.add.at(H, (i, slice(None), j, slice(None)), -blocks)
-    np.add.at(H, (j, slice(None), i, slice(None)), -blocks)
-    return H.reshape(3 * n, 3 * n)
-
-
-def static_equilibrium(
-    robot: Robot,
-    t: float,
-    external: NDArray | None = None,
-    fixed: NDArray | None = None,
-    pos0: NDArray | None = None,
-    n_load_steps: int = 5,
-    tol: float = 1e-9,
-    max_iter: int = 30,
-) -> NDArray[np.float64]:
-    """Positions (n_particles, 3) where the spring forces at time t balance ``external`` (Newton,
-    with the load and the rest-length change applied in n_load_steps increments).
-
-    ``fixed`` local indices are held at pos0 (default: the built straight robot). Without fixed
-    particles the six rigid modes are removed by a tiny regularisation. Fluid-free.
-    """
-    x = np.array(robot.positions if pos0 is None else pos0, dtype=np.float64, copy=True)
-    n = x.shape[0]
-    ext = np.zeros((n, 3)) if external is None else np.asarray(external, dtype=np.float64)
-    free = np.ones(n, dtype=bool)
-    if fixed is not None:
-        free[np.asarray(fixed)] = False
-    dof = np.flatnonzero(np.repeat(free, 3))
-    k = robot.params.k_l
-    saved = robot.offset
-    robot.place(0)
-    pairs, rest_t = all_springs(robot, t)
-    pairs0, rest0 = all_springs(robot, 0.0)
-    rest_t, rest0 = rest_t.copy(), rest0.copy()
-    reg = 0.0 if fixed is not None and len(fixed) >= 3 else 1e-8 * k
-    try:
-        for step in range(1, n_load_steps + 1):
-            a = step / n_load_steps
-            rest = rest0 + a * (rest_t - rest0)
-            for _ in range(max_iter):
-                f = np.zeros((n, 3))
-                harmonic_springs(x, pairs, rest, k, np.zeros(3), f)
-                g = (f + a * ext).reshape(-1)[dof]
-                if np.max(np.abs(g)) < tol * k:
-                    break
-                H = spring_hessian(x, pairs, rest, k)[np.ix_(dof, dof)]
-                H[np.diag_indices_from(H)] += reg
-                dx = np.zeros(3 * n)
-                dx[dof] = np.linalg.solve(H, g)
-                x += dx.reshape(n, 3)
-            else:
-                raise RuntimeError(
-                    f"static_equilibrium: Newton did not converge at load step {step} "
-                    f"(max force {np.max(np.abs(g)):.3g}); use more n_load_steps"
-                )
-    finally:
-        robot.place(saved)
-    return x

@@ -28,7 +28,8 @@ from typing import Any
 import numpy as np
 
 from . import files, io
-from .cells import MAX_CELLS_PER_PARTICLE, BlownApart, NonFinitePosition
+from .binning import MAX_CELLS_PER_PARTICLE, BlownApart
+from .cells import NonFinitePosition
 from .checks import CODE_ACOUSTIC, QUANTITIES, StabilityError, check_state
 from .integrate import Constraint, ExtraForce, VelocityVerlet
 from .params import TABLE_IV, FluidParams, NeighbourParams, StabilityLimits

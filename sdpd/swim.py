@@ -8,19 +8,8 @@ centre of mass, the rotation of its head (Kabsch fit of the head particles) and 
 centreline. ``sdpd.analysis`` turns these into per-beat speed, curvature and torsion and their
 mean and standard error after the start-up transient.
 
-Resolution. The robot's particles are SDPD particles at the fluid's density: the head lattice has
-spacing ``d0^(-1/3)`` and every particle (fluid, robot, wall) has mass ``30 / d0``, so the mass
-density stays ``rho = m d0 = 30`` (SPEC section 8) and the sound speed ``sqrt(P0 nu / rho)`` stays
-38.6; the particle moment of inertia scales as ``m (30 / d0)^(2/3)`` (Table IV's I = 1 at
-d0 = 30). The paper's preset is d0 = 30; the reduced presets use d0 = 12, whose spacing 0.437 equals
-the flagellum's bond length l_b.
-
-Time step. Each beat is a whole number of steps, a multiple of the samples per beat:
-``dt = T / N`` with ``N`` the multiple nearest ``T / dt_pref`` (dt_pref = 0.002, Table IV).
-
-Presets (:data:`PRESETS`): ``paper`` (Table IV: 25 x 25 x 20, d0 = 30, 800,000 steps), ``cpu`` (the
-documented reduced size whose four-frequency bulk table takes about two hours on two cores),
-``tiny`` (what fits in ~40 min on one shared core; the shipped table) and ``smoke`` (seconds).
+Sizes, resolutions and run lengths are presets (`sdpd.swim_presets`, re-exported here: `PRESETS`,
+`SwimPreset`, `steps_per_beat`, `with_`); the normal-drag calibration is `sdpd.drag`.
 Runs checkpoint into their directory and resume from it, so a long table can be built across
 several invocations.
 """
@@ -30,7 +19,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -41,10 +30,11 @@ from . import analysis
 from .files import atomic_write_bytes
 from .gait_table import GaitRow
 from .io import checkpoint_exists
-from .params import TABLE_IV, FluidParams, StabilityLimits
-from .robot import Robot, RobotParams, build_robot
+from .params import FluidParams, StabilityLimits
+from .robot import Robot, build_robot
 from .simulation import Simulation
 from .state import BODY, FLUID, WALL, ParticleState
+from .swim_presets import PRESETS, SwimPreset, steps_per_beat, with_
 from .walls import ReflectingWalls
 
 __all__ = [
@@ -57,159 +47,8 @@ __all__ = [
     "SwimResult",
     "load_result",
     "result_to_row",
-    "normal_drag",
+    "with_",
 ]
-
-RHO = 30.0
-"""Mass density m d0 of Table IV (SPEC 8.1) kept at every resolution."""
-
-
-@dataclass(frozen=True)
-class SwimPreset:
-    """Size, resolution and length of a swimming run. SDPD units."""
-
-    name: str
-    box: tuple[float, float, float]
-    """Box lengths L_x, L_y, L_z (periodic) [length]."""
-    d0: float = 30.0
-    """Number density of fluid, robot and wall particles (Table IV: 30) [1 / length^3]."""
-    tau_r: float = 10.0
-    """Ramp time of the actuation (Table IV: 10) [time]."""
-    ramp_multiple: float = 3.0
-    """The start-up transient lasts ramp_multiple tau_r plus transient_beats, rounded up to
-    whole beats (C(3 tau_r) = 0.95)."""
-    transient_beats: int = 1
-    """Whole beats skipped after the ramp before measuring."""
-    transient_time: float = 0.0
-    """At least this much time is skipped, rounded up to whole beats (the beat-averaged flagellum
-    shape relaxes in time, not in beats: docs/sdpd_robot.md) [time]."""
-    measure_beats: int = 3
-    """Beats measured after the transient (the paper preset replaces this by max_steps)."""
-    max_steps: int | None = None
-    """If set, the run length in steps at dt_pref (Table IV: 800,000) instead of measure_beats."""
-    samples_per_beat: int = 32
-    """Trajectory samples per beat (the beat is a multiple of this many steps)."""
-    dt_pref: float = 0.002
-    """Preferred time step (Table IV) [time]."""
-    wall_distance: float = 2.4
-    """Initial distance of the robot's axis from the wall surface (Table IV) [length]."""
-    wall_thickness: float = 1.0
-    """Thickness of the frozen wall slab at the bottom of the box (>= r_c) [length]."""
-    robot: dict[str, float] = field(default_factory=dict)
-    """Overrides of RobotParams fields (e.g. a short flagellum for the smoke preset)."""
-    description: str = ""
-
-    def __post_init__(self) -> None:
-        if len(self.box) != 3 or min(self.box) <= 0:
-            raise ValueError(f"SwimPreset.box={self.box!r}: three lengths > 0")
-        if not (math.isfinite(self.transient_time) and self.transient_time >= 0):
-            raise ValueError(
-                f"SwimPreset {self.name}: transient_time={self.transient_time!r} must be >= 0"
-            )
-        if self.d0 <= 0 or self.samples_per_beat < 2 or self.measure_beats < 1:
-            raise ValueError(
-                f"SwimPreset {self.name}: d0={self.d0!r} > 0, samples_per_beat="
-                f"{self.samples_per_beat!r} >= 2 and measure_beats={self.measure_beats!r} >= 1"
-            )
-
-    def fluid(self, dt: float) -> FluidParams:
-        """Table IV fluid at this resolution and time step (mass 30 / d0, rho = 30)."""
-        return TABLE_IV.at_density(self.d0).replace(dt=dt)
-
-    def robot_params(self, omega: float) -> RobotParams:
-        m = RHO / self.d0
-        kw: dict[str, Any] = {"head_spacing": self.d0 ** (-1 / 3), "mass": m}
-        kw.update(self.robot)
-        return RobotParams(omega=omega, tau_r=self.tau_r, **kw)
-
-    def beats(self, omega: float) -> tuple[int, int]:
-        """(beats skipped as start-up transient, total beats) at frequency omega."""
-        T = 2 * math.pi / omega
-        skip = max(
-            math.ceil(self.ramp_multiple * self.tau_r / T - 1e-9) + self.transient_beats,
-            math.ceil(self.transient_time / T - 1e-9),
-        )
-        if self.max_steps is not None:
-            total = int(self.max_steps * self.dt_pref // T)
-            if total <= skip:
-                raise ValueError(f"preset {self.name}: max_steps too short for the transient")
-            return skip, total
-        return skip, skip + self.measure_beats
-
-    def n_particles(self) -> int:
-        """About how many particles (fluid lattice of the whole box)."""
-        return int(round(self.d0 * float(np.prod(self.box))))
-
-    def cost(self, omegas: tuple[float, ...] = (0.6, 0.8, 1.0, 1.2)) -> dict[str, float]:
-        """Particles, steps and particle-steps of a table over omegas."""
-        steps = 0
-        for w in omegas:
-            _, total = self.beats(w)
-            steps += total * steps_per_beat(w, self.samples_per_beat, self.dt_pref)
-        n = self.n_particles()
-        return {"particles": n, "steps": steps, "particle_steps": float(n) * steps}
-
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
-
-PRESETS: dict[str, SwimPreset] = {
-    "paper": SwimPreset(
-        "paper",
-        box=(25.0, 25.0, 20.0),
-        d0=30.0,
-        tau_r=10.0,
-        max_steps=800_000,
-        transient_beats=5,
-        description="Table IV: 25 x 25 x 20 at d0 = 30 (~375,000 particles), 800,000 steps of "
-        "0.002: ~3e11 particle-steps per frequency; weeks on 2 cores, for a cluster or GPU",
-    ),
-    "cpu": SwimPreset(
-        "cpu",
-        box=(17.0, 12.0, 10.0),
-        d0=12.0,
-        tau_r=2.0,
-        transient_beats=1,
-        transient_time=40.0,
-        measure_beats=5,
-        description="17 x 12 x 10 at d0 = 12 (~24,500 particles), tau_r = 2, the first 40 time "
-        "units skipped (the beat-averaged flagellum shape relaxes with an e-folding time of "
-        "~8-10 at every omega), 5 beats measured: 3.9e9 particle-steps for the four-frequency "
-        "bulk table, about 90 min (estimated) as two one-thread processes on 2 cores "
-        "(docs/sdpd_robot.md)",
-    ),
-    "tiny": SwimPreset(
-        "tiny",
-        box=(14.5, 8.0, 6.5),
-        d0=12.0,
-        tau_r=1.0,
-        transient_beats=0,
-        measure_beats=1,
-        description="14.5 x 8 x 6.5 at d0 = 12 (~9,000 particles), tau_r = 1, 1 beat skipped "
-        "(ramp), 1 beat measured (extend with measure_beats): ~1 h for four frequencies on one "
-        "shared core; the robot "
-        "is strongly confined by its periodic images and barely past its start-up transient",
-    ),
-    "smoke": SwimPreset(
-        "smoke",
-        box=(7.0, 5.0, 5.0),
-        d0=12.0,
-        tau_r=0.2,
-        transient_beats=0,
-        measure_beats=1,
-        samples_per_beat=8,
-        robot={"flagellum_length": 3.0, "head_radius": 0.8},
-        description="seconds: a short robot in a small box, for tests only",
-    ),
-}
-
-
-def steps_per_beat(omega: float, samples_per_beat: int = 32, dt_pref: float = 0.002) -> int:
-    """N: a multiple of samples_per_beat nearest to T / dt_pref (T = 2 pi / omega)."""
-    if not (math.isfinite(omega) and omega > 0):
-        raise ValueError(f"omega={omega!r}: the beating frequency must be finite and > 0")
-    T = 2 * math.pi / omega
-    return samples_per_beat * max(1, round(T / (dt_pref * samples_per_beat)))
 
 
 @dataclass
@@ -426,56 +265,19 @@ def run_swim(
             raise ValueError(f"preset={preset!r}: choose one of {sorted(PRESETS)}")
         preset = PRESETS[preset]
     n_beat = steps_per_beat(omega, preset.samples_per_beat, preset.dt_pref)
-    T = 2 * math.pi / omega
-    dt = T / n_beat
-    skip, total = preset.beats(omega)
+    dt = 2 * math.pi / omega / n_beat
+    _, total = preset.beats(omega)
     sample_every = n_beat // preset.samples_per_beat
     system = build_system(preset, omega, wall=wall, seed=seed, dt=dt)
-    meta = {
-        "omega": omega,
-        "wall": wall,
-        "preset": preset.to_dict(),
-        "seed": seed,
-        "dt": dt,
-        "steps_per_beat": n_beat,
-        "skip_beats": skip,
-        "total_beats": total,
-        "n_particles": system.state.n,
-        "n_robot": system.robot.n_particles,
-        "robot": asdict(system.robot.params),
-        "fluid": system.fluid.to_dict(),
-    }
+    meta = _run_meta(preset, omega, wall, seed, dt, n_beat, system)
     r = system.robot
     head0 = system.state.pos[r.offset + r.head]
-    head_ref = head0 - head0.mean(axis=0)
-    rec = _Recorder(system, meta, head_ref)
+    rec = _Recorder(system, meta, head0 - head0.mean(axis=0))
     out = Path(out_dir) if out_dir is not None else None
     ckpt_every = max(
         sample_every, int(round(checkpoint_beats * n_beat / sample_every)) * sample_every
     )
-    sim_kw = dict(
-        extra_forces=[r],
-        constraints=system.constraints,
-        limits=StabilityLimits(),
-        out_dir=out,
-        checkpoint_every=ckpt_every if out is not None else 0,
-        metadata={"swim": _config_key(meta)},
-    )
-    sim = None
-    resumable = out is not None and checkpoint_exists(out / "checkpoint.npz")
-    if resumable and (out / "result.npz").exists():  # type: ignore[operator]
-        sim = Simulation.from_checkpoint(
-            out / "checkpoint.npz", extra_forces=[r], constraints=system.constraints,
-            out_dir=out, checkpoint_every=ckpt_every,
-        )  # fmt: skip
-        if not _same_config(sim.metadata.get("swim", "{}"), meta):
-            raise ValueError(
-                f"{out}: the checkpoint belongs to another configuration; use a new out_dir"
-            )
-        rec.load(load_result(out / "result.npz"), sim.state.time)
-    if sim is None:
-        sim = Simulation(system.state, system.fluid, seed=seed, **sim_kw)  # type: ignore[arg-type]
-        rec(sim)
+    sim = _open_simulation(system, meta, rec, out, ckpt_every, seed)
     target = total * n_beat
     remaining = target - sim.state.step
     if max_beats is not None:
@@ -499,6 +301,61 @@ def run_swim(
     if out is not None:
         res.save(out / "result.npz")
     return res
+
+
+def _run_meta(
+    preset: SwimPreset, omega: float, wall: bool, seed: int, dt: float, n_beat: int,
+    system: System,
+) -> dict[str, Any]:  # fmt: skip
+    """What a run records about itself (SwimResult.meta)."""
+    skip, total = preset.beats(omega)
+    return {
+        "omega": omega,
+        "wall": wall,
+        "preset": preset.to_dict(),
+        "seed": seed,
+        "dt": dt,
+        "steps_per_beat": n_beat,
+        "skip_beats": skip,
+        "total_beats": total,
+        "n_particles": system.state.n,
+        "n_robot": system.robot.n_particles,
+        "robot": asdict(system.robot.params),
+        "fluid": system.fluid.to_dict(),
+    }
+
+
+def _open_simulation(
+    system: System, meta: dict[str, Any], rec: _Recorder, out: Path | None, ckpt_every: int,
+    seed: int,
+) -> Simulation:  # fmt: skip
+    """The run's Simulation: resumed from out/checkpoint.npz (and the samples from
+    out/result.npz) when both exist and share the configuration, else a fresh one."""
+    r = system.robot
+    sim_kw = dict(
+        extra_forces=[r],
+        constraints=system.constraints,
+        limits=StabilityLimits(),
+        out_dir=out,
+        checkpoint_every=ckpt_every if out is not None else 0,
+        metadata={"swim": _config_key(meta)},
+    )
+    sim = None
+    resumable = out is not None and checkpoint_exists(out / "checkpoint.npz")
+    if resumable and (out / "result.npz").exists():  # type: ignore[operator]
+        sim = Simulation.from_checkpoint(
+            out / "checkpoint.npz", extra_forces=[r], constraints=system.constraints,
+            out_dir=out, checkpoint_every=ckpt_every,
+        )  # fmt: skip
+        if not _same_config(sim.metadata.get("swim", "{}"), meta):
+            raise ValueError(
+                f"{out}: the checkpoint belongs to another configuration; use a new out_dir"
+            )
+        rec.load(load_result(out / "result.npz"), sim.state.time)
+    if sim is None:
+        sim = Simulation(system.state, system.fluid, seed=seed, **sim_kw)  # type: ignore[arg-type]
+        rec(sim)
+    return sim
 
 
 _RUN_LENGTH_FIELDS = (
@@ -561,79 +418,3 @@ def result_to_row(res: SwimResult) -> GaitRow:
         kappa_err=g.kappa_err, tau_err=g.tau_err, n_beats=g.n_beats, t_start=res.t_start,
         t_end=float(res.t[-1]), extra=extra,
     )  # fmt: skip
-
-
-def with_(preset: SwimPreset, **changes: Any) -> SwimPreset:
-    """A copy of a preset with some fields changed."""
-    return replace(preset, **changes)
-
-
-class _PullForce:
-    """Total force F spread evenly over the robot's particles, and -F spread over the fluid, so
-    the periodic system's momentum stays zero (the drag test's load and its counter-force)."""
-
-    def __init__(self, robot_idx: NDArray, fluid_idx: NDArray, total: NDArray) -> None:
-        self.robot_idx = robot_idx
-        self.fluid_idx = fluid_idx
-        self.f_robot = np.asarray(total, dtype=np.float64) / len(robot_idx)
-        self.f_fluid = -np.asarray(total, dtype=np.float64) / len(fluid_idx)
-
-    def compute(self, pos: NDArray, t: float, forces_out: NDArray) -> None:
-        forces_out[self.robot_idx] += self.f_robot
-        forces_out[self.fluid_idx] += self.f_fluid
-
-
-def normal_drag(
-    preset: SwimPreset | str,
-    force_total: float = 1840.0,
-    t_run: float = 4.0,
-    seed: int = 0,
-    progress: bool = True,
-    sample_every: int = 25,
-) -> dict[str, Any]:
-    """Pull a straight flagellum (no head) normal to its axis (along y) with total force F_r.
-
-    Returns the velocity of the flagellum relative to the fluid over time, its steady value
-    (mean over the second half of the run, with the standard error of 4 blocks) and
-    xi_perp = F_r / (L v) (Appendix; paper: F_r = 1840, v = 0.366, xi_perp = 502.7).
-    """
-    if isinstance(preset, str):
-        preset = PRESETS[preset]
-    if not (math.isfinite(force_total) and force_total > 0 and t_run > 0):
-        raise ValueError(f"normal_drag: force_total={force_total!r}, t_run={t_run!r} must be > 0")
-    system = build_system(preset, 1.0, seed=seed, dt=preset.dt_pref, head=False)
-    st, r = system.state, system.robot
-    ridx = np.arange(r.offset, r.offset + r.n_particles)
-    fidx = np.flatnonzero(st.ptype == FLUID)
-    pull = _PullForce(ridx, fidx, np.array([0.0, force_total, 0.0]))
-    sim = Simulation(st, system.fluid, seed=seed, extra_forces=[r, pull])
-    rows: list[tuple[float, float, float]] = []
-
-    def sample(s: Simulation) -> None:
-        v_r = s.state.vel[ridx].mean(axis=0)
-        v_f = s.state.vel[fidx].mean(axis=0)
-        rows.append((s.state.time, float(v_r[1] - v_f[1]), float(v_r[0] - v_f[0])))
-
-    n_steps = int(round(t_run / system.fluid.dt))
-    sim.run(n_steps, [(sample_every, sample)], progress=progress, desc="normal drag")
-    arr = np.asarray(rows)
-    late = arr[len(arr) // 2 :, 1]
-    blocks = np.array([b.mean() for b in np.array_split(late, 4)])
-    v = float(late.mean())
-    v_err = float(blocks.std(ddof=1) / 2.0)
-    L = r.params.n_segments * r.params.l_b
-    return {
-        "F_r": force_total,
-        "v": v,
-        "v_err": v_err,
-        "xi_perp": force_total / (L * v),
-        "xi_perp_err": force_total / (L * v * v) * v_err,
-        "L": L,
-        "t": arr[:, 0].tolist(),
-        "v_t": arr[:, 1].tolist(),
-        "v_axial_t": arr[:, 2].tolist(),
-        "n_particles": st.n,
-        "box": list(preset.box),
-        "d0": preset.d0,
-        "max_acoustic": sim.max_acoustic,
-    }
