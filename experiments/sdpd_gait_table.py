@@ -9,7 +9,10 @@ interrupted or `--max-beats`-limited invocation resumes where it stopped. Then i
 torsion of the centre of mass (body-frame estimate, sdpd.analysis) with standard errors over the
 beats after the start-up transient, the preset, resolution, units, command and commit. `--ship`
 copies the table to `microrobot_env/data/sdpd_gaits_<bulk|wall>.json`, where the environment's
-loader finds it. `--assemble-only` rebuilds the table from finished runs without simulating.
+loader finds it (an existing shipped table only with `--force`). `--assemble-only` rebuilds the
+table from finished runs without simulating. The estimated cost (particle-steps and minutes at
+the solver's measured speed, `sdpd.cost`) is printed before the runs start; `--snapshot-every N`
+writes extended-XYZ frames of robot and fluid that OVITO and ASE read.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from pathlib import Path
 
 from experiments import _common
 from sdpd import swim
+from sdpd.cost import estimate
 from sdpd.files import atomic_write_bytes, git_commit
 from sdpd.gait_table import GaitTable, write_gait_table
 
@@ -52,6 +56,10 @@ class Args:
     """do not simulate; build the table from the runs present"""
     ship: bool = False
     """copy the table to microrobot_env/data/sdpd_gaits_<bulk|wall>.json"""
+    force: bool = False
+    """with --ship: overwrite a shipped table that exists (refused otherwise, before any run)"""
+    snapshot_every: int = 0
+    """steps between extended-XYZ frames of robot and fluid (omega_<w>/traj.xyz; OVITO, ASE)"""
     smoke: bool = False
     """seconds-long check: smoke preset, two high frequencies, into runs/<name>_smoke"""
     progress: bool = True
@@ -71,13 +79,22 @@ def preset_of(args: Args) -> swim.SwimPreset:
     return p
 
 
+def shipped_path(environment: str) -> Path:
+    return REPO / "microrobot_env" / "data" / f"sdpd_gaits_{environment}.json"
+
+
 def simulate(args: Args) -> None:
     out = run_dir(args)
+    c = preset_of(args).cost(tuple(args.omegas))
+    cost = estimate(c["particles"], c["steps"])
+    print(f"{args.preset}: {len(args.omegas)} runs of ~{c['particles']:,} particles, "
+          f"{c['steps']:,} steps in all: {cost} (from the start; resumed runs need less)",
+          flush=True)  # fmt: skip
     for w in args.omegas:
         t0 = time.perf_counter()
         res = swim.run_swim(
             preset_of(args), w, wall=args.wall, out_dir=out / f"omega_{w:g}", seed=args.seed,
-            progress=args.progress, max_beats=args.max_beats,
+            progress=args.progress, max_beats=args.max_beats, snapshot_every=args.snapshot_every,
         )  # fmt: skip
         print(
             f"omega={w:g}: t={res.t[-1]:.2f} complete={res.meta['complete']} "
@@ -136,7 +153,7 @@ def assemble(args: Args) -> Path | None:
     path = write_gait_table(out / "gait_table.json", table)
     print(table.to_csv())
     if args.ship and not args.smoke:
-        dst = REPO / "microrobot_env" / "data" / f"sdpd_gaits_{table.environment}.json"
+        dst = shipped_path(table.environment)
         dst.parent.mkdir(parents=True, exist_ok=True)
         atomic_write_bytes(dst, path.read_bytes())
         atomic_write_bytes(dst.with_suffix(".csv"), path.with_suffix(".csv").read_bytes())
@@ -151,6 +168,12 @@ def main(args: Args) -> Path | None:
         raise ValueError(f"preset={args.preset!r}: choose one of {sorted(swim.PRESETS)}")
     if not args.omegas or any(not (math.isfinite(w) and w > 0) for w in args.omegas):
         raise ValueError(f"omegas={args.omegas!r}: frequencies must be finite and > 0")
+    if args.snapshot_every < 0:
+        raise ValueError(f"snapshot_every={args.snapshot_every!r}: must be >= 0 steps")
+    dst = shipped_path("wall" if args.wall else "bulk")
+    if args.ship and not args.smoke and dst.exists() and not args.force:
+        print(f"warning: --ship would overwrite the shipped table {dst}", file=sys.stderr)
+        raise SystemExit(f"refusing to overwrite {dst}: add --force to replace it")
     if not args.assemble_only:
         simulate(args)
     return assemble(args)

@@ -2,7 +2,9 @@
 
 `write_xyz` appends one frame to an extended-XYZ trajectory: a count line, a comment line with
 `Lattice`, `Properties`, `pbc`, `Time` and `Step`, then one line per particle
-(species F / W / B for fluid / wall / body, wrapped position, velocity, spin, density).
+(species F / W / B for fluid / wall / body, wrapped position, velocity, spin, density);
+`named=True` names them Fluid / Wall / Body, which OVITO and ASE read without mistaking them
+for chemical elements (`write_xyz`; docs/sdpd_solver.md, "Snapshots").
 
 `save_checkpoint` stores everything a bit-for-bit restart needs: all state arrays including the
 force, torque and density of the last evaluation (velocity Verlet's first half-kick uses them),
@@ -47,6 +49,7 @@ __all__ = [
 ]
 
 _SPECIES = {FLUID: "F", WALL: "W", BODY: "B"}
+_NAMES = {FLUID: "Fluid", WALL: "Wall", BODY: "Body"}
 _FORMAT_VERSION = 1
 
 
@@ -56,28 +59,37 @@ def write_xyz(
     *,
     types: tuple[int, ...] = (FLUID, WALL, BODY),
     append: bool = True,
+    named: bool = False,
 ) -> int:
     """Append (or write) one extended-XYZ frame of the particles whose type is in `types`.
 
     Returns the number of particles written. Positions are wrapped into periodic boxes.
+    named=False: species F / W / B (compact, but OVITO and ASE read them as the elements
+    fluorine, tungsten and boron). named=True: species Fluid / Wall / Body, which OVITO shows
+    as particle types of those names, plus the integer columns Z (0: ASE reads every particle
+    as a dummy atom "X" instead of failing on the names) and ptype (0 / 1 / 2, kept by ASE in
+    `atoms.arrays["ptype"]` and by OVITO as a property).
     """
     sel = np.isin(state.ptype, types)
     pos = state.wrapped_positions()[sel]
-    vel = state.vel[sel]
-    spin = state.spin[sel]
-    dens = state.density[sel]
-    spec = np.array([_SPECIES[int(t)] for t in state.ptype[sel]], dtype="<U1")
+    cols = np.column_stack([pos, state.vel[sel], state.spin[sel], state.density[sel]])
+    names = _NAMES if named else _SPECIES
+    spec = [names[int(t)] for t in state.ptype[sel]]
+    props = "species:S:1:pos:R:3:velo:R:3:spin:R:3:density:R:1"
+    extra = [""] * len(spec)
+    if named:
+        props = "species:S:1:Z:I:1:ptype:I:1:pos:R:3:velo:R:3:spin:R:3:density:R:1"
+        extra = [f" 0 {int(t)}" for t in state.ptype[sel]]
     L = state.box
     pbc = " ".join("T" if p else "F" for p in state.periodic)
     header = (
-        f'Lattice="{L[0]:.10g} 0 0 0 {L[1]:.10g} 0 0 0 {L[2]:.10g}" '
-        "Properties=species:S:1:pos:R:3:velo:R:3:spin:R:3:density:R:1 "
+        f'Lattice="{L[0]:.10g} 0 0 0 {L[1]:.10g} 0 0 0 {L[2]:.10g}" Properties={props} '
         f'pbc="{pbc}" Time={state.time:.10g} Step={state.step}'
     )
-    cols = np.column_stack([pos, vel, spin, dens])
     lines = [str(pos.shape[0]), header]
     body = "\n".join(
-        s + " " + " ".join(f"{x:.8g}" for x in row) for s, row in zip(spec, cols, strict=True)
+        s + x + " " + " ".join(f"{v:.8g}" for v in row)
+        for s, x, row in zip(spec, extra, cols, strict=True)
     )
     text = "\n".join(lines) + "\n" + (body + "\n" if body else "")
     p = Path(path)
@@ -87,10 +99,16 @@ def write_xyz(
     return int(pos.shape[0])
 
 
+def _columns(props: str) -> list[tuple[str, str, int]]:
+    """(name, type letter, width) of each property of an extended-XYZ Properties string."""
+    parts = props.split(":")
+    return [(parts[i], parts[i + 1], int(parts[i + 2])) for i in range(0, len(parts), 3)]
+
+
 def read_xyz(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
     """Read the frames of an extended-XYZ file written by `write_xyz` (for tests and analysis):
-    a list of dicts with 'species' (k,), 'pos', 'velo', 'spin' (k, 3), 'density' (k,),
-    'step', 'time'."""
+    a list of dicts with 'species' (k,), 'pos', 'velo', 'spin' (k, 3), 'density' (k,), any
+    further columns (named frames: 'Z', 'ptype'), 'step' and 'time'."""
     frames = []
     with open(path) as fh:
         while True:
@@ -103,18 +121,17 @@ def read_xyz(path: str | os.PathLike[str]) -> list[dict[str, Any]]:
                 item.split("=", 1) for item in header.replace('"', "").split() if "=" in item
             )
             rows = [fh.readline().split() for _ in range(k)]
-            data = np.array([[float(x) for x in r[1:]] for r in rows]).reshape(k, 10)
-            frames.append(
-                {
-                    "species": np.array([r[0] for r in rows]),
-                    "pos": data[:, 0:3],
-                    "velo": data[:, 3:6],
-                    "spin": data[:, 6:9],
-                    "density": data[:, 9],
-                    "step": int(fields["Step"]),
-                    "time": float(fields["Time"]),
-                }
-            )
+            frame: dict[str, Any] = {"step": int(fields["Step"]), "time": float(fields["Time"])}
+            c = 0
+            for name, kind, width in _columns(fields["Properties"]):
+                block = [r[c : c + width] for r in rows]
+                if kind == "S":
+                    frame[name] = np.array([b[0] for b in block])
+                else:
+                    a = np.array(block, dtype=np.int64 if kind == "I" else np.float64)
+                    frame[name] = a.reshape(k, width) if width > 1 else a.reshape(k)
+                c += width
+            frames.append(frame)
     return frames
 
 

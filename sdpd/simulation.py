@@ -50,6 +50,8 @@ class Simulation:
     neighbour: Verlet skin; limits: stability limits; out_dir: where snapshots
     (`traj.xyz`) and checkpoints (`checkpoint.npz`) go (None: nowhere); snapshot_every,
     checkpoint_every: intervals in steps (0: never); snapshot_types: particle types written;
+    named_species: snapshots name the types Fluid / Wall / Body for OVITO and ASE (`io.write_xyz`);
+    checkpoint_file: where checkpoints go instead of out_dir/checkpoint.npz;
     metadata: JSON-serialisable dict stored in checkpoints; no_slip_walls: see
     `sdpd.integrate.VelocityVerlet` (pass it again to `from_checkpoint`).
     """
@@ -71,6 +73,7 @@ class Simulation:
         metadata: dict[str, Any] | None = None,
         no_slip_walls: bool | NoSlipPlanes = False,
         checkpoint_file: str | os.PathLike[str] | None = None,
+        named_species: bool = False,
     ) -> None:
         if not isinstance(state, ParticleState):
             raise ValueError(f"state must be a ParticleState, got {type(state).__name__}")
@@ -93,6 +96,7 @@ class Simulation:
         self.snapshot_every = int(snapshot_every)
         self.checkpoint_every = int(checkpoint_every)
         self.snapshot_types = tuple(snapshot_types)
+        self.named_species = bool(named_species)
         self.metadata = dict(metadata or {})
         self.checkpoint_file = Path(checkpoint_file) if checkpoint_file is not None else None
         self.checkpoint_hooks: list[Callable[[Simulation], None]] = []
@@ -228,7 +232,7 @@ class Simulation:
         p = path if path is not None else self.snapshot_path
         if p is None:
             raise ValueError("no path given and out_dir is None")
-        io.write_xyz(p, self.state, types=self.snapshot_types)
+        io.write_xyz(p, self.state, types=self.snapshot_types, named=self.named_species)
 
     def save_checkpoint(self, path: str | os.PathLike[str] | None = None) -> str:
         """Write a checkpoint atomically (default out_dir/checkpoint.npz); returns its path."""

@@ -253,13 +253,20 @@ def run_swim(
     checkpoint_beats: float = 0.5,
     progress: bool = True,
     max_beats: int | None = None,
+    snapshot_every: int = 0,
 ) -> SwimResult:
     """Run (or resume) one swimming simulation; returns its samples.
 
     out_dir: where checkpoint.npz and result.npz go (resumed from if present, same config);
     checkpoint_beats: checkpoint interval in beats; max_beats: stop after this many beats in this
-    invocation (to build a long run across several invocations).
+    invocation (to build a long run across several invocations); snapshot_every: steps between
+    extended-XYZ frames of robot and fluid in out_dir/traj.xyz (types named for OVITO and ASE,
+    `io.write_xyz(named=True)`; a resumed run cuts it back to its checkpoint), 0: none.
     """
+    if not isinstance(snapshot_every, int) or snapshot_every < 0:
+        raise ValueError(f"snapshot_every must be an int >= 0 steps, got {snapshot_every!r}")
+    if snapshot_every and out_dir is None:
+        raise ValueError("snapshot_every > 0 needs out_dir (the trajectory goes there)")
     if isinstance(preset, str):
         if preset not in PRESETS:
             raise ValueError(f"preset={preset!r}: choose one of {sorted(PRESETS)}")
@@ -277,7 +284,7 @@ def run_swim(
     ckpt_every = max(
         sample_every, int(round(checkpoint_beats * n_beat / sample_every)) * sample_every
     )
-    sim = _open_simulation(system, meta, rec, out, ckpt_every, seed)
+    sim = _open_simulation(system, meta, rec, out, ckpt_every, seed, snapshot_every)
     target = total * n_beat
     remaining = target - sim.state.step
     if max_beats is not None:
@@ -327,7 +334,7 @@ def _run_meta(
 
 def _open_simulation(
     system: System, meta: dict[str, Any], rec: _Recorder, out: Path | None, ckpt_every: int,
-    seed: int,
+    seed: int, snapshot_every: int = 0,
 ) -> Simulation:  # fmt: skip
     """The run's Simulation: resumed from out/checkpoint.npz (and the samples from
     out/result.npz) when both exist and share the configuration, else a fresh one."""
@@ -339,13 +346,16 @@ def _open_simulation(
         out_dir=out,
         checkpoint_every=ckpt_every if out is not None else 0,
         metadata={"swim": _config_key(meta)},
+        snapshot_every=snapshot_every,
+        named_species=True,
     )
     sim = None
     resumable = out is not None and checkpoint_exists(out / "checkpoint.npz")
     if resumable and (out / "result.npz").exists():  # type: ignore[operator]
         sim = Simulation.from_checkpoint(
             out / "checkpoint.npz", extra_forces=[r], constraints=system.constraints,
-            out_dir=out, checkpoint_every=ckpt_every,
+            out_dir=out, checkpoint_every=ckpt_every, snapshot_every=snapshot_every,
+            named_species=True,
         )  # fmt: skip
         if not _same_config(sim.metadata.get("swim", "{}"), meta):
             raise ValueError(

@@ -1,0 +1,100 @@
+"""Command-line aids of the SDPD runs (issue 22): the cost estimate printed before a run, the
+guard on overwriting a shipped gait table, and extended-XYZ snapshots that OVITO and ASE read."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sdpd import TABLE_IV, Simulation, cost, io, swim, systems
+from sdpd.state import BODY, FLUID, WALL
+
+
+def test_cost_is_particle_steps_over_the_measured_rate(monkeypatch):
+    c = cost.estimate(30_000, 1_000)
+    assert c.particle_steps == 3e7 and c.rate == cost.MEASURED_RATE
+    assert c.minutes == pytest.approx(3e7 / cost.MEASURED_RATE / 60)
+    assert "3e+07 particle-steps" in str(c) and "min" in str(c)
+    assert (c + cost.estimate(10, 10)).particle_steps == 3e7 + 100
+    monkeypatch.setenv("SDPD_RATE", "1e6")
+    assert cost.estimate(1e6, 60).minutes == pytest.approx(1.0)
+    monkeypatch.setenv("SDPD_RATE", "fast")
+    with pytest.raises(ValueError, match="SDPD_RATE must be a number > 0"):
+        cost.estimate(1, 1)
+    with pytest.raises(ValueError, match="must be >= 0"):
+        cost.estimate(-1, 1, speed=1.0)
+
+
+def test_gait_table_prints_its_cost_and_refuses_to_overwrite_a_shipped_table(
+    tmp_path, monkeypatch, capsys
+):
+    from experiments import sdpd_gait_table as g
+
+    shipped = tmp_path / "shipped.json"
+    shipped.write_text("{}")
+    monkeypatch.setattr(g, "shipped_path", lambda env: shipped)
+    ran = []
+    monkeypatch.setattr(g, "simulate", lambda args: ran.append(args))
+    args = g.Args(preset="tiny", ship=True, runs_dir=str(tmp_path), progress=False)
+    with pytest.raises(SystemExit, match="add --force"):
+        g.main(args)
+    assert not ran and "would overwrite" in capsys.readouterr().err  # refused before any run
+    args.force, args.assemble_only = True, True
+    g.main(args)  # allowed with --force (no finished runs here: no table, nothing shipped)
+    assert shipped.read_text() == "{}"
+    monkeypatch.undo()
+
+    class Stop(Exception):
+        pass
+
+    def stop(*a, **k):  # type: ignore[no-untyped-def]
+        raise Stop
+
+    monkeypatch.setattr(g.swim, "run_swim", stop)
+    capsys.readouterr()
+    with pytest.raises(Stop):
+        g.simulate(g.Args(preset="tiny", runs_dir=str(tmp_path)))
+    c = swim.PRESETS["tiny"].cost()
+    printed = capsys.readouterr().out
+    assert f"{c['particle_steps']:.3g} particle-steps" in printed and "min at" in printed
+
+
+def test_named_snapshots_carry_type_names_and_columns_for_ovito_and_ase(tmp_path):
+    st = systems.periodic_box((2.8, 2.8, 2.8), TABLE_IV, jitter=0.3, seed=1)
+    st.ptype[:3] = BODY
+    st.ptype[3:5] = WALL
+    sim = Simulation(st, TABLE_IV, out_dir=tmp_path, snapshot_every=2, named_species=True)
+    sim.run(2, progress=False)
+    (frame,) = io.read_xyz(tmp_path / "traj.xyz")
+    assert list(frame["species"][:6]) == ["Body"] * 3 + ["Wall"] * 2 + ["Fluid"]
+    np.testing.assert_array_equal(frame["ptype"], st.ptype)
+    assert np.all(frame["Z"] == 0)
+    np.testing.assert_allclose(frame["pos"], st.wrapped_positions(), rtol=1e-7, atol=1e-7)
+    header = (tmp_path / "traj.xyz").read_text().splitlines()[1]
+    assert "Properties=species:S:1:Z:I:1:ptype:I:1:pos:R:3:velo:R:3" in header
+    ase_io = pytest.importorskip("ase.io")  # optional: the reader the names are made for
+    atoms = ase_io.read(tmp_path / "traj.xyz", index=-1, format="extxyz")
+    assert set(atoms.get_chemical_symbols()) == {"X"}
+    np.testing.assert_array_equal(atoms.arrays["ptype"], st.ptype)
+    np.testing.assert_allclose(atoms.positions, st.wrapped_positions(), rtol=1e-7, atol=1e-7)
+
+
+def test_swim_snapshots_hold_robot_and_fluid_and_resume_without_duplicates(tmp_path):
+    out = tmp_path / "run"
+    fast = swim.with_(swim.PRESETS["smoke"], dt_pref=0.004)  # 392 steps a beat at omega = 4
+    res = swim.run_swim(fast, 4.0, out_dir=out, progress=False, max_beats=1,
+                        snapshot_every=8)  # fmt: skip
+    frames = io.read_xyz(out / "traj.xyz")
+    steps = [f["step"] for f in frames]
+    assert steps == list(range(8, 8 * len(steps) + 1, 8)) and len(steps) >= 2
+    kinds = set(frames[-1]["species"])
+    assert kinds == {"Fluid", "Body"} and (frames[-1]["ptype"] == FLUID).sum() > 0
+    assert res.meta["n_robot"] == (frames[-1]["ptype"] == BODY).sum()
+    swim.run_swim(fast, 4.0, out_dir=out, progress=False, max_beats=1, snapshot_every=8)
+    steps2 = [f["step"] for f in io.read_xyz(out / "traj.xyz")]
+    assert steps2 == sorted(set(steps2)) and steps2[: len(steps)] == steps
+    assert len(steps2) == 2 * len(steps)  # the second beat, resumed: no frame twice
+    with pytest.raises(ValueError, match="snapshot_every"):
+        swim.run_swim("smoke", 3.0, snapshot_every=-1)
+    with pytest.raises(ValueError, match="needs out_dir"):
+        swim.run_swim("smoke", 3.0, snapshot_every=8)
