@@ -27,7 +27,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import analysis
-from .files import atomic_write_bytes
 from .gait_table import GaitRow
 from .io import checkpoint_exists
 from .params import FluidParams, StabilityLimits
@@ -35,6 +34,7 @@ from .robot import Robot, build_robot
 from .simulation import Simulation
 from .state import BODY, FLUID, WALL, ParticleState
 from .swim_presets import PRESETS, SwimPreset, steps_per_beat, with_
+from .swim_result import SwimResult, load_result
 from .walls import ReflectingWalls
 
 __all__ = [
@@ -138,68 +138,6 @@ def build_system(
     if wall:
         constraints.append(ReflectingWalls(axis=2, lo=wall_top, hi=float(box[2])))
     return System(state, fluid, robot, constraints, wall, wall_top)
-
-
-@dataclass
-class SwimResult:
-    """Samples of a run and its meta data (omega, preset, wall, dt, steps_per_beat, ...)."""
-
-    t: NDArray[np.float64]
-    com: NDArray[np.float64]
-    """(n, 3) centre of mass of the robot."""
-    rot: NDArray[np.float64]
-    """(n, 3, 3) rotation of the head relative to the start (columns: body axes in lab)."""
-    centerline: NDArray[np.float64]
-    """(n, N + 1, 3) flagellum centreline."""
-    height: NDArray[np.float64]
-    """(n,) centre-of-mass height above the wall surface (nan in bulk)."""
-    meta: dict[str, Any]
-
-    @property
-    def period(self) -> float:
-        return 2 * math.pi / self.meta["omega"]
-
-    @property
-    def t_start(self) -> float:
-        return self.meta["skip_beats"] * self.period
-
-    def series(self) -> dict[str, NDArray[np.float64]]:
-        """Per-beat v, kappa, tau from t = 0 (sdpd.analysis.beat_series)."""
-        return analysis.beat_series(self.t, self.com, self.rot, self.period, 0.0)
-
-    def gait(self) -> analysis.GaitEstimate:
-        """Helix of the beat-averaged body-frame twist after the transient, jackknife errors
-        (sdpd.analysis.estimate_gait)."""
-        return analysis.estimate_gait(self.t, self.com, self.rot, self.period, self.t_start)
-
-    def mean_shapes(self) -> NDArray[np.float64]:
-        """Beat-averaged flagellum centreline in the body frame, (n_beats, N + 1, 3) from t = 0
-        (sdpd.analysis.beat_mean_shape)."""
-        return analysis.beat_mean_shape(self.t, self.centerline, self.rot, self.period)
-
-    def trajectory_fit(self) -> dict[str, float] | None:
-        """Helix fitted to the stroboscopic centre of mass after the transient (>= 3 beats)."""
-        try:
-            return analysis.trajectory_helix(self.t, self.com, self.period, self.t_start)
-        except ValueError:
-            return None
-
-    def save(self, path: str | os.PathLike[str]) -> None:
-        import io as _io
-
-        buf = _io.BytesIO()
-        np.savez(
-            buf, t=self.t, com=self.com, rot=self.rot, centerline=self.centerline,
-            height=self.height,
-            meta=np.frombuffer(json.dumps(self.meta).encode(), dtype=np.uint8),
-        )  # fmt: skip
-        atomic_write_bytes(path, buf.getvalue())
-
-
-def load_result(path: str | os.PathLike[str]) -> SwimResult:
-    with np.load(path) as z:
-        meta = json.loads(z["meta"].tobytes().decode())
-        return SwimResult(z["t"], z["com"], z["rot"], z["centerline"], z["height"], meta)
 
 
 class _Recorder:
