@@ -24,7 +24,9 @@ import numpy as np
 
 from experiments import _common
 from sdpd import calibrate
+from sdpd.cost import estimate
 from sdpd.drag import normal_drag
+from sdpd.swim_presets import PRESETS
 
 
 @dataclass
@@ -65,6 +67,9 @@ def compute(args: Args) -> dict:
     }
     xi = calibrate.PAPER["xi_perp"]
     if args.drag:
+        preset = PRESETS[args.preset]
+        c = estimate(preset.n_particles(), round(args.t_run / preset.dt_pref))
+        print(f"normal drag ({args.preset}): {c}", flush=True)
         drag = normal_drag(
             args.preset, force_total=args.force, t_run=args.t_run, seed=args.seed,
             progress=args.progress,

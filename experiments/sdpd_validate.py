@@ -13,6 +13,9 @@ PNG profiles from those files (`--plot-only` redraws without recomputing).
                                                                # driven 1/2, 1, 2, 4 times as hard
     python experiments/sdpd_validate.py --d0 60 --out runs/sdpd_validate_d60   # finer fluid
     python experiments/sdpd_validate.py --smoke                          # seconds, for tests
+
+Before it starts it prints the estimated cost of each validation (particle-steps and minutes at
+the solver's measured one-thread speed, sdpd.cost).
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from sdpd import TABLE_IV, validation
+from sdpd.cost import Cost, estimate
 from sdpd.files import atomic_write_bytes, write_json
 from sdpd.walls import ReflectingWalls
 
@@ -85,6 +89,28 @@ class Args:
 
 def _write_json(path: Path, obj: object) -> None:
     write_json(path, obj, indent=1)
+
+
+def job_cost(name: str, args: Args) -> Cost:
+    """Particle-steps of one validation at full size (sdpd.cost; the smoke sizes are tiny):
+    particles at density d0 in the job's box (walls included) times its steps and melt."""
+    if args.smoke:
+        return estimate(0, 0)
+    d0, melt = args.d0, args.melt_steps
+    n_rp = 1500 if args.n_avg is None else args.n_avg
+    n_ch = 1000 if args.n_avg is None else args.n_avg
+    channel = 4.0 * 4.0 * (6.0 + 2.0)  # gap 6 between walls of r_c = 1
+    sizes = {  # (particles, steps)
+        "reverse_poiseuille": (d0 * 4 * 4 * 12, START + n_rp + melt),
+        "shear_rate": (d0 * 4 * 4 * 12, len(SHEAR_G) * (START + n_rp + melt)),
+        "couette": (d0 * channel, START + n_ch + melt),
+        "wall_poiseuille": (d0 * channel, START + n_ch + melt),
+        "sound": (d0 * 12 * 3 * 3, 1000 + 300),
+        "equipartition": (d0 * 4 * 4 * 4, 3000),
+        "resolution": (sum(RESOLUTIONS) * channel, START + n_ch + melt),
+        "stability": (d0 * 4 * 4 * 4, 5 * 1000),
+    }
+    return estimate(*sizes[name])
 
 
 def compute(args: Args) -> None:
@@ -163,6 +189,10 @@ def compute(args: Args) -> None:
     for name in args.only:
         if name not in jobs:
             raise ValueError(f"unknown validation {name!r}; choose from {ALL}")
+    costs = {name: job_cost(name, args) for name in args.only}
+    print(f"estimated cost: {sum(costs.values(), estimate(0, 0))}", flush=True)
+    for name in args.only:
+        print(f"{name}: {costs[name]}", flush=True)
         t0 = time.perf_counter()
         res = jobs[name]()
         res["wall_seconds"] = time.perf_counter() - t0

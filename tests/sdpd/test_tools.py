@@ -59,6 +59,16 @@ def test_gait_table_prints_its_cost_and_refuses_to_overwrite_a_shipped_table(
     assert f"{c['particle_steps']:.3g} particle-steps" in printed and "min at" in printed
 
 
+def test_validation_cost_counts_the_particles_and_steps_of_each_flow():
+    from experiments import sdpd_validate as v
+
+    # the shipped wall_poiseuille_d30_melted run: 3,840 particles, 2,000 melt + 3,500 steps
+    c = v.job_cost("wall_poiseuille", v.Args(melt_steps=2000))
+    assert c.particle_steps == 3840 * 5500
+    assert v.job_cost("shear_rate", v.Args()).particle_steps == 30 * 192 * 4 * 4000
+    assert v.job_cost("sound", v.Args(smoke=True)).particle_steps == 0
+
+
 def test_named_snapshots_carry_type_names_and_columns_for_ovito_and_ase(tmp_path):
     st = systems.periodic_box((2.8, 2.8, 2.8), TABLE_IV, jitter=0.3, seed=1)
     st.ptype[:3] = BODY
