@@ -1,7 +1,7 @@
 """Parameters of the SDPD fluid as typed, frozen values.
 
 `FluidParams` holds what the paper's Table IV gives for the fluid (Appendix, Eqs. A1-A4), with
-`SPEC.md` section 8's errata applied: the mass density is `rho = m d0 = 30` (Table IV's 12
+two misprints corrected: the mass density is `rho = m d0 = 30` (Table IV's 12
 contradicts `m = 1`, `d0 = 30`) and the background pressure is `P_b = P0 - 200 = 6200`.
 Quantities that follow from others (smoothing length, sound speed, kinematic viscosity, the
 dissipative prefactor of Eq. A2) are properties, never stored defaults, so they cannot go stale.
@@ -33,7 +33,7 @@ def _positive(name: str, value: float) -> None:
 
 @dataclass(frozen=True)
 class FluidParams:
-    """Fluid parameters of SDPD (paper Table IV, SPEC section 8).
+    """Fluid parameters of SDPD (paper Table IV, misprints corrected: module docstring).
 
     Defaults are Table IV. Every field is a plain float so a preset serialises to JSON
     (`to_dict` / `from_dict`).
@@ -52,7 +52,7 @@ class FluidParams:
     p0: float = 6400.0
     """P_0 of the equation of state P = P_0 (d / d_0)^nu - P_b (pressure units)."""
     pb: float = 6200.0
-    """Background pressure P_b; P_0 - P_b = 200 is Table IV's hydrostatic pressure (SPEC 8.3)."""
+    """Background pressure P_b; P_0 - P_b = 200 is Table IV's hydrostatic pressure."""
     nu: float = 7.0
     """Exponent nu of the equation of state."""
     kbt: float = 1e-6
@@ -76,7 +76,7 @@ class FluidParams:
 
     @property
     def rho0(self) -> float:
-        """Reference mass density rho_0 = m d_0 (SPEC 8.1: 30, not Table IV's 12)."""
+        """Reference mass density rho_0 = m d_0 (30, not Table IV's misprinted 12)."""
         return self.mass * self.d0
 
     @property
@@ -155,7 +155,7 @@ class StabilityLimits:
 
     acoustic: max over particles of (c_i + |v_i|) dt / h, with the local sound speed
     c_i = sqrt(P_0 nu (d_i/d_0)^(nu-1) / (m d_0)). At Table IV (dt = 0.002) the value at rest is
-    0.232 (SPEC 8.4). Measured (docs/sdpd_solver.md): a Table IV fluid stays stable up to
+    0.232. Measured (docs/sdpd_solver.md): a Table IV fluid stays stable up to
     dt = 0.008 (0.93 at rest) and breaks down at dt = 0.010 (1.16 at rest), so the default
     limit 1.0 marks the measured edge; at dt = 0.002 it is reached only if the local density
     exceeds 1.6 d_0 or a particle moves at about 3 times the sound speed.
@@ -173,7 +173,7 @@ class StabilityLimits:
 
 
 TABLE_IV = FluidParams()
-"""The paper's Table IV fluid (with SPEC section 8 errata)."""
+"""The paper's Table IV fluid (misprints corrected: module docstring)."""
 
 PRESETS: dict[str, FluidParams] = {"table_iv": TABLE_IV}
 """Named presets, JSON-serialisable through `FluidParams.to_dict`."""

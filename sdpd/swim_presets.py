@@ -27,7 +27,7 @@ from .robot import RobotParams
 __all__ = ["RHO", "SwimPreset", "PRESETS", "steps_per_beat", "with_"]
 
 RHO = 30.0
-"""Mass density m d0 of Table IV (SPEC 8.1) kept at every resolution."""
+"""Mass density m d0 of Table IV (30, misprinted there as 12) kept at every resolution."""
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,6 @@
 """Conservation laws of the integrated SDPD system: linear momentum with noise on, and total
 (orbital + spin) angular momentum of an isolated droplet, which settles the sign of the spin
-equation (SPEC 8.2: I dpsi_i/dt = -1/2 sum_j r_ij x F_ij)."""
+equation (with the conserving sign: I dpsi_i/dt = -1/2 sum_j r_ij x F_ij)."""
 
 from __future__ import annotations
 
