@@ -10,8 +10,8 @@ Two estimators of that helix are implemented:
   translational and angular velocity ``(U, W)`` through the SE(3) exponential (``dR = exp(T [W]x)``,
   ``dr = T V(T W) U``). A point moving with a constant body-frame twist draws a helix with ``v =
   |U|``, ``kappa = |W x U| / |U|^2``, ``tau = (W . U) / |U|^2``: ``W`` is the Darboux vector ``v
-  (tau t + kappa b)`` of the trajectory (the convention of the environment's kinematics, so ``tau > 0`` is a right-
-  handed helix). One value per beat: a time series with a mean and a standard error.
+  (tau t + kappa b)`` of the trajectory (the environment's convention: ``tau > 0`` is a
+  right-handed helix). One value per beat: a time series with a mean and a standard error.
 - **trajectory fit** (longer runs, positions only): the screw that maps each stroboscopic point onto
   the next, fitted by least squares (Kabsch), gives the rotation per beat ``phi`` about the axis
   ``a``, the advance ``d`` along it and the radius ``rho`` of the points; then ``v = sqrt((rho

@@ -85,7 +85,8 @@ def test_half_list_equals_full_list_reference(periodic):
 
 
 def test_pair_forces_antisymmetric_with_noise():
-    """Total force vanishes to round-off and orbital + spin torque cancels (the conserving minus sign of the spin equation)."""
+    """Total force vanishes to round-off and orbital + spin torque cancels (the conserving minus
+    sign of the spin equation)."""
     pos, vel, spin, box, per = system(periodic=(False,) * 3, images=False)
     p = P.replace(kbt=1.0)
     nl = cells.build(pos, box, per, p.rc + 0.2)
