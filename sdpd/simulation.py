@@ -11,10 +11,17 @@ advances it, and after every step
   once, before the first step.
 - calls each callback `(every, fn)` whose `every` divides the step number: `fn(sim)`;
 - appends an extended-XYZ frame every `snapshot_every` steps and writes `checkpoint.npz` every
-  `checkpoint_every` steps and at the end, both in `out_dir`.
+  `checkpoint_every` steps and at the end, both in `out_dir` (or the checkpoint to
+  `checkpoint_file`); `checkpoint_hooks` store the caller's running sums in `metadata` first,
+  and the trajectory is fsynced before each checkpoint. The checkpoint replaced is kept as
+  `<name>.prev.npz` (`io.save_checkpoint`).
 
-`Simulation.from_checkpoint(path, ...)` restarts bit-for-bit: extra forces and constraints are
-code, not data, so the caller passes them again.
+A blow-up always ends in a `StabilityError`: also when the neighbour search meets a non-finite
+position first, or particles that flew apart before any value turned non-finite (possible only
+with the acoustic limit relaxed). `Simulation.from_checkpoint(path, ...)` restarts bit-for-bit
+(from the previous checkpoint if the newest is unreadable, and with the trajectory cut back to
+the checkpoint's step): extra forces and constraints are code, not data, so the caller passes
+them again.
 """
 
 from __future__ import annotations
