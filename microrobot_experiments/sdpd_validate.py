@@ -1,7 +1,7 @@
 """Statistical validation of the SDPD fluid solver (issue 5): viscosity, sound speed,
 equipartition, wall flows and the acoustic time-step limit.
 
-Runs each validation flow of `sdpd.flows` on a small system at Table IV parameters (k_B T = 1
+Runs each validation flow of `sdpd.validation` on a small system at Table IV parameters (k_B T = 1
 for equipartition), writes `runs/sdpd_validate/<name>.json` with the measured numbers and draws
 PNG profiles from those files (`--plot-only` redraws without recomputing).
 
@@ -11,8 +11,11 @@ PNG profiles from those files (`--plot-only` redraws without recomputing).
                                                                # the stress split by force (~10 min)
     python microrobot_experiments/sdpd_validate.py --only shear_rate --melt-steps 2000   # reverse Poiseuille
                                                                # driven 1/2, 1, 2, 4 times as hard
-    python microrobot_experiments/sdpd_validate.py --d0 60 --out runs/sdpd_validate_d60   # finer fluid
-    python microrobot_experiments/sdpd_validate.py --smoke                          # seconds, for tests
+    microrobot-sdpd validate --d0 60 --out runs/sdpd_validate_d60   # finer fluid
+    microrobot-sdpd validate --smoke                                # seconds, for tests
+
+Before it starts it prints the estimated cost of each validation (particle-steps and minutes at
+the solver's measured one-thread speed, sdpd.cost).
 """
 
 from __future__ import annotations
@@ -27,9 +30,10 @@ from pathlib import Path
 
 import numpy as np
 
-from sdpd import TABLE_IV, flows
-from sdpd.integrate import ReflectingWalls
-from sdpd.io import atomic_write_bytes
+from sdpd import TABLE_IV, validation
+from sdpd.cost import Cost, estimate
+from sdpd.files import atomic_write_bytes, write_json
+from sdpd.walls import ReflectingWalls
 
 ALL = (
     "sound", "equipartition", "reverse_poiseuille", "couette", "wall_poiseuille", "stability",
@@ -63,7 +67,7 @@ class Args:
     resolution scan; None keeps Table IV's 1e-6 (athermal)."""
     wall_rule: str = "mirror"
     """No-slip rule of the wall flows: "mirror" (Adami et al.) or "extrapolated" (planar walls,
-    sdpd.forces.NoSlipPlanes)."""
+    sdpd.walls.NoSlipPlanes)."""
     n_avg: int | None = None
     """Averaging steps of the three flows after their start-up (2,500 steps); None: 1,500
     (reverse Poiseuille) and 1,000 (walls). Thermal fluids need many more (k_B T = 1: 36,000)."""
@@ -72,7 +76,7 @@ class Args:
     OUT/<flow>.checkpoint.npz; the same command run again resumes from them. 0: none."""
     melt_steps: int = 0
     """Steps at k_B T = 1 that melt the starting lattice of the three flows and the resolution
-    scan before they are driven (sdpd.flows.melt; 2,000 do it at d0 = 60). 0: start from the
+    scan before they are driven (sdpd.systems.melt; 2,000 do it at d0 = 60). 0: start from the
     jittered lattice (whose planes the athermal fluid keeps: a sliding crystal)."""
     drive: float = 1.0
     """Factor on the driving of the three flows and both scans (reverse Poiseuille
@@ -80,11 +84,33 @@ class Args:
     a stronger signal over their velocity noise."""
     reflection: str = "bounce-back"
     """How the wall planes turn back fluid particles in the wall flows: "bounce-back" (adds a
-    friction of its own) or "specular" (sdpd.integrate.ReflectingWalls)."""
+    friction of its own) or "specular" (sdpd.walls.ReflectingWalls)."""
 
 
 def _write_json(path: Path, obj: object) -> None:
-    atomic_write_bytes(path, json.dumps(obj, indent=1).encode())
+    write_json(path, obj, indent=1)
+
+
+def job_cost(name: str, args: Args) -> Cost:
+    """Particle-steps of one validation at full size (sdpd.cost; the smoke sizes are tiny):
+    particles at density d0 in the job's box (walls included) times its steps and melt."""
+    if args.smoke:
+        return estimate(0, 0)
+    d0, melt = args.d0, args.melt_steps
+    n_rp = 1500 if args.n_avg is None else args.n_avg
+    n_ch = 1000 if args.n_avg is None else args.n_avg
+    channel = 4.0 * 4.0 * (6.0 + 2.0)  # gap 6 between walls of r_c = 1
+    sizes = {  # (particles, steps)
+        "reverse_poiseuille": (d0 * 4 * 4 * 12, START + n_rp + melt),
+        "shear_rate": (d0 * 4 * 4 * 12, len(SHEAR_G) * (START + n_rp + melt)),
+        "couette": (d0 * channel, START + n_ch + melt),
+        "wall_poiseuille": (d0 * channel, START + n_ch + melt),
+        "sound": (d0 * 12 * 3 * 3, 1000 + 300),
+        "equipartition": (d0 * 4 * 4 * 4, 3000),
+        "resolution": (sum(RESOLUTIONS) * channel, START + n_ch + melt),
+        "stability": (d0 * 4 * 4 * 4, 5 * 1000),
+    }
+    return estimate(*sizes[name])
 
 
 def compute(args: Args) -> None:
@@ -105,10 +131,15 @@ def compute(args: Args) -> None:
         return {"checkpoint": ck, "checkpoint_every": args.checkpoint_every, **walls}
 
     def reverse_poiseuille(g: float) -> dict[str, object]:
-        return flows.run_reverse_poiseuille(
-            flow_p, box=(4.0, 4.0, 12.0) if not s else (3.0, 3.0, 6.0), g=g * args.drive,
-            n_steps=START + n_rp if not s else 40, n_avg=n_rp if not s else 30, seed=args.seed,
-            progress=not s, **melt,
+        return validation.run_reverse_poiseuille(
+            flow_p,
+            box=(4.0, 4.0, 12.0) if not s else (3.0, 3.0, 6.0),
+            g=g * args.drive,
+            n_steps=START + n_rp if not s else 40,
+            n_avg=n_rp if not s else 30,
+            seed=args.seed,
+            progress=not s,
+            **melt,
         )
 
     jobs = {
@@ -117,24 +148,24 @@ def compute(args: Args) -> None:
         "shear_rate": lambda: {
             "scan": [reverse_poiseuille(g) for g in (SHEAR_G if not s else (0.35,))]
         },
-        "couette": lambda: flows.run_channel(
+        "couette": lambda: validation.run_channel(
             flow_p, length=(4.0, 4.0) if not s else (3.0, 3.0), gap=6.0 if not s else 3.0,
             wall_speed=0.5 * args.drive, n_steps=START + n_ch if not s else 40,
             n_avg=n_ch if not s else 30, seed=args.seed, progress=not s,
             wall_rule=args.wall_rule, **_checkpoints("couette"),
         ),
-        "wall_poiseuille": lambda: flows.run_channel(
+        "wall_poiseuille": lambda: validation.run_channel(
             flow_p, length=(4.0, 4.0) if not s else (3.0, 3.0), gap=6.0 if not s else 3.0,
             g=0.3 * args.drive,
             n_steps=START + n_ch if not s else 40, n_avg=n_ch if not s else 30, seed=args.seed,
             progress=not s, wall_rule=args.wall_rule, **_checkpoints("wall_poiseuille"),
         ),
-        "sound": lambda: flows.run_sound_wave(
+        "sound": lambda: validation.run_sound_wave(
             p, box=(12.0, 3.0, 3.0) if not s else (6.0, 3.0, 3.0),
             n_steps=1000 if not s else 60, relax_steps=300 if not s else 10, seed=args.seed,
             progress=not s,
         ),
-        "equipartition": lambda: flows.run_equipartition(
+        "equipartition": lambda: validation.run_equipartition(
             p.replace(kbt=1.0), box=(4.0, 4.0, 4.0) if not s else (3.0, 3.0, 3.0),
             n_steps=3000 if not s else 20, n_avg=2000 if not s else 10, seed=args.seed,
             progress=not s,
@@ -142,7 +173,7 @@ def compute(args: Args) -> None:
         # Couette flow (same set-up as "couette") at the same fluid resolved by 12, 30 and 60
         # particles per unit volume, with the shear stress split by force (sdpd.stress)
         "resolution": lambda: {"scan": [
-            {"d0": d0, **flows.run_channel(
+            {"d0": d0, **validation.run_channel(
                 flow_p.at_density(d0), length=(4.0, 4.0) if not s else (3.0, 3.0),
                 gap=6.0 if not s else 3.0, wall_speed=0.5 * args.drive,
                 n_steps=START + n_ch if not s else 40,
@@ -150,7 +181,7 @@ def compute(args: Args) -> None:
                 reflection=args.reflection,
             )} for d0 in (RESOLUTIONS if not s else (12.0,))
         ]},
-        "stability": lambda: {"scan": flows.run_stability_scan(
+        "stability": lambda: {"scan": validation.run_stability_scan(
             p, (0.002, 0.004, 0.006, 0.008, 0.010) if not s else (0.002,),
             n_steps=1000 if not s else 100, seed=args.seed,
         )},
@@ -158,6 +189,10 @@ def compute(args: Args) -> None:
     for name in args.only:
         if name not in jobs:
             raise ValueError(f"unknown validation {name!r}; choose from {ALL}")
+    costs = {name: job_cost(name, args) for name in args.only}
+    print(f"estimated cost: {sum(costs.values(), estimate(0, 0))}", flush=True)
+    for name in args.only:
+        print(f"{name}: {costs[name]}", flush=True)
         t0 = time.perf_counter()
         res = jobs[name]()
         res["wall_seconds"] = time.perf_counter() - t0
@@ -281,8 +316,12 @@ def parse(argv: list[str] | None = None) -> Args:
     ap.add_argument("--plot-only", action="store_true")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--d0", type=float, default=Args.d0)
-    ap.add_argument("--kbt", type=float, default=None,
-                    help="k_B T of the three flows and the resolution scan (default Table IV)")
+    ap.add_argument(
+        "--kbt",
+        type=float,
+        default=None,
+        help="k_B T of the three flows and the resolution scan (default Table IV)",
+    )
     ap.add_argument("--wall-rule", default=Args.wall_rule, choices=("mirror", "extrapolated"),
                     help="no-slip rule of the wall flows")  # fmt: skip
     ap.add_argument("--n-avg", type=int, default=None,

@@ -1,13 +1,14 @@
 """Where a wall flow carries its shear stress: the stress across planes parallel to the walls,
 split by force, and the layering of the fluid, from the checkpoint of a channel run.
 
-Reads a `sdpd.flows.run_channel` checkpoint (`microrobot_experiments/sdpd_validate.py --checkpoint-every N`
+Reads a `sdpd.validation.run_channel` checkpoint
+(`microrobot-sdpd validate --checkpoint-every N`
 writes `OUT/wall_poiseuille.checkpoint.npz`; a finished run's checkpoint holds its last state),
 evaluates `sdpd.stress.plane_stress` with the run's own no-slip rule at heights z above each
 wall (both walls folded together, signs made to match), and writes `<stem>.wall_stress.json`
 and `.png` next to it: per height the conservative (pressure) share of the stress, the
 dissipative and rotational parts, their sum over the force-balance stress rho g (H/2 - z)
-(Poiseuille), the fluid's number density per 0.05 slab, and `flows.layer_order`, how much of the
+(Poiseuille), the fluid's number density per 0.05 slab, and `systems.layer_order`, how much of the
 starting lattice the middle half still holds.
 
     python microrobot_experiments/sdpd_wall_stress.py runs/sdpd_validate_d60/wall_poiseuille.checkpoint.npz
@@ -16,14 +17,13 @@ starting lattice the middle half still holds.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from sdpd import flows, io, stress
-from sdpd.io import atomic_write_bytes
+from sdpd import io, stress, systems, walls
+from sdpd.files import write_json
 from sdpd.state import FLUID
 
 HEIGHTS = (0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.75, 1.0, 1.5, 2.0, 2.5)
@@ -34,13 +34,13 @@ def analyse(path: Path, heights: tuple[float, ...] = HEIGHTS) -> dict[str, objec
     st, params, meta = io.load_checkpoint(path)
     run = meta.get("metadata", {}).get("run_channel")
     if run is None:
-        raise ValueError(f"{path} is not a checkpoint of sdpd.flows.run_channel")
+        raise ValueError(f"{path} is not a checkpoint of sdpd.validation.run_channel")
     call = run["call"]
     gap, g = float(call["gap"]), float(call["g"])
     if min(heights) < 0:
         raise ValueError(f"heights must be >= 0, got {heights}")
     heights = tuple(h for h in heights if h < 0.5 * gap)  # planes in the lower half only
-    rule = flows.no_slip_rule(call["no_slip"], call["wall_rule"], 0.0, gap, call["wall_ratio_max"])
+    rule = walls.no_slip_rule(call["no_slip"], call["wall_rule"], 0.0, gap, call["wall_ratio_max"])
     z = np.asarray(heights, dtype=np.float64)
     lo = stress.plane_stress(st, params, axis=2, planes=z, no_slip_walls=rule)
     hi = stress.plane_stress(st, params, axis=2, planes=gap - z, no_slip_walls=rule)
@@ -64,8 +64,8 @@ def analyse(path: Path, heights: tuple[float, ...] = HEIGHTS) -> dict[str, objec
         "conservative_share": (part["conservative"] / total).tolist(),
         "density_z": (0.5 * (edges[1:] + edges[:-1])).tolist(),
         "density": (counts / (2 * area * 0.05 * params.d0)).tolist(),
-        "layer_order": flows.layer_order(
-            st, spacing=flows.lattice_spacing(gap, params.d0), lo=0.25 * gap, hi=0.75 * gap
+        "layer_order": systems.layer_order(
+            st, spacing=systems.lattice_spacing(gap, params.d0), lo=0.25 * gap, hi=0.75 * gap
         ),
     }
     if g:
@@ -104,7 +104,7 @@ def main(argv: list[str] | None = None) -> None:
     stem = a.checkpoint.with_suffix("")
     stem = stem.with_suffix("") if stem.suffix == ".checkpoint" else stem
     js = stem.with_name(stem.name + ".wall_stress.json")
-    atomic_write_bytes(js, json.dumps(res, indent=1).encode())
+    write_json(js, res, indent=1)
     plot(res, js.with_suffix(".png"))
     for k, zk in enumerate(res["z"]):
         row = f"z {zk:5.2f}  conservative {100 * res['conservative_share'][k]:6.2f} %"
