@@ -77,6 +77,7 @@ nav:
           - agents.protocol: api/microrobot_env/agents.protocol.md
           - agents.rollout: api/microrobot_env/agents.rollout.md
           - agents.schedules: api/microrobot_env/agents.schedules.md
+          - checks: api/microrobot_env/checks.md
           - env: api/microrobot_env/env.md
           - evaluation: api/microrobot_env/evaluation.md
           - fields: api/microrobot_env/fields.md
@@ -85,23 +86,43 @@ nav:
           - io: api/microrobot_env/io.md
           - kinematics: api/microrobot_env/kinematics.md
           - policies: api/microrobot_env/policies.md
+          - settings: api/microrobot_env/settings.md
           - swimmer: api/microrobot_env/swimmer.md
           - wrappers: api/microrobot_env/wrappers.md
       - sdpd:
           - sdpd: api/sdpd/index.md
           - analysis: api/sdpd/analysis.md
+          - binning: api/sdpd/binning.md
+          - body_forces: api/sdpd/body_forces.md
           - calibrate: api/sdpd/calibrate.md
           - cells: api/sdpd/cells.md
-          - flows: api/sdpd/flows.md
+          - checks: api/sdpd/checks.md
+          - cost: api/sdpd/cost.md
+          - drag: api/sdpd/drag.md
+          - files: api/sdpd/files.md
           - forces: api/sdpd/forces.md
           - gait_table: api/sdpd/gait_table.md
           - integrate: api/sdpd/integrate.md
           - io: api/sdpd/io.md
           - kernel: api/sdpd/kernel.md
+          - noise: api/sdpd/noise.md
+          - pairdata: api/sdpd/pairdata.md
           - params: api/sdpd/params.md
+          - profiles: api/sdpd/profiles.md
           - robot: api/sdpd/robot.md
+          - robot_mechanics: api/sdpd/robot_mechanics.md
           - simulation: api/sdpd/simulation.md
+          - slabs: api/sdpd/slabs.md
+          - springs: api/sdpd/springs.md
           - state: api/sdpd/state.md
           - stress: api/sdpd/stress.md
           - swim: api/sdpd/swim.md
+          - swim_presets: api/sdpd/swim_presets.md
+          - swim_result: api/sdpd/swim_result.md
+          - systems: api/sdpd/systems.md
+          - validation: api/sdpd/validation.md
+          - validation.channel: api/sdpd/validation.channel.md
+          - validation.channel_analysis: api/sdpd/validation.channel_analysis.md
+          - validation.periodic: api/sdpd/validation.periodic.md
+          - walls: api/sdpd/walls.md
   - Development: development.md
