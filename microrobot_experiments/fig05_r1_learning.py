@@ -34,7 +34,9 @@ SMOKE = dict(window=2)
 
 
 def main(args: Args) -> Path:
-    return runs.learning_figure(cli.smoke(args, **SMOKE), REWARD, "Fig. 5: learning with R1", "fig05.png")
+    return runs.learning_figure(
+        cli.smoke(args, **SMOKE), REWARD, "Fig. 5: learning with R1", "fig05.png"
+    )
 
 
 if __name__ == "__main__":

@@ -32,7 +32,9 @@ SMOKE = dict(window=2)
 
 
 def main(args: Args) -> Path:
-    return runs.learning_figure(cli.smoke(args, **SMOKE), REWARD, "Fig. 16: learning with R2", "fig16.png")
+    return runs.learning_figure(
+        cli.smoke(args, **SMOKE), REWARD, "Fig. 16: learning with R2", "fig16.png"
+    )
 
 
 if __name__ == "__main__":

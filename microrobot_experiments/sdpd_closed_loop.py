@@ -7,8 +7,8 @@ Two rows of a gait table (default `microrobot_env/data/sdpd_gaits_bulk.json`, fr
 and 1.2) are converted to the environment's units (`microrobot_env.gait_table`, scale 'match':
 mean curvature 6.5 and mean speed 2.0 as in Table II, the measured ratios between the rows and
 tau / kappa kept). For each reward (R1, Eq. 16; R2, Eq. 17, 3D only) a double-DQN agent is
-trained with the paper's protocol (`microrobot_experiments.train.agent_kwargs`, Table III) and tested
-on 40 paired random starts against the shortsighted strategy (Algorithm 1), the alternating
+trained with the paper's protocol (Table III, `microrobot_experiments.train.agent_kwargs`) and
+tested on 40 paired random starts against the shortsighted strategy (Algorithm 1), the alternating
 pattern, random and constant gaits (`microrobot_env.evaluation`). If the training code is not
 importable, only the reference strategies are evaluated (and the result says so).
 

@@ -5,11 +5,11 @@ Runs each validation flow of `sdpd.validation` on a small system at Table IV par
 for equipartition), writes `runs/sdpd_validate/<name>.json` with the measured numbers and draws
 PNG profiles from those files (`--plot-only` redraws without recomputing).
 
-    NUMBA_NUM_THREADS=2 python microrobot_experiments/sdpd_validate.py              # all (~1 h on 2 cores)
-    python microrobot_experiments/sdpd_validate.py --only sound equipartition
-    python microrobot_experiments/sdpd_validate.py --only resolution      # Couette at d0 = 12, 30, 60, with
+    NUMBA_NUM_THREADS=2 microrobot-sdpd validate              # all (~1 h on 2 cores)
+    microrobot-sdpd validate --only sound equipartition
+    microrobot-sdpd validate --only resolution      # Couette at d0 = 12, 30, 60, with
                                                                # the stress split by force (~10 min)
-    python microrobot_experiments/sdpd_validate.py --only shear_rate --melt-steps 2000   # reverse Poiseuille
+    microrobot-sdpd validate --only shear_rate --melt-steps 2000   # reverse Poiseuille
                                                                # driven 1/2, 1, 2, 4 times as hard
     microrobot-sdpd validate --d0 60 --out runs/sdpd_validate_d60   # finer fluid
     microrobot-sdpd validate --smoke                                # seconds, for tests

@@ -11,7 +11,7 @@ dissipative and rotational parts, their sum over the force-balance stress rho g 
 (Poiseuille), the fluid's number density per 0.05 slab, and `systems.layer_order`, how much of the
 starting lattice the middle half still holds.
 
-    python microrobot_experiments/sdpd_wall_stress.py runs/sdpd_validate_d60/wall_poiseuille.checkpoint.npz
+    microrobot-sdpd wall-stress runs/sdpd_validate_d60/wall_poiseuille.checkpoint.npz
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 (sound speed), equipartition (temperatures) and a time-step scan (acoustic stability).
 
 Each runs one small system at the given fluid parameters and returns a JSON-serialisable dict
-of measured numbers and profiles; experiments/sdpd_validate.py and the slow tests call them.
+of measured numbers and profiles; `microrobot-sdpd validate` and the slow tests call them.
 """
 
 from __future__ import annotations

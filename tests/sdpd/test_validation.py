@@ -1,6 +1,6 @@
 """Statistical validations of the SDPD fluid (slow: minutes each on two shared cores).
 
-The same set-ups, sizes and seeds as `microrobot_experiments/sdpd_validate.py`, whose measured numbers are
+The same set-ups, sizes and seeds as `microrobot-sdpd validate`, whose measured numbers are
 in docs/sdpd_solver.md; runs are deterministic, so these tests reproduce those numbers. They
 start, as the script's defaults do, from the jittered lattice, which the athermal fluid keeps:
 the viscosity targets they assert at d0 = 60 are met by that sliding crystal, not by the melted
