@@ -1,5 +1,8 @@
 """Regenerate docs/api pages and the API nav of mkdocs.yml from the modules: python tools/gen_api_pages.py"""
-import pkgutil, importlib, re, pathlib
+import importlib
+import pathlib
+import pkgutil
+
 root = pathlib.Path("docs/api")
 nav = ["  - API reference:"]
 for pkg in ("microrobot_env", "sdpd"):
