@@ -1,4 +1,4 @@
-"""Regenerate docs/api pages and the API nav of mkdocs.yml from the modules: python tools/gen_api_pages.py"""
+"""Regenerate docs/api and the API nav of mkdocs.yml: python tools/gen_api_pages.py"""
 import importlib
 import pathlib
 import pkgutil
