@@ -35,4 +35,8 @@ __version__ = "0.1.0"
 
 ENV_ID = "MicroRobotChemotaxis-v0"
 if ENV_ID not in registry:
-    register(id=ENV_ID, entry_point="microrobot_env.env:MicroRobotChemotaxisEnv")
+    register(
+        id=ENV_ID,
+        entry_point="microrobot_env.env:MicroRobotChemotaxisEnv",
+        vector_entry_point="microrobot_env.vector:MicroRobotChemotaxisVectorEnv",
+    )

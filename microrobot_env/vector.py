@@ -1,0 +1,342 @@
+"""Native Gymnasium vector environment of ``MicroRobotChemotaxis-v0`` on the batched kernel.
+
+``gym.make_vec("MicroRobotChemotaxis-v0", num_envs=m)`` (the registered ``vector_entry_point``)
+returns :class:`MicroRobotChemotaxisVectorEnv`: m swimmers in stacked arrays, advanced together
+by one jitted call per step (:func:`microrobot_env.lanes.batch_decision_step_lanes` for the
+noise-free Euler integrator, :func:`microrobot_env.kinematics.batch_decision_step` otherwise).
+Each sub-environment owns a numpy generator and draws from it exactly what a ``gym.make``
+environment draws (start state and warm-up in :func:`~microrobot_env.swimmer.reset_swimmer`, then
+per step the decision noise of :class:`~microrobot_env.wrappers.DecisionNoise`, the motility
+normals and the sensing error of :func:`~microrobot_env.swimmer.step_noise`), so sub-environment
+``i`` reproduces, bit for bit, ``gym.make`` reset with the same seed and stepped with the same
+actions, across its automatic resets too (tested against Gymnasium's ``SyncVectorEnv``).
+
+Semantics follow Gymnasium 1.x: ``reset(seed=s)`` seeds sub-environment ``i`` with ``s + i`` (or
+takes a list of seeds); ``options`` are passed to every reset sub-environment, and
+``options={"reset_mask": mask}`` resets only some; ``infos`` is a dict of arrays, each key ``k``
+with its mask ``"_k"``. The default autoreset mode is ``NEXT_STEP``: the step after a truncation
+resets that sub-environment (its action is ignored; reward 0, both flags False, the reset's
+observation and info). ``SAME_STEP`` resets at once and returns ``infos["final_obs"]`` and
+``infos["final_info"]``; ``DISABLED`` leaves resets to ``reset(options={"reset_mask": ...})``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+from numpy.typing import NDArray
+
+from microrobot_env import kinematics as kin
+from microrobot_env.lanes import batch_decision_step_lanes, lanes_apply
+from microrobot_env.swimmer import make_config, reset_swimmer, step_noise
+from microrobot_env.wrappers import _level, noisy_decision
+
+__all__ = ["MicroRobotChemotaxisVectorEnv"]
+
+_INFO_KEYS = (
+    "time",
+    "position",
+    "tangent",
+    "normal",
+    "binormal",
+    "concentration",
+    "c_sensed",
+    "gain",
+    "gait",
+    "helix",
+    "theta_h",
+    "reward_r1",
+    "reward_r2",
+)
+
+
+class MicroRobotChemotaxisVectorEnv(VectorEnv):
+    """``num_envs`` independent ``MicroRobotChemotaxis-v0`` swimmers stepped by one kernel call.
+
+    ## Arguments
+    ``num_envs`` (>= 1); every keyword of ``gym.make("MicroRobotChemotaxis-v0", ...)`` (``case``,
+    ``n_memory``, ``reward``, ``sensing_noise``, ``motility_noise``, ...), the same for all
+    sub-environments; ``decision_noise`` (epsilon in [0, 1]: with this probability a step swims a
+    uniformly random gait instead of the chosen one, as the ``DecisionNoise`` wrapper does);
+    ``autoreset_mode`` (``AutoresetMode`` or its value, default ``NEXT_STEP``);
+    ``max_episode_steps`` (truncate after this many steps, as ``gym.make(...,
+    max_episode_steps=k)`` does; default: the lifespan only); ``render_mode`` (``None``: render
+    single environments from ``gym.make``).
+
+    ## Spaces
+    ``action_space`` ``MultiDiscrete([n_gaits] * num_envs)``; ``observation_space`` the batched
+    ``Box((num_envs, 2 N_T))`` float32 of the single environment.
+    """
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        *,
+        decision_noise: float = 0.0,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        max_episode_steps: int | None = None,
+        render_mode: str | None = None,
+        **kwargs: Any,
+    ) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs={num_envs!r} is not allowed: it must be an integer >= 1")
+        epsilon = _level("decision_noise", decision_noise, 1.0)
+        try:
+            mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            allowed = ", ".join(repr(m.value) for m in AutoresetMode)
+            raise ValueError(
+                f"autoreset_mode={autoreset_mode!r} is not allowed: use one of {allowed}"
+            ) from None
+        if max_episode_steps is not None and (
+            isinstance(max_episode_steps, bool)
+            or not isinstance(max_episode_steps, (int, np.integer))
+            or max_episode_steps < 1
+        ):
+            raise ValueError(
+                f"max_episode_steps={max_episode_steps!r} is not allowed: "
+                "it must be None or an integer >= 1"
+            )
+        if render_mode is not None:
+            raise ValueError(
+                f"render_mode={render_mode!r} is not allowed for the vector environment: use "
+                "None, and gym.make('MicroRobotChemotaxis-v0', render_mode=...) for frames"
+            )
+        cfg = make_config(**kwargs)
+        self.config = cfg
+        self.num_envs = m = int(num_envs)
+        self.decision_noise = epsilon
+        self.autoreset_mode = mode
+        self.max_episode_steps = None if max_episode_steps is None else int(max_episode_steps)
+        self.render_mode = None
+        self.metadata = {"render_modes": [], "autoreset_mode": mode}
+
+        self.single_action_space = spaces.Discrete(cfg.n_gaits)
+        self.action_space = batch_space(self.single_action_space, m)
+        kb = float(np.max(np.abs(cfg.kappa_star)))
+        high = np.tile(np.array([cfg.c_bound, kb], dtype=np.float32), cfg.n_memory)
+        self.single_observation_space = spaces.Box(-high, high, dtype=np.float32)
+        self.observation_space = batch_space(self.single_observation_space, m)
+
+        self._params = cfg.kernel_params
+        self._lanes = cfg.motility_noise == 0 and lanes_apply(self._params)
+        self._reward_index = kin.OUT_R1 if cfg.reward == "R1" else kin.OUT_R2
+        self._noisy = cfg.motility_noise > 0 or cfg.sensing_noise > 0
+        self._frames = np.zeros((m, 4, 3))
+        self._works = np.zeros((m, kin.N_OUT + 2 * cfg.n_memory))
+        self._obs = np.zeros((m, 2 * cfg.n_memory), dtype=np.float32)
+        self._gaits = np.zeros(m, dtype=np.int64)
+        self._c_start = np.zeros(m)
+        self._decisions = np.zeros(m, dtype=np.int64)
+        self._elapsed = np.zeros(m, dtype=np.int64)
+        self._noise = np.zeros((m, cfg.n_substeps if cfg.motility_noise > 0 else 0, 2))
+        self._errs = np.zeros(m)
+        self._traj = np.zeros((m, 0, 3))
+        self._autoreset = np.zeros(m, dtype=bool)
+        self._rngs: list[np.random.Generator | None] = [None] * m
+        self._seeds: list[int | None] = [None] * m
+        self._was_reset = np.zeros(m, dtype=bool)
+
+    # -- seeding ------------------------------------------------------------------------------
+
+    @property
+    def np_random_seed(self) -> tuple[int | None, ...]:
+        """The seed each sub-environment's generator was last made from."""
+        return tuple(self._seeds)
+
+    @property
+    def np_random(self) -> tuple[np.random.Generator | None, ...]:
+        """The numpy generators of the sub-environments."""
+        return tuple(self._rngs)
+
+    def _seed_list(self, seed: int | Sequence[int | None] | None) -> list[int | None]:
+        m = self.num_envs
+        if seed is None:
+            return [None] * m
+        if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            return [int(seed) + i for i in range(m)]
+        seeds = list(seed)
+        if len(seeds) != m:
+            raise ValueError(f"seed has {len(seeds)} entries: a list of seeds needs num_envs={m}")
+        return seeds
+
+    # -- reset / step -------------------------------------------------------------------------
+
+    def _reset_env(self, i: int, seed: int | None, options: Mapping[str, Any] | None) -> None:
+        """Reset sub-environment ``i`` as ``gym.make``'s ``reset(seed=seed, options=options)``."""
+        if seed is not None or self._rngs[i] is None:
+            self._rngs[i], self._seeds[i] = seeding.np_random(seed)
+        st = reset_swimmer(self._rngs[i], self.config, options)
+        self._frames[i] = st.frame
+        self._works[i] = st.work
+        self._obs[i] = st.obs
+        self._gaits[i] = st.gait
+        self._c_start[i] = st.c_start
+        self._decisions[i] = st.decisions
+        self._elapsed[i] = 0
+        self._autoreset[i] = False
+        self._was_reset[i] = True
+
+    def reset(
+        self,
+        *,
+        seed: int | Sequence[int | None] | None = None,
+        options: Mapping[str, Any] | None = None,
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        """Reset all sub-environments (or those of ``options["reset_mask"]``)."""
+        seeds = self._seed_list(seed)
+        opts = dict(options) if options is not None else None
+        mask = np.ones(self.num_envs, dtype=bool)
+        if opts is not None and "reset_mask" in opts:
+            mask = opts.pop("reset_mask")
+            if (
+                not isinstance(mask, np.ndarray)
+                or mask.dtype != np.bool_
+                or mask.shape != (self.num_envs,)
+                or not mask.any()
+            ):
+                raise ValueError(
+                    f"options['reset_mask']={mask!r} is not allowed: it must be a bool array of "
+                    f"shape ({self.num_envs},) with at least one True"
+                )
+        for i in np.flatnonzero(mask):
+            self._reset_env(int(i), seeds[i], opts or None)
+        return self._obs.copy(), self._infos(mask, zero_unmasked=True)
+
+    def step(
+        self, actions: Any
+    ) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_], dict]:
+        if not self._was_reset.all():
+            raise RuntimeError("step() called before reset() of every sub-environment")
+        cfg = self.config
+        acts = self._actions(actions)
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
+            resetting = self._autoreset.copy()
+        else:
+            if self._autoreset.any():
+                raise RuntimeError(
+                    f"step() on finished sub-environments {np.flatnonzero(self._autoreset)} "
+                    "with autoreset_mode=DISABLED: reset them with options={'reset_mask': ...}"
+                )
+            resetting = np.zeros(self.num_envs, dtype=bool)
+        stepping = ~resetting
+        idx = np.flatnonzero(stepping) if resetting.any() else range(self.num_envs)
+        # per sub-environment, the draws of DecisionNoise and then of env.step (swimmer.step_noise)
+        rngs = self._rngs
+        if self.decision_noise > 0:
+            eps, n = self.decision_noise, cfg.n_gaits
+            for i in idx:
+                acts[i] = noisy_decision(rngs[i], acts[i], eps, n)
+        if self._noisy:
+            has_normals = self._noise.shape[1] > 0
+            for i in idx:
+                normals, self._errs[i] = step_noise(rngs[i], cfg)
+                if has_normals:
+                    self._noise[i] = normals
+        # finished sub-environments are advanced too and then overwritten by their reset
+        if self._lanes:
+            batch_decision_step_lanes(
+                self._frames, self._works, self._obs, self._params, acts, self._errs
+            )
+        else:
+            kin.batch_decision_step(
+                self._frames,
+                self._works,
+                self._obs,
+                self._params,
+                acts,
+                self._noise,
+                self._errs,
+                self._traj,
+                1,
+            )
+        self._gaits[stepping] = acts[stepping]
+        self._decisions[stepping] += 1
+        self._elapsed[stepping] += 1
+        rewards = self._works[:, self._reward_index].copy()
+        truncated = self._decisions >= cfg.n_decisions
+        if self.max_episode_steps is not None:
+            truncated |= self._elapsed >= self.max_episode_steps
+        truncated &= stepping
+        terminated = np.zeros(self.num_envs, dtype=bool)
+        final: dict[str, Any] = {}
+        if resetting.any():
+            for i in np.flatnonzero(resetting):
+                self._reset_env(int(i), None, None)
+            rewards[resetting] = 0.0
+        if self.autoreset_mode == AutoresetMode.SAME_STEP and truncated.any():
+            final_obs = np.full(self.num_envs, None, dtype=object)
+            done = np.flatnonzero(truncated)
+            for i in done:
+                final_obs[i] = self._obs[i].copy()
+            final_info = self._infos(truncated, zero_unmasked=True)
+            for i in done:
+                self._reset_env(int(i), None, None)
+            final = {
+                "final_obs": final_obs,
+                "_final_obs": truncated.copy(),
+                "final_info": final_info,
+                "_final_info": truncated.copy(),
+            }
+        else:
+            self._autoreset = truncated.copy()
+        infos = self._infos(np.ones(self.num_envs, dtype=bool))
+        infos.update(final)
+        return self._obs.copy(), rewards, terminated, truncated, infos
+
+    def _actions(self, actions: Any) -> NDArray[np.int64]:
+        a = np.asarray(actions)
+        n, m = self.config.n_gaits, self.num_envs
+        if (
+            a.shape != (m,)
+            or not np.issubdtype(a.dtype, np.integer)
+            or a.min() < 0
+            or a.max() >= n
+        ):
+            raise ValueError(
+                f"actions={actions!r} is not allowed: use {m} integer gait indices in [0, {n})"
+            )
+        return a.astype(np.int64)  # a copy: decision noise may replace entries
+
+    def _infos(self, mask: NDArray[np.bool_], zero_unmasked: bool = False) -> dict[str, Any]:
+        """The single environment's ``info`` keys as arrays over the sub-environments, each with
+        its mask ``"_key"``; entries outside ``mask`` are zero when ``zero_unmasked``."""
+        f = self._frames.copy()
+        out = self._works[:, : kin.N_OUT]
+        c = out[:, kin.OUT_C_TRUE].copy()
+        values = {
+            "time": self._decisions * self.config.decision_interval,
+            "position": f[:, 0],
+            "tangent": f[:, 1],
+            "normal": f[:, 2],
+            "binormal": f[:, 3],
+            "concentration": c,
+            "c_sensed": out[:, kin.OUT_C_SENSED].copy(),
+            "gain": c - self._c_start,
+            "gait": self._gaits.copy(),
+            "helix": out[:, kin.OUT_HELIX].copy(),
+            "theta_h": out[:, kin.OUT_THETA_H].copy(),
+            "reward_r1": out[:, kin.OUT_R1].copy(),
+            "reward_r2": out[:, kin.OUT_R2].copy(),
+        }
+        infos: dict[str, Any] = {}
+        full = mask.all()
+        for key in _INFO_KEYS:
+            v = values[key]
+            if zero_unmasked and not full:
+                v = np.where(mask.reshape(-1, *([1] * (v.ndim - 1))), v, 0).astype(v.dtype)
+            infos[key] = v
+            infos["_" + key] = mask.copy()
+        return infos
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self._rngs = [None] * self.num_envs
+
+    def __repr__(self) -> str:
+        return f"MicroRobotChemotaxisVectorEnv(num_envs={self.num_envs})"

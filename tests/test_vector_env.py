@@ -1,0 +1,204 @@
+"""The native vector environment: bit-identical to gym.make sub-environments, Gymnasium semantics."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode, SyncVectorEnv
+
+import microrobot_env  # noqa: F401  (registers the env)
+from microrobot_env.lanes import LANES, batch_decision_step_lanes, lanes_apply
+from microrobot_env.swimmer import make_config, reset_swimmer
+from microrobot_env.vector import MicroRobotChemotaxisVectorEnv
+from microrobot_env.wrappers import DecisionNoise
+
+ENV_ID = "MicroRobotChemotaxis-v0"
+
+
+def sync_env(m, epsilon=0.0, mode=AutoresetMode.NEXT_STEP, max_episode_steps=None, **kw):
+    def make():
+        env = gym.make(ENV_ID, max_episode_steps=max_episode_steps, **kw)
+        return DecisionNoise(env, epsilon) if epsilon > 0 else env
+
+    return SyncVectorEnv([make for _ in range(m)], autoreset_mode=mode)
+
+
+def assert_same(a, b, where):
+    """Equal values, dtypes and (for dicts) keys, recursively; object arrays element by element."""
+    if isinstance(a, dict):
+        assert sorted(a) == sorted(b), where
+        for k in a:
+            assert_same(a[k], b[k], f"{where}[{k!r}]")
+        return
+    if isinstance(a, tuple):
+        assert len(a) == len(b), where
+        for k, (x, y) in enumerate(zip(a, b, strict=True)):
+            assert_same(x, y, f"{where}[{k}]")
+        return
+    a, b = np.asarray(a), np.asarray(b)
+    assert a.dtype == b.dtype and a.shape == b.shape, (where, a.dtype, b.dtype, a.shape, b.shape)
+    if a.dtype == object:
+        for x, y in zip(a, b, strict=True):
+            assert (x is None and y is None) or np.array_equal(x, y), where
+    else:
+        assert np.array_equal(a, b), where
+
+
+def compare(m, n_steps, seed=3, epsilon=0.0, mode=AutoresetMode.NEXT_STEP, mes=None, **kw):
+    ref = sync_env(m, epsilon, mode, mes, **kw)
+    vec = gym.make_vec(
+        ENV_ID, m, decision_noise=epsilon, autoreset_mode=mode, max_episode_steps=mes, **kw
+    )
+    assert isinstance(vec.unwrapped, MicroRobotChemotaxisVectorEnv)
+    assert vec.metadata["autoreset_mode"] == mode
+    assert_same(vec.reset(seed=seed), ref.reset(seed=seed), "reset")
+    rng = np.random.default_rng(seed)
+    n_done = 0
+    for k in range(n_steps):
+        actions = rng.integers(vec.single_action_space.n, size=m)
+        got, want = vec.step(actions), ref.step(actions)
+        assert_same(got, want, f"step {k}")
+        n_done += int(got[3].sum())
+    ref.close()
+    vec.close()
+    return n_done
+
+
+# Short lifespans so that every run crosses automatic resets; m = 11 leaves a partial lane block.
+@pytest.mark.parametrize(
+    "kw",
+    [
+        dict(case="I", n_memory=4),
+        dict(case="II", n_memory=2, reward="R2"),
+        dict(case="III", n_memory=4, field={"kind": "radial", "source": [5.0, 30.0, 0.0]}),
+        dict(case="IV", n_memory=4),
+        dict(case="IV", n_memory=4, warmup="none"),
+        dict(case="IV", n_memory=3, integrator="exact"),
+        dict(case="IV", n_memory=4, sensing_noise=0.1),
+        dict(case="IV", n_memory=4, sensing_noise=0.1, motility_noise=0.1),
+        dict(case="I", n_memory=2, motility_noise=0.2),
+    ],
+    ids=lambda kw: "-".join(str(v) for v in kw.values()),
+)
+def test_bit_identical_to_sync_gym_make(kw):
+    assert compare(11, 70, t_life=2.5, **kw) >= 11  # every sub-env finished at least once
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_decision_noise_and_autoreset_modes(mode):
+    assert compare(5, 60, epsilon=0.3, mode=mode, case="IV", t_life=2.5, sensing_noise=0.05) >= 5
+
+
+def test_max_episode_steps_matches_time_limit():
+    assert compare(3, 40, mes=7, case="IV", t_life=2.5) >= 3 * 4
+
+
+def test_sub_env_equals_its_own_gym_make_rollout():
+    """Sub-environment 2 of reset(seed=[...]) is gym.make reset with its seed, across resets."""
+    m, seeds = 4, [10, 20, 30, 40]
+    vec = gym.make_vec(ENV_ID, m, case="IV", t_life=2.0)
+    single = gym.make(ENV_ID, case="IV", t_life=2.0)
+    obs, _ = vec.reset(seed=seeds)
+    o, _ = single.reset(seed=seeds[2])
+    assert np.array_equal(obs[2], o)
+    rng = np.random.default_rng(0)
+    done = False
+    resets = 0
+    for _ in range(60):
+        actions = rng.integers(2, size=m)
+        obs, r, term, trunc, info = vec.step(actions)
+        if done:  # NEXT_STEP: this step is the reset of the single env
+            o, i = single.reset()
+            resets += 1
+            assert r[2] == 0.0 and not trunc[2]
+        else:
+            o, rr, _, t, i = single.step(int(actions[2]))
+            assert r[2] == rr and trunc[2] == t
+        done = bool(trunc[2])
+        assert np.array_equal(obs[2], o)
+        assert np.array_equal(info["position"][2], i["position"]) and info["gain"][2] == i["gain"]
+    assert resets >= 2
+
+
+def test_lane_kernel_equals_batch_kernel_for_long_runs():
+    """The SIMD lane kernel against kinematics.batch_decision_step: 948 decisions, equal bits."""
+    from microrobot_env import kinematics as kin
+    from gymnasium.utils import seeding
+
+    cfg = make_config(case="IV", n_memory=4)
+    assert lanes_apply(cfg.kernel_params)
+    assert not lanes_apply(make_config(case="IV", integrator="exact").kernel_params)
+    assert not lanes_apply(make_config(case="IV", motility_noise=0.1).kernel_params)
+    m = 2 * LANES + 3
+    states = [reset_swimmer(seeding.np_random(i)[0], cfg) for i in range(m)]
+    a = [np.stack([getattr(s, k) for s in states]) for k in ("frame", "work", "obs")]
+    b = [x.copy() for x in a]
+    rng = np.random.default_rng(1)
+    errs = 0.1 * rng.standard_normal(m)
+    for _ in range(cfg.n_decisions - cfg.n_warmup):
+        acts = rng.integers(2, size=m)
+        kin.batch_decision_step(*a, cfg.kernel_params, acts, np.zeros((m, 0, 2)), errs,
+                                np.zeros((m, 0, 3)), 1)
+        batch_decision_step_lanes(*b, cfg.kernel_params, acts, errs)
+    for x, y in zip(a, b, strict=True):
+        assert np.array_equal(x, y)
+    # and the frames stayed orthonormal (the physics, not just agreement)
+    t, n, bb = a[0][:, 1], a[0][:, 2], a[0][:, 3]
+    assert np.allclose(np.einsum("ij,ij->i", t, n), 0, atol=1e-9)
+    assert np.allclose(np.cross(t, n), bb, atol=1e-9)
+
+
+def test_seeds_reset_mask_and_spaces():
+    vec = gym.make_vec(ENV_ID, 3, case="IV", t_life=2.0)
+    assert vec.action_space == gym.spaces.MultiDiscrete([2, 2, 2])
+    assert vec.observation_space.shape == (3, 8) and vec.single_observation_space.shape == (8,)
+    o1, _ = vec.reset(seed=5)
+    o2, _ = vec.reset(seed=[5, 6, 7])
+    assert np.array_equal(o1, o2)
+    assert vec.unwrapped.np_random_seed == (5, 6, 7)
+    vec.step(np.array([0, 1, 0]))
+    before, _, _, _, _ = vec.step(np.array([0, 1, 0]))
+    mask = np.array([False, True, False])
+    obs, info = vec.reset(seed=[None, 6, None], options={"reset_mask": mask})
+    assert np.array_equal(obs[1], o2[1]) and np.array_equal(obs[0], before[0])
+    assert info["_gain"].tolist() == [False, True, False] and info["time"][0] == 0.0
+    opts = {"position": [1.0, 2.0, 3.0], "tangent": [1.0, 0, 0], "normal": [0, 1.0, 0]}
+    _, info = vec.reset(seed=0, options=opts)
+    assert info["time"].shape == (3,)
+    vec.close()
+
+
+def test_errors_name_the_parameter():
+    with pytest.raises(ValueError, match="num_envs=0"):
+        MicroRobotChemotaxisVectorEnv(0)
+    with pytest.raises(ValueError, match="decision_noise=1.5"):
+        MicroRobotChemotaxisVectorEnv(2, decision_noise=1.5)
+    with pytest.raises(ValueError, match="autoreset_mode='later'"):
+        MicroRobotChemotaxisVectorEnv(2, autoreset_mode="later")
+    with pytest.raises(ValueError, match="max_episode_steps=0"):
+        MicroRobotChemotaxisVectorEnv(2, max_episode_steps=0)
+    with pytest.raises(ValueError, match="case='V'"):
+        MicroRobotChemotaxisVectorEnv(2, case="V")
+    vec = MicroRobotChemotaxisVectorEnv(2)
+    with pytest.raises(RuntimeError, match="before reset"):
+        vec.step(np.array([0, 0]))
+    vec.reset(seed=0)
+    with pytest.raises(ValueError, match="actions="):
+        vec.step(np.array([0, 2]))
+    with pytest.raises(ValueError, match="actions="):
+        vec.step(np.array([0.0, 1.0]))
+    with pytest.raises(ValueError, match="seed has 3 entries"):
+        vec.reset(seed=[1, 2, 3])
+    with pytest.raises(ValueError, match="reset_mask"):
+        vec.reset(options={"reset_mask": [True, False]})
+
+
+def test_disabled_autoreset_requires_explicit_reset():
+    vec = MicroRobotChemotaxisVectorEnv(2, autoreset_mode="Disabled", case="IV", t_life=1.0)
+    vec.reset(seed=0)
+    trunc = np.zeros(2, dtype=bool)
+    while not trunc.any():
+        _, _, _, trunc, _ = vec.step(np.array([0, 1]))
+    with pytest.raises(RuntimeError, match="DISABLED"):
+        vec.step(np.array([0, 1]))
+    vec.reset(options={"reset_mask": trunc})
+    vec.step(np.array([0, 1]))
