@@ -84,7 +84,8 @@ class MicroRobotChemotaxisVectorEnv(VectorEnv):
         render_mode: str | None = None,
         **kwargs: Any,
     ) -> None:
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+        whole = isinstance(num_envs, (int, np.integer)) and not isinstance(num_envs, bool)
+        if not whole or num_envs < 1:
             raise ValueError(f"num_envs={num_envs!r} is not allowed: it must be an integer >= 1")
         epsilon = _level("decision_noise", decision_noise, 1.0)
         try:
@@ -209,9 +210,8 @@ class MicroRobotChemotaxisVectorEnv(VectorEnv):
             self._reset_env(int(i), seeds[i], opts or None)
         return self._obs.copy(), self._infos(mask, zero_unmasked=True)
 
-    def step(
-        self, actions: Any
-    ) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_], dict]:
+    def step(self, actions: Any) -> tuple[NDArray, NDArray, NDArray, NDArray, dict[str, Any]]:
+        """One decision of every sub-environment (or the reset of those that finished)."""
         if not self._was_reset.all():
             raise RuntimeError("step() called before reset() of every sub-environment")
         cfg = self.config
@@ -293,12 +293,7 @@ class MicroRobotChemotaxisVectorEnv(VectorEnv):
     def _actions(self, actions: Any) -> NDArray[np.int64]:
         a = np.asarray(actions)
         n, m = self.config.n_gaits, self.num_envs
-        if (
-            a.shape != (m,)
-            or not np.issubdtype(a.dtype, np.integer)
-            or a.min() < 0
-            or a.max() >= n
-        ):
+        if a.shape != (m,) or not np.issubdtype(a.dtype, np.integer) or a.min() < 0 or a.max() >= n:
             raise ValueError(
                 f"actions={actions!r} is not allowed: use {m} integer gait indices in [0, {n})"
             )

@@ -1,4 +1,4 @@
-"""The native vector environment: bit-identical to gym.make sub-environments, Gymnasium semantics."""
+"""The native vector env: bit-identical to gym.make sub-environments, Gymnasium semantics."""
 
 import gymnasium as gym
 import numpy as np
@@ -121,8 +121,9 @@ def test_sub_env_equals_its_own_gym_make_rollout():
 
 def test_lane_kernel_equals_batch_kernel_for_long_runs():
     """The SIMD lane kernel against kinematics.batch_decision_step: 948 decisions, equal bits."""
-    from microrobot_env import kinematics as kin
     from gymnasium.utils import seeding
+
+    from microrobot_env import kinematics as kin
 
     cfg = make_config(case="IV", n_memory=4)
     assert lanes_apply(cfg.kernel_params)
@@ -136,8 +137,9 @@ def test_lane_kernel_equals_batch_kernel_for_long_runs():
     errs = 0.1 * rng.standard_normal(m)
     for _ in range(cfg.n_decisions - cfg.n_warmup):
         acts = rng.integers(2, size=m)
-        kin.batch_decision_step(*a, cfg.kernel_params, acts, np.zeros((m, 0, 2)), errs,
-                                np.zeros((m, 0, 3)), 1)
+        kin.batch_decision_step(
+            *a, cfg.kernel_params, acts, np.zeros((m, 0, 2)), errs, np.zeros((m, 0, 3)), 1
+        )
         batch_decision_step_lanes(*b, cfg.kernel_params, acts, errs)
     for x, y in zip(a, b, strict=True):
         assert np.array_equal(x, y)
