@@ -30,6 +30,7 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
+from numba import njit
 from numpy.typing import NDArray
 
 from microrobot_env import kinematics as kin
@@ -54,6 +55,44 @@ _INFO_KEYS = (
     "reward_r1",
     "reward_r2",
 )
+_MASK_KEYS = tuple("_" + k for k in _INFO_KEYS)
+
+
+@njit(cache=True)
+def _out_of_range(actions: NDArray[np.integer], n: int) -> bool:
+    """Whether any action lies outside [0, n)."""
+    for a in actions:
+        if a < 0 or a >= n:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _advance(
+    actions: NDArray[np.int64],
+    resetting: NDArray[np.bool_],
+    gaits: NDArray[np.int64],
+    decisions: NDArray[np.int64],
+    elapsed: NDArray[np.int64],
+    works: NDArray[np.float64],
+    reward_index: int,
+    n_decisions: int,
+    max_steps: int,
+    rewards: NDArray[np.float64],
+    truncated: NDArray[np.bool_],
+) -> None:
+    """Counters, rewards and truncation after a step; a sub-environment being reset gets reward
+    0 and no truncation (its state is overwritten by the reset). ``max_steps`` 0: no limit."""
+    for i in range(actions.shape[0]):
+        if resetting[i]:
+            rewards[i] = 0.0
+            truncated[i] = False
+            continue
+        gaits[i] = actions[i]
+        decisions[i] += 1
+        elapsed[i] += 1
+        rewards[i] = works[i, reward_index]
+        truncated[i] = decisions[i] >= n_decisions or (max_steps > 0 and elapsed[i] >= max_steps)
 
 
 class MicroRobotChemotaxisVectorEnv(VectorEnv):
@@ -143,6 +182,7 @@ class MicroRobotChemotaxisVectorEnv(VectorEnv):
         self._rngs: list[np.random.Generator | None] = [None] * m
         self._seeds: list[int | None] = [None] * m
         self._was_reset = np.zeros(m, dtype=bool)
+        self._ready = False  # every sub-environment was reset once
 
     # -- seeding ------------------------------------------------------------------------------
 
@@ -212,21 +252,20 @@ class MicroRobotChemotaxisVectorEnv(VectorEnv):
 
     def step(self, actions: Any) -> tuple[NDArray, NDArray, NDArray, NDArray, dict[str, Any]]:
         """One decision of every sub-environment (or the reset of those that finished)."""
-        if not self._was_reset.all():
-            raise RuntimeError("step() called before reset() of every sub-environment")
-        cfg = self.config
+        if not self._ready:
+            if not self._was_reset.all():
+                raise RuntimeError("step() called before reset() of every sub-environment")
+            self._ready = True
+        cfg, m = self.config, self.num_envs
         acts = self._actions(actions)
-        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
-            resetting = self._autoreset.copy()
-        else:
-            if self._autoreset.any():
-                raise RuntimeError(
-                    f"step() on finished sub-environments {np.flatnonzero(self._autoreset)} "
-                    "with autoreset_mode=DISABLED: reset them with options={'reset_mask': ...}"
-                )
-            resetting = np.zeros(self.num_envs, dtype=bool)
-        stepping = ~resetting
-        idx = np.flatnonzero(stepping) if resetting.any() else range(self.num_envs)
+        any_reset = bool(self._autoreset.any())
+        if any_reset and self.autoreset_mode != AutoresetMode.NEXT_STEP:
+            raise RuntimeError(
+                f"step() on finished sub-environments {np.flatnonzero(self._autoreset)} "
+                "with autoreset_mode=DISABLED: reset them with options={'reset_mask': ...}"
+            )
+        resetting = self._autoreset  # NEXT_STEP: these are reset instead of stepped
+        idx = np.flatnonzero(~resetting) if any_reset else range(m)
         # per sub-environment, the draws of DecisionNoise and then of env.step (swimmer.step_noise)
         rngs = self._rngs
         if self.decision_noise > 0:
@@ -256,22 +295,27 @@ class MicroRobotChemotaxisVectorEnv(VectorEnv):
                 self._traj,
                 1,
             )
-        self._gaits[stepping] = acts[stepping]
-        self._decisions[stepping] += 1
-        self._elapsed[stepping] += 1
-        rewards = self._works[:, self._reward_index].copy()
-        truncated = self._decisions >= cfg.n_decisions
-        if self.max_episode_steps is not None:
-            truncated |= self._elapsed >= self.max_episode_steps
-        truncated &= stepping
-        terminated = np.zeros(self.num_envs, dtype=bool)
-        final: dict[str, Any] = {}
-        if resetting.any():
+        rewards = np.empty(m)
+        truncated = np.empty(m, dtype=bool)
+        _advance(
+            acts,
+            resetting,
+            self._gaits,
+            self._decisions,
+            self._elapsed,
+            self._works,
+            self._reward_index,
+            cfg.n_decisions,
+            self.max_episode_steps or 0,
+            rewards,
+            truncated,
+        )
+        if any_reset:
             for i in np.flatnonzero(resetting):
                 self._reset_env(int(i), None, None)
-            rewards[resetting] = 0.0
+        final: dict[str, Any] = {}
         if self.autoreset_mode == AutoresetMode.SAME_STEP and truncated.any():
-            final_obs = np.full(self.num_envs, None, dtype=object)
+            final_obs = np.full(m, None, dtype=object)
             done = np.flatnonzero(truncated)
             for i in done:
                 final_obs[i] = self._obs[i].copy()
@@ -286,48 +330,53 @@ class MicroRobotChemotaxisVectorEnv(VectorEnv):
             }
         else:
             self._autoreset = truncated.copy()
-        infos = self._infos(np.ones(self.num_envs, dtype=bool))
-        infos.update(final)
-        return self._obs.copy(), rewards, terminated, truncated, infos
+        infos = self._infos(None)
+        if final:
+            infos.update(final)
+        return self._obs.copy(), rewards, np.zeros(m, dtype=bool), truncated, infos
 
     def _actions(self, actions: Any) -> NDArray[np.int64]:
         a = np.asarray(actions)
         n, m = self.config.n_gaits, self.num_envs
-        if a.shape != (m,) or not np.issubdtype(a.dtype, np.integer) or a.min() < 0 or a.max() >= n:
+        if a.shape != (m,) or a.dtype.kind not in "iu" or _out_of_range(a, n):
             raise ValueError(
                 f"actions={actions!r} is not allowed: use {m} integer gait indices in [0, {n})"
             )
         return a.astype(np.int64)  # a copy: decision noise may replace entries
 
-    def _infos(self, mask: NDArray[np.bool_], zero_unmasked: bool = False) -> dict[str, Any]:
+    def _infos(self, mask: NDArray[np.bool_] | None, zero_unmasked: bool = False) -> dict[str, Any]:
         """The single environment's ``info`` keys as arrays over the sub-environments, each with
-        its mask ``"_key"``; entries outside ``mask`` are zero when ``zero_unmasked``."""
+        its mask ``"_key"`` (all True for ``mask=None``); entries outside ``mask`` are zero when
+        ``zero_unmasked``. The vectors are views of one copy of the state, as in the env."""
+        m = self.num_envs
         f = self._frames.copy()
-        out = self._works[:, : kin.N_OUT]
-        c = out[:, kin.OUT_C_TRUE].copy()
-        values = {
-            "time": self._decisions * self.config.decision_interval,
-            "position": f[:, 0],
-            "tangent": f[:, 1],
-            "normal": f[:, 2],
-            "binormal": f[:, 3],
-            "concentration": c,
-            "c_sensed": out[:, kin.OUT_C_SENSED].copy(),
-            "gain": c - self._c_start,
-            "gait": self._gaits.copy(),
-            "helix": out[:, kin.OUT_HELIX].copy(),
-            "theta_h": out[:, kin.OUT_THETA_H].copy(),
-            "reward_r1": out[:, kin.OUT_R1].copy(),
-            "reward_r2": out[:, kin.OUT_R2].copy(),
-        }
-        infos: dict[str, Any] = {}
-        full = mask.all()
-        for key in _INFO_KEYS:
-            v = values[key]
-            if zero_unmasked and not full:
-                v = np.where(mask.reshape(-1, *([1] * (v.ndim - 1))), v, 0).astype(v.dtype)
-            infos[key] = v
-            infos["_" + key] = mask.copy()
+        o = self._works[:, : kin.N_OUT].copy()
+        values = (
+            self._decisions * self.config.decision_interval,
+            f[:, 0],
+            f[:, 1],
+            f[:, 2],
+            f[:, 3],
+            o[:, kin.OUT_C_TRUE],
+            o[:, kin.OUT_C_SENSED],
+            o[:, kin.OUT_C_TRUE] - self._c_start,
+            self._gaits.copy(),
+            o[:, kin.OUT_HELIX],
+            o[:, kin.OUT_THETA_H],
+            o[:, kin.OUT_R1],
+            o[:, kin.OUT_R2],
+        )
+        if mask is None:
+            masks = np.ones((len(_INFO_KEYS), m), dtype=bool)
+        else:
+            masks = np.tile(mask, (len(_INFO_KEYS), 1))
+            if zero_unmasked and not mask.all():
+                values = tuple(
+                    np.where(mask.reshape(-1, *([1] * (v.ndim - 1))), v, 0).astype(v.dtype)
+                    for v in values
+                )
+        infos = dict(zip(_INFO_KEYS, values, strict=True))
+        infos.update(zip(_MASK_KEYS, masks, strict=True))
         return infos
 
     def close_extras(self, **kwargs: Any) -> None:

@@ -204,3 +204,51 @@ def test_disabled_autoreset_requires_explicit_reset():
         vec.step(np.array([0, 1]))
     vec.reset(options={"reset_mask": trunc})
     vec.step(np.array([0, 1]))
+
+
+def test_sb3_vec_env_equals_dummy_vec_env():
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from microrobot_env.sb3_vec import MicroRobotChemotaxisSB3VecEnv
+
+    kw = dict(case="IV", t_life=2.0, sensing_noise=0.05)
+    ours = MicroRobotChemotaxisSB3VecEnv(3, **kw)
+    ref = DummyVecEnv([lambda: gym.make(ENV_ID, **kw) for _ in range(3)])
+    ours.seed(4)
+    ref.seed(4)
+    assert np.array_equal(ours.reset(), ref.reset())
+    rng = np.random.default_rng(0)
+    n_done = 0
+    for _ in range(60):
+        actions = rng.integers(2, size=3)
+        o1, r1, d1, i1 = ours.step(actions)
+        o2, r2, d2, i2 = ref.step(actions)
+        assert np.array_equal(o1, o2) and np.array_equal(r1, r2) and np.array_equal(d1, d2)
+        assert r1.dtype == r2.dtype and d1.dtype == d2.dtype
+        for a, b in zip(i1, i2, strict=True):
+            assert a["TimeLimit.truncated"] == b["TimeLimit.truncated"]
+            if "terminal_observation" in b:
+                assert np.array_equal(a["terminal_observation"], b["terminal_observation"])
+                assert a["gain"] == b["gain"]
+        n_done += int(d1.sum())
+    assert n_done >= 3
+    assert ours.get_attr("render_mode") == [None] * 3 and ours.env_is_wrapped(gym.Wrapper) == [
+        False
+    ] * 3
+
+
+@pytest.mark.parametrize("algo", ["PPO", "A2C"])
+def test_sb3_on_policy_algorithms_train_on_the_adapter(algo):
+    import stable_baselines3 as sb3
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from microrobot_env.sb3_vec import MicroRobotChemotaxisSB3VecEnv
+
+    env = VecMonitor(MicroRobotChemotaxisSB3VecEnv(8, case="IV", t_life=2.0))
+    extra = dict(n_steps=32, batch_size=64, n_epochs=1) if algo == "PPO" else dict(n_steps=8)
+    model = getattr(sb3, algo)("MlpPolicy", env, seed=0, device="cpu", **extra)
+    model.learn(512)
+    assert model.num_timesteps >= 512
+    assert len(model.ep_info_buffer) > 0  # episodes finished and were counted by VecMonitor
+    actions, _ = model.predict(env.reset(), deterministic=True)
+    assert actions.shape == (8,)

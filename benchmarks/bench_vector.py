@@ -1,0 +1,137 @@
+"""Decisions per second of the native vector env against Gymnasium's SyncVectorEnv, and SB3.
+
+    NUMBA_NUM_THREADS=1 python -m benchmarks.bench_vector            # envs 1 16 256 1024
+    NUMBA_NUM_THREADS=1 python -m benchmarks.bench_vector --sb3      # also the SB3 comparison
+
+Case IV, N_T = 4 (42 substeps per decision). Every run steps ``--steps`` times with random
+actions drawn beforehand, after ``reset(seed=0)``; 1000 steps cross the automatic reset of every
+sub-environment (an episode is 948 steps), which is inside the timing. Each number is the median
+of ``--repeats`` timed runs after a warm-up run. ``--sb3`` compares, at ``--sb3-envs``
+environments, (a) stepping an SB3 ``VecEnv`` with random actions and (b) ``PPO.learn`` for
+``--ppo-steps`` timesteps, on :class:`MicroRobotChemotaxisSB3VecEnv` and on SB3's
+``DummyVecEnv`` of ``gym.make`` environments (SB3's own synchronous vectorisation; SB3 has no
+adapter for a Gymnasium ``VectorEnv``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import time
+
+import gymnasium as gym
+import numba
+import numpy as np
+
+import microrobot_env  # noqa: F401  (registers the env)
+
+ENV_ID = "MicroRobotChemotaxis-v0"
+
+
+def median_time(fn, repeats: int) -> float:
+    """Median seconds of ``fn()`` after a warm-up call: wall clock, or with ``--cpu-time`` the
+    CPU time of this process (what one core spent, whatever else shares the machine)."""
+    fn()  # warm-up (JIT, caches)
+    times = []
+    for _ in range(repeats):
+        t0 = CLOCK()
+        fn()
+        times.append(CLOCK() - t0)
+    return statistics.median(times)
+
+
+CLOCK = time.perf_counter
+
+
+def gym_rate(mode: str, m: int, steps: int, repeats: int, kw: dict) -> float:
+    env = gym.make_vec(ENV_ID, m, vectorization_mode=mode, **kw)
+    actions = np.random.default_rng(0).integers(2, size=(steps, m))
+
+    def run():
+        env.reset(seed=0)
+        for k in range(steps):
+            env.step(actions[k])
+
+    rate = m * steps / median_time(run, repeats)
+    env.close()
+    return rate
+
+
+def sb3_rates(m: int, steps: int, ppo_steps: int, repeats: int, kw: dict) -> dict[str, float]:
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from microrobot_env.sb3_vec import MicroRobotChemotaxisSB3VecEnv
+
+    makers = {
+        "MicroRobotChemotaxisSB3VecEnv": lambda: MicroRobotChemotaxisSB3VecEnv(m, **kw),
+        "DummyVecEnv(gym.make)": lambda: DummyVecEnv([lambda: gym.make(ENV_ID, **kw)] * m),
+    }
+    actions = np.random.default_rng(0).integers(2, size=(steps, m))
+    out = {}
+    for name, make in makers.items():
+        env = make()
+
+        def run(env=env):
+            env.seed(0)
+            env.reset()
+            for k in range(steps):
+                env.step(actions[k])
+
+        out[f"step {name}"] = m * steps / median_time(run, repeats)
+
+        def learn(env=env):
+            model = PPO("MlpPolicy", env, n_steps=256, batch_size=256, seed=0, device="cpu")
+            model.learn(ppo_steps)
+
+        out[f"PPO.learn {name}"] = ppo_steps / median_time(learn, repeats)
+        env.close()
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--envs", type=int, nargs="+", default=[1, 16, 256, 1024])
+    ap.add_argument("--steps", type=int, default=1000)
+    ap.add_argument("--sync-steps", type=int, default=1000, help="steps of the SyncVectorEnv")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--sb3", action="store_true")
+    ap.add_argument("--sb3-envs", type=int, default=16)
+    ap.add_argument("--ppo-steps", type=int, default=16384)
+    ap.add_argument("--cpu-time", action="store_true", help="time with process CPU time")
+    args = ap.parse_args()
+    global CLOCK
+    CLOCK = time.process_time if args.cpu_time else time.perf_counter
+    load = os.getloadavg()
+    kw = dict(case="IV", n_memory=4)
+    print(
+        f"case IV, N_T=4, numba threads={numba.get_num_threads()}, "
+        f"{args.steps} steps per run (sync: {args.sync_steps}), median of {args.repeats}, "
+        f"{'CPU' if args.cpu_time else 'wall'} time, load average {load[0]:.2f} at start"
+    )
+    print("| envs | native vector env, decisions/s | SyncVectorEnv, decisions/s | speed-up |")
+    print("| --- | --- | --- | --- |")
+    for m in args.envs:
+        ours = gym_rate("vector_entry_point", m, args.steps, args.repeats, kw)
+        sync = gym_rate("sync", m, args.sync_steps, args.repeats, kw)
+        print(f"| {m} | {ours:,.0f} | {sync:,.0f} | {ours / sync:.1f}x |", flush=True)
+    if args.sb3:
+        m = args.sb3_envs
+        rates = sb3_rates(m, args.steps, args.ppo_steps, args.repeats, kw)
+        print(f"\nSB3 at {m} envs ({args.steps} random steps; PPO {args.ppo_steps} timesteps)")
+        print("| measurement | steps/s |")
+        print("| --- | --- |")
+        for name, rate in rates.items():
+            print(f"| {name} | {rate:,.0f} |")
+        for what in ("step", "PPO.learn"):
+            r = (
+                rates[f"{what} MicroRobotChemotaxisSB3VecEnv"]
+                / rates[f"{what} DummyVecEnv(gym.make)"]
+            )
+            print(f"| speed-up, {what} | {r:.1f}x |")
+    print(f"load average {os.getloadavg()[0]:.2f} at the end")
+
+
+if __name__ == "__main__":
+    main()
