@@ -27,6 +27,7 @@ import numpy as np
 import microrobot_env  # noqa: F401  (registers the env)
 
 ENV_ID = "MicroRobotChemotaxis-v0"
+SB3_REF = "DummyVecEnv(gym.make)"
 
 
 def median_time(fn, repeats: int) -> float:
@@ -66,7 +67,7 @@ def sb3_rates(m: int, steps: int, ppo_steps: int, repeats: int, kw: dict) -> dic
 
     makers = {
         "MicroRobotChemotaxisSB3VecEnv": lambda: MicroRobotChemotaxisSB3VecEnv(m, **kw),
-        "DummyVecEnv(gym.make)": lambda: DummyVecEnv([lambda: gym.make(ENV_ID, **kw)] * m),
+        SB3_REF: lambda: DummyVecEnv([lambda: gym.make(ENV_ID, **kw)] * m),
     }
     actions = np.random.default_rng(0).integers(2, size=(steps, m))
     out = {}
