@@ -66,6 +66,8 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
     a dict such as ``{"kind": "radial", "source": [5, 30, 0]}``), ``sensing_noise`` (xi),
     ``motility_noise`` (sigma*), ``warmup`` ("random"), ``start_box`` (10.0 or (low, high)),
     ``integrator`` ("euler" or "exact"), ``dim`` (2 or 3; default 2 for case I / zero torsion).
+    ``render_mode`` (None, "rgb_array" or "human": a picture of the path so far; the path is
+    recorded only when a render mode is set).
 
     ## Info
     ``time, position, tangent, normal, binormal, concentration, c_sensed, gain, gait, helix,
@@ -75,11 +77,21 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
     - v0: initial release.
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 20}
 
-    def __init__(self, **kwargs: Any) -> None:
+    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode={render_mode!r} is not allowed: use None, 'human' or 'rgb_array'"
+            )
         self._kwargs = kwargs
         self.configure(make_config(**kwargs))
+        self.render_mode = render_mode
+        self._path = None  # the swim so far, recorded only when rendering (rendering.SwimPath)
+        if render_mode is not None:
+            from microrobot_env.rendering import SwimPath
+
+            self._path = SwimPath(self.config)
 
     def configure(self, config: SwimmerConfig) -> None:
         """Install a (validated) configuration; used by the noise wrappers. Takes effect now."""
@@ -97,7 +109,10 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
         self, *, seed: int | None = None, options: Mapping[str, Any] | None = None
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
         super().reset(seed=seed)
-        self._state = reset_swimmer(self.np_random, self.config, options)
+        history = None if self._path is None else []
+        self._state = reset_swimmer(self.np_random, self.config, options, history)
+        if self._path is not None:
+            self._path.start(history, self._state)
         return self._state.obs.copy(), self._info()
 
     def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
@@ -111,11 +126,27 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
             else _as_action(action, cfg.n_gaits)
         )
         noise, err = step_noise(self.np_random, cfg)
-        kin.decision_step(s.frame, s.work, s.obs, self._params, a, noise, err, NO_TRAJ, 1)
+        traj, stride = (NO_TRAJ, 1) if self._path is None else self._path.buffer()
+        kin.decision_step(s.frame, s.work, s.obs, self._params, a, noise, err, traj, stride)
         s.gait = a
         s.decisions += 1
+        if self._path is not None:
+            self._path.step(s)
         truncated = s.decisions >= cfg.n_decisions
         return s.obs.copy(), float(s.work[self._reward_index]), False, truncated, self._info()
+
+    def render(self) -> Any:
+        """``rgb_array``: an (H, W, 3) uint8 picture of the swim so far; ``human``: the same in a
+        matplotlib window. See :mod:`microrobot_env.rendering`."""
+        if self._path is None:
+            return None
+        from microrobot_env import rendering
+
+        return rendering.render(self, self.render_mode)
+
+    def close(self) -> None:
+        if self._path is not None:
+            self._path.close()
 
     def _info(self) -> dict[str, Any]:
         s = self._state
