@@ -168,9 +168,14 @@ def _panel(ax, planar, path, c, norm, centres, robot, tangent, arrow, warmup):
         from matplotlib.collections import LineCollection as Lines
     else:
         from mpl_toolkits.mplot3d.art3d import Line3DCollection as Lines
-    lc = Lines(segs, cmap=colormaps["viridis"], norm=norm, linewidths=1.6)
-    lc.set_array(0.5 * (c[:-1] + c[1:]))
-    ax.add_collection(lc) if planar else ax.add_collection3d(lc)
+    if len(path) > 1:
+        lc = Lines(segs, cmap=colormaps["viridis"], norm=norm, linewidths=1.6)
+        lc.set_array(0.5 * (c[:-1] + c[1:]))
+        ax.add_collection(lc) if planar else ax.add_collection3d(lc)
+    else:  # just reset: nothing swum yet, but the colour scale of the bar
+        from matplotlib.cm import ScalarMappable
+
+        lc = ScalarMappable(norm=norm, cmap=colormaps["viridis"])
     ax.plot(*centres[:, :dims].T, "--", color="0.2", lw=1.0, label="helix centreline")
     if warmup is not None:
         ax.plot(*warmup[:1, :dims].T, "o", color="tab:red", ms=6, label="start")
