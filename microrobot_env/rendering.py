@@ -360,6 +360,7 @@ def _save_png(fig_or_frame: Any, path: Path) -> None:
             imsave(tmp, fig_or_frame)
         else:
             fig_or_frame.savefig(tmp, dpi=FRAME_DPI)
+        os.chmod(tmp, 0o644)  # mkstemp makes the file private
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
