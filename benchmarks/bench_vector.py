@@ -6,11 +6,14 @@
 Case IV, N_T = 4 (42 substeps per decision). Every run steps ``--steps`` times with random
 actions drawn beforehand, after ``reset(seed=0)``; 1000 steps cross the automatic reset of every
 sub-environment (an episode is 948 steps), which is inside the timing. Each number is the median
-of ``--repeats`` timed runs after a warm-up run. ``--sb3`` compares, at ``--sb3-envs``
-environments, (a) stepping an SB3 ``VecEnv`` with random actions and (b) ``PPO.learn`` for
-``--ppo-steps`` timesteps, on :class:`MicroRobotChemotaxisSB3VecEnv` and on SB3's
-``DummyVecEnv`` of ``gym.make`` environments (SB3's own synchronous vectorisation; SB3 has no
-adapter for a Gymnasium ``VectorEnv``).
+of ``--repeats`` timed runs after a warm-up run, in wall-clock time or, with ``--cpu-time``, in
+CPU time of this process (what one core spent, whatever else runs on the machine).
+
+``--sb3`` compares, at ``--sb3-envs`` environments, :class:`MicroRobotChemotaxisSB3VecEnv` with
+SB3's ``DummyVecEnv`` of ``gym.make`` environments (SB3's own synchronous vectorisation; SB3 has
+no adapter for a Gymnasium ``VectorEnv``): stepping with random actions; one PPO rollout of
+``--ppo-steps`` timesteps alone (policy forward passes and env steps); ``PPO.learn`` and
+``A2C.learn`` for ``--ppo-steps`` timesteps (gradient steps included). Torch runs on one thread.
 """
 
 from __future__ import annotations
@@ -60,16 +63,21 @@ def gym_rate(mode: str, m: int, steps: int, repeats: int, kw: dict) -> float:
 
 
 def sb3_rates(m: int, steps: int, ppo_steps: int, repeats: int, kw: dict) -> dict[str, float]:
-    from stable_baselines3 import PPO
+    """Steps/s of SB3 work on the adapter and on DummyVecEnv: random stepping, PPO's rollout
+    collection alone (policy forward passes + env steps), PPO.learn and A2C.learn."""
+    import torch
+    from stable_baselines3 import A2C, PPO
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     from microrobot_env.sb3_vec import MicroRobotChemotaxisSB3VecEnv
 
+    torch.set_num_threads(1)
     makers = {
         "MicroRobotChemotaxisSB3VecEnv": lambda: MicroRobotChemotaxisSB3VecEnv(m, **kw),
         SB3_REF: lambda: DummyVecEnv([lambda: gym.make(ENV_ID, **kw)] * m),
     }
     actions = np.random.default_rng(0).integers(2, size=(steps, m))
+    n_steps = max(1, ppo_steps // m)
     out = {}
     for name, make in makers.items():
         env = make()
@@ -82,11 +90,26 @@ def sb3_rates(m: int, steps: int, ppo_steps: int, repeats: int, kw: dict) -> dic
 
         out[f"step {name}"] = m * steps / median_time(run, repeats)
 
-        def learn(env=env):
-            model = PPO("MlpPolicy", env, n_steps=256, batch_size=256, seed=0, device="cpu")
-            model.learn(ppo_steps)
+        ppo = PPO("MlpPolicy", env, n_steps=n_steps, batch_size=256, seed=0, device="cpu")
+        ppo._setup_learn(n_steps * m, None)
 
-        out[f"PPO.learn {name}"] = ppo_steps / median_time(learn, repeats)
+        def collect(ppo=ppo, env=env):
+            ppo.rollout_buffer.reset()
+            ppo.collect_rollouts(env, ppo._init_callback(None), ppo.rollout_buffer, n_steps)
+
+        out[f"PPO rollout collection {name}"] = n_steps * m / median_time(collect, repeats)
+
+        def learn_ppo(env=env):
+            PPO("MlpPolicy", env, n_steps=n_steps, batch_size=256, seed=0, device="cpu").learn(
+                n_steps * m
+            )
+
+        out[f"PPO.learn {name}"] = n_steps * m / median_time(learn_ppo, repeats)
+
+        def learn_a2c(env=env):
+            A2C("MlpPolicy", env, seed=0, device="cpu").learn(n_steps * m)
+
+        out[f"A2C.learn {name}"] = n_steps * m / median_time(learn_a2c, repeats)
         env.close()
     return out
 
@@ -98,7 +121,7 @@ def main() -> None:
     ap.add_argument("--sync-steps", type=int, default=1000, help="steps of the SyncVectorEnv")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--sb3", action="store_true")
-    ap.add_argument("--sb3-envs", type=int, default=16)
+    ap.add_argument("--sb3-envs", type=int, nargs="+", default=[16, 128])
     ap.add_argument("--ppo-steps", type=int, default=16384)
     ap.add_argument("--cpu-time", action="store_true", help="time with process CPU time")
     args = ap.parse_args()
@@ -118,19 +141,18 @@ def main() -> None:
         sync = gym_rate("sync", m, args.sync_steps, args.repeats, kw)
         print(f"| {m} | {ours:,.0f} | {sync:,.0f} | {ours / sync:.1f}x |", flush=True)
     if args.sb3:
-        m = args.sb3_envs
-        rates = sb3_rates(m, args.steps, args.ppo_steps, args.repeats, kw)
-        print(f"\nSB3 at {m} envs ({args.steps} random steps; PPO {args.ppo_steps} timesteps)")
-        print("| measurement | steps/s |")
-        print("| --- | --- |")
-        for name, rate in rates.items():
-            print(f"| {name} | {rate:,.0f} |")
-        for what in ("step", "PPO.learn"):
-            r = (
-                rates[f"{what} MicroRobotChemotaxisSB3VecEnv"]
-                / rates[f"{what} DummyVecEnv(gym.make)"]
-            )
-            print(f"| speed-up, {what} | {r:.1f}x |")
+        names = ("MicroRobotChemotaxisSB3VecEnv", SB3_REF)
+        whats = ("step", "PPO rollout collection", "PPO.learn", "A2C.learn")
+        print(f"\nSB3 ({args.steps} random steps; PPO/A2C {args.ppo_steps} timesteps), steps/s")
+        print(f"| envs | measurement | {names[0]} | {names[1]} | speed-up |")
+        print("| --- | --- | --- | --- | --- |")
+        for m in args.sb3_envs:
+            rates = sb3_rates(m, args.steps, args.ppo_steps, args.repeats, kw)
+            for what in whats:
+                ours, ref = (rates[f"{what} {n}"] for n in names)
+                print(
+                    f"| {m} | {what} | {ours:,.0f} | {ref:,.0f} | {ours / ref:.1f}x |", flush=True
+                )
     print(f"load average {os.getloadavg()[0]:.2f} at the end")
 
 
