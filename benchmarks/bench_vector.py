@@ -62,6 +62,35 @@ def gym_rate(mode: str, m: int, steps: int, repeats: int, kw: dict) -> float:
     return rate
 
 
+def kernel_rates(m: int, decisions: int, repeats: int, kw: dict) -> dict[str, float]:
+    """Decisions/s of the bare kernels on m swimmers: the lane kernel and the swimmer loop of
+    kinematics.batch_decision_step (one thread: its prange loop runs serially)."""
+    from gymnasium.utils import seeding
+
+    from microrobot_env import kinematics as kin
+    from microrobot_env.lanes import batch_decision_step_lanes
+    from microrobot_env.swimmer import make_config, reset_swimmer
+
+    cfg = make_config(**kw)
+    states = [reset_swimmer(seeding.np_random(i)[0], cfg) for i in range(m)]
+    f, w, o = (np.stack([getattr(st, k) for st in states]) for k in ("frame", "work", "obs"))
+    acts = np.random.default_rng(0).integers(2, size=(decisions, m))
+    errs, noise, traj, p = np.zeros(m), np.zeros((m, 0, 2)), np.zeros((m, 0, 3)), cfg.kernel_params
+
+    def lanes():
+        for k in range(decisions):
+            batch_decision_step_lanes(f, w, o, p, acts[k], errs)
+
+    def loop():
+        for k in range(decisions):
+            kin.batch_decision_step(f, w, o, p, acts[k], noise, errs, traj, 1)
+
+    return {
+        "lanes.batch_decision_step_lanes": m * decisions / median_time(lanes, repeats),
+        "kinematics.batch_decision_step": m * decisions / median_time(loop, repeats),
+    }
+
+
 def sb3_rates(m: int, steps: int, ppo_steps: int, repeats: int, kw: dict) -> dict[str, float]:
     """Steps/s of SB3 work on the adapter and on DummyVecEnv: random stepping, PPO's rollout
     collection alone (policy forward passes + env steps), PPO.learn and A2C.learn."""
@@ -123,6 +152,7 @@ def main() -> None:
     ap.add_argument("--sb3", action="store_true")
     ap.add_argument("--sb3-envs", type=int, nargs="+", default=[16, 128])
     ap.add_argument("--ppo-steps", type=int, default=16384)
+    ap.add_argument("--kernel-envs", type=int, default=256, help="swimmers of the kernel rows")
     ap.add_argument("--cpu-time", action="store_true", help="time with process CPU time")
     args = ap.parse_args()
     global CLOCK
@@ -140,6 +170,11 @@ def main() -> None:
         ours = gym_rate("vector_entry_point", m, args.steps, args.repeats, kw)
         sync = gym_rate("sync", m, args.sync_steps, args.repeats, kw)
         print(f"| {m} | {ours:,.0f} | {sync:,.0f} | {ours / sync:.1f}x |", flush=True)
+    print(f"\nbare kernels, {args.kernel_envs} swimmers, 300 decisions each run")
+    print("| kernel | decisions/s |")
+    print("| --- | --- |")
+    for name, rate in kernel_rates(args.kernel_envs, 300, args.repeats, kw).items():
+        print(f"| {name} | {rate:,.0f} |", flush=True)
     if args.sb3:
         names = ("MicroRobotChemotaxisSB3VecEnv", SB3_REF)
         whats = ("step", "PPO rollout collection", "PPO.learn", "A2C.learn")
