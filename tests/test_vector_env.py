@@ -163,10 +163,12 @@ def test_seeds_reset_mask_and_spaces():
     obs, info = vec.reset(seed=[None, 6, None], options={"reset_mask": mask})
     assert np.array_equal(obs[1], o2[1]) and np.array_equal(obs[0], before[0])
     assert info["_gain"].tolist() == [False, True, False] and info["time"][0] == 0.0
-    opts = {"position": [1.0, 2.0, 3.0], "tangent": [1.0, 0, 0], "normal": [0, 1.0, 0]}
-    _, info = vec.reset(seed=0, options=opts)
-    assert info["time"].shape == (3,)
     vec.close()
+    opts = {"position": [1.0, 2.0, 3.0], "tangent": [1.0, 0, 0], "normal": [0, 1.0, 0]}
+    vec = gym.make_vec(ENV_ID, 3, case="IV", warmup="none")
+    _, info = vec.reset(seed=0, options=opts)
+    assert np.array_equal(info["position"], np.tile([1.0, 2.0, 3.0], (3, 1)))
+    assert np.array_equal(info["binormal"], np.tile([0.0, 0.0, 1.0], (3, 1)))
 
 
 def test_errors_name_the_parameter():
@@ -232,9 +234,16 @@ def test_sb3_vec_env_equals_dummy_vec_env():
                 assert a["gain"] == b["gain"]
         n_done += int(d1.sum())
     assert n_done >= 3
-    assert ours.get_attr("render_mode") == [None] * 3 and ours.env_is_wrapped(gym.Wrapper) == [
-        False
-    ] * 3
+    opts = {"position": [1.0, 2.0, 3.0], "tangent": [1.0, 0, 0], "normal": [0, 1.0, 0]}
+    ours.set_options([{}, opts, {}])
+    ours.reset()
+    start = ours.venv._c_start[1]  # the field at the start position of the options
+    assert start == ours.venv.config.field.concentration(np.array([1.0, 2.0, 3.0]))
+    assert ours.venv._c_start[0] != start
+    assert (
+        ours.get_attr("render_mode") == [None] * 3
+        and ours.env_is_wrapped(gym.Wrapper) == [False] * 3
+    )
 
 
 @pytest.mark.parametrize("algo", ["PPO", "A2C"])
