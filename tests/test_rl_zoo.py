@@ -1,6 +1,7 @@
 """RL Zoo hyperparameter files: `rl_zoo3 train --conf-file hyperparams/<algo>.yml` reads them."""
 
 import csv
+import importlib.util
 import os
 import subprocess
 import sys
@@ -9,7 +10,10 @@ from pathlib import Path
 import pytest
 
 yaml = pytest.importorskip("yaml")
-pytest.importorskip("rl_zoo3")
+# find_spec, not importorskip: importing rl_zoo3 replaces Gymnasium's TimeLimit in this process
+pytestmark = pytest.mark.skipif(
+    importlib.util.find_spec("rl_zoo3") is None, reason="rl_zoo3 is not installed"
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 
