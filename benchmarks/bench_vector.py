@@ -4,10 +4,10 @@
     NUMBA_NUM_THREADS=1 python -m benchmarks.bench_vector --sb3      # also the SB3 comparison
 
 Case IV, N_T = 4 (42 substeps per decision). Every run steps ``--steps`` times with random
-actions drawn beforehand, after ``reset(seed=0)``; 1000 steps cross the automatic reset of every
-sub-environment (an episode is 948 steps), which is inside the timing. Each number is the median
-of ``--repeats`` timed runs after a warm-up run, in wall-clock time or, with ``--cpu-time``, in
-CPU time of this process (what one core spent, whatever else runs on the machine).
+actions drawn beforehand, after an untimed ``reset(seed=0)``; 1000 steps cross the automatic
+reset of every sub-environment (an episode is 948 steps), which is inside the timing. Each
+number is the median of ``--repeats`` timed runs after a warm-up run, in wall-clock time or,
+with ``--cpu-time``, in CPU time of this process (what one core spent, whatever else runs).
 
 ``--sb3`` compares, at ``--sb3-envs`` environments, :class:`MicroRobotChemotaxisSB3VecEnv` with
 SB3's ``DummyVecEnv`` of ``gym.make`` environments (SB3's own synchronous vectorisation; SB3 has
@@ -33,15 +33,18 @@ ENV_ID = "MicroRobotChemotaxis-v0"
 SB3_REF = "DummyVecEnv(gym.make)"
 
 
-def median_time(fn, repeats: int) -> float:
-    """Median seconds of ``fn()`` after a warm-up call: wall clock, or with ``--cpu-time`` the
-    CPU time of this process (what one core spent, whatever else shares the machine)."""
-    fn()  # warm-up (JIT, caches)
+def median_time(fn, repeats: int, setup=None) -> float:
+    """Median seconds of ``fn()`` after a warm-up call, each run after an untimed ``setup()``:
+    wall clock, or with ``--cpu-time`` the CPU time of this process (what one core spent,
+    whatever else shares the machine)."""
     times = []
-    for _ in range(repeats):
+    for k in range(repeats + 1):  # run 0 is the warm-up (JIT, caches)
+        if setup is not None:
+            setup()
         t0 = CLOCK()
         fn()
-        times.append(CLOCK() - t0)
+        if k:
+            times.append(CLOCK() - t0)
     return statistics.median(times)
 
 
@@ -53,11 +56,10 @@ def gym_rate(mode: str, m: int, steps: int, repeats: int, kw: dict) -> float:
     actions = np.random.default_rng(0).integers(2, size=(steps, m))
 
     def run():
-        env.reset(seed=0)
         for k in range(steps):
             env.step(actions[k])
 
-    rate = m * steps / median_time(run, repeats)
+    rate = m * steps / median_time(run, repeats, setup=lambda: env.reset(seed=0))
     env.close()
     return rate
 
@@ -112,12 +114,14 @@ def sb3_rates(m: int, steps: int, ppo_steps: int, repeats: int, kw: dict) -> dic
         env = make()
 
         def run(env=env):
-            env.seed(0)
-            env.reset()
             for k in range(steps):
                 env.step(actions[k])
 
-        out[f"step {name}"] = m * steps / median_time(run, repeats)
+        def setup(env=env):
+            env.seed(0)
+            env.reset()
+
+        out[f"step {name}"] = m * steps / median_time(run, repeats, setup)
 
         ppo = PPO("MlpPolicy", env, n_steps=n_steps, batch_size=256, seed=0, device="cpu")
         ppo._setup_learn(n_steps * m, None)
