@@ -77,6 +77,7 @@ nav:
           - agents.protocol: api/microrobot_env/agents.protocol.md
           - agents.rollout: api/microrobot_env/agents.rollout.md
           - agents.schedules: api/microrobot_env/agents.schedules.md
+          - agents.vec_env: api/microrobot_env/agents.vec_env.md
           - checks: api/microrobot_env/checks.md
           - env: api/microrobot_env/env.md
           - evaluation: api/microrobot_env/evaluation.md
@@ -85,9 +86,12 @@ nav:
           - gaits: api/microrobot_env/gaits.md
           - io: api/microrobot_env/io.md
           - kinematics: api/microrobot_env/kinematics.md
+          - lanes: api/microrobot_env/lanes.md
           - policies: api/microrobot_env/policies.md
+          - rendering: api/microrobot_env/rendering.md
           - settings: api/microrobot_env/settings.md
           - swimmer: api/microrobot_env/swimmer.md
+          - vector: api/microrobot_env/vector.md
           - wrappers: api/microrobot_env/wrappers.md
       - sdpd:
           - sdpd: api/sdpd/index.md

@@ -51,10 +51,11 @@ def _reconfigure(core: MicroRobotChemotaxisEnv, **changes: float) -> None:
     core.settings = settings
 
 
-class DecisionNoise(gym.ActionWrapper):
+class DecisionNoise(gym.ActionWrapper, gym.utils.RecordConstructorArgs):
     """Replace the action by a uniformly random gait with probability ``epsilon``."""
 
     def __init__(self, env: gym.Env, epsilon: float) -> None:
+        gym.utils.RecordConstructorArgs.__init__(self, epsilon=epsilon)  # kept in env.spec
         super().__init__(env)
         self.epsilon = _level("epsilon", epsilon, 1.0)
         self._n = _core(env, "DecisionNoise").config.n_gaits
@@ -67,20 +68,22 @@ class DecisionNoise(gym.ActionWrapper):
         return noisy_decision(self.env.unwrapped.np_random, action, self.epsilon, self._n)
 
 
-class SensingNoise(gym.Wrapper):
+class SensingNoise(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """Gaussian sensing noise: each sensed value is ``c + N(0, (xi |k_c|)^2)`` (Sec. IV.C)."""
 
     def __init__(self, env: gym.Env, xi: float) -> None:
+        gym.utils.RecordConstructorArgs.__init__(self, xi=xi)
         super().__init__(env)
         core = _core(env, "SensingNoise")
         _reconfigure(core, sensing_noise=_level("xi", xi))
 
 
-class MotilityNoise(gym.Wrapper):
+class MotilityNoise(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """Curvature/torsion white noise of strength ``sigma*``: sigma_kappa = sigma* kbar,
     sigma_tau = sigma* |taubar|, integrated Euler-Maruyama (docs/model.md, Noise)."""
 
     def __init__(self, env: gym.Env, sigma: float) -> None:
+        gym.utils.RecordConstructorArgs.__init__(self, sigma=sigma)
         super().__init__(env)
         core = _core(env, "MotilityNoise")
         _reconfigure(core, motility_noise=_level("sigma", sigma))

@@ -9,7 +9,8 @@ modules, as SB3 lays out an algorithm:
 - :mod:`~microrobot_env.agents.greedy`: the numba forward pass and :class:`GreedyPolicy`;
 - :mod:`~microrobot_env.agents.initialisation`: PyTorch's or Keras' initial weights;
 - :mod:`~microrobot_env.agents.protocol`: Table III, declared once (:func:`paper_protocol`);
-- :mod:`~microrobot_env.agents.inference`: the regression behind the inference error I_err.
+- :mod:`~microrobot_env.agents.inference`: the regression behind the inference error I_err;
+- :mod:`~microrobot_env.agents.vec_env`: the native vector env as an SB3 ``VecEnv`` (PPO, A2C).
 """
 
 from microrobot_env.agents.dqn import DoubleDQN, EpisodeRecord, double_q_target
