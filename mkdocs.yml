@@ -57,6 +57,7 @@ nav:
       - Evaluation: evaluation.md
       - Figures and tables: figures.md
       - Sweeps, noise and inference: noise_inference_sweeps.md
+      - Vector env and rendering: vector_and_rendering.md
   - Results:
       - Against the paper: results.md
       - Benchmarks: benchmarks.md
