@@ -35,12 +35,13 @@ STEPS = (
     "fig12_13_single",
     "fig16_r2_learning",
     "fig18_19_r2_tests",
+    "claims",
     "fig14_15_noise",
     "fig20_tau0_sweep",
     "fig17_21_inference",
-    "claims",
 )
-"""The steps, in order: cheap ones first, then those whose runs the later ones reuse."""
+"""The steps, in order: the learning runs and the claims table on them first, then the noise, the
+tau_0 sweep and the inference error, which train runs of their own."""
 
 R1_SETTINGS = [(c, n) for c in ("I", "II", "III", "IV") for n in (2, 4)]
 R2_SETTINGS = [(c, n) for c in ("II", "IV") for n in (2, 4)]
