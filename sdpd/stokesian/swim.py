@@ -1,0 +1,373 @@
+"""The bead-spring microrobot swimming in a Stokes fluid: overdamped dynamics with RPY mobility.
+
+At the robot's Reynolds number (0.02-0.05) inertia is negligible, so every bead moves with the
+velocity the forces on all beads give it through the fluid: ``dx/dt = M(x) F(x, t)``, with ``F``
+the robot's spring forces (``sdpd.robot``: head lattice, filaments with the actuated rest lengths
+of Eq. 1, cross-section, face-diagonal and junction springs, all ``k_l``) and ``M`` the RPY or
+RPY-Blake mobility (:mod:`sdpd.stokesian.rpy`). The time loop is forward Euler with the
+matrix-free product; the time step is ``dt = T / N`` with ``N`` a multiple of the samples per beat
+and ``dt`` at most ``dt_safety`` times the explicit stability limit ``2 / lambda_max(M H)`` of the
+initial shape (``H`` the spring Hessian, ``lambda_max`` by power iteration).
+
+The bead robot is the SDPD robot itself: the same particles (head lattice of spacing
+``head_spacing``, four filaments of 24 beads), each a sphere of hydrodynamic radius ``radius``.
+Preset ``paper`` uses the two calibrations of :mod:`sdpd.stokesian.bodies`: the filament spacing
+``D`` at which the beam test gives the paper's kappa_f = 7938.6, and the bead radius at which the
+straight flagellum's normal drag is the paper's xi_perp = 502.7 at eta = 100. Near the wall the
+plane ``z = 0`` is the no-slip surface, the robot's axis starts ``wall_distance`` above it, and a
+short-range repulsion keeps beads at least a radius above it.
+
+Outputs are the samples the SDPD runs record (time, centre of mass, head rotation by Kabsch,
+flagellum centreline, height) and the same beat-averaged body-frame gait estimate
+(``sdpd.analysis.estimate_gait``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+from tqdm import tqdm
+
+from ..analysis import beat_series, estimate_gait, kabsch
+from ..robot import Robot, RobotParams, build_robot
+from .rpy import mobility_times_force
+
+__all__ = [
+    "PAPER_SPACING",
+    "PAPER_RADIUS",
+    "StokesPreset",
+    "PRESETS",
+    "StokesResult",
+    "build_bead_robot",
+    "stability_limit",
+    "run_stokes_swim",
+    "load_stokes_result",
+]
+
+PAPER_SPACING = 1.535705117924738
+"""Filament spacing D at which the beam test (Eq. A5) gives kappa_f = 7938.6 (head spacing 0.437;
+``bodies.calibrate_spacing``) [length]."""
+PAPER_RADIUS = 0.3112624188430377
+"""Bead radius at which the straight flagellum (D = PAPER_SPACING) has xi_perp = 502.7 at
+eta = 100 (``bodies.calibrate_radius``) [length]."""
+
+
+@dataclass(frozen=True)
+class StokesPreset:
+    """Bead model and run length of a Stokesian swimming run. SDPD units."""
+
+    name: str
+    filament_spacing: float = PAPER_SPACING
+    """D, distance between opposite filaments [length]."""
+    radius: float = PAPER_RADIUS
+    """Hydrodynamic radius of every bead [length]."""
+    eta: float = 100.0
+    """Shear viscosity (Table IV: 100) [mass / (length time)]."""
+    head_spacing: float = 0.437
+    """Lattice spacing of the head beads (0.437: the SDPD `cpu` robot's 81 head particles)."""
+    tau_r: float = 10.0
+    """Ramp time of the actuation (Table IV: 10) [time]."""
+    ramp_multiple: float = 3.0
+    """At least ramp_multiple tau_r plus one beat is skipped as start-up transient."""
+    transient_time: float = 100.0
+    """At least this much time is skipped, rounded up to whole beats [time]."""
+    measure_beats: int = 20
+    """Whole beats measured after the transient."""
+    samples_per_beat: int = 32
+    """Trajectory samples per beat."""
+    dt_safety: float = 0.5
+    """Time step as a fraction of the explicit stability limit 2 / lambda_max(M H)."""
+    wall_distance: float = 2.4
+    """Initial height of the robot's axis above the no-slip plane z = 0 (Table IV) [length]."""
+    robot: dict[str, float] = field(default_factory=dict)
+    """Overrides of RobotParams fields."""
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        for name in ("filament_spacing", "radius", "eta", "head_spacing", "dt_safety"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"StokesPreset.{name}={v!r}: must be finite and > 0")
+        if self.dt_safety > 1.0:
+            raise ValueError(f"StokesPreset.dt_safety={self.dt_safety!r}: must be <= 1")
+        if self.measure_beats < 1 or self.samples_per_beat < 2:
+            raise ValueError(
+                f"StokesPreset: measure_beats={self.measure_beats!r} >= 1 and "
+                f"samples_per_beat={self.samples_per_beat!r} >= 2 expected"
+            )
+        if not (math.isfinite(self.transient_time) and self.transient_time >= 0):
+            raise ValueError(f"StokesPreset.transient_time={self.transient_time!r}: >= 0")
+
+    def robot_params(self, omega: float) -> RobotParams:
+        kw: dict[str, Any] = {
+            "filament_spacing": self.filament_spacing,
+            "head_spacing": self.head_spacing,
+            "tau_r": self.tau_r,
+        }
+        kw.update(self.robot)
+        return RobotParams(omega=omega, **kw)
+
+    def beats(self, omega: float) -> tuple[int, int]:
+        """(beats skipped, total beats) at frequency omega."""
+        T = 2 * math.pi / omega
+        skip = max(
+            math.ceil(self.ramp_multiple * self.tau_r / T - 1e-9) + 1,
+            math.ceil(self.transient_time / T - 1e-9),
+        )
+        return skip, skip + self.measure_beats
+
+    def with_(self, **changes: Any) -> StokesPreset:
+        return replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+PRESETS: dict[str, StokesPreset] = {
+    "paper": StokesPreset(
+        "paper",
+        description="the paper's geometry and calibrations: D and bead radius calibrated to "
+        "kappa_f = 7938.6 and xi_perp = 502.7 (eta = 100), tau_r = 10, t < 100 skipped, 20 beats",
+    ),
+    "sdpd_cpu": StokesPreset(
+        "sdpd_cpu",
+        filament_spacing=1.2,
+        tau_r=2.0,
+        transient_time=40.0,
+        measure_beats=5,
+        description="the SDPD `cpu` robot (D = 1.2, tau_r = 2, t < 40 skipped, 5 beats) in an "
+        "unbounded Stokes fluid of viscosity eta, for the cross-check",
+    ),
+    "smoke": StokesPreset(
+        "smoke",
+        tau_r=0.2,
+        transient_time=0.0,
+        ramp_multiple=1.0,
+        measure_beats=2,
+        samples_per_beat=8,
+        robot={"flagellum_length": 3.0, "head_radius": 0.8},
+        description="seconds: a short robot, for tests only",
+    ),
+}
+
+
+def build_bead_robot(preset: StokesPreset, omega: float, wall: bool = False) -> Robot:
+    """The straight robot, head towards -x, axis at z = wall_distance (wall) or 0 (bulk)."""
+    return build_robot(
+        preset.robot_params(omega), center=(0.0, 0.0, preset.wall_distance if wall else 0.0)
+    )
+
+
+@njit(cache=True)
+def wall_repulsion(pos: NDArray, radius: float, k: float, forces: NDArray) -> int:
+    """Add k (2a - z) along +z to every bead below z = 2a (a = radius): a short-range contact
+    force that keeps the beads off the no-slip plane, where RPY-Blake needs z > a. Returns the
+    number of beads it acts on."""
+    n_on = 0
+    for i in range(pos.shape[0]):
+        gap = 2.0 * radius - pos[i, 2]
+        if gap > 0.0:
+            forces[i, 2] += k * gap
+            n_on += 1
+    return n_on
+
+
+class _Dynamics:
+    """dx/dt = M(x) F(x, t) for one robot: spring forces (+ wall contact), then U = M F."""
+
+    def __init__(self, robot: Robot, preset: StokesPreset, wall: bool) -> None:
+        self.robot = robot
+        self.a = preset.radius
+        self.eta = preset.eta
+        self.wall = wall
+        self.k = robot.params.k_l
+        self.f = np.zeros_like(robot.positions)
+        self.u = np.zeros_like(robot.positions)
+        self.contacts = 0
+
+    def velocity(self, x: NDArray, t: float) -> NDArray:
+        self.f[:] = 0.0
+        self.robot.compute(x, t, self.f)
+        if self.wall:
+            self.contacts += wall_repulsion(x, self.a, self.k, self.f)
+        mobility_times_force(x, self.f, self.a, self.eta, self.wall, self.u)
+        return self.u
+
+
+def stability_limit(robot: Robot, preset: StokesPreset, wall: bool, n_iter: int = 60) -> float:
+    """2 / lambda_max(M H) at the initial straight shape (power iteration, H v by a central
+    difference of the spring forces): the largest stable forward-Euler step."""
+    dyn = _Dynamics(robot, preset, wall)
+    x0 = robot.positions
+    rng = np.random.default_rng(0)
+    v = rng.standard_normal(x0.shape)
+    lam = 0.0
+    eps = 1e-6
+    f = np.zeros_like(x0)
+    for _ in range(n_iter):
+        v /= np.linalg.norm(v)
+        hv = np.zeros_like(x0)
+        for sgn in (1.0, -1.0):
+            f[:] = 0.0
+            robot.compute(x0 + sgn * eps * v, 0.0, f)
+            hv -= sgn * f / (2 * eps)  # H v = -dF/dx v
+        w = np.zeros_like(x0)
+        mobility_times_force(x0, hv, dyn.a, dyn.eta, wall, w)
+        lam = float(np.sum(w * v))
+        v = w
+    return 2.0 / lam
+
+
+@dataclass
+class StokesResult:
+    """Samples of a Stokesian run: times (n,), centre of mass (n, 3), head rotation (n, 3, 3),
+    flagellum centreline (n, N + 1, 3), height of the centre of mass (n,) (nan in bulk)."""
+
+    t: NDArray[np.float64]
+    com: NDArray[np.float64]
+    rot: NDArray[np.float64]
+    centerline: NDArray[np.float64]
+    height: NDArray[np.float64]
+    meta: dict[str, Any]
+
+    @property
+    def period(self) -> float:
+        return 2 * math.pi / self.meta["omega"]
+
+    @property
+    def t_start(self) -> float:
+        return self.meta["skip_beats"] * self.period
+
+    def gait(self):
+        """Helix of the mean body-frame twist after the transient (sdpd.analysis.estimate_gait)."""
+        return estimate_gait(self.t, self.com, self.rot, self.period, self.t_start)
+
+    def series(self) -> dict[str, NDArray[np.float64]]:
+        """Per-beat v, kappa, tau from t = 0 (sdpd.analysis.beat_series)."""
+        return beat_series(self.t, self.com, self.rot, self.period, 0.0)
+
+    def save(self, path: str | os.PathLike[str], state: NDArray | None = None) -> None:
+        """Write atomically (temporary file in the same folder, os.replace); state: positions
+        to resume from."""
+        path = Path(path)
+        tmp = path.with_name(path.name + ".tmp.npz")
+        arrays = dict(t=self.t, com=self.com, rot=self.rot, centerline=self.centerline,
+                      height=self.height)  # fmt: skip
+        if state is not None:
+            arrays["state"] = state
+        np.savez(tmp, meta=np.frombuffer(json.dumps(self.meta).encode(), np.uint8), **arrays)
+        os.replace(tmp, path)
+
+
+def load_stokes_result(path: str | os.PathLike[str]) -> tuple[StokesResult, NDArray | None]:
+    """(result, positions to resume from or None) of a file written by StokesResult.save."""
+    with np.load(path) as z:
+        meta = json.loads(z["meta"].tobytes().decode())
+        res = StokesResult(z["t"], z["com"], z["rot"], z["centerline"], z["height"], meta)
+        return res, (z["state"].copy() if "state" in z.files else None)
+
+
+def _config(preset: StokesPreset, omega: float, wall: bool, dt: float) -> dict[str, Any]:
+    skip = {"name", "measure_beats", "transient_time", "ramp_multiple", "description"}
+    return {"omega": omega, "wall": wall, "dt": dt,
+            "preset": {k: v for k, v in preset.to_dict().items() if k not in skip}}  # fmt: skip
+
+
+def run_stokes_swim(
+    preset: StokesPreset | str,
+    omega: float,
+    wall: bool = False,
+    out_dir: str | os.PathLike[str] | None = None,
+    dt: float | None = None,
+    progress: bool = True,
+    checkpoint_beats: int = 5,
+    max_beats: int | None = None,
+) -> StokesResult:
+    """Run (or resume from out_dir/result.npz) one swimming run at frequency omega.
+
+    dt: override the time step (rounded so a beat is a whole number of samples of whole steps).
+    The result file is rewritten atomically every checkpoint_beats beats, with the positions;
+    max_beats: simulate at most this many beats in this invocation (resume later).
+    """
+    if isinstance(preset, str):
+        if preset not in PRESETS:
+            raise ValueError(f"preset={preset!r}: choose one of {sorted(PRESETS)}")
+        preset = PRESETS[preset]
+    if not (math.isfinite(omega) and omega > 0):
+        raise ValueError(f"omega={omega!r}: the beating frequency must be finite and > 0")
+    robot = build_bead_robot(preset, omega, wall)
+    T = 2 * math.pi / omega
+    dt_max = dt if dt is not None else preset.dt_safety * stability_limit(robot, preset, wall)
+    spb = preset.samples_per_beat
+    n_beat = spb * max(1, math.ceil(T / (dt_max * spb) - 1e-9))
+    dt = T / n_beat
+    every = n_beat // spb
+    skip, total = preset.beats(omega)
+    meta = {**_config(preset, omega, wall, dt), "preset_params": preset.to_dict(),
+            "steps_per_beat": n_beat, "skip_beats": skip, "total_beats": total,
+            "n_beads": robot.n_particles, "robot": asdict(robot.params)}  # fmt: skip
+    head_ref = robot.positions[robot.head] - robot.positions[robot.head].mean(axis=0)
+    rows: dict[str, list[Any]] = {k: [] for k in ("t", "com", "rot", "cl", "h")}
+    x = robot.positions.copy()
+    step = 0
+    path = Path(out_dir) / "result.npz" if out_dir is not None else None
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    if path is not None and path.exists():
+        old, state = load_stokes_result(path)
+        if json.dumps(_config(preset, omega, wall, dt), sort_keys=True) != json.dumps(
+            {k: old.meta[k] for k in ("omega", "wall", "dt", "preset")}, sort_keys=True
+        ):
+            raise ValueError(f"{path}: written by another configuration; use a new out_dir")
+        rows = {"t": list(old.t), "com": list(old.com), "rot": list(old.rot),
+                "cl": list(old.centerline), "h": list(old.height)}  # fmt: skip
+        x, step = state.copy(), int(round(old.t[-1] / dt))
+
+    def record(t: float) -> None:
+        head = x[robot.head]
+        R, _ = kabsch(head_ref, head - head.mean(axis=0))
+        com = x.mean(axis=0)
+        rows["t"].append(t)
+        rows["com"].append(com)
+        rows["rot"].append(R)
+        rows["cl"].append(x[robot.sections].mean(axis=1))
+        rows["h"].append(com[2] if wall else math.nan)
+
+    def result() -> StokesResult:
+        m = dict(meta, complete=bool(step >= total * n_beat), wall_contacts=dyn.contacts)
+        return StokesResult(
+            np.asarray(rows["t"]), np.asarray(rows["com"]).reshape(-1, 3),
+            np.asarray(rows["rot"]).reshape(-1, 3, 3),
+            np.asarray(rows["cl"]).reshape(len(rows["t"]), -1, 3), np.asarray(rows["h"]), m,
+        )  # fmt: skip
+
+    dyn = _Dynamics(robot, preset, wall)
+    if step == 0:
+        record(0.0)
+    where = "wall" if wall else "bulk"
+    bar = tqdm(total=total * n_beat, initial=step, disable=not progress, mininterval=1.0,
+               desc=f"stokes {preset.name} omega={omega:g} {where}")  # fmt: skip
+    end = total * n_beat if max_beats is None else min(total * n_beat, step + max_beats * n_beat)
+    while step < end:
+        for _ in range(every):
+            x += dt * dyn.velocity(x, step * dt)  # forward Euler
+            step += 1
+        if wall and x[:, 2].min() <= preset.radius:
+            raise RuntimeError(f"a bead reached z={x[:, 2].min():.4g} <= radius at t={step * dt}")
+        record(step * dt)
+        bar.update(every)
+        if path is not None and step % (checkpoint_beats * n_beat) == 0:
+            result().save(path, state=x)
+    bar.close()
+    res = result()
+    if path is not None:
+        res.save(path, state=x)
+    return res
