@@ -118,11 +118,20 @@ class SdpdGaitTable:
         )
 
 
+_SHIPPED = {
+    "bulk": "sdpd_gaits_bulk",
+    "wall": "sdpd_gaits_wall",
+    "stokes_bulk": "stokes_gaits_bulk",
+    "stokes_wall": "stokes_gaits_wall",
+}
+
+
 def shipped_table_path(environment: str = "bulk") -> Path:
-    """Path of the gait table shipped in microrobot_env/data ('bulk' or 'wall')."""
-    if environment not in ("bulk", "wall"):
-        raise ValueError(f"environment={environment!r}: use 'bulk' or 'wall'")
-    return _DATA / f"sdpd_gaits_{environment}.json"
+    """Path of a gait table shipped in microrobot_env/data: 'bulk' / 'wall' (SDPD runs) or
+    'stokes_bulk' / 'stokes_wall' (the bead robot in a Stokes fluid, RPY hydrodynamics)."""
+    if environment not in _SHIPPED:
+        raise ValueError(f"environment={environment!r}: use one of {sorted(_SHIPPED)}")
+    return _DATA / f"{_SHIPPED[environment]}.json"
 
 
 def load_gait_table(path: str | os.PathLike[str]) -> SdpdGaitTable:
@@ -150,10 +159,13 @@ def gaits_from_table(
     omegas: Iterable[float] = (0.6, 1.2),
     scale: str | Scale = "match",
     as_gait: bool = False,
+    planar: bool = False,
 ) -> list[Any]:
     """The gaits of the rows at ``omegas``, converted to env units, for ``gym.make(gaits=...)``.
 
     scale: 'match' (Scale.match of the selected rows), 'physical' (Scale.physical()) or a Scale.
+    planar: set every torsion to 0 (circles; the env then runs in 2D), for a wall table where the
+    robot swims in circles parallel to the wall; an explicit choice, never made silently.
     Returns plain (v, kappa, tau) float triples (JSON-serialisable kwargs), or
     ``microrobot_env.gaits.Gait`` objects when as_gait is True.
     """
@@ -174,6 +186,8 @@ def gaits_from_table(
         else:
             raise ValueError(f"scale={scale!r}: use 'match', 'physical' or a Scale")
     out = [scale.convert(float(r["v"]), float(r["kappa"]), float(r["tau"])) for r in rows]
+    if planar:
+        out = [(v, kappa, 0.0) for v, kappa, _ in out]
     if as_gait:
         from microrobot_env.gaits import Gait  # lazy: the loader does not need the env
 

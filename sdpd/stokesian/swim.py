@@ -27,6 +27,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -318,6 +319,8 @@ def run_stokes_swim(
     rows: dict[str, list[Any]] = {k: [] for k in ("t", "com", "rot", "cl", "h")}
     x = robot.positions.copy()
     step = 0
+    clock = time.perf_counter()
+    seconds_before = 0.0
     path = Path(out_dir) / "result.npz" if out_dir is not None else None
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -330,6 +333,7 @@ def run_stokes_swim(
         rows = {"t": list(old.t), "com": list(old.com), "rot": list(old.rot),
                 "cl": list(old.centerline), "h": list(old.height)}  # fmt: skip
         x, step = state.copy(), int(round(old.t[-1] / dt))
+        seconds_before = float(old.meta.get("run_seconds", 0.0))
 
     def record(t: float) -> None:
         head = x[robot.head]
@@ -342,7 +346,8 @@ def run_stokes_swim(
         rows["h"].append(com[2] if wall else math.nan)
 
     def result() -> StokesResult:
-        m = dict(meta, complete=bool(step >= total * n_beat), wall_contacts=dyn.contacts)
+        m = dict(meta, complete=bool(step >= total * n_beat), wall_contacts=dyn.contacts,
+                 run_seconds=seconds_before + time.perf_counter() - clock)  # fmt: skip
         return StokesResult(
             np.asarray(rows["t"]), np.asarray(rows["com"]).reshape(-1, 3),
             np.asarray(rows["rot"]).reshape(-1, 3, 3),
@@ -356,6 +361,9 @@ def run_stokes_swim(
     bar = tqdm(total=total * n_beat, initial=step, disable=not progress, mininterval=1.0,
                desc=f"stokes {preset.name} omega={omega:g} {where}")  # fmt: skip
     end = total * n_beat if max_beats is None else min(total * n_beat, step + max_beats * n_beat)
+    if step >= end:  # nothing to do: the stored result as it is
+        bar.close()
+        return old
     while step < end:
         for _ in range(every):
             x += dt * dyn.velocity(x, step * dt)  # forward Euler

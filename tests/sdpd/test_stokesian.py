@@ -263,3 +263,41 @@ def test_interrupted_run_resumes_bit_for_bit(tmp_path):
     np.testing.assert_array_equal(again.t, full.t)
     with pytest.raises(ValueError, match="another configuration"):
         swim.run_stokes_swim(pre.with_(radius=0.2), 4.0, out_dir=tmp_path, progress=False)
+
+
+def test_gait_table_script_smoke_writes_a_loadable_table(tmp_path):
+    from experiments import stokes_gait_table as sgt
+    from microrobot_env.gait_table import gaits_from_table, load_gait_table
+
+    path = sgt.main(sgt.Args(smoke=True, runs_dir=str(tmp_path), progress=False))
+    table = load_gait_table(path)
+    assert table.omegas == (3.0, 4.0) and table.meta["command"].startswith("python -m")
+    assert all(r["n_beats"] == 2 and r["v"] > 0 for r in table.rows)
+    assert len(gaits_from_table(table, omegas=(3.0, 4.0))) == 2
+    again = sgt.main(sgt.Args(smoke=True, runs_dir=str(tmp_path), progress=False))  # resumes
+    assert load_gait_table(again).rows == table.rows
+    with pytest.raises(ValueError, match="preset='nope'"):
+        sgt.main(sgt.Args(preset="nope"))
+
+
+@pytest.mark.parametrize("env", ["stokes_bulk", "stokes_wall"])
+def test_shipped_stokes_tables_are_converged_and_drive_the_env(env):
+    import gymnasium as gym
+
+    import microrobot_env  # noqa: F401  (registers the env)
+    from microrobot_env.gait_table import gaits_from_table, load_gait_table, shipped_table_path
+
+    table = load_gait_table(shipped_table_path(env))
+    assert table.omegas == (0.6, 0.8, 1.0, 1.2) and table.meta["preset"] == "stokes_paper"
+    assert table.environment == env.split("_")[1]
+    for r in table.rows:
+        assert r["n_beats"] >= 20 and r["kappa_err"] < 0.05 * r["kappa"]
+    planar = gaits_from_table(table, omegas=(0.6, 1.2), planar=True)
+    assert all(g[2] == 0.0 for g in planar)
+    for gaits, dim in ((gaits_from_table(table, omegas=(0.6, 1.2)), 3), (planar, 2)):
+        e = gym.make("MicroRobotChemotaxis-v0", gaits=gaits)
+        obs, _ = e.reset(seed=0)
+        assert e.unwrapped.config.dim == dim
+        obs, *_ = e.step(0)
+        assert np.all(np.isfinite(obs))
+        e.close()
