@@ -108,6 +108,12 @@ def to_row(res: swim.StokesResult) -> GaitRow:
         "the beat-to-beat change left by the transient)",
         "per_beat_kappa_last": [float(k) for k in s["kappa"][measured][-3:]],
         "per_beat_tau_last": [float(k) for k in s["tau"][measured][-3:]],
+        # a deterministic run's jackknife error misses a slow drift: the change of the per-beat
+        # values from the first to the last five measured beats shows it
+        "drift": {
+            k: float(s[k][measured][-5:].mean() - s[k][measured][:5].mean())
+            for k in ("v", "kappa", "tau")
+        },
         "dt": m["dt"],
         "steps_per_beat": m["steps_per_beat"],
         "skip_beats": m["skip_beats"],
