@@ -9,27 +9,15 @@ import pytest
 from sdpd.robot import RobotParams, build_robot
 from sdpd.stokesian import bodies, rpy, swim
 from sdpd.stokesian.rpy import blake_tensor, mobility, mobility_times_force, oseen_tensor
+from sdpd.stokesian.validate import brenner_normal_drag, surface_average
 
 ETA = 1.3
 A = 0.7
 
 
-def _sphere_rule(n: int = 24) -> tuple[np.ndarray, np.ndarray]:
-    """Gauss-Legendre in cos(theta) x uniform phi on the unit sphere; weights sum to 1."""
-    x, w = np.polynomial.legendre.leggauss(n)
-    phi = (np.arange(2 * n) + 0.5) * np.pi / n
-    ct = np.repeat(x, 2 * n)
-    st = np.sqrt(1 - ct**2)
-    ph = np.tile(phi, n)
-    pts = np.stack([st * np.cos(ph), st * np.sin(ph), ct], axis=1)
-    return pts, np.repeat(w, 2 * n) / (4 * n)
-
-
 def _surface_average(kernel, xi, xj, a=A, n=24):
-    """<<G(xi + a s, xj + a s')>> over both sphere surfaces."""
-    p, w = _sphere_rule(n)
-    X, Y = xi + a * p, xj + a * p
-    return np.einsum("i,j,ijab->ab", w, w, kernel(X[:, None, :], Y[None, :, :]))
+    """<<G(xi + a s, xj + a s')>> over both sphere surfaces (Gauss-Legendre x uniform phi)."""
+    return surface_average(kernel, xi, xj, a, n)
 
 
 def _free(X, Y):
@@ -50,7 +38,7 @@ def test_robot_head_of_overlapping_beads_has_the_drag_of_its_sphere():
     r = build_robot(p)
     R = bodies.rigid_resistance(r.positions[r.head], swim.PAPER_RADIUS, 100.0)
     stokes = 6 * math.pi * 100.0 * p.head_radius
-    assert R[0, 0] == pytest.approx(stokes, rel=0.02)  # measured: -0.5 %
+    assert R[0, 0] == pytest.approx(stokes, rel=0.02)  # measured: +0.4 %
 
 
 @pytest.mark.parametrize("sep", [2.2, 3.0, 5.0, 9.0])
@@ -113,17 +101,7 @@ def test_wall_self_mobility_is_the_sphere_average_and_swan_brady(h):
     np.testing.assert_allclose(np.diag(M), [par, par, nor], rtol=1e-14)
 
 
-def _brenner(h_over_a: float, n_terms: int = 400) -> float:
-    """Brenner's (1961) exact drag factor lambda of a sphere moving normal to a plane wall."""
-    al = math.acosh(h_over_a)
-    s = 0.0
-    for n in range(1, n_terms):
-        if (2 * n + 1) * al > 600:  # the remaining terms vanish like exp(-(2n + 1) alpha)
-            break
-        num = 2 * math.sinh((2 * n + 1) * al) + (2 * n + 1) * math.sinh(2 * al)
-        den = 4 * math.sinh((n + 0.5) * al) ** 2 - (2 * n + 1) ** 2 * math.sinh(al) ** 2
-        s += n * (n + 1) / ((2 * n - 1) * (2 * n + 3)) * (num / den - 1)
-    return 4.0 / 3.0 * math.sinh(al) * s
+_brenner = brenner_normal_drag
 
 
 def test_wall_self_mobility_agrees_with_faxen_and_brenner_to_third_order():
