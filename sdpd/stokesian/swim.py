@@ -321,6 +321,7 @@ def run_stokes_swim(
     step = 0
     clock = time.perf_counter()
     seconds_before = 0.0
+    contacts_before = 0
     path = Path(out_dir) / "result.npz" if out_dir is not None else None
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -334,6 +335,7 @@ def run_stokes_swim(
                 "cl": list(old.centerline), "h": list(old.height)}  # fmt: skip
         x, step = state.copy(), int(round(old.t[-1] / dt))
         seconds_before = float(old.meta.get("run_seconds", 0.0))
+        contacts_before = int(old.meta.get("wall_contacts", 0))
 
     def record(t: float) -> None:
         head = x[robot.head]
@@ -346,7 +348,8 @@ def run_stokes_swim(
         rows["h"].append(com[2] if wall else math.nan)
 
     def result() -> StokesResult:
-        m = dict(meta, complete=bool(step >= total * n_beat), wall_contacts=dyn.contacts,
+        m = dict(meta, complete=bool(step >= total * n_beat),
+                 wall_contacts=contacts_before + dyn.contacts,
                  run_seconds=seconds_before + time.perf_counter() - clock)  # fmt: skip
         return StokesResult(
             np.asarray(rows["t"]), np.asarray(rows["com"]).reshape(-1, 3),
