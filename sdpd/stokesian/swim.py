@@ -282,6 +282,55 @@ def _config(preset: StokesPreset, omega: float, wall: bool, dt: float) -> dict[s
             "preset": {k: v for k, v in preset.to_dict().items() if k not in skip}}  # fmt: skip
 
 
+class _Recorder:
+    """The samples of a run: time, centre of mass, head rotation (Kabsch), centreline, height."""
+
+    def __init__(self, robot: Robot, wall: bool) -> None:
+        self.robot = robot
+        self.wall = wall
+        head = robot.positions[robot.head]
+        self.head_ref = head - head.mean(axis=0)
+        self.rows: dict[str, list[Any]] = {k: [] for k in ("t", "com", "rot", "cl", "h")}
+
+    def __call__(self, x: NDArray, t: float) -> None:
+        head = x[self.robot.head]
+        R, _ = kabsch(self.head_ref, head - head.mean(axis=0))
+        com = x.mean(axis=0)
+        for key, value in (("t", t), ("com", com), ("rot", R),
+                           ("cl", x[self.robot.sections].mean(axis=1)),
+                           ("h", com[2] if self.wall else math.nan)):  # fmt: skip
+            self.rows[key].append(value)
+
+    def load(self, old: StokesResult) -> None:
+        self.rows = {"t": list(old.t), "com": list(old.com), "rot": list(old.rot),
+                     "cl": list(old.centerline), "h": list(old.height)}  # fmt: skip
+
+    def result(self, meta: dict[str, Any]) -> StokesResult:
+        r = self.rows
+        return StokesResult(
+            np.asarray(r["t"]), np.asarray(r["com"]).reshape(-1, 3),
+            np.asarray(r["rot"]).reshape(-1, 3, 3),
+            np.asarray(r["cl"]).reshape(len(r["t"]), -1, 3), np.asarray(r["h"]), meta,
+        )  # fmt: skip
+
+
+def _steps_per_beat(omega: float, dt_max: float, samples_per_beat: int) -> int:
+    """N: the smallest multiple of samples_per_beat with T / N <= dt_max."""
+    T = 2 * math.pi / omega
+    return samples_per_beat * max(1, math.ceil(T / (dt_max * samples_per_beat) - 1e-9))
+
+
+def _check_run_args(omega: float, dt: float | None, checkpoint_beats: int, max_beats) -> None:
+    if not (math.isfinite(omega) and omega > 0):
+        raise ValueError(f"omega={omega!r}: the beating frequency must be finite and > 0")
+    if dt is not None and not (math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt={dt!r}: must be finite and > 0 (or None: from the stability limit)")
+    if checkpoint_beats < 1:
+        raise ValueError(f"checkpoint_beats={checkpoint_beats!r}: must be >= 1")
+    if max_beats is not None and max_beats < 1:
+        raise ValueError(f"max_beats={max_beats!r}: must be >= 1 or None")
+
+
 def run_stokes_swim(
     preset: StokesPreset | str,
     omega: float,
@@ -302,26 +351,19 @@ def run_stokes_swim(
         if preset not in PRESETS:
             raise ValueError(f"preset={preset!r}: choose one of {sorted(PRESETS)}")
         preset = PRESETS[preset]
-    if not (math.isfinite(omega) and omega > 0):
-        raise ValueError(f"omega={omega!r}: the beating frequency must be finite and > 0")
+    _check_run_args(omega, dt, checkpoint_beats, max_beats)
+    clock = time.perf_counter()
     robot = build_bead_robot(preset, omega, wall)
-    T = 2 * math.pi / omega
     dt_max = dt if dt is not None else preset.dt_safety * stability_limit(robot, preset, wall)
-    spb = preset.samples_per_beat
-    n_beat = spb * max(1, math.ceil(T / (dt_max * spb) - 1e-9))
-    dt = T / n_beat
-    every = n_beat // spb
+    n_beat = _steps_per_beat(omega, dt_max, preset.samples_per_beat)
+    dt = 2 * math.pi / omega / n_beat
+    every = n_beat // preset.samples_per_beat
     skip, total = preset.beats(omega)
     meta = {**_config(preset, omega, wall, dt), "preset_params": preset.to_dict(),
             "steps_per_beat": n_beat, "skip_beats": skip, "total_beats": total,
             "n_beads": robot.n_particles, "robot": asdict(robot.params)}  # fmt: skip
-    head_ref = robot.positions[robot.head] - robot.positions[robot.head].mean(axis=0)
-    rows: dict[str, list[Any]] = {k: [] for k in ("t", "com", "rot", "cl", "h")}
-    x = robot.positions.copy()
-    step = 0
-    clock = time.perf_counter()
-    seconds_before = 0.0
-    contacts_before = 0
+    rec = _Recorder(robot, wall)
+    x, step, before = robot.positions.copy(), 0, {"run_seconds": 0.0, "wall_contacts": 0}
     path = Path(out_dir) / "result.npz" if out_dir is not None else None
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -331,49 +373,32 @@ def run_stokes_swim(
             {k: old.meta[k] for k in ("omega", "wall", "dt", "preset")}, sort_keys=True
         ):
             raise ValueError(f"{path}: written by another configuration; use a new out_dir")
-        rows = {"t": list(old.t), "com": list(old.com), "rot": list(old.rot),
-                "cl": list(old.centerline), "h": list(old.height)}  # fmt: skip
+        rec.load(old)
         x, step = state.copy(), int(round(old.t[-1] / dt))
-        seconds_before = float(old.meta.get("run_seconds", 0.0))
-        contacts_before = int(old.meta.get("wall_contacts", 0))
-
-    def record(t: float) -> None:
-        head = x[robot.head]
-        R, _ = kabsch(head_ref, head - head.mean(axis=0))
-        com = x.mean(axis=0)
-        rows["t"].append(t)
-        rows["com"].append(com)
-        rows["rot"].append(R)
-        rows["cl"].append(x[robot.sections].mean(axis=1))
-        rows["h"].append(com[2] if wall else math.nan)
+        before = {k: old.meta.get(k, v) for k, v in before.items()}
+    else:
+        rec(x, 0.0)
+    end = total * n_beat if max_beats is None else min(total * n_beat, step + max_beats * n_beat)
+    if step >= end:  # nothing to do: the stored result as it is
+        return old
+    dyn = _Dynamics(robot, preset, wall)
 
     def result() -> StokesResult:
-        m = dict(meta, complete=bool(step >= total * n_beat),
-                 wall_contacts=contacts_before + dyn.contacts,
-                 run_seconds=seconds_before + time.perf_counter() - clock)  # fmt: skip
-        return StokesResult(
-            np.asarray(rows["t"]), np.asarray(rows["com"]).reshape(-1, 3),
-            np.asarray(rows["rot"]).reshape(-1, 3, 3),
-            np.asarray(rows["cl"]).reshape(len(rows["t"]), -1, 3), np.asarray(rows["h"]), m,
-        )  # fmt: skip
+        done = {"complete": bool(step >= total * n_beat),
+                "wall_contacts": int(before["wall_contacts"]) + dyn.contacts,
+                "run_seconds": before["run_seconds"] + time.perf_counter() - clock}  # fmt: skip
+        return rec.result({**meta, **done})
 
-    dyn = _Dynamics(robot, preset, wall)
-    if step == 0:
-        record(0.0)
     where = "wall" if wall else "bulk"
     bar = tqdm(total=total * n_beat, initial=step, disable=not progress, mininterval=1.0,
                desc=f"stokes {preset.name} omega={omega:g} {where}")  # fmt: skip
-    end = total * n_beat if max_beats is None else min(total * n_beat, step + max_beats * n_beat)
-    if step >= end:  # nothing to do: the stored result as it is
-        bar.close()
-        return old
     while step < end:
         for _ in range(every):
             x += dt * dyn.velocity(x, step * dt)  # forward Euler
             step += 1
         if wall and x[:, 2].min() <= preset.radius:
             raise RuntimeError(f"a bead reached z={x[:, 2].min():.4g} <= radius at t={step * dt}")
-        record(step * dt)
+        rec(x, step * dt)
         bar.update(every)
         if path is not None and step % (checkpoint_beats * n_beat) == 0:
             result().save(path, state=x)

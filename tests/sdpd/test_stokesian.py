@@ -87,8 +87,9 @@ def test_rpy_blake_pair_is_the_sphere_average_of_blakes_tensor(xj):
     xi, xj = np.array([0.0, 0.0, 2.0]), np.array(xj)
     M = mobility(np.stack([xi, xj]), A, ETA, wall=True)
     for a, b, blk in ((xi, xj, M[:3, 3:]), (xj, xi, M[3:, :3])):
-        ref = _surface_average(_free, a, b) + _surface_average(_image, a, b)
-        np.testing.assert_allclose(blk, ref, atol=2e-9 * np.abs(ref).max())
+        ref = _surface_average(_free, a, b, n=16) + _surface_average(_image, a, b, n=16)
+        # 16 x 32 nodes per sphere: quadrature error <= 1.3e-6 (2e-14 far from contact)
+        np.testing.assert_allclose(blk, ref, atol=3e-6 * np.abs(ref).max())
 
 
 @pytest.mark.parametrize("h", [0.9, 1.2, 1.6, 3.0])
@@ -158,6 +159,12 @@ def test_bad_input_is_rejected_before_any_work():
         swim.run_stokes_swim("smoke", -1.0)
     with pytest.raises(ValueError, match="preset='nope'"):
         swim.run_stokes_swim("nope", 1.0)
+    with pytest.raises(ValueError, match="dt=0"):
+        swim.run_stokes_swim("smoke", 1.0, dt=0.0)
+    with pytest.raises(ValueError, match="max_beats=0"):
+        swim.run_stokes_swim("smoke", 1.0, max_beats=0)
+    with pytest.raises(ValueError, match="checkpoint_beats=0"):
+        swim.run_stokes_swim("smoke", 1.0, checkpoint_beats=0)
     with pytest.raises(ValueError, match="StokesPreset.radius"):
         swim.StokesPreset("x", radius=0.0)
 
