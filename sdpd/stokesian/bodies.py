@@ -18,8 +18,9 @@ force and torque about c per unit velocity and angular velocity) is ``R = K^T M^
   cos(th) Omega R_helix s`` over arc length s, pitch angle th (Lauga & Powers, Rep. Prog. Phys. 72,
   096601, 2009, Sec. 4.2), and the torque ``Omega R_helix^2 s (xi_par sin^2 th + xi_perp cos^2
   th)``. RFT's local drag ignores the interactions between turns: its torque is good to a few
-  per cent, but its thrust, a difference of the two coefficients, is too high, by a factor that
-  grows with the number of turns (Rodenborn, Chen, Swinney, Liu & Zhang, PNAS 110, E338, 2013).
+  per cent here, but its thrust, a difference of the two coefficients, comes out too high, by a
+  factor that grows with the number of turns; that RFT misses the length dependence of the thrust
+  is reported by Rodenborn, Chen, Swinney, Liu & Zhang (PNAS 110, E338, 2013).
 
 Calibrations of the robot (:func:`calibrate_spacing`, :func:`calibrate_radius`): D so that the
 fluid-free beam test of Eq. A5 (:func:`beam_kappa_f`, the test of ``sdpd.calibrate``) gives
