@@ -277,6 +277,8 @@ def test_shipped_stokes_tables_are_converged_and_drive_the_env(env):
     assert table.environment == env.split("_")[1]
     for r in table.rows:
         assert r["n_beats"] >= 20 and r["kappa_err"] < 0.05 * r["kappa"]
+    with pytest.raises(ValueError, match="environment='stokes'"):
+        shipped_table_path("stokes")
     planar = gaits_from_table(table, omegas=(0.6, 1.2), planar=True)
     assert all(g[2] == 0.0 for g in planar)
     for gaits, dim in ((gaits_from_table(table, omegas=(0.6, 1.2)), 3), (planar, 2)):
