@@ -8,20 +8,20 @@ a)`` and ``r = x_i - x_j``, ``e = r / |r|``:
 - self, ``M_ii = mu0 I``;
 - ``|r| >= 2a``: ``M_ij = mu0 (3a / 4r) [(1 + 2a^2 / 3r^2) I + (1 - 2a^2 / r^2) e e]``;
 - overlapping beads, ``|r| < 2a``: ``M_ij = mu0 [(1 - 9r / 32a) I + (3r / 32a) e e]`` (Rotne &
-  Prager 1969, Eq. 3.16; that the surface average gives exactly this for overlapping spheres is
+  Prager 1969; that the surface average gives exactly this for overlapping spheres is
   shown by Wajnryb, Mizerski, Zuk & Szymczak, J. Fluid Mech. 731, R3, 2013, and Zuk, Wajnryb,
   Mizerski & Szymczak, J. Fluid Mech. 741, R5, 2014). ``M`` is then positive definite for every
   configuration, so beads may overlap (the robot's filaments do).
 
-Above a no-slip plane ``z = 0`` the Oseen tensor becomes Blake's (J. Fluid Mech. 46, 199, 1971):
-the free Stokeslet plus an image system (a Stokeslet, a source dipole and a Stokeslet doublet at the
-mirror point). The image part is regular wherever both beads are above the plane (``z > a``), so
-its surface average is exactly the Faxen operator ``(1 + a^2 / 6 lap_i)(1 + a^2 / 6 lap_j)`` applied
-to it; Swan & Brady (Phys. Fluids 19, 113306, 2007, Eqs. A1-A2 and B1-B2) wrote that out in closed
-form. Added to the free RPY tensor (overlapping form included) it is the RPY-Blake mobility used
-here. The self term gives the parallel / normal self-mobilities ``mu0 [1 - 9/16 s + 1/8 s^3 -
-1/16 s^5]`` and ``mu0 [1 - 9/8 s + 1/2 s^3 - 1/8 s^5]`` with ``s = a / h`` (Swan & Brady's Eq.
-B1). Positions must stay above ``z = a`` (checked).
+Above a no-slip plane ``z = 0`` the Oseen tensor becomes Blake's (Proc. Camb. Phil. Soc. 70,
+303, 1971): the free Stokeslet plus an image system (a Stokeslet, a source dipole and a Stokeslet
+doublet at the mirror point). The image part is regular wherever both beads are above the plane
+(``z > a``), so its surface average is exactly the Faxen operator ``(1 + a^2 / 6 lap_i)(1 + a^2 /
+6 lap_j)`` applied to it; Swan & Brady (Phys. Fluids 19, 113306, 2007, appendices) wrote that out
+in closed form. Added to the free RPY tensor (overlapping form included) it is the RPY-Blake
+mobility used here. The self term gives the parallel / normal self-mobilities ``mu0 [1 - 9/16 s +
+1/8 s^3 - 1/16 s^5]`` and ``mu0 [1 - 9/8 s + 1/2 s^3 - 1/8 s^5]`` with ``s = a / h`` (Swan &
+Brady 2007). Positions must stay above ``z = a`` (checked).
 
 Kernels: :func:`mobility_times_force` (matrix-free ``U = M F``, one pass over pairs, the time loop's
 product) and :func:`mobility` (the dense ``3N x 3N`` matrix). :func:`oseen_tensor` and
@@ -53,7 +53,7 @@ def _pair_block(
     """M_ij for i != j in units of 1 / (8 pi eta a): (xx, xy, xz, yx, yy, yz, zx, zy, zz).
 
     r = x_i - x_j (lab units); zi, zj heights above the wall. Free RPY (overlapping form for
-    r < 2a, Rotne & Prager 1969 Eq. 3.16) plus, if wall, the Swan-Brady (2007) image part.
+    r < 2a, Rotne & Prager 1969) plus, if wall, the Swan-Brady (2007) image part.
     """
     inva = 1.0 / a
     rx *= inva
@@ -78,7 +78,7 @@ def _pair_block(
     mzx = mxz
     mzy = myz
     if wall:
-        # Swan & Brady (2007) Eq. B2: R = x_i - image of x_j (scaled by a), h_hat = h_j / R_z.
+        # Swan & Brady (2007): R = x_i - image of x_j (scaled by a), h_hat = h_j / R_z.
         Rz = (zi + zj) * inva
         h_hat = zj * inva / Rz
         invR = 1.0 / math.sqrt(rx * rx + ry * ry + Rz * Rz)
@@ -113,7 +113,7 @@ def _pair_block(
 
 @njit(cache=True, inline="always")
 def _self_block(z: float, a: float, wall: bool) -> tuple[float, float]:
-    """(parallel, normal) self-mobility in units 1 / (8 pi eta a) (Swan & Brady 2007 Eq. B1)."""
+    """(parallel, normal) self-mobility in units 1 / (8 pi eta a) (Swan & Brady 2007)."""
     par = 4.0 / 3.0
     nor = 4.0 / 3.0
     if wall:
@@ -215,8 +215,8 @@ def mobility(
 
 
 def self_mobility_wall(height: NDArray | float, radius: float, eta: float) -> NDArray:
-    """(parallel, normal) RPY-Blake self-mobility at height h above the wall (Swan & Brady 2007
-    Eq. B1): mu0 [1 - 9/16 s + 1/8 s^3 - 1/16 s^5], mu0 [1 - 9/8 s + 1/2 s^3 - 1/8 s^5], s = a/h."""
+    """(parallel, normal) RPY-Blake self-mobility at height h above the wall (Swan & Brady
+    2007): mu0 [1 - 9/16 s + 1/8 s^3 - 1/16 s^5], mu0 [1 - 9/8 s + 1/2 s^3 - 1/8 s^5], s = a/h."""
     s = radius / np.asarray(height, dtype=np.float64)
     mu0 = 1.0 / (6.0 * math.pi * eta * radius)
     par = mu0 * (1.0 - 9.0 / 16.0 * s + s**3 / 8.0 - s**5 / 16.0)
@@ -245,7 +245,7 @@ def blake_tensor(
 
     8 pi eta G_ij = S_ij(r) - S_ij(R) + 2 h P_jj d/dR_j [h R_i / R^3 - (d_i3 / R + R_i R_3 / R^3)],
 
-    S_ij(r) = d_ij / r + r_i r_j / r^3, P = diag(1, 1, -1) (Blake 1971, Eq. 10). image_only drops
+    S_ij(r) = d_ij / r + r_i r_j / r^3, P = diag(1, 1, -1) (Blake 1971). image_only drops
     the free Stokeslet S(r)."""
     x = np.asarray(x, dtype=np.float64)
     y = np.asarray(y, dtype=np.float64)
