@@ -41,6 +41,7 @@ SDPD_JOBS = {
     "validate": ("sdpd_validate", "flow validations of the fluid: viscosity, profiles"),
     "wall-stress": ("sdpd_wall_stress", "stress next to the walls of a channel"),
     "closed-loop": ("sdpd_closed_loop", "train the agent on SDPD-measured gaits"),
+    "stokes-table": ("stokes_gait_table", "gait table of the bead robot in Stokes flow (RPY)"),
 }
 """``microrobot-sdpd`` jobs: module and description."""
 
