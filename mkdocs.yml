@@ -63,6 +63,7 @@ nav:
       - Benchmarks: benchmarks.md
   - The model:
       - Model and deviations from the paper: model.md
+      - Stokesian bead model: stokesian.md
   - SDPD:
       - Validation at a glance: sdpd_validation.md
       - The fluid solver: sdpd_solver.md
@@ -120,6 +121,11 @@ nav:
           - slabs: api/sdpd/slabs.md
           - springs: api/sdpd/springs.md
           - state: api/sdpd/state.md
+          - stokesian: api/sdpd/stokesian.md
+          - stokesian.bodies: api/sdpd/stokesian.bodies.md
+          - stokesian.rpy: api/sdpd/stokesian.rpy.md
+          - stokesian.swim: api/sdpd/stokesian.swim.md
+          - stokesian.validate: api/sdpd/stokesian.validate.md
           - stress: api/sdpd/stress.md
           - swim: api/sdpd/swim.md
           - swim_presets: api/sdpd/swim_presets.md
