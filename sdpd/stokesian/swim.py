@@ -24,6 +24,7 @@ flagellum centreline, height) and the same beat-averaged body-frame gait estimat
 
 from __future__ import annotations
 
+import io
 import json
 import math
 import os
@@ -38,6 +39,7 @@ from numpy.typing import NDArray
 from tqdm import tqdm
 
 from ..analysis import beat_series, estimate_gait, kabsch
+from ..files import atomic_write_bytes
 from ..robot import Robot, RobotParams, build_robot
 from .rpy import mobility_times_force
 
@@ -256,16 +258,15 @@ class StokesResult:
         return beat_series(self.t, self.com, self.rot, self.period, 0.0)
 
     def save(self, path: str | os.PathLike[str], state: NDArray | None = None) -> None:
-        """Write atomically (temporary file in the same folder, os.replace); state: positions
-        to resume from."""
-        path = Path(path)
-        tmp = path.with_name(path.name + ".tmp.npz")
+        """Write atomically and durably (sdpd.files.atomic_write_bytes); state: positions to
+        resume from."""
         arrays = dict(t=self.t, com=self.com, rot=self.rot, centerline=self.centerline,
                       height=self.height)  # fmt: skip
         if state is not None:
             arrays["state"] = state
-        np.savez(tmp, meta=np.frombuffer(json.dumps(self.meta).encode(), np.uint8), **arrays)
-        os.replace(tmp, path)
+        buf = io.BytesIO()
+        np.savez(buf, meta=np.frombuffer(json.dumps(self.meta).encode(), np.uint8), **arrays)
+        atomic_write_bytes(path, buf.getvalue())
 
 
 def load_stokes_result(path: str | os.PathLike[str]) -> tuple[StokesResult, NDArray | None]:
