@@ -130,16 +130,17 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
         if self._path is not None:
             self._path.step(s)
         truncated = s.decisions >= cfg.n_decisions
-        info = self._info()
+        reward = float(s.work[self._reward_index])
         # Construction bounds every input; this catches what no bound foresaw, with the state. A
-        # non-finite position, frame or concentration makes R1 or R2 non-finite.
-        if not math.isfinite(info["reward_r1"] + info["reward_r2"]):
+        # non-finite frame makes R1 and R2 non-finite, a non-finite position or concentration R1
+        # (and the observation), within the step where it appears.
+        if not math.isfinite(reward):
             raise FloatingPointError(
-                f"step {s.decisions}: non-finite state (R1={info['reward_r1']!r}, "
-                f"R2={info['reward_r2']!r}, c_sensed={info['c_sensed']!r}, "
-                f"position={info['position'].tolist()}, gait={a}) with {self!r}"
+                f"step {s.decisions}: non-finite state (reward={reward!r}, "
+                f"c_sensed={s.work[kin.OUT_C_SENSED]!r}, position={s.frame[0].tolist()}, "
+                f"gait={a}) with {self!r}"
             )
-        return s.obs.copy(), float(s.work[self._reward_index]), False, truncated, info
+        return s.obs.copy(), reward, False, truncated, self._info()
 
     def __repr__(self) -> str:
         kwargs = ", ".join(f"{k}={v!r}" for k, v in self.settings.to_kwargs().items())
