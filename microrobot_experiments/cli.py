@@ -154,14 +154,15 @@ def run(main: Any, args_cls: type, argv: Sequence[str] | None = None) -> int:
     """Parse ``argv`` into ``args_cls`` and call ``main(args)``, the way every console script
     runs: a user error (a bad value, a missing file, a run that cannot be resumed: ``ValueError``,
     ``FileNotFoundError``, ``FileExistsError``) ends in one line on stderr and exit status 2, an
-    interruption (Ctrl-C) in one line and status 130; only bugs print a traceback. Set
-    ``MICROROBOT_TRACEBACK=1`` to see the traceback of a user error too."""
+    interruption (Ctrl-C, or SIGTERM during a training) in one line and status 130 (143); only
+    bugs print a traceback. Set ``MICROROBOT_TRACEBACK=1`` to see the traceback of a user error
+    too."""
     prog = Path(sys.argv[0]).name or "microrobot"
     try:
         code = main(parse_args(args_cls, argv))
-    except KeyboardInterrupt:
-        print(f"{prog}: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as err:  # a training says where it stopped and how to resume
+        print(f"{prog}: {str(err) or 'interrupted'}", file=sys.stderr)
+        return int(getattr(err, "code", 130))
     except (ValueError, FileNotFoundError, FileExistsError) as err:
         if os.environ.get("MICROROBOT_TRACEBACK"):
             raise

@@ -11,7 +11,7 @@ starts and prints the table of final gains (also written to ``quickstart.json`` 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from microrobot_env import io as mrio
@@ -51,9 +51,9 @@ def main(args: Args) -> dict:
         n_memory=args.n_memory,
         reward=args.reward,
         smoke=args.smoke,
-        resume=True,
     )
     run = Path(args.runs_dir) / name
+    targs = replace(targs, resume=train.has_checkpoint(run))
     if (run / "model.zip").exists():
         print(f"{run} is already trained; testing it (delete the folder to retrain)")
     else:  # resume=True continues an interrupted quickstart from its last checkpoint

@@ -54,8 +54,7 @@ def ensure_run(
             f"python -m microrobot_experiments.train --case {case} --n-memory {n_memory}"
             f" --reward {reward} --seed {seed}"
         )
-    resume = (run / "checkpoints").exists()
-    return train.main(dataclasses.replace(args, resume=resume))
+    return train.main(dataclasses.replace(args, resume=train.has_checkpoint(run)))
 
 
 def copy_results(src: Path, results_dir: str | Path, names: Sequence[str]) -> None:

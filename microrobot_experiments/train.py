@@ -8,44 +8,40 @@ writes `runs/<name>/`:
 - `episodes.csv`: one row per episode (return, gain, final theta_h, epsilon, learning rate, loss,
   counters, wall time);
 - `tb/`: TensorBoard events of the same scalars, x-axis = episode;
-- `checkpoints/episode_XXXXX.zip` (+ `_buffer.pkl`) every `checkpoint_every` episodes;
-- `model.zip` at the end.
+- `checkpoints/episode_XXXXX.zip` (+ `_buffer.pkl`) every `checkpoint_every` episodes, all kept;
+- `model.zip` at the end;
+- `.lock`: the run folder is locked for the whole run; a second training into the same folder is
+  refused with a message naming the holder's PID and host.
 
-`--resume` restarts from the newest checkpoint: the model with its schedules, counters and random
-generator, the replay buffer, and `episodes.csv` cut back to that episode. Because every episode
-starts from a seed derived from (seed, episode index), the resumed run gives the same curve as an
-uninterrupted one with the same seed on the same machine.
+`--resume` restarts from the newest intact checkpoint (a damaged one is named and skipped): the
+model with its schedules, counters and random generator, the replay buffer, and `episodes.csv`
+cut back to that episode (after checking that it holds every row up to it). Because every episode
+starts from a seed derived from (seed, episode index), the resumed run gives the same curve and
+the same final model as an uninterrupted one with the same seed on the same machine. `--resume`
+refuses a run that does not exist, has no checkpoint, or is complete.
+
+Ctrl-C (SIGINT) or SIGTERM stops at the end of the current episode with a checkpoint and prints
+the command that resumes it (exit status 130 / 143); a second signal stops at once, and the run
+resumes from its last periodic checkpoint.
 """
 
 from __future__ import annotations
 
-import csv
+import io
 import json
 import os
 import re
-import time
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
 from microrobot_env import io as mrio
 from microrobot_env.agents.protocol import TableIII
+from microrobot_experiments import checkpoints as ckpt
 from microrobot_experiments import cli, provenance
+from microrobot_experiments.episode_log import CSV_FIELDS, EpisodeLog
+from microrobot_experiments.runlock import LOCK_NAME, RunLock
 
-CSV_FIELDS = (
-    "episode",
-    "timesteps",
-    "length",
-    "episode_return",
-    "gain",
-    "theta_h",
-    "epsilon",
-    "learning_rate",
-    "loss",
-    "n_updates",
-    "n_target_copies",
-    "wall_s",
-)
 ENV_FIELDS = (
     "case",
     "n_memory",
@@ -184,174 +180,138 @@ def agent_kwargs(args: Args) -> dict[str, Any]:
     return TableIII(**{k: getattr(args, k) for k in names}).agent_kwargs(args.reward)
 
 
-def _checkpoints(run: Path) -> list[tuple[int, Path]]:
-    out = []
-    for p in (run / "checkpoints").glob("episode_*.zip"):
-        m = re.fullmatch(r"episode_(\d+)\.zip", p.name)
-        if m and (run / "checkpoints" / f"episode_{m.group(1)}_buffer.pkl").exists():
-            out.append((int(m.group(1)), p))
-    return sorted(out)
+def has_checkpoint(run: str | os.PathLike) -> bool:
+    """True when ``run`` holds at least one checkpoint (``--resume`` then has something to try)."""
+    return bool(ckpt.checkpoint_paths(Path(run)))
 
 
-def _save_checkpoint(model, run: Path, episode: int) -> None:
-    ck = run / "checkpoints"
-    ck.mkdir(parents=True, exist_ok=True)
-    # Buffer first: a checkpoint counts only once its .zip exists (see _checkpoints).
-    tmp = ck / f".episode_{episode:05d}_buffer.pkl.tmp"
-    model.save_replay_buffer(tmp)
-    os.replace(tmp, ck / f"episode_{episode:05d}_buffer.pkl")
-    tmp = ck / f".episode_{episode:05d}.tmp.zip"
-    model.save(tmp)
-    os.replace(tmp, ck / f"episode_{episode:05d}.zip")
+def _check_resumable(args: Args, run: Path) -> None:
+    """Refuse a ``--resume`` with nothing to resume or with arguments that changed."""
+    if not (run / "config.json").is_file():
+        raise FileNotFoundError(
+            f"nothing to resume: {run} holds no run (no config.json); start it without --resume"
+        )
+    if not has_checkpoint(run):
+        raise FileNotFoundError(
+            f"nothing to resume: {run} holds no checkpoint yet (the run stopped before its first"
+            f" one); start it again without --resume"
+        )
+    old = mrio.read_json(run / "config.json")["args"]
+    mine = asdict(args)
+    clash = {
+        k: (old[k], mine[k])
+        for k in old
+        if k not in RESUME_FREE and mrio.jsonable(mine.get(k)) != old[k]
+    }
+    if clash:
+        raise ValueError(f"resume: arguments differ from the interrupted run: {clash}")
 
 
-class _Recorder:
-    """Per-episode bookkeeping: CSV row, TensorBoard scalars, progress bar, checkpoints."""
+def _resume(args: Args, run: Path, env) -> tuple[Any, int, float, list[str]]:
+    """Model, episode, wall time and CSV lines of the newest intact checkpoint of ``run``."""
+    from microrobot_env.agents import DoubleDQN
 
-    def __init__(self, model, args: Args, run: Path, start_episode: int, wall0: float) -> None:
-        from torch.utils.tensorboard import SummaryWriter
+    def load(zpath: Path, bpath: Path):
+        model = DoubleDQN.load(zpath, env=env)
+        model.load_replay_buffer(bpath)
+        return model
 
-        self.model, self.args, self.run = model, args, run
-        self.t0 = time.perf_counter() - wall0
-        path = run / "episodes.csv"
-        new = not path.exists() or start_episode == 0
-        if not new:  # cut the CSV back to the checkpoint we resume from
-            rows = [r for r in mrio.read_csv(path) if int(r["episode"]) <= start_episode]
-            mrio.write_csv(path, rows)
-        self.fh = open(path, "w" if new else "a", newline="")  # noqa: SIM115
-        self.writer_csv = csv.DictWriter(self.fh, fieldnames=CSV_FIELDS, lineterminator="\n")
-        if new:
-            self.writer_csv.writeheader()
-        # purge_step drops events of episodes after the checkpoint from an interrupted attempt.
-        self.tb = SummaryWriter(str(run / "tb"), purge_step=start_episode + 1)
-        self.bar = None
-        if args.progress:
-            from tqdm.auto import tqdm
+    start, model, _ = ckpt.load_newest(run, load)
+    if start >= args.episodes and (run / "model.zip").is_file():
+        raise ValueError(
+            f"nothing to resume: {run} is complete ({start} episodes); give --episodes larger "
+            f"than {start} to train it further"
+        )
+    if start > args.episodes:
+        raise ValueError(
+            f"resume: the checkpoint of {run} is at episode {start}, past episodes={args.episodes}"
+        )
+    lines = ckpt.csv_lines_through(run / "episodes.csv", CSV_FIELDS, start)
+    wall0 = float(lines[-1].split(",")[CSV_FIELDS.index("wall_s")]) if start else 0.0
+    print(
+        f"resuming {run} from episode {start} (checkpoints/episode_{start:05d}.zip): "
+        f"episodes {start + 1}..{args.episodes} to go",
+        flush=True,
+    )
+    return model, start, wall0, lines
 
-            self.bar = tqdm(
-                total=args.episodes,
-                initial=start_episode,
-                unit="ep",
-                desc=args.name,
-                dynamic_ncols=True,
-            )
 
-    def __call__(self, rec) -> None:
-        row = rec.as_dict()
-        row["wall_s"] = round(time.perf_counter() - self.t0, 3)
-        self.writer_csv.writerow({k: row[k] for k in CSV_FIELDS})
-        self.fh.flush()
-        ep = rec.episode
-        for key, tag in (
-            ("episode_return", "episode/return"),
-            ("gain", "episode/gain"),
-            ("theta_h", "episode/theta_h_final"),
-            ("epsilon", "train/epsilon"),
-            ("learning_rate", "train/learning_rate"),
-            ("loss", "train/loss"),
-            ("length", "episode/length"),
-        ):
-            self.tb.add_scalar(tag, row[key], ep)
-        if self.bar is not None:
-            self.bar.update(1)
-            self.bar.set_postfix(
-                ret=f"{rec.episode_return:.2f}", gain=f"{rec.gain:.1f}", eps=f"{rec.epsilon:.2f}"
-            )
-        k = self.args.checkpoint_every
-        if k and ep % k == 0:
-            _save_checkpoint(self.model, self.run, ep)
+def _new_run(args: Args, run: Path, env, kwargs: dict[str, Any]):
+    from microrobot_env.agents import DoubleDQN
 
-    def close(self) -> float:
-        self.fh.close()
-        self.tb.close()
-        if self.bar is not None:
-            self.bar.close()
-        return time.perf_counter() - self.t0
+    if (run / "model.zip").exists():
+        raise ValueError(
+            f"run folder {run} already holds a finished run: pick another name or delete it"
+        )
+    if has_checkpoint(run):
+        last = ckpt.checkpoint_paths(run)[-1][0]
+        raise ValueError(
+            f"run folder {run} holds an interrupted run (checkpoint at episode {last}): continue "
+            f"it with --resume, or pick another name or delete the folder"
+        )
+    model = DoubleDQN(env=env, seed=args.seed, **kwargs)
+    mrio.write_json(run / "config.json", _config(args, env.unwrapped, kwargs, model))
+    return model
 
 
 def main(args: Args) -> Path:
-    """Train (or resume) one run; returns its folder."""
+    """Train (or resume) one run, holding its folder locked; returns the folder."""
     import torch as th
-
-    from microrobot_env.agents import DoubleDQN
 
     args = resolve(args)
     th.set_num_threads(args.torch_threads)
     run = Path(args.runs_dir) / args.name
     env = make_env(args)
     kwargs = agent_kwargs(args)
-    start, wall0 = 0, 0.0
-    if args.resume and _checkpoints(run):
-        old = json.loads((run / "config.json").read_text())["args"]
-        mine = asdict(args)
-        clash = {
-            k: (old[k], mine[k])
-            for k in old
-            if k not in RESUME_FREE and mrio.jsonable(mine.get(k)) != old[k]
-        }
-        if clash:
-            raise ValueError(f"resume: arguments differ from the interrupted run: {clash}")
-        start, ckpt = _checkpoints(run)[-1]
-        model = DoubleDQN.load(ckpt, env=env)
-        model.load_replay_buffer(ckpt.with_name(f"episode_{start:05d}_buffer.pkl"))
-        rows = mrio.read_csv(run / "episodes.csv")
-        wall0 = float(next((r["wall_s"] for r in rows if int(r["episode"]) == start), 0.0))
+    if args.resume and not run.is_dir():
+        raise FileNotFoundError(f"nothing to resume: {run} does not exist; drop --resume")
+    created = not run.exists()
+    with RunLock(run) as lock:
+        try:
+            return _train_locked(args, run, env, kwargs)
+        finally:
+            env.close()
+            if created and {p.name for p in run.iterdir()} == {LOCK_NAME}:
+                lock.release()  # refused before anything was written: leave no empty folder
+                (run / LOCK_NAME).unlink(missing_ok=True)
+                run.rmdir()
+
+
+def _train_locked(args: Args, run: Path, env, kwargs: dict[str, Any]) -> Path:
+    ckpt.clean_temporaries(run)
+    start, wall0, lines = 0, 0.0, None
+    if args.resume:
+        _check_resumable(args, run)
+        model, start, wall0, lines = _resume(args, run, env)
     else:
-        if (run / "model.zip").exists() and not args.resume:
-            raise ValueError(
-                f"run folder {run} already holds a finished run: pick another name or delete it"
-            )
-        run.mkdir(parents=True, exist_ok=True)
-        model = DoubleDQN(env=env, seed=args.seed, **kwargs)
-        core = env.unwrapped
-        mrio.write_json(
-            run / "config.json",
-            {
-                "args": asdict(args),
-                "env_id": "MicroRobotChemotaxis-v0",
-                "env_kwargs": env_kwargs(args),
-                "env_config": _env_summary(core),
-                "agent_class": "microrobot_env.agents.DoubleDQN",
-                "agent_kwargs": kwargs,
-                "agent_resolved": {
-                    k: getattr(model, k)
-                    for k in (
-                        "gamma",
-                        "buffer_size",
-                        "batch_size",
-                        "tau",
-                        "gradient_steps",
-                        "loss",
-                        "lr_schedule_steps",
-                        "epsilon_schedule",
-                        "target_update_episodes",
-                        "timeout_as_terminal",
-                        "sample_without_replacement",
-                        "max_grad_norm",
-                        "seed_entropy",
-                        "init",
-                    )
-                },
-                "q_network": str(model.q_net.q_net),
-                "optimizer": repr(model.policy.optimizer),
-                "versions": provenance.package_versions(),
-                "git": provenance.git_commit(),
-                "command": provenance.command_line(),
-            },
+        model = _new_run(args, run, env, kwargs)
+    with ckpt.StopOnSignal() as stop:
+        recorder = EpisodeLog(model, args, run, start, wall0, lines, stop)
+        model.episode_callback = recorder
+        try:
+            model.learn_episodes(args.episodes)
+        except KeyboardInterrupt:  # a second signal: stopped mid-episode, no new checkpoint
+            last = recorder.last_checkpoint
+            raise ckpt.TrainingInterrupted(
+                f"interrupted during episode {model.n_episodes + 1} of {run}: the last checkpoint"
+                f" is at episode {last}; resume with: {ckpt.resume_command(args)}",
+                stop.code,
+            ) from None
+        finally:
+            wall = recorder.close()
+            model.episode_callback = None
+    if recorder.stopped_at is not None:
+        ep = recorder.stopped_at
+        raise ckpt.TrainingInterrupted(
+            f"interrupted after episode {ep} of {args.episodes}: checkpoint saved in {run}/"
+            f"checkpoints; resume with: {ckpt.resume_command(args)}",
+            stop.code,
         )
-    recorder = _Recorder(model, args, run, start, wall0)
-    model.episode_callback = recorder
-    try:
-        model.learn_episodes(args.episodes)
-    finally:
-        wall = recorder.close()
-        model.episode_callback = None
-    k = args.checkpoint_every
-    if not k or args.episodes % k:
-        _save_checkpoint(model, run, args.episodes)
-    tmp = run / ".model.tmp.zip"
-    model.save(tmp)
-    os.replace(tmp, run / "model.zip")
+    if recorder.last_checkpoint != args.episodes:
+        ckpt.save_checkpoint(model, run, args.episodes)
+    buf = io.BytesIO()
+    model.save(buf)
+    mrio.atomic_write_bytes(run / "model.zip", buf.getvalue())
     mrio.write_json(
         run / "summary.json",
         {
@@ -363,12 +323,52 @@ def main(args: Args) -> Path:
             "decisions_per_s": model.num_timesteps / max(wall, 1e-9),
         },
     )
-    env.close()
+    print(
+        f"trained {run}: {model.n_episodes} episodes ({model.num_timesteps} decisions, "
+        f"{wall:.1f} s); model {run / 'model.zip'}, curve {run / 'episodes.csv'}",
+        flush=True,
+    )
     if args.test_after > 0:
         from microrobot_experiments import test_model
 
         test_model.main(test_model.Args(run=str(run), n_tests=args.test_after))
     return run
+
+
+def _config(args: Args, core, kwargs: dict[str, Any], model) -> dict[str, Any]:
+    """The content of config.json: every resolved parameter and the provenance of the run."""
+    return {
+        "args": asdict(args),
+        "env_id": "MicroRobotChemotaxis-v0",
+        "env_kwargs": env_kwargs(args),
+        "env_config": _env_summary(core),
+        "agent_class": "microrobot_env.agents.DoubleDQN",
+        "agent_kwargs": kwargs,
+        "agent_resolved": {
+            k: getattr(model, k)
+            for k in (
+                "gamma",
+                "buffer_size",
+                "batch_size",
+                "tau",
+                "gradient_steps",
+                "loss",
+                "lr_schedule_steps",
+                "epsilon_schedule",
+                "target_update_episodes",
+                "timeout_as_terminal",
+                "sample_without_replacement",
+                "max_grad_norm",
+                "seed_entropy",
+                "init",
+            )
+        },
+        "q_network": str(model.q_net.q_net),
+        "optimizer": repr(model.policy.optimizer),
+        "versions": provenance.package_versions(),
+        "git": provenance.git_commit(),
+        "command": provenance.command_line(),
+    }
 
 
 def _env_summary(core) -> dict[str, Any]:
