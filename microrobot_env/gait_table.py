@@ -28,6 +28,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import sys
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -126,23 +127,65 @@ def shipped_table_path(environment: str = "bulk") -> Path:
 
 
 def load_gait_table(path: str | os.PathLike[str]) -> SdpdGaitTable:
-    """Read and validate a gait-table JSON file."""
+    """Read and validate a gait-table JSON file.
+
+    The file must be a JSON object with ``"format": "microrobot-gait-table/1"`` and a non-empty
+    list ``"rows"`` of objects, each with finite numbers (not booleans) ``omega``, ``v > 0``,
+    ``kappa >= 0`` and ``tau``, and no two rows of the same ``omega``; ``"environment"`` (if
+    present) is a string. Anything else raises ``ValueError`` naming the file, the row and the
+    value.
+    """
     p = Path(path)
+    where = f"gait table {str(p)!r}"
     if not p.is_file():
-        raise ValueError(f"gait table {str(p)!r} does not exist")
-    d = json.loads(p.read_text())
+        raise ValueError(f"{where} does not exist")
+    try:
+        d = json.loads(p.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as err:
+        raise ValueError(f"{where} is not UTF-8 text ({err})") from None
+    except json.JSONDecodeError as err:
+        raise ValueError(f"{where} is not valid JSON ({err})") from None
+    if not isinstance(d, dict):
+        raise ValueError(f"{where}: expected a JSON object, got {type(d).__name__}")
     if d.get("format") != FORMAT:
-        raise ValueError(f"gait table {str(p)!r}: format {d.get('format')!r} is not {FORMAT!r}")
+        raise ValueError(f"{where}: format {d.get('format')!r} is not {FORMAT!r}")
     rows = d.pop("rows", None)
-    if not rows:
-        raise ValueError(f"gait table {str(p)!r} has no rows")
-    for i, r in enumerate(rows):
-        for k in ("omega", "v", "kappa", "tau"):
-            if not isinstance(r.get(k), (int, float)) or not math.isfinite(r[k]):
-                raise ValueError(f"gait table {str(p)!r}: row {i} has {k}={r.get(k)!r}")
+    if not isinstance(rows, list) or not rows:
+        raise ValueError(f"{where} has no rows: 'rows' must be a non-empty list, got {rows!r:.80}")
     env = d.pop("environment", "bulk")
+    if not isinstance(env, str):
+        raise ValueError(f"{where}: environment={env!r} must be a string")
+    for i, r in enumerate(rows):
+        _check_row(where, i, r)
+    order = sorted(range(len(rows)), key=lambda i: rows[i]["omega"])
+    for i, j in zip(order, order[1:], strict=False):
+        a, b = rows[i]["omega"], rows[j]["omega"]
+        if b - a <= 1e-9 * max(1.0, abs(a), abs(b)):  # SdpdGaitTable.row could not tell them apart
+            raise ValueError(
+                f"{where}: row {max(i, j)} repeats omega={rows[max(i, j)]['omega']!r} of row "
+                f"{min(i, j)}: each frequency may appear once"
+            )
     rows_t = tuple(sorted((dict(r) for r in rows), key=lambda r: r["omega"]))
     return SdpdGaitTable(rows=rows_t, environment=env, meta=d, path=str(p))
+
+
+_ROW_RULES = {
+    "omega": (lambda x: True, "a finite number"),
+    "v": (lambda x: x > 0, "a finite number > 0 (a speed)"),
+    "kappa": (lambda x: x >= 0, "a finite number >= 0 (a curvature)"),
+    "tau": (lambda x: True, "a finite number"),
+}
+
+
+def _check_row(where: str, i: int, r: Any) -> None:
+    """ValueError naming the file, the row and the value unless row ``i`` is a valid row."""
+    if not isinstance(r, dict):
+        raise ValueError(f"{where}: row {i} must be an object with omega, v, kappa, tau; got {r!r}")
+    for k, (ok, allowed) in _ROW_RULES.items():
+        x = r.get(k)
+        number = isinstance(x, (int, float)) and not isinstance(x, bool)
+        if not (number and abs(x) <= sys.float_info.max and math.isfinite(x) and ok(x)):
+            raise ValueError(f"{where}: row {i} has {k}={x!r}: must be {allowed}")
 
 
 def gaits_from_table(

@@ -171,7 +171,7 @@ def grid(args: Args) -> dict[str, Any]:
         grids += [{**g, "regression": [reg], **extra} for g in settings]
     return {
         "name": name,
-        "task": "microrobot_experiments.fig17_21_inference:InferenceTask",
+        "task": "fig17_inference",
         "base": base,
         "grid": grids,
         "run_name": name + "_{case}{tau0}_NT{n_memory}_{regression}_seed{seed}",

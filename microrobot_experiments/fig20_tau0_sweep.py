@@ -100,7 +100,7 @@ def grid(args: Args) -> dict[str, Any]:
         tau0, nm, seeds, name = tau0[-1:], nm[-1:], seeds[:1], "fig20smoke"
     return {
         "name": name,
-        "task": "microrobot_experiments.fig20_tau0_sweep:Tau0TrainTask",
+        "task": "fig20_tau0_train",
         "base": base,
         "grid": {"tau0": tau0, "n_memory": nm, "seed": seeds},
         "run_name": name + "_tau0{tau0}_NT{n_memory}_seed{seed}",

@@ -217,7 +217,8 @@ def _resume(args: Args, run: Path, env) -> tuple[Any, int, float, list[str]]:
         return model
 
     start, model, _ = ckpt.load_newest(run, load)
-    if start >= args.episodes and (run / "model.zip").is_file():
+    complete = (run / "model.zip").is_file() and (run / "summary.json").is_file()
+    if start >= args.episodes and complete:
         raise ValueError(
             f"nothing to resume: {run} is complete ({start} episodes); give --episodes larger "
             f"than {start} to train it further"

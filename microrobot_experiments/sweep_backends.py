@@ -1,0 +1,170 @@
+"""Where the runs of a sweep execute: in this process, in a pool of local worker processes, or on
+Ray. Every backend calls :func:`execute` for one run.
+
+Pool workers end when the sweep's process dies, however it dies (``SIGKILL`` included): on Linux
+the kernel sends them SIGTERM (``prctl(PR_SET_PDEATHSIG)``), elsewhere a watchdog thread that
+polls the parent's PID does. A worker in the middle of a training then stops at the end of its
+episode with a checkpoint (the training's SIGTERM handling) and exits; a watchdog ends it for good
+after a grace period. Orphans therefore never go on training queued runs, and a rerun of the sweep
+resumes the interrupted runs.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import sys
+import threading
+import time
+import traceback
+from pathlib import Path
+from typing import Any
+
+from microrobot_experiments.sweep_tasks import load_task
+
+__all__ = ["REPO", "die_with_parent", "execute", "run_inline", "run_local", "run_ray"]
+
+REPO = Path(__file__).resolve().parents[1]
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def _limit_threads() -> None:
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    if str(REPO) not in sys.path:
+        sys.path.insert(0, str(REPO))
+
+
+def execute(task_name: str, params: dict[str, Any], run_dir: str) -> dict[str, Any]:
+    """Run one point in this process (the body of every backend's worker). A failure becomes a
+    ``"failed"`` row; only an interruption (``KeyboardInterrupt``, a training stopped by a
+    signal) propagates."""
+    _limit_threads()
+    t0 = time.perf_counter()
+    try:
+        task = load_task(task_name)
+        out = task.run(params, Path(run_dir))
+        return {"status": "ran", "elapsed_s": round(time.perf_counter() - t0, 3), **out}
+    except Exception as err:  # a failed run is reported, not fatal to the sweep
+        return {
+            "status": "failed",
+            "elapsed_s": round(time.perf_counter() - t0, 3),
+            "error": f"{type(err).__name__}: {err}",
+            "traceback": traceback.format_exc(limit=8),
+        }
+
+
+def _set_pdeathsig(signum: int) -> bool:
+    """Ask the Linux kernel to send ``signum`` to this process when its parent dies."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        return libc.prctl(PR_SET_PDEATHSIG, int(signum), 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def die_with_parent(parent_pid: int, poll_s: float = 0.5, grace_s: float = 30.0) -> None:
+    """End this process when the process ``parent_pid`` (its parent) dies.
+
+    SIGTERM first (from the kernel on Linux, else from a watchdog thread), so that a training in
+    progress checkpoints at its next episode boundary and stops; ``os._exit(1)`` ``grace_s``
+    seconds later whatever the process is doing.
+    """
+    kernel = _set_pdeathsig(signal.SIGTERM)
+
+    def watch() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(poll_s)
+        if not kernel:
+            with contextlib.suppress(OSError):
+                os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(grace_s)
+        os._exit(1)
+
+    if os.getppid() != parent_pid and kernel:  # the parent died before prctl took effect
+        os.kill(os.getpid(), signal.SIGTERM)
+    threading.Thread(target=watch, name="die-with-parent", daemon=True).start()
+
+
+def _worker_init(parent_pid: int) -> None:
+    """Initializer of the local pool's worker processes."""
+    _limit_threads()
+    die_with_parent(parent_pid)
+
+
+def run_inline(jobs, progress: Any, on_result) -> None:
+    """``workers=1``: one run after the other in this process (no start-up cost per worker)."""
+    for job in jobs:
+        on_result(job[0], execute(*job[1:]))
+
+
+def run_local(jobs, workers: int, progress: Any, on_result) -> None:
+    import concurrent.futures as cf
+    import multiprocessing as mp
+
+    _limit_threads()  # inherited by the spawned workers
+    # spawn: no torch/numba state is forked; each worker imports what its task needs.
+    pool = cf.ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=mp.get_context("spawn"),
+        initializer=_worker_init,
+        initargs=(os.getpid(),),
+    )
+    futures = {pool.submit(execute, *job[1:]): job[0] for job in jobs}
+    pending = set(futures)
+    try:
+        while pending:
+            done, pending = cf.wait(pending, timeout=1.0, return_when=cf.FIRST_COMPLETED)
+            for fut in done:
+                on_result(futures[fut], fut.result())
+            progress.poll()
+    except BaseException:
+        # Ctrl-C: drop the queued runs at once; runs in progress keep their checkpoints and
+        # resume on the next call.
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()
+
+
+def run_ray(
+    jobs, address: str | None, workers: int, upload: bool, progress: Any, on_result
+) -> None:
+    try:
+        import ray
+    except ImportError:
+        raise ValueError(
+            "Ray is not installed: pip install -e '.[ray]' (or drop --ray-address/--ray-local)"
+        ) from None
+    env = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    runtime_env: dict[str, Any] = {"env_vars": env}
+    if upload:
+        runtime_env["working_dir"] = str(REPO)
+        runtime_env["excludes"] = ["runs/", ".git/", "**/__pycache__/", "results/*.npz"]
+    else:
+        env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(REPO), os.environ.get("PYTHONPATH")]))
+    started = False
+    if not ray.is_initialized():
+        kw: dict[str, Any] = dict(
+            runtime_env=runtime_env, log_to_driver=False, configure_logging=False
+        )
+        if address:
+            ray.init(address=address, **kw)
+        else:  # a single-node Ray instance owned by this process
+            ray.init(num_cpus=workers, include_dashboard=False, **kw)
+        started = True
+    try:
+        remote = ray.remote(num_cpus=1, max_retries=0)(execute)
+        refs = {remote.remote(*job[1:]): job[0] for job in jobs}
+        while refs:
+            ready, _ = ray.wait(list(refs), num_returns=1, timeout=1.0)
+            for ref in ready:
+                on_result(refs.pop(ref), ray.get(ref))
+            progress.poll()
+    finally:
+        if started:
+            ray.shutdown()
