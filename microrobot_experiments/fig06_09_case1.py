@@ -89,7 +89,7 @@ def plot(args: Args) -> list[Path]:
         fig.suptitle(f"Fig. {a}: case I, $N_T$ = {nt}, one test (first {args.t_show:g} s)")
         fig.tight_layout()
         paths.append(out / f"fig{a:02d}.png" if isinstance(a, int) else out / f"fig{a}.png")
-        fig.savefig(paths[-1])
+        plotting.save_figure(fig, paths[-1])
         plt.close(fig)
 
         fig, ax = plt.subplots(1, 2, figsize=(9, 3.6))
@@ -100,7 +100,7 @@ def plot(args: Args) -> list[Path]:
         fig.suptitle(f"Fig. {b}: case I, $N_T$ = {nt}")
         fig.tight_layout()
         paths.append(out / f"fig{b:02d}.png" if isinstance(b, int) else out / f"fig{b}.png")
-        fig.savefig(paths[-1])
+        plotting.save_figure(fig, paths[-1])
         plt.close(fig)
     return paths
 

@@ -98,7 +98,7 @@ def plot(args: Args) -> Path:
     ax.set_title("Steering step (Eq. 19)")
     path = out / "fig10.png"
     fig.tight_layout()
-    fig.savefig(path)
+    plotting.save_figure(fig, path)
     plt.close(fig)
     return path
 

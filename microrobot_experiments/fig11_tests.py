@@ -79,7 +79,7 @@ def plot(args: Args) -> Path:
     )
     fig.tight_layout()
     path = out / "fig11.png"
-    fig.savefig(path)
+    plotting.save_figure(fig, path)
     plt.close(fig)
     return path
 

@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from microrobot_experiments import plotting
 from microrobot_experiments import sweep as sweep_mod
 
 NOISES = ("epsilon", "xi", "sigma")
@@ -266,8 +267,8 @@ def plot(args: Args, rows: list[dict[str, Any]], traj_meta: dict[str, Any]) -> N
             ax.set_ylabel("y (gradient)")
         fig.tight_layout()
         num = {"II": 14, "IV": 15}.get(case, 0)
-        fig.savefig(fig_dir / f"fig{num}_noise_case{case}{'_smoke' if args.smoke else ''}.png",
-                    dpi=110)
+        png = fig_dir / f"fig{num}_noise_case{case}{'_smoke' if args.smoke else ''}.png"
+        plotting.save_figure(fig, png, dpi=110)
         plt.close(fig)
 
 

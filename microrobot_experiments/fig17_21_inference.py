@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from microrobot_env.gaits import TAU0, tau0_gaits
+from microrobot_experiments import plotting
 from microrobot_experiments import sweep as sweep_mod
 
 PAPER_I_ERR = {("II", 2): 33.8, ("II", 4): 13.3, ("IV", 2): 18.9, ("IV", 4): 3.5}
@@ -259,7 +260,7 @@ def plot(f17: list[dict], f21: list[dict], fig_dir: Path, stem: str) -> None:
         ax.set_title(f"case {case}")
         ax.legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(fig_dir / f"{stem.replace('17_21', '17')}.png", dpi=110)
+    plotting.save_figure(fig, fig_dir / f"{stem.replace('17_21', '17')}.png", dpi=110)
     plt.close(fig)
     if not f21:
         return
@@ -283,7 +284,7 @@ def plot(f17: list[dict], f21: list[dict], fig_dir: Path, stem: str) -> None:
     ax.set_ylabel("angle (deg)")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(fig_dir / f"{stem.replace('17_21', '21')}.png", dpi=110)
+    plotting.save_figure(fig, fig_dir / f"{stem.replace('17_21', '21')}.png", dpi=110)
     plt.close(fig)
 
 

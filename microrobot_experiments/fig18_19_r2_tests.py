@@ -141,7 +141,7 @@ def plot(args: Args) -> list[Path]:
     )
     fig.tight_layout()
     paths = [out / "fig18.png"]
-    fig.savefig(paths[0])
+    plotting.save_figure(fig, paths[0])
     plt.close(fig)
     paths.append(
         plotting.figure_single(

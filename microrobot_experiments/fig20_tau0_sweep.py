@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from microrobot_env.gaits import TAU0, tau0_gaits
+from microrobot_experiments import plotting
 from microrobot_experiments import sweep as sweep_mod
 
 #: Paper, Fig. 20 text: N_T = 2 all fail; N_T = 4 all learn except -6.7, and +-0.7 are poor.
@@ -219,7 +220,7 @@ def plot(args: Args, settings: list[dict[str, Any]], path: Path) -> None:
         ax.legend(fontsize=7)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    plotting.save_figure(fig, path, dpi=110)
     plt.close(fig)
 
 

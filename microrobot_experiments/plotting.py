@@ -17,6 +17,20 @@ STRATEGY_STYLE = {
 }
 
 
+def save_figure(fig, path: str | Path, **savefig_kwargs) -> Path:
+    """Render ``fig`` in memory (format from the file's suffix) and write it atomically and
+    durably (:func:`microrobot_env.io.atomic_write_bytes`): a figure file is complete or absent,
+    never half-drawn, and two scripts drawing the same file do not mix their bytes."""
+    import io
+
+    path = Path(path)
+    fmt = savefig_kwargs.pop("format", None) or path.suffix.lstrip(".") or "png"
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt, **savefig_kwargs)
+    mrio.atomic_write_bytes(path, buf.getvalue())
+    return path
+
+
 def setup_matplotlib():
     import matplotlib
 
@@ -168,7 +182,7 @@ def plot_curves(out: Path, cases, n_memories, window: int, title: str, name: str
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     path = out / name
-    fig.savefig(path)
+    save_figure(fig, path)
     plt.close(fig)
     return path
 
@@ -219,6 +233,6 @@ def figure_single(
     fig.suptitle(title)
     fig.tight_layout()
     fig.subplots_adjust(wspace=0.45)
-    fig.savefig(path)
+    save_figure(fig, path)
     plt.close(fig)
     return path

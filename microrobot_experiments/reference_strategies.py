@@ -154,7 +154,7 @@ def plot_setting(plt, path: Path, t_plot: float) -> Path:
     fig.suptitle(path.stem.replace("_", "  "))
     fig.tight_layout()
     png = path.with_suffix(".png")
-    fig.savefig(png)
+    plotting.save_figure(fig, png)
     plt.close(fig)
     return png
 
@@ -182,7 +182,7 @@ def plot_summary(plt, out: Path) -> Path:
     ax.legend()
     fig.tight_layout()
     png = out / "summary.png"
-    fig.savefig(png)
+    plotting.save_figure(fig, png)
     plt.close(fig)
     return png
 

@@ -128,7 +128,11 @@ def main(args: Args) -> dict[str, Any]:
             res["train_wall_s"] = time.perf_counter() - t0
             run = Path(args.runs_dir) / args.name
             run.mkdir(parents=True, exist_ok=True)
-            model.save(run / f"model_{reward}.zip")
+            import io  # the model is written whole to a unique temporary name, then renamed
+
+            buf = io.BytesIO()
+            model.save(buf)
+            mrio.atomic_write_bytes(run / f"model_{reward}.zip", buf.getvalue())
             r = evaluate(model, env_kw, n_tests=args.n_tests, seed=args.test_seed)
             res["DRL"] = _strategy_row("DRL", r)
             env.close()

@@ -146,7 +146,6 @@ def interrupt(cmd: list[str], run: Path, sig: int, delay: float) -> dict:
         "stderr_last_line": err.strip().splitlines()[-1] if err.strip() else "",
         "traceback": "Traceback" in err,
         "last_checkpoints": [e for e, _ in checkpoints(run)][-2:],
-        "finished": p.returncode == 0,
     }
 
 
@@ -185,11 +184,11 @@ def main() -> int:
         for _ in range(rng.randint(1, 3)):
             sig = rng.choice([signal.SIGKILL, signal.SIGINT])
             cmd = train_cmd(out, name, a.episodes, a.seed, has_ckpt(run))
-            events.append(interrupt(cmd, run, sig, rng.uniform(0.0, 1.1 * wall)))
-            if events[-1]["finished"]:
+            events.append(interrupt(cmd, run, sig, rng.uniform(0.0, wall)))
+            if (run / "summary.json").is_file():  # it finished before (or despite) the signal
                 break
         fin = None
-        if not events[-1]["finished"]:
+        if not (run / "summary.json").is_file():
             fin = subprocess.run(
                 train_cmd(out, name, a.episodes, a.seed, has_ckpt(run)),
                 env=env(),
