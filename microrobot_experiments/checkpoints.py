@@ -38,9 +38,11 @@ from microrobot_env import io as mrio
 __all__ = [
     "StopOnSignal",
     "TrainingInterrupted",
+    "check_resumable",
     "checkpoint_paths",
     "clean_temporaries",
     "csv_lines_through",
+    "has_checkpoint",
     "load_newest",
     "resume_command",
     "save_checkpoint",
@@ -70,6 +72,33 @@ def checkpoint_paths(run: Path) -> list[tuple[int, Path]]:
 
 def buffer_path(zip_path: Path) -> Path:
     return zip_path.with_name(zip_path.name[: -len(".zip")] + "_buffer.pkl")
+
+
+def has_checkpoint(run: str | Path) -> bool:
+    """True when ``run`` holds at least one checkpoint (``--resume`` then has something to try)."""
+    return bool(checkpoint_paths(Path(run)))
+
+
+def check_resumable(run: Path, args: dict[str, Any], free: Sequence[str] = ()) -> None:
+    """Refuse a ``--resume`` of ``run`` with nothing to resume, or whose arguments ``args`` (a
+    dict) differ from those in its ``config.json`` (other than the names in ``free``)."""
+    if not (run / "config.json").is_file():
+        raise FileNotFoundError(
+            f"nothing to resume: {run} holds no run (no config.json); start it without --resume"
+        )
+    if not has_checkpoint(run):
+        raise FileNotFoundError(
+            f"nothing to resume: {run} holds no checkpoint yet (the run stopped before its first"
+            f" one); start it again without --resume"
+        )
+    old = mrio.read_json(run / "config.json")["args"]
+    clash = {
+        k: (old[k], args.get(k))
+        for k in old
+        if k not in free and mrio.jsonable(args.get(k)) != old[k]
+    }
+    if clash:
+        raise ValueError(f"resume: arguments differ from the interrupted run: {clash}")
 
 
 def clean_temporaries(run: Path) -> None:
@@ -168,9 +197,10 @@ def _row_ok(line: str, n_fields: int, episode: int) -> bool:
     return True
 
 
-def resume_command(args: Any, program: str = "microrobot-train") -> str:
+def resume_command(args: Any, program: str = "microrobot-train", resume: bool = True) -> str:
     """The command line that continues the run of ``args`` (a resolved ``train.Args``): every
-    option that differs from its default, then ``--resume``."""
+    option that differs from its default, then ``--resume`` (unless ``resume`` is false: the
+    command that starts the run again)."""
     parts = [program]
     for f in dataclasses.fields(args):
         if f.name == "resume":
@@ -188,7 +218,7 @@ def resume_command(args: Any, program: str = "microrobot-train") -> str:
             parts += [flag, *(shlex.quote(str(v)) for v in value)]
         else:
             parts += [flag, shlex.quote(str(value))]
-    return " ".join([*parts, "--resume"])
+    return " ".join([*parts, "--resume"] if resume else parts)
 
 
 class StopOnSignal:

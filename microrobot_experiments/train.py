@@ -10,26 +10,19 @@ writes `runs/<name>/`:
 - `tb/`: TensorBoard events of the same scalars, x-axis = episode;
 - `checkpoints/episode_XXXXX.zip` (+ `_buffer.pkl`) every `checkpoint_every` episodes, all kept;
 - `model.zip` at the end;
-- `.lock`: the run folder is locked for the whole run; a second training into the same folder is
-  refused with a message naming the holder's PID and host.
+- `.lock`: the run folder is locked for the whole run (a second training into it is refused).
 
-`--resume` restarts from the newest intact checkpoint (a damaged one is named and skipped): the
-model with its schedules, counters and random generator, the replay buffer, and `episodes.csv`
-cut back to that episode (after checking that it holds every row up to it). Because every episode
-starts from a seed derived from (seed, episode index), the resumed run gives the same curve and
-the same final model as an uninterrupted one with the same seed on the same machine. `--resume`
-refuses a run that does not exist, has no checkpoint, or is complete.
-
-Ctrl-C (SIGINT) or SIGTERM stops at the end of the current episode with a checkpoint and prints
-the command that resumes it (exit status 130 / 143); a second signal stops at once, and the run
-resumes from its last periodic checkpoint.
+`--resume` restarts from the newest intact checkpoint (the model with its schedules, counters and
+random generator, the replay buffer, `episodes.csv` checked and cut back to that episode) and
+gives the same curve and final model as an uninterrupted run with the same seed on the same
+machine. Ctrl-C or SIGTERM stops at the end of the episode with a checkpoint and prints the
+command that resumes. Details: docs/training.md and :mod:`microrobot_experiments.checkpoints`.
 """
 
 from __future__ import annotations
 
 import io
 import json
-import os
 import re
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
@@ -180,31 +173,7 @@ def agent_kwargs(args: Args) -> dict[str, Any]:
     return TableIII(**{k: getattr(args, k) for k in names}).agent_kwargs(args.reward)
 
 
-def has_checkpoint(run: str | os.PathLike) -> bool:
-    """True when ``run`` holds at least one checkpoint (``--resume`` then has something to try)."""
-    return bool(ckpt.checkpoint_paths(Path(run)))
-
-
-def _check_resumable(args: Args, run: Path) -> None:
-    """Refuse a ``--resume`` with nothing to resume or with arguments that changed."""
-    if not (run / "config.json").is_file():
-        raise FileNotFoundError(
-            f"nothing to resume: {run} holds no run (no config.json); start it without --resume"
-        )
-    if not has_checkpoint(run):
-        raise FileNotFoundError(
-            f"nothing to resume: {run} holds no checkpoint yet (the run stopped before its first"
-            f" one); start it again without --resume"
-        )
-    old = mrio.read_json(run / "config.json")["args"]
-    mine = asdict(args)
-    clash = {
-        k: (old[k], mine[k])
-        for k in old
-        if k not in RESUME_FREE and mrio.jsonable(mine.get(k)) != old[k]
-    }
-    if clash:
-        raise ValueError(f"resume: arguments differ from the interrupted run: {clash}")
+has_checkpoint = ckpt.has_checkpoint
 
 
 def _resume(args: Args, run: Path, env) -> tuple[Any, int, float, list[str]]:
@@ -269,45 +238,58 @@ def main(args: Args) -> Path:
     created = not run.exists()
     with RunLock(run) as lock:
         try:
-            return _train_locked(args, run, env, kwargs)
+            with ckpt.StopOnSignal() as stop:  # a signal stops at the next episode boundary
+                _train_locked(args, run, env, kwargs, stop)
         finally:
             env.close()
             if created and {p.name for p in run.iterdir()} == {LOCK_NAME}:
                 lock.release()  # refused before anything was written: leave no empty folder
                 (run / LOCK_NAME).unlink(missing_ok=True)
                 run.rmdir()
+    if args.test_after > 0:
+        from microrobot_experiments import test_model
+
+        test_model.main(test_model.Args(run=str(run), n_tests=args.test_after))
+    return run
 
 
-def _train_locked(args: Args, run: Path, env, kwargs: dict[str, Any]) -> Path:
+def _train_locked(args: Args, run: Path, env, kwargs: dict[str, Any], stop) -> None:
+    """The run itself, with ``run`` locked and signals turned into ``stop`` requests."""
     ckpt.clean_temporaries(run)
     start, wall0, lines = 0, 0.0, None
     if args.resume:
-        _check_resumable(args, run)
+        ckpt.check_resumable(run, asdict(args), RESUME_FREE)
         model, start, wall0, lines = _resume(args, run, env)
     else:
         model = _new_run(args, run, env, kwargs)
-    with ckpt.StopOnSignal() as stop:
-        recorder = EpisodeLog(model, args, run, start, wall0, lines, stop)
-        model.episode_callback = recorder
-        try:
-            model.learn_episodes(args.episodes)
-        except KeyboardInterrupt:  # a second signal: stopped mid-episode, no new checkpoint
-            last = recorder.last_checkpoint
-            raise ckpt.TrainingInterrupted(
-                f"interrupted during episode {model.n_episodes + 1} of {run}: the last checkpoint"
-                f" is at episode {last}; resume with: {ckpt.resume_command(args)}",
-                stop.code,
-            ) from None
-        finally:
-            wall = recorder.close()
-            model.episode_callback = None
-    if recorder.stopped_at is not None:
-        ep = recorder.stopped_at
+    if stop.requested:
+        again = ckpt.resume_command(args, resume=has_checkpoint(run))
         raise ckpt.TrainingInterrupted(
-            f"interrupted after episode {ep} of {args.episodes}: checkpoint saved in {run}/"
-            f"checkpoints; resume with: {ckpt.resume_command(args)}",
+            f"interrupted before episode {start + 1} of {run} started: nothing new to save; "
+            f"continue with: {again}",
             stop.code,
         )
+    recorder = EpisodeLog(model, args, run, start, wall0, lines, stop)
+    model.episode_callback = recorder
+    try:
+        model.learn_episodes(args.episodes)
+    except KeyboardInterrupt:  # a second signal: stopped mid-episode, no new checkpoint
+        again = ckpt.resume_command(args, resume=has_checkpoint(run))
+        raise ckpt.TrainingInterrupted(
+            f"interrupted during episode {model.n_episodes + 1} of {run}: the last checkpoint is"
+            f" at episode {recorder.last_checkpoint}; continue with: {again}",
+            stop.code,
+        ) from None
+    finally:
+        wall = recorder.close()
+        model.episode_callback = None
+    if recorder.stopped_at is not None:
+        raise ckpt.TrainingInterrupted(
+            f"interrupted after episode {recorder.stopped_at} of {args.episodes}: checkpoint "
+            f"saved in {run}/checkpoints; resume with: {ckpt.resume_command(args)}",
+            stop.code,
+        )
+    # A signal from here on is too late to matter: the run completes.
     if recorder.last_checkpoint != args.episodes:
         ckpt.save_checkpoint(model, run, args.episodes)
     buf = io.BytesIO()
@@ -329,11 +311,6 @@ def _train_locked(args: Args, run: Path, env, kwargs: dict[str, Any]) -> Path:
         f"{wall:.1f} s); model {run / 'model.zip'}, curve {run / 'episodes.csv'}",
         flush=True,
     )
-    if args.test_after > 0:
-        from microrobot_experiments import test_model
-
-        test_model.main(test_model.Args(run=str(run), n_tests=args.test_after))
-    return run
 
 
 def _config(args: Args, core, kwargs: dict[str, Any], model) -> dict[str, Any]:

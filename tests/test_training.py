@@ -5,6 +5,14 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import os
+import shlex
+import signal
+import subprocess
+import sys
+import threading
+from pathlib import Path
+from time import monotonic, sleep
 
 import gymnasium as gym
 import numpy as np
@@ -61,8 +69,7 @@ def small_args(tmp_path, **kw) -> train.Args:
 
 def _rows(run):
     return [
-        {k: v for k, v in r.items() if k != "wall_s"}
-        for r in mrio.read_csv(run / "episodes.csv")
+        {k: v for k, v in r.items() if k != "wall_s"} for r in mrio.read_csv(run / "episodes.csv")
     ]
 
 
@@ -195,3 +202,289 @@ def test_short_r2_case_iv_training_beats_alternating(tmp_path):
     diff = drl - alt  # paired starts
     assert diff.mean() > 3 * diff.std(ddof=1) / np.sqrt(diff.size)
     assert res["drl"].frac_positive > res["alternating"].frac_positive
+
+
+# ---- reliability: locks, resume from damaged files, interruptions (issue 20) --------------------
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _subprocess_env():
+    env = dict(os.environ, NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1")
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(REPO), env.get("PYTHONPATH")]))
+    return env
+
+
+def _train_argv(tmp_path, name, *extra):
+    return [
+        "--runs-dir",
+        str(tmp_path),
+        "--name",
+        name,
+        "--t-life",
+        "2.0",
+        "--seed",
+        "3",
+        "--no-progress",
+        *extra,
+    ]
+
+
+def _same_weights(a_zip, b_zip):
+    a, b = DoubleDQN.load(a_zip), DoubleDQN.load(b_zip)
+    for net in ("q_net", "q_net_target"):
+        for x, y in zip(getattr(a, net).parameters(), getattr(b, net).parameters(), strict=True):
+            assert th.equal(x, y)
+    assert (a.n_episodes, a.num_timesteps, a._n_updates) == (
+        b.n_episodes,
+        b.num_timesteps,
+        b._n_updates,
+    )
+
+
+def test_a_locked_run_folder_is_refused_naming_the_holder(tmp_path, capsys):
+    run = tmp_path / "busy"
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import sys, time\nfrom microrobot_experiments.runlock import RunLock\n"
+            f"RunLock({str(run)!r}).acquire()\nprint('locked', flush=True)\nsleep(120)",
+        ],
+        env=_subprocess_env(),
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        code = train.cli_main(_train_argv(tmp_path, "busy", "--episodes", "2"))
+        err = capsys.readouterr().err.strip().splitlines()
+        assert code == 2 and len(err) == 1
+        assert f"in use by PID {holder.pid} on host" in err[0] and "Traceback" not in err[0]
+        assert not (run / "episodes.csv").exists() and not (run / "config.json").exists()
+    finally:
+        holder.kill()
+        holder.wait()
+    # the holder is dead: its lock went with it
+    assert train.cli_main(_train_argv(tmp_path, "busy", "--episodes", "2")) == 0
+
+
+def _interrupted_copy(tmp_path, name, episodes=5):
+    """A run stopped after `episodes` (checkpoints every 2 and at the end), model.zip removed."""
+    run = train.main(small_args(tmp_path, name=name, episodes=episodes))
+    (run / "model.zip").unlink()
+    (run / "summary.json").unlink()
+    return run
+
+
+@pytest.mark.parametrize("damaged", ["zip", "buffer"])
+def test_resume_skips_a_truncated_checkpoint_naming_it(tmp_path, capsys, damaged):
+    full = train.main(small_args(tmp_path, name="full"))
+    run = _interrupted_copy(tmp_path, "part")
+    suffix = ".zip" if damaged == "zip" else "_buffer.pkl"
+    bad = run / "checkpoints" / f"episode_00005{suffix}"
+    bad.write_bytes(bad.read_bytes()[: bad.stat().st_size // 2])  # a write cut by a crash
+    capsys.readouterr()
+    resumed = train.main(small_args(tmp_path, name="part", resume=True))
+    out = capsys.readouterr()
+    assert f"rejected checkpoint {run / 'checkpoints' / 'episode_00005.zip'}" in out.err
+    assert "resuming" in out.out and "from episode 4" in out.out
+    assert _rows(resumed) == _rows(full)
+    _same_weights(full / "model.zip", resumed / "model.zip")
+
+
+def test_resume_with_every_checkpoint_damaged_lists_them(tmp_path, capsys):
+    run = _interrupted_copy(tmp_path, "part", episodes=4)
+    for p in (run / "checkpoints").glob("*.zip"):
+        p.write_bytes(b"PK\x03\x04 not a zip")
+    with pytest.raises(FileNotFoundError, match="no intact checkpoint .2 rejected"):
+        train.main(small_args(tmp_path, name="part", resume=True))
+    err = capsys.readouterr().err
+    assert "episode_00004.zip" in err and "episode_00002.zip" in err
+
+
+def test_resume_refuses_an_episodes_csv_shorter_than_its_checkpoint(tmp_path):
+    run = _interrupted_copy(tmp_path, "part")
+    text = (run / "episodes.csv").read_text()
+    lines = text.splitlines(keepends=True)
+    (run / "episodes.csv").write_text("".join(lines[:4]) + lines[4][:9])  # row 4 cut mid-line
+    with pytest.raises(ValueError, match=r"complete rows for episodes 1\.\.3 only.*episode 5"):
+        train.main(small_args(tmp_path, name="part", resume=True))
+    # rows after the checkpoint (an interrupted attempt, last one cut) are dropped as before
+    (run / "episodes.csv").write_text(text + "6,1,2,3")
+    resumed = train.main(small_args(tmp_path, name="part", resume=True))
+    assert [int(r["episode"]) for r in _rows(resumed)] == list(range(1, 7))
+
+
+def test_resume_refuses_nothing_to_resume_and_complete_runs(tmp_path, capsys):
+    with pytest.raises(FileNotFoundError, match="nothing to resume: .* does not exist"):
+        train.main(small_args(tmp_path, name="none", resume=True))
+    assert not (tmp_path / "none").exists()
+    done = train.main(small_args(tmp_path, name="done", episodes=2))
+    assert f"trained {done}: 2 episodes" in capsys.readouterr().out  # the final summary
+    with pytest.raises(ValueError, match=r"nothing to resume: .* is complete \(2 episodes\)"):
+        train.main(small_args(tmp_path, name="done", episodes=2, resume=True))
+    for p in (done / "checkpoints").iterdir():
+        p.unlink()
+    (done / "model.zip").unlink()
+    with pytest.raises(FileNotFoundError, match="holds no checkpoint yet"):
+        train.main(small_args(tmp_path, name="done", episodes=2, resume=True))
+    # a fresh start over an interrupted run would overwrite its episodes.csv: refused
+    _interrupted_copy(tmp_path, "part", episodes=4)
+    with pytest.raises(ValueError, match="holds an interrupted run .checkpoint at episode 4"):
+        train.main(small_args(tmp_path, name="part"))
+
+
+def test_resume_command_round_trips():
+    from microrobot_experiments import checkpoints as ckpt
+
+    args = train.resolve(
+        train.Args(
+            smoke=True,
+            case="II",
+            net_arch=(16, 8),
+            start_box=None,
+            field='{"kind": "linear", "gradient": [0, 0, 1]}',
+            fast_rollout=False,
+            runs_dir="/tmp/x y",
+        )
+    )
+    cmd = shlex.split(ckpt.resume_command(args))
+    assert cmd[0] == "microrobot-train" and cmd[-1] == "--resume"
+    again = train.resolve(cli.parse_args(train.Args, cmd[1:]))
+    assert again == dataclasses.replace(args, resume=True)
+
+
+def test_concurrent_checkpoint_writes_do_not_collide(tmp_path):
+    from microrobot_experiments import checkpoints as ckpt
+
+    env = gym.make("MicroRobotChemotaxis-v0", case="IV", n_memory=2, t_life=2.0)
+    models = [DoubleDQN(env=env, seed=s, **paper_protocol("R1")) for s in (0, 1)]
+    for m in models:
+        m.learn_episodes(1)
+    errors = []
+
+    def save(m):
+        try:
+            for _ in range(5):
+                ckpt.save_checkpoint(m, tmp_path, 1)
+        except Exception as err:  # collected: the test reports it
+            errors.append(err)
+
+    threads = [threading.Thread(target=save, args=(m,)) for m in models]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == []
+    assert sorted(p.name for p in (tmp_path / "checkpoints").iterdir()) == [
+        "episode_00001.zip",
+        "episode_00001_buffer.pkl",
+    ]
+    m = DoubleDQN.load(tmp_path / "checkpoints" / "episode_00001.zip")
+    m.load_replay_buffer(tmp_path / "checkpoints" / "episode_00001_buffer.pkl")
+    assert m.n_episodes == 1
+
+
+def test_ctrl_c_checkpoints_at_the_episode_boundary_and_resumes_exactly(tmp_path, capsys):
+    argv = _train_argv(tmp_path, "cc", "--episodes", "30", "--checkpoint-every", "50")
+    ref = train.main(
+        cli.parse_args(
+            train.Args, _train_argv(tmp_path, "ref", "--episodes", "30", "--checkpoint-every", "50")
+        )
+    )
+    csv_path = tmp_path / "cc" / "episodes.csv"
+
+    def press_ctrl_c():
+        while not csv_path.exists() or len(csv_path.read_text().splitlines()) < 4:
+            sleep(0.005)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    threading.Thread(target=press_ctrl_c, daemon=True).start()
+    capsys.readouterr()
+    code = train.cli_main(argv)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 130 and "Traceback" not in "\n".join(err)
+    msg = err[-1]
+    stopped = int(msg.split("interrupted after episode ")[1].split()[0])
+    assert 3 <= stopped < 30
+    assert [p.name for p in (tmp_path / "cc" / "checkpoints").glob("*.zip")] == [
+        f"episode_{stopped:05d}.zip"
+    ]
+    assert len(_rows(tmp_path / "cc")) == stopped
+    cmd = shlex.split(msg.split("resume with: ")[1])
+    assert train.cli_main(cmd[1:]) == 0
+    assert f"from episode {stopped}" in capsys.readouterr().out
+    assert _rows(tmp_path / "cc") == _rows(ref)
+    _same_weights(ref / "model.zip", tmp_path / "cc" / "model.zip")
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handlers restored
+
+
+def _popen_train(tmp_path, name, *extra):
+    return subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "microrobot_experiments.train",
+            *_train_argv(tmp_path, name, *extra),
+        ],
+        env=_subprocess_env(),
+        cwd=REPO,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
+def _wait_for_lock(run, proc, timeout=120):
+    t0 = monotonic()
+    while monotonic() - t0 < timeout and proc.poll() is None:
+        try:
+            if f"pid={proc.pid} " in (run / ".lock").read_text():
+                return
+        except OSError:
+            pass
+        sleep(0.02)
+    raise AssertionError(f"{proc.pid} never locked {run}")
+
+
+@pytest.mark.slow
+def test_two_trainings_into_one_folder_the_second_is_refused(tmp_path):
+    first = _popen_train(tmp_path, "dup", "--episodes", "150")
+    _wait_for_lock(tmp_path / "dup", first)
+    second = _popen_train(tmp_path, "dup", "--episodes", "150")
+    out2, err2 = second.communicate(timeout=120)
+    out1, err1 = first.communicate(timeout=300)
+    assert first.returncode == 0, err1
+    assert second.returncode == 2
+    assert err2.strip().count("\n") == 0 and f"in use by PID {first.pid}" in err2
+    assert [int(r["episode"]) for r in _rows(tmp_path / "dup")] == list(range(1, 151))
+
+
+@pytest.mark.slow
+def test_sigterm_checkpoints_and_the_printed_command_resumes(tmp_path):
+    ref = train.main(cli.parse_args(train.Args, _train_argv(tmp_path, "ref", "--episodes", "150")))
+    proc = _popen_train(tmp_path, "term", "--episodes", "150")
+    _wait_for_lock(tmp_path / "term", proc)
+    while len(_rows_or_empty(tmp_path / "term")) < 5 and proc.poll() is None:
+        sleep(0.01)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 143 and "Traceback" not in err
+    cmd = shlex.split(err.strip().splitlines()[-1].split("resume with: ")[1])
+    fin = subprocess.run(
+        [sys.executable, "-m", "microrobot_experiments.train", *cmd[1:]],
+        env=_subprocess_env(),
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+    )
+    assert fin.returncode == 0, fin.stderr
+    assert _rows(tmp_path / "term") == _rows(ref)
+    _same_weights(ref / "model.zip", tmp_path / "term" / "model.zip")
+
+
+def _rows_or_empty(run):
+    try:
+        return _rows(run)
+    except (OSError, KeyError):
+        return []

@@ -120,7 +120,7 @@ def n_rows(run: Path) -> int:
 
 
 def interrupt(cmd: list[str], run: Path, sig: int, delay: float) -> dict:
-    """Start ``cmd``; once it holds the run's lock (imports done) wait ``delay`` s; send ``sig``."""
+    """Start ``cmd``; once it holds the run's lock and has a row, wait ``delay`` s; send ``sig``."""
     p = subprocess.Popen(
         cmd, env=env(), cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
@@ -132,6 +132,8 @@ def interrupt(cmd: list[str], run: Path, sig: int, delay: float) -> dict:
         except OSError:
             pass
         time.sleep(0.01)
+    while p.poll() is None and n_rows(run) < 1 and time.monotonic() - t0 < 120:
+        time.sleep(0.01)  # first row: set-up and compilation done
     time.sleep(delay)
     at = n_rows(run)
     sent = p.poll() is None
