@@ -58,7 +58,7 @@ def test_grid_from_json_text_and_file(tmp_path):
         ({"name": "x", "grid": {"seed": [0]}, "run_name": "x_{sead}"}, r"uses \['sead'\]"),
         ({"name": "x", "grid": {"case": ["a b"]}}, "bad characters"),
         ({"name": "x", "task": "nomodule", "grid": {"seed": [0]}}, "task='nomodule'"),
-        ({"name": "x", "task": "json:nothing", "grid": {"seed": [0]}}, "cannot be loaded"),
+        ({"name": "x", "task": "json:nothing", "grid": {"seed": [0]}}, "is not allowed"),
     ],
 )
 def test_malformed_grid_is_refused_with_a_clear_error(grid, match):
@@ -180,3 +180,152 @@ def test_fig20_sweep_smoke(tmp_path):
     gaits = [(g["v"], g["kappa"], g["tau"]) for g in cfg["env_config"]["gaits"]]
     assert gaits == [(2.1, 5.5, pytest.approx(7.7)), (1.9, 7.5, pytest.approx(5.7))]
     assert (tmp_path / "fig" / "fig20smoke_tau0_sweep.png").is_file()
+
+
+# ---- tasks only from the registry; workers die with the sweep (issue 20) -----------------------
+def test_grid_tasks_come_only_from_the_registry(monkeypatch):
+    import os
+
+    calls = []
+    monkeypatch.setattr(os, "system", lambda *a: calls.append(a) or 0)
+    for spec in ("os:system", "subprocess:Popen", "microrobot_experiments.sweep_tasks:TrainTask2"):
+        with pytest.raises(
+            ValueError, match="registered tasks: 'train', 'fig20_tau0_train', 'fig17_inference'"
+        ):
+            sweep.parse_grid({"name": "x", "task": spec, "grid": {"seed": [0]}})
+    assert calls == []  # nothing named by a grid was called
+    from microrobot_experiments.fig17_21_inference import InferenceTask
+    from microrobot_experiments.fig20_tau0_sweep import Tau0TrainTask
+
+    assert isinstance(sweep.load_task("fig20_tau0_train"), Tau0TrainTask)
+    assert isinstance(sweep.load_task("fig17_inference"), InferenceTask)
+    assert type(sweep.load_task("train")) is sweep.TrainTask
+    # the spelling of earlier grids still names the same registered task
+    legacy = "microrobot_experiments.fig20_tau0_sweep:Tau0TrainTask"
+    assert isinstance(sweep.load_task(legacy), Tau0TrainTask)
+
+
+def test_sweep_modules_keep_the_public_names():
+    from microrobot_experiments import sweep_backends, sweep_grid, sweep_tasks
+
+    assert sweep.parse_grid is sweep_grid.parse_grid and sweep.RunSpec is sweep_grid.RunSpec
+    assert sweep.TrainTask is sweep_tasks.TrainTask and sweep.execute is sweep_backends.execute
+    for name in (
+        "Sweep",
+        "Task",
+        "TASKS",
+        "load_task",
+        "summarise_training",
+        "run_sweep",
+        "FigureSweepArgs",
+        "Args",
+        "main",
+        "cli_main",
+        "GRID_KEYS",
+        "NAME_RE",
+        "REPO",
+    ):
+        assert hasattr(sweep, name), name
+
+
+def _alive(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"  # a zombie has exited
+    except FileNotFoundError:
+        return False
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads /proc")
+def test_die_with_parent_ends_an_orphan(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    repo = Path(__file__).resolve().parents[1]
+    child = (
+        "import os, time\n"
+        "from microrobot_experiments.sweep_backends import die_with_parent\n"
+        "die_with_parent(os.getppid(), poll_s=0.1, grace_s=0.5)\n"
+        "print(os.getpid(), flush=True)\n"
+        "time.sleep(60)\n"
+    )
+    parent = (
+        "import subprocess, sys, time\n"
+        f"p = subprocess.Popen([sys.executable, '-c', {child!r}], stdout=sys.stdout)\n"
+        "time.sleep(60)\n"
+    )
+    env = dict(os.environ, PYTHONPATH=str(repo))
+    mid = subprocess.Popen(
+        [sys.executable, "-c", parent], env=env, stdout=subprocess.PIPE, text=True
+    )
+    orphan = int(mid.stdout.readline())
+    assert _alive(orphan)
+    os.kill(mid.pid, signal.SIGKILL)
+    mid.wait()
+    t0 = time.monotonic()
+    while _alive(orphan) and time.monotonic() - t0 < 10:
+        time.sleep(0.05)
+    assert not _alive(orphan), "the orphan outlived its parent"
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads /proc")
+def test_sigkilled_sweep_leaves_no_worker_training_and_reruns_cleanly(tmp_path):
+    import os
+    import subprocess
+    import sys
+    import time
+
+    repo = Path(__file__).resolve().parents[1]
+    runs = tmp_path / "runs"
+    grid = {
+        "name": "orph",
+        "base": {"t_life": 2.0, "episodes": 400, "checkpoint_every": 20},
+        "grid": {"seed": [0, 1, 2, 3]},
+        "run_name": "orph_seed{seed}",
+    }
+    env = dict(os.environ, NUMBA_NUM_THREADS="1", PYTHONPATH=str(repo))
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "microrobot_experiments.sweep",
+            "--grid",
+            json.dumps(grid),
+            "--runs-dir",
+            str(runs),
+            "--workers",
+            "2",
+            "--no-progress",
+        ],
+        env=env,
+        cwd=repo,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    pids: dict[str, int] = {}
+    t0 = time.monotonic()
+    while len(pids) < 2 and time.monotonic() - t0 < 180 and proc.poll() is None:
+        for lock in runs.glob("orph_seed*/.lock"):
+            text = lock.read_text()
+            if "pid=" in text and (lock.parent / "episodes.csv").is_file():
+                pids[lock.parent.name] = int(text.split("pid=")[1].split()[0])
+        time.sleep(0.05)
+    assert len(pids) == 2, proc.communicate()
+    time.sleep(1.0)
+    proc.kill()  # SIGKILL: no cleanup of its own
+    proc.wait()
+    t0 = time.monotonic()
+    while any(_alive(p) for p in pids.values()) and time.monotonic() - t0 < 45:
+        time.sleep(0.1)
+    assert not any(_alive(p) for p in pids.values()), "pool workers outlived the sweep"
+    # the queued runs were never started by an orphan
+    assert sorted(p.name for p in runs.iterdir()) == sorted(pids)
+    rows = {r["run"]: r for r in sweep.run_sweep(grid, runs, workers=1, progress=False)}
+    assert {r["status"] for r in rows.values()} == {"ran"}
+    for name in pids:  # the interrupted runs resumed from their checkpoints, rows complete
+        episodes = [int(r["episode"]) for r in read_csv(runs / name / "episodes.csv")]
+        assert episodes == list(range(1, 401))
