@@ -202,6 +202,16 @@ def run_sweep(
             run_inline(jobs, bar, on_result)
         elif jobs:
             run_local(jobs, min(workers, len(jobs)), bar, on_result)
+    except KeyboardInterrupt as err:  # Ctrl-C, SIGTERM, or a run stopped by one
+        from microrobot_experiments.checkpoints import TrainingInterrupted
+
+        left = len(sweep.runs) - len(rows)
+        raise TrainingInterrupted(
+            f"sweep {sweep.name} interrupted with {left} of {len(sweep.runs)} runs not done; run "
+            "the same command again to continue (interrupted trainings resume from their "
+            "checkpoints)",
+            int(getattr(err, "code", 130)),
+        ) from None
     finally:
         bar.close()
         table = [_row(by_name[n], rows[n]) for n in by_name if n in rows]

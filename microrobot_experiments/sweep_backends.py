@@ -92,8 +92,10 @@ def die_with_parent(parent_pid: int, poll_s: float = 0.5, grace_s: float = 30.0)
 
 
 def _worker_init(parent_pid: int) -> None:
-    """Initializer of the local pool's worker processes."""
+    """Initializer of the local pool's worker processes. An idle worker ignores Ctrl-C (the
+    sweep's process handles it; a training in progress stops at its episode boundary)."""
     _limit_threads()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     die_with_parent(parent_pid)
 
 

@@ -244,16 +244,18 @@ def _same_weights(a_zip, b_zip):
 
 def test_a_locked_run_folder_is_refused_naming_the_holder(tmp_path, capsys):
     run = tmp_path / "busy"
+    holder_code = (  # another training's lock: an flock on <run>/.lock that names its holder
+        "import fcntl, os, socket, sys, time\n"
+        "os.makedirs(sys.argv[1])\n"
+        "fh = open(os.path.join(sys.argv[1], '.lock'), 'w')\n"
+        "fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)\n"
+        "fh.write(f'pid={os.getpid()} host={socket.gethostname()} since=2026-12-16T23:00:00')\n"
+        "fh.flush()\n"
+        "print('locked', flush=True)\n"
+        "time.sleep(120)\n"
+    )
     holder = subprocess.Popen(
-        [
-            sys.executable,
-            "-c",
-            "import sys, time\nfrom microrobot_experiments.runlock import RunLock\n"
-            f"RunLock({str(run)!r}).acquire()\nprint('locked', flush=True)\nsleep(120)",
-        ],
-        env=_subprocess_env(),
-        stdout=subprocess.PIPE,
-        text=True,
+        [sys.executable, "-c", holder_code, str(run)], stdout=subprocess.PIPE, text=True
     )
     try:
         assert holder.stdout.readline().strip() == "locked"

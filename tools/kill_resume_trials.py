@@ -186,7 +186,7 @@ def main() -> int:
         for _ in range(rng.randint(1, 3)):
             sig = rng.choice([signal.SIGKILL, signal.SIGINT])
             cmd = train_cmd(out, name, a.episodes, a.seed, has_ckpt(run))
-            events.append(interrupt(cmd, run, sig, rng.uniform(0.0, wall)))
+            events.append(interrupt(cmd, run, sig, rng.uniform(0.0, 0.8 * wall)))
             if (run / "summary.json").is_file():  # it finished before (or despite) the signal
                 break
         fin = None
