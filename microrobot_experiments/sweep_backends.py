@@ -36,12 +36,25 @@ def _limit_threads() -> None:
         sys.path.insert(0, str(REPO))
 
 
+_PARENT: list[int] = []
+"""In a pool worker: the PID of the sweep's process (set by the pool's initializer)."""
+_BUSY = threading.Event()
+"""Set while a pool worker runs a task."""
+
+
+def _orphaned() -> bool:
+    return bool(_PARENT) and os.getppid() != _PARENT[0]
+
+
 def execute(task_name: str, params: dict[str, Any], run_dir: str) -> dict[str, Any]:
     """Run one point in this process (the body of every backend's worker). A failure becomes a
     ``"failed"`` row; only an interruption (``KeyboardInterrupt``, a training stopped by a
     signal) propagates."""
     _limit_threads()
+    if _orphaned():  # the sweep died: start nothing new (the pool had queued this run)
+        os._exit(1)
     t0 = time.perf_counter()
+    _BUSY.set()
     try:
         task = load_task(task_name)
         out = task.run(params, Path(run_dir))
@@ -53,6 +66,8 @@ def execute(task_name: str, params: dict[str, Any], run_dir: str) -> dict[str, A
             "error": f"{type(err).__name__}: {err}",
             "traceback": traceback.format_exc(limit=8),
         }
+    finally:
+        _BUSY.clear()
 
 
 def _set_pdeathsig(signum: int) -> bool:
@@ -72,10 +87,12 @@ def die_with_parent(parent_pid: int, poll_s: float = 0.5, grace_s: float = 30.0)
     """End this process when the process ``parent_pid`` (its parent) dies.
 
     SIGTERM first (from the kernel on Linux, else from a watchdog thread), so that a training in
-    progress checkpoints at its next episode boundary and stops; ``os._exit(1)`` ``grace_s``
-    seconds later whatever the process is doing.
+    progress checkpoints at its next episode boundary and stops; ``os._exit(1)`` as soon as no
+    task runs, and ``grace_s`` seconds later at the latest. A queued task never starts
+    (:func:`execute` checks the parent first).
     """
     kernel = _set_pdeathsig(signal.SIGTERM)
+    _PARENT[:] = [parent_pid]
 
     def watch() -> None:
         while os.getppid() == parent_pid:
@@ -83,7 +100,9 @@ def die_with_parent(parent_pid: int, poll_s: float = 0.5, grace_s: float = 30.0)
         if not kernel:
             with contextlib.suppress(OSError):
                 os.kill(os.getpid(), signal.SIGTERM)
-        time.sleep(grace_s)
+        deadline = time.monotonic() + grace_s
+        while _BUSY.is_set() and time.monotonic() < deadline:
+            time.sleep(poll_s)
         os._exit(1)
 
     if os.getppid() != parent_pid and kernel:  # the parent died before prctl took effect

@@ -452,15 +452,18 @@ def _wait_for_lock(run, proc, timeout=120):
 
 @pytest.mark.slow
 def test_two_trainings_into_one_folder_the_second_is_refused(tmp_path):
-    first = _popen_train(tmp_path, "dup", "--episodes", "150")
+    first = _popen_train(tmp_path, "dup", "--episodes", "1000", "--t-life", "20")
     _wait_for_lock(tmp_path / "dup", first)
-    second = _popen_train(tmp_path, "dup", "--episodes", "150")
+    second = _popen_train(tmp_path, "dup", "--episodes", "1000", "--t-life", "20")
     out2, err2 = second.communicate(timeout=120)
-    out1, err1 = first.communicate(timeout=300)
-    assert first.returncode == 0, err1
+    assert first.poll() is None, "the first training should still be running"
     assert second.returncode == 2
     assert err2.strip().count("\n") == 0 and f"in use by PID {first.pid}" in err2
-    assert [int(r["episode"]) for r in _rows(tmp_path / "dup")] == list(range(1, 151))
+    first.send_signal(signal.SIGINT)
+    out1, err1 = first.communicate(timeout=120)
+    assert first.returncode == 130, err1
+    episodes = [int(r["episode"]) for r in _rows(tmp_path / "dup")]
+    assert episodes == list(range(1, len(episodes) + 1))  # one writer: no interleaved rows
 
 
 @pytest.mark.slow
