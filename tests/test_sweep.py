@@ -236,6 +236,18 @@ def _alive(pid):
         return False
 
 
+def _children(pid):
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            out.append(int(stat.parent.name))
+    return out
+
+
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads /proc")
 def test_die_with_parent_ends_an_orphan(tmp_path):
     import os
@@ -306,26 +318,26 @@ def test_sigkilled_sweep_leaves_no_worker_training_and_reruns_cleanly(tmp_path):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
     )
-    pids: dict[str, int] = {}
     t0 = time.monotonic()
-    while len(pids) < 2 and time.monotonic() - t0 < 180 and proc.poll() is None:
-        for lock in runs.glob("orph_seed*/.lock"):
-            text = lock.read_text()
-            if "pid=" in text and (lock.parent / "episodes.csv").is_file():
-                pids[lock.parent.name] = int(text.split("pid=")[1].split()[0])
+    while time.monotonic() - t0 < 180 and proc.poll() is None:
+        if len(list(runs.glob("orph_seed*/episodes.csv"))) >= 2:  # both workers are training
+            break
         time.sleep(0.05)
-    assert len(pids) == 2, proc.communicate()
     time.sleep(1.0)
+    started = sorted(p.parent.name for p in runs.glob("orph_seed*/episodes.csv"))
+    assert len(started) == 2, proc.communicate()
+    children = _children(proc.pid)  # the pool's workers (and multiprocessing's helper)
+    assert len(children) >= 2
     proc.kill()  # SIGKILL: no cleanup of its own
     proc.wait()
     t0 = time.monotonic()
-    while any(_alive(p) for p in pids.values()) and time.monotonic() - t0 < 45:
+    while any(_alive(p) for p in children) and time.monotonic() - t0 < 45:
         time.sleep(0.1)
-    assert not any(_alive(p) for p in pids.values()), "pool workers outlived the sweep"
+    assert not any(_alive(p) for p in children), "pool workers outlived the sweep"
     # the queued runs were never started by an orphan
-    assert sorted(p.name for p in runs.iterdir()) == sorted(pids)
+    assert sorted(p.name for p in runs.iterdir()) == started
     rows = {r["run"]: r for r in sweep.run_sweep(grid, runs, workers=1, progress=False)}
     assert {r["status"] for r in rows.values()} == {"ran"}
-    for name in pids:  # the interrupted runs resumed from their checkpoints, rows complete
+    for name in started:  # the interrupted runs resumed from their checkpoints, rows complete
         episodes = [int(r["episode"]) for r in read_csv(runs / name / "episodes.csv")]
         assert episodes == list(range(1, 401))

@@ -438,22 +438,19 @@ def _popen_train(tmp_path, name, *extra):
     )
 
 
-def _wait_for_lock(run, proc, timeout=120):
+def _wait_for_rows(run, proc, n, timeout=180):
     t0 = monotonic()
     while monotonic() - t0 < timeout and proc.poll() is None:
-        try:
-            if f"pid={proc.pid} " in (run / ".lock").read_text():
-                return
-        except OSError:
-            pass
-        sleep(0.02)
-    raise AssertionError(f"{proc.pid} never locked {run}")
+        if len(_rows_or_empty(run)) >= n:
+            return
+        sleep(0.01)
+    raise AssertionError(f"{proc.pid} never wrote {n} rows into {run}")
 
 
 @pytest.mark.slow
 def test_two_trainings_into_one_folder_the_second_is_refused(tmp_path):
     first = _popen_train(tmp_path, "dup", "--episodes", "1000", "--t-life", "20")
-    _wait_for_lock(tmp_path / "dup", first)
+    _wait_for_rows(tmp_path / "dup", first, 1)
     second = _popen_train(tmp_path, "dup", "--episodes", "1000", "--t-life", "20")
     out2, err2 = second.communicate(timeout=120)
     assert first.poll() is None, "the first training should still be running"
@@ -470,9 +467,7 @@ def test_two_trainings_into_one_folder_the_second_is_refused(tmp_path):
 def test_sigterm_checkpoints_and_the_printed_command_resumes(tmp_path):
     ref = train.main(cli.parse_args(train.Args, _train_argv(tmp_path, "ref", "--episodes", "150")))
     proc = _popen_train(tmp_path, "term", "--episodes", "150")
-    _wait_for_lock(tmp_path / "term", proc)
-    while len(_rows_or_empty(tmp_path / "term")) < 5 and proc.poll() is None:
-        sleep(0.01)
+    _wait_for_rows(tmp_path / "term", proc, 5)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 143 and "Traceback" not in err
