@@ -389,12 +389,9 @@ def test_concurrent_checkpoint_writes_do_not_collide(tmp_path):
 
 
 def test_ctrl_c_checkpoints_at_the_episode_boundary_and_resumes_exactly(tmp_path, capsys):
-    argv = _train_argv(tmp_path, "cc", "--episodes", "30", "--checkpoint-every", "50")
-    ref = train.main(
-        cli.parse_args(
-            train.Args, _train_argv(tmp_path, "ref", "--episodes", "30", "--checkpoint-every", "50")
-        )
-    )
+    sizes = ("--episodes", "60", "--checkpoint-every", "100")
+    argv = _train_argv(tmp_path, "cc", *sizes)
+    ref = train.main(cli.parse_args(train.Args, _train_argv(tmp_path, "ref", *sizes)))
     csv_path = tmp_path / "cc" / "episodes.csv"
 
     def press_ctrl_c():
@@ -409,7 +406,7 @@ def test_ctrl_c_checkpoints_at_the_episode_boundary_and_resumes_exactly(tmp_path
     assert code == 130 and "Traceback" not in "\n".join(err)
     msg = err[-1]
     stopped = int(msg.split("interrupted after episode ")[1].split()[0])
-    assert 3 <= stopped < 30
+    assert 3 <= stopped < 60
     assert [p.name for p in (tmp_path / "cc" / "checkpoints").glob("*.zip")] == [
         f"episode_{stopped:05d}.zip"
     ]

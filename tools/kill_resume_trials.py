@@ -120,10 +120,11 @@ def n_rows(run: Path) -> int:
 
 
 def interrupt(cmd: list[str], run: Path, sig: int, delay: float) -> dict:
-    """Start ``cmd``; once it holds the run's lock and has a row, wait ``delay`` s; send ``sig``."""
+    """Start ``cmd``; once it holds the lock and writes a new row, wait ``delay`` s; send ``sig``."""
     p = subprocess.Popen(
         cmd, env=env(), cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
+    r0 = n_rows(run)  # rows of the previous attempt (a resumed run cuts back, then passes them)
     lock, t0 = run / ".lock", time.monotonic()
     while p.poll() is None and time.monotonic() - t0 < 120:
         try:
@@ -132,8 +133,8 @@ def interrupt(cmd: list[str], run: Path, sig: int, delay: float) -> dict:
         except OSError:
             pass
         time.sleep(0.01)
-    while p.poll() is None and n_rows(run) < 1 and time.monotonic() - t0 < 120:
-        time.sleep(0.01)  # first row: set-up and compilation done
+    while p.poll() is None and n_rows(run) <= r0 and time.monotonic() - t0 < 120:
+        time.sleep(0.005)  # a new row: set-up, loading and compilation done
     time.sleep(delay)
     at = n_rows(run)
     sent = p.poll() is None
@@ -164,6 +165,9 @@ def main() -> int:
     ap.add_argument("--seed", type=int, default=5)
     ap.add_argument("--out", default="/tmp/kill_resume_trials")
     ap.add_argument("--rng", type=int, default=2026)
+    ap.add_argument(
+        "--signals", nargs="+", default=["KILL", "INT"], choices=["KILL", "INT", "TERM"]
+    )
     a = ap.parse_args()
     out = Path(a.out)
     shutil.rmtree(out, ignore_errors=True)
@@ -184,7 +188,7 @@ def main() -> int:
         run = out / name
         events: list[dict] = []
         for _ in range(rng.randint(1, 3)):
-            sig = rng.choice([signal.SIGKILL, signal.SIGINT])
+            sig = rng.choice([getattr(signal, f"SIG{x}") for x in a.signals])
             cmd = train_cmd(out, name, a.episodes, a.seed, has_ckpt(run))
             events.append(interrupt(cmd, run, sig, rng.uniform(0.0, 0.8 * wall)))
             if (run / "summary.json").is_file():  # it finished before (or despite) the signal
