@@ -120,7 +120,7 @@ def n_rows(run: Path) -> int:
 
 
 def interrupt(cmd: list[str], run: Path, sig: int, delay: float) -> dict:
-    """Start ``cmd``; once it holds the lock and writes a new row, wait ``delay`` s; send ``sig``."""
+    """Run ``cmd``; ``delay`` s after it holds the lock and writes a new row, send ``sig``."""
     p = subprocess.Popen(
         cmd, env=env(), cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
