@@ -249,7 +249,8 @@ def _children(pid):
 
 
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="reads /proc")
-def test_die_with_parent_ends_an_orphan(tmp_path):
+@pytest.mark.parametrize("how", ["kernel", "watchdog"])
+def test_die_with_parent_ends_an_orphan(tmp_path, how):
     import os
     import signal
     import subprocess
@@ -259,8 +260,9 @@ def test_die_with_parent_ends_an_orphan(tmp_path):
     repo = Path(__file__).resolve().parents[1]
     child = (
         "import os, time\n"
-        "from microrobot_experiments.sweep_backends import die_with_parent\n"
-        "die_with_parent(os.getppid(), poll_s=0.1, grace_s=0.5)\n"
+        "from microrobot_experiments import sweep_backends as b\n"
+        + ("b._set_pdeathsig = lambda signum: False\n" if how == "watchdog" else "")
+        + "b.die_with_parent(os.getppid(), poll_s=0.1, grace_s=0.5)\n"
         "print(os.getpid(), flush=True)\n"
         "time.sleep(60)\n"
     )
