@@ -486,3 +486,53 @@ def _rows_or_empty(run):
         return _rows(run)
     except (OSError, KeyError):
         return []
+
+
+def test_episodes_csv_is_fsynced_before_every_checkpoint(tmp_path, monkeypatch):
+    from microrobot_experiments import checkpoints as ckpt
+    from microrobot_experiments import episode_log
+
+    synced: dict[str, int] = {}
+    real_fsync, real_save = os.fsync, ckpt.save_checkpoint
+
+    def fsync(fd):
+        real_fsync(fd)
+        path = os.readlink(f"/proc/self/fd/{fd}") if Path("/proc/self/fd").is_dir() else ""
+        if path.endswith("episodes.csv"):
+            synced["bytes"] = os.fstat(fd).st_size
+
+    seen = []
+
+    def save(model, run, episode):
+        csv_bytes = (run / "episodes.csv").stat().st_size
+        seen.append((episode, synced.get("bytes"), csv_bytes))
+        real_save(model, run, episode)
+
+    monkeypatch.setattr(os, "fsync", fsync)
+    monkeypatch.setattr(episode_log.ckpt, "save_checkpoint", save)
+    train.main(small_args(tmp_path, name="sync", episodes=4))
+    assert [e for e, *_ in seen] == [2, 4]
+    for _, on_disk, size in seen:  # every row before the checkpoint had reached the disk
+        assert on_disk == size
+
+
+def test_save_figure_is_atomic(tmp_path):
+    from microrobot_experiments import plotting
+
+    plt = plotting.setup_matplotlib()
+    path = tmp_path / "f.png"
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [0, 1])
+    plotting.save_figure(fig, path)
+    good = path.read_bytes()
+    assert good.startswith(b"\x89PNG")
+
+    def broken(fh, **kw):  # a render that fails half-way through its output
+        fh.write(good[: len(good) // 2])
+        raise RuntimeError("renderer died")
+
+    fig.savefig = broken
+    with pytest.raises(RuntimeError, match="renderer died"):
+        plotting.save_figure(fig, path)
+    plt.close(fig)
+    assert path.read_bytes() == good and [p.name for p in tmp_path.iterdir()] == ["f.png"]
