@@ -8,22 +8,21 @@ writes `runs/<name>/`:
 - `episodes.csv`: one row per episode (return, gain, final theta_h, epsilon, learning rate, loss,
   counters, wall time);
 - `tb/`: TensorBoard events of the same scalars, x-axis = episode;
-- `checkpoints/episode_XXXXX.zip` (+ `_buffer.pkl`) every `checkpoint_every` episodes;
-- `model.zip` at the end.
+- `checkpoints/episode_XXXXX.zip` (+ `_buffer.pkl`) every `checkpoint_every` episodes, all kept;
+- `model.zip` at the end;
+- `.lock`: the run folder is locked for the whole run (a second training into it is refused).
 
-`--resume` restarts from the newest checkpoint: the model with its schedules, counters and random
-generator, the replay buffer, and `episodes.csv` cut back to that episode. Because every episode
-starts from a seed derived from (seed, episode index), the resumed run gives the same curve as an
-uninterrupted one with the same seed on the same machine.
+`--resume` restarts from the newest intact checkpoint (the model with its schedules, counters and
+random generator, the replay buffer, `episodes.csv` checked and cut back to that episode) and
+gives the same curve and final model as an uninterrupted run with the same seed on the same
+machine. Ctrl-C or SIGTERM stops at the end of the episode with a checkpoint and prints the
+command that resumes. Details: docs/training.md and :mod:`microrobot_experiments.checkpoints`.
 """
 
 from __future__ import annotations
 
-import csv
-import json
-import os
+import io
 import re
-import time
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -32,22 +31,11 @@ from microrobot_env import EnvSettings, checks
 from microrobot_env import io as mrio
 from microrobot_env.agents.protocol import TableIII
 from microrobot_env.gaits import CASES
+from microrobot_experiments import checkpoints as ckpt
 from microrobot_experiments import cli, provenance
+from microrobot_experiments.episode_log import CSV_FIELDS, EpisodeLog
+from microrobot_experiments.runlock import LOCK_NAME, RunLock
 
-CSV_FIELDS = (
-    "episode",
-    "timesteps",
-    "length",
-    "episode_return",
-    "gain",
-    "theta_h",
-    "epsilon",
-    "learning_rate",
-    "loss",
-    "n_updates",
-    "n_target_copies",
-    "wall_s",
-)
 # Arguments that may differ between an interrupted run and its resumption.
 RESUME_FREE = ("resume", "progress", "episodes", "checkpoint_every", "runs_dir", "test_after")
 
@@ -136,189 +124,128 @@ def agent_kwargs(args: Args) -> dict[str, Any]:
     return TableIII(**{k: getattr(args, k) for k in names}).agent_kwargs(args.reward)
 
 
-def _checkpoints(run: Path) -> list[tuple[int, Path]]:
-    out = []
-    for p in (run / "checkpoints").glob("episode_*.zip"):
-        m = re.fullmatch(r"episode_(\d+)\.zip", p.name)
-        if m and (run / "checkpoints" / f"episode_{m.group(1)}_buffer.pkl").exists():
-            out.append((int(m.group(1)), p))
-    return sorted(out)
+has_checkpoint = ckpt.has_checkpoint
 
 
-def _save_checkpoint(model, run: Path, episode: int) -> None:
-    ck = run / "checkpoints"
-    ck.mkdir(parents=True, exist_ok=True)
-    # Buffer first: a checkpoint counts only once its .zip exists (see _checkpoints).
-    tmp = ck / f".episode_{episode:05d}_buffer.pkl.tmp"
-    model.save_replay_buffer(tmp)
-    os.replace(tmp, ck / f"episode_{episode:05d}_buffer.pkl")
-    tmp = ck / f".episode_{episode:05d}.tmp.zip"
-    model.save(tmp)
-    os.replace(tmp, ck / f"episode_{episode:05d}.zip")
+def _resume(args: Args, run: Path, env) -> tuple[Any, int, float, list[str]]:
+    """Model, episode, wall time and CSV lines of the newest intact checkpoint of ``run``."""
+    from microrobot_env.agents import DoubleDQN
+
+    def load(zpath: Path, bpath: Path):
+        model = DoubleDQN.load(zpath, env=env)
+        model.load_replay_buffer(bpath)
+        return model
+
+    start, model, _ = ckpt.load_newest(run, load)
+    complete = (run / "model.zip").is_file() and (run / "summary.json").is_file()
+    if start >= args.episodes and complete:
+        raise ValueError(
+            f"nothing to resume: {run} is complete ({start} episodes); give --episodes larger "
+            f"than {start} to train it further"
+        )
+    if start > args.episodes:
+        raise ValueError(
+            f"resume: the checkpoint of {run} is at episode {start}, past episodes={args.episodes}"
+        )
+    lines = ckpt.csv_lines_through(run / "episodes.csv", CSV_FIELDS, start)
+    wall0 = float(lines[-1].split(",")[CSV_FIELDS.index("wall_s")]) if start else 0.0
+    print(
+        f"resuming {run} from episode {start} (checkpoints/episode_{start:05d}.zip): "
+        f"episodes {start + 1}..{args.episodes} to go",
+        flush=True,
+    )
+    return model, start, wall0, lines
 
 
-def _tensorboard_logger(model, folder: Path, start_episode: int):
-    """SB3's logger writing TensorBoard events into ``folder`` with the episode as the x-axis
-    (the paper's learning curves); the events of an interrupted attempt after the checkpoint
-    ``start_episode`` are purged."""
-    from stable_baselines3.common.logger import Logger, TensorBoardOutputFormat
-    from torch.utils.tensorboard import SummaryWriter
+def _new_run(args: Args, run: Path, env, kwargs: dict[str, Any]):
+    from microrobot_env.agents import DoubleDQN
 
-    class EpisodeLogger(Logger):
-        def dump(self, step: int = 0) -> None:
-            super().dump(step=model.n_episodes)
-
-    fmt = TensorBoardOutputFormat(str(folder))
-    fmt.writer.close()
-    fmt.writer = SummaryWriter(str(folder), purge_step=start_episode + 1)
-    return EpisodeLogger(str(folder), [fmt])
-
-
-def _hparams(args: Args):
-    """The run's settings as a TensorBoard hparams record, with the metrics to compare."""
-    from stable_baselines3.common.logger import HParam
-
-    plain = {k: v for k, v in asdict(args).items() if isinstance(v, (int, float, str, bool))}
-    return HParam(plain, {"episode/return": 0.0, "episode/gain": 0.0})
-
-
-class _Recorder:
-    """Per-episode bookkeeping: CSV row, TensorBoard scalars, progress bar, checkpoints."""
-
-    def __init__(self, model, args: Args, run: Path, start_episode: int, wall0: float) -> None:
-        self.model, self.args, self.run = model, args, run
-        self.t0 = time.perf_counter() - wall0
-        path = run / "episodes.csv"
-        new = not path.exists() or start_episode == 0
-        if not new:  # cut the CSV back to the checkpoint we resume from
-            rows = [r for r in mrio.read_csv(path) if int(r["episode"]) <= start_episode]
-            mrio.write_csv(path, rows)
-        self.fh = open(path, "w" if new else "a", newline="")  # noqa: SIM115
-        self.writer_csv = csv.DictWriter(self.fh, fieldnames=CSV_FIELDS, lineterminator="\n")
-        if new:
-            self.writer_csv.writeheader()
-        # The model's SB3 logger writes the TensorBoard scalars (one source: the EpisodeRecord);
-        # purge_step drops the events of an interrupted attempt after the checkpoint.
-        model.set_logger(_tensorboard_logger(model, run / "tb", start_episode))
-        model.logger.record("hparams", _hparams(args))
-        self.bar = None
-        if args.progress:
-            from tqdm.auto import tqdm
-
-            self.bar = tqdm(
-                total=args.episodes,
-                initial=start_episode,
-                unit="ep",
-                desc=args.name,
-                dynamic_ncols=True,
-            )
-
-    def __call__(self, rec) -> None:
-        row = rec.as_dict()
-        row["wall_s"] = round(time.perf_counter() - self.t0, 3)
-        self.writer_csv.writerow({k: row[k] for k in CSV_FIELDS})
-        self.fh.flush()
-        ep = rec.episode
-        if self.bar is not None:
-            self.bar.update(1)
-            self.bar.set_postfix(
-                ret=f"{rec.episode_return:.2f}", gain=f"{rec.gain:.1f}", eps=f"{rec.epsilon:.2f}"
-            )
-        k = self.args.checkpoint_every
-        if k and ep % k == 0:
-            _save_checkpoint(self.model, self.run, ep)
-
-    def close(self) -> float:
-        self.fh.close()
-        self.model.logger.close()
-        if self.bar is not None:
-            self.bar.close()
-        return time.perf_counter() - self.t0
+    if (run / "model.zip").exists():
+        raise ValueError(
+            f"run folder {run} already holds a finished run: pick another name or delete it"
+        )
+    if has_checkpoint(run):
+        last = ckpt.checkpoint_paths(run)[-1][0]
+        raise ValueError(
+            f"run folder {run} holds an interrupted run (checkpoint at episode {last}): continue "
+            f"it with --resume, or pick another name or delete the folder"
+        )
+    model = DoubleDQN(env=env, seed=args.seed, **kwargs)
+    mrio.write_json(run / "config.json", _config(args, env.unwrapped, kwargs, model))
+    return model
 
 
 def main(args: Args) -> Path:
-    """Train (or resume) one run; returns its folder."""
+    """Train (or resume) one run, holding its folder locked; returns the folder."""
     import torch as th
-
-    from microrobot_env.agents import DoubleDQN
 
     args = resolve(args)
     th.set_num_threads(args.torch_threads)
     run = Path(args.runs_dir) / args.name
     env = make_env(args)
     kwargs = agent_kwargs(args)
-    start, wall0 = 0, 0.0
-    if args.resume and _checkpoints(run):
-        old = json.loads((run / "config.json").read_text())["args"]
-        mine = asdict(args)
-        clash = {
-            k: (old[k], mine[k])
-            for k in old
-            if k not in RESUME_FREE and mrio.jsonable(mine.get(k)) != old[k]
-        }
-        if clash:
-            raise ValueError(f"resume: arguments differ from the interrupted run: {clash}")
-        start, ckpt = _checkpoints(run)[-1]
-        model = DoubleDQN.load(ckpt, env=env)
-        model.load_replay_buffer(ckpt.with_name(f"episode_{start:05d}_buffer.pkl"))
-        rows = mrio.read_csv(run / "episodes.csv")
-        wall0 = float(next((r["wall_s"] for r in rows if int(r["episode"]) == start), 0.0))
+    if args.resume and not run.is_dir():
+        raise FileNotFoundError(f"nothing to resume: {run} does not exist; drop --resume")
+    created = not run.exists()
+    with RunLock(run) as lock:
+        try:
+            with ckpt.StopOnSignal() as stop:  # a signal stops at the next episode boundary
+                _train_locked(args, run, env, kwargs, stop)
+        finally:
+            env.close()
+            if created and {p.name for p in run.iterdir()} == {LOCK_NAME}:
+                lock.release()  # refused before anything was written: leave no empty folder
+                (run / LOCK_NAME).unlink(missing_ok=True)
+                run.rmdir()
+    if args.test_after > 0:
+        from microrobot_experiments import test_model
+
+        test_model.main(test_model.Args(run=str(run), n_tests=args.test_after))
+    return run
+
+
+def _train_locked(args: Args, run: Path, env, kwargs: dict[str, Any], stop) -> None:
+    """The run itself, with ``run`` locked and signals turned into ``stop`` requests."""
+    ckpt.clean_temporaries(run)
+    start, wall0, lines = 0, 0.0, None
+    if args.resume:
+        ckpt.check_resumable(run, asdict(args), RESUME_FREE)
+        model, start, wall0, lines = _resume(args, run, env)
     else:
-        if (run / "model.zip").exists() and not args.resume:
-            raise ValueError(
-                f"run folder {run} already holds a finished run: pick another name or delete it"
-            )
-        run.mkdir(parents=True, exist_ok=True)
-        model = DoubleDQN(env=env, seed=args.seed, **kwargs)
-        core = env.unwrapped
-        mrio.write_json(
-            run / "config.json",
-            {
-                "args": asdict(args),
-                "env_id": "MicroRobotChemotaxis-v0",
-                "env_kwargs": env_kwargs(args),
-                "env_config": _env_summary(core),
-                "agent_class": "microrobot_env.agents.DoubleDQN",
-                "agent_kwargs": kwargs,
-                "agent_resolved": {
-                    k: getattr(model, k)
-                    for k in (
-                        "gamma",
-                        "buffer_size",
-                        "batch_size",
-                        "tau",
-                        "gradient_steps",
-                        "loss",
-                        "lr_schedule_steps",
-                        "epsilon_schedule",
-                        "target_update_episodes",
-                        "timeout_as_terminal",
-                        "sample_without_replacement",
-                        "max_grad_norm",
-                        "seed_entropy",
-                        "init",
-                    )
-                },
-                "q_network": str(model.q_net.q_net),
-                "optimizer": repr(model.policy.optimizer),
-                "versions": provenance.package_versions(),
-                "git": provenance.git_commit(),
-                "command": provenance.command_line(),
-            },
+        model = _new_run(args, run, env, kwargs)
+    if stop.requested:
+        again = ckpt.resume_command(args, resume=has_checkpoint(run))
+        raise ckpt.TrainingInterrupted(
+            f"interrupted before episode {start + 1} of {run} started: nothing new to save; "
+            f"continue with: {again}",
+            stop.code,
         )
-    recorder = _Recorder(model, args, run, start, wall0)
+    recorder = EpisodeLog(model, args, run, start, wall0, lines, stop)
     model.episode_callback = recorder
     try:
         model.learn_episodes(args.episodes)
+    except KeyboardInterrupt:  # a second signal: stopped mid-episode, no new checkpoint
+        again = ckpt.resume_command(args, resume=has_checkpoint(run))
+        raise ckpt.TrainingInterrupted(
+            f"interrupted during episode {model.n_episodes + 1} of {run}: the last checkpoint is"
+            f" at episode {recorder.last_checkpoint}; continue with: {again}",
+            stop.code,
+        ) from None
     finally:
         wall = recorder.close()
         model.episode_callback = None
-    k = args.checkpoint_every
-    if not k or args.episodes % k:
-        _save_checkpoint(model, run, args.episodes)
-    tmp = run / ".model.tmp.zip"
-    model.save(tmp)
-    os.replace(tmp, run / "model.zip")
+    if recorder.stopped_at is not None:
+        raise ckpt.TrainingInterrupted(
+            f"interrupted after episode {recorder.stopped_at} of {args.episodes}: checkpoint "
+            f"saved in {run}/checkpoints; resume with: {ckpt.resume_command(args)}",
+            stop.code,
+        )
+    # A signal from here on is too late to matter: the run completes.
+    if recorder.last_checkpoint != args.episodes:
+        ckpt.save_checkpoint(model, run, args.episodes)
+    buf = io.BytesIO()
+    model.save(buf)
+    mrio.atomic_write_bytes(run / "model.zip", buf.getvalue())
     mrio.write_json(
         run / "summary.json",
         {
@@ -330,12 +257,47 @@ def main(args: Args) -> Path:
             "decisions_per_s": model.num_timesteps / max(wall, 1e-9),
         },
     )
-    env.close()
-    if args.test_after > 0:
-        from microrobot_experiments import test_model
+    print(
+        f"trained {run}: {model.n_episodes} episodes ({model.num_timesteps} decisions, "
+        f"{wall:.1f} s); model {run / 'model.zip'}, curve {run / 'episodes.csv'}",
+        flush=True,
+    )
 
-        test_model.main(test_model.Args(run=str(run), n_tests=args.test_after))
-    return run
+
+def _config(args: Args, core, kwargs: dict[str, Any], model) -> dict[str, Any]:
+    """The content of config.json: every resolved parameter and the provenance of the run."""
+    return {
+        "args": asdict(args),
+        "env_id": "MicroRobotChemotaxis-v0",
+        "env_kwargs": env_kwargs(args),
+        "env_config": _env_summary(core),
+        "agent_class": "microrobot_env.agents.DoubleDQN",
+        "agent_kwargs": kwargs,
+        "agent_resolved": {
+            k: getattr(model, k)
+            for k in (
+                "gamma",
+                "buffer_size",
+                "batch_size",
+                "tau",
+                "gradient_steps",
+                "loss",
+                "lr_schedule_steps",
+                "epsilon_schedule",
+                "target_update_episodes",
+                "timeout_as_terminal",
+                "sample_without_replacement",
+                "max_grad_norm",
+                "seed_entropy",
+                "init",
+            )
+        },
+        "q_network": str(model.q_net.q_net),
+        "optimizer": repr(model.policy.optimizer),
+        "versions": provenance.package_versions(),
+        "git": provenance.git_commit(),
+        "command": provenance.command_line(),
+    }
 
 
 def _env_summary(core) -> dict[str, Any]:
