@@ -58,6 +58,7 @@ nav:
       - Figures and tables: figures.md
       - Sweeps, noise and inference: noise_inference_sweeps.md
       - Vector env and rendering: vector_and_rendering.md
+      - Reproducing the paper: reproduce.md
   - Results:
       - Against the paper: results.md
       - Benchmarks: benchmarks.md
