@@ -54,3 +54,33 @@ def test_step_refuses_a_non_finite_state_with_the_state():
     env.unwrapped._state.frame[0, 0] = np.nan  # what no construction bound can foresee
     with pytest.raises(FloatingPointError, match=r"step 4: non-finite state .*position=\[nan"):
         env.step(0)
+
+
+def test_core_install_works_with_torch_and_sb3_blocked():
+    # What `pip install microrobot-chemotaxis` (gymnasium, numpy, numba only) must support:
+    # the env, its wrappers, the vector env, the policies and the evaluation.
+    import subprocess
+    import sys
+
+    code = """
+import sys
+class Block:
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in ("torch", "stable_baselines3", "matplotlib", "scipy"):
+            raise ImportError(f"{name} is blocked")
+sys.meta_path.insert(0, Block())
+import gymnasium as gym
+import microrobot_env
+from microrobot_env.evaluation import evaluate
+from microrobot_env.wrappers import SensingNoise
+env = SensingNoise(gym.make("MicroRobotChemotaxis-v0", case="IV"), 0.05)
+env.reset(seed=0)
+env.step(1)
+venv = gym.make_vec("MicroRobotChemotaxis-v0", num_envs=4)
+venv.reset(seed=0)
+venv.step(venv.action_space.sample())
+print(round(evaluate("shortsighted", dict(case="I"), n_tests=2, seed=0).mean, 6) > 0)
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "True"
