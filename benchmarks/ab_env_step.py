@@ -47,8 +47,9 @@ print({steps} / best)
 def rate(tree: Path, bare: bool, steps: int) -> float:
     env = {**os.environ, "PYTHONPATH": str(tree), "NUMBA_NUM_THREADS": "1"}
     code = SNIPPET.format(bare=bare, steps=steps)
-    out = subprocess.run([sys.executable, "-c", code], cwd=tree, env=env, check=True,
-                         capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-c", code], cwd=tree, env=env, check=True, capture_output=True, text=True
+    )
     return float(out.stdout.strip().splitlines()[-1])
 
 
@@ -61,16 +62,24 @@ def main() -> None:
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         tree = Path(tmp) / "base"
-        subprocess.run(["git", "worktree", "add", "--detach", str(tree), a.base], cwd=ROOT,
-                       check=True, capture_output=True)
+        subprocess.run(
+            ["git", "worktree", "add", "--detach", str(tree), a.base],
+            cwd=ROOT,
+            check=True,
+            capture_output=True,
+        )
         try:
             base, here = [], []
             for _ in range(a.pairs):
                 base.append(rate(tree, a.bare, a.steps))
                 here.append(rate(ROOT, a.bare, a.steps))
         finally:
-            subprocess.run(["git", "worktree", "remove", "--force", str(tree)], cwd=ROOT,
-                           check=False, capture_output=True)
+            subprocess.run(
+                ["git", "worktree", "remove", "--force", str(tree)],
+                cwd=ROOT,
+                check=False,
+                capture_output=True,
+            )
     mb, mh = statistics.median(base), statistics.median(here)
     print(f"{a.base}: {mb:,.0f} steps/s   this checkout: {mh:,.0f} steps/s   ratio {mh / mb:.3f}")
     print("runs:", [round(x) for x in base], [round(x) for x in here])

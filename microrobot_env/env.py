@@ -211,12 +211,14 @@ def _signature() -> inspect.Signature:
     hints = typing.get_type_hints(EnvSettings)
     params = [
         inspect.Parameter("self", inspect.Parameter.POSITIONAL_OR_KEYWORD),
-        inspect.Parameter("render_mode", inspect.Parameter.KEYWORD_ONLY, default=None,
-                          annotation=str | None),
+        inspect.Parameter(
+            "render_mode", inspect.Parameter.KEYWORD_ONLY, default=None, annotation=str | None
+        ),
     ]
     params += [
-        inspect.Parameter(f.name, inspect.Parameter.KEYWORD_ONLY, default=f.default,
-                          annotation=hints[f.name])
+        inspect.Parameter(
+            f.name, inspect.Parameter.KEYWORD_ONLY, default=f.default, annotation=hints[f.name]
+        )
         for f in dataclasses.fields(EnvSettings)
     ]
     return inspect.Signature(params, return_annotation=None)

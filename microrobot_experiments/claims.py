@@ -59,10 +59,16 @@ def setting_claims(
     """Train the missing runs of one setting and summarise them against shortsighted."""
     drl, ref = [], []
     for seed in seeds:
-        run = runs.ensure_run(runs_dir, case, n_memory, reward, seed, smoke=smoke,
-                              **train_overrides)
+        run = runs.ensure_run(
+            runs_dir, case, n_memory, reward, seed, smoke=smoke, **train_overrides
+        )
         res = test_model.compare(run, n_tests, test_seed, strategies=("drl", "shortsighted"))
         drl.append(res["drl"].gains)
         ref.append(res["shortsighted"].gains)
-    return {"case": case, "n_memory": n_memory, "reward": reward,
-            "init": train_overrides.get("init", "keras"), **paired_summary(drl, ref)}
+    return {
+        "case": case,
+        "n_memory": n_memory,
+        "reward": reward,
+        "init": train_overrides.get("init", "keras"),
+        **paired_summary(drl, ref),
+    }

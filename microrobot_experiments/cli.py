@@ -142,8 +142,12 @@ def smoke(args: T, **sizes: Any) -> T:
     if "out" in names and args.out == names["out"].default:  # type: ignore[attr-defined]
         changes["out"] = f"{args.out}_smoke"  # type: ignore[attr-defined]
     out = changes.get("out", getattr(args, "out", ""))
-    for name, value in (("seeds", getattr(args, "seeds", ())[:1]), ("n_tests", 3),
-                        ("runs_dir", f"{out}/runs"), ("results_dir", "")):
+    for name, value in (
+        ("seeds", getattr(args, "seeds", ())[:1]),
+        ("n_tests", 3),
+        ("runs_dir", f"{out}/runs"),
+        ("results_dir", ""),
+    ):
         if name in names:
             changes[name] = value
     changes.update(sizes)

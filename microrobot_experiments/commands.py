@@ -56,8 +56,10 @@ def _dispatch(prog: str, table: Mapping[str, str], argv: Sequence[str] | None) -
     name, rest = argv[0], argv[1:]
     module = _resolve(name, table)
     if module is None:
-        print(f"{prog}: error: unknown name {name!r}; choose one of: {', '.join(table)}",
-              file=sys.stderr)
+        print(
+            f"{prog}: error: unknown name {name!r}; choose one of: {', '.join(table)}",
+            file=sys.stderr,
+        )
         return 2
     mod = importlib.import_module(f"microrobot_experiments.{module}")
     sys.argv[0] = f"{prog} {name}"

@@ -40,8 +40,6 @@ class Args(cli.TestedRunsArgs):
 CASE, REWARD = "I", "R1"
 
 
-
-
 SMOKE = dict(n_centrelines=2, t_show=1.0)
 """What ``--smoke`` shrinks beyond the common sizes of :func:`cli.smoke`."""
 

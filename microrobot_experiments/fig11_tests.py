@@ -33,8 +33,6 @@ class Args(cli.TestedRunsArgs):
     """reward the runs were trained with"""
 
 
-
-
 SMOKE = dict()
 """What ``--smoke`` shrinks beyond the common sizes of :func:`cli.smoke`."""
 

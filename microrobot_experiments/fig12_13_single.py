@@ -53,8 +53,6 @@ class Args:
 FIG_NUMBER = {"II": 12, "IV": 13}
 
 
-
-
 SMOKE = dict(n_tests=2, t_show=1.0)
 """What ``--smoke`` shrinks beyond the common sizes of :func:`cli.smoke`."""
 

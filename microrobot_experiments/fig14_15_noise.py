@@ -30,8 +30,11 @@ from microrobot_experiments import plotting
 from microrobot_experiments import sweep as sweep_mod
 
 NOISES = ("epsilon", "xi", "sigma")
-NOISE_LABEL = {"epsilon": r"decision randomness $\epsilon$", "xi": r"sensing noise $\xi$",
-               "sigma": r"motility noise $\sigma^*$"}
+NOISE_LABEL = {
+    "epsilon": r"decision randomness $\epsilon$",
+    "xi": r"sensing noise $\xi$",
+    "sigma": r"motility noise $\sigma^*$",
+}
 PANEL_D = {"II": ("sigma", 0.06), "IV": ("xi", 0.08)}
 STRATEGIES = ("DRL", "shortsighted")
 
@@ -81,8 +84,16 @@ def _smoke(args: Args) -> Args:
 
     if not args.smoke:
         return args
-    return replace(args, cases=args.cases[-1:], n_memories=args.n_memories[-1:],
-                   epsilon=(0.0, 0.5), xi=(0.0, 0.08), sigma=(0.0, 0.06), n_tests=3, n_check=5)
+    return replace(
+        args,
+        cases=args.cases[-1:],
+        n_memories=args.n_memories[-1:],
+        epsilon=(0.0, 0.5),
+        xi=(0.0, 0.08),
+        sigma=(0.0, 0.06),
+        n_tests=3,
+        n_check=5,
+    )
 
 
 def drl_runs(args: Args) -> dict[tuple[str, int], Path]:
@@ -104,10 +115,19 @@ def drl_runs(args: Args) -> dict[tuple[str, int], Path]:
         base: dict[str, Any] = {"reward": "R1", "seed": args.drl_seed}
         if args.smoke:
             base["smoke"] = True
-        grid = {"name": "fig14_15", "base": base, "grid": missing,
-                "run_name": "fig14_15_case{case}_NT{n_memory}_R1_seed{seed}"}
-        rows = sweep_mod.run_sweep(grid, args.runs_dir, args.workers, progress=False,
-                                   out=Path(args.runs_dir) / "fig14_15_sweep.csv")
+        grid = {
+            "name": "fig14_15",
+            "base": base,
+            "grid": missing,
+            "run_name": "fig14_15_case{case}_NT{n_memory}_R1_seed{seed}",
+        }
+        rows = sweep_mod.run_sweep(
+            grid,
+            args.runs_dir,
+            args.workers,
+            progress=False,
+            out=Path(args.runs_dir) / "fig14_15_sweep.csv",
+        )
         bad = [r for r in rows if r["status"] == "failed"]
         if bad:
             raise RuntimeError(f"DRL training failed: {bad}")
@@ -148,16 +168,28 @@ def compute(args: Args) -> tuple[list[dict[str, Any]], dict[str, Any]]:
                     kw, eps = _env(case, nm, noise, level, args.smoke)
                     for strat in STRATEGIES:
                         res = evaluate(pols[strat], kw, args.n_tests, args.test_seed, eps)
-                        row = {"case": case, "n_memory": nm, "strategy": strat, "noise": noise,
-                               "level": level, "n_tests": args.n_tests, "mean": res.mean,
-                               "sem": res.sem, "median": res.median,
-                               "frac_positive": res.frac_positive,
-                               "drl_run": runs[case, nm].name}
+                        row = {
+                            "case": case,
+                            "n_memory": nm,
+                            "strategy": strat,
+                            "noise": noise,
+                            "level": level,
+                            "n_tests": args.n_tests,
+                            "mean": res.mean,
+                            "sem": res.sem,
+                            "median": res.median,
+                            "frac_positive": res.frac_positive,
+                            "drl_run": runs[case, nm].name,
+                        }
                         if args.n_check:
                             big = evaluate(pols[strat], kw, args.n_check, args.test_seed + 1, eps)
-                            row.update(check_n=args.n_check, check_mean=big.mean,
-                                       check_sem=big.sem, check_sd=float(np.std(big.gains, ddof=1)),
-                                       check_frac_positive=big.frac_positive)
+                            row.update(
+                                check_n=args.n_check,
+                                check_mean=big.mean,
+                                check_sem=big.sem,
+                                check_sd=float(np.std(big.gains, ddof=1)),
+                                check_frac_positive=big.frac_positive,
+                            )
                         rows.append(row)
     traj = {}
     Path(args.traj_dir).mkdir(parents=True, exist_ok=True)
@@ -166,14 +198,21 @@ def compute(args: Args) -> tuple[list[dict[str, Any]], dict[str, Any]]:
         nm = max(args.n_memories)
         kw, eps = _env(case, nm, noise, level, args.smoke)
         pol = _policies(runs[case, nm], args.smoke)["DRL"]
-        res = evaluate(pol, kw, n_tests=10, seed=args.test_seed, epsilon=eps, record=True,
-                       substep_stride=5)
+        res = evaluate(
+            pol, kw, n_tests=10, seed=args.test_seed, epsilon=eps, record=True, substep_stride=5
+        )
         res.save(Path(args.traj_dir) / f"panel_d_case{case}.npz")
         th = res.trajectories["theta_h"]
-        traj[case] = {"noise": noise, "level": level, "n_memory": nm, "n_tests": 10,
-                      "mean_gain": res.mean, "frac_positive": res.frac_positive,
-                      "theta_h_start_mean": float(th[:, nm - 1].mean()),
-                      "theta_h_end_mean": float(th[:, -1].mean())}
+        traj[case] = {
+            "noise": noise,
+            "level": level,
+            "n_memory": nm,
+            "n_tests": 10,
+            "mean_gain": res.mean,
+            "frac_positive": res.frac_positive,
+            "theta_h_start_mean": float(th[:, nm - 1].mean()),
+            "theta_h_end_mean": float(th[:, -1].mean()),
+        }
     return rows, traj
 
 
@@ -188,41 +227,66 @@ def summarise(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
             combos = sorted({(r["strategy"], r["n_memory"]) for r in sel})
             per = []
             for s, nm in combos:
-                rs = sorted([r for r in sel if r["strategy"] == s and r["n_memory"] == nm],
-                            key=lambda r: r["level"])
+                rs = sorted(
+                    [r for r in sel if r["strategy"] == s and r["n_memory"] == nm],
+                    key=lambda r: r["level"],
+                )
                 zero = next(r for r in rs if r["level"] == 0)
                 noisy = [r for r in rs if r["level"] > 0]
                 best = max(noisy, key=lambda r: r["mean"]) if noisy else zero
-                per.append({
-                    "strategy": s, "n_memory": nm,
-                    "mean_0": zero["mean"], "sem_0": zero["sem"],
-                    "best_level": best["level"], "mean_best": best["mean"], "sem_best": best["sem"],
-                    "mean_noisy_avg": (
-                        float(np.mean([r["mean"] for r in noisy])) if noisy else math.nan),
-                    "n_levels_mean_up": sum(r["mean"] > zero["mean"] for r in noisy),
-                    "n_levels_sem_down": sum(r["sem"] < zero["sem"] for r in noisy),
-                    "n_levels": len(noisy),
-                    "check_mean_0": zero.get("check_mean"),
-                    "check_mean_best": max((r.get("check_mean", math.nan) for r in noisy),
-                                           default=math.nan),
-                    "check_level_best": max(noisy, key=lambda r: r.get("check_mean", -1e9))["level"]
-                    if noisy else 0.0,
-                    "check_n_levels_mean_up": sum(
-                        r.get("check_mean", -1e9) > zero.get("check_mean", 1e9) for r in noisy),
-                    "check_n_levels_sd_down": sum(
-                        r.get("check_sd", 1e9) < zero.get("check_sd", -1e9) for r in noisy),
-                })
-            bar_winner = max((r for r in sel if r["level"] > 0), key=lambda r: r["mean"],
-                             default=None)
+                per.append(
+                    {
+                        "strategy": s,
+                        "n_memory": nm,
+                        "mean_0": zero["mean"],
+                        "sem_0": zero["sem"],
+                        "best_level": best["level"],
+                        "mean_best": best["mean"],
+                        "sem_best": best["sem"],
+                        "mean_noisy_avg": (
+                            float(np.mean([r["mean"] for r in noisy])) if noisy else math.nan
+                        ),
+                        "n_levels_mean_up": sum(r["mean"] > zero["mean"] for r in noisy),
+                        "n_levels_sem_down": sum(r["sem"] < zero["sem"] for r in noisy),
+                        "n_levels": len(noisy),
+                        "check_mean_0": zero.get("check_mean"),
+                        "check_mean_best": max(
+                            (r.get("check_mean", math.nan) for r in noisy), default=math.nan
+                        ),
+                        "check_level_best": max(noisy, key=lambda r: r.get("check_mean", -1e9))[
+                            "level"
+                        ]
+                        if noisy
+                        else 0.0,
+                        "check_n_levels_mean_up": sum(
+                            r.get("check_mean", -1e9) > zero.get("check_mean", 1e9) for r in noisy
+                        ),
+                        "check_n_levels_sd_down": sum(
+                            r.get("check_sd", 1e9) < zero.get("check_sd", -1e9) for r in noisy
+                        ),
+                    }
+                )
+            bar_winner = max(
+                (r for r in sel if r["level"] > 0), key=lambda r: r["mean"], default=None
+            )
             avg_winner = max(per, key=lambda p: p["mean_noisy_avg"])
-            out.append({
-                "case": case, "noise": noise, "per_strategy": per,
-                "best_bar": None if bar_winner is None else {
-                    k: bar_winner[k] for k in ("strategy", "n_memory", "level", "mean", "sem")},
-                "best_on_average": {"strategy": avg_winner["strategy"],
-                                    "n_memory": avg_winner["n_memory"],
-                                    "mean_noisy_avg": avg_winner["mean_noisy_avg"]},
-            })
+            out.append(
+                {
+                    "case": case,
+                    "noise": noise,
+                    "per_strategy": per,
+                    "best_bar": None
+                    if bar_winner is None
+                    else {
+                        k: bar_winner[k] for k in ("strategy", "n_memory", "level", "mean", "sem")
+                    },
+                    "best_on_average": {
+                        "strategy": avg_winner["strategy"],
+                        "n_memory": avg_winner["n_memory"],
+                        "mean_noisy_avg": avg_winner["mean_noisy_avg"],
+                    },
+                }
+            )
     return out
 
 
@@ -243,10 +307,22 @@ def plot(args: Args, rows: list[dict[str, Any]], traj_meta: dict[str, Any]) -> N
             x = np.arange(len(levels))
             w = 0.8 / max(1, len(combos))
             for ci, (s, nm) in enumerate(combos):
-                rs = {r["level"]: r for r in rows if r["case"] == case and r["noise"] == noise
-                      and r["strategy"] == s and r["n_memory"] == nm}
-                ax.bar(x + (ci - (len(combos) - 1) / 2) * w, [rs[lv]["mean"] for lv in levels], w,
-                       yerr=[rs[lv]["sem"] for lv in levels], capsize=2, label=f"{s} $N_T$={nm}")
+                rs = {
+                    r["level"]: r
+                    for r in rows
+                    if r["case"] == case
+                    and r["noise"] == noise
+                    and r["strategy"] == s
+                    and r["n_memory"] == nm
+                }
+                ax.bar(
+                    x + (ci - (len(combos) - 1) / 2) * w,
+                    [rs[lv]["mean"] for lv in levels],
+                    w,
+                    yerr=[rs[lv]["sem"] for lv in levels],
+                    capsize=2,
+                    label=f"{s} $N_T$={nm}",
+                )
             ax.set_xticks(x, [f"{lv:g}" for lv in levels])
             ax.set_xlabel(NOISE_LABEL[noise])
             ax.set_ylabel(r"$\Delta c$ (mean $\pm$ s.e.)")
@@ -286,17 +362,23 @@ def main(args: Args) -> dict[str, Any]:
     summary = summarise(rows)
     if not args.plot_only:
         write_csv(out / f"{stem}.csv", rows)
-        write_json(out / f"{stem}.json", {"rows": rows, "panel_d": traj, "summary": summary,
-                                          "test_seed": args.test_seed})
+        write_json(
+            out / f"{stem}.json",
+            {"rows": rows, "panel_d": traj, "summary": summary, "test_seed": args.test_seed},
+        )
     plot(args, rows, traj)
     for s in summary:
-        print(f"case {s['case']} {s['noise']:>7}: best bar {s['best_bar']}  "
-              f"best on average {s['best_on_average']}")
+        print(
+            f"case {s['case']} {s['noise']:>7}: best bar {s['best_bar']}  "
+            f"best on average {s['best_on_average']}"
+        )
         for p in s["per_strategy"]:
-            print(f"    {p['strategy']:>12} N_T={p['n_memory']}  mean0={p['mean_0']:7.2f}"
-                  f"+-{p['sem_0']:.2f}  best={p['mean_best']:7.2f}+-{p['sem_best']:.2f}"
-                  f" @ {p['best_level']:g}  up {p['n_levels_mean_up']}/{p['n_levels']}"
-                  f"  sem down {p['n_levels_sem_down']}/{p['n_levels']}")
+            print(
+                f"    {p['strategy']:>12} N_T={p['n_memory']}  mean0={p['mean_0']:7.2f}"
+                f"+-{p['sem_0']:.2f}  best={p['mean_best']:7.2f}+-{p['sem_best']:.2f}"
+                f" @ {p['best_level']:g}  up {p['n_levels_mean_up']}/{p['n_levels']}"
+                f"  sem down {p['n_levels_sem_down']}/{p['n_levels']}"
+            )
     return {"rows": rows, "summary": summary, "panel_d": traj}
 
 

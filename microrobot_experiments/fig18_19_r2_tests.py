@@ -50,8 +50,6 @@ class Args(cli.TestedRunsArgs):
 REWARD = "R2"
 
 
-
-
 SMOKE = dict(n_theta=2, t_show=1.0, t_theta=1.0)
 """What ``--smoke`` shrinks beyond the common sizes of :func:`cli.smoke`."""
 

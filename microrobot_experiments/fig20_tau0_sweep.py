@@ -42,6 +42,8 @@ PAPER = {
     2: {t: "fails" for t in TAU0},
     4: {**{t: "learns" for t in TAU0}, -6.7: "fails", -0.7: "poor", 0.7: "poor"},
 }
+
+
 def tau0_gaits_json(tau0: Any) -> str:
     """The sweep's gaits for ``microrobot-train --gaits``; refuses a non-finite ``tau0``."""
     ok = isinstance(tau0, (int, float)) and not isinstance(tau0, bool) and math.isfinite(tau0)

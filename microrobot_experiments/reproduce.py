@@ -119,8 +119,9 @@ def run_claims(args: Args, runs_dir: str) -> list[dict[str, Any]]:
     rows = []
     for case, nt, reward, extra, sd in todo:
         rows.append(
-            claims.setting_claims(runs_dir, case, nt, reward, list(sd), n_tests, 1000,
-                                  smoke=args.smoke, **extra)
+            claims.setting_claims(
+                runs_dir, case, nt, reward, list(sd), n_tests, 1000, smoke=args.smoke, **extra
+            )
         )
     out = Path(args.out)
     mrio.write_csv(out / "claims.csv", rows)
@@ -157,8 +158,10 @@ def main(args: Args) -> dict[str, float]:
         bar.write(f"{step}: {times[step]:.0f} s")
     total = time.perf_counter() - t_all
     mrio.write_json(out / "reproduce.json", {"steps": times, "wall_s_this_call": round(total, 1)})
-    print(f"reproduce: {len(steps)} steps, {total / 60:.1f} min in this call; "
-          f"outputs under {out} and {runs_dir}")
+    print(
+        f"reproduce: {len(steps)} steps, {total / 60:.1f} min in this call; "
+        f"outputs under {out} and {runs_dir}"
+    )
     return times
 
 

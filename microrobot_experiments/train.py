@@ -84,9 +84,7 @@ def resolve(args: Args) -> Args:
         case = checks.choice("case", args.case or "IV", tuple(CASES), casefold=True, quote=False)
         label = "custom" if args.gaits is not None else f"case{case}"
         init = "" if args.init == TableIII.init else f"_init{args.init}"  # keep both starts apart
-        args = replace(
-            args, name=f"{label}_NT{args.n_memory}_{args.reward}{init}_seed{args.seed}"
-        )
+        args = replace(args, name=f"{label}_NT{args.n_memory}_{args.reward}{init}_seed{args.seed}")
     if args.episodes < 1:
         raise ValueError(f"episodes={args.episodes!r}: must be >= 1")
     if args.checkpoint_every < 0:

@@ -272,8 +272,13 @@ def test_bad_schedules_and_reward_raise():
 def test_episode_scalars_reach_sb3s_logger_and_tensorboard(tmp_path, capsys):
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-    model = DoubleDQN(env=TinyEnv(), seed=0, tensorboard_log=str(tmp_path), verbose=1,
-                      **paper_protocol("R1", policy_kwargs=dict(net_arch=[8])))
+    model = DoubleDQN(
+        env=TinyEnv(),
+        seed=0,
+        tensorboard_log=str(tmp_path),
+        verbose=1,
+        **paper_protocol("R1", policy_kwargs=dict(net_arch=[8])),
+    )
     model.learn_episodes(4, progress_bar=True)
     out = capsys.readouterr().out  # verbose=1: SB3 prints its table (sections "episode/", ...)
     assert "| episode/" in out and "|    return " in out and "| train/" in out
@@ -281,8 +286,15 @@ def test_episode_scalars_reach_sb3s_logger_and_tensorboard(tmp_path, capsys):
     acc = EventAccumulator(str(run))
     acc.Reload()
     tags = set(acc.Tags()["scalars"])
-    assert {"episode/return", "episode/gain", "train/epsilon", "train/learning_rate",
-            "train/loss", "episode/theta_h_final", "rollout/ep_rew_mean"} <= tags
+    assert {
+        "episode/return",
+        "episode/gain",
+        "train/epsilon",
+        "train/learning_rate",
+        "train/loss",
+        "episode/theta_h_final",
+        "rollout/ep_rew_mean",
+    } <= tags
     returns = [e.value for e in acc.Scalars("episode/return")]
     assert len(returns) == 4
 

@@ -32,8 +32,9 @@ def test_test_model_missing_run_is_one_line(capsys, tmp_path):
 
 
 def test_evaluate_refuses_an_environment_the_model_was_not_trained_in(capsys, tmp_path):
-    run = train.main(train.Args(runs_dir=str(tmp_path), case="II", n_memory=2, smoke=True,
-                                progress=False))
+    run = train.main(
+        train.Args(runs_dir=str(tmp_path), case="II", n_memory=2, smoke=True, progress=False)
+    )
     model = str(run / "model.zip")
     code = evaluate.cli_main(["--model", model, "--case", "IV"])
     _one_line_error(capsys, code, "was trained in another environment: case='IV'")
@@ -64,10 +65,18 @@ def test_reproduce_bad_step_is_one_line(capsys, tmp_path):
 def test_console_scripts_run_outside_the_clone(tmp_path):
     out = subprocess.run(
         ["microrobot-figure", "fig10_steering", "--smoke", "--out", str(tmp_path / "f10")],
-        cwd=tmp_path, capture_output=True, text=True, timeout=300,
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
     assert out.returncode == 0, out.stderr
     assert (tmp_path / "f10" / "fig10.png").stat().st_size > 0
-    bad = subprocess.run([sys.executable, "-m", "microrobot_experiments.train", "--case", "V"],
-                         cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    bad = subprocess.run(
+        [sys.executable, "-m", "microrobot_experiments.train", "--case", "V"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1

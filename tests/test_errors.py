@@ -91,4 +91,7 @@ def test_atomic_write_leaves_no_partial_file(tmp_path):
     # The one JSON policy of microrobot_env.io: NaN is written as null, infinities as strings.
     write_json(tmp_path / "nan.json", {"x": float("nan"), "y": [np.inf, -np.inf], "z": np.nan})
     assert json.loads((tmp_path / "nan.json").read_text()) == {
-        "x": None, "y": ["inf", "-inf"], "z": None}
+        "x": None,
+        "y": ["inf", "-inf"],
+        "z": None,
+    }

@@ -68,7 +68,9 @@ def test_task_refuses_case_and_tau0_together():
     with pytest.raises(ValueError, match="exactly one of case"):
         env_kwargs_of({"case": "IV", "tau0": 2.7, "n_memory": 4})
     assert env_kwargs_of({"tau0": 6.7, "n_memory": 2})["gaits"] == [
-        [2.1, 5.5, pytest.approx(7.7)], [1.9, 7.5, pytest.approx(5.7)]]
+        [2.1, 5.5, pytest.approx(7.7)],
+        [1.9, 7.5, pytest.approx(5.7)],
+    ]
 
 
 def test_importing_the_package_does_not_import_torch():
@@ -87,9 +89,14 @@ def test_importing_the_package_does_not_import_torch():
 def test_inference_script_smoke(tmp_path):
     from microrobot_experiments import fig17_21_inference as fig
 
-    args = fig.Args(smoke=True, workers=1, runs_dir=str(tmp_path / "runs"),
-                    out_dir=str(tmp_path / "results"), fig_dir=str(tmp_path / "fig"),
-                    progress=False)
+    args = fig.Args(
+        smoke=True,
+        workers=1,
+        runs_dir=str(tmp_path / "runs"),
+        out_dir=str(tmp_path / "results"),
+        fig_dir=str(tmp_path / "fig"),
+        progress=False,
+    )
     f17, f21 = fig.main(args)
     # both regression protocols, each on the smoke grid
     assert [(d["regression"], d["case"]) for d in f17] == [("converged", "IV"), ("paper", "IV")]
@@ -113,9 +120,17 @@ def test_paper_regression_preset_is_the_papers_protocol():
     assert regression_preset("converged", seed=2) == RegressionConfig(seed=2)
     paper = regression_preset("paper")
     assert (paper.epochs, paper.batch_size, paper.learning_rate, paper.lr_decay) == (
-        100, 32, 0.01, 0.1)
+        100,
+        32,
+        0.01,
+        0.1,
+    )
     assert (paper.init, paper.val_fraction, paper.patience, paper.plateau) == (
-        "keras", 0.0, None, False)
+        "keras",
+        0.0,
+        None,
+        False,
+    )
     with pytest.raises(ValueError, match=r"regression='keras' is not allowed: use one of"):
         regression_preset("keras")
     with pytest.raises(ValueError, match=r"val_fraction=0 is not allowed with early stopping"):

@@ -33,7 +33,7 @@ def test_decision_randomness_overrides_a_fraction_epsilon_over_two(epsilon):
     cfg = make_config(**kw)
     res = evaluate(ConstantGait(cfg, 0), kw, n_tests=60, seed=3, epsilon=epsilon, record=True)
     # gait swum after each agent decision (the warm-up entries are random by design)
-    gaits = res.trajectories["gait"][:, cfg.n_warmup + 1:]
+    gaits = res.trajectories["gait"][:, cfg.n_warmup + 1 :]
     k, n = int(np.sum(gaits == 1)), gaits.size
     if epsilon == 0.0:
         assert k == 0
@@ -105,8 +105,7 @@ def _headings(env, seed, options):
 @pytest.mark.parametrize("sigma", [0.03, 0.12])
 def test_motility_noise_heading_diffuses_at_the_euler_maruyama_rate(sigma):
     kw = dict(case="I", n_memory=4, t_life=4.0, warmup="none")
-    options = {"position": [0.0, 0.0, 0.0], "tangent": [1.0, 0.0, 0.0],
-               "normal": [0.0, 1.0, 0.0]}
+    options = {"position": [0.0, 0.0, 0.0], "tangent": [1.0, 0.0, 0.0], "normal": [0.0, 1.0, 0.0]}
     phi0, t_end = _headings(gym.make(ENV_ID, **kw), 0, options)
     noisy = gym.make(ENV_ID, motility_noise=sigma, **kw)
     cfg = noisy.unwrapped.config

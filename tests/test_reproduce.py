@@ -26,11 +26,12 @@ def test_reproduce_smoke_runs_skips_and_refuses_unknown_steps(tmp_path, capsys):
     assert set(times) == {"fig10_steering", "claims"}
     rows = json.loads((tmp_path / "rep" / "claims.json").read_text())["rows"]
     assert [(r["case"], r["n_memory"], r["reward"], r["init"]) for r in rows] == [
-        ("IV", 2, "R2", "keras"), ("IV", 2, "R2", "torch")]
+        ("IV", 2, "R2", "keras"),
+        ("IV", 2, "R2", "torch"),
+    ]
     assert all(r["n_tests"] == 3 and r["seeds"] == 1 for r in rows)
     assert all(
-        r["frac_better"] + r["frac_identical"] + r["frac_worse"] == pytest.approx(1.0)
-        for r in rows
+        r["frac_better"] + r["frac_identical"] + r["frac_worse"] == pytest.approx(1.0) for r in rows
     )
     runs = sorted(p.name for p in (tmp_path / "rep" / "runs").iterdir())
     assert runs == ["caseIV_NT2_R2_inittorch_seed0", "caseIV_NT2_R2_seed0"]

@@ -18,12 +18,21 @@ RUN_FILES = {"config.json", "episodes.csv", "model.zip", "summary.json", "tb", "
 
 
 def test_grid_expands_to_the_cartesian_product_with_names():
-    s = sweep.parse_grid({"name": "g", "base": {"reward": "R2"},
-                          "grid": [{"case": ["II", "IV"], "n_memory": [2, 4]},
-                                   {"case": ["I"], "n_memory": [2]}]})
+    s = sweep.parse_grid(
+        {
+            "name": "g",
+            "base": {"reward": "R2"},
+            "grid": [{"case": ["II", "IV"], "n_memory": [2, 4]}, {"case": ["I"], "n_memory": [2]}],
+        }
+    )
     names = [r.name for r in s.runs]
-    assert names == ["g_caseII_n_memory2", "g_caseII_n_memory4", "g_caseIV_n_memory2",
-                     "g_caseIV_n_memory4", "g_caseI_n_memory2"]
+    assert names == [
+        "g_caseII_n_memory2",
+        "g_caseII_n_memory4",
+        "g_caseIV_n_memory2",
+        "g_caseIV_n_memory4",
+        "g_caseI_n_memory2",
+    ]
     assert s.runs[1].params == {"reward": "R2", "case": "II", "n_memory": 4}
     assert s.runs[1].point == {"case": "II", "n_memory": 4}
     assert s.task == "train"
@@ -33,8 +42,9 @@ def test_grid_from_json_text_and_file(tmp_path):
     f = tmp_path / "g.json"
     f.write_text(json.dumps(TINY))
     a, b = sweep.parse_grid(f), sweep.parse_grid(json.dumps(TINY))
-    assert [r.name for r in a.runs] == [r.name for r in b.runs] == ["tiny_NT2_seed0",
-                                                                   "tiny_NT2_seed1"]
+    assert (
+        [r.name for r in a.runs] == [r.name for r in b.runs] == ["tiny_NT2_seed0", "tiny_NT2_seed1"]
+    )
 
 
 @pytest.mark.parametrize(
@@ -117,6 +127,7 @@ def test_interrupted_run_resumes_from_its_checkpoint(tmp_path):
     assert rows[0]["status"] == "ran"
     new = (run / "episodes.csv").read_text().splitlines()
     assert len(new) == len(ref) == 4
+
     def strip(line):  # wall_s differs
         return line.rsplit(",", 1)[0]
 
@@ -124,8 +135,12 @@ def test_interrupted_run_resumes_from_its_checkpoint(tmp_path):
 
 
 def test_a_failing_run_is_reported_and_the_others_complete(tmp_path, capsys):
-    grid = {"name": "bad", "base": {"smoke": True, "reward": "R1"},
-            "grid": {"case": ["IV", "V"]}, "run_name": "bad_{case}"}
+    grid = {
+        "name": "bad",
+        "base": {"smoke": True, "reward": "R1"},
+        "grid": {"case": ["IV", "V"]},
+        "run_name": "bad_{case}",
+    }
     rows = _by_run(sweep.run_sweep(grid, tmp_path, workers=1, progress=False))
     assert rows["bad_IV"]["status"] == "ran"
     assert rows["bad_V"]["status"] == "failed"
@@ -168,14 +183,21 @@ def test_ray_local_sweep(tmp_path):
 def test_fig20_sweep_smoke(tmp_path):
     from microrobot_experiments import fig20_tau0_sweep as fig
 
-    args = fig.Args(smoke=True, workers=1, runs_dir=str(tmp_path / "runs"),
-                    out_dir=str(tmp_path / "res"), fig_dir=str(tmp_path / "fig"), n_tests=3,
-                    progress=False)
+    args = fig.Args(
+        smoke=True,
+        workers=1,
+        runs_dir=str(tmp_path / "runs"),
+        out_dir=str(tmp_path / "res"),
+        fig_dir=str(tmp_path / "fig"),
+        n_tests=3,
+        progress=False,
+    )
     settings = fig.main(args)
     assert len(settings) == 1 and settings[0]["tau0"] == 6.7 and settings[0]["n_memory"] == 4
     assert settings[0]["delta_A_deg"] == pytest.approx(17.23, abs=0.01)  # case IV
-    cfg = json.loads((tmp_path / "runs" / "fig20smoke_tau06.7_NT4_seed0" / "config.json")
-                     .read_text())
+    cfg = json.loads(
+        (tmp_path / "runs" / "fig20smoke_tau06.7_NT4_seed0" / "config.json").read_text()
+    )
     assert cfg["args"]["epsilon_decay"] == 0.992 and cfg["args"]["target_update_episodes"] == 15
     gaits = [(g["v"], g["kappa"], g["tau"]) for g in cfg["env_config"]["gaits"]]
     assert gaits == [(2.1, 5.5, pytest.approx(7.7)), (1.9, 7.5, pytest.approx(5.7))]

@@ -69,8 +69,7 @@ def small_args(tmp_path, **kw) -> train.Args:
 
 def _rows(run):
     return [
-        {k: v for k, v in r.items() if k != "wall_s"}
-        for r in mrio.read_csv(run / "episodes.csv")
+        {k: v for k, v in r.items() if k != "wall_s"} for r in mrio.read_csv(run / "episodes.csv")
     ]
 
 

@@ -87,8 +87,22 @@ _VALUES = st.one_of(
 )
 _KWARGS = st.dictionaries(
     st.sampled_from(
-        ["case", "n_memory", "reward", "omega_convention", "t_life", "dt", "sensing_noise",
-         "motility_noise", "warmup", "start_box", "integrator", "dim", "field", "gaits"]
+        [
+            "case",
+            "n_memory",
+            "reward",
+            "omega_convention",
+            "t_life",
+            "dt",
+            "sensing_noise",
+            "motility_noise",
+            "warmup",
+            "start_box",
+            "integrator",
+            "dim",
+            "field",
+            "gaits",
+        ]
     ),
     _VALUES,
     max_size=5,

@@ -1,4 +1,5 @@
 """Regenerate docs/api and the API nav of mkdocs.yml: python tools/gen_api_pages.py"""
+
 import importlib
 import pathlib
 import pkgutil

@@ -88,7 +88,6 @@ class EpisodeRecord:
         return dataclasses.asdict(self)
 
 
-
 def double_q_target(
     q_online_next: th.Tensor,
     q_target_next: th.Tensor,
@@ -473,7 +472,6 @@ class DoubleDQN(DQN):
                 int(info.get("l", 0)), float(info.get("r", math.nan)), self.exploration_rate, {}
             )
         return out
-
 
     def greedy_policy(self) -> GreedyPolicy:
         """A frozen numba copy of the current greedy policy (for fast tests of a trained model)."""

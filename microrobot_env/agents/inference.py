@@ -244,9 +244,12 @@ def fit_theta_regressor(
     if best_state is not None:
         net.load_state_dict(best_state)
     epochs_run = len(history) if n_val else cfg.epochs
-    return net, {"val_mse": history, "epochs_run": epochs_run,
-                 "best_val_mse": best if n_val else math.nan,
-                 "gradient_steps": step}
+    return net, {
+        "val_mse": history,
+        "epochs_run": epochs_run,
+        "best_val_mse": best if n_val else math.nan,
+        "gradient_steps": step,
+    }
 
 
 def predict_theta(net, obs: NDArray[np.float32]) -> NDArray[np.float64]:

@@ -113,6 +113,7 @@ def run_episode(
     model._finish_episode(length, ret, eps, info)
     return length, True
 
+
 def store_episode(buf, obs, next_obs, actions, rewards, dones, timed_out) -> None:
     """Write n transitions at buf.pos with wrap-around, as n calls of ReplayBuffer.add would."""
     n = len(actions)
