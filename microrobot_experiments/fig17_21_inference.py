@@ -298,15 +298,7 @@ def main(args: Args) -> tuple[list[dict], list[dict]]:
         saved = json.loads((out / f"{stem}.json").read_text())
         f17, f21 = saved["fig17"], saved["fig21"]
     else:
-        rows = sweep_mod.run_sweep(
-            g,
-            args.runs_dir,
-            args.workers,
-            args.ray_address or None,
-            args.ray_local,
-            out=Path(args.runs_dir) / f"{g['name']}_sweep.csv",
-            progress=args.progress,
-        )
+        rows = sweep_mod.run_figure_sweep(g, args)
         f17, f21 = tables(rows, out / "fig20_tau0_sweep.json")
         write_csv(out / f"{stem}_fig17.csv", f17)
         write_csv(out / f"{stem}_fig21.csv", f21)

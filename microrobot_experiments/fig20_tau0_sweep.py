@@ -237,15 +237,7 @@ def main(args: Args) -> list[dict[str, Any]]:
         saved = json.loads(table.read_text())
         settings = saved["settings"]
     else:
-        rows = sweep_mod.run_sweep(
-            g,
-            args.runs_dir,
-            args.workers,
-            args.ray_address or None,
-            args.ray_local,
-            out=Path(args.runs_dir) / f"{g['name']}_sweep.csv",
-            progress=args.progress,
-        )
+        rows = sweep_mod.run_figure_sweep(g, args)
         per_run, settings = analyse(args, rows)
         write_csv(out_dir / f"{stem}_runs.csv", per_run)
         write_csv(out_dir / f"{stem}.csv", settings)

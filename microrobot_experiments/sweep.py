@@ -274,6 +274,20 @@ class FigureSweepArgs:
     """progress bars"""
 
 
+def run_figure_sweep(grid: dict[str, Any], args: FigureSweepArgs) -> list[dict[str, Any]]:
+    """:func:`run_sweep` of a figure script's ``grid`` with its :class:`FigureSweepArgs`; the
+    results table goes to ``<runs_dir>/<name>_sweep.csv``."""
+    return run_sweep(
+        grid,
+        args.runs_dir,
+        args.workers,
+        args.ray_address or None,
+        args.ray_local,
+        out=Path(args.runs_dir) / f"{grid['name']}_sweep.csv",
+        progress=args.progress,
+    )
+
+
 @dataclass
 class Args:
     """Run a grid of runs (trainings by default), skipping complete ones; collect a table."""
