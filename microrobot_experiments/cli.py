@@ -141,15 +141,11 @@ def smoke(args: T, **sizes: Any) -> T:
     changes: dict[str, Any] = {}
     if "out" in names and args.out == names["out"].default:  # type: ignore[attr-defined]
         changes["out"] = f"{args.out}_smoke"  # type: ignore[attr-defined]
-    out = changes.get("out", getattr(args, "out", ""))
-    for name, value in (
-        ("seeds", getattr(args, "seeds", ())[:1]),
-        ("n_tests", 3),
-        ("runs_dir", f"{out}/runs"),
-        ("results_dir", ""),
-    ):
-        if name in names:
-            changes[name] = value
+    common: dict[str, Any] = {"seeds": getattr(args, "seeds", ())[:1], "n_tests": 3}
+    if "out" in names:  # runs under the output folder (scripts without one keep runs_dir)
+        common["runs_dir"] = f"{changes.get('out', args.out)}/runs"  # type: ignore[attr-defined]
+    common["results_dir"] = ""
+    changes.update({k: v for k, v in common.items() if k in names})
     changes.update(sizes)
     return dataclasses.replace(args, **changes)  # type: ignore[type-var]
 

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from microrobot_experiments import plotting
+from microrobot_experiments import cli, plotting
 from microrobot_experiments import sweep as sweep_mod
 
 NOISES = ("epsilon", "xi", "sigma")
@@ -79,21 +79,16 @@ class Args:
     """tiny sizes for tests (3-episode DRL runs, 3 tests, two levels)"""
 
 
-def _smoke(args: Args) -> Args:
-    from dataclasses import replace
-
-    if not args.smoke:
-        return args
-    return replace(
-        args,
-        cases=args.cases[-1:],
-        n_memories=args.n_memories[-1:],
-        epsilon=(0.0, 0.5),
-        xi=(0.0, 0.08),
-        sigma=(0.0, 0.06),
-        n_tests=3,
-        n_check=5,
-    )
+SMOKE = dict(
+    cases=("IV",),
+    n_memories=(4,),
+    epsilon=(0.0, 0.5),
+    xi=(0.0, 0.08),
+    sigma=(0.0, 0.06),
+    n_tests=3,
+    n_check=5,
+)
+"""What ``--smoke`` shrinks beyond the common sizes of :func:`cli.smoke`."""
 
 
 def drl_runs(args: Args) -> dict[tuple[str, int], Path]:
@@ -351,7 +346,7 @@ def plot(args: Args, rows: list[dict[str, Any]], traj_meta: dict[str, Any]) -> N
 def main(args: Args) -> dict[str, Any]:
     from microrobot_env.io import write_csv, write_json
 
-    args = _smoke(args)
+    args = cli.smoke(args, **SMOKE)
     stem = "fig14_15_noise" + ("_smoke" if args.smoke else "")
     out = Path(args.out_dir)
     if args.plot_only:

@@ -91,3 +91,22 @@ def test_fig11_fig12_13_fig18_19_smoke(tmp_path, smoke_runs):
     assert [p.name for p in p18] == ["fig18.png", "fig19.png"]
     summary = json.loads((tmp_path / "f18" / "theta_summary.json").read_text())
     assert summary[0]["n"] == 3
+
+
+def test_fig14_15_noise_smoke(tmp_path):
+    from microrobot_experiments import fig14_15_noise as fig
+
+    args = fig.Args(
+        smoke=True,
+        workers=1,
+        runs_dir=str(tmp_path / "runs"),
+        out_dir=str(tmp_path / "out"),
+        fig_dir=str(tmp_path / "fig"),
+        traj_dir=str(tmp_path / "traj"),
+    )
+    fig.main(args)
+    rows = json.loads((tmp_path / "out" / "fig14_15_noise_smoke.json").read_text())["rows"]
+    # one case (IV), one N_T (4), three noises at two levels, DRL and shortsighted
+    assert {(r["case"], r["n_memory"]) for r in rows} == {("IV", 4)}
+    assert {r["noise"] for r in rows} == {"epsilon", "xi", "sigma"}
+    assert (tmp_path / "fig" / "fig15_noise_caseIV_smoke.png").stat().st_size > 0
