@@ -282,6 +282,7 @@ def _check_magnitudes(cfg: SwimmerConfig) -> None:
     c_max = cfg.field.magnitude_bound(reach)
     if not c_max < _C_LIMIT:
         raise ValueError(
-            f"field={cfg.field.to_dict()!r} is not allowed: the concentration reaches "
-            f"{c_max:.3g} within {reach:.3g} of the origin; at most {_C_LIMIT:g}"
+            f"field={cfg.field.to_dict()!r} with start_box=({cfg.start_low}, {cfg.start_high}) "
+            f"and t_life={cfg.t_life!r} is not allowed: the concentration reaches {c_max:.3g} "
+            f"within {reach:.3g} of the origin, where the swimmer can be; at most {_C_LIMIT:g}"
         )

@@ -21,6 +21,7 @@ REFUSED = [
     (dict(motility_noise=1e300), r"motility_noise=1e\+300 is not allowed: it gives a rotation"),
     (dict(sensing_noise=1e122), r"sensing_noise=1e\+122 is not allowed: the observation bound"),
     (dict(field={"kind": "linear", "gradient": 1e308}), r"field=.*the concentration reaches"),
+    (dict(start_box=1e300), r"with start_box=.* is not allowed: the concentration reaches"),
     (dict(field={"kind": "gaussian", "width": 1e-200}), r"field.width=1e-200 is not allowed"),
     (dict(dt=1e-9), r"dt=1e-09 is not allowed: .* gives 8.41e\+07 substeps per decision"),
     (dict(dt=1e-12, motility_noise=0.1), r"dt=1e-12 is not allowed: .* substeps per decision"),
