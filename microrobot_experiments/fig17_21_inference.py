@@ -166,10 +166,11 @@ def grid(args: Args) -> dict[str, Any]:
         settings = [{"case": ["IV"], "n_memory": [2]}, {"tau0": [2.7], "n_memory": [4]}]
         name = "fig17_21smoke"
     grids: list[dict[str, Any]] = []
+    per_swimmer = base.pop("per_swimmer")
     for reg in args.regressions:
         # The paper's data are one sample per swimmer; the converged fit reuses swimmers.
-        extra = {"per_swimmer": [1]} if reg == "paper" and not args.smoke else {}
-        grids += [{**g, "regression": [reg], **extra} for g in settings]
+        ps = 1 if reg == "paper" else per_swimmer
+        grids += [{**g, "regression": [reg], "per_swimmer": [ps]} for g in settings]
     return {
         "name": name,
         "task": "fig17_inference",
