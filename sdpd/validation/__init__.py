@@ -6,7 +6,7 @@ model predicts (viscosity, sound speed, temperatures, wall flows, the acoustic t
 - `periodic`: reverse Poiseuille flow, a standing sound wave, equipartition and a time-step scan
   in periodic boxes.
 
-experiments/sdpd_validate.py runs them at full size; the tests run them small.
+`microrobot-sdpd validate` runs them at full size; the tests run them small.
 """
 
 from .channel import ChannelFlow, ChannelResult, channel_flow, run_channel, setup_channel
