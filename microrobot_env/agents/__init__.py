@@ -13,9 +13,10 @@ modules, as SB3 lays out an algorithm:
 - :mod:`~microrobot_env.agents.vec_env`: the native vector env as an SB3 ``VecEnv`` (PPO, A2C).
 """
 
-from microrobot_env.agents.dqn import DoubleDQN, EpisodeRecord, double_q_target
+from microrobot_env.agents.dqn import DoubleDQN, double_q_target
 from microrobot_env.agents.greedy import GreedyPolicy
 from microrobot_env.agents.protocol import PAPER_EPISODES, TableIII, paper_protocol
+from microrobot_env.agents.rollout import EpisodeRecord
 from microrobot_env.agents.schedules import ExponentialEpsilon, InverseTimeDecay
 
 __all__ = [

@@ -29,10 +29,8 @@ SB3's `ReplayBuffer(handle_timeout_termination=False)` does; the fallback path s
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
@@ -49,43 +47,12 @@ from torch.nn import functional as F
 
 from microrobot_env.agents.greedy import GreedyPolicy, pack_mlp
 from microrobot_env.agents.initialisation import INITS, initialise_
-from microrobot_env.agents.rollout import run_episode
+from microrobot_env.agents.rollout import EpisodeRecord, run_episode
 from microrobot_env.agents.schedules import ExponentialEpsilon, InverseTimeDecay
 
-__all__ = ["DoubleDQN", "EpisodeRecord", "double_q_target"]
+__all__ = ["DoubleDQN", "double_q_target"]
 
 LOSSES = ("mse", "huber")
-
-
-@dataclass
-class EpisodeRecord:
-    """What one training episode did; handed to `DoubleDQN.episode_callback` after its update."""
-
-    episode: int
-    """1-based index of the finished episode"""
-    timesteps: int
-    """agent decisions so far (all episodes)"""
-    length: int
-    """decisions in this episode"""
-    episode_return: float
-    """undiscounted sum of rewards (the paper's accumulative reward)"""
-    epsilon: float
-    """exploration rate used in this episode"""
-    gain: float
-    """info['gain'] at the end of the episode (c(r_end) - c(r_start)); nan if the env has none"""
-    theta_h: float
-    """info['theta_h'] at the end of the episode, degrees; nan if the env has none"""
-    loss: float
-    """loss of the gradient step at the episode's end; nan if none was taken"""
-    learning_rate: float
-    """learning rate of that gradient step; nan if none was taken"""
-    n_updates: int
-    """gradient steps so far"""
-    n_target_copies: int
-    """target-network copies so far"""
-
-    def as_dict(self) -> dict[str, float | int]:
-        return dataclasses.asdict(self)
 
 
 def double_q_target(

@@ -12,6 +12,8 @@ that does.
 
 from __future__ import annotations
 
+import dataclasses
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -20,7 +22,38 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList, Conve
 
 from microrobot_env.agents.greedy import mlp_argmax, pack_mlp
 
-__all__ = ["is_noop_callback", "run_episode", "store_episode"]
+__all__ = ["EpisodeRecord", "is_noop_callback", "run_episode", "store_episode"]
+
+
+@dataclass
+class EpisodeRecord:
+    """What one training episode did; handed to `DoubleDQN.episode_callback` after its update."""
+
+    episode: int
+    """1-based index of the finished episode"""
+    timesteps: int
+    """agent decisions so far (all episodes)"""
+    length: int
+    """decisions in this episode"""
+    episode_return: float
+    """undiscounted sum of rewards (the paper's accumulative reward)"""
+    epsilon: float
+    """exploration rate used in this episode"""
+    gain: float
+    """info['gain'] at the end of the episode (c(r_end) - c(r_start)); nan if the env has none"""
+    theta_h: float
+    """info['theta_h'] at the end of the episode, degrees; nan if the env has none"""
+    loss: float
+    """loss of the gradient step at the episode's end; nan if none was taken"""
+    learning_rate: float
+    """learning rate of that gradient step; nan if none was taken"""
+    n_updates: int
+    """gradient steps so far"""
+    n_target_copies: int
+    """target-network copies so far"""
+
+    def as_dict(self) -> dict[str, float | int]:
+        return dataclasses.asdict(self)
 
 
 def is_noop_callback(callback: BaseCallback) -> bool:
