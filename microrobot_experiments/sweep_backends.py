@@ -40,10 +40,12 @@ _PARENT: list[int] = []
 """In a pool worker: the PID of the sweep's process (set by the pool's initializer)."""
 _BUSY = threading.Event()
 """Set while a pool worker runs a task."""
+_GONE = threading.Event()
+"""Set in a pool worker once its parent is known to be dead."""
 
 
 def _orphaned() -> bool:
-    return bool(_PARENT) and os.getppid() != _PARENT[0]
+    return _GONE.is_set() or (bool(_PARENT) and os.getppid() != _PARENT[0])
 
 
 def execute(task_name: str, params: dict[str, Any], run_dir: str) -> dict[str, Any]:
@@ -70,6 +72,16 @@ def execute(task_name: str, params: dict[str, Any], run_dir: str) -> dict[str, A
         _BUSY.clear()
 
 
+def _on_parent_death(signum: int, frame: Any) -> None:
+    # The kernel's notice (SIGUSR1) can come before getppid() changes, and once per thread of
+    # the dying parent (the child is handed from thread to thread): act on the first only.
+    # SIGTERM this process: a training stops at its episode boundary; an idle worker ends.
+    if _GONE.is_set():
+        return
+    _GONE.set()
+    os.kill(os.getpid(), signal.SIGTERM)
+
+
 def _set_pdeathsig(signum: int) -> bool:
     """Ask the Linux kernel to send ``signum`` to this process when its parent dies."""
     if not sys.platform.startswith("linux"):
@@ -86,18 +98,24 @@ def _set_pdeathsig(signum: int) -> bool:
 def die_with_parent(parent_pid: int, poll_s: float = 0.5, grace_s: float = 30.0) -> None:
     """End this process when the process ``parent_pid`` (its parent) dies.
 
-    SIGTERM first (from the kernel on Linux, else from a watchdog thread), so that a training in
-    progress checkpoints at its next episode boundary and stops; ``os._exit(1)`` as soon as no
-    task runs, and ``grace_s`` seconds later at the latest. A queued task never starts
-    (:func:`execute` checks the parent first).
+    SIGTERM first (on Linux from a handler of the kernel's parent-death signal, SIGUSR1;
+    elsewhere from a watchdog thread that polls the parent's PID), so that a training in progress
+    checkpoints at its next episode boundary and stops; ``os._exit(1)`` as soon as no task runs,
+    and ``grace_s`` seconds later at the latest. A queued task never starts (:func:`execute`
+    checks first). Call it from the main thread.
     """
-    kernel = _set_pdeathsig(signal.SIGTERM)
     _PARENT[:] = [parent_pid]
+    kernel = False
+    if hasattr(signal, "SIGUSR1") and threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGUSR1, _on_parent_death)
+        kernel = _set_pdeathsig(signal.SIGUSR1)
 
     def watch() -> None:
-        while os.getppid() == parent_pid:
+        while os.getppid() == parent_pid and not _GONE.is_set():
             time.sleep(poll_s)
-        if not kernel:
+        first = not _GONE.is_set()
+        _GONE.set()
+        if not kernel and first:
             with contextlib.suppress(OSError):
                 os.kill(os.getpid(), signal.SIGTERM)
         deadline = time.monotonic() + grace_s
@@ -106,7 +124,7 @@ def die_with_parent(parent_pid: int, poll_s: float = 0.5, grace_s: float = 30.0)
         os._exit(1)
 
     if os.getppid() != parent_pid and kernel:  # the parent died before prctl took effect
-        os.kill(os.getpid(), signal.SIGTERM)
+        _on_parent_death(signal.SIGUSR1, None)
     threading.Thread(target=watch, name="die-with-parent", daemon=True).start()
 
 
