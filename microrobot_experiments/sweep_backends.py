@@ -2,11 +2,11 @@
 Ray. Every backend calls :func:`execute` for one run.
 
 Pool workers end when the sweep's process dies, however it dies (``SIGKILL`` included): on Linux
-the kernel sends them SIGTERM (``prctl(PR_SET_PDEATHSIG)``), elsewhere a watchdog thread that
-polls the parent's PID does. A worker in the middle of a training then stops at the end of its
-episode with a checkpoint (the training's SIGTERM handling) and exits; a watchdog ends it for good
-after a grace period. Orphans therefore never go on training queued runs, and a rerun of the sweep
-resumes the interrupted runs.
+the kernel notifies them (``prctl(PR_SET_PDEATHSIG)``, SIGUSR1) and they SIGTERM themselves,
+elsewhere a watchdog thread that polls the parent's PID does. A worker in the middle of a
+training then stops at the end of its episode with a checkpoint (the training's SIGTERM handling)
+and exits; a watchdog ends it for good after a grace period. Orphans therefore never go on
+training queued runs, and a rerun of the sweep resumes the interrupted runs.
 """
 
 from __future__ import annotations
