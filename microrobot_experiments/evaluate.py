@@ -63,16 +63,16 @@ def model_env_kwargs(model: Path, given: dict[str, Any]) -> dict[str, Any]:
 
 def main(args: Args) -> dict[str, Any]:
     given = EnvSettings(**{n: getattr(args, n) for n in EnvSettings.names()}).to_kwargs()
-    env_kwargs = given
+    # Every model's environment is read and checked before any model is loaded.
+    trained = [model_env_kwargs(path, given) for path in map(Path, args.model)]
+    if len({json.dumps(kw, sort_keys=True) for kw in trained}) > 1:
+        raise ValueError("model: the models were trained in different environments; give one")
+    env_kwargs = trained[0] if trained else given
     models: dict[str, Any] = {}
     for path in map(Path, args.model):
-        env_kwargs = model_env_kwargs(path, given)
         from microrobot_env.agents import DoubleDQN  # torch only when a model is asked for
 
         models[path.parent.name or path.stem] = DoubleDQN.load(path, device="cpu")
-    kwargs_set = {json.dumps(model_env_kwargs(Path(p), given), sort_keys=True) for p in args.model}
-    if len(kwargs_set) > 1:
-        raise ValueError("model: the models were trained in different environments; give one")
     cfg = EnvSettings.from_kwargs(env_kwargs).resolve()
     policies = {name: make_policy(name, cfg, args.seed) for name in args.policy}
     policies.update(models)
