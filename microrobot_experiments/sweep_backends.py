@@ -30,8 +30,16 @@ PR_SET_PDEATHSIG = 1  # linux/prctl.h
 
 
 def _limit_threads() -> None:
+    """One numba and one OpenMP thread per run, unless the user's environment says otherwise.
+
+    Only in a pool worker, before its first task: numba refuses a new thread count once its
+    thread pool has started, so the sweep's own process (and ``workers=1``, which runs there)
+    keeps its environment untouched.
+    """
     os.environ.setdefault("NUMBA_NUM_THREADS", "1")
     os.environ.setdefault("OMP_NUM_THREADS", "1")
+    if "numba" in sys.modules:  # imported while unpickling the task: read the new value now
+        sys.modules["numba"].config.reload_config()
     if str(REPO) not in sys.path:
         sys.path.insert(0, str(REPO))
 
@@ -52,7 +60,6 @@ def execute(task_name: str, params: dict[str, Any], run_dir: str) -> dict[str, A
     """Run one point in this process (the body of every backend's worker). A failure becomes a
     ``"failed"`` row; only an interruption (``KeyboardInterrupt``, a training stopped by a
     signal) propagates."""
-    _limit_threads()
     if _orphaned():  # the sweep died: start nothing new (the pool had queued this run)
         os._exit(1)
     t0 = time.perf_counter()
@@ -146,7 +153,6 @@ def run_local(jobs, workers: int, progress: Any, on_result) -> None:
     import concurrent.futures as cf
     import multiprocessing as mp
 
-    _limit_threads()  # inherited by the spawned workers
     # spawn: no torch/numba state is forked; each worker imports what its task needs.
     pool = cf.ProcessPoolExecutor(
         max_workers=workers,

@@ -1,6 +1,7 @@
 """The sweep runner: grid expansion and validation, local and Ray execution, skip and resume."""
 
 import json
+import os
 from pathlib import Path
 
 import pytest
@@ -88,6 +89,7 @@ def _by_run(rows):
 
 def test_local_sweep_runs_skips_and_resumes_after_a_run_is_deleted(tmp_path):
     runs = tmp_path / "runs"
+    threads = {k: os.environ.get(k) for k in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS")}
     rows = sweep.run_sweep(TINY, runs, workers=2, progress=False)
     assert [r["status"] for r in rows] == ["ran", "ran"]
     for r in rows:  # each run folder is exactly what a single training writes
@@ -110,6 +112,9 @@ def test_local_sweep_runs_skips_and_resumes_after_a_run_is_deleted(tmp_path):
     first = _by_run(rows)
     for key in ("return_first", "return_last", "gain_last"):
         assert third["tiny_NT2_seed1"][key] == first["tiny_NT2_seed1"][key]
+    # the caller's process keeps its environment: numba refuses a thread count changed after
+    # its pool started, which broke the next parallel kernel compiled in this process
+    assert {k: os.environ.get(k) for k in threads} == threads
 
 
 def test_interrupted_run_resumes_from_its_checkpoint(tmp_path):
