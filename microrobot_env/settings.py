@@ -37,6 +37,8 @@ MAX_ROTATION_NOISE = 1_000.0
 """Largest standard deviation (rad) of the motility-noise rotation of one substep."""
 _C_LIMIT = 1e30
 """Largest concentration magnitude the field may reach where the swimmer can be."""
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+"""The largest observation value (the observation space is float32)."""
 
 
 @dataclass(frozen=True)
@@ -272,7 +274,7 @@ def _check_magnitudes(cfg: SwimmerConfig) -> None:
             f"(motility_noise <= {cfg.motility_noise * MAX_ROTATION_NOISE / noise:.3g})"
         )
     bound = cfg.c_bound
-    if not (math.isfinite(bound) and bound < np.finfo(np.float32).max):
+    if not (math.isfinite(bound) and bound < FLOAT32_MAX):
         raise ValueError(
             f"sensing_noise={cfg.sensing_noise!r} is not allowed: the observation bound it "
             f"implies ({bound:.3g}) does not fit the float32 observation"
