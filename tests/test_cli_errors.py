@@ -3,9 +3,11 @@ figure dispatcher lists and finds figures, and the commands work from outside th
 
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -80,3 +82,47 @@ def test_console_scripts_run_outside_the_clone(tmp_path):
         timeout=300,
     )
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1
+
+
+CTRL_C_IN_IMPORT = """
+import os, signal, sys
+
+class CtrlCOnTorch:  # a real SIGINT, delivered while the command imports torch
+    def find_spec(self, name, path=None, target=None):
+        if name == "torch":
+            os.kill(os.getpid(), signal.SIGINT)
+        return None
+
+sys.meta_path.insert(0, CtrlCOnTorch())
+sys.argv = ["microrobot-train", "--episodes", "1"]
+from microrobot_experiments.console import train
+raise SystemExit(train())
+"""
+
+
+def test_ctrl_c_while_a_command_starts_ends_in_one_line(tmp_path):
+    out = subprocess.run(
+        [sys.executable, "-c", CTRL_C_IN_IMPORT],
+        cwd=tmp_path,
+        env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])},
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert out.returncode == 130, out.stderr
+    assert out.stderr == "microrobot-train: interrupted\n"
+    assert not list(tmp_path.iterdir())  # nothing was started
+
+
+def test_console_scripts_point_at_the_lazy_launchers():
+    import tomllib
+
+    from microrobot_experiments import console
+
+    root = Path(__file__).resolve().parents[1]
+    scripts = tomllib.loads((root / "pyproject.toml").read_text())["project"]["scripts"]
+    assert sorted(scripts) == sorted(f"microrobot-{name}" for name in console.__all__)
+    for script, target in scripts.items():
+        module, function = target.split(":")
+        assert module == "microrobot_experiments.console"
+        assert callable(getattr(console, function)) and script.endswith(function)
