@@ -331,9 +331,13 @@ def plot(args: Args, rows: list[dict[str, Any]], traj_meta: dict[str, Any]) -> N
             path = d["path"] if "path" in d else d["position"]
             for i in range(path.shape[0]):
                 ax.plot(path[i, :, 0], path[i, :, 1], path[i, :, 2], lw=0.6)
-                ax.scatter(*path[i, -1], color="k", s=8)
+                ax.scatter(*path[i, -1], color="k", s=8, label="end" if i == 0 else None)
             m = traj_meta.get(case, {})
-            ax.set_title(f"(d) DRL $N_T$={m.get('n_memory')}, {m.get('noise')}={m.get('level')}")
+            symbol = {"epsilon": r"\epsilon", "xi": r"\xi", "sigma": r"\sigma^*"}.get(
+                str(m.get("noise")), str(m.get("noise"))
+            )
+            ax.set_title(f"(d) DRL $N_T$ = {m.get('n_memory')}, ${symbol}$ = {m.get('level')}")
+            ax.legend(fontsize=7, loc="upper left")
             ax.set_xlabel("x")
             ax.set_ylabel("y (gradient)")
         fig.tight_layout()
