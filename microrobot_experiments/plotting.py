@@ -75,7 +75,16 @@ def panel_kappa(ax, data, test: int, t_max: float) -> None:
         )
     ax.set_xlabel("t")
     ax.set_ylabel(r"$\kappa$ (offset by 3 per strategy)")
-    ax.legend(fontsize=7)
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(lo, hi + 2.5)  # room for the legend above the traces
+    ax.legend(
+        fontsize=6.5,
+        loc="upper center",
+        ncol=len(data),
+        frameon=False,
+        handlelength=1.2,
+        columnspacing=0.8,
+    )
 
 
 def panel_trajectory(ax, data, test: int, t_max: float | None = None, dims=(0, 1)) -> None:
@@ -99,9 +108,11 @@ def panel_trajectory(ax, data, test: int, t_max: float | None = None, dims=(0, 1
             ls=style["ls"],
             label=style["label"],
         )
-        ax.plot(p[-1, dims[0]], p[-1, dims[1]], "*", color="red", ms=6)
+        first_end = name == next(iter(data))
+        end = "end" if first_end else None
+        ax.plot(p[-1, dims[0]], p[-1, dims[1]], "*", color="red", ms=6, label=end)
     first = next(iter(data.values()))["position"][test][0]
-    ax.plot(first[dims[0]], first[dims[1]], "o", color="k", ms=4)
+    ax.plot(first[dims[0]], first[dims[1]], "o", color="k", ms=4, label="start")
     ax.set_xlabel("xyz"[dims[0]])
     ax.set_ylabel("xyz"[dims[1]] + " (gradient)" if dims[1] == 1 else "xyz"[dims[1]])
     ax.set_aspect("equal", adjustable="datalim")
@@ -217,9 +228,21 @@ def figure_single(
             ls=style["ls"],
             label=style["label"],
         )
-        ax[1].scatter([p[-1, 0]], [p[-1, 2]], [p[-1, 1]], marker="*", color="red", s=20)
+        first_end = name == next(iter(data))
+        ax[1].scatter(
+            [p[-1, 0]],
+            [p[-1, 2]],
+            [p[-1, 1]],
+            marker="*",
+            color="red",
+            s=20,
+            label="end" if first_end else None,
+        )
     p0 = next(iter(data.values()))["position"][test][0]
-    ax[1].scatter([p0[0]], [p0[2]], [p0[1]], color="k", s=10)
+    ax[1].scatter([p0[0]], [p0[2]], [p0[1]], color="k", s=10, label="start")
+    handles, labels = ax[1].get_legend_handles_labels()
+    handles = [h for h, lab in zip(handles, labels, strict=True) if lab in ("start", "end")]
+    ax[1].legend(handles=handles, fontsize=7, loc="upper left")
     ax[1].set_xlabel("x")
     ax[1].set_ylabel("z")
     ax[1].set_zlabel("y (gradient)")
