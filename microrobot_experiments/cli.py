@@ -99,8 +99,8 @@ class TestedRunsArgs:
 
     runs_dir: str = "runs"
     """folder of the training runs (shared by the figure scripts)"""
-    seeds: tuple[int, ...] = (0, 1, 2)
-    """training seeds"""
+    seeds: tuple[int, ...] = (0, 1, 2, 3, 4)
+    """training seeds (five, as microrobot-reproduce and the shipped results/ tables)"""
     n_tests: int = 40
     """paired test starts per run"""
     test_seed: int = 1000
