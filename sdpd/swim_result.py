@@ -65,13 +65,15 @@ class SwimResult:
         except ValueError:
             return None
 
-    def save(self, path: str | os.PathLike[str]) -> None:
+    def save(self, path: str | os.PathLike[str], state: NDArray | None = None) -> None:
+        """Write atomically and durably (sdpd.files.atomic_write_bytes); ``state``: positions to
+        resume from (the Stokesian runs keep them)."""
+        arrays = dict(t=self.t, com=self.com, rot=self.rot, centerline=self.centerline,
+                      height=self.height)  # fmt: skip
+        if state is not None:
+            arrays["state"] = state
         buf = io.BytesIO()
-        np.savez(
-            buf, t=self.t, com=self.com, rot=self.rot, centerline=self.centerline,
-            height=self.height,
-            meta=np.frombuffer(json.dumps(self.meta).encode(), dtype=np.uint8),
-        )  # fmt: skip
+        np.savez(buf, meta=np.frombuffer(json.dumps(self.meta).encode(), np.uint8), **arrays)
         atomic_write_bytes(path, buf.getvalue())
 
 

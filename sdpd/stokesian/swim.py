@@ -24,7 +24,6 @@ flagellum centreline, height) and the same beat-averaged body-frame gait estimat
 
 from __future__ import annotations
 
-import io
 import json
 import math
 import os
@@ -38,9 +37,9 @@ from numba import njit
 from numpy.typing import NDArray
 from tqdm import tqdm
 
-from ..analysis import beat_series, estimate_gait, kabsch
-from ..files import atomic_write_bytes
+from ..analysis import kabsch
 from ..robot import Robot, RobotParams, build_robot
+from ..swim_result import SwimResult
 from .rpy import mobility_times_force
 
 __all__ = [
@@ -229,44 +228,10 @@ def stability_limit(robot: Robot, preset: StokesPreset, wall: bool, n_iter: int 
     return 2.0 / lam
 
 
-@dataclass
-class StokesResult:
-    """Samples of a Stokesian run: times (n,), centre of mass (n, 3), head rotation (n, 3, 3),
-    flagellum centreline (n, N + 1, 3), height of the centre of mass (n,) (nan in bulk)."""
-
-    t: NDArray[np.float64]
-    com: NDArray[np.float64]
-    rot: NDArray[np.float64]
-    centerline: NDArray[np.float64]
-    height: NDArray[np.float64]
-    meta: dict[str, Any]
-
-    @property
-    def period(self) -> float:
-        return 2 * math.pi / self.meta["omega"]
-
-    @property
-    def t_start(self) -> float:
-        return self.meta["skip_beats"] * self.period
-
-    def gait(self):
-        """Helix of the mean body-frame twist after the transient (sdpd.analysis.estimate_gait)."""
-        return estimate_gait(self.t, self.com, self.rot, self.period, self.t_start)
-
-    def series(self) -> dict[str, NDArray[np.float64]]:
-        """Per-beat v, kappa, tau from t = 0 (sdpd.analysis.beat_series)."""
-        return beat_series(self.t, self.com, self.rot, self.period, 0.0)
-
-    def save(self, path: str | os.PathLike[str], state: NDArray | None = None) -> None:
-        """Write atomically and durably (sdpd.files.atomic_write_bytes); state: positions to
-        resume from."""
-        arrays = dict(t=self.t, com=self.com, rot=self.rot, centerline=self.centerline,
-                      height=self.height)  # fmt: skip
-        if state is not None:
-            arrays["state"] = state
-        buf = io.BytesIO()
-        np.savez(buf, meta=np.frombuffer(json.dumps(self.meta).encode(), np.uint8), **arrays)
-        atomic_write_bytes(path, buf.getvalue())
+class StokesResult(SwimResult):
+    """Samples of a Stokesian run: the fields, gait estimators and file format of
+    :class:`sdpd.swim_result.SwimResult` (``save(path, state)`` also keeps the positions to
+    resume from)."""
 
 
 def load_stokes_result(path: str | os.PathLike[str]) -> tuple[StokesResult, NDArray | None]:
