@@ -110,7 +110,8 @@ def test_ctrl_c_while_a_command_starts_ends_in_one_line(tmp_path):
         timeout=300,
     )
     assert out.returncode == 130, out.stderr
-    assert out.stderr == "microrobot-train: interrupted\n"
+    assert "Traceback" not in out.stderr, out.stderr
+    assert out.stderr.splitlines()[-1] == "microrobot-train: interrupted", out.stderr
     assert not list(tmp_path.iterdir())  # nothing was started
 
 

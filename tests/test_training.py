@@ -387,25 +387,31 @@ def test_concurrent_checkpoint_writes_do_not_collide(tmp_path):
     assert m.n_episodes == 1
 
 
-def test_ctrl_c_checkpoints_at_the_episode_boundary_and_resumes_exactly(tmp_path, capsys):
+def test_ctrl_c_checkpoints_at_the_episode_boundary_and_resumes_exactly(
+    tmp_path, capsys, monkeypatch
+):
     sizes = ("--episodes", "60", "--checkpoint-every", "100")
     argv = _train_argv(tmp_path, "cc", *sizes)
     ref = train.main(cli.parse_args(train.Args, _train_argv(tmp_path, "ref", *sizes)))
-    csv_path = tmp_path / "cc" / "episodes.csv"
+    record = train.EpisodeLog.__call__
 
-    def press_ctrl_c():
-        while not csv_path.exists() or len(csv_path.read_text().splitlines()) < 4:
-            sleep(0.005)
-        os.kill(os.getpid(), signal.SIGINT)
+    def press_ctrl_c_in_episode_4(log, rec):
+        # A real SIGINT, as from the keyboard, sent from the training's own thread while episode
+        # 4 is being recorded (a timer thread can be starved of the GIL on a loaded machine and
+        # press too late, after the run completed).
+        if rec.episode == 4:
+            os.kill(os.getpid(), signal.SIGINT)
+        record(log, rec)
 
-    threading.Thread(target=press_ctrl_c, daemon=True).start()
+    monkeypatch.setattr(train.EpisodeLog, "__call__", press_ctrl_c_in_episode_4)
     capsys.readouterr()
     code = train.cli_main(argv)
+    monkeypatch.undo()
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 130 and "Traceback" not in "\n".join(err)
     msg = err[-1]
     stopped = int(msg.split("interrupted after episode ")[1].split()[0])
-    assert 3 <= stopped < 60
+    assert 4 <= stopped < 60
     assert [p.name for p in (tmp_path / "cc" / "checkpoints").glob("*.zip")] == [
         f"episode_{stopped:05d}.zip"
     ]
