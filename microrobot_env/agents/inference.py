@@ -209,7 +209,7 @@ def fit_theta_regressor(
     xv, yv = x[perm[:n_val]], y[perm[:n_val]]
     xt, yt = x[perm[n_val:]], y[perm[n_val:]]
     net = initialise_(_network(x.shape[1], tuple(cfg.hidden)), cfg.init, gen)
-    # foreach: the same arithmetic as the default per-tensor loop (bit for bit), 12 % faster per
+    # foreach: the same arithmetic as the default per-tensor loop (bit for bit), 11 % faster per
     # step for this small network (benchmarks/bench_regression.py)
     opt = th.optim.Adam(net.parameters(), lr=cfg.learning_rate, foreach=True)
     plateau = th.optim.lr_scheduler.ReduceLROnPlateau(opt, factor=0.5, patience=4)
