@@ -259,13 +259,15 @@ def plot(f17: list[dict], f21: list[dict], fig_dir: Path, stem: str) -> None:
         ax.set_yscale("log")
         ax.set_ylabel(r"$I_{err}$ (deg)")
         ax.set_title(f"case {case}")
-        ax.legend(fontsize=7)
-    fig.tight_layout()
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=8, loc="lower center", ncol=len(labels), frameon=False)
+    fig.suptitle(r"Fig. 17: inference error $I_{err}$ of $\theta_h$ and the steering step")
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
     plotting.save_figure(fig, fig_dir / f"{stem.replace('17_21', '17')}.png", dpi=110)
     plt.close(fig)
     if not f21:
         return
-    fig, ax = plt.subplots(figsize=(5.5, 3.8))
+    fig, ax = plt.subplots(figsize=(7.5, 3.8))
     for reg, ls in zip(sorted({d["regression"] for d in f21}), ("-", ":"), strict=False):
         for nm, marker in ((2, "o"), (4, "s")):
             ds = [d for d in f21 if d["n_memory"] == nm and d["regression"] == reg]
@@ -283,7 +285,8 @@ def plot(f17: list[dict], f21: list[dict], fig_dir: Path, stem: str) -> None:
     ax.set_yscale("log")
     ax.set_xlabel(r"$\tau_0 = (\tau_1 + \tau_2)/2$")
     ax.set_ylabel("angle (deg)")
-    ax.legend(fontsize=8)
+    ax.set_title(r"Fig. 21: $I_{err}$ and $\Delta A$ across $\tau_0$")
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.02, 0.5))
     fig.tight_layout()
     plotting.save_figure(fig, fig_dir / f"{stem.replace('17_21', '21')}.png", dpi=110)
     plt.close(fig)

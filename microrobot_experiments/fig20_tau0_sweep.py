@@ -220,6 +220,7 @@ def plot(args: Args, settings: list[dict[str, Any]], path: Path) -> None:
         ax.set_xlabel("episode")
         ax.set_ylabel("accumulative reward")
         ax.legend(fontsize=7)
+    fig.suptitle(r"Fig. 20: R2 learning curves across $\tau_0$ (verdict from the greedy tests)")
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     plotting.save_figure(fig, path, dpi=110)
