@@ -6,6 +6,12 @@ Test ``i`` of an evaluation with ``seed`` resets the environment with the ``i``-
 seed alone, so every policy evaluated with the same ``seed`` swims from the same starts, and
 stochastic runs share the same noise streams up to their first diverging action.
 
+Both backends follow SB3's recurrent ``predict`` contract: they pass the ``state`` the policy
+returned at the previous decision and ``episode_start`` (true at each test's first decision), so
+recurrent policies (sb3-contrib's ``RecurrentPPO``,
+:class:`~microrobot_env.policies.AdaptiveSignalling`) carry their memory through a test; the
+others ignore both.
+
 The default ``backend="batch"`` advances all tests together with the jitted
 :func:`~microrobot_env.kinematics.batch_decision_step` and asks the policy for a batch of actions
 per decision (reference policies and SB3 models both accept batched observations). It draws from
@@ -28,7 +34,13 @@ from numpy.typing import NDArray
 
 from microrobot_env import kinematics as kin
 from microrobot_env.io import write_npz
-from microrobot_env.policies import Alternating, ConstantGait, RandomGait, Shortsighted
+from microrobot_env.policies import (
+    AdaptiveSignalling,
+    Alternating,
+    ConstantGait,
+    RandomGait,
+    Shortsighted,
+)
 from microrobot_env.settings import make_config
 from microrobot_env.swimmer import SwimmerConfig, reset_swimmer, step_noise
 from microrobot_env.wrappers import noisy_decision
@@ -93,11 +105,13 @@ POLICIES = {
     "alternating": Alternating,
     "random": RandomGait,
     "constant": ConstantGait,
+    "adaptive": AdaptiveSignalling,
 }
 
 
 def make_policy(name: str, cfg: SwimmerConfig, seed: int = 0) -> Any:
-    """A reference policy by name: shortsighted, alternating, random, constant[:<gait>]."""
+    """A reference policy by name: shortsighted, alternating, random, constant[:<gait>],
+    adaptive (:class:`AdaptiveSignalling` with its default parameters)."""
     base, _, arg = name.partition(":")
     if base not in POLICIES:
         raise ValueError(f"policy={name!r} is not allowed: use one of {', '.join(POLICIES)}")
@@ -243,8 +257,13 @@ def _evaluate_batch(
     noise = np.zeros((m, cfg.n_substeps if cfg.motility_noise > 0 else 0, 2))
     errs = np.zeros(m)
     params = cfg.kernel_params
+    state: Any = None  # a recurrent policy's state, carried here (SB3's recurrent contract)
+    episode_start = np.ones(m, dtype=bool)
     for k in range(cfg.n_warmup, n_dec):
-        actions, _ = policy.predict(obs, deterministic=deterministic)
+        actions, state = policy.predict(
+            obs, state=state, episode_start=episode_start, deterministic=deterministic
+        )
+        episode_start = np.zeros(m, dtype=bool)
         actions = _as_actions(actions, m, cfg.n_gaits)
         if epsilon > 0:
             actions = np.array(
@@ -286,9 +305,12 @@ def _evaluate_gym(
     for i, s in enumerate(seeds):
         obs, info = env.reset(seed=s, options=options[i] if options else None)
         core = env.unwrapped
-        done = False
+        done, state, episode_start = False, None, np.ones(1, dtype=bool)
         while not done:
-            action, _ = policy.predict(obs, deterministic=deterministic)
+            action, state = policy.predict(
+                obs, state=state, episode_start=episode_start, deterministic=deterministic
+            )
+            episode_start = np.zeros(1, dtype=bool)
             obs, _, _, done, info = env.step(int(np.asarray(action).reshape(())))
             if rec is not None:
                 st = core._state

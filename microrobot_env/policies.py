@@ -10,6 +10,10 @@ evaluation code runs these and trained SB3 models alike.
 - :class:`Alternating`: switch gait every ``N_T / 2`` decisions (every ``N_T DeltaT / 2``), read
   from the run length of the current curvature in the memory; cycles through the gaits in order.
 - :class:`RandomGait` and :class:`ConstantGait`: controls.
+- :class:`AdaptiveSignalling`: a biological controller, an adaptive signalling module after the
+  sperm chemotaxis model of Friedrich and Juelicher (PNAS 2007) whose output picks the gait. It has
+  internal state beyond the memory, carried by the caller through the recurrent ``predict``
+  contract (``state``, ``episode_start``), as for sb3-contrib's ``RecurrentPPO``.
 """
 
 from __future__ import annotations
@@ -22,7 +26,7 @@ from numpy.typing import NDArray
 
 from microrobot_env.swimmer import SwimmerConfig
 
-__all__ = ["Alternating", "ConstantGait", "RandomGait", "Shortsighted"]
+__all__ = ["AdaptiveSignalling", "Alternating", "ConstantGait", "RandomGait", "Shortsighted"]
 
 
 def _config(env: gym.Env | SwimmerConfig) -> SwimmerConfig:
@@ -135,3 +139,179 @@ class ConstantGait(_Policy):
 
     def _act(self, obs: NDArray[np.float32]) -> NDArray[np.int64]:
         return np.full(obs.shape[0], self.gait, dtype=np.int64)
+
+
+def _expm(m: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Matrix exponential of a small matrix: scaling and squaring of a Taylor series (exact to
+    rounding for the well-scaled matrices of :class:`AdaptiveSignalling`; numpy only)."""
+    norm = float(np.max(np.sum(np.abs(m), axis=1)))
+    squarings = max(0, int(np.ceil(np.log2(norm / 0.25)))) if norm > 0.25 else 0
+    a = m / 2.0**squarings
+    out = np.eye(len(m))
+    term = np.eye(len(m))
+    for k in range(1, 20):  # ||a|| <= 1/4: the remainder is below 1e-20
+        term = term @ a / k
+        out = out + term
+    for _ in range(squarings):
+        out = out @ out
+    return out
+
+
+class AdaptiveSignalling(_Policy):
+    """An adaptive signalling module choosing the gait, after Friedrich and Juelicher's model of
+    sperm chemotaxis along helical paths (B. M. Friedrich and F. Juelicher, "Chemotaxis of sperm
+    cells", PNAS 104, 13256, 2007).
+
+    In that model the stimulus ``s(t)`` (the concentration the swimmer senses) drives a receptor
+    activity ``a`` whose sensitivity ``p`` adapts, ``sigma a' = p s - a`` and ``mu p' = p (1 - a)``,
+    and the activity modulates the flagellar curvature. Here the same system, linearised about its
+    adapted state (``a = 1 + alpha``, ``p = (1 + pi) / s_0``), filters the stimulus ``u(t)``:
+
+        sigma alpha' = u - alpha + pi        (relaxation: the activity follows the stimulus)
+        mu    pi'    = -alpha                (adaptation: the sensitivity cancels a lasting one)
+
+    For a constant stimulus the system returns to ``alpha = 0`` (perfect adaptation, ``pi = -u``):
+    ``alpha`` reports how the stimulus *changed* over the last ``~sigma`` to ``~mu`` seconds. The
+    response to a step ``u = U H(t)`` from rest is ``alpha(t) = U (e^{r1 t} - e^{r2 t}) / (sigma
+    (r1 - r2))`` with ``r1,2`` the roots of ``sigma r^2 + r + 1/mu = 0``.
+
+    The stimulus: the observation holds the sensed concentrations only relative to the memory's
+    mean (``c* = (c - mean) kbar / |k_c|``), so the controller rebuilds ``u`` up to a constant from
+    successive differences, ``u_k = u_{k-1} + c*_0 - c*_1`` (``c*_0 - c*_1 = (c(t_k) - c(t_{k-1}))
+    kbar / |k_c|``, the mean cancels). The filter, linear and started adapted, is blind to that
+    constant. On an episode's first decision the state starts adapted to the oldest memory entry
+    and takes in the ``N_T - 1`` newer ones, so it uses every genuine sample the memory holds.
+
+    Discretisation: exact. Between decisions ``u`` is taken linear between its samples, and the
+    state is advanced over one decision interval ``DeltaT`` with the matrix exponential of the
+    system augmented by ``u`` and its slope (an exponential integrator; no step-size error).
+
+    The gait: with ``polarity = +1``, when ``alpha`` rises above ``threshold`` (the concentration has
+    been rising) the swimmer takes the gait with the smallest helix radius, when it falls below
+    ``-threshold`` the gait with the largest one, and in between it keeps its gait (hysteresis);
+    ``polarity = -1`` swaps the two. This is the module's curvature modulation made discrete.
+
+    Parameters (defaults chosen once by ``python -m microrobot_experiments.adaptive_scan``: the
+    largest mean gain, averaged over the benchmark's eight (case, N_T) environments, on 100 starts
+    of training seed 0, disjoint from the test starts of seed 1000):
+
+    - ``relaxation``: ``sigma`` in helix periods ``T_h = N_T DeltaT`` (> 0).
+    - ``adaptation``: ``mu`` in helix periods (> 0).
+    - ``threshold``: switching threshold on ``alpha``, in units of ``c*`` (>= 0).
+    - ``polarity``: +1 or -1, which way a rising concentration switches.
+
+    ``predict(observation, state, episode_start, deterministic)`` follows the recurrent SB3
+    contract: ``state`` is ``None`` (every row starts an episode) or the ``(m, 3)`` array this
+    method returned for the previous decision of the same ``m`` swimmers (``alpha``, ``pi``, ``u``
+    per row); rows with ``episode_start`` true restart. Call it exactly once per decision.
+    """
+
+    STATE_WIDTH = 3
+
+    def __init__(
+        self,
+        env: gym.Env | SwimmerConfig,
+        relaxation: float = 0.25,
+        adaptation: float = 1.0,
+        threshold: float = 0.0,
+        polarity: int = 1,
+    ) -> None:
+        for name, value, low in (
+            ("relaxation", relaxation, "> 0"),
+            ("adaptation", adaptation, "> 0"),
+            ("threshold", threshold, ">= 0"),
+        ):
+            ok = isinstance(value, (int, float, np.floating, np.integer)) and not isinstance(
+                value, bool
+            )
+            ok = ok and np.isfinite(value) and (value >= 0 if low == ">= 0" else value > 0)
+            if not ok:
+                raise ValueError(f"{name}={value!r} is not allowed: it must be a finite number {low}")
+        if polarity not in (1, -1) or isinstance(polarity, bool):
+            raise ValueError(f"polarity={polarity!r} is not allowed: use +1 or -1")
+        super().__init__(env)
+        if self.n_memory < 2:
+            raise ValueError(
+                f"n_memory={self.n_memory!r} is not allowed: AdaptiveSignalling reads the change "
+                "between the two newest samples, so N_T must be >= 2"
+            )
+        radii = np.array([g.radius for g in self.config.gaits])
+        self.small_radius = int(np.argmin(radii))
+        self.large_radius = int(np.argmax(radii))
+        self.relaxation, self.adaptation = float(relaxation), float(adaptation)
+        self.threshold, self.polarity = float(threshold), int(polarity)
+        self.delta_t = float(self.config.decision_interval)
+        period = self.n_memory * self.delta_t
+        self.sigma, self.mu = self.relaxation * period, self.adaptation * period
+        self.phi, self.g_u, self.g_v = self.propagator(self.sigma, self.mu, self.delta_t)
+
+    @staticmethod
+    def propagator(
+        sigma: float, mu: float, delta_t: float
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """Exact one-interval update ``x_k = phi x_{k-1} + g_u u_{k-1} + g_v (u_k - u_{k-1})``
+        of ``x = (alpha, pi)`` for a stimulus linear between samples."""
+        m = np.zeros((4, 4))
+        m[0, :3] = [-1.0 / sigma, 1.0 / sigma, 1.0 / sigma]  # sigma alpha' = u - alpha + pi
+        m[1, 0] = -1.0 / mu  # mu pi' = -alpha
+        m[2, 3] = 1.0  # u' = slope, slope' = 0
+        e = _expm(m * delta_t)
+        return e[:2, :2].copy(), e[:2, 2].copy(), e[:2, 3] / delta_t
+
+    def _advance(self, x: NDArray[np.float64], u0: NDArray, u1: NDArray) -> NDArray[np.float64]:
+        return x @ self.phi.T + u0[:, None] * self.g_u + (u1 - u0)[:, None] * self.g_v
+
+    def initial_state(self, obs: NDArray[np.float32]) -> NDArray[np.float64]:
+        """State after the memory of a first observation: adapted to the oldest sample, then the
+        newer samples fed in order."""
+        c = obs[:, 0::2].astype(np.float64)
+        m = len(obs)
+        x = np.zeros((m, 2))
+        for j in range(self.n_memory - 1, 0, -1):  # oldest -> newest
+            x = self._advance(x, c[:, j] - c[:, -1], c[:, j - 1] - c[:, -1])
+        return np.column_stack([x, c[:, 0] - c[:, -1]])
+
+    def step_state(self, obs: NDArray[np.float32], state: NDArray[np.float64]) -> NDArray:
+        """State one decision later, from the newest change ``c*_0 - c*_1``."""
+        u0 = state[:, 2]
+        u1 = u0 + (obs[:, 0].astype(np.float64) - obs[:, 2].astype(np.float64))
+        return np.column_stack([self._advance(state[:, :2], u0, u1), u1])
+
+    def predict(
+        self,
+        observation: Any,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+        """Actions (() or (m,)) and the new ``(m, 3)`` state; see the class docstring."""
+        obs, single = self._batch(observation)
+        m = len(obs)
+        fresh = self.initial_state(obs)
+        if state is None:
+            new = fresh
+        else:
+            prev = np.asarray(state, dtype=np.float64)
+            if prev.shape != (m, self.STATE_WIDTH):
+                raise ValueError(
+                    f"state of shape {prev.shape} is not allowed: expected ({m}, "
+                    f"{self.STATE_WIDTH}) for {m} observations (or None)"
+                )
+            start = (
+                np.zeros(m, dtype=bool)
+                if episode_start is None
+                else np.asarray(episode_start, dtype=bool).reshape(-1)
+            )
+            if start.shape != (m,):
+                raise ValueError(
+                    f"episode_start of shape {start.shape} is not allowed: expected ({m},)"
+                )
+            new = np.where(start[:, None], fresh, self.step_state(obs, prev))
+        signal = self.polarity * new[:, 0]
+        current = self.gaits_in_memory(obs)[:, 0]
+        actions = np.where(
+            signal > self.threshold,
+            self.small_radius,
+            np.where(signal < -self.threshold, self.large_radius, current),
+        ).astype(np.int64)
+        return (actions[0] if single else actions), new
