@@ -186,8 +186,8 @@ class AdaptiveSignalling(_Policy):
     state is advanced over one decision interval ``DeltaT`` with the matrix exponential of the
     system augmented by ``u`` and its slope (an exponential integrator; no step-size error).
 
-    The gait: with ``polarity = +1``, when ``alpha`` rises above ``threshold`` (the concentration has
-    been rising) the swimmer takes the gait with the smallest helix radius, when it falls below
+    The gait: with ``polarity = +1``, when ``alpha`` rises above ``threshold`` (the concentration
+    has been rising) the swimmer takes the gait with the smallest helix radius, when it falls below
     ``-threshold`` the gait with the largest one, and in between it keeps its gait (hysteresis);
     ``polarity = -1`` swaps the two. This is the module's curvature modulation made discrete.
 
@@ -211,8 +211,8 @@ class AdaptiveSignalling(_Policy):
     def __init__(
         self,
         env: gym.Env | SwimmerConfig,
-        relaxation: float = 0.25,
-        adaptation: float = 1.0,
+        relaxation: float = 0.125,
+        adaptation: float = 0.5,
         threshold: float = 0.0,
         polarity: int = 1,
     ) -> None:
@@ -226,7 +226,9 @@ class AdaptiveSignalling(_Policy):
             )
             ok = ok and np.isfinite(value) and (value >= 0 if low == ">= 0" else value > 0)
             if not ok:
-                raise ValueError(f"{name}={value!r} is not allowed: it must be a finite number {low}")
+                raise ValueError(
+                    f"{name}={value!r} is not allowed: it must be a finite number {low}"
+                )
         if polarity not in (1, -1) or isinstance(polarity, bool):
             raise ValueError(f"polarity={polarity!r} is not allowed: use +1 or -1")
         super().__init__(env)

@@ -31,6 +31,7 @@ FIGURES = {
     "fig20_tau0_sweep": "Fig. 20: R2 learning across the mean torsion tau_0",
     "reference_strategies": "reference panels: shortsighted, alternating, both omega conventions",
     "quickstart": "a 300-episode training and its paired test (under a minute)",
+    "benchmark": "benchmark: adaptive signalling, double DQN and SB3 algorithms side by side",
 }
 """Figure modules and what each draws."""
 

@@ -2,7 +2,8 @@
 
 A grid's ``"task"`` names one of :data:`TASKS`: ``"train"`` (``microrobot-train``),
 ``"fig20_tau0_train"`` (Fig. 20's training with a ``tau0`` argument) or ``"fig17_inference"``
-(Figs. 17/21's inference of theta_h). A sweep never imports a module or calls a function that a
+(Figs. 17/21's inference of theta_h) or ``"benchmark_train"`` (one SB3 training of the
+benchmark and its test). A sweep never imports a module or calls a function that a
 grid file names: a grid is data.
 """
 
@@ -140,6 +141,7 @@ TASKS: dict[str, str] = {
     "train": "microrobot_experiments.sweep_tasks:TrainTask",
     "fig20_tau0_train": "microrobot_experiments.fig20_tau0_sweep:Tau0TrainTask",
     "fig17_inference": "microrobot_experiments.fig17_21_inference:InferenceTask",
+    "benchmark_train": "microrobot_experiments.benchmark:BenchTrainTask",
 }
 """The registry of the tasks a sweep may run: the project's own, by name (the value says where
 each is defined). A grid names one of these; nothing else is imported or called."""

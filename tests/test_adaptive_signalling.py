@@ -51,7 +51,9 @@ def test_expm_matches_scipy():
     rng = np.random.default_rng(0)
     for scale in (0.01, 1.0, 30.0):
         m = rng.normal(size=(4, 4)) * scale
-        np.testing.assert_allclose(_expm(m), expm(m), rtol=1e-12, atol=1e-12 * np.abs(expm(m)).max())
+        np.testing.assert_allclose(
+            _expm(m), expm(m), rtol=1e-12, atol=1e-12 * np.abs(expm(m)).max()
+        )
 
 
 @pytest.mark.parametrize(("relaxation", "adaptation"), [(0.25, 2.0), (0.5, 0.5)])
@@ -94,8 +96,15 @@ def test_adapts_back_to_baseline_and_matches_an_ode_solver():
         ui = np.interp(t, times, u)
         return [(ui - x[0] + x[1]) / pol.sigma, -x[0] / pol.mu]
 
-    sol = solve_ivp(rhs, (times[0], times[-1]), [0.0, 0.0], t_eval=times[1:], rtol=1e-10,
-                    atol=1e-12, max_step=dt / 4)
+    sol = solve_ivp(
+        rhs,
+        (times[0], times[-1]),
+        [0.0, 0.0],
+        t_eval=times[1:],
+        rtol=1e-10,
+        atol=1e-12,
+        max_step=dt / 4,
+    )
     np.testing.assert_allclose(states[:, 0], sol.y[0], atol=1e-7)
 
 

@@ -1,0 +1,107 @@
+"""The benchmark command at smoke size: the table's columns, the pairing with shortsighted, the
+resume (a second call trains and tests nothing), and the hyperparameter files it reads."""
+
+import dataclasses
+import os
+
+import numpy as np
+import pytest
+
+pytest.importorskip("sb3_contrib")
+pytest.importorskip("yaml")
+
+from microrobot_env import io as mrio  # noqa: E402
+from microrobot_experiments import benchmark as bm  # noqa: E402
+
+
+def smoke_args(tmp_path, **kw):
+    return bm.Args(
+        settings=("IV-4-R1",),
+        seeds=(0,),
+        runs_dir=str(tmp_path / "bench"),
+        paper_runs_dir=str(tmp_path / "paper"),
+        out=str(tmp_path / "benchmark.csv"),
+        fig=str(tmp_path / "benchmark.png"),
+        smoke=True,
+        progress=False,
+        **kw,
+    )
+
+
+def test_benchmark_smoke_table_and_resume(tmp_path):
+    args = smoke_args(tmp_path)
+    rows = bm.main(args)
+    table = mrio.read_csv(tmp_path / "benchmark.csv")
+    assert tuple(table[0]) == bm.COLUMNS
+    assert [r["method"] for r in table] == [*bm.FIXED, bm.PAPER, *bm.METHODS]
+    assert all(r["seeds"] == "1" and r["n_tests"] == str(bm.SMOKE_TESTS) for r in table)
+    by = {r["method"]: r for r in rows}
+    assert by["shortsighted"]["mean_diff"] == 0.0 and by["shortsighted"]["frac_positive"] == 0.0
+    assert by["shortsighted"]["train_seconds"] == 0.0
+    for m in (bm.PAPER, *bm.METHODS):
+        assert by[m]["train_seconds"] > 0
+        # the paired difference is the method's mean minus shortsighted's, on the same starts
+        assert by[m]["mean_diff"] == pytest.approx(by[m]["mean"] - by["shortsighted"]["mean"])
+        assert by[m]["frac_positive"] == float(by[m]["mean_diff"] > 0)
+    assert (tmp_path / "benchmark.png").stat().st_size > 0
+    for m in bm.METHODS:  # learning curves: SB3 logger (CSV, TensorBoard) and the episodes
+        run = tmp_path / "bench" / f"{m}_caseIV_NT4_R1_seed0"
+        assert (run / "progress.csv").is_file() and list(run.glob("events.out.tfevents.*"))
+        curve = (run / "monitor.csv").read_text().splitlines()
+        assert curve[1] == "r,l,t,gain" and len(curve) >= 3
+        summary = mrio.read_json(run / "summary.json")
+        assert summary["budget_decisions"] == bm.budget("IV", 4, bm.SMOKE_EPISODES, True)
+        assert summary["num_timesteps"] >= summary["budget_decisions"]
+    # resume: everything is complete, the second call skips every run and retrains nothing
+    stamps = {p: p.stat().st_mtime_ns for p in tmp_path.rglob("model.zip")}
+    assert len(stamps) == len(bm.METHODS) + 1
+    rows2 = bm.main(args)
+    assert {p: p.stat().st_mtime_ns for p in tmp_path.rglob("model.zip")} == stamps
+    sweep = mrio.read_csv(tmp_path / "bench" / "benchmark_smoke_sweep.csv")
+    assert [r["status"] for r in sweep] == ["skipped"] * len(bm.METHODS)
+    paper = mrio.read_csv(tmp_path / "bench" / "benchmark_paper_smoke_sweep.csv")
+    assert [r["status"] for r in paper] == ["skipped"]
+    assert rows2 == rows
+    # --no-train on a fresh runs_dir: only the fixed strategies and the existing paper runs
+    only = bm.main(
+        dataclasses.replace(args, runs_dir=str(tmp_path / "empty"), train=False, train_paper=False)
+    )
+    assert [r["method"] for r in only] == [*bm.FIXED, bm.PAPER]
+    # a run cut off half-way is not complete: the sweep would run it again
+    task = bm.BenchTrainTask()
+    half = tmp_path / "bench" / "half"
+    half.mkdir()
+    (half / "model.zip").write_bytes(b"")
+    assert not task.is_complete(half)
+
+
+def test_hyperparameter_files_as_rl_zoo_reads_them():
+    from torch import nn
+
+    for method in bm.METHODS:
+        kw, n_envs = bm.algo_kwargs(method, "R1")
+        assert kw["gamma"] == 0.9
+        assert kw["policy_kwargs"]["activation_fn"] is nn.Tanh
+        assert n_envs == (1 if method in ("dqn", "qrdqn") else 16)
+        assert "n_timesteps" not in kw and "env_kwargs" not in kw
+    kw, _ = bm.algo_kwargs("dqn", "R2")
+    assert kw["gamma"] == 0.1  # the paper's discount for R2
+    assert kw["learning_rate"](1.0) == 0.01 and kw["learning_rate"](0.5) == 0.005
+    assert kw["train_freq"] == (1, "episode")
+    assert bm.algo_kwargs("qrdqn", "R1")[0]["policy_kwargs"]["n_quantiles"] == 25
+
+
+def test_budget_is_the_papers_1600_episodes():
+    assert bm.budget("IV", 4, 1600) == 1600 * 948
+    assert bm.budget("I", 2, 1600) == 1600 * 330
+
+
+def test_bad_input_is_refused_before_work(tmp_path):
+    with pytest.raises(ValueError, match="setting='V-4-R1' is not allowed"):
+        bm.main(dataclasses.replace(smoke_args(tmp_path), settings=("V-4-R1",)))
+    with pytest.raises(ValueError, match="method='sac' is not allowed"):
+        bm.main(dataclasses.replace(smoke_args(tmp_path), methods=("sac",)))
+    with pytest.raises(ValueError, match="episodes=0 is not allowed"):
+        bm.main(dataclasses.replace(smoke_args(tmp_path), episodes=0))
+    assert not os.path.exists(tmp_path / "bench")
+    np.testing.assert_equal(bm.parse_setting("III-2-R2"), ("III", 2, "R2"))
