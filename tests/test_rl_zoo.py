@@ -19,7 +19,10 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("algo, n", [("dqn", 2000), ("ppo", 4096)])
+@pytest.mark.parametrize(
+    "algo, n",
+    [("dqn", 2000), ("ppo", 4096), ("a2c", 2048), ("qrdqn", 2000), ("ppo_lstm", 4096)],
+)
 def test_rl_zoo_train_reads_the_hyperparameter_file(algo, n, tmp_path):
     conf = ROOT / "hyperparams" / f"{algo}.yml"
     want = yaml.safe_load(conf.read_text())["MicroRobotChemotaxis-v0"]
@@ -42,4 +45,4 @@ def test_rl_zoo_train_reads_the_hyperparameter_file(algo, n, tmp_path):
     with open(monitors[0]) as f:
         rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
     assert all(int(r["l"]) == 948 for r in rows)
-    assert len(rows) >= (2 if algo == "dqn" else 0)
+    assert len(rows) >= (2 if algo in ("dqn", "qrdqn") else 0)
