@@ -193,3 +193,35 @@ def test_gym_and_batch_backends_agree_for_the_recurrent_policy():
     a = evaluate(pol, kw, n_tests=4, seed=3, backend="batch")
     b = evaluate(pol, kw, n_tests=4, seed=3, backend="gym")
     np.testing.assert_array_equal(a.gains, b.gains)
+
+
+class StateSpy:
+    """Shortsighted with a fresh state object per call, recording what evaluate passes back."""
+
+    def __init__(self, cfg):
+        from microrobot_env.policies import Shortsighted
+
+        self.inner = Shortsighted(cfg)
+        self.calls = []
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        actions, _ = self.inner.predict(observation)
+        new = object()
+        self.calls.append((state, np.asarray(episode_start).copy(), new))
+        return actions, new
+
+
+@pytest.mark.parametrize("backend", ["batch", "gym"])
+def test_evaluate_carries_state_and_flags_episode_starts(backend):
+    kw = {"case": "IV", "n_memory": 4, "t_life": 2.0}
+    cfg = make_config(**kw)
+    spy = StateSpy(cfg)
+    res = evaluate(spy, kw, n_tests=3, seed=5, backend=backend)
+    np.testing.assert_array_equal(res.gains, evaluate("shortsighted", kw, n_tests=3, seed=5).gains)
+    per_test = cfg.n_decisions - cfg.n_warmup
+    n_episodes = 1 if backend == "batch" else 3
+    assert len(spy.calls) == per_test * n_episodes
+    for k, (state, start, _) in enumerate(spy.calls):
+        first = k % per_test == 0
+        assert start.all() == first and start.any() == first
+        assert (state is None) if first else (state is spy.calls[k - 1][2])
