@@ -518,32 +518,37 @@ def table(args: Args, settings) -> list[dict[str, Any]]:
 
 
 def plot(rows: list[Mapping[str, Any]], path: Path, title: str) -> Path:
-    """Grouped bars: per setting, each method's paired mean difference to shortsighted."""
+    """One panel per setting (its own scale): each method's paired mean difference to
+    shortsighted, error bars one standard error (over seeds; over starts for one seed)."""
     from microrobot_experiments import plotting
 
     plt = plotting.setup_matplotlib()
     settings = list(dict.fromkeys((r["case"], int(r["n_memory"]), r["reward"]) for r in rows))
-    methods = [m for m in (*FIXED, PAPER, *METHODS) if any(r["method"] == m for r in rows)]
-    methods = [m for m in methods if m != "shortsighted"]
+    order = [m for m in (*FIXED, PAPER, *METHODS) if m != "shortsighted"]
+    methods = [m for m in order if any(r["method"] == m for r in rows)]
     by = {(r["method"], r["case"], int(r["n_memory"]), r["reward"]): r for r in rows}
-    fig, ax = plt.subplots(figsize=(max(6.0, 1.1 * len(settings) + 2), 3.8))
-    width = 0.8 / max(1, len(methods))
-    for j, m in enumerate(methods):
-        xs, ys, es = [], [], []
-        for i, s in enumerate(settings):
+    ncols = min(5, len(settings))
+    nrows = math.ceil(len(settings) / ncols)
+    fig, axes = plt.subplots(
+        nrows, ncols, figsize=(2.4 * ncols + 0.6, 2.6 * nrows + 0.6), squeeze=False
+    )
+    for ax, s in zip(axes.flat, settings, strict=False):
+        for j, m in enumerate(methods):
             r = by.get((m, *s))
             if r is None:
                 continue
-            xs.append(i + (j - (len(methods) - 1) / 2) * width)
-            ys.append(float(r["mean_diff"]))
-            es.append(float(r["sem"]) if int(r["seeds"]) > 1 else float(r["sem_diff"]))
-        ax.bar(xs, ys, width, yerr=es, label=m, color=f"C{j}", capsize=2)
-    ax.axhline(0.0, color="k", lw=0.8)
-    ax.set_xticks(range(len(settings)))
-    ax.set_xticklabels([f"{c} N_T={n}\n{r}" for c, n, r in settings])
-    ax.set_ylabel("mean gain - shortsighted")
-    ax.set_title(title)
-    ax.legend(fontsize=7, ncol=3)
+            err = float(r["sem"]) if int(r["seeds"]) > 1 else float(r["sem_diff"])
+            ax.bar(j, float(r["mean_diff"]), 0.8, yerr=err, color=f"C{j}", capsize=2)
+            ax.text(j, 0, f"{int(r['seeds'])}", ha="center", va="bottom", fontsize=6)
+        ax.axhline(0.0, color="k", lw=0.8)
+        ax.set_xticks(range(len(methods)))
+        ax.set_xticklabels(methods, rotation=60, ha="right", fontsize=7)
+        ax.set_title(f"case {s[0]}, N_T = {s[1]}, {s[2]}", fontsize=8)
+    for ax in axes.flat[len(settings) :]:
+        ax.axis("off")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("gain - shortsighted")
+    fig.suptitle(f"{title}; numbers: seeds", fontsize=9)
     fig.tight_layout()
     out = plotting.save_figure(fig, path)
     plt.close(fig)
