@@ -359,6 +359,8 @@ class Args:
     """the figure of the table (PNG)"""
     plot_only: bool = False
     """redraw the figure from the table; compute nothing"""
+    markdown: bool = False
+    """also print the table as Markdown"""
     smoke: bool = False
     """tiny sizes for tests: 3 episodes of 2 s, 8 tests"""
     progress: bool = True
@@ -569,6 +571,22 @@ def print_table(rows: list[Mapping[str, Any]]) -> None:
         )
 
 
+def markdown_table(rows: list[Mapping[str, Any]]) -> str:
+    """The table as Markdown (the docs page's)."""
+    head = (
+        "| setting | method | seeds | mean gain | s.e. | minus shortsighted | frac > 0 | train s |"
+    )
+    lines = [head, "|---|---|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        lines.append(
+            f"| {r['case']} N_T={r['n_memory']} {r['reward']} | {r['method']} | {r['seeds']} | "
+            f"{float(r['mean']):.2f} | {float(r['sem']):.2f} | "
+            f"{float(r['mean_diff']):+.2f} ± {float(r['sem_diff']):.2f} | "
+            f"{float(r['frac_positive']):.2f} | {float(r['train_seconds']):.0f} |"
+        )
+    return "\n".join(lines)
+
+
 def main(args: Args) -> list[dict[str, Any]]:
     from microrobot_experiments import sweep
 
@@ -586,6 +604,8 @@ def main(args: Args) -> list[dict[str, Any]]:
         rows = mrio.read_csv(out)
         plot(rows, fig, title)
         print_table(rows)
+        if args.markdown:
+            print(markdown_table(rows))
         return rows
     if PAPER in args.methods:
         grid = paper_grid(args, settings)
@@ -606,6 +626,8 @@ def main(args: Args) -> list[dict[str, Any]]:
     if rows:
         plot(rows, fig, title)
     print_table(rows)
+    if args.markdown:
+        print(markdown_table(rows))
     print(f"wrote {out} and {fig}")
     return rows
 
