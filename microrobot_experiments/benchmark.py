@@ -587,6 +587,43 @@ def markdown_table(rows: list[Mapping[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def projection(args: Args, settings) -> dict[str, Any]:
+    """The SB3 runs still missing and their one-core time, from each method's measured training
+    seconds per decision (methods with no finished run: not projected)."""
+    rate: dict[str, float] = {}
+    missing: dict[str, int] = {}
+    for method in (m for m in args.methods if m in METHODS):
+        done, todo = [], 0
+        for case, nt, reward in settings:
+            for seed in args.seeds:
+                f = Path(args.runs_dir) / run_name(method, case, nt, reward, seed) / "summary.json"
+                if f.is_file():
+                    s = json.loads(f.read_text())
+                    done.append(s["train_seconds"] / s["budget_decisions"])
+                else:
+                    todo += budget(case, nt, args.episodes, args.smoke)
+        missing[method] = todo
+        if done:
+            rate[method] = float(np.mean(done))
+    seconds = {m: missing[m] * rate[m] for m in missing if m in rate}
+    return {
+        "missing_decisions": missing,
+        "seconds_per_decision": rate,
+        "projected_seconds": seconds,
+        "unprojected": [m for m in missing if m not in rate and missing[m]],
+    }
+
+
+def print_projection(p: Mapping[str, Any]) -> None:
+    total = sum(p["projected_seconds"].values())
+    print("still to train (one core, from the measured seconds per decision):")
+    for m, n in p["missing_decisions"].items():
+        sec = p["projected_seconds"].get(m)
+        when = f"{sec / 3600:6.2f} h" if sec is not None else "   (no finished run yet)"
+        print(f"  {m:>13}: {n:>10,d} decisions {when}")
+    print(f"  total: {total / 3600:.2f} h" + (" + unprojected" if p["unprojected"] else ""))
+
+
 def main(args: Args) -> list[dict[str, Any]]:
     from microrobot_experiments import sweep
 
@@ -628,6 +665,7 @@ def main(args: Args) -> list[dict[str, Any]]:
     print_table(rows)
     if args.markdown:
         print(markdown_table(rows))
+    print_projection(projection(args, settings))
     print(f"wrote {out} and {fig}")
     return rows
 

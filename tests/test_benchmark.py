@@ -62,6 +62,11 @@ def test_benchmark_smoke_table_and_resume(tmp_path):
     paper = mrio.read_csv(tmp_path / "bench" / "benchmark_paper_smoke_sweep.csv")
     assert [r["status"] for r in paper] == ["skipped"]
     assert rows2 == rows
+    plan = bm.projection(args, [("IV", 4, "R1")])
+    assert set(plan["missing_decisions"].values()) == {0} and not plan["unprojected"]
+    more = bm.projection(dataclasses.replace(args, seeds=(0, 1)), [("IV", 4, "R1")])
+    assert more["missing_decisions"]["ppo"] == bm.budget("IV", 4, bm.SMOKE_EPISODES, True)
+    assert more["projected_seconds"]["ppo"] > 0
     # --no-train on a fresh runs_dir: only the fixed strategies and the existing paper runs
     only = bm.main(
         dataclasses.replace(args, runs_dir=str(tmp_path / "empty"), train=False, train_paper=False)
