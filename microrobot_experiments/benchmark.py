@@ -601,7 +601,8 @@ def projection(args: Args, settings) -> dict[str, Any]:
                     s = json.loads(f.read_text())
                     done.append(s["train_seconds"] / s["budget_decisions"])
                 else:
-                    todo += budget(case, nt, args.episodes, args.smoke)
+                    episodes = SMOKE_EPISODES if args.smoke else args.episodes
+                    todo += budget(case, nt, episodes, args.smoke)
         missing[method] = todo
         if done:
             rate[method] = float(np.mean(done))
