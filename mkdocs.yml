@@ -62,6 +62,7 @@ nav:
   - Results:
       - Against the paper: results.md
       - Benchmarks: benchmarks.md
+      - Chemotaxis benchmark: benchmark.md
   - The model:
       - Model and deviations from the paper: model.md
       - Stokesian bead model: stokesian.md
