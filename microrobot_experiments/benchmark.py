@@ -275,6 +275,7 @@ def train_sb3(params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
         "test_mean": res.mean,
         "test_sem": res.sem,
         "hyperparams": METHODS[method][2],
+        "smoke": smoke,
     }
     mrio.write_json(run_dir / "summary.json", summary)  # last: marks the run complete
     return summary
@@ -362,7 +363,8 @@ class Args:
     markdown: bool = False
     """also print the table as Markdown"""
     smoke: bool = False
-    """tiny sizes for tests: 3 episodes of 2 s, 8 tests"""
+    """tiny sizes for tests: 3 episodes of 2 s, 8 tests; folders left at their defaults move
+    under runs/benchmark_smoke/"""
     progress: bool = True
     """progress bars"""
 
@@ -472,8 +474,13 @@ def _learned(args: Args, method: str, case: str, nt: int, reward: str):
             f = test_file(run, args.test_seed)
             if not ((run / "summary.json").is_file() and f.is_file()):
                 continue
-            wall = float(json.loads((run / "summary.json").read_text())["train_seconds"])
-            out.append((json.loads(f.read_text())["gains"], wall))
+            summary = json.loads((run / "summary.json").read_text())
+            if bool(summary.get("smoke", False)) != args.smoke:
+                raise ValueError(
+                    f"{run} is a {'smoke' if summary.get('smoke') else 'full-size'} run: keep "
+                    "smoke and full-size runs in separate --runs-dir folders"
+                )
+            out.append((json.loads(f.read_text())["gains"], float(summary["train_seconds"])))
     return out
 
 
@@ -625,10 +632,32 @@ def print_projection(p: Mapping[str, Any]) -> None:
     print(f"  total: {total / 3600:.2f} h" + (" + unprojected" if p["unprojected"] else ""))
 
 
+def smoke_defaults(args: Args) -> Args:
+    """At smoke size, the folders and files left at their defaults move under
+    ``runs/benchmark_smoke/``: smoke runs carry the real runs' names and must never be taken
+    for them (nor the smoke table for the committed one)."""
+    if not args.smoke:
+        return args
+    import dataclasses
+
+    root = Path("runs/benchmark_smoke")
+    moved = {
+        "runs_dir": str(root),
+        "paper_runs_dir": str(root / "paper"),
+        "out": str(root / "benchmark.csv"),
+        "fig": str(root / "benchmark.png"),
+    }
+    defaults = Args()
+    return dataclasses.replace(
+        args, **{k: v for k, v in moved.items() if getattr(args, k) == getattr(defaults, k)}
+    )
+
+
 def main(args: Args) -> list[dict[str, Any]]:
     from microrobot_experiments import sweep
 
     settings = _validate(args)
+    args = smoke_defaults(args)
     out, fig = Path(args.out), Path(args.fig)
     n_tests = SMOKE_TESTS if args.smoke else args.n_tests
     title = f"benchmark: {n_tests} paired tests (seed {args.test_seed})"

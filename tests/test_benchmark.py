@@ -110,3 +110,13 @@ def test_bad_input_is_refused_before_work(tmp_path):
         bm.main(dataclasses.replace(smoke_args(tmp_path), episodes=0))
     assert not os.path.exists(tmp_path / "bench")
     np.testing.assert_equal(bm.parse_setting("III-2-R2"), ("III", 2, "R2"))
+
+
+def test_smoke_runs_never_land_among_the_real_ones():
+    moved = bm.smoke_defaults(bm.Args(smoke=True))
+    assert moved.runs_dir == "runs/benchmark_smoke"
+    assert moved.paper_runs_dir == "runs/benchmark_smoke/paper"
+    assert moved.out == "runs/benchmark_smoke/benchmark.csv"
+    kept = bm.smoke_defaults(bm.Args(smoke=True, runs_dir="elsewhere"))
+    assert kept.runs_dir == "elsewhere" and kept.out == "runs/benchmark_smoke/benchmark.csv"
+    assert bm.smoke_defaults(bm.Args()) == bm.Args()
