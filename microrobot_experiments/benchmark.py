@@ -42,7 +42,8 @@ finished seed; ``seeds``; ``mean`` (mean test gain; the mean over seeds of each 
 ``frac_positive`` (fraction of seeds whose paired mean difference to shortsighted is positive);
 ``train_seconds`` (mean wall time of one training, 0 for fixed strategies); ``mean_diff`` and
 ``sem_diff`` (the paired difference to shortsighted pooled over seeds and starts), ``frac_better``
-/ ``frac_worse`` (fractions of starts) and ``n_tests``. The figure ``--fig`` draws ``mean_diff``.
+/ ``frac_worse`` (fractions of starts) and ``n_tests``. The figure ``--fig`` draws ``mean_diff``,
+``<fig stem>_curves.png`` the learning curves (training gain per episode).
 """
 
 from __future__ import annotations
@@ -547,7 +548,8 @@ def plot(rows: list[Mapping[str, Any]], path: Path, title: str) -> Path:
             if r is None:
                 continue
             err = float(r["sem"]) if int(r["seeds"]) > 1 else float(r["sem_diff"])
-            ax.bar(j, float(r["mean_diff"]), 0.8, yerr=err, color=f"C{j}", capsize=2)
+            colour = f"C{order.index(m)}"  # the same colour in every figure
+            ax.bar(j, float(r["mean_diff"]), 0.8, yerr=err, color=colour, capsize=2)
             ax.text(j, 0, f"{int(r['seeds'])}", ha="center", va="bottom", fontsize=6)
         ax.axhline(0.0, color="k", lw=0.8)
         ax.set_xticks(range(len(methods)))
@@ -558,6 +560,65 @@ def plot(rows: list[Mapping[str, Any]], path: Path, title: str) -> Path:
     for ax in axes[:, 0]:
         ax.set_ylabel("gain - shortsighted")
     fig.suptitle(f"{title}; numbers: seeds", fontsize=9)
+    fig.tight_layout()
+    out = plotting.save_figure(fig, path)
+    plt.close(fig)
+    return out
+
+
+def curve(args: Args, method: str, case: str, n_memory: int, reward: str, seed: int):
+    """Training gain per episode of one finished run (None if missing): SB3 runs from
+    ``monitor.csv`` (episodes in the order they ended), double DQN from ``episodes.csv``."""
+    if method == PAPER:
+        f = Path(args.paper_runs_dir) / run_name(method, case, n_memory, reward, seed)
+        f = f / "episodes.csv"
+    else:
+        f = Path(args.runs_dir) / run_name(method, case, n_memory, reward, seed) / "monitor.csv"
+    if not f.is_file() or not (f.parent / "summary.json").is_file():
+        return None
+    lines = [line for line in f.read_text().splitlines() if not line.startswith("#")]
+    import csv
+
+    rows = list(csv.DictReader(lines))
+    return np.array([float(r["gain"]) for r in rows])
+
+
+def plot_curves(args: Args, settings, path: Path, window: int = 50) -> Path | None:
+    """Learning curves: per setting, each learned method's training gain per episode (moving
+    average over ``window`` episodes, mean over the finished seeds)."""
+    from microrobot_experiments import plotting, stats
+
+    learned = [m for m in (PAPER, *METHODS) if m in args.methods]
+    panels = []
+    for s in settings:
+        lines = {}
+        for m in learned:
+            cs = [c for seed in args.seeds if (c := curve(args, m, *s, seed)) is not None]
+            if cs:
+                n = min(len(c) for c in cs)
+                lines[m] = (np.mean([stats.moving_average(c[:n], window) for c in cs], 0), len(cs))
+        if lines:
+            panels.append((s, lines))
+    if not panels:
+        return None
+    plt = plotting.setup_matplotlib()
+    ncols = min(5, len(panels))
+    nrows = math.ceil(len(panels) / ncols)
+    fig, axes = plt.subplots(
+        nrows, ncols, figsize=(2.6 * ncols + 0.6, 2.3 * nrows + 0.8), squeeze=False
+    )
+    for ax, (s, lines) in zip(axes.flat, panels, strict=False):
+        for m, (y, k) in lines.items():
+            j = (*FIXED, PAPER, *METHODS).index(m) - 1
+            ax.plot(np.arange(1, len(y) + 1), y, color=f"C{j}", lw=1, label=f"{m} ({k})")
+        ax.set_title(f"case {s[0]}, N_T = {s[1]}, {s[2]}", fontsize=8)
+        ax.set_xlabel("episode", fontsize=7)
+        ax.legend(fontsize=5)
+    for ax in axes.flat[len(panels) :]:
+        ax.axis("off")
+    for ax in axes[:, 0]:
+        ax.set_ylabel(f"training gain ({window}-episode mean)", fontsize=7)
+    fig.suptitle("learning curves (number of seeds in brackets)", fontsize=9)
     fig.tight_layout()
     out = plotting.save_figure(fig, path)
     plt.close(fig)
@@ -576,6 +637,11 @@ def print_table(rows: list[Mapping[str, Any]]) -> None:
             f"{float(r['mean_diff']):8.3f} {float(r['frac_positive']):5.2f} "
             f"{float(r['train_seconds']):8.1f}"
         )
+
+
+def curves_path(fig: Path) -> Path:
+    """The learning-curve figure next to the table's: ``<fig stem>_curves.png``."""
+    return fig.with_name(f"{fig.stem}_curves{fig.suffix}")
 
 
 def markdown_table(rows: list[Mapping[str, Any]]) -> str:
@@ -670,6 +736,7 @@ def main(args: Args) -> list[dict[str, Any]]:
     if args.plot_only:
         rows = mrio.read_csv(out)
         plot(rows, fig, title)
+        plot_curves(args, settings, curves_path(fig))
         print_table(rows)
         if args.markdown:
             print(markdown_table(rows))
@@ -692,6 +759,7 @@ def main(args: Args) -> list[dict[str, Any]]:
     mrio.write_csv(out, [{c: r[c] for c in COLUMNS} for r in rows])
     if rows:
         plot(rows, fig, title)
+        plot_curves(args, settings, curves_path(fig))
     print_table(rows)
     if args.markdown:
         print(markdown_table(rows))

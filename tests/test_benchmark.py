@@ -44,6 +44,7 @@ def test_benchmark_smoke_table_and_resume(tmp_path):
         assert by[m]["mean_diff"] == pytest.approx(by[m]["mean"] - by["shortsighted"]["mean"])
         assert by[m]["frac_positive"] == float(by[m]["mean_diff"] > 0)
     assert (tmp_path / "benchmark.png").stat().st_size > 0
+    assert (tmp_path / "benchmark_curves.png").stat().st_size > 0
     for m in bm.METHODS:  # learning curves: SB3 logger (CSV, TensorBoard) and the episodes
         run = tmp_path / "bench" / f"{m}_caseIV_NT4_R1_seed0"
         assert (run / "progress.csv").is_file() and list(run.glob("events.out.tfevents.*"))
