@@ -225,3 +225,25 @@ def test_evaluate_carries_state_and_flags_episode_starts(backend):
         first = k % per_test == 0
         assert start.all() == first and start.any() == first
         assert (state is None) if first else (state is spy.calls[k - 1][2])
+
+
+def test_scan_runs_on_training_starts_only(tmp_path):
+    from microrobot_experiments import adaptive_scan
+
+    rows = adaptive_scan.main(adaptive_scan.Args(smoke=True, out=str(tmp_path / "scan.csv")))
+    assert [r["score"] for r in rows] == sorted((r["score"] for r in rows), reverse=True)
+    assert (tmp_path / "scan.csv").is_file()
+    with pytest.raises(ValueError, match="seed=1000 is not allowed"):
+        adaptive_scan.main(adaptive_scan.Args(smoke=True, seed=1000, out=str(tmp_path / "x.csv")))
+
+
+def test_class_defaults_are_the_committed_scans_best():
+    import csv
+    from pathlib import Path
+
+    with open(Path(__file__).resolve().parents[1] / "results" / "adaptive_scan.csv") as fh:
+        best = next(csv.DictReader(fh))
+    pol = AdaptiveSignalling(make_config(case="IV", n_memory=4))
+    assert pol.relaxation == float(best["relaxation"])
+    assert pol.adaptation == float(best["adaptation"])
+    assert pol.threshold == float(best["threshold"]) and pol.polarity == int(best["polarity"])
