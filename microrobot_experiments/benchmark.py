@@ -50,8 +50,6 @@ from __future__ import annotations
 
 import json
 import math
-import shutil
-import time
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -60,275 +58,45 @@ from typing import Any
 import numpy as np
 
 from microrobot_env import io as mrio
-
-REPO = Path(__file__).resolve().parents[1]
-HYPERPARAMS = REPO / "hyperparams"
-ENV_ID = "MicroRobotChemotaxis-v0"
-
-METHODS: dict[str, tuple[str, str, str]] = {
-    "a2c": ("stable_baselines3", "A2C", "a2c.yml"),
-    "ppo": ("stable_baselines3", "PPO", "ppo.yml"),
-    "dqn": ("stable_baselines3", "DQN", "dqn.yml"),
-    "qrdqn": ("sb3_contrib", "QRDQN", "qrdqn.yml"),
-    "recurrentppo": ("sb3_contrib", "RecurrentPPO", "ppo_lstm.yml"),
-}
-"""SB3 methods: module, class and RL-Zoo hyperparameter file; cheapest to train first, so that
-an interrupted benchmark holds the cheap methods' runs (benchmarks/bench_benchmark_methods.py)."""
-
-FIXED = ("shortsighted", "alternating", "adaptive")
-"""Strategies that are not trained (evaluated once per setting)."""
-PAPER = "double_dqn"
-"""The paper's double DQN (microrobot-train)."""
-
-SETTINGS = (
-    "IV-4-R1",
-    "I-2-R1",
-    "I-4-R1",
-    "II-2-R1",
-    "II-4-R1",
-    "III-2-R1",
-    "III-4-R1",
-    "IV-2-R1",
-    "IV-4-R2",
-    "IV-2-R2",
+from microrobot_experiments.benchmark_methods import (
+    COLUMNS,
+    FIXED,
+    METHODS,
+    PAPER,
+    SETTINGS,
+    SMOKE_EPISODES,
+    SMOKE_TESTS,
+    BenchTrainTask,
+    algo_kwargs,
+    budget,
+    env_kwargs,
+    parse_setting,
+    run_name,
+    test_file,
 )
-"""The benchmark's settings ``case-N_T-reward``, in the order they are computed."""
+from microrobot_experiments.benchmark_plots import curves_path, plot, plot_curves
 
-COLUMNS = (
-    "method",
-    "case",
-    "n_memory",
-    "reward",
-    "seeds",
-    "mean",
-    "sem",
-    "frac_positive",
-    "train_seconds",
-    "mean_diff",
-    "sem_diff",
-    "frac_better",
-    "frac_worse",
-    "n_tests",
-)
-
-SMOKE_T_LIFE = 2.0  # the lifespan of microrobot-train --smoke
-SMOKE_EPISODES = 3
-SMOKE_TESTS = 8
-ON_POLICY_SMOKE = {"n_envs": 2, "n_steps": 16}
-"""Smoke sizes of the on-policy methods (a rollout fits the tiny budget)."""
+__all__ = [  # the benchmark's public names, including those of its two helper modules
+    "COLUMNS",
+    "FIXED",
+    "METHODS",
+    "PAPER",
+    "SETTINGS",
+    "SMOKE_EPISODES",
+    "SMOKE_TESTS",
+    "Args",
+    "BenchTrainTask",
+    "algo_kwargs",
+    "budget",
+    "cli_main",
+    "main",
+    "plot",
+    "projection",
+    "smoke_defaults",
+    "table",
+]
 
 
-def parse_setting(text: str) -> tuple[str, int, str]:
-    """``'IV-4-R1'`` -> ``('IV', 4, 'R1')``; ValueError for anything else."""
-    from microrobot_env.gaits import CASES
-
-    parts = str(text).split("-")
-    ok = len(parts) == 3 and parts[0] in CASES and parts[1].isdigit() and parts[2] in ("R1", "R2")
-    if not ok or int(parts[1]) < 2:
-        raise ValueError(
-            f"setting={text!r} is not allowed: write case-N_T-reward, e.g. 'IV-4-R1' (case in "
-            f"{', '.join(CASES)}, N_T >= 2, reward R1 or R2)"
-        )
-    return parts[0], int(parts[1]), parts[2]
-
-
-def env_kwargs(case: str, n_memory: int, reward: str, smoke: bool = False) -> dict[str, Any]:
-    kw: dict[str, Any] = {"case": case, "n_memory": n_memory, "reward": reward}
-    if smoke:
-        kw["t_life"] = SMOKE_T_LIFE
-    return kw
-
-
-def budget(case: str, n_memory: int, episodes: int, smoke: bool = False) -> int:
-    """Decisions of ``episodes`` lifespans (the agent's decisions; the warm-up is the env's)."""
-    from microrobot_env.settings import make_config
-
-    cfg = make_config(**env_kwargs(case, n_memory, "R1", smoke))
-    return int(episodes * (cfg.n_decisions - cfg.n_warmup))
-
-
-# ---- hyperparameter files ----------------------------------------------------------------------
-def _linear(start: float):
-    def schedule(progress_remaining: float) -> float:
-        return progress_remaining * start
-
-    return schedule
-
-
-def load_hyperparams(method: str) -> dict[str, Any]:
-    """The entry of ``hyperparams/<file>.yml`` for the environment, as written."""
-    import yaml
-
-    if method not in METHODS:
-        raise ValueError(f"method={method!r} is not allowed: use one of {', '.join(METHODS)}")
-    path = HYPERPARAMS / METHODS[method][2]
-    return dict(yaml.safe_load(path.read_text())[ENV_ID])
-
-
-def algo_kwargs(method: str, reward: str, smoke: bool = False) -> tuple[dict[str, Any], int]:
-    """SB3 keyword arguments from the method's file, the way RL Zoo reads it (``lin_<x>``
-    schedules, ``dict(...)`` strings of ``*_kwargs``, lists as tuples), and ``n_envs``."""
-    from torch import nn
-
-    from microrobot_env.agents.protocol import GAMMAS
-
-    hp = load_hyperparams(method)
-    for key in ("n_timesteps", "env_kwargs"):
-        hp.pop(key, None)
-    n_envs = int(hp.pop("n_envs", 1))
-    out: dict[str, Any] = {}
-    for key, value in hp.items():
-        if isinstance(value, str) and value.startswith("lin_"):
-            value = _linear(float(value[4:]))
-        elif key.endswith("_kwargs") and isinstance(value, str):
-            value = eval(value, {"__builtins__": {}}, {"dict": dict, "nn": nn})  # RL Zoo's syntax
-        elif isinstance(value, list):
-            value = tuple(value)
-        out[key] = value
-    out["gamma"] = GAMMAS[reward]
-    if smoke and "n_steps" in out:
-        n_envs = ON_POLICY_SMOKE["n_envs"]
-        out["n_steps"] = ON_POLICY_SMOKE["n_steps"]
-        if "batch_size" in out:
-            out["batch_size"] = n_envs * out["n_steps"]
-    return out, n_envs
-
-
-# ---- one SB3 training and its test --------------------------------------------------------------
-def run_name(method: str, case: str, n_memory: int, reward: str, seed: int) -> str:
-    if method == PAPER:
-        return f"case{case}_NT{n_memory}_{reward}_seed{seed}"
-    return f"{method}_case{case}_NT{n_memory}_{reward}_seed{seed}"
-
-
-def test_file(run_dir: Path, test_seed: int) -> Path:
-    return Path(run_dir) / f"test_seed{test_seed}.json"
-
-
-test_file.__test__ = False  # type: ignore[attr-defined]  # not a pytest test
-
-
-def train_sb3(params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
-    """Train one SB3 method on one setting with the benchmark's budget; test it; write the run."""
-    import importlib
-
-    import torch
-    from stable_baselines3.common.logger import configure
-    from stable_baselines3.common.vec_env import VecMonitor
-
-    from microrobot_env.agents.vec_env import MicroRobotChemotaxisSB3VecEnv
-    from microrobot_env.evaluation import evaluate
-
-    method, case, nt, reward = (
-        params["method"],
-        params["case"],
-        params["n_memory"],
-        params["reward"],
-    )
-    seed, smoke = int(params["seed"]), bool(params["smoke"])
-    episodes = SMOKE_EPISODES if smoke else int(params["episodes"])
-    n_tests = SMOKE_TESTS if smoke else int(params["n_tests"])
-    parse_setting(f"{case}-{nt}-{reward}")
-    module, cls_name, _ = METHODS[method]
-    cls = getattr(importlib.import_module(module), cls_name)
-    kwargs, n_envs = algo_kwargs(method, reward, smoke)
-    policy = kwargs.pop("policy")
-    if run_dir.exists():  # a run cut off half-way starts again (its folder is the benchmark's)
-        shutil.rmtree(run_dir)
-    run_dir.mkdir(parents=True)
-    torch.set_num_threads(1)
-    ekw = env_kwargs(case, nt, reward, smoke)
-    venv = VecMonitor(
-        MicroRobotChemotaxisSB3VecEnv(n_envs, **ekw),
-        filename=str(run_dir / "monitor.csv"),
-        info_keywords=("gain",),
-    )
-    model = cls(policy, venv, seed=seed, device="cpu", verbose=0, **kwargs)
-    model.set_logger(configure(str(run_dir), ["csv", "tensorboard"]))
-    total = budget(case, nt, episodes, smoke)
-    t0 = time.perf_counter()
-    model.learn(total_timesteps=total, progress_bar=False)
-    train_s = time.perf_counter() - t0
-    venv.close()
-    model.save(run_dir / "model.zip")
-    res = evaluate(model, ekw, n_tests=n_tests, seed=int(params["test_seed"]))
-    mrio.write_json(
-        test_file(run_dir, int(params["test_seed"])),
-        {
-            "n_tests": n_tests,
-            "seed": int(params["test_seed"]),
-            "env_kwargs": ekw,
-            "gains": res.gains,
-            "seeds": res.seeds,
-        },
-    )
-    summary = {
-        "method": method,
-        "case": case,
-        "n_memory": nt,
-        "reward": reward,
-        "seed": seed,
-        "episodes": episodes,
-        "budget_decisions": total,
-        "num_timesteps": int(model.num_timesteps),
-        "n_envs": n_envs,
-        "train_seconds": round(train_s, 3),
-        "test_mean": res.mean,
-        "test_sem": res.sem,
-        "hyperparams": METHODS[method][2],
-        "smoke": smoke,
-    }
-    mrio.write_json(run_dir / "summary.json", summary)  # last: marks the run complete
-    return summary
-
-
-class BenchTrainTask:
-    """Sweep task ``benchmark_train``: one SB3 training of the benchmark and its test."""
-
-    def fields(self) -> dict[str, Any]:
-        return {
-            "method": "ppo",
-            "case": "IV",
-            "n_memory": 4,
-            "reward": "R1",
-            "seed": 0,
-            "episodes": 1600,
-            "n_tests": 1000,
-            "test_seed": 1000,
-            "smoke": False,
-        }
-
-    def run(self, params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
-        p = {**self.fields(), **params}
-        if p["method"] not in METHODS:
-            raise ValueError(
-                f"method={p['method']!r} is not allowed: use one of {', '.join(METHODS)}"
-            )
-        return self._flat(train_sb3(p, Path(run_dir)))
-
-    def is_complete(self, run_dir: Path) -> bool:
-        return (run_dir / "model.zip").is_file() and (run_dir / "summary.json").is_file()
-
-    def collect(self, run_dir: Path) -> dict[str, Any]:
-        return self._flat(json.loads((run_dir / "summary.json").read_text()))
-
-    @staticmethod
-    def _flat(summary: Mapping[str, Any]) -> dict[str, Any]:
-        keys = ("budget_decisions", "num_timesteps", "train_seconds", "test_mean", "test_sem")
-        return {k: summary[k] for k in keys}
-
-    def units(self, params: Mapping[str, Any]) -> int:
-        return SMOKE_EPISODES if params.get("smoke") else int(params.get("episodes", 1600))
-
-    def units_done(self, run_dir: Path) -> int:
-        try:
-            with open(run_dir / "monitor.csv", "rb") as fh:
-                return max(0, sum(1 for _ in fh) - 2)  # a JSON line and the header
-        except OSError:
-            return 0
-
-
-# ---- the benchmark ------------------------------------------------------------------------------
 @dataclass
 class Args:
     """The chemotaxis benchmark: fixed strategies, the paper's double DQN and SB3 algorithms."""
@@ -527,104 +295,6 @@ def table(args: Args, settings) -> list[dict[str, Any]]:
     return rows
 
 
-def plot(rows: list[Mapping[str, Any]], path: Path, title: str) -> Path:
-    """One panel per setting (its own scale): each method's paired mean difference to
-    shortsighted, error bars one standard error (over seeds; over starts for one seed)."""
-    from microrobot_experiments import plotting
-
-    plt = plotting.setup_matplotlib()
-    settings = list(dict.fromkeys((r["case"], int(r["n_memory"]), r["reward"]) for r in rows))
-    order = [m for m in (*FIXED, PAPER, *METHODS) if m != "shortsighted"]
-    methods = [m for m in order if any(r["method"] == m for r in rows)]
-    by = {(r["method"], r["case"], int(r["n_memory"]), r["reward"]): r for r in rows}
-    ncols = min(5, len(settings))
-    nrows = math.ceil(len(settings) / ncols)
-    fig, axes = plt.subplots(
-        nrows, ncols, figsize=(2.4 * ncols + 0.6, 2.6 * nrows + 0.6), squeeze=False
-    )
-    for ax, s in zip(axes.flat, settings, strict=False):
-        for j, m in enumerate(methods):
-            r = by.get((m, *s))
-            if r is None:
-                continue
-            err = float(r["sem"]) if int(r["seeds"]) > 1 else float(r["sem_diff"])
-            colour = f"C{order.index(m)}"  # the same colour in every figure
-            ax.bar(j, float(r["mean_diff"]), 0.8, yerr=err, color=colour, capsize=2)
-            ax.text(j, 0, f"{int(r['seeds'])}", ha="center", va="bottom", fontsize=6)
-        ax.axhline(0.0, color="k", lw=0.8)
-        ax.set_xticks(range(len(methods)))
-        ax.set_xticklabels(methods, rotation=60, ha="right", fontsize=7)
-        ax.set_title(f"case {s[0]}, N_T = {s[1]}, {s[2]}", fontsize=8)
-    for ax in axes.flat[len(settings) :]:
-        ax.axis("off")
-    for ax in axes[:, 0]:
-        ax.set_ylabel("gain - shortsighted")
-    fig.suptitle(f"{title}; numbers: seeds", fontsize=9)
-    fig.tight_layout()
-    out = plotting.save_figure(fig, path)
-    plt.close(fig)
-    return out
-
-
-def curve(args: Args, method: str, case: str, n_memory: int, reward: str, seed: int):
-    """Training gain per episode of one finished run (None if missing): SB3 runs from
-    ``monitor.csv`` (episodes in the order they ended), double DQN from ``episodes.csv``."""
-    if method == PAPER:
-        f = Path(args.paper_runs_dir) / run_name(method, case, n_memory, reward, seed)
-        f = f / "episodes.csv"
-    else:
-        f = Path(args.runs_dir) / run_name(method, case, n_memory, reward, seed) / "monitor.csv"
-    if not f.is_file() or not (f.parent / "summary.json").is_file():
-        return None
-    lines = [line for line in f.read_text().splitlines() if not line.startswith("#")]
-    import csv
-
-    rows = list(csv.DictReader(lines))
-    return np.array([float(r["gain"]) for r in rows])
-
-
-def plot_curves(args: Args, settings, path: Path, window: int = 50) -> Path | None:
-    """Learning curves: per setting, each learned method's training gain per episode (moving
-    average over ``window`` episodes, mean over the finished seeds)."""
-    from microrobot_experiments import plotting, stats
-
-    learned = [m for m in (PAPER, *METHODS) if m in args.methods]
-    panels = []
-    for s in settings:
-        lines = {}
-        for m in learned:
-            cs = [c for seed in args.seeds if (c := curve(args, m, *s, seed)) is not None]
-            if cs:
-                n = min(len(c) for c in cs)
-                lines[m] = (np.mean([stats.moving_average(c[:n], window) for c in cs], 0), len(cs))
-        if lines:
-            panels.append((s, lines))
-    if not panels:
-        return None
-    plt = plotting.setup_matplotlib()
-    ncols = min(5, len(panels))
-    nrows = math.ceil(len(panels) / ncols)
-    fig, axes = plt.subplots(
-        nrows, ncols, figsize=(2.6 * ncols + 0.6, 2.3 * nrows + 0.8), squeeze=False
-    )
-    for ax, (s, lines) in zip(axes.flat, panels, strict=False):
-        for m, (y, k) in lines.items():
-            j = (*FIXED, PAPER, *METHODS).index(m) - 1
-            ax.plot(np.arange(1, len(y) + 1), y, color=f"C{j}", lw=1, label=f"{m} ({k})")
-        ax.set_title(f"case {s[0]}, N_T = {s[1]}, {s[2]}", fontsize=8)
-        ax.set_xlabel("episode", fontsize=7)
-        ax.legend(fontsize=5)
-    for ax in axes.flat[len(panels) :]:
-        ax.axis("off")
-    for ax in axes[:, 0]:
-        ax.set_ylabel(f"training gain ({window}-episode mean)", fontsize=7)
-    fig.suptitle("learning curves (number of seeds in brackets)", fontsize=9)
-    fig.tight_layout()
-    out = plotting.save_figure(fig, path)
-    plt.close(fig)
-    return out
-
-
 def print_table(rows: list[Mapping[str, Any]]) -> None:
     print(
         f"{'method':>13} {'case':>4} {'N_T':>3} {'rew':>3} {'seeds':>5} {'mean':>8} {'sem':>6} "
@@ -637,11 +307,6 @@ def print_table(rows: list[Mapping[str, Any]]) -> None:
             f"{float(r['mean_diff']):8.3f} {float(r['frac_positive']):5.2f} "
             f"{float(r['train_seconds']):8.1f}"
         )
-
-
-def curves_path(fig: Path) -> Path:
-    """The learning-curve figure next to the table's: ``<fig stem>_curves.png``."""
-    return fig.with_name(f"{fig.stem}_curves{fig.suffix}")
 
 
 def markdown_table(rows: list[Mapping[str, Any]]) -> str:

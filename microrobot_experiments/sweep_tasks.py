@@ -141,7 +141,7 @@ TASKS: dict[str, str] = {
     "train": "microrobot_experiments.sweep_tasks:TrainTask",
     "fig20_tau0_train": "microrobot_experiments.fig20_tau0_sweep:Tau0TrainTask",
     "fig17_inference": "microrobot_experiments.fig17_21_inference:InferenceTask",
-    "benchmark_train": "microrobot_experiments.benchmark:BenchTrainTask",
+    "benchmark_train": "microrobot_experiments.benchmark_methods:BenchTrainTask",
 }
 """The registry of the tasks a sweep may run: the project's own, by name (the value says where
 each is defined). A grid names one of these; nothing else is imported or called."""
