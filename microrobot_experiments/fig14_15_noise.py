@@ -30,10 +30,12 @@ from microrobot_experiments import cli, plotting
 from microrobot_experiments import sweep as sweep_mod
 
 NOISES = ("epsilon", "xi", "sigma")
+NOISE_SYMBOL = {"epsilon": r"\epsilon", "xi": r"\xi", "sigma": r"\sigma^*"}
+"""TeX symbol of each noise (Sec. IV.C)."""
 NOISE_LABEL = {
-    "epsilon": r"decision randomness $\epsilon$",
-    "xi": r"sensing noise $\xi$",
-    "sigma": r"motility noise $\sigma^*$",
+    "epsilon": f"decision randomness ${NOISE_SYMBOL['epsilon']}$",
+    "xi": f"sensing noise ${NOISE_SYMBOL['xi']}$",
+    "sigma": f"motility noise ${NOISE_SYMBOL['sigma']}$",
 }
 PANEL_D = {"II": ("sigma", 0.06), "IV": ("xi", 0.08)}
 STRATEGIES = ("DRL", "shortsighted")
@@ -333,9 +335,7 @@ def plot(args: Args, rows: list[dict[str, Any]], traj_meta: dict[str, Any]) -> N
                 ax.plot(path[i, :, 0], path[i, :, 1], path[i, :, 2], lw=0.6)
                 ax.scatter(*path[i, -1], color="k", s=8, label="end" if i == 0 else None)
             m = traj_meta.get(case, {})
-            symbol = {"epsilon": r"\epsilon", "xi": r"\xi", "sigma": r"\sigma^*"}.get(
-                str(m.get("noise")), str(m.get("noise"))
-            )
+            symbol = NOISE_SYMBOL.get(str(m.get("noise")), str(m.get("noise")))
             ax.set_title(f"(d) DRL $N_T$ = {m.get('n_memory')}, ${symbol}$ = {m.get('level')}")
             ax.legend(fontsize=7, loc="upper left")
             ax.set_xlabel("x")
