@@ -137,31 +137,105 @@ def test_paper_regression_preset_is_the_papers_protocol():
         RegressionConfig(val_fraction=0.0)
 
 
-def test_paper_regression_decays_the_rate_per_gradient_step():
+@pytest.mark.parametrize("backend", ["torch", "numba"])
+def test_paper_regression_decays_the_rate_per_gradient_step(backend, monkeypatch):
     # 100 samples, batch 32: 4 gradient steps per epoch; the rate of step k is 0.01 / (1 + 0.1 k).
+    from dataclasses import replace
+
+    import torch as th
+
+    from microrobot_env.agents import mlp_fit
+    from microrobot_env.agents.inference import fit_theta_regressor, regression_preset
+
+    rng = np.random.default_rng(0)
+    obs = rng.standard_normal((100, 4)).astype(np.float32)
+    theta = rng.uniform(0, 180, 100)
+    cfg = replace(regression_preset("paper", seed=1), epochs=3, backend=backend)
+    seen = []
+    torch_step, numba_epoch = th.optim.Adam.step, mlp_fit.AdamState.epoch
+
+    def spy_torch(self, *a, **k):
+        seen.append(self.param_groups[0]["lr"])
+        return torch_step(self, *a, **k)
+
+    def spy_numba(self, x, y, order, batch_size, rates):
+        seen.extend(rates)
+        return numba_epoch(self, x, y, order, batch_size, rates)
+
+    monkeypatch.setattr(th.optim.Adam, "step", spy_torch)
+    monkeypatch.setattr(mlp_fit.AdamState, "epoch", spy_numba)
+    net, hist = fit_theta_regressor(obs, theta, cfg)
+    assert hist["gradient_steps"] == 12 and hist["epochs_run"] == 3
+    assert seen == pytest.approx([0.01 / (1 + 0.1 * k) for k in range(12)], rel=1e-12)
+    first = next(m for m in net.modules() if isinstance(m, th.nn.Linear))
+    assert first.weight.shape == (32, 4)
+
+
+def test_the_paper_preset_runs_on_the_numba_backend():
+    from microrobot_env.agents.inference import BACKENDS, regression_preset
+
+    assert regression_preset("paper").backend == "numba"
+    assert regression_preset("converged").backend == "torch"
+    with pytest.raises(ValueError, match=r"backend='jax' is not allowed: use one of torch, numba"):
+        RegressionConfig(backend="jax")
+    assert BACKENDS == ("torch", "numba")
+
+
+@pytest.mark.parametrize("preset", ["paper", "converged"])
+def test_numba_and_torch_backends_train_the_same_network(preset):
+    # Same start, data, minibatch order and rates (the plateau schedule included): the weights
+    # differ only by float32 (torch) against float64 (numba) rounding.
     from dataclasses import replace
 
     import torch as th
 
     from microrobot_env.agents.inference import fit_theta_regressor, regression_preset
 
+    rng = np.random.default_rng(3)
+    obs = rng.standard_normal((1000, 8)).astype(np.float32)
+    theta = 90 + 60 * np.tanh(obs[:, 0] - obs[:, 2] * obs[:, 5]) + rng.normal(0, 3, 1000)
+    cfg = replace(regression_preset(preset, seed=2), epochs=4)
+    if preset == "converged":
+        cfg = replace(cfg, batch_size=100)
+    nets, hists = {}, {}
+    for backend in ("torch", "numba"):
+        nets[backend], hists[backend] = fit_theta_regressor(
+            obs, theta, replace(cfg, backend=backend)
+        )
+    w = {b: th.cat([p.detach().flatten() for p in n.parameters()]) for b, n in nets.items()}
+    start = th.cat(
+        [
+            p.detach().flatten()
+            for p in fit_theta_regressor(obs, theta, replace(cfg, epochs=1))[0].parameters()
+        ]
+    )
+    assert float((w["torch"] - start).abs().max()) > 1e-2  # it did move
+    np.testing.assert_allclose(w["numba"].numpy(), w["torch"].numpy(), rtol=0, atol=2e-5)
+    assert hists["numba"]["gradient_steps"] == hists["torch"]["gradient_steps"]
+    np.testing.assert_allclose(hists["numba"]["val_mse"], hists["torch"]["val_mse"], rtol=1e-4)
+
+
+def test_the_plateau_schedule_drives_the_numba_backend(monkeypatch):
+    # A learning rate far too large stalls the validation loss: the plateau schedule must halve
+    # the rate the numba epochs are given, once per 5 stalled epochs.
+    from microrobot_env.agents import mlp_fit
+    from microrobot_env.agents.inference import fit_theta_regressor
+
     rng = np.random.default_rng(0)
-    obs = rng.standard_normal((100, 4)).astype(np.float32)
-    theta = rng.uniform(0, 180, 100)
-    cfg = replace(regression_preset("paper", seed=1), epochs=3)
-    seen = []
-    step = th.optim.Adam.step
+    obs = rng.standard_normal((200, 4)).astype(np.float32)
+    theta = rng.uniform(0, 180, 200)
+    per_epoch = []
+    epoch = mlp_fit.AdamState.epoch
 
-    def spy(self, *a, **k):
-        seen.append(self.param_groups[0]["lr"])
-        return step(self, *a, **k)
+    def spy(self, x, y, order, batch_size, rates):
+        per_epoch.append(sorted(set(rates)))
+        return epoch(self, x, y, order, batch_size, rates)
 
-    th.optim.Adam.step = spy
-    try:
-        net, hist = fit_theta_regressor(obs, theta, cfg)
-    finally:
-        th.optim.Adam.step = step
-    assert hist["gradient_steps"] == 12 and hist["epochs_run"] == 3
-    assert seen == pytest.approx([0.01 / (1 + 0.1 * k) for k in range(12)], rel=1e-12)
-    first = next(m for m in net.modules() if isinstance(m, th.nn.Linear))
-    assert first.weight.shape == (32, 4)
+    monkeypatch.setattr(mlp_fit.AdamState, "epoch", spy)
+    cfg = RegressionConfig(
+        epochs=12, batch_size=50, learning_rate=1.0, patience=None, backend="numba"
+    )
+    fit_theta_regressor(obs, theta, cfg)
+    assert all(len(r) == 1 for r in per_epoch)
+    rates = [r[0] for r in per_epoch]
+    assert rates[0] == 1.0 and 0.5 in rates and rates == sorted(rates, reverse=True)

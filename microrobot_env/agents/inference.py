@@ -20,7 +20,9 @@ schedule, early stopping on a validation split) estimates the information limit 
 ``"paper"`` is the regression behind the paper's Fig. 17 (Keras start, Adam 0.01 with inverse-time
 decay 0.1 per gradient step, so the learning rate is about 8e-5 after one epoch, batch 32, 100
 epochs, no validation split), which is still far from converged at N_T = 4: its 13.3 and 3.5 deg
-there are set by that optimiser, not by the information in the observation.
+there are set by that optimiser, not by the information in the observation. Its 125,000 steps of
+batch 32 run on the numba backend (:mod:`~microrobot_env.agents.mlp_fit`, about 0.13 ms a step
+against torch's 0.9 ms of per-call overhead); the converged fit, at batch 512, stays on torch.
 """
 
 from __future__ import annotations
@@ -37,10 +39,12 @@ from numpy.typing import NDArray
 from torch import nn
 
 from microrobot_env.agents.initialisation import INITS, initialise_
+from microrobot_env.agents.mlp_fit import AdamState, unpack
 from microrobot_env.agents.schedules import InverseTimeDecay
 from microrobot_env.settings import make_config
 
 __all__ = [
+    "BACKENDS",
     "PRESETS",
     "RegressionConfig",
     "collect_samples",
@@ -128,6 +132,10 @@ class RegressionConfig:
     """Inverse-time decay per gradient step, ``lr_k = learning_rate / (1 + lr_decay k)``."""
     init: str = "torch"
     """Initial weights: 'torch' (PyTorch's default) or 'keras' (Glorot-uniform, zero biases)."""
+    backend: str = "torch"
+    """Who runs the gradient steps: 'torch' (torch.optim.Adam, float32) or 'numba' (the same
+    Adam in float64, one compiled call per epoch: :mod:`~microrobot_env.agents.mlp_fit`). The
+    same start, data and minibatch order either way; numba is the fast one at small batches."""
 
     def __post_init__(self) -> None:
         for name in ("epochs", "batch_size", "patience"):
@@ -145,11 +153,18 @@ class RegressionConfig:
             )
         if not (self.lr_decay >= 0.0 and math.isfinite(self.lr_decay)):
             raise ValueError(f"lr_decay={self.lr_decay!r} is not allowed: it must be >= 0")
+        if self.backend not in BACKENDS:
+            raise ValueError(
+                f"backend={self.backend!r} is not allowed: use one of {', '.join(BACKENDS)}"
+            )
         if self.init not in INITS:
             raise ValueError(f"init={self.init!r} is not allowed: use one of {', '.join(INITS)}")
         if not (self.learning_rate > 0 and math.isfinite(self.learning_rate)):
             raise ValueError(f"learning_rate={self.learning_rate!r} is not allowed: must be > 0")
 
+
+BACKENDS = ("torch", "numba")
+"""Implementations of the regression's gradient steps (:attr:`RegressionConfig.backend`)."""
 
 PRESETS: dict[str, dict[str, Any]] = {
     "converged": {},
@@ -162,6 +177,8 @@ PRESETS: dict[str, dict[str, Any]] = {
         patience=None,
         val_fraction=0.0,
         init="keras",
+        # 125,000 steps of batch 32: torch's per-step overhead made each fit 2-4 min
+        backend="numba",
     ),
 }
 """Regression protocols: ``converged`` (the information limit) and ``paper`` (Fig. 17's)."""
@@ -210,24 +227,37 @@ def fit_theta_regressor(
     xt, yt = x[perm[n_val:]], y[perm[n_val:]]
     net = initialise_(_network(x.shape[1], tuple(cfg.hidden)), cfg.init, gen)
     # foreach: the same arithmetic as the default per-tensor loop (bit for bit), 11 % faster per
-    # step for this small network (benchmarks/bench_regression.py)
+    # step for this small network (benchmarks/bench_regression.py). The numba backend keeps its
+    # own weights and moments but takes its learning rates from this optimiser's param group,
+    # so the plateau schedule drives both backends alike.
     opt = th.optim.Adam(net.parameters(), lr=cfg.learning_rate, foreach=True)
     plateau = th.optim.lr_scheduler.ReduceLROnPlateau(opt, factor=0.5, patience=4)
     decay = InverseTimeDecay(cfg.learning_rate, cfg.lr_decay)
+    fast = AdamState(net) if cfg.backend == "numba" else None
+    xt64, yt64 = xt.double().numpy(), yt.double().numpy()
     best, best_state, stale, history, step = math.inf, None, 0, [], 0
     for _epoch in range(cfg.epochs):
         net.train()
         order = th.randperm(len(xt), generator=gen)
-        for i in range(0, len(xt), cfg.batch_size):
-            if cfg.lr_decay > 0:  # Keras' InverseTimeDecay(decay_steps=1), per gradient step
+        n_batches = -(-len(xt) // cfg.batch_size)
+        if cfg.lr_decay > 0:  # Keras' InverseTimeDecay(decay_steps=1), per gradient step
+            rates = [decay(step + k) for k in range(n_batches)]
+        else:
+            rates = [opt.param_groups[0]["lr"]] * n_batches
+        if fast is not None:
+            fast.epoch(xt64, yt64, order.numpy(), cfg.batch_size, np.asarray(rates))
+            unpack(fast.params, fast.layout, net)
+            step += n_batches
+        else:
+            for k, i in enumerate(range(0, len(xt), cfg.batch_size)):
                 for group in opt.param_groups:
-                    group["lr"] = decay(step)
-            idx = order[i : i + cfg.batch_size]
-            loss = th.nn.functional.mse_loss(net(xt[idx]), yt[idx])
-            opt.zero_grad()
-            loss.backward()
-            opt.step()
-            step += 1
+                    group["lr"] = rates[k]
+                idx = order[i : i + cfg.batch_size]
+                loss = th.nn.functional.mse_loss(net(xt[idx]), yt[idx])
+                opt.zero_grad()
+                loss.backward()
+                opt.step()
+                step += 1
         if n_val == 0:
             continue
         net.eval()
