@@ -127,6 +127,9 @@ class LearningArgs(TestedRunsArgs):
     """N_T values"""
     window: int = 50
     """moving-average window of the plotted return (episodes)"""
+    workers: int = 0
+    """worker processes that train the missing runs (0: one per core; 1: one after the other in
+    this process)"""
 
 
 def smoke(args: T, **sizes: Any) -> T:

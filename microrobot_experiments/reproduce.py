@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from microrobot_env import io as mrio
-from microrobot_experiments import claims, cli
+from microrobot_experiments import claims, cli, runs
 
 STEPS = (
     "fig10_steering",
@@ -116,6 +116,12 @@ def run_claims(args: Args, runs_dir: str) -> list[dict[str, Any]]:
     todo += [("IV", 2, "R2", {"init": init}, ten) for init in ("keras", "torch")]
     if args.smoke:
         todo = todo[-2:]
+    points = [
+        {"case": c, "n_memory": nt, "reward": reward, "seed": seed, **extra}
+        for c, nt, reward, extra, sd in todo
+        for seed in sd
+    ]
+    runs.train_runs(runs_dir, points, args.workers, args.smoke, "claims_train")
     rows = []
     for case, nt, reward, extra, sd in todo:
         rows.append(

@@ -57,6 +57,28 @@ def ensure_run(
     return train.main(dataclasses.replace(args, resume=train.has_checkpoint(run)))
 
 
+def train_runs(
+    runs_dir: str | Path,
+    points: Sequence[Mapping[str, Any]],
+    workers: int = 0,
+    smoke: bool = False,
+    name: str = "train",
+) -> None:
+    """Train the missing runs of ``points`` (each a dict of ``microrobot-train`` arguments), up to
+    ``workers`` at a time (0: one per core) on the sweep runner, into the folders where
+    :func:`ensure_run` looks; complete runs are skipped, interrupted ones resume. The sweep's
+    table goes to ``runs_dir/<name>_sweep.csv``."""
+    from microrobot_experiments import sweep as sweep_mod
+
+    specs = []
+    for point in points:
+        params = {**point, "smoke": True} if smoke else dict(point)
+        args = train.resolve(train.Args(runs_dir=str(runs_dir), progress=False, **params))
+        specs.append(sweep_mod.RunSpec(args.name, params, dict(point)))
+    sweep = sweep_mod.Sweep(name, "train", tuple(specs))
+    sweep_mod.execute_sweep(sweep, runs_dir, workers, progress=False)
+
+
 def copy_results(src: Path, results_dir: str | Path, names: Sequence[str]) -> None:
     """Copy small tables from a figure's run folder into the committed results folder."""
     if not results_dir:
@@ -133,6 +155,14 @@ def learning_grid(args: Any, reward: str) -> None:
     test every run (Figs. 5 and 16). ``args``: a :class:`~microrobot_experiments.cli.LearningArgs`;
     writes curves.csv, learning.csv and the test tables under ``args.out``."""
     out = Path(args.out)
+    if args.train_missing:  # every missing run first, args.workers at a time
+        points = [
+            {"case": c, "n_memory": nt, "reward": reward, "seed": seed}
+            for c in args.cases
+            for nt in args.n_memories
+            for seed in args.seeds
+        ]
+        train_runs(args.runs_dir, points, args.workers, args.smoke, f"{out.name}_train")
     curves, learning, tests = [], [], []
     gains: dict[str, dict[str, list[float]]] = {}
     for case in args.cases:

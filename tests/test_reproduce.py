@@ -33,8 +33,12 @@ def test_reproduce_smoke_runs_skips_and_refuses_unknown_steps(tmp_path, capsys):
     assert all(
         r["frac_better"] + r["frac_identical"] + r["frac_worse"] == pytest.approx(1.0) for r in rows
     )
-    runs = sorted(p.name for p in (tmp_path / "rep" / "runs").iterdir())
+    runs = sorted(p.name for p in (tmp_path / "rep" / "runs").iterdir() if p.is_dir())
     assert runs == ["caseIV_NT2_R2_inittorch_seed0", "caseIV_NT2_R2_seed0"]
+    # the missing runs were trained first, on the sweep runner, into the same folders
+    trained = json.loads((tmp_path / "rep" / "runs" / "claims_train_sweep.json").read_text())
+    assert sorted(r["run"] for r in trained["rows"]) == runs
+    assert {r["status"] for r in trained["rows"]} == {"ran"}
     capsys.readouterr()
     again = reproduce.main(args)  # everything is marked done: nothing recomputed
     captured = capsys.readouterr()
