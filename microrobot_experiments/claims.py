@@ -56,15 +56,23 @@ def setting_claims(
     smoke: bool = False,
     **train_overrides: Any,
 ) -> dict[str, Any]:
-    """Train the missing runs of one setting and summarise them against shortsighted."""
+    """Train the missing runs of one setting and summarise them against shortsighted.
+
+    The shortsighted strategy is deterministic, so on the same starts it gives the same gains for
+    every seed of a setting: it is tested once per distinct environment of the seeds' runs.
+    """
     drl, ref = [], []
+    shortsighted: dict[str, Any] = {}
     for seed in seeds:
         run = runs.ensure_run(
             runs_dir, case, n_memory, reward, seed, smoke=smoke, **train_overrides
         )
-        res = test_model.compare(run, n_tests, test_seed, strategies=("drl", "shortsighted"))
-        drl.append(res["drl"].gains)
-        ref.append(res["shortsighted"].gains)
+        drl.append(test_model.compare(run, n_tests, test_seed, strategies=("drl",))["drl"].gains)
+        env = repr(sorted(test_model.run_env_kwargs(run, None).items()))
+        if env not in shortsighted:
+            res = test_model.compare(run, n_tests, test_seed, strategies=("shortsighted",))
+            shortsighted[env] = res["shortsighted"].gains
+        ref.append(shortsighted[env])
     return {
         "case": case,
         "n_memory": n_memory,

@@ -76,7 +76,12 @@ def train_runs(
         args = train.resolve(train.Args(runs_dir=str(runs_dir), progress=False, **params))
         specs.append(sweep_mod.RunSpec(args.name, params, dict(point)))
     sweep = sweep_mod.Sweep(name, "train", tuple(specs))
-    sweep_mod.execute_sweep(sweep, runs_dir, workers, progress=False)
+    rows = sweep_mod.execute_sweep(sweep, runs_dir, workers, progress=False)
+    failed = [r["run"] for r in rows if r["status"] == "failed"]
+    if failed:
+        raise RuntimeError(
+            f"training failed: {', '.join(failed)} (see {runs_dir}/{name}_sweep.csv)"
+        )
 
 
 def copy_results(src: Path, results_dir: str | Path, names: Sequence[str]) -> None:
