@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -68,7 +69,7 @@ class Args:
     train_missing: bool = True
     """train DRL runs that are missing (as runs/fig14_15_case<c>_NT<n>_R1_seed<s>)"""
     workers: int = 0
-    """worker processes for missing trainings (0: one per core)"""
+    """worker processes for missing trainings and for the bars (0: one per core)"""
     out_dir: str = "results"
     """tables (CSV/JSON)"""
     traj_dir: str = "runs/fig14_15"
@@ -152,42 +153,52 @@ def _env(case: str, nm: int, noise: str, level: float, smoke: bool) -> tuple[dic
     return kw, eps
 
 
-def compute(args: Args) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+def _group_rows(job: tuple[Args, str, int, str]) -> list[dict[str, Any]]:
+    """The bars of one (case, N_T): every noise level and strategy (a pool worker's job)."""
     from microrobot_env.evaluation import evaluate
 
-    runs = drl_runs(args)
+    args, case, nm, run = job
+    pols = _policies(Path(run), args.smoke)
     rows = []
-    for case in args.cases:
-        for nm in args.n_memories:
-            pols = _policies(runs[case, nm], args.smoke)
-            for noise in NOISES:
-                for level in getattr(args, noise):
-                    kw, eps = _env(case, nm, noise, level, args.smoke)
-                    for strat in STRATEGIES:
-                        res = evaluate(pols[strat], kw, args.n_tests, args.test_seed, eps)
-                        row = {
-                            "case": case,
-                            "n_memory": nm,
-                            "strategy": strat,
-                            "noise": noise,
-                            "level": level,
-                            "n_tests": args.n_tests,
-                            "mean": res.mean,
-                            "sem": res.sem,
-                            "median": res.median,
-                            "frac_positive": res.frac_positive,
-                            "drl_run": runs[case, nm].name,
-                        }
-                        if args.n_check:
-                            big = evaluate(pols[strat], kw, args.n_check, args.test_seed + 1, eps)
-                            row.update(
-                                check_n=args.n_check,
-                                check_mean=big.mean,
-                                check_sem=big.sem,
-                                check_sd=float(np.std(big.gains, ddof=1)),
-                                check_frac_positive=big.frac_positive,
-                            )
-                        rows.append(row)
+    for noise in NOISES:
+        for level in getattr(args, noise):
+            kw, eps = _env(case, nm, noise, level, args.smoke)
+            for strat in STRATEGIES:
+                res = evaluate(pols[strat], kw, args.n_tests, args.test_seed, eps)
+                row = {
+                    "case": case,
+                    "n_memory": nm,
+                    "strategy": strat,
+                    "noise": noise,
+                    "level": level,
+                    "n_tests": args.n_tests,
+                    "mean": res.mean,
+                    "sem": res.sem,
+                    "median": res.median,
+                    "frac_positive": res.frac_positive,
+                    "drl_run": Path(run).name,
+                }
+                if args.n_check:
+                    big = evaluate(pols[strat], kw, args.n_check, args.test_seed + 1, eps)
+                    row.update(
+                        check_n=args.n_check,
+                        check_mean=big.mean,
+                        check_sem=big.sem,
+                        check_sd=float(np.std(big.gains, ddof=1)),
+                        check_frac_positive=big.frac_positive,
+                    )
+                rows.append(row)
+    return rows
+
+
+def compute(args: Args) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+    from microrobot_env.evaluation import evaluate
+    from microrobot_experiments.sweep_backends import map_local
+
+    runs = drl_runs(args)
+    jobs = [(args, c, nm, str(runs[c, nm])) for c in args.cases for nm in args.n_memories]
+    workers = args.workers or os.cpu_count() or 1
+    rows = [row for group in map_local(_group_rows, jobs, workers) for row in group]
     traj = {}
     Path(args.traj_dir).mkdir(parents=True, exist_ok=True)
     for case in args.cases:

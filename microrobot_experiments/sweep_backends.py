@@ -23,7 +23,15 @@ from typing import Any
 
 from microrobot_experiments.sweep_tasks import load_task
 
-__all__ = ["REPO", "die_with_parent", "execute", "run_inline", "run_local", "run_ray"]
+__all__ = [
+    "REPO",
+    "die_with_parent",
+    "execute",
+    "map_local",
+    "run_inline",
+    "run_local",
+    "run_ray",
+]
 
 REPO = Path(__file__).resolve().parents[1]
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
@@ -174,6 +182,32 @@ def run_local(jobs, workers: int, progress: Any, on_result) -> None:
         pool.shutdown(wait=False, cancel_futures=True)
         raise
     pool.shutdown()
+
+
+def map_local(fn, items, workers: int) -> list[Any]:
+    """``[fn(x) for x in items]`` on up to ``workers`` spawned worker processes (the sweep pool's
+    set-up: one numba/OpenMP thread each, ended with this process), in order. ``fn`` must be a
+    module-level function; ``workers <= 1`` or one item runs in this process."""
+    import concurrent.futures as cf
+    import multiprocessing as mp
+
+    items = list(items)
+    if workers <= 1 or len(items) <= 1:
+        return [fn(x) for x in items]
+    pool = cf.ProcessPoolExecutor(
+        max_workers=min(workers, len(items)),
+        mp_context=mp.get_context("spawn"),
+        initializer=_worker_init,
+        initargs=(os.getpid(),),
+    )
+    try:
+        futures = [pool.submit(fn, x) for x in items]
+        out = [f.result() for f in futures]
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()
+    return out
 
 
 def run_ray(

@@ -110,3 +110,25 @@ def test_fig14_15_noise_smoke(tmp_path):
     assert {(r["case"], r["n_memory"]) for r in rows} == {("IV", 4)}
     assert {r["noise"] for r in rows} == {"epsilon", "xi", "sigma"}
     assert (tmp_path / "fig" / "fig15_noise_caseIV_smoke.png").stat().st_size > 0
+
+
+def test_fig14_15_bars_on_two_workers_equal_the_bars_in_one_process(tmp_path):
+    # The (case, N_T) groups are spread over a spawned pool; every bar must come out the same,
+    # in the same order, as computed one after the other here.
+    from microrobot_experiments import fig14_15_noise as fig
+
+    sizes = dict(fig.SMOKE, cases=("IV", "II"), n_memories=(2,))
+    args = fig.Args(
+        smoke=True,
+        workers=2,
+        runs_dir=str(tmp_path / "runs"),
+        traj_dir=str(tmp_path / "traj"),
+        **sizes,
+    )
+    pooled, _ = fig.compute(args)
+    alone, _ = fig.compute(replace(args, workers=1))
+    assert pooled == alone
+    assert [(r["case"], r["n_memory"]) for r in pooled][:: len(pooled) // 2] == [
+        ("IV", 2),
+        ("II", 2),
+    ]

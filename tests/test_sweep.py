@@ -370,3 +370,14 @@ def test_sigkilled_sweep_leaves_no_worker_training_and_reruns_cleanly(tmp_path):
     for name in started:  # the interrupted runs resumed from their checkpoints, rows complete
         episodes = [int(r["episode"]) for r in read_csv(runs / name / "episodes.csv")]
         assert episodes == list(range(1, 401))
+
+
+def test_map_local_keeps_the_order_and_raises_the_workers_errors():
+    import math
+
+    from microrobot_experiments.sweep_backends import map_local
+
+    assert map_local(math.factorial, [3, 5, 4], 2) == [6, 120, 24]
+    assert map_local(math.factorial, [3], 2) == [6]  # one item: in this process
+    with pytest.raises(ValueError, match="factorial"):
+        map_local(math.factorial, [3, -1], 2)
