@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import platform
+import shlex
 import subprocess
 import sys
 from pathlib import Path
@@ -34,10 +35,14 @@ def git_commit() -> dict[str, Any]:
 
 
 def command_line() -> str:
-    return " ".join(["python", "-m", _module_name(), *sys.argv[1:]])
-
-
-def _module_name() -> str:
+    """The command that started this process, as a user would type it again: ``python -m
+    package.module ...``, ``python script.py ...`` or a console script (``microrobot-train``)."""
     main = sys.modules.get("__main__")
     spec = getattr(main, "__spec__", None)
-    return spec.name if spec is not None else Path(sys.argv[0]).stem
+    if spec is not None:
+        head = ["python", "-m", spec.name]
+    elif sys.argv[0].endswith(".py"):
+        head = ["python", sys.argv[0]]
+    else:
+        head = [Path(sys.argv[0]).name]
+    return shlex.join([*head, *sys.argv[1:]])

@@ -127,3 +127,27 @@ def test_console_scripts_point_at_the_lazy_launchers():
         module, function = target.split(":")
         assert module == "microrobot_experiments.console"
         assert callable(getattr(console, function)) and script.endswith(function)
+
+
+@pytest.mark.parametrize(
+    "argv0, spec, want",
+    [
+        ("/venv/bin/microrobot-train", None, "microrobot-train --seed 1 --name 'a b'"),
+        ("run.py", None, "python run.py --seed 1 --name 'a b'"),
+        (
+            "x",
+            "microrobot_experiments.train",
+            "python -m microrobot_experiments.train --seed 1 --name 'a b'",
+        ),
+    ],
+)
+def test_the_recorded_command_line_is_the_one_to_type_again(monkeypatch, argv0, spec, want):
+    import types
+
+    from microrobot_experiments import provenance
+
+    main = types.ModuleType("__main__")
+    main.__spec__ = types.SimpleNamespace(name=spec) if spec else None
+    monkeypatch.setitem(sys.modules, "__main__", main)
+    monkeypatch.setattr(sys, "argv", [argv0, "--seed", "1", "--name", "a b"])
+    assert provenance.command_line() == want
