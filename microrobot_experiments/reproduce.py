@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
+import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -25,6 +26,7 @@ from typing import Any
 
 from microrobot_env import io as mrio
 from microrobot_experiments import claims, cli, runs
+from microrobot_experiments.sweep_backends import map_local
 
 STEPS = (
     "fig10_steering",
@@ -105,6 +107,11 @@ def _step_args(mod: Any, args: Args, runs_dir: str) -> Any:
     return mod.Args(**kw)
 
 
+def _setting_claims(job: tuple) -> dict[str, Any]:
+    *positional, smoke, extra = job
+    return claims.setting_claims(*positional, smoke=smoke, **extra)
+
+
 def run_claims(args: Args, runs_dir: str) -> list[dict[str, Any]]:
     """The claims table: every setting against shortsighted, seed fractions and 1,000 starts."""
     n_tests = 3 if args.smoke else args.claims_tests
@@ -122,13 +129,12 @@ def run_claims(args: Args, runs_dir: str) -> list[dict[str, Any]]:
         for seed in sd
     ]
     runs.train_runs(runs_dir, points, args.workers, args.smoke, "claims_train")
-    rows = []
-    for case, nt, reward, extra, sd in todo:
-        rows.append(
-            claims.setting_claims(
-                runs_dir, case, nt, reward, list(sd), n_tests, 1000, smoke=args.smoke, **extra
-            )
-        )
+    jobs = [
+        (runs_dir, case, nt, reward, list(sd), n_tests, 1000, args.smoke, extra)
+        for case, nt, reward, extra, sd in todo
+    ]
+    workers = args.workers or os.cpu_count() or 1
+    rows = map_local(_setting_claims, jobs, workers)  # the settings' tests side by side
     out = Path(args.out)
     mrio.write_csv(out / "claims.csv", rows)
     mrio.write_json(out / "claims.json", {"n_tests": n_tests, "test_seed": 1000, "rows": rows})
