@@ -113,6 +113,13 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
         return self._state.obs.copy(), self._info()
 
     def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
+        obs, reward, truncated = self.advance(action)
+        return obs, reward, False, truncated, self._info()
+
+    def advance(self, action: Any) -> tuple[NDArray[np.float32], float, bool]:
+        """:meth:`step` without the info dict: ``(observation, reward, truncated)``. The episode
+        never terminates. For loops that need the info only at the end of an episode (the
+        training's fast rollout); the state advances exactly as in ``step``."""
         s = self._state
         if s is None:
             raise RuntimeError("step() called before reset()")
@@ -140,7 +147,7 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
                 f"c_sensed={s.work[kin.OUT_C_SENSED]!r}, position={s.frame[0].tolist()}, "
                 f"gait={a}) with {self!r}"
             )
-        return s.obs.copy(), reward, False, truncated, self._info()
+        return s.obs.copy(), reward, truncated
 
     def __repr__(self) -> str:
         kwargs = ", ".join(f"{k}={v!r}" for k, v in self.settings.to_kwargs().items())

@@ -541,3 +541,45 @@ def test_save_figure_is_atomic(tmp_path):
         plotting.save_figure(fig, path)
     plt.close(fig)
     assert path.read_bytes() == good and [p.name for p in tmp_path.iterdir()] == ["f.png"]
+
+
+def test_the_direct_rollout_trains_exactly_as_stepping_through_every_wrapper(monkeypatch):
+    # The fast rollout advances the base env directly for all but each episode's last decision.
+    # Bit for bit the same as going through Monitor and gym.make's wrappers at every decision:
+    # weights, replay buffer, episode records and the Monitor's episode statistics.
+    from microrobot_env.agents import rollout
+    from microrobot_env.env import MicroRobotChemotaxisEnv
+
+    def trained(direct: bool):
+        infos = []
+        info = MicroRobotChemotaxisEnv._info
+        monkeypatch.setattr(MicroRobotChemotaxisEnv, "_info", lambda e: infos.append(1) or info(e))
+        if not direct:
+            monkeypatch.setattr(rollout, "_direct_stepper", lambda env: None)
+        env = gym.make("MicroRobotChemotaxis-v0", case="IV", n_memory=4, t_life=6.0)
+        m = DoubleDQN(env=env, seed=3, **paper_protocol("R1"))
+        records = []
+        m.episode_callback = records.append
+        m.learn_episodes(30)
+        monitor = m.env.envs[0]
+        monkeypatch.undo()
+        return m, records, monitor, len(infos)
+
+    fast, fast_rec, fast_mon, fast_infos = trained(True)
+    slow, slow_rec, slow_mon, slow_infos = trained(False)
+    # the direct path builds the info dict at each reset and last step only
+    assert fast_infos <= 2 * 30 + 1 < slow_infos
+    assert rollout._direct_stepper(fast.env.envs[0]) is None  # after its last step: needs reset
+    for a, b in zip(fast.q_net.parameters(), slow.q_net.parameters(), strict=True):
+        assert th.equal(a, b)
+    n = fast.replay_buffer.size()
+    assert n == slow.replay_buffer.size() == 30 * len(fast_mon.rewards)
+    for name in ("observations", "next_observations", "actions", "rewards", "dones"):
+        np.testing.assert_array_equal(
+            getattr(fast.replay_buffer, name)[:n], getattr(slow.replay_buffer, name)[:n]
+        )
+    assert [r.as_dict() for r in fast_rec] == [r.as_dict() for r in slow_rec]
+    assert fast_mon.episode_returns == slow_mon.episode_returns
+    assert fast_mon.episode_lengths == slow_mon.episode_lengths
+    assert fast_mon.total_steps == slow_mon.total_steps == fast.num_timesteps
+    assert fast.num_timesteps == slow.num_timesteps

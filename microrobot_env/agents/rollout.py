@@ -17,10 +17,13 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from gymnasium.wrappers import OrderEnforcing, PassiveEnvChecker
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList, ConvertCallback
+from stable_baselines3.common.monitor import Monitor
 
 from microrobot_env.agents.greedy import mlp_argmax, pack_mlp
+from microrobot_env.env import MicroRobotChemotaxisEnv
 
 __all__ = ["EpisodeRecord", "is_noop_callback", "run_episode", "store_episode"]
 
@@ -92,6 +95,28 @@ def run_episode(
     step = env.step
     greedy = mlp_argmax
     ok = True
+    # Without per-step callbacks, all decisions but the last skip the wrappers and the info dict
+    # (about a third of a decision's cost): the state advances as in step(), the Monitor gets
+    # the skipped rewards before the last step goes through it, so its episode record is the same.
+    direct = None if per_step_callback else _direct_stepper(env)
+    if direct is not None:
+        monitor, base = direct
+        advance = base.advance
+        for _ in range(base.config.n_decisions - base._state.decisions - 1):
+            if k == chunk:
+                u = rng.random(chunk)
+                random_actions = rng.integers(0, n_actions, size=chunk)
+                k = 0
+            a = int(random_actions[k]) if u[k] < eps else greedy(obs, params, layout, acts)
+            k += 1
+            obs, r, _ = advance(a)
+            observations.append(obs)
+            actions.append(a)
+            rewards.append(r)
+            ret += r
+        model.num_timesteps += len(actions)
+        monitor.rewards.extend(float(r) for r in rewards)
+        monitor.total_steps += len(actions)
     while True:
         if k == chunk:
             u = rng.random(chunk)
@@ -145,6 +170,25 @@ def run_episode(
     model._update_current_progress_remaining(model.num_timesteps, model._total_timesteps)
     model._finish_episode(length, ret, eps, info)
     return length, True
+
+
+_PASSIVE_WRAPPERS = (OrderEnforcing, PassiveEnvChecker)
+"""Wrappers of gym.make whose step() passes the action and the results through unchanged (after
+the first step, which PassiveEnvChecker checks wherever it falls)."""
+
+
+def _direct_stepper(env: Any) -> tuple[Monitor, MicroRobotChemotaxisEnv] | None:
+    """(Monitor, base env) if ``env`` is SB3's Monitor over gym.make's passive wrappers over a
+    :class:`MicroRobotChemotaxisEnv` (the training's stack), else None: any other wrapper (decision
+    noise, a user's) sees every step."""
+    if type(env) is not Monitor or env.needs_reset:
+        return None
+    inner = env.env
+    while type(inner) in _PASSIVE_WRAPPERS:
+        inner = inner.env
+    if type(inner) is not MicroRobotChemotaxisEnv or inner._state is None:
+        return None
+    return env, inner
 
 
 def store_episode(buf, obs, next_obs, actions, rewards, dones, timed_out) -> None:
