@@ -76,7 +76,7 @@ def train_runs(
         args = train.resolve(train.Args(runs_dir=str(runs_dir), progress=False, **params))
         specs.append(sweep_mod.RunSpec(args.name, params, dict(point)))
     sweep = sweep_mod.Sweep(name, "train", tuple(specs))
-    rows = sweep_mod.execute_sweep(sweep, runs_dir, workers, progress=False)
+    rows = sweep_mod.run_sweep(sweep, runs_dir, workers, progress=False)
     failed = [r["run"] for r in rows if r["status"] == "failed"]
     if failed:
         raise RuntimeError(

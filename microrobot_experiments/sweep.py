@@ -152,7 +152,7 @@ class _Progress:
 
 
 def run_sweep(
-    grid: Mapping[str, Any] | str | os.PathLike,
+    grid: Mapping[str, Any] | str | os.PathLike | Sweep,
     runs_dir: str | os.PathLike = "runs",
     workers: int = 0,
     ray_address: str | None = None,
@@ -162,29 +162,13 @@ def run_sweep(
     progress: bool = True,
     dry_run: bool = False,
 ) -> list[dict[str, Any]]:
-    """Run every incomplete run of ``grid``, collect all runs into a table; return its rows."""
-    return execute_sweep(
-        parse_grid(grid), runs_dir, workers, ray_address, ray_local, ray_upload, out, progress,
-        dry_run,
-    )  # fmt: skip
-
-
-def execute_sweep(
-    sweep: Sweep,
-    runs_dir: str | os.PathLike = "runs",
-    workers: int = 0,
-    ray_address: str | None = None,
-    ray_local: bool = False,
-    ray_upload: bool = False,
-    out: str | os.PathLike | None = None,
-    progress: bool = True,
-    dry_run: bool = False,
-) -> list[dict[str, Any]]:
-    """:func:`run_sweep` on an already expanded :class:`Sweep` (runs named by the caller)."""
+    """Run every incomplete run of ``grid`` (a grid, its JSON file, or an expanded :class:`Sweep`
+    whose runs the caller named), collect all runs into a table; return its rows."""
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 0:
         raise ValueError(f"workers={workers!r} is not allowed: use an integer >= 0 (0: per core)")
     if ray_address and ray_local:
         raise ValueError("give --ray-address or --ray-local, not both")
+    sweep = grid if isinstance(grid, Sweep) else parse_grid(grid)
     task = load_task(sweep.task)
     runs_dir = Path(runs_dir)
     workers = workers or os.cpu_count() or 1

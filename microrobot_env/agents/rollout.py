@@ -74,26 +74,19 @@ def run_episode(
     """One episode with the numba greedy policy; transitions go to the buffer in one slice."""
     if model._greedy_cache is None:
         model._greedy_cache = pack_mlp(model.q_net)
-    params, layout, acts = model._greedy_cache
     eps = model.epsilon
     model.exploration_rate = eps
-    n_actions = int(model.action_space.n)
-    rng = model.rng
     per_step_callback = not is_noop_callback(callback)
 
     obs, _ = env.reset(seed=model.episode_seed(model.n_episodes))
+    choose = _EpsilonGreedy(model.rng, eps, int(model.action_space.n), model._greedy_cache)
     observations = [obs]
     actions: list[int] = []
     rewards: list[float] = []
-    chunk = 1024
-    u = rng.random(chunk)
-    random_actions = rng.integers(0, n_actions, size=chunk)
-    k = 0
     ret = 0.0
     terminated = truncated = False
     info: dict[str, Any] = {}
     step = env.step
-    greedy = mlp_argmax
     ok = True
     # Without per-step callbacks, all decisions but the last skip the wrappers and the info dict
     # (about a third of a decision's cost): the state advances as in step(), the Monitor gets
@@ -103,27 +96,17 @@ def run_episode(
         monitor, base = direct
         advance = base.advance
         for _ in range(base.config.n_decisions - base._state.decisions - 1):
-            if k == chunk:
-                u = rng.random(chunk)
-                random_actions = rng.integers(0, n_actions, size=chunk)
-                k = 0
-            a = int(random_actions[k]) if u[k] < eps else greedy(obs, params, layout, acts)
-            k += 1
+            a = choose(obs)
             obs, r, _ = advance(a)
             observations.append(obs)
             actions.append(a)
             rewards.append(r)
             ret += r
         model.num_timesteps += len(actions)
-        monitor.rewards.extend(float(r) for r in rewards)
+        monitor.rewards.extend(rewards)
         monitor.total_steps += len(actions)
     while True:
-        if k == chunk:
-            u = rng.random(chunk)
-            random_actions = rng.integers(0, n_actions, size=chunk)
-            k = 0
-        a = int(random_actions[k]) if u[k] < eps else greedy(obs, params, layout, acts)
-        k += 1
+        a = choose(obs)
         obs, r, terminated, truncated, info = step(a)
         observations.append(obs)
         actions.append(a)
@@ -170,6 +153,33 @@ def run_episode(
     model._update_current_progress_remaining(model.num_timesteps, model._total_timesteps)
     model._finish_episode(length, ret, eps, info)
     return length, True
+
+
+class _EpsilonGreedy:
+    """Epsilon-greedy gaits of one episode: a uniform draw below epsilon picks a random gait, else
+    the numba greedy policy on the packed Q-network. Both draws come from ``rng`` in blocks of
+    1024 (uniforms first, then gaits), so an episode's draws do not depend on its length."""
+
+    CHUNK = 1024
+
+    def __init__(self, rng: np.random.Generator, eps: float, n_actions: int, net: tuple) -> None:
+        self.rng, self.eps, self.n_actions = rng, eps, n_actions
+        self.params, self.layout, self.acts = net
+        self._draw()
+
+    def _draw(self) -> None:
+        self.u = self.rng.random(self.CHUNK)
+        self.random_actions = self.rng.integers(0, self.n_actions, size=self.CHUNK)
+        self.k = 0
+
+    def __call__(self, obs: np.ndarray) -> int:
+        if self.k == self.CHUNK:
+            self._draw()
+        k = self.k
+        self.k += 1
+        if self.u[k] < self.eps:
+            return int(self.random_actions[k])
+        return mlp_argmax(obs, self.params, self.layout, self.acts)
 
 
 _PASSIVE_WRAPPERS = (OrderEnforcing, PassiveEnvChecker)
