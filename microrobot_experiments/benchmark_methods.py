@@ -160,8 +160,80 @@ def test_file(run_dir: Path, test_seed: int) -> Path:
 test_file.__test__ = False  # type: ignore[attr-defined]  # not a pytest test
 
 
+CHECKPOINT_EVERY = 100_000
+"""Decisions between the mid-run checkpoints of an SB3 run (about 7 % of the paper's budget)."""
+
+
+def _read_checkpoint(run_dir: Path) -> dict[str, Any] | None:
+    """The run's last complete checkpoint (``checkpoint.json``, written after its files) or None."""
+    path = run_dir / "checkpoint.json"
+    if not path.is_file():
+        return None
+    ckpt = json.loads(path.read_text())
+    files = [ckpt["model"]] + ([ckpt["replay"]] if ckpt.get("replay") else [])
+    return ckpt if all((run_dir / f).is_file() for f in files) else None
+
+
+def _monitor_rows(run_dir: Path, n: int) -> list[dict[str, str]]:
+    """The first ``n`` episode rows of the run's monitor.csv (after its JSON line and header)."""
+    import csv
+
+    with open(run_dir / "monitor.csv", newline="") as fh:
+        fh.readline()
+        return [row for _, row in zip(range(n), csv.DictReader(fh), strict=False)]
+
+
+def _after_checkpoint(ckpt: dict[str, Any]) -> None:
+    """Called after each checkpoint is written (a seam for the interruption tests)."""
+
+
+def _checkpointer(run_dir: Path, every: int, seconds_before: float):
+    """SB3 callback: at the end of a rollout (an episode, for DQN and QR-DQN) at least ``every``
+    decisions after the last checkpoint, save the model (and the replay buffer of an off-policy
+    method) under step-numbered names, then ``checkpoint.json`` naming them, atomically; older
+    checkpoint files are removed once the new one is complete."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Checkpoint(BaseCallback):
+        def _init_callback(self) -> None:
+            self.last = self.model.num_timesteps
+            self.t0 = time.perf_counter()
+
+        def _on_step(self) -> bool:
+            return True
+
+        def _on_rollout_end(self) -> None:
+            t = self.model.num_timesteps
+            if t - self.last < every:
+                return
+            self.last = t
+            old = _read_checkpoint(run_dir)
+            ckpt: dict[str, Any] = {"num_timesteps": t, "model": f"checkpoint_{t}.zip"}
+            self.model.save(run_dir / ckpt["model"])
+            if getattr(self.model, "replay_buffer", None) is not None:
+                ckpt["replay"] = f"checkpoint_{t}_replay.pkl"
+                self.model.save_replay_buffer(run_dir / ckpt["replay"])
+            with open(run_dir / "monitor.csv", "rb") as fh:
+                ckpt["episodes"] = max(0, sum(1 for _ in fh) - 2)
+            ckpt["train_seconds"] = seconds_before + time.perf_counter() - self.t0
+            mrio.write_json(run_dir / "checkpoint.json", ckpt)
+            if old is not None:
+                for key in ("model", "replay"):
+                    if old.get(key):
+                        (run_dir / old[key]).unlink(missing_ok=True)
+            _after_checkpoint(ckpt)
+
+    return Checkpoint()
+
+
 def train_sb3(params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
-    """Train one SB3 method on one setting with the benchmark's budget; test it; write the run."""
+    """Train one SB3 method on one setting with the benchmark's budget; test it; write the run.
+
+    A run cut off after a checkpoint resumes from it: the model (and replay buffer), the first
+    episodes of monitor.csv and the training time so far; the episode in progress is drawn again,
+    so a resumed run is a valid run of the budget but not bit for bit the uninterrupted one. Its
+    summary lists where it resumed. A run cut off before its first checkpoint starts again.
+    """
     import importlib
 
     import torch
@@ -185,22 +257,41 @@ def train_sb3(params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
     cls = getattr(importlib.import_module(module), cls_name)
     kwargs, n_envs = algo_kwargs(method, reward, smoke)
     policy = kwargs.pop("policy")
-    if run_dir.exists():  # a run cut off half-way starts again (its folder is the benchmark's)
+    ckpt = _read_checkpoint(run_dir) if run_dir.exists() else None
+    if ckpt is None and run_dir.exists():  # cut off before a checkpoint: start again
         shutil.rmtree(run_dir)
-    run_dir.mkdir(parents=True)
+    run_dir.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(1)
     ekw = env_kwargs(case, nt, reward, smoke)
+    done_rows = _monitor_rows(run_dir, ckpt["episodes"]) if ckpt else []
     venv = VecMonitor(
         MicroRobotChemotaxisSB3VecEnv(n_envs, **ekw),
         filename=str(run_dir / "monitor.csv"),
         info_keywords=("gain",),
-    )
-    model = cls(policy, venv, seed=seed, device="cpu", verbose=0, **kwargs)
+    )  # rewrites monitor.csv: the episodes up to the checkpoint go back in
+    for row in done_rows:
+        venv.results_writer.write_row(row)
+    resumed = list(ckpt.get("resumed_from", [])) + [ckpt["num_timesteps"]] if ckpt else []
+    if ckpt:
+        model = cls.load(run_dir / ckpt["model"], env=venv, device="cpu")
+        if ckpt.get("replay"):
+            model.load_replay_buffer(run_dir / ckpt["replay"])
+        if (run_dir / "progress.csv").is_file():  # the logger would truncate it
+            (run_dir / "progress.csv").replace(run_dir / f"progress_to_{ckpt['num_timesteps']}.csv")
+    else:
+        model = cls(policy, venv, seed=seed, device="cpu", verbose=0, **kwargs)
     model.set_logger(configure(str(run_dir), ["csv", "tensorboard"]))
     total = budget(case, nt, episodes, smoke)
+    seconds_before = float(ckpt["train_seconds"]) if ckpt else 0.0
+    every = int(params.get("checkpoint_every", CHECKPOINT_EVERY))
     t0 = time.perf_counter()
-    model.learn(total_timesteps=total, progress_bar=False)
-    train_s = time.perf_counter() - t0
+    model.learn(
+        total_timesteps=max(0, total - model.num_timesteps),
+        callback=_checkpointer(run_dir, every, seconds_before),
+        reset_num_timesteps=not ckpt,
+        progress_bar=False,
+    )
+    train_s = seconds_before + time.perf_counter() - t0
     venv.close()
     model.save(run_dir / "model.zip")
     res = evaluate(model, ekw, n_tests=n_tests, seed=int(params["test_seed"]))
@@ -229,8 +320,14 @@ def train_sb3(params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
         "test_sem": res.sem,
         "hyperparams": METHODS[method][2],
         "smoke": smoke,
+        "resumed_from": resumed,
     }
     mrio.write_json(run_dir / "summary.json", summary)  # last: marks the run complete
+    last = _read_checkpoint(run_dir)
+    for name in [last.get("model"), last.get("replay")] if last else []:
+        if name:
+            (run_dir / name).unlink(missing_ok=True)
+    (run_dir / "checkpoint.json").unlink(missing_ok=True)
     return summary
 
 
@@ -248,6 +345,7 @@ class BenchTrainTask:
             "n_tests": 1000,
             "test_seed": 1000,
             "smoke": False,
+            "checkpoint_every": CHECKPOINT_EVERY,
         }
 
     def run(self, params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:

@@ -121,3 +121,41 @@ def test_smoke_runs_never_land_among_the_real_ones():
     kept = bm.smoke_defaults(bm.Args(smoke=True, runs_dir="elsewhere"))
     assert kept.runs_dir == "elsewhere" and kept.out == "runs/benchmark_smoke/benchmark.csv"
     assert bm.smoke_defaults(bm.Args()) == bm.Args()
+
+
+@pytest.mark.parametrize("method", ["ppo", "dqn"])
+def test_an_sb3_run_cut_off_after_a_checkpoint_resumes_from_it(tmp_path, monkeypatch, method):
+    # Checkpoint at every rollout end (every episode for DQN), stop right after the first one with
+    # a real KeyboardInterrupt, run again: it goes on from the checkpoint to the full budget.
+    from microrobot_experiments import benchmark_methods as bmm
+
+    params = {**bmm.BenchTrainTask().fields(), "method": method, "smoke": True}
+    params["checkpoint_every"] = 1
+    run = tmp_path / "run"
+    seen = []
+
+    def stop_after_first(ckpt):
+        seen.append(ckpt)
+        if len(seen) == 1:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(bmm, "_after_checkpoint", stop_after_first)
+    with pytest.raises(KeyboardInterrupt):
+        bmm.train_sb3(params, run)
+    first = seen[0]
+    assert not (run / "summary.json").exists()
+    assert bmm._read_checkpoint(run)["num_timesteps"] == first["num_timesteps"] > 0
+    before = bmm._monitor_rows(run, first["episodes"])
+    assert (first.get("replay") is not None) == (method == "dqn")
+
+    summary = bmm.train_sb3(params, run)
+    assert summary["resumed_from"] == [first["num_timesteps"]]
+    assert summary["num_timesteps"] >= summary["budget_decisions"] > first["num_timesteps"]
+    assert summary["train_seconds"] >= first["train_seconds"]
+    rows = bmm._monitor_rows(run, 10_000)
+    assert rows[: len(before)] == before
+    if method == "dqn":  # one env, a checkpoint at each episode's end: episodes were added
+        assert len(before) == 1 and len(rows) == bmm.SMOKE_EPISODES
+    assert (run / "model.zip").is_file() and list(run.glob("progress_to_*.csv"))
+    assert not list(run.glob("checkpoint*"))  # removed once the run is complete
+    assert bmm.BenchTrainTask().is_complete(run)
