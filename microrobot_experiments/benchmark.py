@@ -40,7 +40,8 @@ The table ``--out`` (``results/benchmark.csv``): one row per (method, setting) w
 finished seed; ``seeds``; ``mean`` (mean test gain; the mean over seeds of each seed's mean);
 ``sem`` (its standard error over seeds; over the starts for one seed or a fixed strategy);
 ``frac_positive`` (fraction of seeds whose paired mean difference to shortsighted is positive);
-``train_seconds`` (mean wall time of one training, 0 for fixed strategies); ``mean_diff`` and
+``train_seconds`` (median wall time of one training over the seeds, robust to a run slowed by a
+busy or paused machine; 0 for fixed strategies); ``mean_diff`` and
 ``sem_diff`` (the paired difference to shortsighted pooled over seeds and starts), ``frac_better``
 / ``frac_worse`` (fractions of starts) and ``n_tests``. The figure ``--fig`` draws ``mean_diff``,
 ``<fig stem>_curves.png`` the learning curves (training gain per episode).
@@ -284,7 +285,7 @@ def table(args: Args, settings) -> list[dict[str, Any]]:
                     "mean": float(means.mean()),
                     "sem": sem,
                     "frac_positive": ps["frac_seeds_positive"],
-                    "train_seconds": float(np.mean([w for _, w in per_seed])),
+                    "train_seconds": float(np.median([w for _, w in per_seed])),
                     "mean_diff": ps["mean_diff"],
                     "sem_diff": ps["sem_diff"],
                     "frac_better": ps["frac_better"],
