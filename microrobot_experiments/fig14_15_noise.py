@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -197,8 +196,7 @@ def compute(args: Args) -> tuple[list[dict[str, Any]], dict[str, Any]]:
 
     runs = drl_runs(args)
     jobs = [(args, c, nm, str(runs[c, nm])) for c in args.cases for nm in args.n_memories]
-    workers = args.workers or os.cpu_count() or 1
-    rows = [row for group in map_local(_group_rows, jobs, workers) for row in group]
+    rows = [row for group in map_local(_group_rows, jobs, args.workers) for row in group]
     traj = {}
     Path(args.traj_dir).mkdir(parents=True, exist_ok=True)
     for case in args.cases:

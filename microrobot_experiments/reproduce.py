@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
-import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -133,8 +132,7 @@ def run_claims(args: Args, runs_dir: str) -> list[dict[str, Any]]:
         (runs_dir, case, nt, reward, list(sd), n_tests, 1000, args.smoke, extra)
         for case, nt, reward, extra, sd in todo
     ]
-    workers = args.workers or os.cpu_count() or 1
-    rows = map_local(_setting_claims, jobs, workers)  # the settings' tests side by side
+    rows = map_local(_setting_claims, jobs, args.workers)  # the settings' tests side by side
     out = Path(args.out)
     mrio.write_csv(out / "claims.csv", rows)
     mrio.write_json(out / "claims.json", {"n_tests": n_tests, "test_seed": 1000, "rows": rows})

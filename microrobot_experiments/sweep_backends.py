@@ -159,15 +159,8 @@ def run_inline(jobs, progress: Any, on_result) -> None:
 
 def run_local(jobs, workers: int, progress: Any, on_result) -> None:
     import concurrent.futures as cf
-    import multiprocessing as mp
 
-    # spawn: no torch/numba state is forked; each worker imports what its task needs.
-    pool = cf.ProcessPoolExecutor(
-        max_workers=workers,
-        mp_context=mp.get_context("spawn"),
-        initializer=_worker_init,
-        initargs=(os.getpid(),),
-    )
+    pool = _spawn_pool(workers)
     futures = {pool.submit(execute, *job[1:]): job[0] for job in jobs}
     pending = set(futures)
     try:
@@ -184,22 +177,29 @@ def run_local(jobs, workers: int, progress: Any, on_result) -> None:
     pool.shutdown()
 
 
-def map_local(fn, items, workers: int) -> list[Any]:
-    """``[fn(x) for x in items]`` on up to ``workers`` spawned worker processes (the sweep pool's
-    set-up: one numba/OpenMP thread each, ended with this process), in order. ``fn`` must be a
-    module-level function; ``workers <= 1`` or one item runs in this process."""
+def _spawn_pool(workers: int):
+    """The local pool: ``workers`` spawned processes (no torch/numba state is forked; each worker
+    imports what its task needs), set up by :func:`_worker_init`."""
     import concurrent.futures as cf
     import multiprocessing as mp
 
-    items = list(items)
-    if workers <= 1 or len(items) <= 1:
-        return [fn(x) for x in items]
-    pool = cf.ProcessPoolExecutor(
-        max_workers=min(workers, len(items)),
+    return cf.ProcessPoolExecutor(
+        max_workers=workers,
         mp_context=mp.get_context("spawn"),
         initializer=_worker_init,
         initargs=(os.getpid(),),
     )
+
+
+def map_local(fn, items, workers: int = 0) -> list[Any]:
+    """``[fn(x) for x in items]`` on up to ``workers`` processes of the sweep's local pool (0: one
+    per core), in order. ``fn`` must be a module-level function; one worker or one item runs in
+    this process."""
+    items = list(items)
+    workers = min(workers or os.cpu_count() or 1, len(items))
+    if workers <= 1:
+        return [fn(x) for x in items]
+    pool = _spawn_pool(workers)
     try:
         futures = [pool.submit(fn, x) for x in items]
         out = [f.result() for f in futures]

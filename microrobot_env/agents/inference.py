@@ -234,7 +234,8 @@ def fit_theta_regressor(
     plateau = th.optim.lr_scheduler.ReduceLROnPlateau(opt, factor=0.5, patience=4)
     decay = InverseTimeDecay(cfg.learning_rate, cfg.lr_decay)
     fast = AdamState(net) if cfg.backend == "numba" else None
-    xt64, yt64 = xt.double().numpy(), yt.double().numpy()
+    if fast is not None:
+        xt64, yt64 = xt.double().numpy(), yt.double().numpy()
     best, best_state, stale, history, step = math.inf, None, 0, [], 0
     for _epoch in range(cfg.epochs):
         net.train()
