@@ -327,8 +327,9 @@ def markdown_table(rows: list[Mapping[str, Any]]) -> str:
 
 
 def projection(args: Args, settings) -> dict[str, Any]:
-    """The SB3 runs still missing and their one-core time, from each method's measured training
-    seconds per decision (methods with no finished run: not projected)."""
+    """The SB3 runs still missing and their one-core time, from each method's training seconds
+    per decision, the median over its finished runs as for ``train_seconds`` (a run slowed by a
+    paused machine does not inflate it; methods with no finished run: not projected)."""
     rate: dict[str, float] = {}
     missing: dict[str, int] = {}
     for method in (m for m in args.methods if m in METHODS):
@@ -344,7 +345,7 @@ def projection(args: Args, settings) -> dict[str, Any]:
                     todo += budget(case, nt, episodes, args.smoke)
         missing[method] = todo
         if done:
-            rate[method] = float(np.mean(done))
+            rate[method] = float(np.median(done))
     seconds = {m: missing[m] * rate[m] for m in missing if m in rate}
     return {
         "missing_decisions": missing,
@@ -356,7 +357,7 @@ def projection(args: Args, settings) -> dict[str, Any]:
 
 def print_projection(p: Mapping[str, Any]) -> None:
     total = sum(p["projected_seconds"].values())
-    print("still to train (one core, from the measured seconds per decision):")
+    print("still to train (one core, from the median measured seconds per decision):")
     for m, n in p["missing_decisions"].items():
         sec = p["projected_seconds"].get(m)
         when = f"{sec / 3600:6.2f} h" if sec is not None else "   (no finished run yet)"

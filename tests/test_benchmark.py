@@ -102,6 +102,20 @@ def test_budget_is_the_papers_1600_episodes():
     assert bm.budget("I", 2, 1600) == 1600 * 330
 
 
+def test_projection_uses_the_median_rate_of_the_finished_runs(tmp_path):
+    # three finished PPO runs, one slowed tenfold by a paused machine: the median rate projects
+    args = dataclasses.replace(smoke_args(tmp_path), methods=("ppo",), seeds=(0, 1, 2, 3))
+    n = bm.budget("IV", 4, bm.SMOKE_EPISODES, True)
+    for seed, seconds in ((0, 2.0), (1, 20.0), (2, 3.0)):
+        run = tmp_path / "bench" / bm.run_name("ppo", "IV", 4, "R1", seed)
+        run.mkdir(parents=True)
+        mrio.write_json(run / "summary.json", {"train_seconds": seconds, "budget_decisions": n})
+    plan = bm.projection(args, [("IV", 4, "R1")])
+    assert plan["missing_decisions"] == {"ppo": n}
+    assert plan["seconds_per_decision"]["ppo"] == pytest.approx(3.0 / n)
+    assert plan["projected_seconds"]["ppo"] == pytest.approx(3.0)
+
+
 def test_bad_input_is_refused_before_work(tmp_path):
     with pytest.raises(ValueError, match="setting='V-4-R1' is not allowed"):
         bm.main(dataclasses.replace(smoke_args(tmp_path), settings=("V-4-R1",)))
