@@ -192,7 +192,9 @@ def paper_grid(args: Args, settings) -> dict[str, Any]:
     }
 
 
-def _cached_gains(cache: Path, compute) -> list[float]:
+def cached_gains(cache: Path, compute) -> list[float]:
+    """Test gains read from the JSON file ``cache``, or ``compute()``d and written there
+    atomically (a rerun tests nothing twice)."""
     if cache.is_file():
         return json.loads(cache.read_text())["gains"]
     gains = compute()
@@ -211,7 +213,7 @@ def _fixed_gains(args: Args, method: str, case: str, nt: int, reward: str) -> li
         / f"{method}_case{case}_NT{nt}_test{args.test_seed}_n{n_tests}.json"
     )
     ekw = env_kwargs(case, nt, reward, args.smoke)
-    return _cached_gains(
+    return cached_gains(
         cache, lambda: evaluate(method, ekw, n_tests=n_tests, seed=args.test_seed).gains.tolist()
     )
 
@@ -221,7 +223,7 @@ def _paper_gains(args: Args, run: Path) -> list[float]:
 
     n_tests = SMOKE_TESTS if args.smoke else args.n_tests
     cache = Path(args.runs_dir) / "double_dqn" / f"{run.name}_test{args.test_seed}_n{n_tests}.json"
-    return _cached_gains(
+    return cached_gains(
         cache,
         lambda: test_model.compare(run, n_tests, args.test_seed, strategies=("drl",))[
             "drl"

@@ -32,6 +32,7 @@ FIGURES = {
     "reference_strategies": "reference panels: shortsighted, alternating, both omega conventions",
     "quickstart": "a 300-episode training and its paired test (under a minute)",
     "benchmark": "benchmark: adaptive signalling, double DQN and SB3 algorithms side by side",
+    "benchmark_ablation": "benchmark: the paper's double DQN with Huber loss / constant rate",
 }
 """Figure modules and what each draws."""
 

@@ -173,3 +173,42 @@ def test_an_sb3_run_cut_off_after_a_checkpoint_resumes_from_it(tmp_path, monkeyp
     assert (run / "model.zip").is_file() and list(run.glob("progress_to_*.csv"))
     assert not list(run.glob("checkpoint*"))  # removed once the run is complete
     assert bmm.BenchTrainTask().is_complete(run)
+
+
+def test_ablation_trains_each_variant_with_its_options_and_pairs_it(tmp_path):
+    from microrobot_experiments import benchmark_ablation as ab
+
+    args = ab.Args(
+        seeds=(0,),
+        runs_dir=str(tmp_path / "abl"),
+        paper_runs_dir=str(tmp_path / "paper"),
+        out=str(tmp_path / "ablation.csv"),
+        smoke=True,
+        progress=False,
+    )
+    rows = ab.main(args)
+    table = mrio.read_csv(tmp_path / "ablation.csv")
+    assert tuple(table[0]) == ab.COLUMNS and [r["variant"] for r in table] == list(ab.VARIANTS)
+    assert (tmp_path / "ablation.png").stat().st_size > 0
+    for r in rows:
+        folder = ab.variant_dir(args, r["variant"]) / "caseIV_NT4_R1_seed0"
+        trained = mrio.read_json(folder / "config.json")["args"]
+        # each variant's run was trained with exactly its options, the rest the paper's
+        want = {"loss": "mse", "lr_decay": 0.1, **ab.VARIANTS[r["variant"]]}
+        found = {k: trained[k] for k in want}
+        assert found == want, (r["variant"], found)
+        assert (r["loss"], r["lr_decay"]) == (want["loss"], want["lr_decay"])
+        assert r["mean_diff"] == pytest.approx(r["mean"] - r["shortsighted_mean"])
+    assert ab.variant_dir(args, "paper") == tmp_path / "paper"
+    # a rerun trains and tests nothing: the models and the cached tests are left alone
+    kept = [
+        *tmp_path.rglob("model.zip"),
+        *tmp_path.rglob("summary.json"),
+        *tmp_path.glob("abl/tests/*"),
+    ]
+    assert len(kept) == 3 * len(ab.VARIANTS)
+    stamps = {p: p.stat().st_mtime_ns for p in kept}
+    assert [r["mean"] for r in ab.main(args)] == [r["mean"] for r in rows]
+    assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
+    with pytest.raises(ValueError, match="variant='adam'"):
+        ab.main(dataclasses.replace(args, variants=("adam",)))
