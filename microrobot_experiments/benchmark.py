@@ -373,18 +373,15 @@ def smoke_defaults(args: Args) -> Args:
     for them (nor the smoke table for the committed one)."""
     if not args.smoke:
         return args
-    import dataclasses
+    from microrobot_experiments.cli import replace_defaults
 
     root = Path("runs/benchmark_smoke")
-    moved = {
-        "runs_dir": str(root),
-        "paper_runs_dir": str(root / "paper"),
-        "out": str(root / "benchmark.csv"),
-        "fig": str(root / "benchmark.png"),
-    }
-    defaults = Args()
-    return dataclasses.replace(
-        args, **{k: v for k, v in moved.items() if getattr(args, k) == getattr(defaults, k)}
+    return replace_defaults(
+        args,
+        runs_dir=str(root),
+        paper_runs_dir=str(root / "paper"),
+        out=str(root / "benchmark.csv"),
+        fig=str(root / "benchmark.png"),
     )
 
 

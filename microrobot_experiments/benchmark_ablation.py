@@ -20,7 +20,6 @@ trained by the sweep runner when missing: a finished run is skipped, an interrup
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 from collections.abc import Mapping, Sequence
@@ -32,6 +31,7 @@ import numpy as np
 
 from microrobot_env import io as mrio
 from microrobot_experiments.benchmark import cached_gains
+from microrobot_experiments.benchmark_methods import COLUMNS as BENCHMARK_COLUMNS
 from microrobot_experiments.benchmark_methods import SMOKE_TESTS, parse_setting
 
 __all__ = ["COLUMNS", "VARIANTS", "Args", "main", "plot", "table"]
@@ -44,25 +44,9 @@ VARIANTS: dict[str, Mapping[str, Any]] = {
 }
 """Variant name -> the ``microrobot-train`` options it changes from the paper's protocol."""
 
-COLUMNS = (
-    "variant",
-    "loss",
-    "lr_decay",
-    "case",
-    "n_memory",
-    "reward",
-    "seeds",
-    "mean",
-    "sem",
-    "mean_diff",
-    "sem_diff",
-    "frac_positive",
-    "frac_better",
-    "frac_worse",
-    "train_seconds",
-    "n_tests",
-)
-"""Columns of the table: ``mean``/``sem`` over seeds of each seed's mean test gain,
+COLUMNS = ("variant", "loss", "lr_decay", *BENCHMARK_COLUMNS[1:])
+"""Columns of the table, those of the benchmark's with the variant and its two options in place
+of the method: ``mean``/``sem`` over seeds of each seed's mean test gain,
 ``mean_diff``/``sem_diff`` the paired difference to shortsighted pooled over seeds and starts,
 ``frac_positive`` the fraction of seeds whose paired mean difference is positive,
 ``train_seconds`` the median wall time of one training."""
@@ -118,15 +102,14 @@ def smoke_defaults(args: Args) -> Args:
     ``runs/benchmark_ablation_smoke/``: smoke runs carry the real runs' names."""
     if not args.smoke:
         return args
+    from microrobot_experiments.cli import replace_defaults
+
     root = Path("runs/benchmark_ablation_smoke")
-    moved = {
-        "runs_dir": str(root),
-        "paper_runs_dir": str(root / "paper"),
-        "out": str(root / "benchmark_ablation.csv"),
-    }
-    defaults = Args()
-    return dataclasses.replace(
-        args, **{k: v for k, v in moved.items() if getattr(args, k) == getattr(defaults, k)}
+    return replace_defaults(
+        args,
+        runs_dir=str(root),
+        paper_runs_dir=str(root / "paper"),
+        out=str(root / "benchmark_ablation.csv"),
     )
 
 

@@ -153,6 +153,14 @@ def smoke(args: T, **sizes: Any) -> T:
     return dataclasses.replace(args, **changes)  # type: ignore[type-var]
 
 
+def replace_defaults(args: T, **moved: Any) -> T:
+    """``args`` with the fields of ``moved`` replaced where they are still at their defaults: a
+    value the user gave is kept (how the benchmarks move their smoke-size folders)."""
+    defaults = {f.name: f.default for f in dataclasses.fields(args)}  # type: ignore[arg-type]
+    keep = {k: v for k, v in moved.items() if getattr(args, k) == defaults[k]}
+    return dataclasses.replace(args, **keep)  # type: ignore[type-var]
+
+
 def run(main: Any, args_cls: type, argv: Sequence[str] | None = None) -> int:
     """Parse ``argv`` into ``args_cls`` and call ``main(args)``, the way every console script
     runs: a user error (a bad value, a missing file, a run that cannot be resumed: ``ValueError``,
