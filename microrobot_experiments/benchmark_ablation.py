@@ -161,8 +161,13 @@ def table(args: Args, settings) -> list[dict[str, Any]]:
             )
             walls.append(float(json.loads((run / "summary.json").read_text())["wall_s"]))
             if (case, nt, reward) not in shortsighted:  # deterministic, the same starts
-                ref = test_model.compare(run, n_tests, args.test_seed, strategies=("shortsighted",))
-                shortsighted[case, nt, reward] = ref["shortsighted"].gains
+                ref = f"shortsighted_case{case}_NT{nt}_test{args.test_seed}_n{n_tests}.json"
+                shortsighted[case, nt, reward] = cached_gains(
+                    Path(args.runs_dir) / "tests" / ref,
+                    lambda run=run: test_model.compare(
+                        run, n_tests, args.test_seed, strategies=("shortsighted",)
+                    )["shortsighted"].gains.tolist(),
+                )
         ps = paired_summary(gains, [shortsighted[case, nt, reward]] * len(gains))
         means = np.array([np.mean(g) for g in gains])
         spread = means if means.size > 1 else np.asarray(gains[0])  # one seed: over the starts

@@ -206,7 +206,7 @@ def test_ablation_trains_each_variant_with_its_options_and_pairs_it(tmp_path):
         *tmp_path.rglob("summary.json"),
         *tmp_path.glob("abl/tests/*"),
     ]
-    assert len(kept) == 3 * len(ab.VARIANTS)
+    assert len(kept) == 3 * len(ab.VARIANTS) + 1  # + the shortsighted test
     stamps = {p: p.stat().st_mtime_ns for p in kept}
     assert [r["mean"] for r in ab.main(args)] == [r["mean"] for r in rows]
     assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
