@@ -82,18 +82,19 @@ class Args:
 
 
 def _validate(args: Args) -> list[tuple[str, int, str]]:
+    from microrobot_env import checks
+
     settings = [parse_setting(s) for s in args.settings]
-    for v in args.variants:
-        if v not in VARIANTS:
-            raise ValueError(f"variant={v!r} is not allowed: use any of {', '.join(VARIANTS)}")
     if not args.variants:
         raise ValueError("variants=() is not allowed: give at least one")
-    if not args.seeds or any(isinstance(s, bool) or s < 0 for s in args.seeds):
-        raise ValueError(f"seeds={args.seeds!r} is not allowed: give integers >= 0")
-    if isinstance(args.n_tests, bool) or not isinstance(args.n_tests, int) or args.n_tests < 1:
-        raise ValueError(f"n_tests={args.n_tests!r} is not allowed: it must be an integer >= 1")
-    if isinstance(args.workers, bool) or not isinstance(args.workers, int) or args.workers < 0:
-        raise ValueError(f"workers={args.workers!r} is not allowed: it must be an integer >= 0")
+    for v in args.variants:
+        checks.choice("variant", v, tuple(VARIANTS))
+    if not args.seeds:
+        raise ValueError("seeds=() is not allowed: give at least one")
+    for seed in args.seeds:
+        checks.integer("seed", seed, low=0)
+    checks.integer("n_tests", args.n_tests, low=1)
+    checks.integer("workers", args.workers, low=0)
     return settings
 
 
@@ -140,12 +141,13 @@ def table(args: Args, settings) -> list[dict[str, Any]]:
     rows, shortsighted = [], {}
     for (case, nt, reward), variant in jobs:
         overrides = VARIANTS[variant]
-        gains, walls = [], []
+        gains, walls, folders = [], [], []
         for seed in args.seeds:
             run = runs.ensure_run(
                 variant_dir(args, variant), case, nt, reward, seed, smoke=args.smoke,
                 train_missing=False, **overrides,
             )  # fmt: skip
+            folders.append(run)
             cache = (
                 Path(args.runs_dir)
                 / "tests"
@@ -191,7 +193,8 @@ def table(args: Args, settings) -> list[dict[str, Any]]:
                 "frac_worse": ps["frac_worse"],
                 "train_seconds": float(np.median(walls)),
                 "n_tests": ps["n_tests"],
-                "seed_means": means.tolist(),  # for the figure, not a column
+                "seed_means": means.tolist(),  # for the figure, not columns
+                "folders": folders,
                 "shortsighted_mean": ps["shortsighted_mean"],
             }
         )
@@ -204,10 +207,10 @@ def _curve(run: Path, window: int) -> np.ndarray:
     return np.convolve(gain, np.ones(w) / w, mode="valid")
 
 
-def plot(args: Args, settings, rows: Sequence[Mapping[str, Any]], path: Path) -> Path:
+def plot(settings, rows: Sequence[Mapping[str, Any]], path: Path) -> Path:
     """(a) each variant's test gain per seed and mean; (b) training gain per episode (50-episode
     means, mean over seeds) of the first setting."""
-    from microrobot_experiments import plotting, runs
+    from microrobot_experiments import plotting
 
     plt = plotting.setup_matplotlib()
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 3.8))
@@ -218,13 +221,7 @@ def plot(args: Args, settings, rows: Sequence[Mapping[str, Any]], path: Path) ->
         ax.errorbar(j, r["mean"], yerr=r["sem"], fmt="o", color=colour, capsize=4, ms=8)
         seeds = r["seed_means"]
         ax.plot(np.full(len(seeds), j + 0.15), seeds, "x", color=colour, ms=5)
-        curves = []
-        for seed in args.seeds:
-            run = runs.ensure_run(
-                variant_dir(args, r["variant"]), case, nt, reward, seed, smoke=args.smoke,
-                train_missing=False, **VARIANTS[r["variant"]],
-            )  # fmt: skip
-            curves.append(_curve(run, 50))
+        curves = [_curve(run, 50) for run in r["folders"]]
         n = min(c.size for c in curves)
         bx.plot(np.mean([c[:n] for c in curves], axis=0), color=colour, label=r["variant"])
     ax.axhline(0.0, color="0.6", lw=0.8)
@@ -269,7 +266,7 @@ def main(args: Args) -> list[dict[str, Any]]:
     rows = table(args, settings)
     out = Path(args.out)
     mrio.write_csv(out, [{c: r[c] for c in COLUMNS} for r in rows])
-    fig = plot(args, settings, rows, out.with_suffix(".png"))
+    fig = plot(settings, rows, out.with_suffix(".png"))
     print_table(rows)
     print(f"wrote {out} and {fig}")
     return rows
