@@ -1,9 +1,12 @@
 """Training speed of the benchmark's SB3 methods (microrobot_experiments.benchmark): decisions
-per second on case IV, N_T = 4, R1, and the projected time of one full-budget run (1600 episodes,
-1,516,800 decisions) and of the full table.
+per second on one setting (default case IV, N_T = 4, R1), split into collecting experience
+(``collect_rollouts``: the policy's forward passes and the env) and the gradient updates
+(``train``), and the projected time of one full-budget run (1600 episodes, 1,516,800 decisions
+in case IV, N_T = 4).
 
     python -m benchmarks.bench_benchmark_methods                # 16 episodes each (1 % budget)
     python -m benchmarks.bench_benchmark_methods --episodes 40 --methods ppo dqn
+    python -m benchmarks.bench_benchmark_methods --methods recurrentppo --settings I-2-R1 IV-4-R1
 
 Each method trains exactly as a benchmark run does (same hyperparameter file, same vector env,
 SB3 logger off), one torch thread. Run with NUMBA_NUM_THREADS=1; results to stdout and
@@ -25,24 +28,72 @@ from microrobot_env.agents.vec_env import MicroRobotChemotaxisSB3VecEnv
 from microrobot_experiments import benchmark as bm
 
 
-def time_method(method: str, episodes: int) -> dict:
+def _timed(seconds: dict[str, float], key: str, fn):
+    """``fn`` that adds its wall time to ``seconds[key]``."""
+
+    def wrapper(*args, **kwargs):
+        t0 = time.perf_counter()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            seconds[key] += time.perf_counter() - t0
+
+    return wrapper
+
+
+def _count_lstm_loops(policy_cls: type, counts: dict[str, int]):
+    """Count the LSTM passes of the gradient updates that sb3-contrib's ``_process_sequence``
+    runs as a Python loop over time steps (a minibatch in which a sequence starts an episode)
+    against those it runs in one ``nn.LSTM`` call. Returns the original, to put back."""
+    original = policy_cls._process_sequence
+
+    def counted(features, lstm_states, episode_starts, lstm):
+        if torch.is_grad_enabled():
+            counts["one_call" if torch.all(episode_starts == 0.0) else "looped"] += 1
+        return original(features, lstm_states, episode_starts, lstm)
+
+    policy_cls._process_sequence = staticmethod(counted)
+    return original
+
+
+def time_method(method: str, episodes: int, setting: str = "IV-4-R1") -> dict:
+    case, nt, reward = bm.parse_setting(setting)
     module, cls_name, _ = bm.METHODS[method]
     cls = getattr(importlib.import_module(module), cls_name)
-    kwargs, n_envs = bm.algo_kwargs(method, "R1")
+    kwargs, n_envs = bm.algo_kwargs(method, reward)
     policy = kwargs.pop("policy")
-    venv = MicroRobotChemotaxisSB3VecEnv(n_envs, case="IV", n_memory=4, reward="R1")
+    venv = MicroRobotChemotaxisSB3VecEnv(n_envs, **bm.env_kwargs(case, nt, reward))
     model = cls(policy, venv, seed=0, device="cpu", verbose=0, **kwargs)
-    n = bm.budget("IV", 4, episodes)
+    seconds = {"collect": 0.0, "train": 0.0}
+    model.collect_rollouts = _timed(seconds, "collect", model.collect_rollouts)
+    model.train = _timed(seconds, "train", model.train)
+    lstm = {"looped": 0, "one_call": 0}
+    policy_cls = type(model.policy)
+    recurrent = hasattr(policy_cls, "_process_sequence")  # sb3-contrib's LSTM policies
+    if recurrent:
+        original = _count_lstm_loops(policy_cls, lstm)
+    n = bm.budget(case, nt, episodes)
     t0 = time.perf_counter()
-    model.learn(total_timesteps=n)
+    try:
+        model.learn(total_timesteps=n)
+    finally:
+        if recurrent:
+            policy_cls._process_sequence = staticmethod(original)
     wall = time.perf_counter() - t0
-    full = bm.budget("IV", 4, 1600)
+    full = bm.budget(case, nt, 1600)
+    done = int(model.num_timesteps)
     return {
         "method": method,
-        "decisions": int(model.num_timesteps),
+        "setting": setting,
+        "decisions": done,
         "wall_s": round(wall, 3),
-        "decisions_per_s": round(model.num_timesteps / wall, 1),
-        "projected_full_run_s": round(full * wall / model.num_timesteps, 1),
+        "decisions_per_s": round(done / wall, 1),
+        "collect_us_per_decision": round(1e6 * seconds["collect"] / done, 1),
+        "train_us_per_decision": round(1e6 * seconds["train"] / done, 1),
+        "projected_full_run_s": round(full * wall / done, 1),
+        "lstm_update_passes_looped": (
+            lstm["looped"] / max(1, sum(lstm.values())) if recurrent else None
+        ),
     }
 
 
@@ -50,18 +101,33 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--episodes", type=int, default=16)
     p.add_argument("--methods", nargs="+", default=list(bm.METHODS))
+    p.add_argument("--settings", nargs="+", default=["IV-4-R1"], help="e.g. I-2-R1 IV-4-R2")
     a = p.parse_args()
+    for setting in a.settings:
+        bm.parse_setting(setting)  # a bad setting fails before any training
     torch.set_num_threads(1)
     time_method("dqn", 1)  # compile the kernels, import torch's paths, before timing
-    rows = [time_method(m, a.episodes) for m in a.methods]
-    print(f"{'method':>13} {'decisions':>9} {'wall_s':>7} {'dec/s':>8} {'full run (s)':>12}")
+    rows = [time_method(m, a.episodes, s) for s in a.settings for m in a.methods]
+    print(
+        f"{'method':>13} {'setting':>8} {'decisions':>9} {'wall_s':>7} {'dec/s':>8} "
+        f"{'collect us':>10} {'train us':>8} {'full run (s)':>12}"
+    )
     for r in rows:
         print(
-            f"{r['method']:>13} {r['decisions']:9d} {r['wall_s']:7.1f} {r['decisions_per_s']:8.0f} "
-            f"{r['projected_full_run_s']:12.0f}"
+            f"{r['method']:>13} {r['setting']:>8} {r['decisions']:9d} {r['wall_s']:7.1f} "
+            f"{r['decisions_per_s']:8.0f} {r['collect_us_per_decision']:10.0f} "
+            f"{r['train_us_per_decision']:8.0f} {r['projected_full_run_s']:12.0f}"
         )
-    per_seed = sum(r["projected_full_run_s"] for r in rows)
-    print(f"all {len(rows)} methods, one seed, case IV N_T=4: {per_seed / 60:.1f} min")
+    for r in rows:
+        if r["lstm_update_passes_looped"] is not None:
+            looped = 100 * r["lstm_update_passes_looped"]
+            print(
+                f"{r['method']} {r['setting']}: {looped:.0f} % of the LSTM passes of the "
+                "updates loop over time steps in Python"
+            )
+    for setting in a.settings:
+        per_seed = sum(r["projected_full_run_s"] for r in rows if r["setting"] == setting)
+        print(f"all {len(a.methods)} methods, one seed, {setting}: {per_seed / 60:.1f} min")
     out = Path("runs/bench_benchmark_methods")
     out.mkdir(parents=True, exist_ok=True)
     (out / "results.json").write_text(
