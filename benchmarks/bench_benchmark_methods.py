@@ -17,13 +17,13 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import json
 import platform
 import time
 from pathlib import Path
 
 import torch
 
+from microrobot_env import io as mrio
 from microrobot_env.agents.vec_env import MicroRobotChemotaxisSB3VecEnv
 from microrobot_experiments import benchmark as bm
 
@@ -100,11 +100,14 @@ def time_method(method: str, episodes: int, setting: str = "IV-4-R1") -> dict:
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--episodes", type=int, default=16)
-    p.add_argument("--methods", nargs="+", default=list(bm.METHODS))
+    p.add_argument("--methods", nargs="+", default=list(bm.METHODS), choices=list(bm.METHODS))
     p.add_argument("--settings", nargs="+", default=["IV-4-R1"], help="e.g. I-2-R1 IV-4-R2")
     a = p.parse_args()
-    for setting in a.settings:
-        bm.parse_setting(setting)  # a bad setting fails before any training
+    for setting in a.settings:  # a bad setting fails before any training
+        try:
+            bm.parse_setting(setting)
+        except ValueError as err:
+            p.error(str(err))
     torch.set_num_threads(1)
     time_method("dqn", 1)  # compile the kernels, import torch's paths, before timing
     rows = [time_method(m, a.episodes, s) for s in a.settings for m in a.methods]
@@ -130,8 +133,9 @@ def main() -> None:
         print(f"all {len(a.methods)} methods, one seed, {setting}: {per_seed / 60:.1f} min")
     out = Path("runs/bench_benchmark_methods")
     out.mkdir(parents=True, exist_ok=True)
-    (out / "results.json").write_text(
-        json.dumps({"episodes": a.episodes, "machine": platform.platform(), "rows": rows}, indent=2)
+    mrio.write_json(
+        out / "results.json",
+        {"episodes": a.episodes, "machine": platform.platform(), "rows": rows},
     )
 
 
