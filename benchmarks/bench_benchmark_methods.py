@@ -70,8 +70,7 @@ def time_method(method: str, episodes: int, setting: str = "IV-4-R1") -> dict:
     lstm = {"looped": 0, "one_call": 0}
     policy_cls = type(model.policy)
     recurrent = hasattr(policy_cls, "_process_sequence")  # sb3-contrib's LSTM policies
-    if recurrent:
-        original = _count_lstm_loops(policy_cls, lstm)
+    original = _count_lstm_loops(policy_cls, lstm) if recurrent else None
     n = bm.budget(case, nt, episodes)
     t0 = time.perf_counter()
     try:
@@ -91,8 +90,8 @@ def time_method(method: str, episodes: int, setting: str = "IV-4-R1") -> dict:
         "collect_us_per_decision": round(1e6 * seconds["collect"] / done, 1),
         "train_us_per_decision": round(1e6 * seconds["train"] / done, 1),
         "projected_full_run_s": round(full * wall / done, 1),
-        "lstm_update_passes_looped": (
-            lstm["looped"] / max(1, sum(lstm.values())) if recurrent else None
+        "lstm_update_passes_looped": (  # None: no LSTM, or no update within the budget
+            lstm["looped"] / sum(lstm.values()) if sum(lstm.values()) else None
         ),
     }
 

@@ -334,6 +334,7 @@ def projection(args: Args, settings) -> dict[str, Any]:
     paused machine does not inflate it; methods with no finished run: not projected)."""
     rate: dict[str, float] = {}
     missing: dict[str, int] = {}
+    finished, finished_seconds = 0, 0.0
     for method in (m for m in args.methods if m in METHODS):
         done, todo = [], 0
         for case, nt, reward in settings:
@@ -342,6 +343,8 @@ def projection(args: Args, settings) -> dict[str, Any]:
                 if f.is_file():
                     s = json.loads(f.read_text())
                     done.append(s["train_seconds"] / s["budget_decisions"])
+                    finished += 1
+                    finished_seconds += s["train_seconds"]
                 else:
                     episodes = SMOKE_EPISODES if args.smoke else args.episodes
                     todo += budget(case, nt, episodes, args.smoke)
@@ -354,6 +357,8 @@ def projection(args: Args, settings) -> dict[str, Any]:
         "seconds_per_decision": rate,
         "projected_seconds": seconds,
         "unprojected": [m for m in missing if m not in rate and missing[m]],
+        "finished_runs": finished,
+        "finished_seconds": finished_seconds,
     }
 
 
@@ -365,6 +370,10 @@ def print_projection(p: Mapping[str, Any]) -> None:
         when = f"{sec / 3600:6.2f} h" if sec is not None else "   (no finished run yet)"
         print(f"  {m:>13}: {n:>10,d} decisions {when}")
     print(f"  total: {total / 3600:.2f} h" + (" + unprojected" if p["unprojected"] else ""))
+    print(
+        f"finished: {p['finished_runs']} SB3 runs, {p['finished_seconds'] / 3600:.2f} h of "
+        "training (their train_seconds)"
+    )
 
 
 def smoke_defaults(args: Args) -> Args:

@@ -114,6 +114,7 @@ def test_projection_uses_the_median_rate_of_the_finished_runs(tmp_path):
     assert plan["missing_decisions"] == {"ppo": n}
     assert plan["seconds_per_decision"]["ppo"] == pytest.approx(3.0 / n)
     assert plan["projected_seconds"]["ppo"] == pytest.approx(3.0)
+    assert plan["finished_runs"] == 3 and plan["finished_seconds"] == pytest.approx(25.0)
 
 
 def test_bad_input_is_refused_before_work(tmp_path):
