@@ -80,6 +80,7 @@ nav:
           - agents.initialisation: api/microrobot_env/agents.initialisation.md
           - agents.mlp_fit: api/microrobot_env/agents.mlp_fit.md
           - agents.protocol: api/microrobot_env/agents.protocol.md
+          - agents.recurrent: api/microrobot_env/agents.recurrent.md
           - agents.rollout: api/microrobot_env/agents.rollout.md
           - agents.schedules: api/microrobot_env/agents.schedules.md
           - agents.vec_env: api/microrobot_env/agents.vec_env.md

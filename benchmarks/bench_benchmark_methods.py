@@ -7,6 +7,11 @@ in case IV, N_T = 4).
     python -m benchmarks.bench_benchmark_methods                # 16 episodes each (1 % budget)
     python -m benchmarks.bench_benchmark_methods --episodes 40 --methods ppo dqn
     python -m benchmarks.bench_benchmark_methods --methods recurrentppo --settings I-2-R1 IV-4-R1
+    python -m benchmarks.bench_benchmark_methods --methods recurrentppo ppo --stock-lstm
+
+RecurrentPPO trains with the policy the benchmark gives it
+(``microrobot_env.agents.recurrent.SequenceLstmPolicy``); ``--stock-lstm`` adds a row of
+sb3-contrib's ``MlpLstmPolicy`` as shipped, whose updates loop over time steps in Python.
 
 Each method trains exactly as a benchmark run does (same hyperparameter file, same vector env,
 SB3 logger off), one torch thread. Run with NUMBA_NUM_THREADS=1; results to stdout and
@@ -24,8 +29,10 @@ from pathlib import Path
 import torch
 
 from microrobot_env import io as mrio
+from microrobot_env.agents.recurrent import SequenceLstmPolicy, episode_start_positions
 from microrobot_env.agents.vec_env import MicroRobotChemotaxisSB3VecEnv
 from microrobot_experiments import benchmark as bm
+from microrobot_experiments.benchmark_methods import trained_policy
 
 
 def _timed(seconds: dict[str, float], key: str, fn):
@@ -41,36 +48,40 @@ def _timed(seconds: dict[str, float], key: str, fn):
     return wrapper
 
 
-def _count_lstm_loops(policy_cls: type, counts: dict[str, int]):
-    """Count the LSTM passes of the gradient updates that sb3-contrib's ``_process_sequence``
-    runs as a Python loop over time steps (a minibatch in which a sequence starts an episode)
-    against those it runs in one ``nn.LSTM`` call. Returns the original, to put back."""
+def _count_lstm_passes(policy_cls: type, counts: dict[str, int]):
+    """Count the LSTM passes of the gradient updates by where their episode starts are (none,
+    only at the first step of a sequence, inside one): sb3-contrib's ``_process_sequence`` loops
+    over time steps in Python for the last two, ``SequenceLstmPolicy`` for the last only.
+    Returns the original, to put back."""
     original = policy_cls._process_sequence
 
     def counted(features, lstm_states, episode_starts, lstm):
         if torch.is_grad_enabled():
-            counts["one_call" if torch.all(episode_starts == 0.0) else "looped"] += 1
+            counts[episode_start_positions(episode_starts, lstm_states[0].shape[1])] += 1
         return original(features, lstm_states, episode_starts, lstm)
 
     policy_cls._process_sequence = staticmethod(counted)
     return original
 
 
-def time_method(method: str, episodes: int, setting: str = "IV-4-R1") -> dict:
+def time_method(method: str, episodes: int, setting: str = "IV-4-R1", stock: bool = False) -> dict:
+    """One method's speed; ``stock``: the file's policy as sb3-contrib ships it rather than the
+    one the benchmark trains (RecurrentPPO's ``SequenceLstmPolicy``)."""
     case, nt, reward = bm.parse_setting(setting)
     module, cls_name, _ = bm.METHODS[method]
     cls = getattr(importlib.import_module(module), cls_name)
     kwargs, n_envs = bm.algo_kwargs(method, reward)
     policy = kwargs.pop("policy")
+    policy = policy if stock else trained_policy(method, policy)
     venv = MicroRobotChemotaxisSB3VecEnv(n_envs, **bm.env_kwargs(case, nt, reward))
     model = cls(policy, venv, seed=0, device="cpu", verbose=0, **kwargs)
     seconds = {"collect": 0.0, "train": 0.0}
     model.collect_rollouts = _timed(seconds, "collect", model.collect_rollouts)
     model.train = _timed(seconds, "train", model.train)
-    lstm = {"looped": 0, "one_call": 0}
+    lstm = {"none": 0, "first": 0, "inside": 0}
     policy_cls = type(model.policy)
     recurrent = hasattr(policy_cls, "_process_sequence")  # sb3-contrib's LSTM policies
-    original = _count_lstm_loops(policy_cls, lstm) if recurrent else None
+    original = _count_lstm_passes(policy_cls, lstm) if recurrent else None
     n = bm.budget(case, nt, episodes)
     t0 = time.perf_counter()
     try:
@@ -81,8 +92,11 @@ def time_method(method: str, episodes: int, setting: str = "IV-4-R1") -> dict:
     wall = time.perf_counter() - t0
     full = bm.budget(case, nt, 1600)
     done = int(model.num_timesteps)
+    looped = lstm["inside"] + (0 if policy_cls is SequenceLstmPolicy else lstm["first"])
     return {
         "method": method,
+        "policy": policy_cls.__name__,
+        "stock": stock,
         "setting": setting,
         "decisions": done,
         "wall_s": round(wall, 3),
@@ -91,7 +105,7 @@ def time_method(method: str, episodes: int, setting: str = "IV-4-R1") -> dict:
         "train_us_per_decision": round(1e6 * seconds["train"] / done, 1),
         "projected_full_run_s": round(full * wall / done, 1),
         "lstm_update_passes_looped": (  # None: no LSTM, or no update within the budget
-            lstm["looped"] / sum(lstm.values()) if sum(lstm.values()) else None
+            looped / sum(lstm.values()) if sum(lstm.values()) else None
         ),
     }
 
@@ -101,6 +115,11 @@ def main() -> None:
     p.add_argument("--episodes", type=int, default=16)
     p.add_argument("--methods", nargs="+", default=list(bm.METHODS), choices=list(bm.METHODS))
     p.add_argument("--settings", nargs="+", default=["IV-4-R1"], help="e.g. I-2-R1 IV-4-R2")
+    p.add_argument(
+        "--stock-lstm",
+        action="store_true",
+        help="also time RecurrentPPO with sb3-contrib's MlpLstmPolicy as shipped (its loop)",
+    )
     a = p.parse_args()
     for setting in a.settings:  # a bad setting fails before any training
         try:
@@ -109,26 +128,30 @@ def main() -> None:
             p.error(str(err))
     torch.set_num_threads(1)
     time_method("dqn", 1)  # compile the kernels, import torch's paths, before timing
-    rows = [time_method(m, a.episodes, s) for s in a.settings for m in a.methods]
+    runs = [(m, s, False) for s in a.settings for m in a.methods]
+    if a.stock_lstm:
+        runs += [("recurrentppo", s, True) for s in a.settings if "recurrentppo" in a.methods]
+    rows = [time_method(m, a.episodes, s, stock) for m, s, stock in runs]
     print(
-        f"{'method':>13} {'setting':>8} {'decisions':>9} {'wall_s':>7} {'dec/s':>8} "
+        f"{'method':>13} {'policy':>26} {'setting':>8} {'decisions':>9} {'wall_s':>7} {'dec/s':>8} "
         f"{'collect us':>10} {'train us':>8} {'full run (s)':>12}"
     )
     for r in rows:
         print(
-            f"{r['method']:>13} {r['setting']:>8} {r['decisions']:9d} {r['wall_s']:7.1f} "
-            f"{r['decisions_per_s']:8.0f} {r['collect_us_per_decision']:10.0f} "
+            f"{r['method']:>13} {r['policy']:>26} {r['setting']:>8} {r['decisions']:9d} "
+            f"{r['wall_s']:7.1f} {r['decisions_per_s']:8.0f} {r['collect_us_per_decision']:10.0f} "
             f"{r['train_us_per_decision']:8.0f} {r['projected_full_run_s']:12.0f}"
         )
     for r in rows:
         if r["lstm_update_passes_looped"] is not None:
             looped = 100 * r["lstm_update_passes_looped"]
             print(
-                f"{r['method']} {r['setting']}: {looped:.0f} % of the LSTM passes of the "
-                "updates loop over time steps in Python"
+                f"{r['method']} ({r['policy']}) {r['setting']}: {looped:.0f} % of the LSTM "
+                "passes of the updates loop over time steps in Python"
             )
     for setting in a.settings:
-        per_seed = sum(r["projected_full_run_s"] for r in rows if r["setting"] == setting)
+        benchmark_rows = [r for r in rows if r["setting"] == setting and not r["stock"]]
+        per_seed = sum(r["projected_full_run_s"] for r in benchmark_rows)
         print(f"all {len(a.methods)} methods, one seed, {setting}: {per_seed / 60:.1f} min")
     out = Path("runs/bench_benchmark_methods")
     out.mkdir(parents=True, exist_ok=True)

@@ -7,7 +7,10 @@
 # A starting point, not tuned: ppo.yml's settings (16 environments, rollouts of 256 decisions,
 # minibatches of 1024, 10 epochs, gamma 0.9) with a 32-unit LSTM in front of 2 x 32 tanh layers,
 # separate LSTMs for actor and critic. The LSTM carries memory past the N_T observed samples;
-# predict() takes and returns its state (SB3's recurrent contract).
+# predict() takes and returns its state (SB3's recurrent contract). The benchmark trains this
+# file's MlpLstmPolicy as microrobot_env.agents.recurrent.SequenceLstmPolicy, the same policy
+# (equal to float32 rounding) with one LSTM call per update minibatch where sb3-contrib loops over
+# time steps; rl_zoo3 trains sb3-contrib's own.
 MicroRobotChemotaxis-v0:
   n_timesteps: !!float 1516800  # 1600 episodes x 948 decisions
   policy: 'MlpLstmPolicy'

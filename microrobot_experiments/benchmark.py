@@ -71,9 +71,11 @@ from microrobot_experiments.benchmark_methods import (
     algo_kwargs,
     budget,
     env_kwargs,
+    load_hyperparams,
     parse_setting,
     run_name,
     test_file,
+    trained_policy,
 )
 from microrobot_experiments.benchmark_plots import curves_path, plot, plot_curves
 
@@ -331,18 +333,23 @@ def markdown_table(rows: list[Mapping[str, Any]]) -> str:
 def projection(args: Args, settings) -> dict[str, Any]:
     """The SB3 runs still missing and their one-core time, from each method's training seconds
     per decision, the median over its finished runs as for ``train_seconds`` (a run slowed by a
-    paused machine does not inflate it; methods with no finished run: not projected)."""
+    paused machine does not inflate it; methods with no finished run: not projected). Where
+    some runs were trained with the policy class the benchmark trains now (RecurrentPPO's
+    ``SequenceLstmPolicy``), only theirs count."""
     rate: dict[str, float] = {}
     missing: dict[str, int] = {}
     finished, finished_seconds = 0, 0.0
     for method in (m for m in args.methods if m in METHODS):
-        done, todo = [], 0
+        done, current, todo = [], [], 0
+        policy = trained_policy(method, load_hyperparams(method)["policy"])
         for case, nt, reward in settings:
             for seed in args.seeds:
                 f = Path(args.runs_dir) / run_name(method, case, nt, reward, seed) / "summary.json"
                 if f.is_file():
                     s = json.loads(f.read_text())
                     done.append(s["train_seconds"] / s["budget_decisions"])
+                    if s.get("policy") == getattr(policy, "__name__", None):
+                        current.append(done[-1])
                     finished += 1
                     finished_seconds += s["train_seconds"]
                 else:
@@ -350,7 +357,7 @@ def projection(args: Args, settings) -> dict[str, Any]:
                     todo += budget(case, nt, episodes, args.smoke)
         missing[method] = todo
         if done:
-            rate[method] = float(np.median(done))
+            rate[method] = float(np.median(current or done))
     seconds = {m: missing[m] * rate[m] for m in missing if m in rate}
     return {
         "missing_decisions": missing,

@@ -146,6 +146,18 @@ def algo_kwargs(method: str, reward: str, smoke: bool = False) -> tuple[dict[str
     return out, n_envs
 
 
+def trained_policy(method: str, name: str) -> Any:
+    """The policy a benchmark run trains for the file's ``policy: name``: the name itself, except
+    RecurrentPPO's ``MlpLstmPolicy``, trained as
+    :class:`~microrobot_env.agents.recurrent.SequenceLstmPolicy` (sb3-contrib's policy, equal to
+    float32 rounding, with one LSTM call per update minibatch instead of a loop)."""
+    if method == "recurrentppo" and name == "MlpLstmPolicy":
+        from microrobot_env.agents.recurrent import SequenceLstmPolicy
+
+        return SequenceLstmPolicy
+    return name
+
+
 # ---- one SB3 training and its test --------------------------------------------------------------
 def run_name(method: str, case: str, n_memory: int, reward: str, seed: int) -> str:
     if method == PAPER:
@@ -256,7 +268,7 @@ def train_sb3(params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
     module, cls_name, _ = METHODS[method]
     cls = getattr(importlib.import_module(module), cls_name)
     kwargs, n_envs = algo_kwargs(method, reward, smoke)
-    policy = kwargs.pop("policy")
+    policy = trained_policy(method, kwargs.pop("policy"))
     ckpt = _read_checkpoint(run_dir) if run_dir.exists() else None
     if ckpt is None and run_dir.exists():  # cut off before a checkpoint: start again
         shutil.rmtree(run_dir)
@@ -319,6 +331,7 @@ def train_sb3(params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
         "test_mean": res.mean,
         "test_sem": res.sem,
         "hyperparams": METHODS[method][2],
+        "policy": type(model.policy).__name__,  # a resumed run: the class it was saved with
         "smoke": smoke,
         "resumed_from": resumed,
     }

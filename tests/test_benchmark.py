@@ -53,6 +53,7 @@ def test_benchmark_smoke_table_and_resume(tmp_path):
         summary = mrio.read_json(run / "summary.json")
         assert summary["budget_decisions"] == bm.budget("IV", 4, bm.SMOKE_EPISODES, True)
         assert summary["num_timesteps"] >= summary["budget_decisions"]
+        assert (summary["policy"] == "SequenceLstmPolicy") == (m == "recurrentppo")
     # resume: everything is complete, the second call skips every run and retrains nothing
     stamps = {p: p.stat().st_mtime_ns for p in tmp_path.rglob("model.zip")}
     assert len(stamps) == len(bm.METHODS) + 1
@@ -115,6 +116,25 @@ def test_projection_uses_the_median_rate_of_the_finished_runs(tmp_path):
     assert plan["seconds_per_decision"]["ppo"] == pytest.approx(3.0 / n)
     assert plan["projected_seconds"]["ppo"] == pytest.approx(3.0)
     assert plan["finished_runs"] == 3 and plan["finished_seconds"] == pytest.approx(25.0)
+    # RecurrentPPO: once a run trained with SequenceLstmPolicy finished, only such runs count
+    args = dataclasses.replace(args, methods=("recurrentppo",))
+    for seed, seconds, policy in ((0, 20.0, None), (1, 30.0, "RecurrentActorCriticPolicy")):
+        run = tmp_path / "bench" / bm.run_name("recurrentppo", "IV", 4, "R1", seed)
+        run.mkdir(parents=True)
+        summary = {"train_seconds": seconds, "budget_decisions": n, "policy": policy}
+        mrio.write_json(run / "summary.json", summary)
+    assert bm.projection(args, [("IV", 4, "R1")])["projected_seconds"]["recurrentppo"] == (
+        pytest.approx(2 * 25.0)
+    )  # the median of the two loop runs, for two missing seeds
+    run = tmp_path / "bench" / bm.run_name("recurrentppo", "IV", 4, "R1", 2)
+    run.mkdir(parents=True)
+    mrio.write_json(
+        run / "summary.json",
+        {"train_seconds": 4.0, "budget_decisions": n, "policy": "SequenceLstmPolicy"},
+    )
+    assert bm.projection(args, [("IV", 4, "R1")])["projected_seconds"]["recurrentppo"] == (
+        pytest.approx(4.0)
+    )
 
 
 def test_bad_input_is_refused_before_work(tmp_path):
