@@ -253,6 +253,14 @@ class MicroRobotChemotaxisVectorEnv(VectorEnv):
 
     def step(self, actions: Any) -> tuple[NDArray, NDArray, NDArray, NDArray, dict[str, Any]]:
         """One decision of every sub-environment (or the reset of those that finished)."""
+        return self._step(actions, with_infos=True)
+
+    def _step(
+        self, actions: Any, with_infos: bool
+    ) -> tuple[NDArray, NDArray, NDArray, NDArray, dict[str, Any]]:
+        """``step``; with ``with_infos=False`` the infos hold only the final observations and
+        infos of the episodes that end (``SAME_STEP``): the SB3 ``VecEnv`` needs no more, and
+        the per-step info arrays cost more than the kernel call for a few swimmers."""
         if not self._ready:
             if not self._was_reset.all():
                 raise RuntimeError("step() called before reset() of every sub-environment")
@@ -331,7 +339,7 @@ class MicroRobotChemotaxisVectorEnv(VectorEnv):
             }
         else:
             self._autoreset = truncated.copy()
-        infos = self._infos(None)
+        infos = self._infos(None) if with_infos else {}
         if final:
             infos.update(final)
         return self._obs.copy(), rewards, np.zeros(m, dtype=bool), truncated, infos

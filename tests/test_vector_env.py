@@ -209,6 +209,32 @@ def test_disabled_autoreset_requires_explicit_reset():
     vec.step(np.array([0, 1]))
 
 
+def test_step_without_infos_is_step_less_the_per_step_infos():
+    # the SB3 adapter's step: same transitions, and the same final observations and infos
+    kw = dict(case="IV", t_life=1.0, sensing_noise=0.05, decision_noise=0.1)
+    full, lean = (MicroRobotChemotaxisVectorEnv(3, autoreset_mode="SameStep", **kw) for _ in "ab")
+    full.reset(seed=7)
+    lean.reset(seed=7)
+    rng = np.random.default_rng(1)
+    ends = 0
+    for _ in range(25):
+        actions = rng.integers(2, size=3)
+        *a, info_a = full.step(actions)
+        *b, info_b = lean._step(actions, with_infos=False)
+        for x, y in zip(a, b, strict=True):
+            np.testing.assert_array_equal(x, y)
+        if a[3].any():
+            ends += 1
+            assert set(info_b) == {"final_obs", "_final_obs", "final_info", "_final_info"}
+            for i in np.flatnonzero(a[3]):
+                np.testing.assert_array_equal(info_a["final_obs"][i], info_b["final_obs"][i])
+            for key, value in info_a["final_info"].items():
+                np.testing.assert_array_equal(value, info_b["final_info"][key])
+        else:
+            assert info_b == {} and "gain" in info_a
+    assert ends >= 2
+
+
 def test_sb3_vec_env_equals_dummy_vec_env():
     from stable_baselines3.common.vec_env import DummyVecEnv
 

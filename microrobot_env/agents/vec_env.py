@@ -77,7 +77,8 @@ class MicroRobotChemotaxisSB3VecEnv(VecEnv):
         self._actions = np.asarray(actions).reshape(self.num_envs)
 
     def step_wait(self) -> VecEnvStepReturn:
-        obs, rewards, terminated, truncated, info = self.venv.step(self._actions)
+        # the final observations and infos only: SB3 reads no other info (most of a step's cost)
+        obs, rewards, terminated, truncated, info = self.venv._step(self._actions, with_infos=False)
         dones = terminated | truncated
         time_limit = (truncated & ~terminated).tolist()
         infos: list[dict[str, Any]] = [{"TimeLimit.truncated": t} for t in time_limit]
