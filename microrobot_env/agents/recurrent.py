@@ -7,14 +7,14 @@ time steps in a Python loop, zeroing the state of the sequences whose episode st
 Its rollout buffer cuts sequences at episode starts, so a start can only be a sequence's first
 step; the loop is then the same computation as zeroing those sequences' initial states and making
 one call. On this environment, where the 16 swimmers' episodes end together, most minibatches hold
-an episode start (all of them in case I, N_T = 2), and the loop makes the updates about 17 times
-slower than the one call (``benchmarks/bench_benchmark_methods.py``).
+an episode start (all of them in case I, N_T = 2), and the loop makes the updates 6-22 times
+slower than the one call (``benchmarks/bench_benchmark_methods.py --stock-lstm``).
 
 :class:`SequenceLstmPolicy` is sb3-contrib's policy with that one call when every episode start is
 a first step, and sb3-contrib's loop otherwise (a start inside a sequence). The one call computes
 the input projections of all steps in one product and sums the weight gradients over the steps
 in another order, so values, log-probabilities and gradients agree with sb3-contrib's to float32
-rounding (a few 1e-8 in the outputs, about 1e-7 of the largest gradient; tested), not bit for
+rounding (the test allows 1e-6 in the outputs and 1e-5 of the largest gradient), not bit for
 bit: a run diverges from sb3-contrib's as it would on another BLAS. ``policy="MlpLstmPolicy"`` of
 ``RecurrentPPO`` becomes ``policy=SequenceLstmPolicy``; its saved models load as usual.
 """
