@@ -71,11 +71,11 @@ from microrobot_experiments.benchmark_methods import (
     algo_kwargs,
     budget,
     env_kwargs,
-    load_hyperparams,
     parse_setting,
+    print_projection,
+    projection,
     run_name,
     test_file,
-    trained_policy,
 )
 from microrobot_experiments.benchmark_plots import curves_path, plot, plot_curves
 
@@ -328,59 +328,6 @@ def markdown_table(rows: list[Mapping[str, Any]]) -> str:
             f"{float(r['frac_positive']):.2f} | {float(r['train_seconds']):.0f} |"
         )
     return "\n".join(lines)
-
-
-def projection(args: Args, settings) -> dict[str, Any]:
-    """The SB3 runs still missing and their one-core time, from each method's training seconds
-    per decision, the median over its finished runs as for ``train_seconds`` (a run slowed by a
-    paused machine does not inflate it; methods with no finished run: not projected). Where
-    some runs were trained with the policy class the benchmark trains now (RecurrentPPO's
-    ``SequenceLstmPolicy``), only theirs count."""
-    rate: dict[str, float] = {}
-    missing: dict[str, int] = {}
-    finished, finished_seconds = 0, 0.0
-    for method in (m for m in args.methods if m in METHODS):
-        done, current, todo = [], [], 0
-        policy = trained_policy(method, load_hyperparams(method)["policy"])
-        for case, nt, reward in settings:
-            for seed in args.seeds:
-                f = Path(args.runs_dir) / run_name(method, case, nt, reward, seed) / "summary.json"
-                if f.is_file():
-                    s = json.loads(f.read_text())
-                    done.append(s["train_seconds"] / s["budget_decisions"])
-                    if s.get("policy") == getattr(policy, "__name__", None):
-                        current.append(done[-1])
-                    finished += 1
-                    finished_seconds += s["train_seconds"]
-                else:
-                    episodes = SMOKE_EPISODES if args.smoke else args.episodes
-                    todo += budget(case, nt, episodes, args.smoke)
-        missing[method] = todo
-        if done:
-            rate[method] = float(np.median(current or done))
-    seconds = {m: missing[m] * rate[m] for m in missing if m in rate}
-    return {
-        "missing_decisions": missing,
-        "seconds_per_decision": rate,
-        "projected_seconds": seconds,
-        "unprojected": [m for m in missing if m not in rate and missing[m]],
-        "finished_runs": finished,
-        "finished_seconds": finished_seconds,
-    }
-
-
-def print_projection(p: Mapping[str, Any]) -> None:
-    total = sum(p["projected_seconds"].values())
-    print("still to train (one core, from the median measured seconds per decision):")
-    for m, n in p["missing_decisions"].items():
-        sec = p["projected_seconds"].get(m)
-        when = f"{sec / 3600:6.2f} h" if sec is not None else "   (no finished run yet)"
-        print(f"  {m:>13}: {n:>10,d} decisions {when}")
-    print(f"  total: {total / 3600:.2f} h" + (" + unprojected" if p["unprojected"] else ""))
-    print(
-        f"finished: {p['finished_runs']} SB3 runs, {p['finished_seconds'] / 3600:.2f} h of "
-        "training (their train_seconds)"
-    )
 
 
 def smoke_defaults(args: Args) -> Args:

@@ -1,11 +1,13 @@
 """The learned methods of the chemotaxis benchmark (:mod:`microrobot_experiments.benchmark`): the
-SB3 and sb3-contrib algorithms with their RL-Zoo files, the settings and the shared budget, and the
-sweep task ``benchmark_train`` that trains one of them and tests it on the paired starts."""
+SB3 and sb3-contrib algorithms with their RL-Zoo files, the settings and the shared budget, the
+sweep task ``benchmark_train`` that trains one of them and tests it on the paired starts, and
+what is left to train (:func:`projection`)."""
 
 from __future__ import annotations
 
 import json
 import shutil
+import statistics
 import time
 from collections.abc import Mapping
 from pathlib import Path
@@ -342,6 +344,60 @@ def train_sb3(params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
             (run_dir / name).unlink(missing_ok=True)
     (run_dir / "checkpoint.json").unlink(missing_ok=True)
     return summary
+
+
+def projection(args: Any, settings) -> dict[str, Any]:
+    """The SB3 runs of the benchmark's ``args`` (its methods, seeds, runs folder, episodes, smoke)
+    still missing and their one-core time, from each method's training seconds
+    per decision, the median over its finished runs as for ``train_seconds`` (a run slowed by a
+    paused machine does not inflate it; methods with no finished run: not projected). Where
+    some runs were trained with the policy class the benchmark trains now (RecurrentPPO's
+    ``SequenceLstmPolicy``), only theirs count."""
+    rate: dict[str, float] = {}
+    missing: dict[str, int] = {}
+    finished, finished_seconds = 0, 0.0
+    for method in (m for m in args.methods if m in METHODS):
+        done, current, todo = [], [], 0
+        policy = trained_policy(method, load_hyperparams(method)["policy"])
+        for case, nt, reward in settings:
+            for seed in args.seeds:
+                f = Path(args.runs_dir) / run_name(method, case, nt, reward, seed) / "summary.json"
+                if f.is_file():
+                    s = json.loads(f.read_text())
+                    done.append(s["train_seconds"] / s["budget_decisions"])
+                    if s.get("policy") == getattr(policy, "__name__", None):
+                        current.append(done[-1])
+                    finished += 1
+                    finished_seconds += s["train_seconds"]
+                else:
+                    episodes = SMOKE_EPISODES if args.smoke else args.episodes
+                    todo += budget(case, nt, episodes, args.smoke)
+        missing[method] = todo
+        if done:
+            rate[method] = float(statistics.median(current or done))
+    seconds = {m: missing[m] * rate[m] for m in missing if m in rate}
+    return {
+        "missing_decisions": missing,
+        "seconds_per_decision": rate,
+        "projected_seconds": seconds,
+        "unprojected": [m for m in missing if m not in rate and missing[m]],
+        "finished_runs": finished,
+        "finished_seconds": finished_seconds,
+    }
+
+
+def print_projection(p: Mapping[str, Any]) -> None:
+    total = sum(p["projected_seconds"].values())
+    print("still to train (one core, from the median measured seconds per decision):")
+    for m, n in p["missing_decisions"].items():
+        sec = p["projected_seconds"].get(m)
+        when = f"{sec / 3600:6.2f} h" if sec is not None else "   (no finished run yet)"
+        print(f"  {m:>13}: {n:>10,d} decisions {when}")
+    print(f"  total: {total / 3600:.2f} h" + (" + unprojected" if p["unprojected"] else ""))
+    print(
+        f"finished: {p['finished_runs']} SB3 runs, {p['finished_seconds'] / 3600:.2f} h of "
+        "training (their train_seconds)"
+    )
 
 
 class BenchTrainTask:
