@@ -21,16 +21,21 @@ KW = dict(n_steps=64, batch_size=128, n_epochs=1, policy_kwargs=dict(lstm_hidden
 ENV = dict(case="I", n_memory=2, t_life=2.0)  # 10-decision episodes: many starts per rollout
 
 
-def _model(seed=0, policy=SequenceLstmPolicy):
+def _model(seed=0):
     venv = MicroRobotChemotaxisSB3VecEnv(4, **ENV)
-    return RecurrentPPO(policy, venv, seed=seed, device="cpu", **KW)
+    return RecurrentPPO(SequenceLstmPolicy, venv, seed=seed, device="cpu", **KW)
 
 
-def _pass(policy, data):
+def _pass(policy, data, calls):
+    """Values, log-probabilities and entropies, the gradients; ``calls`` counts the actor
+    LSTM's ``forward`` calls."""
     policy.zero_grad()
+    calls.clear()
+    hook = policy.lstm_actor.register_forward_hook(lambda *_: calls.append(1))
     values, log_prob, entropy = policy.evaluate_actions(
         data.observations, data.actions.long().flatten(), data.lstm_states, data.episode_starts
     )
+    hook.remove()
     (values.sum() + log_prob.sum() + entropy.sum()).backward()
     out = th.cat([values.flatten(), log_prob, entropy]).detach().clone()
     grads = th.cat([p.grad.flatten() for p in policy.parameters() if p.grad is not None])
@@ -51,11 +56,14 @@ def test_updates_equal_sb3_contrib_on_its_own_minibatches():
         model.observation_space, model.action_space, model.lr_schedule, **model.policy_kwargs
     )
     stock.load_state_dict(model.policy.state_dict())
-    where = []
+    where, calls, calls_stock = [], [], []
     for data in model.rollout_buffer.get(KW["batch_size"]):
         where.append(episode_start_positions(data.episode_starts, data.lstm_states.pi[0].shape[1]))
-        out, grads = _pass(model.policy, data)
-        out_stock, grads_stock = _pass(stock, data)
+        out, grads = _pass(model.policy, data, calls)
+        out_stock, grads_stock = _pass(stock, data, calls_stock)
+        assert len(calls) == 1  # one LSTM call per minibatch
+        if where[-1] == "first":  # sb3-contrib: one call per time step
+            assert len(calls_stock) == data.observations.shape[0] // data.lstm_states.pi[0].shape[1]
         # float32 rounding: the one call sums the input projections in another order
         np.testing.assert_allclose(out, out_stock, rtol=0, atol=1e-6)
         scale = float(grads_stock.abs().max())
