@@ -78,6 +78,7 @@ nav:
           - agents.greedy: api/microrobot_env/agents.greedy.md
           - agents.inference: api/microrobot_env/agents.inference.md
           - agents.initialisation: api/microrobot_env/agents.initialisation.md
+          - agents.lean: api/microrobot_env/agents.lean.md
           - agents.mlp_fit: api/microrobot_env/agents.mlp_fit.md
           - agents.protocol: api/microrobot_env/agents.protocol.md
           - agents.recurrent: api/microrobot_env/agents.recurrent.md

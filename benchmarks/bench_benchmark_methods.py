@@ -7,11 +7,15 @@ in case IV, N_T = 4).
     python -m benchmarks.bench_benchmark_methods                # 16 episodes each (1 % budget)
     python -m benchmarks.bench_benchmark_methods --episodes 40 --methods ppo dqn
     python -m benchmarks.bench_benchmark_methods --methods recurrentppo --settings I-2-R1 IV-4-R1
-    python -m benchmarks.bench_benchmark_methods --methods recurrentppo ppo --stock-lstm
+    python -m benchmarks.bench_benchmark_methods --methods recurrentppo ppo --stock
+    python -m benchmarks.bench_benchmark_methods --methods dqn qrdqn --stock
 
-RecurrentPPO trains with the policy the benchmark gives it
-(``microrobot_env.agents.recurrent.SequenceLstmPolicy``); ``--stock-lstm`` adds a row of
-sb3-contrib's ``MlpLstmPolicy`` as shipped, whose updates loop over time steps in Python.
+Each method trains with the policy the benchmark gives it
+(``microrobot_experiments.benchmark_methods.trained_policy``: RecurrentPPO's
+``microrobot_env.agents.recurrent.SequenceLstmPolicy``, DQN's and QR-DQN's
+``microrobot_env.agents.lean`` policies); ``--stock`` adds, for those methods, a row of the policy
+the hyperparameter file names as SB3 or sb3-contrib ships it (RecurrentPPO's updates then loop
+over time steps in Python, DQN and QR-DQN walk the module tree at every decision).
 
 Each method trains exactly as a benchmark run does (same hyperparameter file, same vector env,
 SB3 logger off), one torch thread. Run with NUMBA_NUM_THREADS=1; results to stdout and
@@ -32,7 +36,7 @@ from microrobot_env import io as mrio
 from microrobot_env.agents.recurrent import SequenceLstmPolicy, episode_start_positions
 from microrobot_env.agents.vec_env import MicroRobotChemotaxisSB3VecEnv
 from microrobot_experiments import benchmark as bm
-from microrobot_experiments.benchmark_methods import trained_policy
+from microrobot_experiments.benchmark_methods import load_hyperparams, trained_policy
 
 
 def _timed(seconds: dict[str, float], key: str, fn):
@@ -65,8 +69,8 @@ def _count_lstm_passes(policy_cls: type, counts: dict[str, int]):
 
 
 def time_method(method: str, episodes: int, setting: str = "IV-4-R1", stock: bool = False) -> dict:
-    """One method's speed; ``stock``: the file's policy as sb3-contrib ships it rather than the
-    one the benchmark trains (RecurrentPPO's ``SequenceLstmPolicy``)."""
+    """One method's speed; ``stock``: the file's policy as SB3 or sb3-contrib ships it rather than
+    the one the benchmark trains (``trained_policy``)."""
     case, nt, reward = bm.parse_setting(setting)
     module, cls_name, _ = bm.METHODS[method]
     cls = getattr(importlib.import_module(module), cls_name)
@@ -116,9 +120,10 @@ def main() -> None:
     p.add_argument("--methods", nargs="+", default=list(bm.METHODS), choices=list(bm.METHODS))
     p.add_argument("--settings", nargs="+", default=["IV-4-R1"], help="e.g. I-2-R1 IV-4-R2")
     p.add_argument(
-        "--stock-lstm",
+        "--stock",
         action="store_true",
-        help="also time RecurrentPPO with sb3-contrib's MlpLstmPolicy as shipped (its loop)",
+        help="also time the methods the benchmark trains with another policy (RecurrentPPO, "
+        "DQN, QR-DQN) with the file's policy as shipped",
     )
     a = p.parse_args()
     for setting in a.settings:  # a bad setting fails before any training
@@ -128,9 +133,14 @@ def main() -> None:
             p.error(str(err))
     torch.set_num_threads(1)
     time_method("dqn", 1)  # compile the kernels, import torch's paths, before timing
-    runs = [(m, s, False) for s in a.settings for m in a.methods]
-    if a.stock_lstm:
-        runs += [("recurrentppo", s, True) for s in a.settings if "recurrentppo" in a.methods]
+    files = {m: load_hyperparams(m)["policy"] for m in a.methods}
+    other = [m for m in a.methods if a.stock and trained_policy(m, files[m]) != files[m]]
+    runs = [  # each stock row right after its method's, for like machine load
+        (m, s, stock)
+        for s in a.settings
+        for m in a.methods
+        for stock in (False, True)[: 1 + (m in other)]
+    ]
     rows = [time_method(m, a.episodes, s, stock) for m, s, stock in runs]
     print(
         f"{'method':>13} {'policy':>26} {'setting':>8} {'decisions':>9} {'wall_s':>7} {'dec/s':>8} "

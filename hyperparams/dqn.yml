@@ -11,6 +11,9 @@
 # linearly from 1 to 0.1 over the first 72 % of training (where 0.998^episode reaches 0.1) and the
 # learning rate decays linearly from 0.01. Use microrobot_env.agents.DoubleDQN for the exact
 # protocol.
+# The benchmark trains this file's MlpPolicy as microrobot_env.agents.lean.LeanDQNPolicy, bit for
+# bit the same policy without the per-decision walk of its module tree; rl_zoo3 trains the stock
+# one.
 MicroRobotChemotaxis-v0:
   n_timesteps: !!float 1516800  # 1600 episodes x 948 decisions
   policy: 'MlpPolicy'

@@ -8,6 +8,9 @@
 # network, batch 128 from a 10,000-transition buffer, one gradient step per episode, target copy
 # every 25 episodes of case IV N_T = 4, lifespan end terminal, gamma 0.9, linear epsilon and
 # learning-rate schedules) with a distributional head of 25 quantiles (quantile Huber loss).
+# The benchmark trains this file's MlpPolicy as microrobot_env.agents.lean.LeanQRDQNPolicy, bit for
+# bit the same policy without the per-decision walk of its module tree; rl_zoo3 trains the stock
+# one.
 MicroRobotChemotaxis-v0:
   n_timesteps: !!float 1516800  # 1600 episodes x 948 decisions
   policy: 'MlpPolicy'

@@ -150,13 +150,20 @@ def algo_kwargs(method: str, reward: str, smoke: bool = False) -> tuple[dict[str
 
 def trained_policy(method: str, name: str) -> Any:
     """The policy a benchmark run trains for the file's ``policy: name``: the name itself, except
-    RecurrentPPO's ``MlpLstmPolicy``, trained as
-    :class:`~microrobot_env.agents.recurrent.SequenceLstmPolicy` (sb3-contrib's policy, equal to
-    float32 rounding, with one LSTM call per update minibatch instead of a loop)."""
-    if method == "recurrentppo" and name == "MlpLstmPolicy":
+    for the policies :mod:`microrobot_env.agents` makes cheaper: RecurrentPPO's
+    ``MlpLstmPolicy`` is trained as :class:`~microrobot_env.agents.recurrent.SequenceLstmPolicy`
+    (equal to float32 rounding, one LSTM call per update minibatch instead of a loop), DQN's and
+    QR-DQN's ``MlpPolicy`` as :class:`~microrobot_env.agents.lean.LeanDQNPolicy` and
+    :class:`~microrobot_env.agents.lean.LeanQRDQNPolicy` (bit for bit the same, without the
+    per-decision walk of the module tree)."""
+    if name == "MlpLstmPolicy" and method == "recurrentppo":
         from microrobot_env.agents.recurrent import SequenceLstmPolicy
 
         return SequenceLstmPolicy
+    if name == "MlpPolicy" and method in ("dqn", "qrdqn"):
+        from microrobot_env.agents import lean
+
+        return lean.LeanDQNPolicy if method == "dqn" else lean.LeanQRDQNPolicy
     return name
 
 
@@ -352,7 +359,7 @@ def projection(args: Any, settings) -> dict[str, Any]:
     per decision, the median over its finished runs as for ``train_seconds`` (a run slowed by a
     paused machine does not inflate it; methods with no finished run: not projected). Where
     some runs were trained with the policy class the benchmark trains now (RecurrentPPO's
-    ``SequenceLstmPolicy``), only theirs count."""
+    ``SequenceLstmPolicy``, DQN's and QR-DQN's lean policies), only theirs count."""
     rate: dict[str, float] = {}
     missing: dict[str, int] = {}
     finished, finished_seconds = 0, 0.0

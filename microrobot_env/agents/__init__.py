@@ -12,7 +12,10 @@ modules, as SB3 lays out an algorithm:
 - :mod:`~microrobot_env.agents.inference`: the regression behind the inference error I_err;
 - :mod:`~microrobot_env.agents.vec_env`: the native vector env as an SB3 ``VecEnv`` (PPO, A2C);
 - :mod:`~microrobot_env.agents.recurrent`: sb3-contrib's LSTM policy with one LSTM call per
-  update minibatch (RecurrentPPO; needs sb3-contrib, not imported here).
+  update minibatch (RecurrentPPO; needs sb3-contrib, not imported here);
+- :mod:`~microrobot_env.agents.lean`: SB3's DQN and sb3-contrib's QR-DQN policies without the
+  per-decision walk of the module tree, bit for bit the same (needs sb3-contrib, not imported
+  here).
 """
 
 from microrobot_env.agents.dqn import DoubleDQN, double_q_target

@@ -8,7 +8,7 @@ Its rollout buffer cuts sequences at episode starts, so a start can only be a se
 step; the loop is then the same computation as zeroing those sequences' initial states and making
 one call. On this environment, where the 16 swimmers' episodes end together, most minibatches hold
 an episode start (all of them in case I, N_T = 2), and the loop makes the updates 6-22 times
-slower than the one call (``benchmarks/bench_benchmark_methods.py --stock-lstm``).
+slower than the one call (``benchmarks/bench_benchmark_methods.py --stock``).
 
 :class:`SequenceLstmPolicy` is sb3-contrib's policy with that one call when every episode start is
 a first step, and sb3-contrib's loop otherwise (a start inside a sequence). The one call computes
