@@ -11,7 +11,7 @@ in case IV, N_T = 4).
     python -m benchmarks.bench_benchmark_methods --methods dqn qrdqn --stock
 
 Each method trains with the policy the benchmark gives it
-(``microrobot_experiments.benchmark_methods.trained_policy``: RecurrentPPO's
+(``microrobot_experiments.benchmark_methods.CHEAPER_POLICIES``: RecurrentPPO's
 ``microrobot_env.agents.recurrent.SequenceLstmPolicy``, DQN's and QR-DQN's
 ``microrobot_env.agents.lean`` policies); ``--stock`` adds, for those methods, a row of the policy
 the hyperparameter file names as SB3 or sb3-contrib ships it (RecurrentPPO's updates then loop
@@ -36,7 +36,11 @@ from microrobot_env import io as mrio
 from microrobot_env.agents.recurrent import SequenceLstmPolicy, episode_start_positions
 from microrobot_env.agents.vec_env import MicroRobotChemotaxisSB3VecEnv
 from microrobot_experiments import benchmark as bm
-from microrobot_experiments.benchmark_methods import load_hyperparams, trained_policy
+from microrobot_experiments.benchmark_methods import (
+    CHEAPER_POLICIES,
+    load_hyperparams,
+    trained_policy,
+)
 
 
 def _timed(seconds: dict[str, float], key: str, fn):
@@ -133,14 +137,12 @@ def main() -> None:
             p.error(str(err))
     torch.set_num_threads(1)
     time_method("dqn", 1)  # compile the kernels, import torch's paths, before timing
-    files = {m: load_hyperparams(m)["policy"] for m in a.methods}
-    other = [m for m in a.methods if a.stock and trained_policy(m, files[m]) != files[m]]
-    runs = [  # each stock row right after its method's, for like machine load
-        (m, s, stock)
-        for s in a.settings
-        for m in a.methods
-        for stock in (False, True)[: 1 + (m in other)]
-    ]
+    runs = []  # each stock row right after its method's, for like machine load
+    for setting in a.settings:
+        for m in a.methods:
+            runs.append((m, setting, False))
+            if a.stock and (m, load_hyperparams(m)["policy"]) in CHEAPER_POLICIES:
+                runs.append((m, setting, True))
     rows = [time_method(m, a.episodes, s, stock) for m, s, stock in runs]
     print(
         f"{'method':>13} {'policy':>26} {'setting':>8} {'decisions':>9} {'wall_s':>7} {'dec/s':>8} "

@@ -5,6 +5,7 @@ what is left to train (:func:`projection`)."""
 
 from __future__ import annotations
 
+import importlib
 import json
 import shutil
 import statistics
@@ -28,6 +29,15 @@ METHODS: dict[str, tuple[str, str, str]] = {
 }
 """SB3 methods: module, class and RL-Zoo hyperparameter file; cheapest to train first, so that
 an interrupted benchmark holds the cheap methods' runs (benchmarks/bench_benchmark_methods.py)."""
+
+CHEAPER_POLICIES: dict[tuple[str, str], tuple[str, str]] = {
+    ("recurrentppo", "MlpLstmPolicy"): ("microrobot_env.agents.recurrent", "SequenceLstmPolicy"),
+    ("dqn", "MlpPolicy"): ("microrobot_env.agents.lean", "LeanDQNPolicy"),
+    ("qrdqn", "MlpPolicy"): ("microrobot_env.agents.lean", "LeanQRDQNPolicy"),
+}
+"""(method, the file's policy) -> module and class of the policy the benchmark trains instead:
+RecurrentPPO's with one LSTM call per update minibatch instead of a loop (equal to float32
+rounding), DQN's and QR-DQN's without the per-decision walk of the module tree (bit for bit)."""
 
 FIXED = ("shortsighted", "alternating", "adaptive")
 """Strategies that are not trained (evaluated once per setting)."""
@@ -149,22 +159,10 @@ def algo_kwargs(method: str, reward: str, smoke: bool = False) -> tuple[dict[str
 
 
 def trained_policy(method: str, name: str) -> Any:
-    """The policy a benchmark run trains for the file's ``policy: name``: the name itself, except
-    for the policies :mod:`microrobot_env.agents` makes cheaper: RecurrentPPO's
-    ``MlpLstmPolicy`` is trained as :class:`~microrobot_env.agents.recurrent.SequenceLstmPolicy`
-    (equal to float32 rounding, one LSTM call per update minibatch instead of a loop), DQN's and
-    QR-DQN's ``MlpPolicy`` as :class:`~microrobot_env.agents.lean.LeanDQNPolicy` and
-    :class:`~microrobot_env.agents.lean.LeanQRDQNPolicy` (bit for bit the same, without the
-    per-decision walk of the module tree)."""
-    if name == "MlpLstmPolicy" and method == "recurrentppo":
-        from microrobot_env.agents.recurrent import SequenceLstmPolicy
-
-        return SequenceLstmPolicy
-    if name == "MlpPolicy" and method in ("dqn", "qrdqn"):
-        from microrobot_env.agents import lean
-
-        return lean.LeanDQNPolicy if method == "dqn" else lean.LeanQRDQNPolicy
-    return name
+    """The policy a benchmark run trains for the file's ``policy: name``: the class of
+    :data:`CHEAPER_POLICIES` where it has one, else the name itself."""
+    module, cls_name = CHEAPER_POLICIES.get((method, name), (None, name))
+    return getattr(importlib.import_module(module), cls_name) if module else name
 
 
 # ---- one SB3 training and its test --------------------------------------------------------------
@@ -255,8 +253,6 @@ def train_sb3(params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
     so a resumed run is a valid run of the budget but not bit for bit the uninterrupted one. Its
     summary lists where it resumed. A run cut off before its first checkpoint starts again.
     """
-    import importlib
-
     import torch
     from stable_baselines3.common.logger import configure
     from stable_baselines3.common.vec_env import VecMonitor
@@ -264,12 +260,7 @@ def train_sb3(params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
     from microrobot_env.agents.vec_env import MicroRobotChemotaxisSB3VecEnv
     from microrobot_env.evaluation import evaluate
 
-    method, case, nt, reward = (
-        params["method"],
-        params["case"],
-        params["n_memory"],
-        params["reward"],
-    )
+    method, case, nt, reward = (params[k] for k in ("method", "case", "n_memory", "reward"))
     seed, smoke = int(params["seed"]), bool(params["smoke"])
     episodes = SMOKE_EPISODES if smoke else int(params["episodes"])
     n_tests = SMOKE_TESTS if smoke else int(params["n_tests"])
@@ -358,8 +349,8 @@ def projection(args: Any, settings) -> dict[str, Any]:
     still missing and their one-core time, from each method's training seconds
     per decision, the median over its finished runs as for ``train_seconds`` (a run slowed by a
     paused machine does not inflate it; methods with no finished run: not projected). Where
-    some runs were trained with the policy class the benchmark trains now (RecurrentPPO's
-    ``SequenceLstmPolicy``, DQN's and QR-DQN's lean policies), only theirs count."""
+    some runs were trained with the policy class the benchmark trains now
+    (:data:`CHEAPER_POLICIES`), only theirs count."""
     rate: dict[str, float] = {}
     missing: dict[str, int] = {}
     finished, finished_seconds = 0, 0.0
