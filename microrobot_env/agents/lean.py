@@ -10,9 +10,9 @@ benchmark page).
 
 :class:`LeanDQNPolicy` and :class:`LeanQRDQNPolicy` are those policies with
 ``set_training_mode`` skipped when the policy is already in the requested mode. They compute
-exactly what SB3's do (the networks have no dropout or batch norm, and the skipped call would set
-the mode the modules already have): a run trains bit for bit as with ``policy="MlpPolicy"``
-(the test compares all weights after training). The policy's own ``training`` flag tells the
+exactly what SB3's do, since the skipped call would set the mode the modules already have: a run
+trains bit for bit as with ``policy="MlpPolicy"`` (the test compares all weights after training
+and the mode at every forward pass). The policy's own ``training`` flag tells the
 mode, so a module's mode set by hand (``policy.q_net.train()``) is not seen; SB3 never does that.
 """
 
