@@ -4,10 +4,11 @@ Compares, on case IV, N_T = 4, R1 (about 948 decisions per episode):
 - `sb3`: stock `stable_baselines3.DQN` with the same network, buffer, batch and one gradient step
   per episode (its collect_rollouts: VecEnv, `predict` with a torch forward pass per decision);
 - `sb3-loop`: `DoubleDQN(fast_rollout=False)`: our double-Q train() inside SB3's loop;
-- `fast`: `DoubleDQN` with its numba episode loop (the default), which advances the base env
-  directly for all but each episode's last decision;
-- `fast-wrapped`: the same loop with every decision through SB3's Monitor and gym.make's
-  wrappers, with the info dict (what `fast` did before 2026-12-17; the same training bit for bit);
+- `fast`: `DoubleDQN` on its compiled path (the default): all but each episode's last decision in
+  one numba call (`agents.episode_kernel.run_decisions`);
+- `fast-wrapped`: its step path, every decision through SB3's Monitor and gym.make's wrappers,
+  with the info dict (what a run with a per-step callback or another wrapper takes; the same
+  training bit for bit);
 - `env`: the environment alone with constant actions (the floor).
 
     python -m benchmarks.bench_training                # 40 episodes each, extrapolated to 1600
@@ -75,15 +76,15 @@ def bench_sb3(episodes: int) -> tuple[int, float]:
     return model.num_timesteps, time.perf_counter() - t0
 
 
-def bench_double(episodes: int, fast: bool, direct: bool = True) -> tuple[int, float]:
+def bench_double(episodes: int, fast: bool, compiled: bool = True) -> tuple[int, float]:
     from unittest import mock
 
     from microrobot_env.agents import rollout
 
     env = gym.make("MicroRobotChemotaxis-v0", **ENV_KW)
     model = DoubleDQN(env=env, seed=0, **paper_protocol("R1", fast_rollout=fast))
-    stepper = rollout._direct_stepper if direct else (lambda env: None)
-    with mock.patch.object(rollout, "_direct_stepper", stepper):
+    stack = rollout._compiled_stack if compiled else (lambda env: None)
+    with mock.patch.object(rollout, "_compiled_stack", stack):
         model.learn_episodes(1)  # compile numba, warm caches
         n0, t0 = model.num_timesteps, time.perf_counter()
         model.learn_episodes(1 + episodes)
@@ -105,7 +106,7 @@ def main() -> None:
     cases = [
         ("env", lambda: bench_env(args.episodes)),
         ("fast", lambda: bench_double(args.episodes, True)),
-        ("fast-wrapped", lambda: bench_double(args.episodes, True, direct=False)),
+        ("fast-wrapped", lambda: bench_double(args.episodes, True, compiled=False)),
     ]
     if not args.skip_sb3:
         cases += [

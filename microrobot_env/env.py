@@ -142,12 +142,17 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
         # non-finite frame makes R1 and R2 non-finite, a non-finite position or concentration R1
         # (and the observation), within the step where it appears.
         if not math.isfinite(reward):
-            raise FloatingPointError(
-                f"step {s.decisions}: non-finite state (reward={reward!r}, "
-                f"c_sensed={s.work[kin.OUT_C_SENSED]!r}, position={s.frame[0].tolist()}, "
-                f"gait={a}) with {self!r}"
-            )
+            raise self._non_finite(reward)
         return s.obs.copy(), reward, truncated
+
+    def _non_finite(self, reward: float) -> FloatingPointError:
+        """The error of a step that ended in a non-finite state (reward), with the state."""
+        s = self._state
+        return FloatingPointError(
+            f"step {s.decisions}: non-finite state (reward={reward!r}, "
+            f"c_sensed={s.work[kin.OUT_C_SENSED]!r}, position={s.frame[0].tolist()}, "
+            f"gait={s.gait}) with {self!r}"
+        )
 
     def __repr__(self) -> str:
         kwargs = ", ".join(f"{k}={v!r}" for k, v in self.settings.to_kwargs().items())

@@ -24,7 +24,7 @@ from microrobot_env import kinematics as kin
 from microrobot_env.fields import Field
 from microrobot_env.gaits import Gait, decision_omega
 
-__all__ = ["SwimmerConfig", "reset_swimmer", "step_noise"]
+__all__ = ["SwimmerConfig", "episode_noise", "reset_swimmer", "step_noise"]
 
 REWARDS = ("R1", "R2")
 WARMUPS = ("random", "none")
@@ -260,6 +260,21 @@ def step_noise(rng: np.random.Generator, cfg: SwimmerConfig) -> tuple[NDArray[np
     """Motility normals (n_sub, 2) (or (0, 2)) and the sensing error of one decision, in order."""
     noise = rng.standard_normal((cfg.n_substeps, 2)) if cfg.motility_noise > 0 else _NO_NOISE
     return noise, sensing_error(rng, cfg)
+
+
+def episode_noise(
+    rng: np.random.Generator, cfg: SwimmerConfig, n: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The draws of ``n`` calls of :func:`step_noise` in one: motility normals (n, n_sub, 2)
+    (or (n, 0, 2)) and sensing errors (n,). A generator's block of normals is its successive
+    single draws, so one (n, 2 n_sub + 1) block leaves ``rng`` and the values as the n calls
+    would (tested)."""
+    n_mot = 2 * cfg.n_substeps if cfg.motility_noise > 0 else 0
+    n_sens = 1 if cfg.sensing_noise > 0 else 0
+    block = rng.standard_normal((n, n_mot + n_sens)) if n_mot + n_sens else np.zeros((n, 0))
+    noise = np.ascontiguousarray(block[:, :n_mot]).reshape(n, n_mot // 2, 2)
+    errors = cfg.sensing_noise * cfg.field.k_c * block[:, n_mot] if n_sens else np.zeros(n)
+    return noise, np.ascontiguousarray(errors)
 
 
 @dataclass

@@ -543,19 +543,19 @@ def test_save_figure_is_atomic(tmp_path):
     assert path.read_bytes() == good and [p.name for p in tmp_path.iterdir()] == ["f.png"]
 
 
-def test_the_direct_rollout_trains_exactly_as_stepping_through_every_wrapper(monkeypatch):
-    # The fast rollout advances the base env directly for all but each episode's last decision.
-    # Bit for bit the same as going through Monitor and gym.make's wrappers at every decision:
-    # weights, replay buffer, episode records and the Monitor's episode statistics.
+def test_the_compiled_rollout_trains_exactly_as_stepping_through_every_wrapper(monkeypatch):
+    # The compiled rollout runs all but each episode's last decision in one numba call. Bit for
+    # bit the same as going through Monitor and gym.make's wrappers at every decision: weights,
+    # replay buffer, episode records and the Monitor's episode statistics.
     from microrobot_env.agents import rollout
     from microrobot_env.env import MicroRobotChemotaxisEnv
 
-    def trained(direct: bool):
+    def trained(compiled: bool):
         infos = []
         info = MicroRobotChemotaxisEnv._info
         monkeypatch.setattr(MicroRobotChemotaxisEnv, "_info", lambda e: infos.append(1) or info(e))
-        if not direct:
-            monkeypatch.setattr(rollout, "_direct_stepper", lambda env: None)
+        if not compiled:
+            monkeypatch.setattr(rollout, "_compiled_stack", lambda env: None)
         env = gym.make("MicroRobotChemotaxis-v0", case="IV", n_memory=4, t_life=6.0)
         m = DoubleDQN(env=env, seed=3, **paper_protocol("R1"))
         records = []
@@ -567,9 +567,9 @@ def test_the_direct_rollout_trains_exactly_as_stepping_through_every_wrapper(mon
 
     fast, fast_rec, fast_mon, fast_infos = trained(True)
     slow, slow_rec, slow_mon, slow_infos = trained(False)
-    # the direct path builds the info dict at each reset and last step only
+    # the compiled path builds the info dict at each reset and last step only
     assert fast_infos <= 2 * 30 + 1 < slow_infos
-    assert rollout._direct_stepper(fast.env.envs[0]) is None  # after its last step: needs reset
+    assert rollout._compiled_stack(fast.env.envs[0]) is None  # after its last step: needs reset
     for a, b in zip(fast.q_net.parameters(), slow.q_net.parameters(), strict=True):
         assert th.equal(a, b)
     n = fast.replay_buffer.size()

@@ -160,6 +160,9 @@ class DoubleDQN(DQN):
         self._log_interval: int | None = None
         self._sb3_loop = False
         self._episode_bar: Any = None
+        self.rollout_path = ""
+        """How the last episode was collected: "compiled", "step" (both agents.rollout) or
+        "sb3" (SB3's collect_rollouts)."""
         rb_kwargs = dict(replay_buffer_kwargs or {})
         rb_kwargs.setdefault("handle_timeout_termination", not timeout_as_terminal)
         super().__init__(
@@ -407,6 +410,7 @@ class DoubleDQN(DQN):
         self._log_interval = log_interval
         self._sb3_loop = not self._fast_path_ok(env, train_freq)  # SB3's loop dumps by itself
         if self._sb3_loop:
+            self.rollout_path = "sb3"
             return self._collect_sb3(
                 env,
                 callback,

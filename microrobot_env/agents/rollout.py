@@ -1,18 +1,32 @@
-"""The fast episode loop of :class:`~microrobot_env.agents.DoubleDQN`.
+"""The episode loop of :class:`~microrobot_env.agents.DoubleDQN` (one environment, an MLP
+Q-network).
 
-For the common case (one environment, an MLP Q-network) one episode runs in a plain Python loop
-over ``env.step`` with the greedy action from the numba forward pass
-(:func:`~microrobot_env.agents.greedy.mlp_argmax`) on weights refreshed after every gradient step,
-and its transitions are written into SB3's ``ReplayBuffer`` arrays in one slice. The episode starts
-with ``reset(seed=model.episode_seed(...))`` and draws its exploration from ``model.rng``, so a
-saved and resumed run gives the same result as an uninterrupted one. This module writes SB3
-internals (``ReplayBuffer.pos``/``full`` and the model's counters) on purpose: it is the one place
-that does.
+An episode starts with ``reset(seed=model.episode_seed(...))`` and draws its exploration from
+``model.rng``, so a saved and resumed run gives the same result as an uninterrupted one. It then
+takes one of two paths, which train bit for bit the same (weights, replay buffer, episode
+records, the Monitor's statistics; tested):
+
+- compiled (``model.rollout_path == "compiled"``): when the env is SB3's ``Monitor`` over
+  ``gym.make``'s pass-through wrappers over the base env (no render mode) and no callback needs
+  every step, all decisions but the last run in one numba call
+  (:func:`~microrobot_env.agents.episode_kernel.run_decisions`: epsilon-greedy draw, greedy
+  forward pass, env physics, replay-buffer writes), and the last decision goes through
+  ``env.step`` and every wrapper, so the Monitor, the info dict and the truncation are what they
+  are on the step path;
+- step (``"step"``): any other wrapper (decision noise, a user's) or a per-step callback: every
+  decision goes through ``env.step`` with the numba greedy action, and the callback's
+  ``on_step()`` runs after each; the episode's transitions are written in one slice at its end.
+
+The greedy action is the numba forward pass (:func:`~microrobot_env.agents.greedy.mlp_argmax`) on
+weights refreshed after every gradient step. This module writes SB3 internals
+(``ReplayBuffer.pos``/``full``, the Monitor's reward list and the model's counters) on purpose:
+it is the one place that does.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -22,8 +36,10 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList, ConvertCallback
 from stable_baselines3.common.monitor import Monitor
 
-from microrobot_env.agents.greedy import mlp_argmax, pack_mlp
+from microrobot_env.agents.episode_kernel import epsilon_greedy, run_decisions
+from microrobot_env.agents.greedy import pack_mlp
 from microrobot_env.env import MicroRobotChemotaxisEnv
+from microrobot_env.swimmer import episode_noise
 
 __all__ = ["EpisodeRecord", "is_noop_callback", "run_episode", "store_episode"]
 
@@ -71,7 +87,7 @@ def is_noop_callback(callback: BaseCallback) -> bool:
 def run_episode(
     model: Any, env: Any, callback: BaseCallback, replay_buffer: ReplayBuffer
 ) -> tuple[int, bool]:
-    """One episode with the numba greedy policy; transitions go to the buffer in one slice."""
+    """One episode with the numba greedy policy; see the module docstring for its two paths."""
     if model._greedy_cache is None:
         model._greedy_cache = pack_mlp(model.q_net)
     eps = model.epsilon
@@ -88,25 +104,14 @@ def run_episode(
     info: dict[str, Any] = {}
     step = env.step
     ok = True
-    # Without per-step callbacks, all decisions but the last skip the wrappers and the info dict
-    # (about a third of a decision's cost): the state advances as in step(), the Monitor gets
-    # the skipped rewards before the last step goes through it, so its episode record is the same.
-    direct = None if per_step_callback else _direct_stepper(env)
-    if direct is not None:
-        monitor, base = direct
-        advance = base.advance
-        for _ in range(base.config.n_decisions - base._state.decisions - 1):
-            a = choose(obs)
-            obs, r, _ = advance(a)
-            observations.append(obs)
-            actions.append(a)
-            rewards.append(r)
-            ret += r
-        model.num_timesteps += len(actions)
-        monitor.rewards.extend(rewards)
-        monitor.total_steps += len(actions)
+    n_compiled = 0
+    stack = None if per_step_callback else _compiled_stack(env)
+    model.rollout_path = "step" if stack is None else "compiled"
+    if stack is not None:
+        n_compiled, ret = _compiled_decisions(model, *stack, choose, replay_buffer)
+        observations = [stack[1]._state.obs.copy()]
     while True:
-        a = choose(obs)
+        a = choose(observations[-1])
         obs, r, terminated, truncated, info = step(a)
         observations.append(obs)
         actions.append(a)
@@ -147,6 +152,7 @@ def run_episode(
         )
     if not ok:
         return len(actions), False
+    length += n_compiled
     if "episode" in info:
         model.ep_info_buffer.extend([info["episode"]])
     model._episode_num += 1
@@ -155,31 +161,88 @@ def run_episode(
     return length, True
 
 
+def _compiled_decisions(
+    model: Any,
+    monitor: Monitor,
+    base: MicroRobotChemotaxisEnv,
+    choose: _EpsilonGreedy,
+    buf: ReplayBuffer,
+) -> tuple[int, float]:
+    """All but the last decision of the episode just reset, in one call of
+    :func:`~microrobot_env.agents.episode_kernel.run_decisions`; returns (decisions, return).
+
+    The draws are those of the step path, in its order: exploration from ``model.rng`` in
+    blocks of 1024 (``choose``), motility normals and sensing errors from the env's generator
+    as ``env.step`` draws them (:func:`~microrobot_env.swimmer.episode_noise`). The state
+    advances as ``advance()`` would advance it, the transitions go into the buffer's ring, and
+    the Monitor gets the rewards, so that the last decision through ``env.step`` closes the
+    episode record as on the step path."""
+    s, cfg = base._state, base.config
+    n = max(0, cfg.n_decisions - s.decisions - 1)
+    choose.reserve(n + 1)
+    noise, errors = episode_noise(base.np_random, cfg, n)
+    rewards = np.empty(n)
+    arrays = (
+        buf.observations[:, 0],
+        buf.next_observations[:, 0],
+        buf.actions[:, 0, 0],
+        buf.rewards[:, 0],
+        buf.dones[:, 0],
+        buf.timeouts[:, 0],
+    )
+    done, ret, gait = run_decisions(
+        (s.frame, s.work, s.obs),
+        base._params,
+        base._reward_index,
+        noise,
+        errors,
+        choose.explore,
+        choose.eps,
+        choose.net,
+        arrays,
+        buf.pos,
+        rewards,
+    )
+    s.decisions += done
+    if done:
+        s.gait = int(gait)
+        if not math.isfinite(rewards[done - 1]):
+            raise base._non_finite(float(rewards[done - 1]))
+    choose.k = n
+    advance_ring(buf, n)
+    model.num_timesteps += n
+    monitor.rewards.extend(rewards.tolist())
+    monitor.total_steps += n
+    return n, ret
+
+
 class _EpsilonGreedy:
-    """Epsilon-greedy gaits of one episode: a uniform draw below epsilon picks a random gait, else
-    the numba greedy policy on the packed Q-network. Both draws come from ``rng`` in blocks of
-    1024 (uniforms first, then gaits), so an episode's draws do not depend on its length."""
+    """Epsilon-greedy gaits of one episode (:func:`~microrobot_env.agents.episode_kernel.
+    epsilon_greedy`) on pre-drawn exploration: uniforms and random gaits come from ``rng`` in
+    blocks of 1024 (uniforms first, then gaits), a block drawn when the episode reaches it (or
+    :meth:`reserve` says it will), so an episode's draws do not depend on its length."""
 
     CHUNK = 1024
 
     def __init__(self, rng: np.random.Generator, eps: float, n_actions: int, net: tuple) -> None:
-        self.rng, self.eps, self.n_actions = rng, eps, n_actions
-        self.params, self.layout, self.acts = net
-        self._draw()
-
-    def _draw(self) -> None:
-        self.u = self.rng.random(self.CHUNK)
-        self.random_actions = self.rng.integers(0, self.n_actions, size=self.CHUNK)
+        self.rng, self.eps, self.n_actions, self.net = rng, eps, n_actions, net
+        self.explore = (np.empty(0), np.empty(0, dtype=np.int64))
         self.k = 0
+        self.reserve(1)
+
+    def reserve(self, n: int) -> None:
+        """Draw blocks until decisions ``0 .. n-1`` have their draws."""
+        u, gaits = self.explore
+        while len(u) < n:
+            u = np.concatenate([u, self.rng.random(self.CHUNK)])
+            gaits = np.concatenate([gaits, self.rng.integers(0, self.n_actions, size=self.CHUNK)])
+        self.explore = (u, gaits)
 
     def __call__(self, obs: np.ndarray) -> int:
-        if self.k == self.CHUNK:
-            self._draw()
-        k = self.k
+        self.reserve(self.k + 1)
+        a = epsilon_greedy(obs, self.k, self.explore, self.eps, self.net)
         self.k += 1
-        if self.u[k] < self.eps:
-            return int(self.random_actions[k])
-        return mlp_argmax(obs, self.params, self.layout, self.acts)
+        return int(a)
 
 
 _PASSIVE_WRAPPERS = (OrderEnforcing, PassiveEnvChecker)
@@ -187,16 +250,20 @@ _PASSIVE_WRAPPERS = (OrderEnforcing, PassiveEnvChecker)
 the first step, which PassiveEnvChecker checks wherever it falls)."""
 
 
-def _direct_stepper(env: Any) -> tuple[Monitor, MicroRobotChemotaxisEnv] | None:
+def _compiled_stack(env: Any) -> tuple[Monitor, MicroRobotChemotaxisEnv] | None:
     """(Monitor, base env) if ``env`` is SB3's Monitor over gym.make's passive wrappers over a
-    :class:`MicroRobotChemotaxisEnv` (the training's stack), else None: any other wrapper (decision
-    noise, a user's) sees every step."""
+    :class:`MicroRobotChemotaxisEnv` that records no path (the training's stack), else None: any
+    other wrapper (decision noise, a user's) or a render mode sees every step."""
     if type(env) is not Monitor or env.needs_reset:
         return None
     inner = env.env
     while type(inner) in _PASSIVE_WRAPPERS:
         inner = inner.env
-    if type(inner) is not MicroRobotChemotaxisEnv or inner._state is None:
+    if (
+        type(inner) is not MicroRobotChemotaxisEnv
+        or inner._state is None
+        or inner._path is not None
+    ):
         return None
     return env, inner
 
@@ -221,6 +288,12 @@ def store_episode(buf, obs, next_obs, actions, rewards, dones, timed_out) -> Non
     buf.timeouts[idx, 0] = 0.0
     if buf.handle_timeout_termination and timed_out:
         buf.timeouts[idx[-1], 0] = 1.0
+    advance_ring(buf, n)
+
+
+def advance_ring(buf: ReplayBuffer, n: int) -> None:
+    """Move the buffer's write position past ``n`` transitions written at ``buf.pos``."""
+    size = buf.buffer_size
     if buf.pos + n >= size:
         buf.full = True
     buf.pos = (buf.pos + n) % size

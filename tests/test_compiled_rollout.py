@@ -1,0 +1,141 @@
+"""The compiled episode loop (agents.episode_kernel) trains bit for bit as the step-by-step loop:
+weights, replay buffer, episodes.csv and the TensorBoard scalars of the training script, and the
+random streams it leaves behind."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+
+import microrobot_env  # noqa: F401
+from microrobot_env.agents import DoubleDQN, paper_protocol, rollout
+from microrobot_env.env import MicroRobotChemotaxisEnv
+from microrobot_env.settings import make_config
+from microrobot_env.swimmer import episode_noise, step_noise
+from microrobot_experiments import train
+
+th.set_num_threads(1)
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [dict(case="IV", motility_noise=0.1, sensing_noise=0.05), dict(case="II", sensing_noise=0.2)],
+)
+def test_episode_noise_is_n_calls_of_step_noise(kwargs):
+    cfg = make_config(**kwargs)
+    a, b = np.random.default_rng(5), np.random.default_rng(5)
+    noise, errors = episode_noise(a, cfg, 7)
+    for i in range(7):
+        n, e = step_noise(b, cfg)
+        np.testing.assert_array_equal(noise[i], n)
+        assert errors[i] == e
+    assert a.random() == b.random()  # both generators left in the same state
+
+
+def _scalars(folder: Path) -> dict[str, list[tuple[int, float]]]:
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    acc = EventAccumulator(str(folder), size_guidance={"scalars": 0})
+    acc.Reload()
+    tags = [t for t in acc.Tags()["scalars"] if not t.startswith("time/")]  # wall-clock rates
+    return {t: [(e.step, e.value) for e in acc.Scalars(t)] for t in tags}
+
+
+def _train(tmp_path: Path, name: str, compiled: bool, monkeypatch, **env) -> dict:
+    """A training-script run on one rollout path; what it wrote, loaded."""
+    calls = []
+    if compiled:
+        kernel = rollout.run_decisions
+        monkeypatch.setattr(
+            rollout, "run_decisions", lambda *a: calls.append(1) or kernel(*a), raising=True
+        )
+    else:
+        monkeypatch.setattr(rollout, "_compiled_stack", lambda env: None)
+    args = train.Args(
+        name=name, runs_dir=str(tmp_path), progress=False, checkpoint_every=0, seed=2, **env
+    )
+    run = train.main(args)
+    monkeypatch.undo()
+    episodes = args.episodes
+    assert len(calls) == (episodes if compiled else 0)
+    model = DoubleDQN.load(run / "model.zip")
+    model.load_replay_buffer(run / "checkpoints" / f"episode_{episodes:05d}_buffer.pkl")
+    with open(run / "episodes.csv") as fh:
+        rows = [{k: v for k, v in row.items() if k != "wall_s"} for row in csv.DictReader(fh)]
+    return dict(model=model, rows=rows, scalars=_scalars(run / "tb"))
+
+
+@pytest.mark.parametrize(
+    ("episodes", "env"),
+    [
+        (300, dict(case="IV", n_memory=4)),  # the paper's protocol; the buffer wraps twice
+        (120, dict(case="IV", n_memory=2, motility_noise=0.1, sensing_noise=0.05)),
+    ],
+)
+def test_compiled_rollout_trains_bit_for_bit_as_the_step_path(tmp_path, monkeypatch, episodes, env):
+    env = dict(env, t_life=6.0, episodes=episodes)
+    fast = _train(tmp_path, "compiled", True, monkeypatch, **env)
+    slow = _train(tmp_path, "step", False, monkeypatch, **env)
+    assert fast["rows"] == slow["rows"] and len(fast["rows"]) == episodes
+    assert fast["scalars"] == slow["scalars"]
+    assert len(fast["scalars"]["episode/return"]) == episodes
+    a, b = fast["model"], slow["model"]
+    for net in ("q_net", "q_net_target"):
+        for p, q in zip(getattr(a, net).parameters(), getattr(b, net).parameters(), strict=True):
+            assert th.equal(p, q)
+    assert a.replay_buffer.full == b.replay_buffer.full == (a.num_timesteps > a.buffer_size)
+    assert a.replay_buffer.pos == b.replay_buffer.pos
+    for name in ("observations", "next_observations", "actions", "rewards", "dones", "timeouts"):
+        ours, theirs = getattr(a.replay_buffer, name), getattr(b.replay_buffer, name)
+        np.testing.assert_array_equal(ours, theirs)
+    # the exploration and minibatch generator continues identically
+    assert a.rng.random() == b.rng.random()
+
+
+def test_a_per_step_callback_or_a_wrapper_takes_the_step_path():
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from microrobot_env.wrappers import DecisionNoise
+
+    class Count(BaseCallback):
+        def _on_step(self) -> bool:
+            return True
+
+    def agent(env):
+        return DoubleDQN(env=env, seed=0, **paper_protocol("R1"))
+
+    plain = gym.make("MicroRobotChemotaxis-v0", t_life=2.0)
+    model = agent(plain)
+    model.learn_episodes(1)
+    assert model.rollout_path == "compiled"
+    model.learn_episodes(2, callback=Count())
+    assert model.rollout_path == "step"
+    model = agent(DecisionNoise(gym.make("MicroRobotChemotaxis-v0", t_life=2.0), 0.1))
+    model.learn_episodes(1)
+    assert model.rollout_path == "step"
+    model = agent(gym.make("MicroRobotChemotaxis-v0", t_life=2.0, render_mode="rgb_array"))
+    model.learn_episodes(1)
+    assert model.rollout_path == "step"
+    model = DoubleDQN(env=plain, seed=0, **paper_protocol("R1", fast_rollout=False))
+    model.learn_episodes(1)
+    assert model.rollout_path == "sb3"
+
+
+def test_the_compiled_path_refuses_a_non_finite_state_with_the_state(monkeypatch):
+    reset = MicroRobotChemotaxisEnv.reset
+
+    def poisoned(self, **kwargs):
+        out = reset(self, **kwargs)
+        self._state.frame[0, 0] = np.nan  # what no construction bound can foresee
+        return out
+
+    monkeypatch.setattr(MicroRobotChemotaxisEnv, "reset", poisoned)
+    model = DoubleDQN(env=gym.make("MicroRobotChemotaxis-v0"), seed=0, **paper_protocol("R1"))
+    with pytest.raises(FloatingPointError, match=r"step 4: non-finite state .*position=\[nan"):
+        model.learn_episodes(1)
+    assert model.rollout_path == "compiled" and model.replay_buffer.size() == 0
