@@ -139,3 +139,23 @@ def test_the_compiled_path_refuses_a_non_finite_state_with_the_state(monkeypatch
     with pytest.raises(FloatingPointError, match=r"step 4: non-finite state .*position=\[nan"):
         model.learn_episodes(1)
     assert model.rollout_path == "compiled" and model.replay_buffer.size() == 0
+
+
+@pytest.mark.parametrize("activation", [th.nn.Tanh, th.nn.ReLU])
+def test_greedy_gait_equals_mlp_argmax_bit_for_bit(activation):
+    from microrobot_env.agents.episode_kernel import greedy_gait, kernel_net
+    from microrobot_env.agents.greedy import mlp_argmax, mlp_forward, pack_mlp
+
+    env = gym.make("MicroRobotChemotaxis-v0", case="IV", n_memory=4)
+    kw = paper_protocol("R1", policy_kwargs=dict(net_arch=[32, 17, 32], activation_fn=activation))
+    model = DoubleDQN(env=env, seed=1, **kw)
+    params, layout, acts = pack_mlp(model.q_net)
+    params_t, layout_t, acts_t, h, s = kernel_net(model.q_net)
+    obs = np.random.default_rng(2).normal(scale=3.0, size=(3000, 8)).astype(np.float32)
+    gaits = []
+    for o in obs:
+        gaits.append(greedy_gait(o, params_t, layout_t, acts_t, h, s))
+        # the Q-values (left in the scratch vector) are the same doubles, not only their argmax
+        assert np.array_equal(h[:2], mlp_forward(o, params, layout, acts))
+        assert gaits[-1] == mlp_argmax(o, params, layout, acts)
+    assert 0 < sum(gaits) < len(gaits)

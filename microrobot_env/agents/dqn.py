@@ -36,7 +36,6 @@ from typing import Any, ClassVar
 import numpy as np
 import torch as th
 from gymnasium import spaces
-from numpy.typing import NDArray
 from stable_baselines3 import DQN
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.callbacks import BaseCallback
@@ -45,7 +44,8 @@ from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 from torch.nn import functional as F
 
-from microrobot_env.agents.greedy import GreedyPolicy, pack_mlp
+from microrobot_env.agents.episode_kernel import kernel_net
+from microrobot_env.agents.greedy import GreedyPolicy
 from microrobot_env.agents.initialisation import INITS, initialise_
 from microrobot_env.agents.rollout import EpisodeRecord, run_episode
 from microrobot_env.agents.schedules import ExponentialEpsilon, InverseTimeDecay
@@ -156,7 +156,7 @@ class DoubleDQN(DQN):
         self.last_learning_rate = math.nan
         self._pending: dict[str, Any] | None = None
         self.episode_callback: Callable[[EpisodeRecord], None] | None = None
-        self._greedy_cache: tuple[NDArray, NDArray, NDArray] | None = None
+        self._greedy_cache: tuple | None = None
         self._log_interval: int | None = None
         self._sb3_loop = False
         self._episode_bar: Any = None
@@ -392,8 +392,14 @@ class DoubleDQN(DQN):
             and isinstance(self.observation_space, spaces.Box)
             and len(self.observation_space.shape) == 1
             and train_freq.unit.value == "episode"
-            and pack_mlp(self.q_net) is not None
+            and self._kernel_net() is not None
         )
+
+    def _kernel_net(self) -> tuple | None:
+        """The Q-network as the episode kernels take it, refreshed after every gradient step."""
+        if self._greedy_cache is None:
+            self._greedy_cache = kernel_net(self.q_net)
+        return self._greedy_cache
 
     def collect_rollouts(
         self,

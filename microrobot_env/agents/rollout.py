@@ -17,8 +17,9 @@ records, the Monitor's statistics; tested):
   decision goes through ``env.step`` with the numba greedy action, and the callback's
   ``on_step()`` runs after each; the episode's transitions are written in one slice at its end.
 
-The greedy action is the numba forward pass (:func:`~microrobot_env.agents.greedy.mlp_argmax`) on
-weights refreshed after every gradient step. This module writes SB3 internals
+The greedy action is the numba forward pass (:func:`~microrobot_env.agents.episode_kernel.
+greedy_gait`, equal bit for bit to :func:`~microrobot_env.agents.greedy.mlp_argmax`) on weights
+refreshed after every gradient step. This module writes SB3 internals
 (``ReplayBuffer.pos``/``full``, the Monitor's reward list and the model's counters) on purpose:
 it is the one place that does.
 """
@@ -37,7 +38,6 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList, Conve
 from stable_baselines3.common.monitor import Monitor
 
 from microrobot_env.agents.episode_kernel import epsilon_greedy, run_decisions
-from microrobot_env.agents.greedy import pack_mlp
 from microrobot_env.env import MicroRobotChemotaxisEnv
 from microrobot_env.swimmer import episode_noise
 
@@ -88,14 +88,13 @@ def run_episode(
     model: Any, env: Any, callback: BaseCallback, replay_buffer: ReplayBuffer
 ) -> tuple[int, bool]:
     """One episode with the numba greedy policy; see the module docstring for its two paths."""
-    if model._greedy_cache is None:
-        model._greedy_cache = pack_mlp(model.q_net)
+    net = model._kernel_net()
     eps = model.epsilon
     model.exploration_rate = eps
     per_step_callback = not is_noop_callback(callback)
 
     obs, _ = env.reset(seed=model.episode_seed(model.n_episodes))
-    choose = _EpsilonGreedy(model.rng, eps, int(model.action_space.n), model._greedy_cache)
+    choose = _EpsilonGreedy(model.rng, eps, int(model.action_space.n), net)
     observations = [obs]
     actions: list[int] = []
     rewards: list[float] = []
