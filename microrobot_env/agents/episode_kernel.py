@@ -80,13 +80,15 @@ def greedy_gait(x, params_t, layout, acts, h, s):  # pragma: no cover - compiled
     for layer in range(layout.shape[0]):
         n_in, n_out, off = layout[layer, 0], layout[layer, 1], layout[layer, 2]
         boff = off + n_in * n_out
+        b = params_t[boff : boff + n_out]
+        w = params_t[off:boff].reshape((n_in, n_out))
         for j in range(n_out):
-            s[j] = params_t[boff + j]
+            s[j] = b[j]
         for i in range(n_in):
             hi = h[i]
-            col = off + i * n_out
+            wi = w[i]  # a view with indices from 0: no wrap-around checks, so it vectorises
             for j in range(n_out):
-                s[j] += params_t[col + j] * hi
+                s[j] += wi[j] * hi
         a = acts[layer]
         for j in range(n_out):
             v = s[j]
