@@ -30,10 +30,12 @@ from typing import Any
 
 import numpy as np
 from gymnasium.utils import seeding
+from numba import njit, prange
 from numpy.typing import NDArray
 
 from microrobot_env import kinematics as kin
 from microrobot_env.io import write_npz
+from microrobot_env.mlp import greedy_gait, kernel_mlp
 from microrobot_env.policies import (
     AdaptiveSignalling,
     Alternating,
@@ -42,7 +44,7 @@ from microrobot_env.policies import (
     Shortsighted,
 )
 from microrobot_env.settings import make_config
-from microrobot_env.swimmer import SwimmerConfig, reset_swimmer, step_noise
+from microrobot_env.swimmer import SwimmerConfig, episode_noise, reset_swimmer, step_noise
 from microrobot_env.wrappers import noisy_decision
 
 __all__ = ["EvalResult", "evaluate", "make_policy", "test_seeds"]
@@ -214,6 +216,12 @@ def evaluate(
     if isinstance(policy, str):
         policy = make_policy(policy, cfg, seed)
     seeds = test_seeds(seed, n_tests)
+    net = getattr(policy, "flat_mlp", None)
+    if backend == "batch" and net is not None and not record:
+        gains = _evaluate_compiled(kernel_mlp(*net), cfg, seeds, epsilon, options)
+        if not np.all(np.isfinite(gains)):
+            raise FloatingPointError(f"non-finite gains in evaluation: {gains}")
+        return EvalResult(gains, seeds, None, {"seed": seed, "epsilon": epsilon})
     run = _evaluate_batch if backend == "batch" else _evaluate_gym
     gains, traj = run(
         policy, cfg, env_kwargs, seeds, epsilon, record, substep_stride, deterministic, options
@@ -288,6 +296,87 @@ def _evaluate_batch(
     if arrays is not None and path is not None:
         arrays["path"] = path[:, cfg.n_warmup * per_dec :]
     return gains, arrays
+
+
+#: Tests per compiled call of :func:`_greedy_tests` (bounds the pre-drawn motility noise).
+COMPILED_CHUNK = 64
+
+
+def _evaluate_compiled(net, cfg, seeds, epsilon, options) -> NDArray[np.float64]:
+    """The greedy tests of an MLP policy, :data:`COMPILED_CHUNK` tests per compiled call; the
+    same gains, bit for bit, as the per-decision batch loop (tested)."""
+    m = len(seeds)
+    rngs = [seeding.np_random(s)[0] for s in seeds]
+    states = [
+        reset_swimmer(rng, cfg, options[i] if options else None) for i, rng in enumerate(rngs)
+    ]
+    frames = np.stack([s.frame for s in states])
+    works = np.stack([s.work for s in states])
+    obs = np.stack([s.obs for s in states])
+    c_start = np.array([s.c_start for s in states])
+    n = cfg.n_decisions - cfg.n_warmup
+    for lo in range(0, m, COMPILED_CHUNK):
+        rows = range(lo, min(m, lo + COMPILED_CHUNK))
+        draws = [_test_draws(rngs[i], cfg, n, epsilon) for i in rows]
+        u, random_gaits, noise, errors = (np.stack(x) for x in zip(*draws, strict=True))
+        sl = slice(rows.start, rows.stop)
+        _greedy_tests(
+            frames[sl],
+            works[sl],
+            obs[sl],
+            cfg.kernel_params,
+            net,
+            u,
+            random_gaits,
+            epsilon,
+            noise,
+            errors,
+        )
+    return works[:, kin.OUT_C_TRUE] - c_start
+
+
+def _test_draws(rng: np.random.Generator, cfg: SwimmerConfig, n: int, epsilon: float) -> tuple:
+    """The draws of a test's ``n`` decisions in the order the step loop makes them: per decision
+    the decision noise (:func:`~microrobot_env.wrappers.noisy_decision`: a uniform, and a random
+    gait where it falls below epsilon), then :func:`~microrobot_env.swimmer.step_noise`.
+    Returns uniforms (n,) (1 where none is drawn), random gaits (n,), motility normals
+    (n, n_sub or 0, 2) and sensing errors (n,)."""
+    if epsilon == 0:
+        noise, errors = episode_noise(rng, cfg, n)
+        return np.ones(n), np.zeros(n, dtype=np.int64), noise, errors
+    u, gaits = np.ones(n), np.zeros(n, dtype=np.int64)
+    noise = np.zeros((n, cfg.n_substeps if cfg.motility_noise > 0 else 0, 2))
+    errors = np.zeros(n)
+    for k in range(n):
+        u[k] = rng.random()
+        if u[k] < epsilon:
+            gaits[k] = rng.integers(cfg.n_gaits)
+        noise_k, errors[k] = step_noise(rng, cfg)
+        if noise.shape[1]:
+            noise[k] = noise_k
+    return u, gaits, noise, errors
+
+
+@njit(cache=True, parallel=True)
+def _greedy_tests(frames, works, obs, params, net, u, random_gaits, epsilon, noise, errors):
+    """Every decision of m tests: the greedy gait of the MLP ``net``
+    (:func:`~microrobot_env.mlp.kernel_mlp`), replaced by ``random_gaits[i, k]`` where
+    ``u[i, k] < epsilon``, then :func:`~microrobot_env.kinematics.decision_step`. frames (m, 4, 3),
+    works (m, 11 + 2 N_T), obs (m, 2 N_T) updated in place; u, random_gaits, errors (m, n);
+    noise (m, n, n_sub or 0, 2). Tests are independent: one per thread at a time."""
+    params_t, layout, acts, h0, _ = net
+    for i in prange(frames.shape[0]):
+        h = np.empty(h0.shape[0])  # scratch of this test
+        s = np.empty(h0.shape[0])
+        traj = frames[i, :0]
+        for k in range(u.shape[1]):
+            if u[i, k] < epsilon:
+                gait = random_gaits[i, k]
+            else:
+                gait = greedy_gait(obs[i], params_t, layout, acts, h, s)
+            kin.decision_step(
+                frames[i], works[i], obs[i], params, gait, noise[i, k], errors[i, k], traj, 1
+            )
 
 
 def _evaluate_gym(

@@ -143,8 +143,9 @@ def test_the_compiled_path_refuses_a_non_finite_state_with_the_state(monkeypatch
 
 @pytest.mark.parametrize("activation", [th.nn.Tanh, th.nn.ReLU])
 def test_greedy_gait_equals_mlp_argmax_bit_for_bit(activation):
-    from microrobot_env.agents.episode_kernel import greedy_gait, kernel_net
+    from microrobot_env.agents.episode_kernel import kernel_net
     from microrobot_env.agents.greedy import mlp_argmax, mlp_forward, pack_mlp
+    from microrobot_env.mlp import greedy_gait
 
     env = gym.make("MicroRobotChemotaxis-v0", case="IV", n_memory=4)
     kw = paper_protocol("R1", policy_kwargs=dict(net_arch=[32, 17, 32], activation_fn=activation))
@@ -159,3 +160,33 @@ def test_greedy_gait_equals_mlp_argmax_bit_for_bit(activation):
         assert np.array_equal(h[:2], mlp_forward(o, params, layout, acts))
         assert gaits[-1] == mlp_argmax(o, params, layout, acts)
     assert 0 < sum(gaits) < len(gaits)
+
+
+class _PerDecision:
+    """A policy that only has ``predict``: evaluate() tests it one decision at a time."""
+
+    def __init__(self, policy):
+        self.predict = policy.predict
+
+
+@pytest.mark.parametrize(
+    ("env", "epsilon"),
+    [
+        (dict(case="IV", n_memory=4), 0.0),
+        (dict(case="IV", n_memory=2), 0.2),
+        (dict(case="II", n_memory=4, motility_noise=0.06), 0.0),
+        (dict(case="IV", n_memory=4, sensing_noise=0.08), 0.1),
+    ],
+)
+def test_compiled_tests_of_a_model_equal_the_per_decision_loop(env, epsilon):
+    from microrobot_env.evaluation import COMPILED_CHUNK, evaluate
+
+    kw = dict(env, t_life=20.0)
+    model = DoubleDQN(env=gym.make("MicroRobotChemotaxis-v0", **kw), seed=3, **paper_protocol("R1"))
+    model.learn_episodes(3)
+    greedy = model.greedy_policy()
+    n = COMPILED_CHUNK + 6  # two compiled calls
+    fast = evaluate(greedy, kw, n_tests=n, seed=5, epsilon=epsilon)
+    slow = evaluate(_PerDecision(greedy), kw, n_tests=n, seed=5, epsilon=epsilon)
+    np.testing.assert_array_equal(fast.gains, slow.gains)
+    assert fast.seeds == slow.seeds and np.ptp(fast.gains) > 0

@@ -3,7 +3,7 @@
 :func:`run_decisions` is the inner loop of :func:`~microrobot_env.agents.rollout.run_episode` on
 its compiled path: for each decision it picks the epsilon-greedy gait (:func:`epsilon_greedy`:
 a pre-drawn uniform below epsilon takes the pre-drawn random gait, else the greedy gait of the
-forward pass :func:`greedy_gait`, equal bit for bit to
+forward pass :func:`~microrobot_env.mlp.greedy_gait`, equal bit for bit to
 :func:`~microrobot_env.agents.greedy.mlp_argmax` and faster), advances the environment's
 state by :func:`~microrobot_env.kinematics.decision_step` (the substeps, sensing, memory,
 observation and rewards of one ``env.step``) with pre-drawn motility normals and sensing errors,
@@ -17,31 +17,26 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import numpy as np
 from numba import njit
 
 from microrobot_env import kinematics as kin
 from microrobot_env.agents.greedy import pack_mlp
+from microrobot_env.mlp import greedy_gait, kernel_mlp
 
-__all__ = ["epsilon_greedy", "greedy_gait", "kernel_net", "run_decisions", "transposed"]
+__all__ = ["epsilon_greedy", "kernel_net", "run_decisions"]
 
 
 def kernel_net(q_net: Any) -> tuple | None:
-    """The Q-network as the kernels take it, ``(params_t, layout, acts, h, s)``: the flat weights
-    of :func:`~microrobot_env.agents.greedy.pack_mlp` transposed per layer (:func:`transposed`)
-    and two scratch vectors of the widest layer; None where ``pack_mlp`` gives None."""
+    """The Q-network as the kernels take it (:func:`~microrobot_env.mlp.kernel_mlp` of
+    :func:`~microrobot_env.agents.greedy.pack_mlp`); None where ``pack_mlp`` gives None."""
     packed = pack_mlp(q_net)
-    if packed is None:
-        return None
-    params, layout, acts = packed
-    width = int(max(layout[:, 0].max(), layout[:, 1].max()))
-    return transposed(params, layout), layout, acts, np.empty(width), np.empty(width)
+    return None if packed is None else kernel_mlp(*packed)
 
 
 @njit(cache=True)
 def epsilon_greedy(obs, k, explore, eps, net):  # pragma: no cover - compiled
     """Gait of decision ``k`` of an episode: ``explore[1][k]`` if ``explore[0][k] < eps``, else
-    the greedy gait of ``obs`` (n_in,) (:func:`greedy_gait`).
+    the greedy gait of ``obs`` (n_in,) (:func:`~microrobot_env.mlp.greedy_gait`).
 
     explore (uniforms (m,), random gaits (m,)); net: :func:`kernel_net`.
     """
@@ -50,59 +45,6 @@ def epsilon_greedy(obs, k, explore, eps, net):  # pragma: no cover - compiled
         return random_gaits[k]
     params_t, layout, acts, h, s = net
     return greedy_gait(obs, params_t, layout, acts, h, s)
-
-
-@njit(cache=True)
-def transposed(params, layout):  # pragma: no cover - compiled
-    """``params`` of :func:`~microrobot_env.agents.greedy.pack_mlp` with each layer's W stored
-    column by column, (n_in, n_out) row-major, for :func:`greedy_gait`; biases unchanged."""
-    out = params.copy()
-    for layer in range(layout.shape[0]):
-        n_in, n_out, off = layout[layer, 0], layout[layer, 1], layout[layer, 2]
-        for j in range(n_out):
-            for i in range(n_in):
-                out[off + i * n_out + j] = params[off + j * n_in + i]
-    return out
-
-
-@njit(cache=True)
-def greedy_gait(x, params_t, layout, acts, h, s):  # pragma: no cover - compiled
-    """The greedy gait of ``x`` (n_in,), equal bit for bit to
-    :func:`~microrobot_env.agents.greedy.mlp_argmax`: every pre-activation is the same sum
-    ``b_j + W_j0 h_0 + W_j1 h_1 + ...`` in the same order, but the sums of a layer advance
-    together, one input ``h_i`` at a time, over the transposed weights ``params_t``
-    (:func:`transposed`), so the compiler vectorises across outputs instead of waiting on one
-    sum's chain of additions. h, s: scratch (widest layer,).
-    """
-    n = x.shape[0]
-    for i in range(n):
-        h[i] = x[i]
-    for layer in range(layout.shape[0]):
-        n_in, n_out, off = layout[layer, 0], layout[layer, 1], layout[layer, 2]
-        boff = off + n_in * n_out
-        b = params_t[boff : boff + n_out]
-        w = params_t[off:boff].reshape((n_in, n_out))
-        for j in range(n_out):
-            s[j] = b[j]
-        for i in range(n_in):
-            hi = h[i]
-            wi = w[i]  # a view with indices from 0: no wrap-around checks, so it vectorises
-            for j in range(n_out):
-                s[j] += wi[j] * hi
-        a = acts[layer]
-        for j in range(n_out):
-            v = s[j]
-            if a == 0:
-                v = math.tanh(v)
-            elif a == 1:
-                v = max(v, 0.0)
-            h[j] = v
-        n = n_out
-    best = 0
-    for j in range(1, n):
-        if h[j] > h[best]:
-            best = j
-    return best
 
 
 @njit(cache=True)

@@ -126,6 +126,12 @@ class GreedyPolicy:
         self.observation_space = model.observation_space
         self.action_space = model.action_space
 
+    @property
+    def flat_mlp(self) -> tuple[NDArray, NDArray, NDArray]:
+        """``(params, layout, acts)`` of :func:`pack_mlp`: what lets
+        :func:`microrobot_env.evaluation.evaluate` test this policy in one compiled call."""
+        return self._params, self._layout, self._acts
+
     def q_values(self, observation: NDArray) -> NDArray[np.float64]:
         """Q-values (n_actions,) of one observation."""
         obs = np.asarray(observation, dtype=np.float64).reshape(-1)
