@@ -13,8 +13,8 @@ and the load average before and after. On a shared machine the CPU time is the b
 a quiet core's wall time (it still grows with load: the caches and the core's other hyperthread
 are shared).
 
-    python -m benchmarks.bench_paper_run              # 3 rounds
-    python -m benchmarks.bench_paper_run --rounds 5
+    python -m benchmarks.bench_paper_run                          # 3 rounds
+    python -m benchmarks.bench_paper_run --baseline /tmp/base     # also an older checkout
 
 Results go to stdout and runs/bench_training/paper_run.json.
 """
@@ -38,63 +38,53 @@ ENV_KW = dict(case="IV", n_memory=4, reward="R1")
 EPISODES = 1600
 
 
-def child_train() -> int:
-    import gymnasium as gym
-    import torch as th
+TRAIN = f"""
+import gymnasium as gym, torch as th
+import microrobot_env
+from microrobot_env.agents import DoubleDQN, paper_protocol
+th.set_num_threads(1)
+env = gym.make("MicroRobotChemotaxis-v0", **{ENV_KW!r})
+model = DoubleDQN(env=env, seed=0, **paper_protocol("R1"))
+model.learn_episodes({EPISODES})
+print(getattr(model, "rollout_path", "?"), model.num_timesteps)
+"""
 
-    import microrobot_env  # noqa: F401
-    from microrobot_env.agents import DoubleDQN, paper_protocol
-
-    th.set_num_threads(1)
-    env = gym.make("MicroRobotChemotaxis-v0", **ENV_KW)
-    model = DoubleDQN(env=env, seed=0, **paper_protocol("R1"))
-    model.learn_episodes(EPISODES)
-    assert model.rollout_path == "compiled"
-    return model.num_timesteps
-
-
-def child_env() -> int:
-    import gymnasium as gym
-
-    import microrobot_env  # noqa: F401
-
-    env = gym.make("MicroRobotChemotaxis-v0", **ENV_KW)
-    n = 0
-    for ep in range(EPISODES):
-        env.reset(seed=ep)
-        done = False
-        while not done:
-            _, _, term, trunc, _ = env.step(n % 2)
-            n += 1
-            done = term or trunc
-    return n
+ENV = f"""
+import gymnasium as gym
+import microrobot_env
+env = gym.make("MicroRobotChemotaxis-v0", **{ENV_KW!r})
+n = 0
+for ep in range({EPISODES}):
+    env.reset(seed=ep)
+    done = False
+    while not done:
+        _, _, term, trunc, _ = env.step(n % 2)
+        n += 1
+        done = term or trunc
+print("env", n)
+"""
 
 
-CHILDREN = {"train": child_train, "env": child_env}
-
-
-def measure(kind: str) -> dict[str, float]:
-    """One fresh process of ``kind``: decisions, wall and CPU seconds, load average around it."""
+def measure(code: str, tree: Path) -> dict[str, float | str]:
+    """One fresh ``python -c code`` in the checkout ``tree``: decisions, wall and CPU seconds, the
+    load average around it."""
     load0 = os.getloadavg()[0]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    env = dict(os.environ, NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1")
+    env = dict(os.environ, NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1", PYTHONPATH=str(tree))
     out = subprocess.run(
-        [sys.executable, "-m", "benchmarks.bench_paper_run", "--child", kind],
-        capture_output=True,
-        text=True,
-        check=True,
-        env=env,
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env, cwd=tree
     )
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    decisions = int(out.stdout.split()[-1])
+    path, decisions = out.stdout.split()[-2:]
     return {
-        "decisions": decisions,
+        "rollout_path": path,
+        "decisions": int(decisions),
         "wall_s": wall,
         "cpu_s": cpu,
-        "decisions_per_s": decisions / wall,
+        "decisions_per_s": int(decisions) / wall,
         "load_before": load0,
         "load_after": os.getloadavg()[0],
     }
@@ -102,22 +92,32 @@ def measure(kind: str) -> dict[str, float]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rounds", type=int, default=3, help="alternated pairs of processes")
-    parser.add_argument("--child", choices=sorted(CHILDREN), help=argparse.SUPPRESS)
+    parser.add_argument("--rounds", type=int, default=3, help="alternated rounds of processes")
+    parser.add_argument(
+        "--baseline",
+        type=Path,
+        help="also time the training of this checkout (e.g. `git worktree add /tmp/base <commit>`)",
+    )
     args = parser.parse_args()
-    if args.child:
-        print(CHILDREN[args.child]())
-        return
+    here = Path(__file__).resolve().parents[1]
+    kinds = {"train": (TRAIN, here), "env": (ENV, here)}
+    if args.baseline:
+        kinds["baseline"] = (TRAIN, args.baseline.resolve())
     rounds = []
     for r in range(args.rounds):
-        pair = {kind: measure(kind) for kind in ("train", "env")}
-        pair["rate_ratio"] = pair["train"]["decisions_per_s"] / pair["env"]["decisions_per_s"]
-        rounds.append(pair)
-        t, e = pair["train"], pair["env"]
+        row: dict = {kind: measure(code, tree) for kind, (code, tree) in kinds.items()}
+        row["rate_ratio"] = row["train"]["decisions_per_s"] / row["env"]["decisions_per_s"]
+        text = " | ".join(
+            f"{kind} {row[kind]['wall_s']:.1f} s wall {row[kind]['cpu_s']:.1f} s CPU"
+            for kind in kinds
+        )
+        if args.baseline:
+            row["speedup_cpu"] = row["baseline"]["cpu_s"] / row["train"]["cpu_s"]
+            text += f" | baseline / train CPU {row['speedup_cpu']:.2f}"
+        rounds.append(row)
         print(
-            f"round {r}: train {t['wall_s']:.1f} s wall {t['cpu_s']:.1f} s CPU | env loop "
-            f"{e['wall_s']:.1f} s wall {e['cpu_s']:.1f} s CPU | rate ratio "
-            f"{pair['rate_ratio']:.2f} | load {t['load_before']:.1f}-{e['load_after']:.1f}",
+            f"round {r}: {text} | rate ratio train / env {row['rate_ratio']:.2f} | load "
+            f"{row['train']['load_before']:.1f}-{row['env']['load_after']:.1f}",
             flush=True,
         )
 
@@ -131,12 +131,11 @@ def main() -> None:
         "env_kwargs": ENV_KW,
         "episodes": EPISODES,
         "median_rate_ratio": statistics.median(p["rate_ratio"] for p in rounds),
-        "median_train_wall_s": med("train", "wall_s"),
-        "median_train_cpu_s": med("train", "cpu_s"),
-        "median_env_wall_s": med("env", "wall_s"),
-        "median_env_cpu_s": med("env", "cpu_s"),
+        **{f"median_{k}_{key}": med(k, key) for k in kinds for key in ("wall_s", "cpu_s")},
         "rounds": rounds,
     }
+    if args.baseline:
+        summary["median_speedup_cpu"] = statistics.median(p["speedup_cpu"] for p in rounds)
     print(
         f"median: train {summary['median_train_wall_s']:.1f} s wall "
         f"({summary['median_train_cpu_s']:.1f} s CPU), rate ratio train / env loop "
