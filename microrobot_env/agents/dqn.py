@@ -13,11 +13,13 @@
    `target_update_episodes` episodes. The schedules are small picklable objects and the counters are
    plain attributes, so `save()`/`load()` keep them.
 3. A fast episode loop replaces SB3's `collect_rollouts` for the common case (one environment, an
-   MLP Q-network): the greedy action comes from a numba forward pass over a flat copy of the torch
-   weights (refreshed at the start of every episode, i.e. after every gradient step), and the
-   episode's transitions are written into SB3's `ReplayBuffer` arrays in one slice. Each episode
-   starts with `reset(seed=...)` from a seed derived from the agent's seed and the episode index,
-   and exploration and minibatch draws come from a generator stored with the model, so a run that is
+   MLP Q-network; :mod:`~microrobot_env.agents.rollout`): with no per-step callback and no
+   wrapper beyond gym.make's, all but the last decision of an episode run in one numba call (the
+   epsilon-greedy draw, the greedy forward pass on a flat copy of the torch weights refreshed
+   after every gradient step, the env physics and the replay-buffer writes); otherwise every
+   decision goes through ``env.step``. ``rollout_path`` says which ran. Each episode starts with
+   `reset(seed=...)` from a seed derived from the agent's seed and the episode index, and
+   exploration and minibatch draws come from a generator stored with the model, so a run that is
    saved at an episode boundary and resumed gives the same result as an uninterrupted one.
 
 `microrobot_env.agents.protocol.paper_protocol(reward=...)` returns the keyword arguments of
