@@ -80,6 +80,7 @@ nav:
           - agents.initialisation: api/microrobot_env/agents.initialisation.md
           - agents.lean: api/microrobot_env/agents.lean.md
           - agents.mlp_fit: api/microrobot_env/agents.mlp_fit.md
+          - agents.model_file: api/microrobot_env/agents.model_file.md
           - agents.protocol: api/microrobot_env/agents.protocol.md
           - agents.recurrent: api/microrobot_env/agents.recurrent.md
           - agents.rollout: api/microrobot_env/agents.rollout.md

@@ -20,7 +20,7 @@ from microrobot_env import EnvSettings
 from microrobot_env.evaluation import evaluate, make_policy
 from microrobot_env.io import write_json
 from microrobot_experiments import cli
-from microrobot_experiments.test_model import DEFAULT_TEST_SEED
+from microrobot_experiments.test_model import DEFAULT_TEST_SEED, check_model
 
 
 @dataclass(frozen=True)
@@ -58,6 +58,7 @@ def model_env_kwargs(model: Path, given: dict[str, Any]) -> dict[str, Any]:
     if clash:
         text = ", ".join(f"{k}={a!r} (trained with {b!r})" for k, (a, b) in clash.items())
         raise ValueError(f"model={str(model)!r} was trained in another environment: {text}")
+    check_model(model, trained)
     return trained
 
 

@@ -11,6 +11,7 @@ strategy) and `.csv` (one row per test), and prints the comparison.
 from __future__ import annotations
 
 import json
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -49,6 +50,18 @@ def load_model(run: Path):
     from microrobot_env.agents import DoubleDQN
 
     return DoubleDQN.load(run / "model.zip", device="cpu")
+
+
+def check_model(model: Path, env_kwargs: dict[str, Any]) -> None:
+    """Refuse a model whose recorded environment is not ``env_kwargs`` (one ``ValueError``
+    naming both settings), before any work; a model saved without the record gets one line on
+    stderr saying that its setting cannot be checked."""
+    from microrobot_env.agents import model_file
+
+    saved = model_file.read_record(model)
+    note = model_file.check_record(model, saved, model_file.kwargs_record(env_kwargs))
+    if note is not None:
+        print(f"{Path(sys.argv[0]).name or 'microrobot'}: warning: {note}", file=sys.stderr)
 
 
 def run_env_kwargs(run: Path, t_life: float | None = None) -> dict[str, Any]:
@@ -107,6 +120,8 @@ def main(args: Args) -> dict[str, Any]:
     run = Path(args.run)
     if not (run / "model.zip").exists() and "drl" in args.strategies:
         raise ValueError(f"run={args.run!r}: no model.zip there (train it with microrobot-train)")
+    if "drl" in args.strategies:
+        check_model(run / "model.zip", run_env_kwargs(run))
     results = compare(
         run, args.n_tests, args.seed, args.epsilon, tuple(args.strategies), args.record, args.t_life
     )

@@ -7,6 +7,8 @@ modules, as SB3 lays out an algorithm:
 - :mod:`~microrobot_env.agents.schedules`: epsilon per episode, learning rate per gradient step;
 - :mod:`~microrobot_env.agents.rollout`: the fast numba episode loop;
 - :mod:`~microrobot_env.agents.greedy`: the numba forward pass and :class:`GreedyPolicy`;
+- :mod:`~microrobot_env.agents.model_file`: the environment a saved model records, and damaged
+  model files;
 - :mod:`~microrobot_env.agents.initialisation`: PyTorch's or Keras' initial weights;
 - :mod:`~microrobot_env.agents.protocol`: Table III, declared once (:func:`paper_protocol`);
 - :mod:`~microrobot_env.agents.inference`: the regression behind the inference error I_err;
@@ -18,7 +20,7 @@ modules, as SB3 lays out an algorithm:
   here).
 """
 
-from microrobot_env.agents.dqn import DoubleDQN, double_q_target
+from microrobot_env.agents.dqn import DoubleDQN, UncheckedSettingWarning, double_q_target
 from microrobot_env.agents.greedy import GreedyPolicy
 from microrobot_env.agents.protocol import PAPER_EPISODES, TableIII, paper_protocol
 from microrobot_env.agents.rollout import EpisodeRecord
@@ -32,6 +34,7 @@ __all__ = [
     "GreedyPolicy",
     "InverseTimeDecay",
     "TableIII",
+    "UncheckedSettingWarning",
     "double_q_target",
     "paper_protocol",
 ]

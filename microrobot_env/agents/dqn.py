@@ -30,6 +30,9 @@ SB3's `ReplayBuffer(handle_timeout_termination=False)` does; the fallback path s
 from __future__ import annotations
 
 import math
+import pickle
+import warnings
+import zipfile
 from collections.abc import Callable
 from typing import Any, ClassVar
 
@@ -45,14 +48,22 @@ from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 from torch.nn import functional as F
 
+from microrobot_env.agents import model_file
 from microrobot_env.agents.greedy import GreedyPolicy, pack_mlp
 from microrobot_env.agents.initialisation import INITS, initialise_
 from microrobot_env.agents.rollout import EpisodeRecord, run_episode
 from microrobot_env.agents.schedules import ExponentialEpsilon, InverseTimeDecay
 
-__all__ = ["DoubleDQN", "double_q_target"]
+__all__ = ["DoubleDQN", "UncheckedSettingWarning", "double_q_target"]
 
 LOSSES = ("mse", "huber")
+_DAMAGE = (AssertionError, EOFError, RuntimeError, zipfile.BadZipFile, pickle.PickleError)
+"""What SB3's loader raises on a model zip that passed the first check but is damaged inside."""
+
+
+class UncheckedSettingWarning(UserWarning):
+    """A model loaded into an environment was saved without its environment record (an older
+    model.zip), so whether it was trained in that setting cannot be checked."""
 
 
 def double_q_target(
@@ -160,6 +171,8 @@ class DoubleDQN(DQN):
         self._log_interval: int | None = None
         self._sb3_loop = False
         self._episode_bar: Any = None
+        # The environment trained in (model_file.env_record), refreshed by save().
+        self.env_record: dict[str, Any] | None = None
         rb_kwargs = dict(replay_buffer_kwargs or {})
         rb_kwargs.setdefault("handle_timeout_termination", not timeout_as_terminal)
         super().__init__(
@@ -202,6 +215,48 @@ class DoubleDQN(DQN):
         return str(getattr(unit, "value", unit)) == "episode"
 
     # ---- persistence --------------------------------------------------------------------------
+    def save(self, path: Any, exclude: Any = None, include: Any = None) -> None:
+        """SB3's ``save``, with the record of the environment (its keyword arguments and
+        observation shape, :mod:`~microrobot_env.agents.model_file`) inside the zip."""
+        if self.env is not None:
+            self.env_record = model_file.env_record(self.env)
+        super().save(path, exclude=exclude, include=include)
+
+    @classmethod
+    def load(  # type: ignore[override]
+        cls,
+        path: Any,
+        env: Any = None,
+        device: Any = "auto",
+        custom_objects: dict[str, Any] | None = None,
+        print_system_info: bool = False,
+        force_reset: bool = True,
+        **kwargs: Any,
+    ) -> DoubleDQN:
+        """SB3's ``load``, after two checks that do no work: the file is an intact model zip
+        (else a ``ValueError`` naming it and what to do), and, with ``env``, the environment
+        recorded in it (keyword arguments and observation shape) is that of ``env`` (else a
+        ``ValueError`` naming both settings). A model saved without the record loads with an
+        :class:`UncheckedSettingWarning`."""
+        record = model_file.read_record(path)
+        if env is not None:
+            note = model_file.check_record(path, record, model_file.env_record(env))
+            if note is not None:
+                warnings.warn(note, UncheckedSettingWarning, stacklevel=2)
+        try:
+            return super().load(
+                path,
+                env=env,
+                device=device,
+                custom_objects=custom_objects,
+                print_system_info=print_system_info,
+                force_reset=force_reset,
+                **kwargs,
+            )
+        except _DAMAGE as err:
+            why = " ".join(f"{type(err).__name__}: {err}".split())
+            raise model_file.damaged(path, why) from err
+
     def _excluded_save_params(self) -> list[str]:
         # _max_episodes is the stop of a learn_episodes() call in progress, not model state.
         return [

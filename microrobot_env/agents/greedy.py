@@ -27,8 +27,17 @@ def mlp_forward(x, params, layout, acts):  # pragma: no cover - compiled
 
     x (n_in,) observation; params flat float64 holding, per layer, W (n_out, n_in) row-major then
     b (n_out,); layout (L, 3) int64 rows (n_in, n_out, offset); acts (L,) 0 tanh, 1 relu, 2 linear.
-    Returns (n_actions,) float64.
+    Returns (n_actions,) float64. An observation of another length than the first layer's input
+    is refused (ValueError), whoever calls this.
     """
+    if x.shape[0] != layout[0, 0]:
+        raise ValueError(
+            "observation of length "
+            + str(x.shape[0])
+            + ": this network takes "
+            + str(layout[0, 0])
+            + " inputs (a model trained with another n_memory?)"
+        )
     h = np.empty(x.shape[0])
     for i in range(x.shape[0]):
         h[i] = x[i]
