@@ -49,7 +49,6 @@ busy or paused machine; 0 for fixed strategies); ``mean_diff`` and
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -198,7 +197,9 @@ def cached_gains(cache: Path, compute) -> list[float]:
     """Test gains read from the JSON file ``cache``, or ``compute()``d and written there
     atomically (a rerun tests nothing twice)."""
     if cache.is_file():
-        return json.loads(cache.read_text())["gains"]
+        return mrio.finite(
+            mrio.entry(mrio.read_json(cache), cache, "gains"), cache, "gains"
+        ).tolist()
     gains = compute()
     mrio.write_json(cache, {"gains": gains})
     return list(gains)
@@ -241,20 +242,21 @@ def _learned(args: Args, method: str, case: str, nt: int, reward: str):
             run = Path(args.paper_runs_dir) / run_name(PAPER, case, nt, reward, seed)
             if not ((run / "model.zip").is_file() and (run / "summary.json").is_file()):
                 continue
-            wall = float(json.loads((run / "summary.json").read_text())["wall_s"])
+            wall = float(mrio.read_json(run / "summary.json")["wall_s"])
             out.append((_paper_gains(args, run), wall))
         else:
             run = Path(args.runs_dir) / run_name(method, case, nt, reward, seed)
             f = test_file(run, args.test_seed)
             if not ((run / "summary.json").is_file() and f.is_file()):
                 continue
-            summary = json.loads((run / "summary.json").read_text())
+            summary = mrio.read_json(run / "summary.json")
             if bool(summary.get("smoke", False)) != args.smoke:
                 raise ValueError(
                     f"{run} is a {'smoke' if summary.get('smoke') else 'full-size'} run: keep "
                     "smoke and full-size runs in separate --runs-dir folders"
                 )
-            out.append((json.loads(f.read_text())["gains"], float(summary["train_seconds"])))
+            gains = mrio.finite(mrio.entry(mrio.read_json(f), f, "gains"), f, "gains")
+            out.append((gains.tolist(), float(summary["train_seconds"])))
     return out
 
 

@@ -20,7 +20,6 @@ trained by the sweep runner when missing: a finished run is skipped, an interrup
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -161,7 +160,7 @@ def table(args: Args, settings) -> list[dict[str, Any]]:
                     )["drl"].gains.tolist(),
                 )
             )
-            walls.append(float(json.loads((run / "summary.json").read_text())["wall_s"]))
+            walls.append(float(mrio.read_json(run / "summary.json")["wall_s"]))
             if (case, nt, reward) not in shortsighted:  # deterministic, the same starts
                 ref = f"shortsighted_case{case}_NT{nt}_test{args.test_seed}_n{n_tests}.json"
                 shortsighted[case, nt, reward] = cached_gains(

@@ -6,7 +6,6 @@ what is left to train (:func:`projection`)."""
 from __future__ import annotations
 
 import importlib
-import json
 import shutil
 import statistics
 import time
@@ -188,7 +187,7 @@ def _read_checkpoint(run_dir: Path) -> dict[str, Any] | None:
     path = run_dir / "checkpoint.json"
     if not path.is_file():
         return None
-    ckpt = json.loads(path.read_text())
+    ckpt = mrio.read_json(path)
     files = [ckpt["model"]] + ([ckpt["replay"]] if ckpt.get("replay") else [])
     return ckpt if all((run_dir / f).is_file() for f in files) else None
 
@@ -361,7 +360,7 @@ def projection(args: Any, settings) -> dict[str, Any]:
             for seed in args.seeds:
                 f = Path(args.runs_dir) / run_name(method, case, nt, reward, seed) / "summary.json"
                 if f.is_file():
-                    s = json.loads(f.read_text())
+                    s = mrio.read_json(f)
                     done.append(s["train_seconds"] / s["budget_decisions"])
                     if s.get("policy") == getattr(policy, "__name__", None):
                         current.append(done[-1])
@@ -427,7 +426,7 @@ class BenchTrainTask:
         return (run_dir / "model.zip").is_file() and (run_dir / "summary.json").is_file()
 
     def collect(self, run_dir: Path) -> dict[str, Any]:
-        return self._flat(json.loads((run_dir / "summary.json").read_text()))
+        return self._flat(mrio.read_json(run_dir / "summary.json"))
 
     @staticmethod
     def _flat(summary: Mapping[str, Any]) -> dict[str, Any]:

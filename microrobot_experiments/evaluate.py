@@ -20,7 +20,7 @@ from microrobot_env import EnvSettings
 from microrobot_env.evaluation import evaluate, make_policy
 from microrobot_env.io import write_json
 from microrobot_experiments import cli
-from microrobot_experiments.test_model import DEFAULT_TEST_SEED, check_model
+from microrobot_experiments.test_model import DEFAULT_TEST_SEED, check_model, run_env_kwargs
 
 
 @dataclass(frozen=True)
@@ -52,7 +52,7 @@ def model_env_kwargs(model: Path, given: dict[str, Any]) -> dict[str, Any]:
         raise FileNotFoundError(
             f"model={str(model)!r}: no config.json beside it, so its environment is unknown"
         )
-    trained = json.loads(config.read_text())["env_kwargs"]
+    trained = run_env_kwargs(model.parent)
     ref = EnvSettings.from_kwargs(trained)
     clash = {k: (v, getattr(ref, k)) for k, v in given.items() if getattr(ref, k) != v}
     if clash:

@@ -13,7 +13,6 @@ Compute writes runs/<name>/fig02_03.npz-like JSON; plot draws fig02_sdpd.png / f
 
 from __future__ import annotations
 
-import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -79,7 +78,7 @@ def compute(args: Args) -> dict:
 
 def plot(run: Path) -> list[Path]:
     plt = plotting.setup_matplotlib()
-    d = json.loads((run / "series.json").read_text())
+    d = mrio.read_json(run / "series.json")
     paths = []
     for env, runs in d["envs"].items():
         fig = plt.figure(figsize=(9, 6.5))

@@ -15,7 +15,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from microrobot_env import io as mrio
 from microrobot_experiments import cli, plotting, runs, stats, test_model
 
 
@@ -108,7 +107,7 @@ def main(args: Args) -> list[Path]:
     if not args.plot_only:
         compute(args)
     paths = plot(args)
-    runs.print_tests(mrio.read_csv(Path(args.out) / "tests.csv"))
+    runs.print_tests(runs.read_tests(Path(args.out)))
     for p in paths:
         print(f"wrote {p}")
     return paths

@@ -9,7 +9,6 @@ ratio_2, DeltaA in degrees) and at the paper's cases (``cases.json``). Plot: ``f
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from microrobot_env import CASES, Gait, steering_step
+from microrobot_env import io as mrio
 from microrobot_env.io import write_csv, write_json
 from microrobot_experiments import cli, plotting
 
@@ -79,7 +79,7 @@ def plot(args: Args) -> Path:
     r1 = data[:, 0].reshape(n, n)
     r2 = data[:, 1].reshape(n, n)
     da = data[:, 2].reshape(n, n)
-    cases = json.loads((out / "cases.json").read_text())
+    cases = mrio.read_json(out / "cases.json")
     fig, ax = plt.subplots(figsize=(4.6, 3.8))
     cs = ax.contourf(r1, r2, da, levels=np.linspace(0, 180, 19), cmap="viridis")
     fig.colorbar(cs, ax=ax, label=r"$\Delta A$ (deg)")

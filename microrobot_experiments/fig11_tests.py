@@ -13,7 +13,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from microrobot_env import io as mrio
 from microrobot_experiments import cli, plotting, runs, stats, test_model
 
 
@@ -60,11 +59,10 @@ def compute(args: Args) -> None:
 
 
 def plot(args: Args) -> Path:
-    import json
 
     plt = plotting.setup_matplotlib()
     out = Path(args.out)
-    gains = json.loads((out / "gains.json").read_text())["gains"]
+    gains = runs.read_gains(out / "gains.json")
     panels = [(c, nt) for c in args.cases for nt in args.n_memories]
     fig, axes = plt.subplots(1, len(panels), figsize=(3.3 * len(panels), 3.2), squeeze=False)
     for ax, (case, nt), label in zip(axes[0], panels, "abcdefgh", strict=False):
@@ -87,7 +85,7 @@ def main(args: Args) -> Path:
     if not args.plot_only:
         compute(args)
     path = plot(args)
-    runs.print_tests(mrio.read_csv(Path(args.out) / "tests.csv"))
+    runs.print_tests(runs.read_tests(Path(args.out)))
     print(f"wrote {path}")
     return path
 

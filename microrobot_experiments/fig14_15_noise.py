@@ -18,7 +18,6 @@ DRL-guided robots at N_T = 4 under sigma* = 0.06 (case II) or xi = 0.08 (case IV
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from microrobot_env import io as mrio
 from microrobot_experiments import cli, plotting
 from microrobot_experiments import sweep as sweep_mod
 
@@ -363,7 +363,7 @@ def main(args: Args) -> dict[str, Any]:
     stem = "fig14_15_noise" + ("_smoke" if args.smoke else "")
     out = Path(args.out_dir)
     if args.plot_only:
-        saved = json.loads((out / f"{stem}.json").read_text())
+        saved = mrio.read_json(out / f"{stem}.json")
         rows, traj = saved["rows"], saved["panel_d"]
     else:
         rows, traj = compute(args)

@@ -16,7 +16,6 @@ moderate (not the ~160 degrees of a torsion sign flip).
 
 from __future__ import annotations
 
-import json
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -25,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from microrobot_env import io as mrio
 from microrobot_env.gaits import TAU0, tau0_gaits
 from microrobot_experiments import plotting
 from microrobot_experiments import sweep as sweep_mod
@@ -112,7 +112,7 @@ class InferenceTask:
         return (run_dir / "result.json").is_file()
 
     def collect(self, run_dir: Path) -> dict[str, Any]:
-        r = json.loads((run_dir / "result.json").read_text())
+        r = mrio.read_json(run_dir / "result.json")
         keys = (
             "I_err",
             "I_err_sem",
@@ -183,7 +183,7 @@ def grid(args: Args) -> dict[str, Any]:
 def tables(rows: list[dict[str, Any]], fig20: Path) -> tuple[list[dict], list[dict]]:
     verdicts = {}
     if fig20.is_file():
-        for s in json.loads(fig20.read_text())["settings"]:
+        for s in mrio.read_json(fig20)["settings"]:
             verdicts[(round(float(s["tau0"]), 1), int(s["n_memory"]))] = s["verdict"]
     f17, f21 = [], []
     for r in rows:
@@ -299,7 +299,7 @@ def main(args: Args) -> tuple[list[dict], list[dict]]:
     stem = g["name"] + "_inference"
     out = Path(args.out_dir)
     if args.plot_only:
-        saved = json.loads((out / f"{stem}.json").read_text())
+        saved = mrio.read_json(out / f"{stem}.json")
         f17, f21 = saved["fig17"], saved["fig21"]
     else:
         rows = sweep_mod.run_figure_sweep(g, args)

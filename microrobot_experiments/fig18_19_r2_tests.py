@@ -161,7 +161,7 @@ def main(args: Args) -> list[Path]:
     if not args.plot_only:
         compute(args)
     paths = plot(args)
-    runs.print_tests(mrio.read_csv(out / "tests.csv"))
+    runs.print_tests(runs.read_tests(out))
     summary = theta_summary(out, args.align_within)
     mrio.write_json(out / "theta_summary.json", summary)
     print(json.dumps(summary, indent=1))

@@ -235,7 +235,9 @@ def main(args: Args) -> list[dict[str, Any]]:
     out_dir = Path(args.out_dir)
     table = out_dir / f"{stem}.json"
     if args.plot_only:
-        saved = json.loads(table.read_text())
+        from microrobot_env import io as mrio
+
+        saved = mrio.read_json(table)
         settings = saved["settings"]
     else:
         rows = sweep_mod.run_figure_sweep(g, args)

@@ -56,6 +56,8 @@ def load_recorded(out: Path, prefix: str, strategies: Sequence[str] = tuple(STRA
         if path.exists():
             with np.load(path) as z:
                 data[name] = {k: z[k] for k in z.files}
+            if "gains" in data[name]:
+                mrio.finite(data[name]["gains"], path, "gains")
     return data
 
 
@@ -166,7 +168,7 @@ def panel_gains(ax, gains: Mapping[str, Sequence[float]]) -> None:
 def plot_curves(out: Path, cases, n_memories, window: int, title: str, name: str) -> Path:
     """Learning curves from out/curves.csv: one panel per case, one line per N_T."""
     plt = setup_matplotlib()
-    rows = mrio.read_csv(out / "curves.csv")
+    rows = mrio.read_csv(out / "curves.csv", finite_columns=("episode_return",))
     fig, axes = plt.subplots(1, len(cases), figsize=(3.2 * len(cases), 2.8), squeeze=False)
     for ax, case in zip(axes[0], cases, strict=True):
         for nt, color in zip(n_memories, ("C0", "C3", "C2", "C1"), strict=False):

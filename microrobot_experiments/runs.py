@@ -94,6 +94,22 @@ def copy_results(src: Path, results_dir: str | Path, names: Sequence[str]) -> No
         atomic_write_bytes(dst / name, (src / name).read_bytes())
 
 
+def read_gains(path: Path) -> dict[str, dict[str, Any]]:
+    """The per-test gains of a ``gains.json`` (run name -> strategy -> gains), every one a
+    finite number (else a ``ValueError`` naming the file and the key)."""
+    data = mrio.entry(mrio.read_json(path), path, "gains")
+    return {
+        run: {k: mrio.finite(g, path, f"gains[{run!r}][{k!r}]") for k, g in per.items()}
+        for run, per in data.items()
+    }
+
+
+def read_tests(out: Path) -> list[dict[str, str]]:
+    """The rows of ``out/tests.csv``, their mean gains and fractions finite numbers (``sem`` is
+    undefined for a single test and may be NaN)."""
+    return mrio.read_csv(out / "tests.csv", finite_columns=("mean", "median", "frac_positive"))
+
+
 def print_tests(rows: Sequence[Mapping[str, str]]) -> None:
     """Print a tests.csv table: one line per run, mean gain per strategy."""
     runs: dict[tuple, dict[str, str]] = {}
@@ -210,6 +226,6 @@ def learning_figure(args: Any, reward: str, title: str, png: str) -> Path:
     if not args.plot_only:
         learning_grid(args, reward)
     path = plotting.plot_curves(out, args.cases, args.n_memories, args.window, title, png)
-    print_tests(mrio.read_csv(out / "tests.csv"))
+    print_tests(read_tests(out))
     print(f"wrote {path}")
     return path

@@ -16,7 +16,6 @@ Writes runs/<name>/calibration.json and calibration.png.
 
 from __future__ import annotations
 
-import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -91,7 +90,7 @@ def compute(args: Args) -> dict:
     }
     table = Path(args.gait_table or f"runs/sdpd_gaits_{args.preset}_bulk/gait_table.json")
     if table.exists():
-        rows = json.loads(table.read_text())["rows"]
+        rows = mrio.read_json(table)["rows"]
         out["Re"] = {
             f"{r['omega']:g}": {
                 "V": r["v"],
@@ -108,7 +107,7 @@ def compute(args: Args) -> dict:
 
 def plot(run: Path) -> Path:
     plt = plotting.setup_matplotlib()
-    d = json.loads((run / "calibration.json").read_text())
+    d = mrio.read_json(run / "calibration.json")
     fig, axes = plt.subplots(1, 2, figsize=(8, 3.2))
     b = d["beam"]
     xp, dz = np.array(b["x_prime"]), np.array(b["deflection"])

@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from microrobot_env import io as mrio
 from sdpd import TABLE_IV, validation
 from sdpd.cost import Cost, estimate
 from sdpd.files import atomic_write_bytes, write_json
@@ -232,7 +233,7 @@ def plot(args: Args) -> None:
         f = out / f"{name}.json"
         if not f.exists():
             continue
-        r = json.loads(f.read_text())
+        r = mrio.read_json(f)
         hist = r.get("centre_history")
         fig, axes = plt.subplots(1, 2 if hist else 1, figsize=(8.0 if hist else 4.5, 3.2))
         ax = axes[0] if hist else axes
@@ -258,7 +259,7 @@ def plot(args: Args) -> None:
         _save(fig, out / f"{name}.png")
     f = out / "resolution.json"
     if f.exists():
-        scan = json.loads(f.read_text())["scan"]
+        scan = mrio.read_json(f)["scan"]
         fig, ax = plt.subplots(figsize=(4.5, 3.2))
         x = np.arange(len(scan))
         parts = [r["eta_parts"] for r in scan]
@@ -274,7 +275,7 @@ def plot(args: Args) -> None:
         _save(fig, out / "resolution.png")
     f = out / "shear_rate.json"
     if f.exists():
-        res = json.loads(f.read_text())
+        res = mrio.read_json(f)
         scan = res["scan"]
         fig, ax = plt.subplots(figsize=(4.5, 3.2))
         ax.errorbar([r["max_shear_rate"] for r in scan], [r["eta_measured"] for r in scan],
@@ -292,7 +293,7 @@ def plot(args: Args) -> None:
         _save(fig, out / "shear_rate.png")
     f = out / "sound.json"
     if f.exists():
-        r = json.loads(f.read_text())
+        r = mrio.read_json(f)
         fig, ax = plt.subplots(figsize=(4.5, 3.2))
         ax.plot(r["t"], r["a"], ".", ms=3, label="mode amplitude")
         ax.plot(r["t"], r["fit"], "-", lw=1, label=f"fit: c = {r['c_measured']:.2f}")

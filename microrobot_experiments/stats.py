@@ -36,7 +36,7 @@ def moving_average(x: Sequence[float], window: int) -> np.ndarray:
 
 def learning_summary(run: Path, window: int = 100) -> dict[str, float]:
     """Mean return and gain over the first and the last `window` episodes of a run."""
-    rows = read_csv(Path(run) / "episodes.csv")
+    rows = read_csv(Path(run) / "episodes.csv", finite_columns=("episode_return", "gain"))
     ret = np.array([float(r["episode_return"]) for r in rows])
     gain = np.array([float(r["gain"]) for r in rows])
     w = min(window, len(rows))

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
-import json
 import math
 from collections.abc import Mapping
 from pathlib import Path
@@ -109,7 +108,7 @@ def summarise_training(run_dir: Path, window: int = 50) -> dict[str, Any]:
     from microrobot_env import io as mrio
     from microrobot_experiments import stats
 
-    summary = json.loads((run_dir / "summary.json").read_text())
+    summary = mrio.read_json(run_dir / "summary.json")
     rows = mrio.read_csv(run_dir / "episodes.csv")
     ret = np.array([float(r["episode_return"]) for r in rows])
     length = np.array([float(r["length"]) for r in rows])

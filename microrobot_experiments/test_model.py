@@ -10,7 +10,6 @@ strategy) and `.csv` (one row per test), and prints the comparison.
 
 from __future__ import annotations
 
-import json
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,6 +21,8 @@ from microrobot_env import io as mrio
 from microrobot_experiments import cli, provenance
 
 STRATEGIES = ("drl", "shortsighted", "alternating")
+CONFIG_REMEDY = "it is the run's record of its environment; restore it or train the run again"
+"""What to do about a damaged config.json of a run."""
 DEFAULT_TEST_SEED = 1000
 """Seed of the paired test starts of every command (test, evaluate, the figures)."""
 
@@ -65,7 +66,8 @@ def check_model(model: Path, env_kwargs: dict[str, Any]) -> None:
 
 
 def run_env_kwargs(run: Path, t_life: float | None = None) -> dict[str, Any]:
-    kw = json.loads((Path(run) / "config.json").read_text())["env_kwargs"]
+    path = Path(run) / "config.json"
+    kw = mrio.entry(mrio.read_json(path, CONFIG_REMEDY), path, "env_kwargs", remedy=CONFIG_REMEDY)
     if t_life is not None:
         kw["t_life"] = t_life
     return kw

@@ -33,6 +33,7 @@ import math
 import pickle
 import warnings
 import zipfile
+import zlib
 from collections.abc import Callable
 from typing import Any, ClassVar
 
@@ -57,7 +58,14 @@ from microrobot_env.agents.schedules import ExponentialEpsilon, InverseTimeDecay
 __all__ = ["DoubleDQN", "UncheckedSettingWarning", "double_q_target"]
 
 LOSSES = ("mse", "huber")
-_DAMAGE = (AssertionError, EOFError, RuntimeError, zipfile.BadZipFile, pickle.PickleError)
+_DAMAGE = (
+    AssertionError,
+    EOFError,
+    RuntimeError,
+    zipfile.BadZipFile,
+    zlib.error,
+    pickle.PickleError,
+)
 """What SB3's loader raises on a model zip that passed the first check but is damaged inside."""
 
 

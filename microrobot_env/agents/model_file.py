@@ -20,6 +20,7 @@ import io
 import json
 import os
 import zipfile
+import zlib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -73,7 +74,7 @@ def read_record(path: str | os.PathLike | io.BufferedIOBase) -> dict[str, Any] |
             bad = archive.testzip()
             if bad is not None:
                 raise damaged(path, f"entry {bad!r} fails its checksum")
-    except (zipfile.BadZipFile, EOFError, OSError, UnicodeDecodeError) as err:
+    except (zipfile.BadZipFile, zlib.error, EOFError, OSError, UnicodeDecodeError) as err:
         raise damaged(path, " ".join(f"{type(err).__name__}: {err}".split())) from None
     finally:
         if not isinstance(path, str | os.PathLike):

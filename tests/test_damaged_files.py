@@ -1,0 +1,147 @@
+"""Files a command reads back: a damaged one ends in one line naming the file and what to do, and
+a non-finite number where a result must be defined is refused naming the file and the key."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from microrobot_env import io as mrio
+from microrobot_env.agents import DoubleDQN
+from microrobot_experiments import fig11_tests, plotting, runs, stats, test_model, train
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory) -> Path:
+    root = tmp_path_factory.mktemp("runs")
+    args = train.Args(runs_dir=str(root), case="II", n_memory=2, smoke=True, progress=False)
+    return train.main(args)
+
+
+@pytest.fixture
+def copy(run, tmp_path) -> Path:
+    return Path(shutil.copytree(run, tmp_path / "run"))
+
+
+def _one_line(capsys, code: int, *patterns: str) -> str:
+    err = capsys.readouterr().err.strip()
+    assert code == 2, err
+    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
+    for pattern in patterns:
+        assert pattern in err, err
+    return err
+
+
+def _truncate(path: Path) -> None:
+    path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
+
+
+def _garble(path: Path) -> None:
+    """Overwrite the middle of the file (the compressed weights) with other bytes."""
+    blob = bytearray(path.read_bytes())
+    mid = len(blob) // 2
+    blob[mid : mid + 64] = bytes(range(64))
+    path.write_bytes(bytes(blob))
+
+
+def _no_data(path: Path) -> None:
+    with zipfile.ZipFile(path) as z:
+        entries = {n: z.read(n) for n in z.namelist() if n != "data"}
+    with zipfile.ZipFile(path, "w") as z:
+        for name, blob in entries.items():
+            z.writestr(name, blob)
+
+
+@pytest.mark.parametrize("damage", [_truncate, _garble, _no_data])
+def test_a_damaged_model_zip_is_one_line_naming_it(copy, capsys, damage):
+    zpath = copy / "model.zip"
+    damage(zpath)
+    code = test_model.cli_main(["--run", str(copy), "--n-tests", "2"])
+    _one_line(capsys, code, str(zpath), "damaged or truncated", "copy it again or train")
+    with pytest.raises(ValueError, match="is not a readable model file"):
+        DoubleDQN.load(zpath)
+
+
+@pytest.mark.parametrize(
+    ("text", "why"),
+    [('{"args": {"case": "II",', "not valid JSON"), ('{"args": {}}', "it has no ['env_kwargs']")],
+)
+def test_a_damaged_config_json_is_one_line_naming_it(copy, capsys, text, why):
+    (copy / "config.json").write_text(text)
+    code = test_model.cli_main(["--run", str(copy), "--n-tests", "2"])
+    _one_line(capsys, code, str(copy / "config.json"), why, "train the run again")
+
+
+def test_a_cut_episodes_csv_is_refused_naming_file_and_line(copy):
+    path = copy / "episodes.csv"
+    lines = path.read_text().splitlines()
+    path.write_text("\n".join(lines[:-1] + [lines[-1][:7]]) + "\n")
+    with pytest.raises(ValueError, match=rf"{path} is damaged \(line {len(lines)} has not"):
+        stats.learning_summary(copy)
+    path.write_bytes(b"\xff\xfe\x00garbage")
+    with pytest.raises(ValueError, match=rf"{path} is damaged \(not a CSV table"):
+        stats.learning_summary(copy)
+
+
+def _fig11_outputs(out: Path, gains: dict[str, list]) -> None:
+    name = "caseII_NT2_R1_seed0"
+    mrio.atomic_write_text(out / "gains.json", json.dumps({"gains": {name: gains}}))
+    rows = [
+        {"case": "II", "n_memory": 2, "reward": "R1", "seed": 0, "strategy": s}
+        | {"mean": 1.0, "sem": float("nan"), "median": 1.0, "frac_positive": 0.5}
+        for s in gains
+    ]
+    mrio.write_csv(out / "tests.csv", rows)
+
+
+def _fig11(out: Path) -> int:
+    argv = ["--out", str(out), "--plot-only", "--cases", "II", "--n-memories", "2"]
+    return fig11_tests.cli.run(fig11_tests.main, fig11_tests.Args, argv)
+
+
+def test_fig11_plot_only_draws_finite_gains_and_refuses_nan_and_inf(tmp_path, capsys):
+    good = {"drl": [1.0, 2.0], "shortsighted": [0.5, 0.1], "alternating": [0.0, -0.1]}
+    _fig11_outputs(tmp_path, good)
+    assert _fig11(tmp_path) == 0 and (tmp_path / "fig11.png").is_file()
+    capsys.readouterr()
+    for bad in (float("nan"), float("inf")):
+        gains = {**good, "drl": [1.0, bad]}
+        _fig11_outputs(tmp_path, gains)
+        code = _fig11(tmp_path)
+        _one_line(capsys, code, "gains.json", "gains['caseII_NT2_R1_seed0']['drl']", "index 1")
+    # the writer's own spelling of non-finite numbers (null, "inf") is refused the same way
+    mrio.write_json(tmp_path / "gains.json", {"gains": {"r": {"drl": [float("nan"), np.inf]}}})
+    with pytest.raises(ValueError, match=r"gains\['r'\]\['drl'\] holds 2 value"):
+        runs.read_gains(tmp_path / "gains.json")
+    _fig11_outputs(tmp_path, good)
+    (tmp_path / "gains.json").write_text('{"gains": {')
+    _one_line(capsys, _fig11(tmp_path), str(tmp_path / "gains.json"), "not valid JSON")
+
+
+def test_tests_csv_refuses_a_non_finite_mean_but_not_an_undefined_sem(tmp_path):
+    good = {"drl": [1.0], "shortsighted": [0.5]}
+    _fig11_outputs(tmp_path, good)
+    assert len(runs.read_tests(tmp_path)) == 2  # sem NaN (one test) is allowed
+    rows = mrio.read_csv(tmp_path / "tests.csv")
+    rows[1]["mean"] = "inf"
+    mrio.write_csv(tmp_path / "tests.csv", rows)
+    with pytest.raises(ValueError, match=r"tests.csv: column 'mean' holds 1 value.*'inf' at"):
+        runs.read_tests(tmp_path)
+
+
+def test_curves_and_recorded_gains_refuse_non_finite_values(tmp_path):
+    rows = [
+        {"case": "II", "n_memory": 2, "seed": 0, "episode": i, "episode_return": r}
+        for i, r in enumerate([1.0, float("nan")])
+    ]
+    mrio.write_csv(tmp_path / "curves.csv", rows)
+    with pytest.raises(ValueError, match=r"curves.csv: column 'episode_return'.*'nan' at index 1"):
+        plotting.plot_curves(tmp_path, ("II",), (2,), 1, "t", "c.png")
+    mrio.write_npz(tmp_path / "p_drl.npz", {"gains": np.array([0.0, np.inf])})
+    with pytest.raises(ValueError, match=r"p_drl.npz: gains holds 1 value"):
+        plotting.load_recorded(tmp_path, "p")
