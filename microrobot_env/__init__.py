@@ -39,6 +39,6 @@ ENV_ID = "MicroRobotChemotaxis-v0"
 if ENV_ID not in registry:
     register(
         id=ENV_ID,
-        entry_point="microrobot_env.env:MicroRobotChemotaxisEnv",
+        entry_point="microrobot_env.env:make_env",
         vector_entry_point="microrobot_env.vector:MicroRobotChemotaxisVectorEnv",
     )

@@ -16,7 +16,7 @@ from microrobot_env import kinematics as kin
 from microrobot_env.settings import EnvSettings
 from microrobot_env.swimmer import NO_TRAJ, SwimmerConfig, reset_swimmer, step_noise
 
-__all__ = ["MicroRobotChemotaxisEnv"]
+__all__ = ["MicroRobotChemotaxisEnv", "make_env"]
 
 
 class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
@@ -232,3 +232,21 @@ def _signature() -> inspect.Signature:
 
 
 MicroRobotChemotaxisEnv.__init__.__signature__ = _signature()  # type: ignore[attr-defined]
+
+
+def make_env(render_mode: Any = None, **kwargs: Any) -> gym.Env:
+    """The registered entry point of ``gym.make("MicroRobotChemotaxis-v0", ...)``: the class,
+    with ``render_mode`` checked by the environment itself.
+
+    Given the class, ``gym.make`` would first compare ``render_mode`` with the class's render
+    modes and fail on a value that is not a string (``render_mode=1``) with an ``AttributeError``
+    inside gymnasium; a function has no render modes to compare, so every value reaches the
+    environment's own check (one ``ValueError``). ``"rgb_array_list"`` is wrapped in gymnasium's
+    ``RenderCollection`` here, as ``gym.make`` does for a class.
+    """
+    modes = MicroRobotChemotaxisEnv.metadata["render_modes"]
+    if isinstance(render_mode, str) and render_mode.endswith("_list") and render_mode[:-5] in modes:
+        from gymnasium.wrappers import RenderCollection
+
+        return RenderCollection(MicroRobotChemotaxisEnv(render_mode=render_mode[:-5], **kwargs))
+    return MicroRobotChemotaxisEnv(render_mode=render_mode, **kwargs)

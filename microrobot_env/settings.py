@@ -25,12 +25,27 @@ from microrobot_env.fields import Field, make_field
 from microrobot_env.gaits import CASES, Gait, as_gaits, decision_omega
 from microrobot_env.swimmer import INTEGRATORS, REWARDS, WARMUPS, SwimmerConfig
 
-__all__ = ["MAX_DECISIONS", "MAX_MEMORY", "MAX_SUBSTEPS", "EnvSettings", "make_config"]
+__all__ = [
+    "MAX_DECISIONS",
+    "MAX_EPISODE_SUBSTEPS",
+    "MAX_MEMORY",
+    "MAX_SUBSTEPS",
+    "EnvSettings",
+    "make_config",
+]
 
 MAX_SUBSTEPS = 1_000_000
 """Most integration substeps in one decision interval (``DeltaT / dt``)."""
 MAX_DECISIONS = 10_000_000
 """Most decision intervals in one episode (``t_life / DeltaT``)."""
+MAX_EPISODE_SUBSTEPS = 1_000_000_000
+"""Most integration substeps in one episode (``t_life / dt``): 25,000 times the paper's episode
+(t_life = 80, dt = 0.002), at least half a minute of one core. The two bounds above alone would
+allow 10^13 substeps (days)."""
+SUBSTEP_SECONDS = 30e-9
+"""The least one substep costs on one core (s): measured in decision intervals of thousands of
+substeps (docs/reliability.md); short intervals cost more per substep. The error of
+:data:`MAX_EPISODE_SUBSTEPS` quotes episode costs with it, as a lower bound."""
 MAX_MEMORY = 10_000
 """Largest memory N_T."""
 MAX_ROTATION_NOISE = 1_000.0
@@ -178,11 +193,28 @@ class EnvSettings:
                 f"t_life={t_life!r} is not allowed: it holds {decisions:.3g} decision intervals "
                 f"of {delta_t:.6g}; at most {MAX_DECISIONS:,}"
             )
+        per_episode = round(decisions) * round(substeps)
+        if per_episode > MAX_EPISODE_SUBSTEPS:
+            cost = _duration(per_episode * SUBSTEP_SECONDS)
+            raise ValueError(
+                f"t_life={t_life!r} with dt={dt!r} is not allowed: one episode would take "
+                f"{per_episode:.3g} substeps (at least {cost} of one core); at most "
+                f"{MAX_EPISODE_SUBSTEPS:,} (t_life <= "
+                f"{t_life * MAX_EPISODE_SUBSTEPS / per_episode:.3g} at this dt, or dt >= "
+                f"{dt * per_episode / MAX_EPISODE_SUBSTEPS:.3g})"
+            )
         if round(decisions) < n_memory:
             raise ValueError(
                 f"t_life={t_life!r} is not allowed: it must hold at least N_T={n_memory} decision "
                 f"intervals of {delta_t:.6g}"
             )
+
+
+def _duration(seconds: float) -> str:
+    for unit, size in (("days", 86400.0), ("hours", 3600.0), ("minutes", 60.0)):
+        if seconds >= 2 * size:
+            return f"{seconds / size:.3g} {unit}"
+    return f"{seconds:.3g} s"
 
 
 def make_config(**kwargs: Any) -> SwimmerConfig:

@@ -1,12 +1,13 @@
 """Bad input is refused before any work, with a message naming parameter, value and allowed."""
 
 import json
+import re
 
 import gymnasium as gym
 import numpy as np
 import pytest
 
-from microrobot_env import Gait
+from microrobot_env import EnvSettings, Gait
 from microrobot_env.io import atomic_open, write_json
 
 ENV_ID = "MicroRobotChemotaxis-v0"
@@ -63,6 +64,55 @@ def test_bad_reset_options_and_actions():
             ValueError, match=r"is not allowed: use an integer gait index in \[0, 2\)"
         ):
             env.step(bad)
+
+
+@pytest.mark.parametrize("mode", [1, 1.5, b"human", ["human"], "rgb"])
+def test_a_bad_render_mode_is_the_envs_one_line_error(mode):
+    with pytest.raises(
+        ValueError, match=re.escape(f"render_mode={mode!r} is not allowed: use None")
+    ):
+        gym.make(ENV_ID, render_mode=mode)
+
+
+def test_gymnasiums_render_list_and_time_limit_keywords_still_work():
+    env = gym.make(ENV_ID, case="II", t_life=2.0, render_mode="rgb_array_list")
+    env.reset(seed=0)
+    env.step(0)
+    frames = env.render()
+    assert len(frames) == 2 and frames[0].ndim == 3  # RenderCollection: reset and one step
+    assert gym.make(env.spec).render_mode == "rgb_array_list"
+    capped = gym.make(ENV_ID, case="II", t_life=2.0, max_episode_steps=2)
+    capped.reset(seed=0)
+    assert capped.step(0)[3] is False and capped.step(0)[3] is True
+    for bad, error in ((0, ValueError), (-2, ValueError), (2.5, TypeError)):
+        with pytest.raises(error, match="max_episode_steps"):
+            gym.make(ENV_ID, max_episode_steps=bad)
+    # -1 is gymnasium's "no TimeLimit" (the env never sees it): its own lifespan still ends it
+    env = gym.make(ENV_ID, case="II", t_life=2.0, max_episode_steps=-1)
+    env.reset(seed=0)
+    n = env.unwrapped.config.n_decisions - env.unwrapped.config.n_memory + 1
+    assert [env.step(0)[3] for _ in range(n)][-1] is True
+
+
+def test_an_episode_of_too_many_substeps_is_refused_naming_dt_t_life_and_cost():
+    from microrobot_env.settings import MAX_DECISIONS, MAX_EPISODE_SUBSTEPS, MAX_SUBSTEPS
+
+    # Each within its own bound (DeltaT = 0.0841 in case IV), together 1e10 substeps.
+    kw = dict(case="IV", t_life=1e5, dt=1e-5)
+    cfg = EnvSettings(case="IV", t_life=80.0, dt=1e-5).resolve()
+    assert cfg.n_substeps < MAX_SUBSTEPS and 1e5 / cfg.decision_interval < MAX_DECISIONS
+    with pytest.raises(
+        ValueError,
+        match=r"t_life=100000.0 with dt=1e-05 is not allowed: one episode would take 1e\+10 "
+        r"substeps \(at least 5 minutes of one core\); at most 1,000,000,000 "
+        r"\(t_life <= 1e\+04 at this dt, or dt >= 0.0001\)",
+    ):
+        gym.make(ENV_ID, **kw)
+    # the largest allowed episode is accepted, one substep-sized step beyond it refused
+    cap = MAX_EPISODE_SUBSTEPS // cfg.n_substeps * cfg.decision_interval
+    EnvSettings(case="IV", t_life=cap, dt=1e-5).resolve()
+    with pytest.raises(ValueError, match="substeps"):
+        EnvSettings(case="IV", t_life=cap + cfg.decision_interval, dt=1e-5).resolve()
 
 
 def test_gait_validation():
