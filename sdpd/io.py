@@ -212,11 +212,31 @@ def load_checkpoint(
             f"checkpoint {path} has format_version {meta.get('format_version')!r}, "
             f"this code reads {_FORMAT_VERSION}"
         )
+    _check_finite(path, arrays, meta)
     state = ParticleState(
         **arrays, step=int(meta["step"]), time=float(meta["time"]),
         forces_valid=bool(meta["forces_valid"]),
     )  # fmt: skip
     return state, FluidParams.from_dict(meta["params"]), meta
+
+
+def _check_finite(path: Any, arrays: dict[str, NDArray[Any]], meta: dict[str, Any]) -> None:
+    """A checkpoint whose state holds NaN or inf is no restart point: refuse it at load (the
+    run would otherwise fail at its next step and call this file its last good checkpoint)."""
+    for name, a in arrays.items():
+        if not np.issubdtype(a.dtype, np.floating):
+            continue
+        bad = ~np.isfinite(a)
+        if bad.any():
+            first = np.argwhere(bad)[0].tolist()
+            raise CheckpointError(
+                f"checkpoint {str(path)!r} holds {int(bad.sum())} non-finite value(s) in "
+                f"{name!r} (first at index {first}: {a[tuple(first)]!r}): the state it saved "
+                "had already failed; restart from an earlier checkpoint or from the start"
+            )
+    for key in ("time",):
+        if not np.isfinite(float(meta.get(key, 0.0))):
+            raise CheckpointError(f"checkpoint {str(path)!r} holds {key}={meta[key]!r}")
 
 
 def load_latest_checkpoint(

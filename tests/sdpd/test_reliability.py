@@ -84,6 +84,33 @@ def test_previous_checkpoint_is_kept_and_used_when_the_newest_is_corrupt(tmp_pat
         io.load_checkpoint(tmp_path / "missing.npz")
 
 
+def _poison(path, name, index, value):  # type: ignore[no-untyped-def]
+    """Rewrite a checkpoint with one value of one of its arrays replaced (meta kept)."""
+    with np.load(path) as z:
+        arrays = {k: z[k].copy() for k in z.files}
+    arrays[name][index] = value
+    with open(path, "wb") as fh:
+        np.savez(fh, **arrays)
+
+
+@pytest.mark.parametrize(("name", "value"), [("vel", np.nan), ("pos", np.inf), ("force", -np.inf)])
+def test_a_checkpoint_holding_nan_or_inf_is_refused_and_the_previous_one_used(
+    tmp_path, name, value
+):
+    kw = _interrupted_run(tmp_path, steps=9, checkpoint_every=4)  # checkpoints at 4 and 8
+    newest, prev = tmp_path / "checkpoint.npz", tmp_path / "checkpoint.prev.npz"
+    _poison(newest, name, (5, 1), value)
+    with pytest.raises(
+        io.CheckpointError,
+        match=rf"checkpoint\.npz' holds 1 non-finite value\(s\) in '{name}' \(first at index "
+        r"\[5, 1\].*restart from an earlier checkpoint",
+    ):
+        io.load_checkpoint(newest)
+    with pytest.warns(RuntimeWarning, match=rf"non-finite value\(s\) in '{name}'.*falling back"):
+        sim = Simulation.from_checkpoint(newest, **kw)
+    assert sim.state.step == 4 and sim.last_checkpoint == str(prev)
+
+
 def test_a_blow_up_with_the_acoustic_check_relaxed_ends_in_a_stability_error(tmp_path):
     """A droplet at ten times the time step flies apart within 3 steps; with the acoustic limit
     relaxed its cell grid would need ~10^8 cells (the old code's MemoryError)."""
