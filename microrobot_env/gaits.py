@@ -88,12 +88,25 @@ CASES: dict[str, tuple[Gait, Gait]] = {
 }
 
 
+_FORMS = (
+    "give a sequence of Gait(v, kappa, tau), (v, kappa, tau) triples or 1-D arrays of three "
+    "numbers, or a 2-D array of shape (n, 3)"
+)
+
+
 def as_gaits(gaits: Sequence[Gait | Sequence[float]], name: str = "gaits") -> tuple[Gait, ...]:
-    """Turn a sequence of :class:`Gait` or ``(v, kappa, tau)`` triples into gaits, validated."""
+    """Turn gaits into :class:`Gait` objects, validated. Allowed forms: a sequence (list or
+    tuple) of :class:`Gait`, ``(v, kappa, tau)`` triples, ``{"v", "kappa", "tau"}`` dicts or 1-D
+    arrays of three numbers, or a 2-D array of shape ``(n, 3)``, one row per gait."""
+    if isinstance(gaits, np.ndarray):
+        if gaits.ndim != 2 or gaits.shape[1] != 3:
+            raise ValueError(
+                f"{name} is an array of shape {gaits.shape}: an array of gaits has shape (n, 3), "
+                f"one (v, kappa, tau) row per gait; {_FORMS}"
+            )
+        gaits = gaits.tolist()
     if isinstance(gaits, (str, bytes)) or not isinstance(gaits, Sequence):
-        raise ValueError(
-            f"{name}={gaits!r} is not allowed: give a sequence of Gait or (v, kappa, tau) triples"
-        )
+        raise ValueError(f"{name}={gaits!r} is not allowed: {_FORMS}")
     out = []
     for i, g in enumerate(gaits):
         if isinstance(g, Gait):
@@ -101,10 +114,15 @@ def as_gaits(gaits: Sequence[Gait | Sequence[float]], name: str = "gaits") -> tu
             continue
         if isinstance(g, dict):
             g = (g.get("v"), g.get("kappa"), g.get("tau"))
+        if isinstance(g, np.ndarray):
+            if g.shape != (3,):
+                raise ValueError(
+                    f"{name}[{i}] is an array of shape {g.shape}: a gait array is 1-D with three "
+                    f"numbers (v, kappa, tau); {_FORMS}"
+                )
+            g = g.tolist()
         if not isinstance(g, Sequence) or len(g) != 3:
-            raise ValueError(
-                f"{name}[{i}]={g!r} is not allowed: a gait is Gait(v, kappa, tau) or a triple"
-            )
+            raise ValueError(f"{name}[{i}]={g!r} is not allowed: {_FORMS}")
         try:
             out.append(Gait(*g))
         except (ValueError, TypeError) as err:

@@ -243,10 +243,7 @@ def _gaits(case: Any, gaits: Any) -> tuple[tuple[Gait, ...], str | None]:
             "case", "IV" if case is None else case, tuple(CASES), casefold=True, quote=False
         )
         return CASES[name], name
-    gaits = _json(gaits, "gaits")
-    if isinstance(gaits, np.ndarray):
-        gaits = gaits.tolist()
-    return as_gaits(gaits), None
+    return as_gaits(_json(gaits, "gaits")), None
 
 
 def _dim(dim: Any, case: str | None, gaits: tuple[Gait, ...]) -> int:

@@ -115,6 +115,29 @@ def test_an_episode_of_too_many_substeps_is_refused_naming_dt_t_life_and_cost():
         EnvSettings(case="IV", t_life=cap + cfg.decision_interval, dt=1e-5).resolve()
 
 
+def test_gaits_as_a_list_of_1d_arrays_are_the_rows_of_a_2d_array():
+    rows = [[1.6, 5.5, 1.0], [1.9, 7.5, -1.0]]
+    forms = [rows, np.array(rows), [np.array(r) for r in rows], tuple(np.array(r) for r in rows)]
+    forms.append([np.array(rows[0]), rows[1]])  # mixed
+    runs = []
+    for gaits in forms:
+        env = gym.make(ENV_ID, gaits=gaits, t_life=2.0)
+        assert env.unwrapped.config.gaits == tuple(Gait(*r) for r in rows)
+        obs, _ = env.reset(seed=3)
+        runs.append(np.concatenate([obs] + [env.step(k % 2)[0] for k in range(5)]))
+    for other in runs[1:]:
+        np.testing.assert_array_equal(other, runs[0])
+    allowed = r"give a sequence of Gait\(v, kappa, tau\), \(v, kappa, tau\) triples or 1-D arrays"
+    for bad, where in (
+        ([np.array([1.6, 5.5]), np.array(rows[1])], r"gaits\[0\] is an array of shape \(2,\)"),
+        ([np.array([rows[0]]), np.array(rows[1])], r"gaits\[0\] is an array of shape \(1, 3\)"),
+        (np.zeros((2, 2)), r"gaits is an array of shape \(2, 2\)"),
+        (np.zeros(3), r"gaits is an array of shape \(3,\)"),
+    ):
+        with pytest.raises(ValueError, match=where + ".*" + allowed):
+            gym.make(ENV_ID, gaits=bad)
+
+
 def test_gait_validation():
     with pytest.raises(
         ValueError, match=r"Gait.kappa=-1.0 is not allowed: the curvature must be >= 0"
