@@ -50,7 +50,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from microrobot_experiments.sweep_backends import REPO, execute, run_inline, run_local, run_ray
+from microrobot_experiments.sweep_backends import (
+    REPO,
+    SweepStop,
+    execute,
+    run_inline,
+    run_local,
+    run_ray,
+)
 from microrobot_experiments.sweep_grid import GRID_KEYS, NAME_RE, RunSpec, Sweep, parse_grid
 from microrobot_experiments.sweep_tasks import (
     TASKS,
@@ -189,6 +196,8 @@ def run_sweep(
     failures: list[str] = []
 
     def on_result(name: str, result: dict[str, Any]) -> None:
+        if result["status"] not in STATUSES:  # stopped, or not started after a stop
+            return
         rows[name] = result
         if result["status"] == "failed":
             failures.append(f"{name}: {result['error']}")
@@ -196,23 +205,19 @@ def run_sweep(
 
     jobs = [(r.name, sweep.task, dict(r.params), str(runs_dir / r.name)) for r in todo]
     t0 = time.perf_counter()
+    code = 0
     try:
-        if jobs and (ray_address or ray_local):
-            run_ray(jobs, ray_address, workers, ray_upload, bar, on_result)
-        elif jobs and min(workers, len(jobs)) == 1:
-            run_inline(jobs, bar, on_result)
-        elif jobs:
-            run_local(jobs, min(workers, len(jobs)), bar, on_result)
-    except KeyboardInterrupt as err:  # Ctrl-C, SIGTERM, or a run stopped by one
-        from microrobot_experiments.checkpoints import TrainingInterrupted
-
-        left = len(sweep.runs) - len(rows)
-        raise TrainingInterrupted(
-            f"sweep {sweep.name} interrupted with {left} of {len(sweep.runs)} runs not done; run "
-            "the same command again to continue (interrupted trainings resume from their "
-            "checkpoints)",
-            int(getattr(err, "code", 130)),
-        ) from None
+        with SweepStop() as stop:
+            try:
+                if jobs and (ray_address or ray_local):
+                    run_ray(jobs, ray_address, workers, ray_upload, bar, on_result, stop)
+                elif jobs and min(workers, len(jobs)) == 1:
+                    run_inline(jobs, bar, on_result, stop)
+                elif jobs:
+                    run_local(jobs, min(workers, len(jobs)), bar, on_result, stop)
+            except KeyboardInterrupt as err:  # a second signal: stopped at once
+                stop.request(int(getattr(err, "code", 130)) - 128)
+            code = stop.code if stop.requested else 0
     finally:
         bar.close()
         table = [_row(by_name[n], rows[n]) for n in by_name if n in rows]
@@ -220,7 +225,39 @@ def run_sweep(
         _write_table(out_path, table, sweep, time.perf_counter() - t0)
     for f in failures:
         print(f"FAILED {f}", file=sys.stderr)
+    if code:
+        from microrobot_experiments.checkpoints import TrainingInterrupted
+
+        raise TrainingInterrupted(_stop_message(sweep, task, runs_dir, rows), code)
     return table
+
+
+def _stop_message(sweep: Sweep, task: Task, runs_dir: Path, rows: Mapping[str, Any]) -> str:
+    """What a stopped sweep left: runs done (this call or before), failed, stopped with a
+    checkpoint (they resume), and not started, read from the run folders."""
+    done = failed = stopped = 0
+    for r in sweep.runs:
+        status = rows.get(r.name, {}).get("status")
+        if status == "failed":
+            failed += 1
+        elif status in ("ran", "skipped") or task.is_complete(runs_dir / r.name):
+            done += 1
+        elif _resumable(task, runs_dir / r.name):
+            stopped += 1
+    left = len(sweep.runs) - done - failed - stopped
+    text = f"sweep {sweep.name} stopped: {done} of {len(sweep.runs)} runs done, "
+    if failed:
+        text += f"{failed} failed, "
+    return text + (
+        f"{stopped} stopped with a checkpoint, {left} not started; the table of the finished "
+        "runs is written; run the same command again to continue (stopped runs resume from "
+        "their checkpoints)"
+    )
+
+
+def _resumable(task: Task, run_dir: Path) -> bool:
+    check = getattr(task, "has_checkpoint", None)
+    return bool(check(run_dir)) if check is not None else run_dir.is_dir()
 
 
 def _row(spec: RunSpec, result: Mapping[str, Any]) -> dict[str, Any]:

@@ -7,6 +7,13 @@ elsewhere a watchdog thread that polls the parent's PID does. A worker in the mi
 training then stops at the end of its episode with a checkpoint (the training's SIGTERM handling)
 and exits; a watchdog ends it for good after a grace period. Orphans therefore never go on
 training queued runs, and a rerun of the sweep resumes the interrupted runs.
+
+Stopping a sweep (:class:`SweepStop`, SIGINT or SIGTERM to the sweep's process): no queued run
+starts, every worker gets one SIGTERM (a training stops at the end of its episode with a
+checkpoint; a worker between runs starts nothing more) and the sweep waits for them. Pool workers
+run in their own process group, so a Ctrl-C at the terminal reaches only the sweep, which passes
+it on once (a training that got the terminal's SIGINT and then the sweep's SIGTERM would take the
+second for "stop at once").
 """
 
 from __future__ import annotations
@@ -25,6 +32,7 @@ from microrobot_experiments.sweep_tasks import load_task
 
 __all__ = [
     "REPO",
+    "SweepStop",
     "die_with_parent",
     "execute",
     "map_local",
@@ -60,6 +68,69 @@ _GONE = threading.Event()
 """Set in a pool worker once its parent is known to be dead."""
 
 
+_STOPPING = threading.Event()
+"""Set in a pool worker once the sweep asked it to stop: it starts no further run."""
+
+
+class SweepStop:
+    """``with SweepStop() as stop:`` turns the first SIGINT/SIGTERM of the sweep's process into a
+    stop request (``stop.requested``, ``stop.signum``), a second into ``KeyboardInterrupt``.
+
+    While ``stop.inline`` is set (a run in this process, before or after its training's own
+    handler is installed), the first signal also raises ``KeyboardInterrupt``: that run has
+    nothing to checkpoint yet. Only the main thread can install handlers; elsewhere this does
+    nothing but carry the request.
+    """
+
+    SIGNALS = tuple(
+        s for s in (getattr(signal, "SIGINT", None), getattr(signal, "SIGTERM", None)) if s
+    )
+
+    def __init__(self) -> None:
+        self.event = threading.Event()
+        self.signum: int | None = None
+        self.inline = False
+        self._old: dict[int, Any] = {}
+
+    @property
+    def requested(self) -> bool:
+        return self.event.is_set()
+
+    @property
+    def code(self) -> int:
+        return 128 + int(self.signum or signal.SIGINT)
+
+    def request(self, signum: int) -> None:
+        if self.signum is None:
+            self.signum = signum
+        self.event.set()
+
+    def _handler(self, signum: int, frame: Any) -> None:
+        again = self.requested
+        self.request(signum)
+        if again or self.inline:
+            raise KeyboardInterrupt
+        print(
+            f"\n{signal.Signals(signum).name}: stopping the sweep: no queued run starts, running "
+            "trainings stop at the end of their episode with a checkpoint (send it again to stop "
+            "at once)",
+            file=sys.stderr,
+            flush=True,
+        )
+
+    def __enter__(self) -> SweepStop:
+        if threading.current_thread() is threading.main_thread():
+            for s in self.SIGNALS:
+                self._old[s] = signal.getsignal(s)
+                signal.signal(s, self._handler)
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        for s, old in self._old.items():
+            signal.signal(s, old if old is not None else signal.SIG_DFL)
+        self._old.clear()
+
+
 def _orphaned() -> bool:
     return _GONE.is_set() or (bool(_PARENT) and os.getppid() != _PARENT[0])
 
@@ -70,12 +141,18 @@ def execute(task_name: str, params: dict[str, Any], run_dir: str) -> dict[str, A
     signal) propagates."""
     if _orphaned():  # the sweep died: start nothing new (the pool had queued this run)
         os._exit(1)
+    if _STOPPING.is_set():  # the sweep is stopping: a run the pool had queued does not start
+        return {"status": "not started"}
     t0 = time.perf_counter()
     _BUSY.set()
     try:
         task = load_task(task_name)
         out = task.run(params, Path(run_dir))
         return {"status": "ran", "elapsed_s": round(time.perf_counter() - t0, 3), **out}
+    except KeyboardInterrupt:
+        if _PARENT:  # a pool worker whose run was stopped: it starts nothing more
+            _STOPPING.set()
+        raise
     except Exception as err:  # a failed run is reported, not fatal to the sweep
         return {
             "status": "failed",
@@ -143,37 +220,96 @@ def die_with_parent(parent_pid: int, poll_s: float = 0.5, grace_s: float = 30.0)
     threading.Thread(target=watch, name="die-with-parent", daemon=True).start()
 
 
+def _on_stop(signum: int, frame: Any) -> None:
+    """A pool worker's SIGTERM outside a training (which installs its own handler): start no
+    further run; a run still starting up (no training yet) stops now."""
+    _STOPPING.set()
+    if _BUSY.is_set():
+        raise KeyboardInterrupt
+
+
 def _worker_init(parent_pid: int) -> None:
-    """Initializer of the local pool's worker processes. An idle worker ignores Ctrl-C (the
-    sweep's process handles it; a training in progress stops at its episode boundary)."""
+    """Initializer of the local pool's worker processes: a process group of its own (terminal
+    signals reach only the sweep, which passes a stop on once), SIGINT ignored, SIGTERM a stop
+    request (:func:`_on_stop`)."""
     _limit_threads()
+    if hasattr(os, "setpgid"):
+        with contextlib.suppress(OSError):
+            os.setpgid(0, 0)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _on_stop)
     die_with_parent(parent_pid)
 
 
-def run_inline(jobs, progress: Any, on_result) -> None:
-    """``workers=1``: one run after the other in this process (no start-up cost per worker)."""
+def _stopped(err: BaseException) -> dict[str, Any]:
+    return {"status": "stopped", "error": " ".join(str(err).split())[:300]}
+
+
+def run_inline(jobs, progress: Any, on_result, stop: SweepStop | None = None) -> None:
+    """``workers=1``: one run after the other in this process (no start-up cost per worker);
+    after a stop request no further run starts."""
+    stop = stop or SweepStop()
     for job in jobs:
-        on_result(job[0], execute(*job[1:]))
+        if stop.requested:
+            return
+        stop.inline = True
+        try:
+            result = execute(*job[1:])
+        except KeyboardInterrupt as err:  # the run's training (or the sweep) got the signal
+            stop.request(int(getattr(err, "code", 130)) - 128)
+            result = _stopped(err)
+        finally:
+            stop.inline = False
+        on_result(job[0], result)
 
 
-def run_local(jobs, workers: int, progress: Any, on_result) -> None:
+def _signal_workers(pool: Any) -> None:
+    for proc in list(getattr(pool, "_processes", {}).values()):
+        with contextlib.suppress(OSError):
+            os.kill(proc.pid, signal.SIGTERM)
+
+
+def run_local(jobs, workers: int, progress: Any, on_result, stop: SweepStop | None = None) -> None:
+    """The runs on a pool of ``workers`` processes. On a stop request: the queued runs are
+    cancelled, every worker gets one SIGTERM (:func:`_on_stop`; a training stops at the end of its
+    episode with a checkpoint), and the runs in progress are waited for."""
     import concurrent.futures as cf
 
+    stop = stop or SweepStop()
     pool = _spawn_pool(workers)
     futures = {pool.submit(execute, *job[1:]): job[0] for job in jobs}
     pending = set(futures)
+    passed_on = False
     try:
         while pending:
-            done, pending = cf.wait(pending, timeout=1.0, return_when=cf.FIRST_COMPLETED)
+            if stop.requested and not passed_on:
+                passed_on = True
+                for fut in pending:
+                    fut.cancel()  # those not yet handed to a worker
+                _signal_workers(pool)
+            done, pending = cf.wait(pending, timeout=0.2, return_when=cf.FIRST_COMPLETED)
             for fut in done:
-                on_result(futures[fut], fut.result())
+                if fut.cancelled():
+                    continue
+                try:
+                    result = fut.result()
+                except KeyboardInterrupt as err:  # a training stopped with its checkpoint
+                    result = _stopped(err)
+                on_result(futures[fut], result)
             progress.poll()
     except BaseException:
-        # Ctrl-C: drop the queued runs at once; runs in progress keep their checkpoints and
-        # resume on the next call.
+        # A second signal: the runs in progress stop at once (their second signal) and keep
+        # their last checkpoints; the queued runs are dropped.
+        if passed_on:
+            _signal_workers(pool)
         pool.shutdown(wait=False, cancel_futures=True)
         raise
+    if passed_on:
+        # Every run has returned (its checkpoint written and its folder unlocked): end the idle
+        # workers now rather than wait seconds for their interpreters to wind down.
+        for proc in list(getattr(pool, "_processes", {}).values()):
+            with contextlib.suppress(OSError):
+                proc.kill()
     pool.shutdown()
 
 
@@ -211,7 +347,13 @@ def map_local(fn, items, workers: int = 0) -> list[Any]:
 
 
 def run_ray(
-    jobs, address: str | None, workers: int, upload: bool, progress: Any, on_result
+    jobs,
+    address: str | None,
+    workers: int,
+    upload: bool,
+    progress: Any,
+    on_result,
+    stop: SweepStop | None = None,
 ) -> None:
     try:
         import ray
@@ -240,6 +382,10 @@ def run_ray(
         remote = ray.remote(num_cpus=1, max_retries=0)(execute)
         refs = {remote.remote(*job[1:]): job[0] for job in jobs}
         while refs:
+            if stop is not None and stop.requested:  # Ray stops its tasks at once
+                for ref in refs:
+                    ray.cancel(ref)
+                return
             ready, _ = ray.wait(list(refs), num_returns=1, timeout=1.0)
             for ref in ready:
                 on_result(refs.pop(ref), ray.get(ref))

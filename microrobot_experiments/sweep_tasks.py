@@ -79,6 +79,12 @@ class TrainTask:
     def is_complete(self, run_dir: Path) -> bool:
         return (run_dir / "model.zip").is_file() and (run_dir / "summary.json").is_file()
 
+    def has_checkpoint(self, run_dir: Path) -> bool:
+        """True when an unfinished run can resume from a checkpoint (a stopped sweep says so)."""
+        from microrobot_experiments.checkpoints import has_checkpoint
+
+        return has_checkpoint(run_dir)
+
     def collect(self, run_dir: Path) -> dict[str, Any]:
         return summarise_training(run_dir)
 
