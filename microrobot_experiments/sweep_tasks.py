@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
-import json
 import math
 from collections.abc import Mapping
 from pathlib import Path
@@ -80,6 +79,12 @@ class TrainTask:
     def is_complete(self, run_dir: Path) -> bool:
         return (run_dir / "model.zip").is_file() and (run_dir / "summary.json").is_file()
 
+    def has_checkpoint(self, run_dir: Path) -> bool:
+        """True when an unfinished run can resume from a checkpoint (a stopped sweep says so)."""
+        from microrobot_experiments.checkpoints import has_checkpoint
+
+        return has_checkpoint(run_dir)
+
     def collect(self, run_dir: Path) -> dict[str, Any]:
         return summarise_training(run_dir)
 
@@ -109,7 +114,7 @@ def summarise_training(run_dir: Path, window: int = 50) -> dict[str, Any]:
     from microrobot_env import io as mrio
     from microrobot_experiments import stats
 
-    summary = json.loads((run_dir / "summary.json").read_text())
+    summary = mrio.read_json(run_dir / "summary.json")
     rows = mrio.read_csv(run_dir / "episodes.csv")
     ret = np.array([float(r["episode_return"]) for r in rows])
     length = np.array([float(r["length"]) for r in rows])
