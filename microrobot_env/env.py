@@ -86,8 +86,9 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
         self.render_mode = render_mode
         self._path = None  # the swim so far, recorded only when rendering (rendering.SwimPath)
         if render_mode is not None:
-            from microrobot_env.rendering import SwimPath
+            from microrobot_env.rendering import SwimPath, require_matplotlib
 
+            require_matplotlib(render_mode)
             self._path = SwimPath(self.config)
 
     def configure(self, config: SwimmerConfig) -> None:
@@ -110,10 +111,14 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
         self._state = reset_swimmer(self.np_random, self.config, options, history)
         if self._path is not None:
             self._path.start(history, self._state)
+        if self.render_mode == "human":  # Gymnasium's convention: the window follows the swim
+            self.render()
         return self._state.obs.copy(), self._info()
 
     def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         obs, reward, truncated = self.advance(action)
+        if self.render_mode == "human":
+            self.render()
         return obs, reward, False, truncated, self._info()
 
     def advance(self, action: Any) -> tuple[NDArray[np.float32], float, bool]:
@@ -160,7 +165,8 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
 
     def render(self) -> Any:
         """``rgb_array``: an (H, W, 3) uint8 picture of the swim so far; ``human``: the same in a
-        matplotlib window. See :mod:`microrobot_env.rendering`."""
+        matplotlib window, drawn by every ``reset`` and ``step`` too (one warning when there is
+        no display). See :mod:`microrobot_env.rendering`."""
         if self._path is None:
             return None
         from microrobot_env import rendering

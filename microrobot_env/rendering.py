@@ -8,7 +8,12 @@ plane z = 0 for a planar case (case I) and in a 3D projection otherwise: the pat
 coloured by the true concentration, the helix centreline (the points ``r + R n`` of each decision,
 ``R = kappa / (kappa^2 + tau^2)`` the radius of the gait swum, Eq. 7), the start, the robot with
 its tangent, the direction of the concentration gradient, and the time, gait and concentration
-gain in the title. ``render_mode="human"`` shows the same picture in a matplotlib window.
+gain in the title. The figure persists and is blitted (:class:`microrobot_env.frames.SwimView`).
+``render_mode="human"`` shows the same picture in a matplotlib window, drawn by every ``reset``
+and ``step`` (Gymnasium's convention), with one warning when matplotlib has no display.
+
+A render mode needs matplotlib (the ``figures`` extra): without it ``gym.make`` raises
+``gymnasium.error.DependencyNotInstalled`` naming the extra.
 
 :func:`plot_trajectories` draws the recorded tests of ``evaluate(..., record=True)`` in one figure.
 
@@ -21,6 +26,7 @@ stays fast and a training run without rendering never loads it.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import os
 import tempfile
 from collections.abc import Sequence
@@ -31,6 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from microrobot_env import kinematics as kin
+from microrobot_env.frames import FRAME_DPI, SwimView
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
@@ -39,13 +46,10 @@ if TYPE_CHECKING:  # pragma: no cover
     from microrobot_env.evaluation import EvalResult
     from microrobot_env.swimmer import SwimmerConfig, SwimmerState
 
-__all__ = ["SwimPath", "plot_trajectories", "render", "render_frame"]
+__all__ = ["SwimPath", "plot_trajectories", "render", "require_matplotlib"]
 
 #: Positions kept per decision interval (the kernel records every n_sub // this many substeps).
 POINTS_PER_INTERVAL = 8
-#: Pixel size of an ``rgb_array`` frame (width, height) and its resolution.
-FRAME_SIZE = (1000, 560)
-FRAME_DPI = 100
 
 
 class SwimPath:
@@ -68,7 +72,8 @@ class SwimPath:
         self.points: list[NDArray[np.float64]] = []
         self.decisions: list[tuple[float, NDArray, NDArray, int, float]] = []
         self.warmup_end = 0
-        self.figure: Any = None  # the human-mode window, created on the first render
+        self.episode = 0  # counts the resets, so that a view knows when to start over
+        self.view: SwimView | None = None  # the figure of the frames, made on the first render
 
     def _decision(self, t: float, frame: NDArray, gait: int, out: NDArray) -> None:
         centre = frame[0] + self._radius[gait] * frame[2]
@@ -83,6 +88,7 @@ class SwimPath:
             self._decision(k * dt, frame, gait, out)
         self.warmup_end = len(self.points)
         self.c_start = state.c_start
+        self.episode += 1
 
     def buffer(self) -> tuple[NDArray[np.float64], int]:
         """The kernel's trajectory output for the next interval and its substep stride."""
@@ -107,16 +113,9 @@ class SwimPath:
         return np.concatenate(self.points[: self.warmup_end])
 
     def close(self) -> None:
-        if self.figure is not None:
-            import matplotlib.pyplot as plt
-
-            plt.close(self.figure)
-            self.figure = None
-
-
-def _title(env: MicroRobotChemotaxisEnv) -> str:
-    case = env.settings.case or ("IV" if env.settings.gaits is None else "custom")
-    return f"MicroRobotChemotaxis-v0, case {case}, N_T = {env.config.n_memory}"
+        if self.view is not None:
+            self.view.close()
+            self.view = None
 
 
 def _cube(ax: Any, pts: NDArray, planar: bool, pad: float, floor: float) -> tuple[NDArray, float]:
@@ -156,131 +155,32 @@ def _gradient_arrow(ax: Any, planar: bool, grad: NDArray, mid: NDArray, half: fl
         ax.text(*(base + 1.2 * vec), r"$\nabla c$", color="tab:orange", fontsize=13)
 
 
-def _panel(ax, planar, path, c, norm, centres, robot, tangent, arrow, warmup):
-    """One view of the swim: path coloured by ``c``, centreline, robot and tangent; with a
-    ``warmup`` path (k, 3) also the start and the warm-up (positions at its decisions only)."""
-    from matplotlib import colormaps
-    from matplotlib.ticker import MaxNLocator
+def require_matplotlib(render_mode: str) -> None:
+    """Raise Gymnasium's ``DependencyNotInstalled``, naming the extra, when matplotlib is missing
+    (checked at construction, so that ``gym.make(..., render_mode=...)`` fails, not the first
+    ``render()``). Looks the package up without importing it."""
+    try:
+        found = importlib.util.find_spec("matplotlib") is not None
+    except (ImportError, ValueError):  # a module blocked in sys.modules
+        found = False
+    if not found:
+        from gymnasium.error import DependencyNotInstalled
 
-    dims = 2 if planar else 3
-    segs = np.stack([path[:-1, :dims], path[1:, :dims]], axis=1)
-    if planar:
-        from matplotlib.collections import LineCollection as Lines
-    else:
-        from mpl_toolkits.mplot3d.art3d import Line3DCollection as Lines
-    if len(path) > 1:
-        lc = Lines(segs, cmap=colormaps["viridis"], norm=norm, linewidths=1.6)
-        lc.set_array(0.5 * (c[:-1] + c[1:]))
-        ax.add_collection(lc) if planar else ax.add_collection3d(lc)
-    else:  # just reset: nothing swum yet, but the colour scale of the bar
-        from matplotlib.cm import ScalarMappable
-
-        lc = ScalarMappable(norm=norm, cmap=colormaps["viridis"])
-    ax.plot(*centres[:, :dims].T, "--", color="0.2", lw=1.0, label="helix centreline")
-    if warmup is not None:
-        ax.plot(*warmup[:1, :dims].T, "o", color="tab:red", ms=6, label="start")
-        if len(warmup) > 1:
-            ax.plot(*warmup[:, :dims].T, ":", color="tab:red", lw=1.2, label="warm-up decisions")
-    ax.plot(*robot[:dims, None], "o", color="black", ms=6, label="robot, tangent")
-    if planar:
-        ax.annotate(
-            "",
-            robot[:2] + arrow * tangent[:2],
-            robot[:2],
-            arrowprops=dict(arrowstyle="->", color="black", lw=1.3),
+        raise DependencyNotInstalled(
+            f"render_mode={render_mode!r} needs matplotlib: install the figures extra, "
+            'pip install "microrobot-chemotaxis[figures]" (or ".[figures]" in a clone)'
         )
-        ax.grid(alpha=0.3)
-    else:
-        ax.quiver(*robot, *(arrow * tangent), color="black", lw=1.3)
-        ax.set_zlabel("z")
-        ax.view_init(elev=22, azim=-60)
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
-    for axis in (ax.xaxis, ax.yaxis) if planar else (ax.xaxis, ax.yaxis, ax.zaxis):
-        axis.set_major_locator(MaxNLocator(5))
-    if warmup is not None:
-        ax.legend(loc="upper left", fontsize=8, framealpha=0.85)
-    return lc
-
-
-def draw_swim(fig: Figure, env: MicroRobotChemotaxisEnv) -> None:
-    """Draw the swim so far of ``env`` (rendering enabled) into ``fig``: the whole path on the
-    left, the last two helix periods around the robot on the right (the helices of the 3D cases
-    are far smaller than the path)."""
-    from matplotlib.colors import Normalize
-
-    cfg, rec, st = env.config, env._path, env._state
-    fig.clf()
-    planar = cfg.dim == 2
-    proj = None if planar else "3d"
-    if st is None or not rec.decisions:
-        fig.suptitle(_title(env) + "\ncall reset() to start a swim", fontsize=12)
-        return
-    t, robot, _, gait, conc = rec.decisions[-1]
-    g = cfg.gaits[gait]
-    fig.suptitle(
-        f"{_title(env)}\nt = {t:.2f}   gait {gait} (kappa = {g.kappa:g}, tau = {g.tau:g})   "
-        f"gain c - c(start) = {conc - rec.c_start:+.2f}",
-        fontsize=12,
-    )
-    path = rec.path()
-    c = cfg.field.concentration(path)
-    hi = float(c.max()) if c.max() > c.min() else float(c.min()) + 1.0
-    norm = Normalize(float(c.min()), hi)
-    centres = np.array([d[2] for d in rec.decisions])[max(rec.warmup_end - 1, 0) :]
-    grad = cfg.field.gradient_direction(robot)
-    tangent = st.frame[1]
-    radius = max(gg.radius for gg in cfg.gaits)
-    # whole swim
-    ax = fig.add_subplot(1, 2, 1, projection=proj)
-    span = max(float(np.ptp(path, axis=0).max()), 8.0 * radius)
-    warm = rec.warmup()
-    lc = _panel(ax, planar, path, c, norm, centres, robot, tangent, 0.12 * span, warm)
-    _gradient_arrow(
-        ax, planar, grad, *_cube(ax, np.concatenate([warm, path, centres]), planar, 1.1, 4 * radius)
-    )
-    ax.set_title("whole swim", fontsize=10)
-    # the last two helix periods (2 N_T intervals)
-    k = 2 * cfg.n_memory
-    recent = rec.path(last=k)
-    n_c = min(len(centres), k + 1)
-    zoom = fig.add_subplot(1, 2, 2, projection=proj)
-    zspan = max(float(np.ptp(recent, axis=0).max()), 4.0 * radius)
-    cz = cfg.field.concentration(recent)
-    _panel(zoom, planar, recent, cz, norm, centres[-n_c:], robot, tangent, 0.15 * zspan, None)
-    _gradient_arrow(zoom, planar, grad, *_cube(zoom, recent, planar, 1.15, 2.0 * radius))
-    zoom.set_title("last two helix periods", fontsize=10)
-    fig.subplots_adjust(left=0.06, right=0.88, bottom=0.08, top=0.84, wspace=0.25)
-    cax = fig.add_axes((0.91, 0.15, 0.02, 0.6))
-    fig.colorbar(lc, cax=cax, label="concentration c")
-
-
-def render_frame(env: MicroRobotChemotaxisEnv) -> NDArray[np.uint8]:
-    """The swim so far of ``env`` as an (H, W, 3) uint8 picture (matplotlib Agg, off screen)."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    w, h = FRAME_SIZE
-    fig = Figure(figsize=(w / FRAME_DPI, h / FRAME_DPI), dpi=FRAME_DPI)
-    canvas = FigureCanvasAgg(fig)
-    draw_swim(fig, env)
-    canvas.draw()
-    return np.asarray(canvas.buffer_rgba())[:, :, :3].copy()
 
 
 def render(env: MicroRobotChemotaxisEnv, mode: str) -> NDArray[np.uint8] | None:
-    """``env.render()``: a frame for ``rgb_array``; for ``human`` a matplotlib window."""
-    if mode == "rgb_array":
-        return render_frame(env)
-    import matplotlib.pyplot as plt
-
+    """``env.render()``: a frame for ``rgb_array``; for ``human`` the frame in a window."""
     rec = env._path
-    if rec.figure is None or not plt.fignum_exists(rec.figure.number):
-        w, h = FRAME_SIZE
-        rec.figure = plt.figure(figsize=(w / FRAME_DPI, h / FRAME_DPI), dpi=FRAME_DPI)
-    draw_swim(rec.figure, env)
-    rec.figure.canvas.draw_idle()
-    plt.pause(1.0 / env.metadata["render_fps"])
+    if rec.view is None:
+        rec.view = SwimView()
+    frame = rec.view.frame(env)
+    if mode == "rgb_array":
+        return frame
+    rec.view.show(frame, env.metadata["render_fps"])
     return None
 
 

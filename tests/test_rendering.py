@@ -71,25 +71,94 @@ def test_frame_before_reset_and_bad_render_mode():
 
 
 @pytest.mark.parametrize("case", ["I", "IV"])
+@pytest.mark.filterwarnings("ignore:render_mode='human'.*no display")
 def test_gymnasium_checker_with_render_check(case):
     env = gym.make(ENV_ID, case=case, t_life=2.0, render_mode="rgb_array")
     gym_check_env(env.unwrapped, skip_render_check=False)
     env.close()
 
 
-def test_human_mode_draws_into_a_matplotlib_window():
-    pytest.importorskip("matplotlib")
-    import matplotlib
+def _shortsighted_episode(env, n_steps):
+    from microrobot_env.policies import Shortsighted
 
-    matplotlib.use("Agg", force=True)  # no display on a test machine: the window stays off screen
-    env = gym.make(ENV_ID, case="I", t_life=1.0, render_mode="human")
+    policy = Shortsighted(env.unwrapped.config)
+    obs, _ = env.reset(seed=3)
+    for _ in range(n_steps):
+        obs, *_ = env.step(int(policy.predict(obs)[0]))
+    return env
+
+
+@pytest.mark.parametrize("case", ["I", "IV"])
+def test_blitted_frames_match_a_full_draw_and_redraw_rarely(case):
+    """A frame blitted onto the saved picture shows what a full draw within the same limits
+    shows (up to anti-aliasing where two intervals of the path meet), and a whole episode
+    needs few full draws (the point of keeping the figure)."""
+    env = gym.make(ENV_ID, case=case, render_mode="rgb_array")
+    obs, _ = env.reset(seed=3)
+    from microrobot_env.policies import Shortsighted
+
+    policy = Shortsighted(env.unwrapped.config)
+    for k in range(1, 121):
+        obs, *_ = env.step(int(policy.predict(obs)[0]))
+        blitted = env.render()
+        if k in (37, 120):
+            view = env.unwrapped._path.view
+            n = view.full_draws
+            view.draw_full(env.unwrapped)
+            full = np.asarray(view.canvas.buffer_rgba())[:, :, :3]
+            assert view.full_draws == n + 1
+            differ = np.any(blitted != full, axis=2)
+            assert differ.mean() < 0.002, differ.mean()
+    assert view.full_draws <= 9  # two of them the test's own
+
+
+def test_a_new_episode_starts_a_new_picture():
+    env = _shortsighted_episode(gym.make(ENV_ID, case="IV", render_mode="rgb_array"), 30)
+    late = env.render()
+    env.reset(seed=3)
+    first = env.render()
+    again = _shortsighted_episode(gym.make(ENV_ID, case="IV", render_mode="rgb_array"), 0)
+    assert np.array_equal(first, again.render()) and not np.array_equal(first, late)
+
+
+def test_human_mode_draws_on_every_step_and_warns_once_without_a_display():
+    pytest.importorskip("matplotlib")
+    import warnings
+
+    import matplotlib
+    import matplotlib.pyplot as plt
+
+    matplotlib.use("Agg", force=True)  # no display: the window stays off screen
+    human = gym.make(ENV_ID, case="IV", t_life=3.0, render_mode="human")
+    shown = gym.make(ENV_ID, case="IV", t_life=3.0, render_mode="rgb_array")
+    with pytest.warns(UserWarning, match="no display"):
+        human.reset(seed=0)  # reset draws too, and warns
+    shown.reset(seed=0)
+    shown.render()
+    view = human.unwrapped._path.view
+    assert plt.fignum_exists(view.window.number)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # once: no second warning
+        for action in (1, 0, 1):
+            before = view.image.get_array().copy()
+            human.step(action)  # no render() call: step draws
+            shown.step(action)
+            assert np.array_equal(view.image.get_array(), shown.render())
+            assert not np.array_equal(view.image.get_array(), before)
+    assert human.render() is None
+    human.close()
+    assert human.unwrapped._path.view is None and not plt.fignum_exists(view.window or 0)
+
+
+def test_a_render_mode_without_matplotlib_names_the_extra(monkeypatch):
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # as in a core install
+    for mode in ("rgb_array", "human"):
+        with pytest.raises(
+            gym.error.DependencyNotInstalled, match=r"microrobot-chemotaxis\[figures\]"
+        ):
+            gym.make(ENV_ID, render_mode=mode)
+    env = gym.make(ENV_ID)  # no render mode: no matplotlib needed
     env.reset(seed=0)
-    env.step(1)
-    assert env.render() is None
-    fig = env.unwrapped._path.figure
-    assert fig is not None and len(fig.axes) == 3  # whole swim, zoom, colour bar
-    env.close()
-    assert env.unwrapped._path.figure is None
 
 
 @pytest.mark.parametrize("case, planar", [("I", True), ("III", False)])
