@@ -267,12 +267,142 @@ def test_sb3_vec_env_equals_dummy_vec_env():
     start = ours.venv._c_start[1]  # the field at the start position of the options
     assert start == ours.venv.config.field.concentration(np.array([1.0, 2.0, 3.0]))
     assert ours.venv._c_start[0] != start
-    assert (
-        ours.get_attr("render_mode") == [None] * 3
-        and ours.env_is_wrapped(gym.Wrapper) == [False] * 3
-    )
+    assert ours.get_attr("render_mode") == [None] * 3
 
 
+def _sb3_pair(m, epsilon=0.0, mes=None, **kw):
+    """The adapter and DummyVecEnv over Monitor(gym.make) environments of the same swimmers."""
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from microrobot_env.agents.vec_env import MicroRobotChemotaxisSB3VecEnv
+
+    def make():
+        env = gym.make(ENV_ID, max_episode_steps=mes, **kw)
+        return Monitor(DecisionNoise(env, epsilon) if epsilon > 0 else env)
+
+    ours = MicroRobotChemotaxisSB3VecEnv(m, decision_noise=epsilon, max_episode_steps=mes, **kw)
+    return ours, DummyVecEnv([make for _ in range(m)])
+
+
+def test_sb3_vec_env_keeps_monitor_episode_records():
+    ours, ref = _sb3_pair(3, t_life=1.5, sensing_noise=0.05)
+    ours.seed(2)
+    ref.seed(2)
+    assert np.array_equal(ours.reset(), ref.reset())
+    rng = np.random.default_rng(1)
+    records = 0
+    for _ in range(45):
+        actions = rng.integers(2, size=3)
+        *_, i1 = ours.step(actions)
+        *_, i2 = ref.step(actions)
+        for a, b in zip(i1, i2, strict=True):
+            assert ("episode" in a) == ("episode" in b)
+            if "episode" in b:
+                assert (a["episode"]["r"], a["episode"]["l"]) == (
+                    b["episode"]["r"],
+                    b["episode"]["l"],
+                )
+                assert type(a["episode"]["r"]) is type(b["episode"]["r"]) and a["episode"]["t"] >= 0
+                records += 1
+    assert records >= 6
+
+
+def test_sb3_vec_env_indices_and_wrappers_call_by_call():
+    from stable_baselines3.common.monitor import Monitor
+
+    ours, ref = _sb3_pair(3, epsilon=0.1, mes=12, case="IV", t_life=2.0)
+    ours.seed(4)
+    ref.seed(4)
+    assert np.array_equal(ours.reset(), ref.reset())
+    step = lambda env, a: env.step(np.asarray(a))  # noqa: E731
+    assert np.array_equal(step(ours, [0, 1, 0])[0], step(ref, [0, 1, 0])[0])
+    # get_attr / set_attr honour indices
+    for env in (ours, ref):
+        env.set_attr("lesson", 7, indices=[0])
+        env.set_attr("lesson", 9, indices=2)
+    for idx in (None, [0], [0, 2], 1):
+        if idx is None or idx == 1:
+            with pytest.raises(AttributeError):
+                ref.get_attr("lesson", indices=idx)
+            with pytest.raises(AttributeError):
+                ours.get_attr("lesson", indices=idx)
+        else:
+            assert ours.get_attr("lesson", indices=idx) == ref.get_attr("lesson", indices=idx)
+    assert ours.get_attr("np_random_seed") == ref.get_attr("np_random_seed") == [4, 5, 6]
+    assert ours.get_attr("action_space", [1]) == ref.get_attr("action_space", [1])
+    assert ours.get_attr("observation_space", [2]) == ref.get_attr("observation_space", [2])
+    assert ours.env_method("get_wrapper_attr", "lesson", indices=[2]) == [9]
+    # env_method("reset") resets the indexed sub-environment alone and returns (obs, info)
+    for kw in ({}, {"seed": 11}):
+        ((o1, info1),) = ours.env_method("reset", indices=[1], **kw)
+        ((o2, info2),) = ref.env_method("reset", indices=[1], **kw)
+        assert np.array_equal(o1, o2) and sorted(info1) == sorted(info2)
+        for key in info2:
+            np.testing.assert_array_equal(info1[key], info2[key])
+        for _ in range(14):  # the others go on; TimeLimit (12) ends episodes with records
+            a = [1, 0, 1]
+            (x1, r1, d1, i1), (x2, r2, d2, i2) = step(ours, a), step(ref, a)
+            assert np.array_equal(x1, x2) and np.array_equal(r1, r2) and np.array_equal(d1, d2)
+            for a1, a2 in zip(i1, i2, strict=True):
+                assert a1.get("episode", {}).get("l") == a2.get("episode", {}).get("l")
+                assert a1.get("episode", {}).get("r") == a2.get("episode", {}).get("r")
+    assert ours.env_method("render", indices=[0, 1]) == [None, None]
+    # env_is_wrapped per sub-environment, as gym.make + Monitor (+ TimeLimit, DecisionNoise)
+    for wrapper in (
+        Monitor,
+        gym.wrappers.TimeLimit,
+        DecisionNoise,
+        gym.wrappers.OrderEnforcing,
+        gym.wrappers.RecordEpisodeStatistics,
+        gym.ObservationWrapper,
+    ):
+        for idx in (None, [2]):
+            assert ours.env_is_wrapped(wrapper, idx) == ref.env_is_wrapped(wrapper, idx), wrapper
+    plain, plain_ref = _sb3_pair(2, t_life=1.0)
+    assert plain.env_is_wrapped(gym.wrappers.TimeLimit) == [False, False]
+    assert plain.env_is_wrapped(DecisionNoise) == plain_ref.env_is_wrapped(DecisionNoise)
+    # what one lane of the batched kernel cannot do is refused, naming what can
+    with pytest.raises(ValueError, match="'decision_noise' is shared by the 3 sub-environments"):
+        ours.set_attr("decision_noise", 0.2, indices=[0])
+    ours.set_attr("decision_noise", 0.2)
+    assert ours.get_attr("decision_noise") == [0.2] * 3
+    with pytest.raises(ValueError, match="env_method\\('step'\\) is not allowed"):
+        ours.env_method("step", 0, indices=[0])
+    with pytest.raises(IndexError, match="indices=\\[3\\] is not allowed"):
+        ours.get_attr("config", indices=[3])
+
+
+def test_vec_monitor_on_the_adapter_counts_each_episode_once():
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    ours, _ = _sb3_pair(4, t_life=1.0)
+    with pytest.warns(UserWarning, match="Monitor"):
+        env = VecMonitor(ours)
+    env.seed(0)
+    env.reset()
+    records = []
+    for _ in range(3 * 12):
+        *_, infos = env.step(np.zeros(4, dtype=np.int64))
+        records += [i["episode"] for i in infos if "episode" in i]
+    length = ours.venv.config.n_decisions - ours.venv.config.n_warmup
+    assert len(records) == 4 * (36 // length) and {r["l"] for r in records} == {length}
+
+
+@pytest.mark.parametrize("algo", ["PPO", "A2C"])
+def test_sb3_on_policy_algorithms_log_returns_without_vec_monitor(algo):
+    import stable_baselines3 as sb3
+
+    from microrobot_env.agents.vec_env import MicroRobotChemotaxisSB3VecEnv
+
+    env = MicroRobotChemotaxisSB3VecEnv(8, case="IV", t_life=2.0)
+    extra = dict(n_steps=32, batch_size=64, n_epochs=1) if algo == "PPO" else dict(n_steps=8)
+    model = getattr(sb3, algo)("MlpPolicy", env, seed=0, device="cpu", **extra)
+    model.learn(256)
+    assert len(model.ep_info_buffer) > 0  # what rollout/ep_rew_mean is the mean of
+
+
+@pytest.mark.filterwarnings("ignore:The environment is already wrapped with a `Monitor`")
 @pytest.mark.parametrize("algo", ["PPO", "A2C"])
 def test_sb3_on_policy_algorithms_train_on_the_adapter(algo):
     import stable_baselines3 as sb3
