@@ -6,8 +6,10 @@ from __future__ import annotations
 import argparse
 import ast
 import dataclasses
+import difflib
 import inspect
 import os
+import re
 import sys
 import types
 import typing
@@ -61,11 +63,44 @@ def _parser_for(tp: Any) -> tuple[Any, dict[str, Any]]:
     return tp, {}
 
 
+class Parser(argparse.ArgumentParser):
+    """``argparse.ArgumentParser`` whose errors are one line (no usage block): the error, the
+    closest option to a mistyped one, and where the options are listed. Exit status 2."""
+
+    def error(self, message: str) -> typing.NoReturn:
+        unknown = re.fullmatch(r"unrecognized arguments: (.*)", message)
+        if unknown:
+            known = [o for o in self._option_string_actions if o.startswith("--")]
+            for word in unknown.group(1).split():
+                if word.startswith("-"):
+                    close = difflib.get_close_matches(word.split("=")[0], known, n=1, cutoff=0.6)
+                    if close:
+                        message += f"; did you mean {close[0]}?"
+                        break
+        self.exit(2, f"{self.prog}: error: {message} (--help lists the options)\n")
+
+
+def is_seed(name: str) -> bool:
+    """Whether a field holds seeds (``seed``, ``seeds``, ``test_seed``, ...)."""
+    return name in ("seed", "seeds") or name.endswith("_seed")
+
+
+def _seed(text: str) -> int:
+    """argparse type of a seed: an integer >= 0 (numpy's seeding refuses the others)."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not allowed: a seed is an integer >= 0")
+    return value
+
+
 def parse_args(cls: type[T], argv: Sequence[str] | None = None, description: str = "") -> T:
     """Parse `argv` into the dataclass `cls`: one `--kebab-case` option per field."""
     docs = field_docs(cls)
     hints = typing.get_type_hints(cls)
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         description=description or (cls.__doc__ or ""),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
@@ -82,6 +117,8 @@ def parse_args(cls: type[T], argv: Sequence[str] | None = None, description: str
             )
             continue
         conv, extra = _parser_for(tp)
+        if conv is int and is_seed(f.name):
+            conv = _seed
         parser.add_argument(flag, type=conv, default=default, help=docs.get(f.name, ""), **extra)
     ns = parser.parse_args(argv)
     values = {}

@@ -175,9 +175,9 @@ def _new_run(args: Args, run: Path, env, kwargs: dict[str, Any]):
 
 def main(args: Args) -> Path:
     """Train (or resume) one run, holding its folder locked; returns the folder."""
+    args = resolve(args)  # every argument checked before torch is imported (seconds)
     import torch as th
 
-    args = resolve(args)
     th.set_num_threads(args.torch_threads)
     run = Path(args.runs_dir) / args.name
     env = make_env(args)

@@ -15,10 +15,9 @@ import math
 import torch as th
 from torch import nn
 
-__all__ = ["INITS", "glorot_uniform_", "initialise_"]
+from microrobot_env.agents.protocol import INITS
 
-INITS = ("torch", "keras")
-"""``"torch"``: PyTorch's default, as built; ``"keras"``: Glorot-uniform weights, zero biases."""
+__all__ = ["INITS", "glorot_uniform_", "initialise_"]
 
 
 def glorot_uniform_(module: nn.Module, generator: th.Generator) -> nn.Module:

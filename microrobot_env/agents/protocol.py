@@ -18,17 +18,28 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
-from torch import nn
-
-from microrobot_env.agents.initialisation import INITS
 from microrobot_env.agents.schedules import ExponentialEpsilon
 
-__all__ = ["FIG20_SWEEP", "GAMMAS", "PAPER_EPISODES", "TableIII", "paper_protocol"]
+__all__ = [
+    "ACTIVATIONS",
+    "FIG20_SWEEP",
+    "GAMMAS",
+    "INITS",
+    "PAPER_EPISODES",
+    "TableIII",
+    "paper_protocol",
+]
 
 GAMMAS = {"R1": 0.9, "R2": 0.1}
 """Discount factor per reward (Table III)."""
 
-ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU}
+ACTIVATIONS = ("tanh", "relu")
+"""Hidden activations: ``torch.nn.Tanh``, ``torch.nn.ReLU`` (imported when a run is built, so
+that parsing Table III needs no torch)."""
+
+INITS = ("torch", "keras")
+"""Initial Q-network weights (:mod:`microrobot_env.agents.initialisation`): ``"torch"``,
+PyTorch's default, as built; ``"keras"``: Glorot-uniform weights, zero biases."""
 
 
 @dataclass(frozen=True)
@@ -86,6 +97,9 @@ class TableIII:
             )
         if self.init not in INITS:
             raise ValueError(f"init={self.init!r} is not allowed: use one of {', '.join(INITS)}")
+        from torch import nn
+
+        activation_fn = {"tanh": nn.Tanh, "relu": nn.ReLU}[self.activation]
         return dict(
             policy="MlpPolicy",
             learning_rate=self.learning_rate,
@@ -107,9 +121,7 @@ class TableIII:
             sample_without_replacement=not self.sample_with_replacement,
             fast_rollout=self.fast_rollout,
             init=self.init,
-            policy_kwargs=dict(
-                net_arch=list(self.net_arch), activation_fn=ACTIVATIONS[self.activation]
-            ),
+            policy_kwargs=dict(net_arch=list(self.net_arch), activation_fn=activation_fn),
         )
 
 
