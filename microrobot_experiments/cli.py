@@ -143,7 +143,9 @@ class TestedRunsArgs:
     test_seed: int = 1000
     """seed of the test starts (the same for every strategy)"""
     results_dir: str = "results"
-    """copy the small tables here (empty: do not)"""
+    """copy the small tables here (empty: do not); only a full-size run does (see write_results)"""
+    write_results: bool = False
+    """copy the tables to results_dir at another size than the full one too (seeds, n_tests)"""
     train_missing: bool = True
     """train runs that do not exist yet"""
     plot_only: bool = False
@@ -169,13 +171,42 @@ class LearningArgs(TestedRunsArgs):
     this process)"""
 
 
+#: Fields that set the size of a figure's tables: ``results/`` holds the full-size tables only.
+SIZE_FIELDS = ("seeds", "n_tests", "claims_tests", "test_seed", "cases", "n_memories", "episodes")
+
+
+def results_target(args: Any) -> str:
+    """Where a run copies its small tables: ``args.results_dir`` when every size field of
+    ``args`` (:data:`SIZE_FIELDS`) is at its default (the full size) or ``args.write_results``
+    is set; else ``""`` (nothing copied), and one line says so, so that a run at another size
+    never overwrites the committed tables by accident."""
+    if not args.results_dir or getattr(args, "write_results", False):
+        return args.results_dir
+    fields = {f.name: f for f in dataclasses.fields(args)}
+    changed = [
+        name
+        for name in SIZE_FIELDS
+        if name in fields and getattr(args, name) != fields[name].default
+    ]
+    if not changed:
+        return args.results_dir
+    print(
+        f"not copying tables to {args.results_dir}/: {', '.join(changed)} differ from the full "
+        "size (give --write-results to copy them anyway)",
+        flush=True,
+    )
+    return ""
+
+
 def smoke(args: T, **sizes: Any) -> T:
     """The one smoke-size mechanism of the figure scripts: ``args`` unchanged unless
-    ``args.smoke``; else ``args`` with the tiny ``sizes`` of the script, one training seed, three
-    tests, training runs kept under the output folder, nothing copied to ``results/``, and a
-    default output folder renamed ``<out>_smoke`` so that a smoke run never overwrites real
-    outputs."""
+    ``args.smoke`` (but for :func:`results_target`); else ``args`` with the tiny ``sizes`` of
+    the script, one training seed, three tests, training runs kept under the output folder,
+    nothing copied to ``results/``, and a default output folder renamed ``<out>_smoke`` so that
+    a smoke run never overwrites real outputs."""
     if not getattr(args, "smoke", False):
+        if getattr(args, "results_dir", ""):
+            return dataclasses.replace(args, results_dir=results_target(args))  # type: ignore[type-var]
         return args
     names = {f.name: f for f in dataclasses.fields(args)}  # type: ignore[arg-type]
     changes: dict[str, Any] = {}

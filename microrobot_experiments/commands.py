@@ -54,7 +54,7 @@ def _dispatch(prog: str, table: Mapping[str, str], argv: Sequence[str] | None) -
         print(f"usage: {prog} NAME [options]   ({prog} NAME --help lists the options)\n")
         for name, text in table.items():
             print(f"  {name:<22} {text}")
-        return 0 if argv else 2
+        return 0  # a listing, asked for or not
     name, rest = argv[0], argv[1:]
     module = _resolve(name, table)
     if module is None:

@@ -20,7 +20,7 @@ from microrobot_env import EnvSettings
 from microrobot_env.evaluation import evaluate, make_policy
 from microrobot_env.io import write_json
 from microrobot_experiments import cli
-from microrobot_experiments.test_model import DEFAULT_TEST_SEED
+from microrobot_experiments.test_model import DEFAULT_TEST_SEED, table_header, table_row
 
 
 @dataclass(frozen=True)
@@ -79,15 +79,12 @@ def main(args: Args) -> dict[str, Any]:
     out = Path(args.out) if args.out else None
     summary: dict[str, Any] = {"env_kwargs": env_kwargs, "seed": args.seed, "results": {}}
     written = []
-    print(f"{'policy':>24} {'mean':>9} {'sem':>8} {'median':>9} {'frac>0':>7}")
+    print(table_header(24))
     for name, pol in policies.items():
         res = evaluate(pol, env_kwargs, args.n_tests, args.seed, args.epsilon, record=args.npz)
         s = res.summary()
         summary["results"][name] = {**s, "gains": res.gains}
-        print(
-            f"{name:>24} {s['mean']:9.3f} {s['sem']:8.3f} {s['median']:9.3f} "
-            f"{s['frac_positive']:7.2f}"
-        )
+        print(table_row(name, s, 24))
         if out is not None and args.npz:
             path = out.with_name(f"{out.stem}_{name.replace(':', '_')}.npz")
             res.save(path)

@@ -63,7 +63,9 @@ class Args:
     out: str = "runs/reproduce"
     """where the step markers and the claims table go"""
     results_dir: str = "results"
-    """copy the small tables here (empty: do not)"""
+    """copy the small tables here (empty: do not); only a full-size run does (see write_results)"""
+    write_results: bool = False
+    """copy the tables to results_dir at another size than the full one too (seeds, claims_tests)"""
     workers: int = 0
     """worker processes of the sweep steps (0: one per core)"""
     force: bool = False
@@ -91,6 +93,7 @@ def _step_args(mod: Any, args: Args, runs_dir: str) -> Any:
         "seeds": tuple(range(args.seeds)),
         "runs_dir": runs_dir,
         "results_dir": args.results_dir,
+        "write_results": args.write_results,
         "smoke": args.smoke,
         "workers": args.workers,
         "progress": False,
@@ -136,8 +139,9 @@ def run_claims(args: Args, runs_dir: str) -> list[dict[str, Any]]:
     out = Path(args.out)
     mrio.write_csv(out / "claims.csv", rows)
     mrio.write_json(out / "claims.json", {"n_tests": n_tests, "test_seed": 1000, "rows": rows})
-    if args.results_dir and not args.smoke:
-        mrio.write_csv(Path(args.results_dir) / "claims.csv", rows)
+    results = "" if args.smoke else cli.results_target(args)
+    if results:
+        mrio.write_csv(Path(results) / "claims.csv", rows)
     return rows
 
 

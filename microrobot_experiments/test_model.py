@@ -30,7 +30,8 @@ class Args:
     """Test a trained DoubleDQN model against the reference strategies on paired starts."""
 
     run: str = "runs/caseIV_NT4_R1_seed0"
-    """run folder written by microrobot_experiments.train (holds model.zip and config.json)"""
+    """run folder written by microrobot_experiments.train (holds model.zip and config.json), or
+    its model.zip"""
     n_tests: int = 40
     """number of paired random starts"""
     seed: int = DEFAULT_TEST_SEED
@@ -92,19 +93,32 @@ def summarise(results: dict[str, Any]) -> dict[str, dict[str, float]]:
     return {name: res.summary() for name, res in results.items()}
 
 
+def table_header(width: int = 14) -> str:
+    """The header of the gain table that ``microrobot-test`` and ``microrobot-evaluate`` print
+    (one naming of the numbers of :meth:`~microrobot_env.evaluation.EvalResult.summary`)."""
+    return f"{'strategy':>{width}} {'mean gain':>10} {'s.e.':>8} {'median':>9} {'frac>0':>7}"
+
+
+def table_row(name: str, s: dict[str, float], width: int = 14) -> str:
+    """One strategy's row of the gain table."""
+    return (
+        f"{name:>{width}} {s['mean']:10.3f} {s['sem']:8.3f} {s['median']:9.3f} "
+        f"{s['frac_positive']:7.2f}"
+    )
+
+
 def print_table(summary: dict[str, dict[str, float]], title: str = "") -> None:
     if title:
         print(title)
-    print(f"{'strategy':>14} {'mean gain':>10} {'s.e.':>8} {'median':>9} {'frac>0':>7}")
+    print(table_header())
     for name, s in summary.items():
-        print(
-            f"{name:>14} {s['mean']:10.3f} {s['sem']:8.3f} {s['median']:9.3f} "
-            f"{s['frac_positive']:7.2f}"
-        )
+        print(table_row(name, s))
 
 
 def main(args: Args) -> dict[str, Any]:
     run = Path(args.run)
+    if run.name == "model.zip" and run.is_file():  # the model file itself: its run folder
+        run = run.parent
     if not (run / "model.zip").exists() and "drl" in args.strategies:
         raise ValueError(f"run={args.run!r}: no model.zip there (train it with microrobot-train)")
     results = compare(

@@ -47,9 +47,10 @@ def test_evaluate_refuses_an_environment_the_model_was_not_trained_in(capsys, tm
 
 
 def test_figure_dispatcher_lists_resolves_and_refuses(capsys):
-    assert commands.figure([]) == 2
+    assert commands.figure([]) == 0  # a listing succeeds
     listing = capsys.readouterr().out
     assert all(name in listing for name in commands.FIGURES)
+    assert commands.sdpd([]) == 0 and "gait-table" in capsys.readouterr().out
     assert commands._resolve("fig05", commands.FIGURES) == "fig05_r1_learning"
     assert commands.figure(["fig99"]) == 2
     assert "unknown name 'fig99'" in capsys.readouterr().err

@@ -109,3 +109,22 @@ def test_a_mistyped_option_is_one_line_with_the_closest_option(capsys):
             cli.parse_args(train.Args, argv)
         err = capsys.readouterr().err.strip().splitlines()
         assert stop.value.code == 2 and len(err) == 1 and hint in err[0], err
+
+
+@pytest.mark.parametrize(
+    "argv, copied",
+    [
+        ([], True),
+        (["--seeds", "0", "1"], False),
+        (["--n-tests", "10"], False),
+        (["--n-tests", "10", "--write-results"], True),
+        (["--seeds", "0", "--results-dir", ""], False),
+    ],
+)
+def test_only_a_full_size_figure_run_writes_the_results_tables(argv, copied, capsys):
+    from microrobot_experiments import cli, fig11_tests
+
+    args = cli.smoke(cli.parse_args(fig11_tests.Args, argv))
+    assert args.results_dir == ("results" if copied else "")
+    said = capsys.readouterr().out
+    assert ("--write-results" in said) == (not copied and "--results-dir" not in argv)
