@@ -89,6 +89,7 @@ nav:
           - env: api/microrobot_env/env.md
           - evaluation: api/microrobot_env/evaluation.md
           - fields: api/microrobot_env/fields.md
+          - frames: api/microrobot_env/frames.md
           - gait_table: api/microrobot_env/gait_table.md
           - gaits: api/microrobot_env/gaits.md
           - io: api/microrobot_env/io.md

@@ -10,6 +10,8 @@ The environment core imports neither torch nor Stable-Baselines3; only
 :mod:`microrobot_env.agents` does.
 """
 
+from importlib import metadata as _metadata
+
 from gymnasium.envs.registration import register, registry
 
 from microrobot_env.env import MicroRobotChemotaxisEnv
@@ -33,7 +35,10 @@ __all__ = [
     "steering_step",
     "theta_h",
 ]
-__version__ = "0.1.0"
+try:  # the one version is pyproject.toml's, as installed
+    __version__ = _metadata.version("microrobot-chemotaxis")
+except _metadata.PackageNotFoundError:  # a source tree that was never installed
+    __version__ = "0+unknown"
 
 ENV_ID = "MicroRobotChemotaxis-v0"
 if ENV_ID not in registry:

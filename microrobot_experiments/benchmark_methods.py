@@ -15,9 +15,9 @@ from pathlib import Path
 from typing import Any
 
 from microrobot_env import io as mrio
+from microrobot_experiments.zoo import HYPERPARAMS
 
 REPO = Path(__file__).resolve().parents[1]
-HYPERPARAMS = REPO / "hyperparams"
 ENV_ID = "MicroRobotChemotaxis-v0"
 
 METHODS: dict[str, tuple[str, str, str]] = {

@@ -19,7 +19,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-__all__ = ["evaluate", "figure", "reproduce", "sdpd", "sweep", "test", "train"]
+__all__ = ["evaluate", "figure", "reproduce", "sdpd", "sweep", "test", "train", "zoo"]
 
 
 #: The extra of pyproject.toml that installs each optional package (``None``: the command's own:
@@ -107,3 +107,8 @@ def sweep() -> int:
 def sdpd() -> int:
     """``microrobot-sdpd JOB``: particle runs, calibrations and gait tables."""
     return _launch("commands", "sdpd", extras=("sdpd", "figures"))
+
+
+def zoo() -> int:
+    """``microrobot-zoo train|enjoy``: RL Zoo with ``ddqn`` and the package's hyperparameters."""
+    return _launch("zoo", "main", extras=("zoo",))

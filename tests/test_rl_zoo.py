@@ -1,4 +1,5 @@
-"""RL Zoo hyperparameter files: `rl_zoo3 train --conf-file hyperparams/<algo>.yml` reads them."""
+"""RL Zoo: `rl_zoo3 train --conf-file microrobot_experiments/hyperparams/<algo>.yml` reads the
+files, and `microrobot-zoo` trains and replays the package's DoubleDQN (`ddqn`)."""
 
 import csv
 import importlib.util
@@ -24,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
     [("dqn", 2000), ("ppo", 4096), ("a2c", 2048), ("qrdqn", 2000), ("ppo_lstm", 4096)],
 )
 def test_rl_zoo_train_reads_the_hyperparameter_file(algo, n, tmp_path):
-    conf = ROOT / "hyperparams" / f"{algo}.yml"
+    conf = ROOT / "microrobot_experiments" / "hyperparams" / f"{algo}.yml"
     want = yaml.safe_load(conf.read_text())["MicroRobotChemotaxis-v0"]
     # `rl_zoo3 train ...` runs rl_zoo3.train.train() with these arguments
     cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", algo]
@@ -46,3 +47,38 @@ def test_rl_zoo_train_reads_the_hyperparameter_file(algo, n, tmp_path):
         rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
     assert all(int(r["l"]) == 948 for r in rows)
     assert len(rows) >= (2 if algo in ("dqn", "qrdqn") else 0)
+
+
+@pytest.mark.slow
+def test_microrobot_zoo_trains_ddqn_and_enjoy_replays_it(tmp_path):
+    """``microrobot-zoo train --algo ddqn`` reads the package's ddqn.yml by default, trains the
+    package's DoubleDQN and saves it; ``enjoy`` loads and replays it."""
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "NUMBA_NUM_THREADS": "1"}
+    zoo = [sys.executable, "-m", "microrobot_experiments.zoo"]
+    common = ["--algo", "ddqn", "--env", "MicroRobotChemotaxis-v0", "--device", "cpu"]
+    out = subprocess.run(
+        [*zoo, "train", *common, "-n", "3000", "--eval-freq", "-1", "--seed", "0"],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 0, out.stderr[-3000:]
+    run = tmp_path / "logs" / "ddqn" / "MicroRobotChemotaxis-v0_1"
+    conf = ROOT / "microrobot_experiments" / "hyperparams" / "ddqn.yml"
+    with open(run / "MicroRobotChemotaxis-v0" / "config.yml") as f:
+        used = dict(yaml.load(f, Loader=yaml.UnsafeLoader))
+    assert used == yaml.safe_load(conf.read_text())["MicroRobotChemotaxis-v0"]
+    from microrobot_env.agents import DoubleDQN
+
+    model = DoubleDQN.load(run / "MicroRobotChemotaxis-v0.zip", device="cpu")
+    assert model.n_episodes >= 3 and model.init == "keras"  # 3000 steps: whole 948-step episodes
+    out = subprocess.run(
+        [*zoo, "enjoy", *common, "--no-render", "-n", "948"],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert "Episode Length 948" in out.stdout

@@ -74,25 +74,27 @@ def double_q_target(
 class DoubleDQN(DQN):
     """Double DQN (van Hasselt et al. 2016) with episode-based schedules; see the module docstring.
 
-    :param loss: "mse" (the paper, Eq. 11) or "huber" (SB3's default).
-    :param epsilon_schedule: exploration rate per episode; replaces SB3's exploration_* arguments.
-    :param lr_decay: inverse-time decay rate per gradient step,
-        `lr_k = learning_rate / (1 + lr_decay k)`; `learning_rate` must be a float here.
-    :param target_update_episodes: hard-copy the target network every this many episodes
-        (replaces SB3's step-based `target_update_interval`).
-    :param sample_without_replacement: draw the minibatch of `min(buffer size, batch_size)` distinct
-        transitions (as Python's `random.sample` in the paper's Keras code); SB3 draws with
-        replacement.
-    :param timeout_as_terminal: store the end of the lifespan (`truncated`) as terminal (no
-        bootstrap).
-    :param fast_rollout: use the numba episode loop when the setup allows it (one env, MLP).
-    :param max_grad_norm: gradient-norm clip; None for none (the paper).
-    :param init: initial weights of the online and target Q-networks: ``"torch"`` (PyTorch's
-        default, the target a copy of the online network, as in SB3) or ``"keras"`` (the paper's
-        Keras default: Glorot-uniform weights and zero biases, the target drawn independently and
-        equal to the online network only from the first target copy on). The draws come from a
-        generator seeded by ``seed``.
     Other arguments are SB3 DQN's. `train_freq` defaults to one episode and `gradient_steps` to 1.
+
+    Args:
+        loss: "mse" (the paper, Eq. 11) or "huber" (SB3's default).
+        epsilon_schedule: exploration rate per episode; replaces SB3's exploration_* arguments.
+        lr_decay: inverse-time decay rate per gradient step,
+            `lr_k = learning_rate / (1 + lr_decay k)`; `learning_rate` must be a float here.
+        target_update_episodes: hard-copy the target network every this many episodes
+            (replaces SB3's step-based `target_update_interval`).
+        sample_without_replacement: draw the minibatch of `min(buffer size, batch_size)`
+            distinct transitions (as Python's `random.sample` in the paper's Keras code); SB3
+            draws with replacement.
+        timeout_as_terminal: store the end of the lifespan (`truncated`) as terminal (no
+            bootstrap).
+        fast_rollout: use the numba episode loop when the setup allows it (one env, MLP).
+        max_grad_norm: gradient-norm clip; None for none (the paper).
+        init: initial weights of the online and target Q-networks: ``"torch"`` (PyTorch's
+            default, the target a copy of the online network, as in SB3) or ``"keras"`` (the
+            paper's Keras default: Glorot-uniform weights and zero biases, the target drawn
+            independently and equal to the online network only from the first target copy on).
+            The draws come from a generator seeded by ``seed``.
     """
 
     policy_aliases: ClassVar = DQN.policy_aliases

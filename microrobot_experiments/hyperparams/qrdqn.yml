@@ -2,7 +2,7 @@
 # (rl_zoo3 train --conf-file this file).
 #
 #   rl_zoo3 train --algo qrdqn --env MicroRobotChemotaxis-v0 --gym-packages microrobot_env \
-#       --conf-file hyperparams/qrdqn.yml
+#       --conf-file microrobot_experiments/hyperparams/qrdqn.yml
 #
 # dqn.yml's settings (the paper's protocol as far as stock DQN can express it: 4 x 32 tanh
 # network, batch 128 from a 10,000-transition buffer, one gradient step per episode, target copy

@@ -1,7 +1,7 @@
 # RL Zoo hyperparameters of DQN on MicroRobotChemotaxis-v0 (rl_zoo3 train --conf-file this file).
 #
 #   rl_zoo3 train --algo dqn --env MicroRobotChemotaxis-v0 --gym-packages microrobot_env \
-#       --conf-file hyperparams/dqn.yml
+#       --conf-file microrobot_experiments/hyperparams/dqn.yml
 #
 # The paper's protocol (microrobot_env.agents.paper_protocol, 1600 episodes) as far as stock SB3
 # DQN can express it: 4 x 32 tanh Q-network, batch 128 from a 10,000-transition buffer, one

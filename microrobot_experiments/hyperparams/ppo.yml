@@ -1,7 +1,7 @@
 # RL Zoo hyperparameters of PPO on MicroRobotChemotaxis-v0 (rl_zoo3 train --conf-file this file).
 #
 #   rl_zoo3 train --algo ppo --env MicroRobotChemotaxis-v0 --gym-packages microrobot_env \
-#       --conf-file hyperparams/ppo.yml
+#       --conf-file microrobot_experiments/hyperparams/ppo.yml
 #
 # A starting point, not tuned: 16 environments, rollouts of 256 decisions (a quarter of an
 # episode), the paper's 4 x 32 tanh network for policy and value, gamma 0.9 as for R1 DQN.

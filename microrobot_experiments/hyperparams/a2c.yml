@@ -1,7 +1,7 @@
 # RL Zoo hyperparameters of A2C on MicroRobotChemotaxis-v0 (rl_zoo3 train --conf-file this file).
 #
 #   rl_zoo3 train --algo a2c --env MicroRobotChemotaxis-v0 --gym-packages microrobot_env \
-#       --conf-file hyperparams/a2c.yml
+#       --conf-file microrobot_experiments/hyperparams/a2c.yml
 #
 # A starting point, not tuned: 16 environments, updates every 32 decisions of each (512
 # transitions), SB3's A2C defaults otherwise (RMSprop, lr 7e-4, value coefficient 0.5), the paper's

@@ -2,7 +2,7 @@
 # MicroRobotChemotaxis-v0 (rl_zoo3 train --conf-file this file).
 #
 #   rl_zoo3 train --algo ppo_lstm --env MicroRobotChemotaxis-v0 --gym-packages microrobot_env \
-#       --conf-file hyperparams/ppo_lstm.yml
+#       --conf-file microrobot_experiments/hyperparams/ppo_lstm.yml
 #
 # A starting point, not tuned: ppo.yml's settings (16 environments, rollouts of 256 decisions,
 # minibatches of 1024, 10 epochs, gamma 0.9) with a 32-unit LSTM in front of 2 x 32 tanh layers,
