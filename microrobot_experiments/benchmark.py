@@ -13,8 +13,8 @@ Methods. Fixed strategies (nothing trained): ``shortsighted`` (Algorithm 1, the 
 defaults chosen once by :mod:`~microrobot_experiments.adaptive_scan` on training starts). Learned:
 ``double_dqn`` (the paper's protocol, ``microrobot-train``; runs ``case<C>_NT<n>_<R>_seed<s>``
 under ``--paper-runs-dir``) and five Stable-Baselines3 / sb3-contrib algorithms with the RL-Zoo
-files ``microrobot_experiments/hyperparams/<file>.yml`` (:data:`METHODS`): ``a2c``, ``ppo``, ``recurrentppo`` (LSTM)
-on 16 swimmers of the native vector environment
+files ``microrobot_experiments/hyperparams/<file>.yml`` (:data:`METHODS`): ``a2c``, ``ppo``,
+``recurrentppo`` (LSTM) on 16 swimmers of the native vector environment
 (:class:`~microrobot_env.agents.vec_env.MicroRobotChemotaxisSB3VecEnv`), ``dqn`` and ``qrdqn`` on
 one swimmer (their files have no ``n_envs``).
 
