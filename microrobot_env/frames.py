@@ -14,6 +14,7 @@ import warnings
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -26,6 +27,20 @@ FRAME_SIZE = (1000, 560)
 FRAME_DPI = 100
 #: Matplotlib backends that draw no window (``human`` mode then warns once).
 HEADLESS_BACKENDS = frozenset({"agg", "cairo", "pdf", "pgf", "ps", "svg", "template"})
+
+
+@njit(cache=True)
+def _rgb(rgba: NDArray[np.uint8]) -> NDArray[np.uint8]:
+    """The RGB channels of an (H, W, 4) picture as a new (H, W, 3) array (numpy's strided copy
+    of ``rgba[:, :, :3]`` costs ten times as much, a quarter of a blitted frame)."""
+    h, w = rgba.shape[0], rgba.shape[1]
+    out = np.empty((h, w, 3), dtype=np.uint8)
+    for i in range(h):
+        for j in range(w):
+            out[i, j, 0] = rgba[i, j, 0]
+            out[i, j, 1] = rgba[i, j, 1]
+            out[i, j, 2] = rgba[i, j, 2]
+    return out
 
 
 def title(env: MicroRobotChemotaxisEnv) -> str:
@@ -96,7 +111,7 @@ class SwimView:
             self._redraw(env)
         else:
             self._advance(env)
-        return np.asarray(self.canvas.buffer_rgba())[:, :, :3].copy()
+        return _rgb(np.asarray(self.canvas.buffer_rgba()))
 
     def _build(self, env: MicroRobotChemotaxisEnv) -> None:
         """New axes and artists for the episode now recorded."""

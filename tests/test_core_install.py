@@ -63,6 +63,7 @@ def console(fn, args, tmp_path, block):
             "train",
         ),
         ("sdpd", ["swim", "--smoke"], "sdpd,figures"),
+        ("zoo", ["train", "--algo", "ddqn"], "zoo"),
     ],
 )
 def test_each_console_script_in_a_core_install_ends_in_one_line_naming_the_extra(
