@@ -1,11 +1,11 @@
 """The environment's frames: one persistent matplotlib figure per environment, blitted.
 
 :class:`SwimView` draws what :func:`microrobot_env.rendering.render` returns for
-``render_mode="rgb_array"`` and shows in the window of ``render_mode="human"``. Redrawing a
-figure with two 3D axes costs about 0.1 s; a frame here costs about a tenth of that (measured by
-``benchmarks/bench_rendering.py``), so that ``gymnasium.wrappers.RecordVideo`` records an
-episode of case IV (948 decisions) in well under a minute. Matplotlib is imported inside the
-methods only.
+``render_mode="rgb_array"`` and shows in the window of ``render_mode="human"``. A figure rebuilt
+per frame costs 0.35-0.5 s of CPU in case IV; a blitted frame here about 20 ms (measured by
+``benchmarks/bench_rendering.py``, numbers in the docs), so that ``gymnasium.wrappers.RecordVideo``
+records an episode of case IV (948 decisions) in about 40 s of CPU, the mp4 included.
+Matplotlib is imported inside the methods only.
 """
 
 from __future__ import annotations
