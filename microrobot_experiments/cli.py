@@ -6,8 +6,10 @@ from __future__ import annotations
 import argparse
 import ast
 import dataclasses
+import difflib
 import inspect
 import os
+import re
 import sys
 import types
 import typing
@@ -61,11 +63,44 @@ def _parser_for(tp: Any) -> tuple[Any, dict[str, Any]]:
     return tp, {}
 
 
+class Parser(argparse.ArgumentParser):
+    """``argparse.ArgumentParser`` whose errors are one line (no usage block): the error, the
+    closest option to a mistyped one, and where the options are listed. Exit status 2."""
+
+    def error(self, message: str) -> typing.NoReturn:
+        unknown = re.fullmatch(r"unrecognized arguments: (.*)", message)
+        if unknown:
+            known = [o for o in self._option_string_actions if o.startswith("--")]
+            for word in unknown.group(1).split():
+                if word.startswith("-"):
+                    close = difflib.get_close_matches(word.split("=")[0], known, n=1, cutoff=0.6)
+                    if close:
+                        message += f"; did you mean {close[0]}?"
+                        break
+        self.exit(2, f"{self.prog}: error: {message} (--help lists the options)\n")
+
+
+def is_seed(name: str) -> bool:
+    """Whether a field holds seeds (``seed``, ``seeds``, ``test_seed``, ...)."""
+    return name in ("seed", "seeds") or name.endswith("_seed")
+
+
+def _seed(text: str) -> int:
+    """argparse type of a seed: an integer >= 0 (numpy's seeding refuses the others)."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = -1
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not allowed: a seed is an integer >= 0")
+    return value
+
+
 def parse_args(cls: type[T], argv: Sequence[str] | None = None, description: str = "") -> T:
     """Parse `argv` into the dataclass `cls`: one `--kebab-case` option per field."""
     docs = field_docs(cls)
     hints = typing.get_type_hints(cls)
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         description=description or (cls.__doc__ or ""),
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
@@ -82,6 +117,8 @@ def parse_args(cls: type[T], argv: Sequence[str] | None = None, description: str
             )
             continue
         conv, extra = _parser_for(tp)
+        if conv is int and is_seed(f.name):
+            conv = _seed
         parser.add_argument(flag, type=conv, default=default, help=docs.get(f.name, ""), **extra)
     ns = parser.parse_args(argv)
     values = {}
@@ -106,7 +143,9 @@ class TestedRunsArgs:
     test_seed: int = 1000
     """seed of the test starts (the same for every strategy)"""
     results_dir: str = "results"
-    """copy the small tables here (empty: do not)"""
+    """copy the small tables here (empty: do not); only a full-size run does (see write_results)"""
+    write_results: bool = False
+    """copy the tables to results_dir at another size than the full one too (seeds, n_tests)"""
     train_missing: bool = True
     """train runs that do not exist yet"""
     plot_only: bool = False
@@ -132,13 +171,42 @@ class LearningArgs(TestedRunsArgs):
     this process)"""
 
 
+#: Fields that set the size of a figure's tables: ``results/`` holds the full-size tables only.
+SIZE_FIELDS = ("seeds", "n_tests", "claims_tests", "test_seed", "cases", "n_memories", "episodes")
+
+
+def results_target(args: Any) -> str:
+    """Where a run copies its small tables: ``args.results_dir`` when every size field of
+    ``args`` (:data:`SIZE_FIELDS`) is at its default (the full size) or ``args.write_results``
+    is set; else ``""`` (nothing copied), and one line says so, so that a run at another size
+    never overwrites the committed tables by accident."""
+    if not args.results_dir or getattr(args, "write_results", False):
+        return args.results_dir
+    fields = {f.name: f for f in dataclasses.fields(args)}
+    changed = [
+        name
+        for name in SIZE_FIELDS
+        if name in fields and getattr(args, name) != fields[name].default
+    ]
+    if not changed:
+        return args.results_dir
+    print(
+        f"not copying tables to {args.results_dir}/: {', '.join(changed)} differ from the full "
+        "size (give --write-results to copy them anyway)",
+        flush=True,
+    )
+    return ""
+
+
 def smoke(args: T, **sizes: Any) -> T:
     """The one smoke-size mechanism of the figure scripts: ``args`` unchanged unless
-    ``args.smoke``; else ``args`` with the tiny ``sizes`` of the script, one training seed, three
-    tests, training runs kept under the output folder, nothing copied to ``results/``, and a
-    default output folder renamed ``<out>_smoke`` so that a smoke run never overwrites real
-    outputs."""
+    ``args.smoke`` (but for :func:`results_target`); else ``args`` with the tiny ``sizes`` of
+    the script, one training seed, three tests, training runs kept under the output folder,
+    nothing copied to ``results/``, and a default output folder renamed ``<out>_smoke`` so that
+    a smoke run never overwrites real outputs."""
     if not getattr(args, "smoke", False):
+        if getattr(args, "results_dir", ""):
+            return dataclasses.replace(args, results_dir=results_target(args))  # type: ignore[type-var]
         return args
     names = {f.name: f for f in dataclasses.fields(args)}  # type: ignore[arg-type]
     changes: dict[str, Any] = {}
