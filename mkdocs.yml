@@ -121,10 +121,13 @@ nav:
           - params: api/sdpd/params.md
           - profiles: api/sdpd/profiles.md
           - robot: api/sdpd/robot.md
-          - robot_mechanics: api/sdpd/robot_mechanics.md
+          - robot.beat: api/sdpd/robot.beat.md
+          - robot.body: api/sdpd/robot.body.md
+          - robot.mechanics: api/sdpd/robot.mechanics.md
+          - robot.params: api/sdpd/robot.params.md
+          - robot.springs: api/sdpd/robot.springs.md
           - simulation: api/sdpd/simulation.md
           - slabs: api/sdpd/slabs.md
-          - springs: api/sdpd/springs.md
           - state: api/sdpd/state.md
           - stokesian: api/sdpd/stokesian.md
           - stokesian.bodies: api/sdpd/stokesian.bodies.md
@@ -139,6 +142,8 @@ nav:
           - validation: api/sdpd/validation.md
           - validation.channel: api/sdpd/validation.channel.md
           - validation.channel_analysis: api/sdpd/validation.channel_analysis.md
+          - validation.channel_sampling: api/sdpd/validation.channel_sampling.md
+          - validation.channel_setup: api/sdpd/validation.channel_setup.md
           - validation.periodic: api/sdpd/validation.periodic.md
           - walls: api/sdpd/walls.md
   - Development: development.md

@@ -42,8 +42,8 @@ def analyse(path: Path, heights: tuple[float, ...] = HEIGHTS) -> dict[str, objec
     heights = tuple(h for h in heights if h < 0.5 * gap)  # planes in the lower half only
     rule = walls.no_slip_rule(call["no_slip"], call["wall_rule"], 0.0, gap, call["wall_ratio_max"])
     z = np.asarray(heights, dtype=np.float64)
-    lo = stress.plane_stress(st, params, axis=2, planes=z, no_slip_walls=rule)
-    hi = stress.plane_stress(st, params, axis=2, planes=gap - z, no_slip_walls=rule)
+    lo = stress.plane_stress(st, params, axis=2, planes=z, boundary=rule)
+    hi = stress.plane_stress(st, params, axis=2, planes=gap - z, boundary=rule)
     # Poiseuille: sigma(z) = rho g (H/2 - z) at the lower wall, -sigma at the mirrored plane;
     # Couette: the same sigma at both walls
     sign = -1.0 if g else 1.0

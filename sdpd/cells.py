@@ -33,6 +33,7 @@ re-wrapped between builds.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit, prange
@@ -43,6 +44,7 @@ from .slabs import half_rows, slabs
 
 __all__ = [
     "NeighbourList",
+    "PairList",
     "NonFinitePosition",
     "build",
     "needs_rebuild",
@@ -59,6 +61,24 @@ class NonFinitePosition(FloatingPointError):
         self.particle = int(particle)
         self.value = np.asarray(value, dtype=np.float64)
         super().__init__(f"non-finite position of particle {particle}: {self.value.tolist()}")
+
+
+class PairList(NamedTuple):
+    """The arrays of a `NeighbourList` as the pair kernels read them: one kernel argument."""
+
+    src: NDArray[np.int64]
+    """(n_ext,) real particle of each extended index."""
+    start: NDArray[np.int64]
+    index: NDArray[np.int64]
+    """The full list: row offsets (n + 1,) and extended indices."""
+    hstart: NDArray[np.int64]
+    hindex: NDArray[np.int64]
+    """The half list: row offsets (n + 1,) and extended indices."""
+    slab_start: NDArray[np.int64]
+    slab_members: NDArray[np.int64]
+    colour_start: NDArray[np.int64]
+    colour_slabs: NDArray[np.int64]
+    """The slabs and their colours (race-free scatter, `NeighbourList`)."""
 
 
 @dataclass
@@ -94,6 +114,16 @@ class NeighbourList:
     """(S,) slab ids by colour. Slabs of one colour touch disjoint particles, so the half-list
     loops scatter into i and j race-free when slabs of one colour run in parallel and colours
     run one after another; the summation order depends only on the build, not on threads."""
+
+    @property
+    def arrays(self) -> PairList:
+        """The arrays the pair kernels read (built lists only)."""
+        if self.half_start is None:
+            raise ValueError("this NeighbourList has no half list (use cells.build)")
+        return PairList(
+            self.ext_src, self.start, self.index, self.half_start, self.half_index,  # type: ignore[arg-type]
+            self.slab_start, self.slab_members, self.colour_start, self.colour_slabs,  # type: ignore[arg-type]
+        )  # fmt: skip
 
     @property
     def n(self) -> int:

@@ -52,7 +52,7 @@ def normal_drag(
         preset = PRESETS[preset]
     if not (math.isfinite(force_total) and force_total > 0 and t_run > 0):
         raise ValueError(f"normal_drag: force_total={force_total!r}, t_run={t_run!r} must be > 0")
-    system = build_system(preset, 1.0, seed=seed, dt=preset.dt_pref, head=False)
+    system = build_system(preset, preset.schedule(1.0), seed=seed, head=False, dt=preset.dt_pref)
     st, r = system.state, system.robot
     ridx = np.arange(r.offset, r.offset + r.n_particles)
     fidx = np.flatnonzero(st.ptype == FLUID)

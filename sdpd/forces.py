@@ -39,16 +39,31 @@ from numba import njit, prange
 from numpy.typing import NDArray
 
 from . import cells
-from .cells import NeighbourList
-from .kernel import f_quintic_inv, w0_quintic, w_quintic
+from .cells import NeighbourList, PairList
+from .kernel import f_quintic_inv, w_quintic
 from .noise import pair_noise, step_key
-from .pairdata import PD_AP, PD_INVD, PD_VX, PD_VY, PD_VZ, PD_WIDTH, PD_WX, PD_WY, PD_WZ, pack
+from .pairdata import (
+    PD_AP,
+    PD_INVD,
+    PD_VX,
+    PD_VY,
+    PD_VZ,
+    PD_WIDTH,
+    PD_WX,
+    PD_WY,
+    PD_WZ,
+    PairConstants,
+    own_row,
+    pack,
+    pair_constants,
+)  # fmt: skip
 from .params import FluidParams
-from .walls import NoSlipPlanes, check_between_planes, wall_ghost_velocities
+from .walls import FROZEN, WallBoundary
 
 __all__ = [
     "ForceBuffers",
     "compute",
+    "prepare",
     "density_half",
     "forces_half",
     "pair_terms",
@@ -77,27 +92,21 @@ def pair_terms(
     dz: float,
     inv_r: float,
     fk: float,
-    vxi: float,
-    vyi: float,
-    vzi: float,
-    wxi: float,
-    wyi: float,
-    wzi: float,
-    ei: float,
-    ai: float,
+    own: tuple[float, ...],
     cgamma: float,
 ) -> tuple[float, ...]:
     """The deterministic pair force F_ij of Eq. A1 on i from j, by part, for every kernel.
 
-    (dx, dy, dz) = r_ij = r_i - r_j, inv_r = 1 / |r_ij|, fk = F(r) / r (`f_quintic_inv`); the
-    i-values (velocity, spin, 1/d_i, P_i/d_i^2) come hoisted, j's are read from pd
-    (`sdpd.pairdata.pack`).
+    (dx, dy, dz) = r_ij = r_i - r_j, inv_r = 1 / |r_ij|, fk = F(r) / r (`f_quintic_inv`); own:
+    i's packed row (velocity, spin, 1/d_i, P_i/d_i^2) hoisted (`pairdata.own_row`), j's is read
+    from pd (`sdpd.pairdata.pack`).
     Returns conservative (P_i/d_i^2 + P_j/d_j^2) F_ij r_ij, dissipative -gamma_ij [v_ij + (e.v)
     e], rotational -gamma_ij (r_ij / 2) x (psi_i + psi_j) (3 components each), gamma_ij = cgamma
     F_ij (1/d_i)(1/d_j) (Eq. A2; the product commutes, so gamma_ij == gamma_ji to the last bit)
     and e_ij, at the offsets T_CONS, T_DISS, T_ROT, T_GAMMA, T_E. The total is (conservative +
     dissipative) + rotational, component by component.
     """
+    vxi, vyi, vzi, wxi, wyi, wzi, ei, ai = own
     ex = dx * inv_r
     ey = dy * inv_r
     ez = dz * inv_r
@@ -144,20 +153,8 @@ def _pair_force(
 @njit(cache=True, parallel=True)
 def density_half(
     xpos: NDArray[np.float64],
-    src: NDArray[np.int64],
-    hstart: NDArray[np.int64],
-    hindex: NDArray[np.int64],
-    slab_start: NDArray[np.int64],
-    slab_members: NDArray[np.int64],
-    colour_start: NDArray[np.int64],
-    colour_slabs: NDArray[np.int64],
-    rc2: float,
-    inv_h: float,
-    w0: float,
-    d0: float,
-    p0: float,
-    pb: float,
-    nu: float,
+    pl: PairList,
+    pc: PairConstants,
     dens: NDArray[np.float64],
     aP: NDArray[np.float64],
     invd: NDArray[np.float64],
@@ -167,14 +164,18 @@ def density_half(
     """d_i = W(0) + sum_j W_ij; P_i = P_0 (d_i/d_0)^nu - P_b; aP_i = P_i / d_i^2 (Eq. A1, EoS);
     invd_i = 1 / d_i, over the half list: each pair once, W_ij added to d_i and d_j.
 
-    xpos (n_ext, 3): positions of real and ghost particles (`cells.extended_positions`); src
-    (n_ext,): the real particle of each extended index; hstart (n + 1,), hindex: the half
-    Verlet list. Writes dens, aP, invd (n,).
+    xpos (n_ext, 3): positions of real and ghost particles (`cells.extended_positions`); pl: the
+    neighbour list (`NeighbourList.arrays`); pc: `pairdata.PairConstants`. Writes dens, aP,
+    invd (n,).
 
     Slabs of one colour run in parallel, colours in turn (sdpd.cells.NeighbourList), so the
     scatter into d_j is race-free and its order fixed by the build. Writes the half neighbours
     within r_c to cindex[hstart[i] : hstart[i] + hcount[i]].
     """
+    src, hstart, hindex = pl.src, pl.hstart, pl.hindex
+    slab_start, slab_members = pl.slab_start, pl.slab_members
+    colour_start, colour_slabs = pl.colour_start, pl.colour_slabs
+    rc2, inv_h, w0, d0, p0, pb, nu = pc.rc2, pc.inv_h, pc.w0, pc.d0, pc.p0, pc.pb, pc.nu
     n = hstart.shape[0] - 1
     wself = w_quintic(0.0, inv_h, w0)
     for i in prange(n):
@@ -213,19 +214,11 @@ def density_half(
 @njit(cache=True, parallel=True)
 def forces_half(
     xpos: NDArray[np.float64],
-    src: NDArray[np.int64],
+    pl: PairList,
     pd: NDArray[np.float64],
-    hstart: NDArray[np.int64],
     hcount: NDArray[np.int64],
     cindex: NDArray[np.int64],
-    slab_start: NDArray[np.int64],
-    slab_members: NDArray[np.int64],
-    colour_start: NDArray[np.int64],
-    colour_slabs: NDArray[np.int64],
-    inv_h: float,
-    w0: float,
-    cgamma: float,
-    cnoise: float,
+    pc: PairConstants,
     key: np.uint64,
     force: NDArray[np.float64],
     torque: NDArray[np.float64],
@@ -236,9 +229,13 @@ def forces_half(
     Over the half list: each pair computed once, +F_ij into i and -F_ij into j, and
     -1/2 r_ij x F_ij into the torques of both (r_ji x F_ji = r_ij x F_ij). Same colouring as
     `density_half`; the neighbours are those it wrote to cindex. pd (n, PD_WIDTH): `pack`ed
-    velocity, spin, 1/d and P/d^2; cgamma = 20 eta / 7 (Eq. A2); cnoise = 2 sqrt(k_B T / dt),
-    0 for no noise; key: step key of the counter-based random numbers (`sdpd.noise`).
+    velocity, spin, 1/d and P/d^2; pc: `pairdata.PairConstants` (cnoise 0: no noise); key:
+    step key of the counter-based random numbers (`sdpd.noise`).
     Kept whole: the hoisted i-values and the scatter into j are one loop nest."""
+    src, hstart = pl.src, pl.hstart
+    slab_start, slab_members = pl.slab_start, pl.slab_members
+    colour_start, colour_slabs = pl.colour_start, pl.colour_slabs
+    inv_h, w0, cgamma, cnoise = pc.inv_h, pc.w0, pc.cgamma, pc.cnoise
     n = hstart.shape[0] - 1
     noise = cnoise > 0.0
     for i in prange(n):
@@ -253,14 +250,7 @@ def forces_half(
                 xi = xpos[i, 0]
                 yi = xpos[i, 1]
                 zi = xpos[i, 2]
-                vxi = pd[i, PD_VX]
-                vyi = pd[i, PD_VY]
-                vzi = pd[i, PD_VZ]
-                wxi = pd[i, PD_WX]
-                wyi = pd[i, PD_WY]
-                wzi = pd[i, PD_WZ]
-                ei = pd[i, PD_INVD]
-                ai = pd[i, PD_AP]
+                own = own_row(pd, i)
                 fx = 0.0
                 fy = 0.0
                 fz = 0.0
@@ -281,9 +271,7 @@ def forces_half(
                     r = math.sqrt(r2)
                     inv_r = 1.0 / r
                     fk = f_quintic_inv(r, inv_r, inv_h, w0)
-                    terms = pair_terms(
-                        pd, j, dx, dy, dz, inv_r, fk, vxi, vyi, vzi, wxi, wyi, wzi, ei, ai, cgamma
-                    )
+                    terms = pair_terms(pd, j, dx, dy, dz, inv_r, fk, own, cgamma)
                     px, py, pz = _pair_force(terms, key, i, jj, cnoise, noise)
                     fx += px
                     fy += py
@@ -324,6 +312,42 @@ class ForceBuffers:
         return self.aP.shape[0] == n and self.cindex.shape[0] >= m
 
 
+def prepare(
+    pos: NDArray[np.float64],
+    vel: NDArray[np.float64],
+    spin: NDArray[np.float64],
+    nlist: NeighbourList,
+    params: FluidParams,
+    *,
+    density: NDArray[np.float64] | None = None,
+    buffers: ForceBuffers | None = None,
+    ptype: NDArray[np.int64] | None = None,
+    boundary: WallBoundary = FROZEN,
+) -> ForceBuffers:
+    """The density pass and what the pair loops read: returns the buffers, holding xpos, the
+    packed rows pd (wall rows as `boundary` gives them) and the half rows within r_c
+    (ccount, cindex); the densities go into `density` when given. Shared by `compute` and the
+    stress passes (`sdpd.stress`), so they see the solver's own densities and pair list."""
+    n = pos.shape[0]
+    if nlist.cutoff < params.rc or nlist.start.shape[0] != n + 1:
+        raise ValueError(
+            f"nlist must cover cutoff >= rc={params.rc} for {n} particles, got cutoff "
+            f"{nlist.cutoff} for {nlist.start.shape[0] - 1}"
+        )
+    density = np.empty(n) if density is None else density
+    m = nlist.index.shape[0]
+    if buffers is None or not buffers.fits(n, m):
+        buffers = ForceBuffers(n, m)
+    xpos = cells.extended_positions(nlist, pos, buffers.xpos)
+    buffers.xpos = xpos
+    pl = nlist.arrays
+    pc = pair_constants(params)
+    density_half(xpos, pl, pc, density, buffers.aP, buffers.invd, buffers.ccount, buffers.cindex)
+    pack(vel, spin, buffers.invd, buffers.aP, buffers.pd)
+    boundary.apply(xpos, pl, pos, vel, spin, ptype, pc, buffers.pd)
+    return buffers
+
+
 def compute(
     pos: NDArray[np.float64],
     vel: NDArray[np.float64],
@@ -340,56 +364,25 @@ def compute(
     density: NDArray[np.float64] | None = None,
     buffers: ForceBuffers | None = None,
     ptype: NDArray[np.int64] | None = None,
-    no_slip_walls: bool | NoSlipPlanes = False,
+    boundary: WallBoundary = FROZEN,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Densities, pair forces and torques of all particles: returns (force, torque, density).
 
     pos, vel, spin: (n, 3); nlist: a list with cutoff >= params.rc built for positions within
     (cutoff - rc) / 2 of these. Outputs are written into the given arrays when passed. The random
-    force uses (seed, step); with params.kbt == 0 it is off. no_slip_walls (needs ptype): wall
-    particles enter the pair forces with mirrored velocities (`walls.wall_ghost_velocities`),
-    or, given `walls.NoSlipPlanes`, with velocities extrapolated linearly through planar walls.
-    buffers: scratch arrays, reused between calls (buffers.ccount: half rows within r_c).
+    force uses (seed, step); with params.kbt == 0 it is off. boundary: how wall particles enter
+    the pair forces (`sdpd.walls`: `FrozenWalls`, the default, `MirrorWalls`, `NoSlipPlanes`;
+    the no-slip ones need ptype). buffers: scratch arrays, reused between calls
+    (buffers.ccount: half rows within r_c).
     """
     n = pos.shape[0]
-    if nlist.cutoff < params.rc or nlist.start.shape[0] != n + 1:
-        raise ValueError(
-            f"nlist must cover cutoff >= rc={params.rc} for {n} particles, got cutoff "
-            f"{nlist.cutoff} for {nlist.start.shape[0] - 1}"
-        )
+    density = np.empty(n) if density is None else density
+    buffers = prepare(pos, vel, spin, nlist, params, density=density, buffers=buffers,
+                      ptype=ptype, boundary=boundary)  # fmt: skip
     force = np.empty((n, 3)) if force is None else force
     torque = np.empty((n, 3)) if torque is None else torque
-    density = np.empty(n) if density is None else density
-    m = nlist.index.shape[0]
-    if buffers is None or not buffers.fits(n, m):
-        buffers = ForceBuffers(n, m)
-    xpos = cells.extended_positions(nlist, pos, buffers.xpos)
-    buffers.xpos = xpos
-    h = params.h
-    w0 = w0_quintic(h, 3)
-    nl = nlist
-    cnoise = 2.0 * math.sqrt(params.kbt / params.dt) if params.kbt > 0 else 0.0
-    key = step_key(seed, step)
-    density_half(
-        xpos, nl.ext_src, nl.half_start, nl.half_index, nl.slab_start, nl.slab_members,
-        nl.colour_start, nl.colour_slabs, params.rc**2, 1.0 / h, w0, params.d0, params.p0,
-        params.pb, params.nu, density, buffers.aP, buffers.invd, buffers.ccount, buffers.cindex,
-    )  # fmt: skip
-    pack(vel, spin, buffers.invd, buffers.aP, buffers.pd)
-    if no_slip_walls:
-        if ptype is None:
-            raise ValueError("no_slip_walls=True needs ptype")
-        pl = no_slip_walls if isinstance(no_slip_walls, NoSlipPlanes) else None
-        if pl is not None:
-            check_between_planes(pl, pos, ptype)
-        wall_ghost_velocities(
-            xpos, nl.ext_src, nl.start, nl.index, ptype, vel, spin, params.rc**2, 1.0 / h, w0,
-            buffers.pd, -1 if pl is None else pl.axis, 0.0 if pl is None else pl.lo,
-            0.0 if pl is None else pl.hi, 1.0 if pl is None else pl.ratio_max,
-        )  # fmt: skip
     forces_half(
-        xpos, nl.ext_src, buffers.pd, nl.half_start, buffers.ccount, buffers.cindex, nl.slab_start,
-        nl.slab_members, nl.colour_start, nl.colour_slabs, 1.0 / h, w0, params.gamma_prefactor,
-        cnoise, key, force, torque,
+        buffers.xpos, nlist.arrays, buffers.pd, buffers.ccount, buffers.cindex,
+        pair_constants(params), step_key(seed, step), force, torque,
     )  # fmt: skip
     return force, torque, density

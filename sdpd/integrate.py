@@ -37,7 +37,7 @@ from numpy.typing import NDArray
 from . import cells, forces
 from .params import FluidParams, NeighbourParams
 from .state import WALL, ParticleState
-from .walls import NoSlipPlanes
+from .walls import FROZEN, WallBoundary
 
 __all__ = ["ExtraForce", "Constraint", "VelocityVerlet"]
 
@@ -97,11 +97,11 @@ class VelocityVerlet:
     params: the fluid; seed: seeds the random pair forces (with the step number);
     extra_forces: objects with compute(pos, t, forces_out) (module docstring);
     constraints: objects with apply(state), called after each drift;
-    neighbour: Verlet-list skin; no_slip_walls: give wall particles, in the pair forces only,
-    the mirrored velocity 2 u_wall - <v> and the spin <psi> of the flow around them (Adami et
-    al. 2012, `walls.wall_ghost_velocities`), or a `NoSlipPlanes` for planar walls:
-    velocities extrapolated linearly through the wall surface; False (default): walls enter
-    with their own (prescribed) velocity and zero spin. The integrator keeps the neighbour list
+    neighbour: Verlet-list skin; boundary: how wall particles enter the pair forces, one
+    `sdpd.walls` object: `FROZEN` (default; their own prescribed velocity and zero spin),
+    `MirrorWalls()` (no-slip: the mirrored velocity 2 u_wall - <v> and the spin <psi> of the
+    flow around them, Adami et al. 2012) or `NoSlipPlanes` (planar walls: velocities
+    extrapolated linearly through the wall surface). The integrator keeps the neighbour list
     between steps and rebuilds it when a particle moved more than skin / 2.
     """
 
@@ -113,7 +113,7 @@ class VelocityVerlet:
         extra_forces: Sequence[ExtraForce] = (),
         constraints: Sequence[Constraint] = (),
         neighbour: NeighbourParams | None = None,
-        no_slip_walls: bool | NoSlipPlanes = False,
+        boundary: WallBoundary = FROZEN,
     ) -> None:
         if not isinstance(params, FluidParams):
             raise ValueError(f"params must be a FluidParams, got {type(params).__name__}")
@@ -125,14 +125,17 @@ class VelocityVerlet:
         for c in constraints:
             if not callable(getattr(c, "apply", None)):
                 raise ValueError(f"constraint {c!r} has no apply(state) method")
+        if not isinstance(boundary, WallBoundary):
+            raise ValueError(
+                f"boundary must be a sdpd.walls FrozenWalls, MirrorWalls or NoSlipPlanes, got "
+                f"{boundary!r}"
+            )
         self.params = params
         self.seed = int(seed)
         self.extra_forces = list(extra_forces)
         self.constraints = list(constraints)
         self.neighbour = neighbour or NeighbourParams()
-        self.no_slip_walls = (
-            no_slip_walls if isinstance(no_slip_walls, NoSlipPlanes) else bool(no_slip_walls)
-        )
+        self.boundary = boundary
         self.nlist: cells.NeighbourList | None = None
         self.n_rebuilds = 0
         self._buffers: forces.ForceBuffers | None = None
@@ -181,7 +184,7 @@ class VelocityVerlet:
             state.pos, state.vel, state.spin, state.box, state.periodic, nl, self.params,
             seed=self.seed, step=state.step, force=state.force, torque=state.torque,
             density=state.density, buffers=self._buffers, ptype=state.ptype,
-            no_slip_walls=self.no_slip_walls,
+            boundary=self.boundary,
         )  # fmt: skip
         for f in self.extra_forces:
             f.compute(state.pos, state.time, state.force)

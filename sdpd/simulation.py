@@ -41,7 +41,7 @@ from .checks import CODE_ACOUSTIC, QUANTITIES, StabilityError, check_state
 from .integrate import Constraint, ExtraForce, VelocityVerlet
 from .params import TABLE_IV, FluidParams, NeighbourParams, StabilityLimits
 from .state import BODY, FLUID, WALL, ParticleState
-from .walls import NoSlipPlanes
+from .walls import FROZEN, WallBoundary
 
 __all__ = ["Simulation", "StabilityError", "Callback"]
 
@@ -59,8 +59,8 @@ class Simulation:
     checkpoint_every: intervals in steps (0: never); snapshot_types: particle types written;
     named_species: snapshots name the types Fluid / Wall / Body for OVITO and ASE (`io.write_xyz`);
     checkpoint_file: where checkpoints go instead of out_dir/checkpoint.npz;
-    metadata: JSON-serialisable dict stored in checkpoints; no_slip_walls: see
-    `sdpd.integrate.VelocityVerlet` (pass it again to `from_checkpoint`).
+    metadata: JSON-serialisable dict stored in checkpoints; boundary: how wall particles enter
+    the pair forces, see `sdpd.integrate.VelocityVerlet` (pass it again to `from_checkpoint`).
     """
 
     def __init__(
@@ -78,7 +78,7 @@ class Simulation:
         checkpoint_every: int = 0,
         snapshot_types: tuple[int, ...] = (FLUID, WALL, BODY),
         metadata: dict[str, Any] | None = None,
-        no_slip_walls: bool | NoSlipPlanes = False,
+        boundary: WallBoundary = FROZEN,
         checkpoint_file: str | os.PathLike[str] | None = None,
         named_species: bool = False,
     ) -> None:
@@ -96,7 +96,7 @@ class Simulation:
         self.params = params
         self.integrator = VelocityVerlet(
             params, seed=seed, extra_forces=extra_forces, constraints=constraints,
-            neighbour=neighbour, no_slip_walls=no_slip_walls,
+            neighbour=neighbour, boundary=boundary,
         )  # fmt: skip
         self.limits = limits or StabilityLimits()
         self.out_dir = Path(out_dir) if out_dir is not None else None

@@ -23,109 +23,42 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 from numpy.typing import NDArray
 
 from . import cells, forces
-from .kernel import f_quintic_inv, w0_quintic, w_quintic
-from .pairdata import PD_AP, PD_INVD, PD_VX, PD_VY, PD_VZ, PD_WX, PD_WY, PD_WZ, pack
+from .cells import PairList
+from .kernel import f_quintic_inv
+from .pairdata import PairConstants, own_row, pair_constants
 from .params import FluidParams
 from .state import FLUID, ParticleState
-from .walls import NoSlipPlanes
+from .walls import FROZEN, WallBoundary
 
-__all__ = ["PARTS", "density_full", "pair_virial", "plane_stress", "plane_virial", "shear_stress"]
+__all__ = ["PARTS", "pair_virial", "plane_stress", "plane_virial", "shear_stress"]
 
 PARTS = ("conservative", "dissipative", "rotational", "kinetic")
 
 
 @njit(cache=True, inline="always")
 def _terms(
-    pd: NDArray[np.float64],
-    i: int,
-    j: int,
-    dx: float,
-    dy: float,
-    dz: float,
-    inv_h: float,
-    w0: float,
-    cgamma: float,
+    pd: NDArray[np.float64], i: int, j: int, dx: float, dy: float, dz: float, pc: PairConstants
 ) -> tuple[float, ...]:
     """`forces.pair_terms` of the pair (i, j) at separation r_ij = (dx, dy, dz) != 0."""
     r = math.sqrt(dx * dx + dy * dy + dz * dz)
     inv_r = 1.0 / r
-    fk = f_quintic_inv(r, inv_r, inv_h, w0)
-    return forces.pair_terms(
-        pd, j, dx, dy, dz, inv_r, fk, pd[i, PD_VX], pd[i, PD_VY], pd[i, PD_VZ], pd[i, PD_WX],
-        pd[i, PD_WY], pd[i, PD_WZ], pd[i, PD_INVD], pd[i, PD_AP], cgamma,
-    )  # fmt: skip
-
-
-@njit(cache=True, parallel=True)
-def density_full(
-    xpos: NDArray[np.float64],
-    start: NDArray[np.int64],
-    index: NDArray[np.int64],
-    rc2: float,
-    inv_h: float,
-    w0: float,
-    d0: float,
-    p0: float,
-    pb: float,
-    nu: float,
-    dens: NDArray[np.float64],
-    aP: NDArray[np.float64],
-    invd: NDArray[np.float64],
-    ccount: NDArray[np.int64],
-    cindex: NDArray[np.int64],
-) -> None:
-    """d_i = W(0) + sum_j W_ij; P_i = P_0 (d_i/d_0)^nu - P_b; aP_i = P_i / d_i^2 (Eq. A1, EoS);
-    invd_i = 1 / d_i, for the n real particles, over the *full* Verlet list.
-
-    The slab virial (`pair_virial`) takes each pair from the row of its smaller id, so it needs
-    every row complete within r_c; this pass writes them (the solver's own density pass,
-    `forces.density_half`, keeps each pair once).
-
-    xpos (n_ext, 3): positions of real and ghost particles (`cells.extended_positions`);
-    start (n + 1,), index (m,): Verlet list of extended indices. Writes dens, aP, invd (n,) and
-    the neighbours within r_c: cindex[start[i] : start[i] + ccount[i]] (extended indices).
-    """
-    n = start.shape[0] - 1
-    wself = w_quintic(0.0, inv_h, w0)
-    for i in prange(n):
-        xi = xpos[i, 0]
-        yi = xpos[i, 1]
-        zi = xpos[i, 2]
-        s = wself
-        c = start[i]
-        for k in range(start[i], start[i + 1]):
-            e = np.uint64(index[k])  # unsigned: no negative-index wraparound test
-            dx = xi - xpos[e, 0]
-            dy = yi - xpos[e, 1]
-            dz = zi - xpos[e, 2]
-            r2 = dx * dx + dy * dy + dz * dz
-            if r2 < rc2:
-                s += w_quintic(math.sqrt(r2), inv_h, w0)
-                cindex[c] = np.int64(e)
-                c += 1
-        ccount[i] = c - start[i]
-        dens[i] = s
-        p = p0 * (s / d0) ** nu - pb
-        aP[i] = p / (s * s)
-        invd[i] = 1.0 / s
+    fk = f_quintic_inv(r, inv_r, pc.inv_h, pc.w0)
+    return forces.pair_terms(pd, j, dx, dy, dz, inv_r, fk, own_row(pd, i), pc.cgamma)
 
 
 @njit(cache=True)
 def pair_virial(
     xpos: NDArray[np.float64],
-    src: NDArray[np.int64],
+    pl: PairList,
     pd: NDArray[np.float64],
-    start: NDArray[np.int64],
-    ccount: NDArray[np.int64],
+    hcount: NDArray[np.int64],
     cindex: NDArray[np.int64],
     use: NDArray[np.bool_],
-    inv_h: float,
-    w0: float,
-    cgamma: float,
+    pc: PairConstants,
     axis: int,
     lo: float,
     hi: float,
@@ -134,25 +67,27 @@ def pair_virial(
 ) -> int:
     """sum over pairs of r_ij,a F_ij,b, (3 parts, 3, 3) into out, for the forces of Eq. A1.
 
-    The inputs come from `density_full` and `pairdata.pack`:
-    pd (n, PD_WIDTH) the packed velocity, spin, 1/d and P/d^2; the neighbours within r_c of i are
-    cindex[start[i] : start[i] + ccount[i]] (extended indices). Each pair is taken once (from the
-    row of its smaller id), if both particles are flagged in use (n,) and the midpoint's
-    coordinate `axis`, wrapped into [0, period) when period > 0 (a periodic axis), lies in
-    [lo, hi). Parts: 0 conservative (P_i/d_i^2 + P_j/d_j^2) F_ij r_ij, 1 dissipative
+    The inputs come from the solver's density pass (`forces.prepare`): pd (n, PD_WIDTH) the
+    packed velocity, spin, 1/d and P/d^2; the half-list neighbours within r_c of i are
+    cindex[hstart[i] : hstart[i] + hcount[i]] (extended indices), so each pair is taken once.
+    A pair counts if both particles are flagged in use (n,) and the midpoint's coordinate
+    `axis`, wrapped into [0, period) when period > 0 (a periodic axis), lies in [lo, hi).
+    Parts: 0 conservative (P_i/d_i^2 + P_j/d_j^2) F_ij r_ij, 1 dissipative
     -gamma_ij [v_ij + (e.v) e], 2 rotational -gamma_ij (r_ij/2) x (psi_i + psi_j), with
-    gamma_ij = cgamma F_ij / (d_i d_j) (Eq. A2). Returns the number of pairs summed.
+    gamma_ij = cgamma F_ij / (d_i d_j) (Eq. A2); r_ij F_ij is the same seen from j.
+    Returns the number of pairs summed.
     """
-    n = start.shape[0] - 1
+    src, hstart = pl.src, pl.hstart
+    n = hstart.shape[0] - 1
     out[:] = 0.0
     count = 0
     for i in range(n):
         if not use[i]:
             continue
-        for k in range(start[i], start[i] + ccount[i]):
+        for k in range(hstart[i], hstart[i] + hcount[i]):
             e = cindex[k]
             j = src[e]
-            if j <= i or not use[j]:
+            if not use[j]:
                 continue
             mid = 0.5 * (xpos[i, axis] + xpos[e, axis])
             if period > 0.0:
@@ -164,7 +99,7 @@ def pair_virial(
             dz = xpos[i, 2] - xpos[e, 2]
             if dx == 0.0 and dy == 0.0 and dz == 0.0:
                 continue
-            t = _terms(pd, i, j, dx, dy, dz, inv_h, w0, cgamma)
+            t = _terms(pd, i, j, dx, dy, dz, pc)
             d = (dx, dy, dz)
             for p in range(3):  # conservative, dissipative, rotational
                 for a in range(3):
@@ -186,8 +121,8 @@ def shear_stress(
 ) -> dict[str, NDArray[np.float64]]:
     """Stress tensors sigma (3, 3) of the slab lo <= x_axis < hi, by part (module docstring).
 
-    Densities, pressures and the pair list come from one full-list density pass
-    (`density_full`) at the state's positions. The slab spans the whole box in the other two
+    Densities, pressures and the pair list come from the solver's density pass
+    (`forces.prepare`) at the state's positions. The slab spans the whole box in the other two
     directions; its coordinate is wrapped into [0, L) along a periodic axis. Only particles of
     the given types enter (pairs with both particles of those types; wall particles are left out
     by default, so keep the slab at least r_c away from walls). The kinetic part removes a
@@ -203,19 +138,11 @@ def shear_stress(
         raise ValueError(f"slab width hi - lo = {hi - lo:g} exceeds the box length {width:g}")
     use = np.isin(state.ptype, np.asarray(types, dtype=np.int64))
     nlist = cells.build(state.pos, state.box, state.periodic, params.rc)
-    buf = forces.ForceBuffers(state.n, nlist.index.shape[0])
-    buf.xpos = cells.extended_positions(nlist, state.pos)
-    density_full(
-        buf.xpos, nlist.start, nlist.index, params.rc**2, 1.0 / params.h, w0_quintic(params.h, 3),
-        params.d0, params.p0, params.pb, params.nu, np.empty(state.n), buf.aP, buf.invd,
-        buf.ccount, buf.cindex,
-    )  # fmt: skip
-    pack(state.vel, state.spin, buf.invd, buf.aP, buf.pd)
+    buf = forces.prepare(state.pos, state.vel, state.spin, nlist, params)
     virial = np.zeros((3, 3, 3))
     pair_virial(
-        buf.xpos, nlist.ext_src, buf.pd, nlist.start, buf.ccount, buf.cindex, use,
-        1.0 / params.h, w0_quintic(params.h, 3), params.gamma_prefactor, axis, lo, hi,
-        float(state.box[axis]) if state.periodic[axis] else 0.0, virial,
+        buf.xpos, nlist.arrays, buf.pd, buf.ccount, buf.cindex, use, pair_constants(params),
+        axis, lo, hi, float(state.box[axis]) if state.periodic[axis] else 0.0, virial,
     )  # fmt: skip
     area = float(np.prod([state.box[a] for a in range(3) if a != axis]))
     volume = area * (hi - lo)
@@ -237,14 +164,11 @@ def shear_stress(
 @njit(cache=True)
 def plane_virial(
     xpos: NDArray[np.float64],
-    src: NDArray[np.int64],
+    pl: PairList,
     pd: NDArray[np.float64],
-    hstart: NDArray[np.int64],
     hcount: NDArray[np.int64],
     cindex: NDArray[np.int64],
-    inv_h: float,
-    w0: float,
-    cgamma: float,
+    pc: PairConstants,
     axis: int,
     planes: NDArray[np.float64],
     period: float,
@@ -252,11 +176,12 @@ def plane_virial(
 ) -> None:
     """Sum of the pair forces F_ij across each plane x_axis = c (method of planes), by part.
 
-    out (len(planes), 3 parts, 3): for every pair of the half list (hstart, hcount, cindex, as
+    out (len(planes), 3 parts, 3): for every pair of the half list (hcount, cindex, as
     `forces.density_half` writes them) with one particle above the plane and one at or below
     it, the force on the upper particle from the lower one, split as in `pair_virial`. With
     period > 0 the plane's periodic images c + k period are crossed too.
     """
+    src, hstart = pl.src, pl.hstart
     n = hstart.shape[0] - 1
     out[:] = 0.0
     for i in range(n):
@@ -283,7 +208,7 @@ def plane_virial(
                 if not (lo_z < c <= hi_z):
                     continue
                 if not done:
-                    t = _terms(pd, i, j, dx, dy, dz, inv_h, w0, cgamma)
+                    t = _terms(pd, i, j, dx, dy, dz, pc)
                     done = True
                 sign = 1.0 if zi > ze else -1.0  # t is the force on i from j
                 for p in range(3):
@@ -298,7 +223,7 @@ def plane_stress(
     axis: int,
     planes: Sequence[float],
     flow_axis: int = 0,
-    no_slip_walls: bool | NoSlipPlanes = False,
+    boundary: WallBoundary = FROZEN,
 ) -> dict[str, NDArray[np.float64]]:
     """Shear stress sigma[axis, flow_axis] across planes normal to `axis`, by force part.
 
@@ -307,8 +232,8 @@ def plane_stress(
     over the plane's area, with the sign of a Newtonian eta du/dx_axis:
     sigma(c) = -(1/A) sum_{i above c, j below} F_ij. Unlike `shear_stress` it needs no slab and
     no assignment of pairs to midpoints, so it resolves the stress right at a wall, and it
-    counts every pair, walls included: no_slip_walls as in `forces.compute` gives the wall
-    particles the velocities the integrator gives them (pass the run's rule). Configurational
+    counts every pair, walls included: boundary as in `forces.compute` gives the wall
+    particles the velocities the integrator gives them (pass the run's boundary). Configurational
     part only: the kinetic flux needs crossings over time (zero in an athermal flow at rest
     normal to the planes). Returns {part: (len(planes),)} for the three force parts of
     `PARTS` and "total".
@@ -319,16 +244,12 @@ def plane_stress(
     if c.size == 0 or not np.all(np.isfinite(c)):
         raise ValueError(f"planes must be a non-empty sequence of finite numbers, got {planes!r}")
     nlist = cells.build(state.pos, state.box, state.periodic, params.rc)
-    buf = forces.ForceBuffers(state.n, nlist.index.shape[0])
-    forces.compute(state.pos, state.vel, state.spin, state.box, state.periodic, nlist,
-                   params.replace(kbt=0.0), buffers=buf, ptype=state.ptype,
-                   no_slip_walls=no_slip_walls)  # fmt: skip
+    buf = forces.prepare(state.pos, state.vel, state.spin, nlist, params, ptype=state.ptype,
+                         boundary=boundary)  # fmt: skip
     out = np.zeros((c.size, 3, 3))
     period = float(state.box[axis]) if state.periodic[axis] else 0.0
-    plane_virial(
-        buf.xpos, nlist.ext_src, buf.pd, nlist.half_start, buf.ccount, buf.cindex,
-        1.0 / params.h, w0_quintic(params.h, 3), params.gamma_prefactor, axis, c, period, out,
-    )  # fmt: skip
+    plane_virial(buf.xpos, nlist.arrays, buf.pd, buf.ccount, buf.cindex, pair_constants(params),
+                 axis, c, period, out)  # fmt: skip
     area = float(np.prod([state.box[a] for a in range(3) if a != axis]))
     res = {part: -out[:, k, flow_axis] / area for k, part in enumerate(PARTS[:3])}
     res["total"] = res["conservative"] + res["dissipative"] + res["rotational"]

@@ -9,7 +9,9 @@ centreline. ``sdpd.analysis`` turns these into per-beat speed, curvature and tor
 mean and standard error after the start-up transient.
 
 Sizes, resolutions and run lengths are presets (`sdpd.swim_presets`, re-exported here: `PRESETS`,
-`SwimPreset`, `steps_per_beat`, `with_`); the normal-drag calibration is `sdpd.drag`.
+`SwimPreset`, `steps_per_beat`, `with_`); a run resolves its `sdpd.robot.BeatSchedule` once
+(`SwimPreset.schedule(omega)`) and builds and samples from it. The normal-drag calibration is
+`sdpd.drag`.
 Runs checkpoint into their directory and resume from it, so a long table can be built across
 several invocations.
 """
@@ -30,7 +32,7 @@ from . import analysis
 from .gait_table import GaitRow
 from .io import checkpoint_exists
 from .params import FluidParams, StabilityLimits
-from .robot import Robot, build_robot
+from .robot import BeatSchedule, Robot, build_robot
 from .simulation import Simulation
 from .state import BODY, FLUID, WALL, ParticleState
 from .swim_presets import PRESETS, SwimPreset, steps_per_beat, with_
@@ -72,24 +74,24 @@ def _lattice(lo: NDArray, hi: NDArray, spacing: float) -> NDArray[np.float64]:
 
 def build_system(
     preset: SwimPreset,
-    omega: float,
+    beat: BeatSchedule,
     wall: bool = False,
     seed: int = 0,
-    dt: float | None = None,
     head: bool = True,
+    dt: float | None = None,
 ) -> System:
-    """Fluid + robot (+ wall) for one run at frequency omega (module docstring).
+    """Fluid + robot (+ wall) for one run on the beat schedule `beat` (module docstring): the
+    robot beats at beat.omega, the fluid steps by beat.dt (or by dt when given).
 
     head=False: a straight, unactuated flagellum alone (the normal-drag calibration)."""
+    if not isinstance(beat, BeatSchedule):
+        raise ValueError(
+            f"beat must be a BeatSchedule (preset.schedule(omega)), got {type(beat).__name__}"
+        )
     box = np.asarray(preset.box, dtype=np.float64)
     spacing = preset.d0 ** (-1 / 3)
-    dt = (
-        dt
-        if dt is not None
-        else 2 * math.pi / omega / steps_per_beat(omega, preset.samples_per_beat, preset.dt_pref)
-    )
-    fluid = preset.fluid(dt)
-    rp = preset.robot_params(omega)
+    fluid = preset.fluid(beat.dt if dt is None else dt)
+    rp = preset.robot_params(beat.omega)
     if not head:
         rp = rp.with_(amplitude=0.0, b1=0.0, b2=0.0)
     length = 2 * rp.head_radius + rp.n_segments * rp.l_b
@@ -209,12 +211,11 @@ def run_swim(
         if preset not in PRESETS:
             raise ValueError(f"preset={preset!r}: choose one of {sorted(PRESETS)}")
         preset = PRESETS[preset]
-    n_beat = steps_per_beat(omega, preset.samples_per_beat, preset.dt_pref)
-    dt = 2 * math.pi / omega / n_beat
-    _, total = preset.beats(omega)
-    sample_every = n_beat // preset.samples_per_beat
-    system = build_system(preset, omega, wall=wall, seed=seed, dt=dt)
-    meta = _run_meta(preset, omega, wall, seed, dt, n_beat, system)
+    beat = preset.schedule(omega)
+    n_beat = beat.steps_per_beat
+    sample_every = beat.sample_every
+    system = build_system(preset, beat, wall=wall, seed=seed)
+    meta = _run_meta(preset, beat, wall, seed, system)
     r = system.robot
     head0 = system.state.pos[r.offset + r.head]
     rec = _Recorder(system, meta, head0 - head0.mean(axis=0))
@@ -223,7 +224,7 @@ def run_swim(
         sample_every, int(round(checkpoint_beats * n_beat / sample_every)) * sample_every
     )
     sim = _open_simulation(system, meta, rec, out, ckpt_every, seed, snapshot_every)
-    target = total * n_beat
+    target = beat.total_steps
     remaining = target - sim.state.step
     if max_beats is not None:
         remaining = min(remaining, max_beats * n_beat)
@@ -238,7 +239,7 @@ def run_swim(
     if remaining > 0:
         sim.run(
             int(remaining), callbacks, progress=progress,
-            desc=f"{preset.name} omega={omega} {'wall' if wall else 'bulk'}",
+            desc=f"{preset.name} omega={beat.omega} {'wall' if wall else 'bulk'}",
         )  # fmt: skip
     res = rec.result()
     res.meta["complete"] = bool(sim.state.step >= target)
@@ -249,20 +250,18 @@ def run_swim(
 
 
 def _run_meta(
-    preset: SwimPreset, omega: float, wall: bool, seed: int, dt: float, n_beat: int,
-    system: System,
-) -> dict[str, Any]:  # fmt: skip
+    preset: SwimPreset, beat: BeatSchedule, wall: bool, seed: int, system: System
+) -> dict[str, Any]:
     """What a run records about itself (SwimResult.meta)."""
-    skip, total = preset.beats(omega)
     return {
-        "omega": omega,
+        "omega": beat.omega,
         "wall": wall,
         "preset": preset.to_dict(),
         "seed": seed,
-        "dt": dt,
-        "steps_per_beat": n_beat,
-        "skip_beats": skip,
-        "total_beats": total,
+        "dt": beat.dt,
+        "steps_per_beat": beat.steps_per_beat,
+        "skip_beats": beat.skip_beats,
+        "total_beats": beat.total_beats,
         "n_particles": system.state.n,
         "n_robot": system.robot.n_particles,
         "robot": asdict(system.robot.params),

@@ -6,8 +6,9 @@ density stays ``rho = m d0 = 30`` and the sound speed ``sqrt(P0 nu / rho)`` stay
 particle moment of inertia scales as ``m (30 / d0)^(2/3)`` (Table IV's I = 1 at d0 = 30).
 
 Time step. Each beat is a whole number of steps, a multiple of the samples per beat:
-``dt = T / N`` with ``N`` the multiple nearest ``T / dt_pref`` (dt_pref = 0.002, Table IV;
-`steps_per_beat`).
+``dt = T / N`` with ``N`` the multiple nearest ``T / dt_pref`` (dt_pref = 0.002, Table IV).
+`SwimPreset.schedule(omega)` resolves it once into a `sdpd.robot.BeatSchedule` (with the beats
+of the transient and of the run) that the run reads.
 
 Presets (:data:`PRESETS`): ``paper`` (Table IV: 25 x 25 x 20, d0 = 30, 800,000 steps), ``cpu``
 (the documented reduced size), ``tiny`` (the shipped table) and ``smoke`` (seconds, for tests).
@@ -22,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from .params import TABLE_IV, FluidParams
-from .robot import RobotParams
+from .robot import BeatSchedule, RobotParams, steps_per_beat
 
 __all__ = ["RHO", "SwimPreset", "PRESETS", "steps_per_beat", "with_"]
 
@@ -102,16 +103,19 @@ class SwimPreset:
             return skip, total
         return skip, skip + self.measure_beats
 
+    def schedule(self, omega: float) -> BeatSchedule:
+        """The beat schedule of a run at frequency omega (time step, sampling, run length)."""
+        n = steps_per_beat(omega, self.samples_per_beat, self.dt_pref)
+        skip, total = self.beats(omega)
+        return BeatSchedule(omega, n, self.samples_per_beat, skip, total)
+
     def n_particles(self) -> int:
         """About how many particles (fluid lattice of the whole box)."""
         return int(round(self.d0 * float(np.prod(self.box))))
 
     def cost(self, omegas: tuple[float, ...] = (0.6, 0.8, 1.0, 1.2)) -> dict[str, float]:
         """Particles, steps and particle-steps of a table over omegas."""
-        steps = 0
-        for w in omegas:
-            _, total = self.beats(w)
-            steps += total * steps_per_beat(w, self.samples_per_beat, self.dt_pref)
+        steps = sum(self.schedule(w).total_steps for w in omegas)
         n = self.n_particles()
         return {"particles": n, "steps": steps, "particle_steps": float(n) * steps}
 
@@ -168,14 +172,6 @@ PRESETS: dict[str, SwimPreset] = {
         description="seconds: a short robot in a small box, for tests only",
     ),
 }
-
-
-def steps_per_beat(omega: float, samples_per_beat: int = 32, dt_pref: float = 0.002) -> int:
-    """N: a multiple of samples_per_beat nearest to T / dt_pref (T = 2 pi / omega)."""
-    if not (math.isfinite(omega) and omega > 0):
-        raise ValueError(f"omega={omega!r}: the beating frequency must be finite and > 0")
-    T = 2 * math.pi / omega
-    return samples_per_beat * max(1, round(T / (dt_pref * samples_per_beat)))
 
 
 def with_(preset: SwimPreset, **changes: Any) -> SwimPreset:

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from .params import FluidParams
 from .simulation import Simulation
 from .state import FLUID, WALL, ParticleState
-from .walls import NoSlipPlanes
+from .walls import FROZEN, WallBoundary
 
 __all__ = [
     "lattice",
@@ -101,7 +101,7 @@ def melt(
     kbt: float = 1.0,
     seed: int = 0,
     constraints_factory: Any = None,
-    no_slip_walls: bool | NoSlipPlanes = False,
+    boundary: WallBoundary = FROZEN,
     progress: bool = False,
 ) -> ParticleState:
     """Melt a lattice start: n_steps at temperature kbt with no external force, in place.
@@ -121,7 +121,7 @@ def melt(
         return state
     cons = list(constraints_factory()) if constraints_factory is not None else []
     sim = Simulation(state, params.replace(kbt=float(kbt)), seed=seed + 7919, constraints=cons,
-                     no_slip_walls=no_slip_walls)  # fmt: skip
+                     boundary=boundary)  # fmt: skip
     sim.run(n_steps, progress=progress, desc="melt")
     st = sim.state
     st.vel[st.ptype != WALL] = 0.0

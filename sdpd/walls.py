@@ -2,11 +2,14 @@
 
 Wall particles (ptype WALL) are frozen. Two things make a wall a wall for the fluid:
 
-- `wall_ghost_velocities`: with no-slip walls, every wall particle enters the pair forces (only
-  them) with a velocity and spin taken from the flow around it: the mirror rule 2 u_w - <v>
-  (Adami, Hu & Adams, J. Comput. Phys. 231, 7057 (2012)) or, for planar walls given as
-  `NoSlipPlanes`, a linear extrapolation through the wall surface. `no_slip_rule` turns the
-  options of a channel run into the `no_slip_walls` argument of the integrator.
+- a wall boundary, one object the integrator hands to the pair forces: how wall particles enter
+  them. `FrozenWalls` (the default, `FROZEN`): with their own prescribed velocity and zero spin.
+  `MirrorWalls`: no-slip, with a velocity and spin taken from the flow around each wall particle,
+  the mirror rule 2 u_w - <v> (Adami, Hu & Adams, J. Comput. Phys. 231, 7057 (2012)).
+  `NoSlipPlanes`: no-slip planar walls, the velocity extrapolated linearly through the wall
+  surface. Each has `apply(...)`, which writes the wall particles' rows of the packed pair data
+  (`wall_ghost_velocities`); a new boundary condition is a new class here with that method.
+  `no_slip_rule` turns the options of a channel run into one of them.
 - `ReflectingWalls`: planes that turn back fluid particles that crossed them (bounce-back or
   specular), a constraint applied after each drift, with the momentum they give the fluid summed.
 """
@@ -20,12 +23,17 @@ import numpy as np
 from numba import njit, prange
 from numpy.typing import NDArray
 
+from .cells import PairList
 from .kernel import w_quintic
-from .pairdata import PD_VX, PD_VY, PD_VZ, PD_WX, PD_WY, PD_WZ
+from .pairdata import PD_VX, PD_VY, PD_VZ, PD_WX, PD_WY, PD_WZ, PairConstants
 from .state import FLUID, WALL, ParticleState
 
 __all__ = [
     "wall_ghost_velocities",
+    "WallBoundary",
+    "FrozenWalls",
+    "MirrorWalls",
+    "FROZEN",
     "NoSlipPlanes",
     "check_ratio_max",
     "check_between_planes",
@@ -37,15 +45,11 @@ __all__ = [
 @njit(cache=True, parallel=True)
 def wall_ghost_velocities(
     xpos: NDArray[np.float64],
-    src: NDArray[np.int64],
-    start: NDArray[np.int64],
-    index: NDArray[np.int64],
+    pl: PairList,
     ptype: NDArray[np.int64],
     vel: NDArray[np.float64],
     spin: NDArray[np.float64],
-    rc2: float,
-    inv_h: float,
-    w0: float,
+    pc: PairConstants,
     pd: NDArray[np.float64],
     axis: int = -1,
     lo: float = 0.0,
@@ -62,8 +66,11 @@ def wall_ghost_velocities(
     beta = min(d / <h>, ratio_max), d the wall particle's depth below its surface and <h> the
     Shepard mean height of its fluid neighbours above it: exact for a linear shear flow where
     beta <= ratio_max (the mirror rule, beta = 1, is exact only for d = <h>). A wall particle
-    whose fluid neighbours all sit on its surface (<h> = 0) gets the mirror rule. `compute`
-    refuses planes with wall particles between them (`check_between_planes`)."""
+    whose fluid neighbours all sit on its surface (<h> = 0) gets the mirror rule.
+    `NoSlipPlanes.apply` refuses planes with wall particles between them
+    (`check_between_planes`)."""
+    src, start, index = pl.src, pl.start, pl.index
+    rc2, inv_h, w0 = pc.rc2, pc.inv_h, pc.w0
     n = start.shape[0] - 1
     for w in prange(n):
         if ptype[w] != WALL:
@@ -117,6 +124,54 @@ def wall_ghost_velocities(
             pd[w, PD_WZ] = sp2 / sw
 
 
+def _need_ptype(rule: object, ptype: NDArray[np.int64] | None) -> NDArray[np.int64]:
+    if ptype is None:
+        raise ValueError(f"boundary {rule!r} needs ptype (which particles are walls)")
+    return ptype
+
+
+@dataclass(frozen=True)
+class FrozenWalls:
+    """Wall particles enter the pair forces with their own (prescribed) velocity and zero spin."""
+
+    def apply(
+        self,
+        xpos: NDArray[np.float64],
+        pl: PairList,
+        pos: NDArray[np.float64],
+        vel: NDArray[np.float64],
+        spin: NDArray[np.float64],
+        ptype: NDArray[np.int64] | None,
+        pc: PairConstants,
+        pd: NDArray[np.float64],
+    ) -> None:
+        """Nothing to do: the packed rows already hold the walls' own velocity and spin."""
+
+
+@dataclass(frozen=True)
+class MirrorWalls:
+    """No-slip walls: each wall particle enters the pair forces with the mirrored velocity
+    2 u_w - <v> and the spin <psi> of the flow around it (`wall_ghost_velocities`)."""
+
+    def apply(
+        self,
+        xpos: NDArray[np.float64],
+        pl: PairList,
+        pos: NDArray[np.float64],
+        vel: NDArray[np.float64],
+        spin: NDArray[np.float64],
+        ptype: NDArray[np.int64] | None,
+        pc: PairConstants,
+        pd: NDArray[np.float64],
+    ) -> None:
+        """Write the wall particles' velocity and spin columns of pd."""
+        wall_ghost_velocities(xpos, pl, _need_ptype(self, ptype), vel, spin, pc, pd)
+
+
+FROZEN = FrozenWalls()
+"""The default boundary: walls with their prescribed velocity."""
+
+
 def check_between_planes(
     planes: NoSlipPlanes, pos: NDArray[np.float64], ptype: NDArray[np.int64]
 ) -> None:
@@ -153,6 +208,29 @@ class NoSlipPlanes:
             raise ValueError(f"NoSlipPlanes needs finite lo < hi, got {self.lo!r}, {self.hi!r}")
         check_ratio_max("NoSlipPlanes.ratio_max", self.ratio_max)
 
+    def apply(
+        self,
+        xpos: NDArray[np.float64],
+        pl: PairList,
+        pos: NDArray[np.float64],
+        vel: NDArray[np.float64],
+        spin: NDArray[np.float64],
+        ptype: NDArray[np.int64] | None,
+        pc: PairConstants,
+        pd: NDArray[np.float64],
+    ) -> None:
+        """Write the wall particles' velocity and spin columns of pd, extrapolated through the
+        planes; refuses wall particles between them."""
+        ptype = _need_ptype(self, ptype)
+        check_between_planes(self, pos, ptype)
+        wall_ghost_velocities(
+            xpos, pl, ptype, vel, spin, pc, pd, self.axis, self.lo, self.hi, self.ratio_max
+        )
+
+
+WallBoundary = FrozenWalls | MirrorWalls | NoSlipPlanes
+"""How wall particles enter the pair forces: one of the classes above (each has `apply`)."""
+
 
 def check_ratio_max(name: str, value: object) -> None:
     """Refuse an extrapolation cap that is not a finite number >= 1 (bools and strings too)."""
@@ -163,14 +241,14 @@ def check_ratio_max(name: str, value: object) -> None:
 
 def no_slip_rule(
     no_slip: bool, wall_rule: str, lo: float, hi: float, ratio_max: float = 4.0
-) -> bool | NoSlipPlanes:
-    """The `no_slip_walls` argument of a `channel` run between walls at z = lo and z = hi:
-    False (frozen wall velocities), True (mirror) or `NoSlipPlanes` ("extrapolated")."""
+) -> WallBoundary:
+    """The wall boundary of a `channel` run between walls at z = lo and z = hi: `FROZEN`
+    (no_slip False), `MirrorWalls` ("mirror") or `NoSlipPlanes` ("extrapolated")."""
     if wall_rule not in ("mirror", "extrapolated"):
         raise ValueError(f"wall_rule must be 'mirror' or 'extrapolated', got {wall_rule!r}")
     if not no_slip:
-        return False
-    return NoSlipPlanes(2, lo, hi, ratio_max) if wall_rule == "extrapolated" else True
+        return FROZEN
+    return NoSlipPlanes(2, lo, hi, ratio_max) if wall_rule == "extrapolated" else MirrorWalls()
 
 
 class ReflectingWalls:

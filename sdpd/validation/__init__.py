@@ -1,8 +1,9 @@
 """The validation flows of the SDPD solver: each runs one small system and measures what the
 model predicts (viscosity, sound speed, temperatures, wall flows, the acoustic time-step limit).
 
-- `channel`: flow between two walls, Couette and Poiseuille (`run_channel`, typed results in
-  `channel_analysis`).
+- `channel`: flow between two walls, Couette and Poiseuille (`run_channel`), in three parts:
+  its set-up (`channel_setup`), its sampling callbacks (`channel_sampling`) and the typed
+  analyses of the samples (`channel_analysis`).
 - `periodic`: reverse Poiseuille flow, a standing sound wave, equipartition and a time-step scan
   in periodic boxes.
 

@@ -18,16 +18,15 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..profiles import block_profile
 from ..systems import lattice_spacing, layer_order
-
-if TYPE_CHECKING:
-    from .channel import ChannelFlow, ChannelSampler, ChannelSetup
+from .channel_sampling import ChannelSampler
+from .channel_setup import ChannelFlow, ChannelSetup
 
 __all__ = [
     "ChannelProfile",

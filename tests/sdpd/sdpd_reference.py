@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from sdpd import cells, forces
 from sdpd.kernel import f_quintic_inv, w0_quintic, w_quintic
 from sdpd.noise import step_key
-from sdpd.pairdata import PD_AP, PD_INVD, PD_VX, PD_VY, PD_VZ, PD_WX, PD_WY, PD_WZ, pack
+from sdpd.pairdata import own_row, pack
 
 
 @njit(cache=True)
@@ -102,14 +102,7 @@ def pair_forces(
         xi = xpos[i, 0]
         yi = xpos[i, 1]
         zi = xpos[i, 2]
-        vxi = pd[i, PD_VX]
-        vyi = pd[i, PD_VY]
-        vzi = pd[i, PD_VZ]
-        wxi = pd[i, PD_WX]
-        wyi = pd[i, PD_WY]
-        wzi = pd[i, PD_WZ]
-        ei = pd[i, PD_INVD]
-        ai = pd[i, PD_AP]
+        own = own_row(pd, i)
         fx = 0.0
         fy = 0.0
         fz = 0.0
@@ -131,9 +124,7 @@ def pair_forces(
             r = math.sqrt(r2)
             inv_r = 1.0 / r
             fk = f_quintic_inv(r, inv_r, inv_h, w0)
-            terms = forces.pair_terms(
-                pd, j, dx, dy, dz, inv_r, fk, vxi, vyi, vzi, wxi, wyi, wzi, ei, ai, cgamma
-            )
+            terms = forces.pair_terms(pd, j, dx, dy, dz, inv_r, fk, own, cgamma)
             px, py, pz = forces._pair_force(terms, key, i, jj, cnoise, noise)
             fx += px
             fy += py

@@ -103,7 +103,7 @@ def test_beats_are_whole_numbers_of_steps(omega):
 @pytest.mark.parametrize("wall", [False, True])
 def test_build_system_places_robot_and_fluid(wall):
     p = swim.PRESETS["tiny"]
-    s = swim.build_system(p, 1.0, wall=wall)
+    s = swim.build_system(p, p.schedule(1.0), wall=wall)
     st, r = s.state, s.robot
     rob = st.pos[st.ptype == BODY]
     np.testing.assert_array_equal(rob, r.positions)  # robot block at its offset
@@ -159,3 +159,27 @@ def test_experiment_scripts_smoke(tmp_path):
         )
     )
     assert {"DRL", "shortsighted"} <= set(out["results"]["R1"])
+
+
+def test_beat_schedule_is_resolved_once_from_omega():
+    """SwimPreset.schedule gives the step, the sampling and the run length the run records."""
+    import math
+
+    from sdpd.robot import BeatSchedule
+
+    p = swim.PRESETS["smoke"]
+    s = p.schedule(1.3)
+    skip, total = p.beats(1.3)
+    n = swim.steps_per_beat(1.3, p.samples_per_beat, p.dt_pref)
+    assert (s.omega, s.steps_per_beat, s.skip_beats, s.total_beats) == (1.3, n, skip, total)
+    assert s.dt == 2 * math.pi / 1.3 / n and s.sample_every == n // p.samples_per_beat
+    assert s.total_steps == total * n
+    assert p.cost((1.3,))["steps"] == s.total_steps
+    with pytest.raises(ValueError, match="multiple of samples_per_beat"):
+        BeatSchedule(1.0, 100, 32, 0, 1)
+    with pytest.raises(ValueError, match="skip_beats"):
+        BeatSchedule(1.0, 64, 32, 2, 2)
+    with pytest.raises(ValueError, match="omega"):
+        p.schedule(float("nan"))
+    with pytest.raises(ValueError, match="beat must be a BeatSchedule"):
+        swim.build_system(p, 1.0)  # type: ignore[arg-type]

@@ -24,7 +24,7 @@ from sdpd import (
     systems,
     validation,
 )
-from sdpd.walls import NoSlipPlanes, ReflectingWalls
+from sdpd.walls import FROZEN, MirrorWalls, NoSlipPlanes, ReflectingWalls
 
 P1 = TABLE_IV.replace(kbt=1.0)
 
@@ -188,14 +188,14 @@ def test_no_slip_walls_mirror_the_flow_velocity():
     p = TABLE_IV.replace(kbt=0.0)
     nl = cells.build(st.pos, st.box, st.periodic, 1.2)
 
-    def fluid_force(vel, no_slip):
+    def fluid_force(vel, boundary):
         f, _, _ = forces.compute(st.pos, vel, st.spin, st.box, st.periodic, nl, p,
-                                 ptype=st.ptype, no_slip_walls=no_slip)  # fmt: skip
+                                 ptype=st.ptype, boundary=boundary)  # fmt: skip
         return f[fluid].sum(axis=0)
 
-    f_rest = fluid_force(0 * st.vel, False)  # conservative part only
-    f_plain = fluid_force(st.vel, False)
-    f_noslip = fluid_force(st.vel, True)
+    f_rest = fluid_force(0 * st.vel, FROZEN)  # conservative part only
+    f_plain = fluid_force(st.vel, FROZEN)
+    f_noslip = fluid_force(st.vel, MirrorWalls())
     assert f_plain[0] - f_rest[0] < -1.0  # the walls drag the fluid back
     np.testing.assert_allclose(f_noslip - f_rest, 2 * (f_plain - f_rest), rtol=1e-9, atol=1e-9)
 
@@ -331,12 +331,12 @@ def test_planar_no_slip_walls_extrapolate_a_linear_shear_exactly():
     def ghosts(rule):
         buf = forces.ForceBuffers(st.n, nl.index.shape[0])
         forces.compute(st.pos, st.vel, st.spin, st.box, st.periodic, nl, p, ptype=st.ptype,
-                       no_slip_walls=rule, buffers=buf)  # fmt: skip
+                       boundary=rule, buffers=buf)  # fmt: skip
         return buf.pd[lower, 0].copy()
 
     planes = NoSlipPlanes(2, lo, hi, ratio_max=1e6)
     np.testing.assert_allclose(ghosts(planes), -gamma * depth, rtol=1e-12, atol=1e-13)
-    mirror = ghosts(True)
+    mirror = ghosts(MirrorWalls())
     assert np.max(np.abs(mirror + gamma * depth)) > 0.05 * gamma  # the mirror rule is not exact
     # capped: deep particles get at most ratio_max times the mirror rule's correction
     capped = ghosts(NoSlipPlanes(2, lo, hi, ratio_max=2.0))
@@ -440,3 +440,22 @@ def test_melt_erases_the_starting_lattice_planes_and_hands_over_a_fresh_state():
     assert rp["melt_steps"] == 5 and rp["melt_kbt"] == 1.0 and 0.0 <= rp["layer_order"] <= 1.0
     with pytest.raises(ValueError, match="layer_order|no fluid"):
         systems.layer_order(out, spacing=spacing, lo=10.0, hi=11.0)
+
+
+def test_the_wall_boundary_is_one_object_checked_before_any_work():
+    from sdpd import cells, forces
+    from sdpd.integrate import VelocityVerlet
+
+    for bad in (True, False, "mirror"):
+        with pytest.raises(ValueError, match="boundary must be a sdpd.walls"):
+            VelocityVerlet(TABLE_IV, boundary=bad)  # type: ignore[arg-type]
+    st, (lo, hi) = systems.channel((3.0, 3.0), 3.0, TABLE_IV.replace(kbt=0.0), jitter=0.3)
+    nl = cells.build(st.pos, st.box, st.periodic, 1.2)
+    for rule in (MirrorWalls(), NoSlipPlanes(2, lo, hi)):
+        with pytest.raises(ValueError, match="needs ptype"):
+            forces.compute(st.pos, st.vel, st.spin, st.box, st.periodic, nl, TABLE_IV,
+                           boundary=rule)  # fmt: skip
+    f0, _, _ = forces.compute(st.pos, st.vel, st.spin, st.box, st.periodic, nl, TABLE_IV)
+    f1, _, _ = forces.compute(st.pos, st.vel, st.spin, st.box, st.periodic, nl, TABLE_IV,
+                              ptype=st.ptype, boundary=FROZEN)  # fmt: skip
+    np.testing.assert_array_equal(f0, f1)

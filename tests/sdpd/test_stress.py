@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from sdpd_reference import compute_full
 
 from sdpd import TABLE_IV, cells, forces, profiles, stress, systems, validation
-from sdpd.kernel import grad_factor, w0_quintic
+from sdpd.kernel import grad_factor
+from sdpd.pairdata import pair_constants
 from sdpd.state import FLUID, ParticleState
-from sdpd.walls import NoSlipPlanes
+from sdpd.walls import FROZEN, MirrorWalls, NoSlipPlanes
 
 P = TABLE_IV.replace(kbt=0.0)
 
@@ -26,13 +26,11 @@ def state_of(pos, vel, spin, box, periodic):
 
 
 def raw_virial(st, nl, lo=-np.inf, hi=np.inf, axis=2):
-    buf = forces.ForceBuffers(st.n, nl.index.shape[0])
-    compute_full(st.pos, st.vel, st.spin, st.box, st.periodic, nl, P, buffers=buf)
+    buf = forces.prepare(st.pos, st.vel, st.spin, nl, P)
     out = np.zeros((3, 3, 3))
-    h = P.rc / 3
     stress.pair_virial(
-        buf.xpos, nl.ext_src, buf.pd, nl.start, buf.ccount, buf.cindex, np.ones(st.n, bool),
-        1 / h, w0_quintic(h), P.gamma_prefactor, axis, lo, hi, 0.0, out,
+        buf.xpos, nl.arrays, buf.pd, buf.ccount, buf.cindex, np.ones(st.n, bool),
+        pair_constants(P), axis, lo, hi, 0.0, out,
     )  # fmt: skip
     return out
 
@@ -141,18 +139,18 @@ def test_plane_stress_is_the_force_across_the_plane_walls_and_ghost_velocities_i
     st.spin[:] = rng.normal(size=st.spin.shape)
     st.vel[st.ptype != FLUID] = 0.0
     planes = [-0.3, 0.0, 0.4, 1.5, 2.9, 3.2]
-    for rule in (False, True, NoSlipPlanes(2, z0, z1)):
-        res = stress.plane_stress(st, P, axis=2, planes=planes, no_slip_walls=rule)
+    for rule in (FROZEN, MirrorWalls(), NoSlipPlanes(2, z0, z1)):
+        res = stress.plane_stress(st, P, axis=2, planes=planes, boundary=rule)
         nl = cells.build(st.pos, st.box, st.periodic, P.rc)
         f, _, _ = forces.compute(st.pos, st.vel, st.spin, st.box, st.periodic, nl, P,
-                                 ptype=st.ptype, no_slip_walls=rule)  # fmt: skip
+                                 ptype=st.ptype, boundary=rule)  # fmt: skip
         expect = [-f[st.pos[:, 2] > c, 0].sum() / 16.0 for c in planes]
         atol = 1e-9 * np.abs(expect).max()
         np.testing.assert_allclose(res["total"], expect, rtol=1e-10, atol=atol)
         parts = res["conservative"] + res["dissipative"] + res["rotational"]
         np.testing.assert_array_equal(parts, res["total"])
     # the ghost velocities matter: without them the wall pairs give another dissipative stress
-    mirror = stress.plane_stress(st, P, axis=2, planes=[0.0], no_slip_walls=True)
+    mirror = stress.plane_stress(st, P, axis=2, planes=[0.0], boundary=MirrorWalls())
     frozen = stress.plane_stress(st, P, axis=2, planes=[0.0])
     assert abs(mirror["dissipative"][0] - frozen["dissipative"][0]) > 1.0
 

@@ -3,7 +3,7 @@
 All springs are harmonic, U = k_l / 2 (r - l0)^2 (`harmonic_springs`). The rest lengths of the
 four filaments follow the actuation of Eq. 1 with its amplitude and offsets ramped in as
 C (1 - exp(-t / tau_r)) (`ramp`, `filament_rest_lengths`); the face diagonals follow the
-filaments (`diagonal_rest_lengths`). `sdpd.robot` re-exports these names.
+filaments (`diagonal_rest_lengths`).
 """
 
 from __future__ import annotations

@@ -1,19 +1,15 @@
 """Fluid-free mechanics of the microrobot: overdamped spring dynamics, the Hessian of the
 spring energy and static equilibria under a load (tests, rest shapes, the dry beam test of
-`sdpd.calibrate`). Not a hydrodynamic model. `sdpd.robot` re-exports these names.
+`sdpd.calibrate`). Not a hydrodynamic model.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 from numpy.typing import NDArray
 
+from .body import Robot
 from .springs import harmonic_springs
-
-if TYPE_CHECKING:
-    from .robot import Robot
 
 __all__ = ["dry_dynamics", "all_springs", "spring_hessian", "static_equilibrium"]
 
