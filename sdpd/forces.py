@@ -160,6 +160,7 @@ def density_half(
     invd: NDArray[np.float64],
     hcount: NDArray[np.int64],
     cindex: NDArray[np.int64],
+    creal: NDArray[np.int64],
 ) -> None:
     """d_i = W(0) + sum_j W_ij; P_i = P_0 (d_i/d_0)^nu - P_b; aP_i = P_i / d_i^2 (Eq. A1, EoS);
     invd_i = 1 / d_i, over the half list: each pair once, W_ij added to d_i and d_j.
@@ -170,7 +171,8 @@ def density_half(
 
     Slabs of one colour run in parallel, colours in turn (sdpd.cells.NeighbourList), so the
     scatter into d_j is race-free and its order fixed by the build. Writes the half neighbours
-    within r_c to cindex[hstart[i] : hstart[i] + hcount[i]].
+    within r_c to cindex[hstart[i] : hstart[i] + hcount[i]] (extended indices) and their real
+    indices to creal (same places), so the force pass reads no src[e] before the neighbour's row.
     """
     src, hstart, hindex = pl.src, pl.hstart, pl.hindex
     slab_start, slab_members = pl.slab_start, pl.slab_members
@@ -196,12 +198,15 @@ def density_half(
                     dy = yi - xpos[e, 1]
                     dz = zi - xpos[e, 2]
                     r2 = dx * dx + dy * dy + dz * dz
-                    if r2 < rc2:
-                        w = w_quintic(math.sqrt(r2), inv_h, w0)
-                        acc += w
-                        dens[src[e]] += w
-                        cindex[cp] = np.int64(e)
-                        cp += 1
+                    # no branch on r2 < rc2 (taken about half the time at random): W is 0
+                    # beyond r_c, and the entry is kept by advancing cp only when inside
+                    w = w_quintic(math.sqrt(r2), inv_h, w0)
+                    acc += w
+                    jr = src[e]
+                    dens[jr] += w
+                    cindex[cp] = np.int64(e)
+                    creal[cp] = jr
+                    cp += r2 < rc2
                 hcount[i] = cp - hstart[i]
                 dens[i] += acc
     for i in prange(n):
@@ -218,6 +223,7 @@ def forces_half(
     pd: NDArray[np.float64],
     hcount: NDArray[np.int64],
     cindex: NDArray[np.int64],
+    creal: NDArray[np.int64],
     pc: PairConstants,
     key: np.uint64,
     force: NDArray[np.float64],
@@ -228,11 +234,11 @@ def forces_half(
 
     Over the half list: each pair computed once, +F_ij into i and -F_ij into j, and
     -1/2 r_ij x F_ij into the torques of both (r_ji x F_ji = r_ij x F_ij). Same colouring as
-    `density_half`; the neighbours are those it wrote to cindex. pd (n, PD_WIDTH): `pack`ed
-    velocity, spin, 1/d and P/d^2; pc: `pairdata.PairConstants` (cnoise 0: no noise); key:
+    `density_half`; the neighbours are those it wrote to cindex and creal. pd (n, PD_WIDTH):
+    `pack`ed velocity, spin, 1/d and P/d^2; pc: `pairdata.PairConstants` (cnoise 0: no noise); key:
     step key of the counter-based random numbers (`sdpd.noise`).
     Kept whole: the hoisted i-values and the scatter into j are one loop nest."""
-    src, hstart = pl.src, pl.hstart
+    hstart = pl.hstart
     slab_start, slab_members = pl.slab_start, pl.slab_members
     colour_start, colour_slabs = pl.colour_start, pl.colour_slabs
     inv_h, w0, cgamma, cnoise = pc.inv_h, pc.w0, pc.cgamma, pc.cnoise
@@ -260,7 +266,7 @@ def forces_half(
                 k0 = hstart[i]
                 for k in range(k0, k0 + hcount[i]):
                     e = np.uint64(cindex[k])
-                    jj = src[e]
+                    jj = creal[k]
                     j = np.uint64(jj)
                     dx = xi - xpos[e, 0]
                     dy = yi - xpos[e, 1]
@@ -305,6 +311,7 @@ class ForceBuffers:
         self.invd = np.empty(n)
         self.ccount = np.empty(n, dtype=np.int64)
         self.cindex = np.empty(max(m, 1), dtype=np.int64)
+        self.creal = np.empty(max(m, 1), dtype=np.int64)
         self.xpos = np.empty((0, 3))
         self.pd = np.empty((n, PD_WIDTH))
 
@@ -342,7 +349,8 @@ def prepare(
     buffers.xpos = xpos
     pl = nlist.arrays
     pc = pair_constants(params)
-    density_half(xpos, pl, pc, density, buffers.aP, buffers.invd, buffers.ccount, buffers.cindex)
+    density_half(xpos, pl, pc, density, buffers.aP, buffers.invd, buffers.ccount, buffers.cindex,
+                 buffers.creal)  # fmt: skip
     pack(vel, spin, buffers.invd, buffers.aP, buffers.pd)
     boundary.apply(xpos, pl, pos, vel, spin, ptype, pc, buffers.pd)
     return buffers
@@ -382,7 +390,7 @@ def compute(
     force = np.empty((n, 3)) if force is None else force
     torque = np.empty((n, 3)) if torque is None else torque
     forces_half(
-        buffers.xpos, nlist.arrays, buffers.pd, buffers.ccount, buffers.cindex,
+        buffers.xpos, nlist.arrays, buffers.pd, buffers.ccount, buffers.cindex, buffers.creal,
         pair_constants(params), step_key(seed, step), force, torque,
     )  # fmt: skip
     return force, torque, density

@@ -67,8 +67,8 @@ def pair_noise(key: np.uint64, i: int, j: int) -> tuple[float, float, float, flo
     """Symmetric noise matrix (Sxx, Syy, Szz, Sxy, Sxz, Syz) of the unordered pair {i, j}:
     one splitmix64 hash of (key, min(i, j), max(i, j)) cut into six 10-bit uniforms; variance 1
     on the diagonal, 1/2 off it."""
-    lo = i if i < j else j
-    hi = j if i < j else i
+    lo = min(i, j)  # min / max, not a branch on i < j (random in the half list)
+    hi = max(i, j)
     z = _mix(key ^ ((np.uint64(lo) << _S32) | np.uint64(hi)))
     return (
         _u10(z, _SH0),
