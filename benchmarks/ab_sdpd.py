@@ -57,6 +57,10 @@ def run(tree: Path, n: int, threads: int, steps: int, warmup: int, skin: float) 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--base", required=True, help="git revision to compare against")
+    ap.add_argument(
+        "--here", default=None,
+        help="a git revision to time instead of the checkout (exported the same way)",
+    )  # fmt: skip
     ap.add_argument("--sizes", type=int, nargs="+", default=[30_000])
     ap.add_argument("--threads", type=int, nargs="+", default=[1])
     ap.add_argument("--pairs", type=int, default=3)
@@ -69,9 +73,13 @@ def main() -> None:
         ap.error("--pairs, --steps, --threads, --sizes must be >= 1 and --warmup >= 0")
     rows: list[dict[str, Any]] = []
     with tempfile.TemporaryDirectory() as tmp:
-        base = Path(tmp)
+        base = Path(tmp) / "base"
         export(a.base, base)
-        trees = {"base": base, "here": ROOT}
+        here = ROOT
+        if a.here is not None:
+            here = Path(tmp) / "here"
+            export(a.here, here)
+        trees = {"base": base, "here": here}
         print("| particles | threads | code | particle-steps/s (wall) | per CPU-s | steal % "
               "| load |")  # fmt: skip
         print("|---|---|---|---|---|---|---|")
@@ -81,7 +89,8 @@ def main() -> None:
                 for k in range(a.pairs):
                     for code in ("base", "here") if k % 2 == 0 else ("here", "base"):
                         r = run(trees[code], n, t, a.steps, a.warmup, a.skin)
-                        r.update(code=code, rev=a.base if code == "base" else "checkout", pair=k)
+                        r.update(code=code, rev=a.base if code == "base" else a.here or "checkout",
+                                 pair=k)  # fmt: skip
                         rows.append(r)
                         mine[code].append(r)
                         print(f"| {r['n']} | {t} | {code} | {r['particle_steps_per_s']:.3g} | "
