@@ -67,6 +67,8 @@ __all__ = [
     "density_half",
     "forces_half",
     "pair_terms",
+    "pair_force",
+    "FASTMATH",
     "T_CONS",
     "T_DISS",
     "T_ROT",
@@ -83,23 +85,28 @@ T_E = 10
 """Offset of the unit vector e_ij (3 components) in the `pair_terms` tuple."""
 
 
+FASTMATH = {"contract", "reassoc", "arcp", "nsz"}
+"""The fastmath flags of the force pass: fused multiply-adds, reassociated sums (the vectorised
+loop sums four pairs at a time), reciprocals and the sign of zero. Never "nnan" / "ninf": a
+blown-up run must still give NaN and inf, which the stability checks catch."""
+
+
 @njit(cache=True, inline="always")
 def pair_terms(
-    pd: NDArray[np.float64],
-    j: int,
     dx: float,
     dy: float,
     dz: float,
     inv_r: float,
     fk: float,
     own: tuple[float, ...],
+    other: tuple[float, ...],
     cgamma: float,
 ) -> tuple[float, ...]:
     """The deterministic pair force F_ij of Eq. A1 on i from j, by part, for every kernel.
 
-    (dx, dy, dz) = r_ij = r_i - r_j, inv_r = 1 / |r_ij|, fk = F(r) / r (`f_quintic_inv`); own:
-    i's packed row (velocity, spin, 1/d_i, P_i/d_i^2) hoisted (`pairdata.own_row`), j's is read
-    from pd (`sdpd.pairdata.pack`).
+    (dx, dy, dz) = r_ij = r_i - r_j, inv_r = 1 / |r_ij| (0 for coincident particles: no force),
+    fk = F(r) / r (`f_quintic_inv`); own, other: the packed rows (velocity, spin, 1/d, P/d^2)
+    of i and j (`pairdata.own_row`).
     Returns conservative (P_i/d_i^2 + P_j/d_j^2) F_ij r_ij, dissipative -gamma_ij [v_ij + (e.v)
     e], rotational -gamma_ij (r_ij / 2) x (psi_i + psi_j) (3 components each), gamma_ij = cgamma
     F_ij (1/d_i)(1/d_j) (Eq. A2; the product commutes, so gamma_ij == gamma_ji to the last bit)
@@ -107,18 +114,19 @@ def pair_terms(
     dissipative) + rotational, component by component.
     """
     vxi, vyi, vzi, wxi, wyi, wzi, ei, ai = own
+    vxj, vyj, vzj, wxj, wyj, wzj, ej, aj = other
     ex = dx * inv_r
     ey = dy * inv_r
     ez = dz * inv_r
-    fc = (ai + pd[j, PD_AP]) * fk
-    g = cgamma * fk * (ei * pd[j, PD_INVD])
-    vx = vxi - pd[j, PD_VX]
-    vy = vyi - pd[j, PD_VY]
-    vz = vzi - pd[j, PD_VZ]
+    fc = (ai + aj) * fk
+    g = cgamma * fk * (ei * ej)
+    vx = vxi - vxj
+    vy = vyi - vyj
+    vz = vzi - vzj
     ev = ex * vx + ey * vy + ez * vz
-    wx = wxi + pd[j, PD_WX]
-    wy = wyi + pd[j, PD_WY]
-    wz = wzi + pd[j, PD_WZ]
+    wx = wxi + wxj
+    wy = wyi + wyj
+    wz = wzi + wzj
     hg = 0.5 * g
     return (
         fc * dx, fc * dy, fc * dz,
@@ -129,24 +137,23 @@ def pair_terms(
 
 
 @njit(cache=True, inline="always")
-def _pair_force(
-    terms: tuple[float, ...], key: np.uint64, i: int, jj: int, cnoise: float, noise: bool
+def pair_force(
+    terms: tuple[float, ...], s: tuple[float, ...], cnoise: float
 ) -> tuple[float, float, float]:
-    """F_ij of Eq. A1 from the `pair_terms` of the pair (i, jj) (real ids), plus its random force
-    2 sqrt(k_B T gamma_ij / dt) S_ij . e_ij when noise is on."""
+    """F_ij of Eq. A1 from the `pair_terms` of a pair plus its random force
+    2 sqrt(k_B T gamma_ij / dt) S_ij . e_ij, with s = (Sxx, Syy, Szz, Sxy, Sxz, Syz) the pair's
+    noise matrix (`noise.pair_noise`) and cnoise = 2 sqrt(k_B T / dt) (0: no noise)."""
     px = terms[T_CONS] + terms[T_DISS] + terms[T_ROT]
     py = terms[T_CONS + 1] + terms[T_DISS + 1] + terms[T_ROT + 1]
     pz = terms[T_CONS + 2] + terms[T_DISS + 2] + terms[T_ROT + 2]
-    if noise:
-        g = terms[T_GAMMA]
-        ex = terms[T_E]
-        ey = terms[T_E + 1]
-        ez = terms[T_E + 2]
-        sxx, syy, szz, sxy, sxz, syz = pair_noise(key, i, jj)
-        sg = cnoise * math.sqrt(g)
-        px += sg * (sxx * ex + sxy * ey + sxz * ez)
-        py += sg * (sxy * ex + syy * ey + syz * ez)
-        pz += sg * (sxz * ex + syz * ey + szz * ez)
+    ex = terms[T_E]
+    ey = terms[T_E + 1]
+    ez = terms[T_E + 2]
+    sxx, syy, szz, sxy, sxz, syz = s
+    sg = cnoise * math.sqrt(terms[T_GAMMA])
+    px += sg * (sxx * ex + sxy * ey + sxz * ez)
+    py += sg * (sxy * ex + syy * ey + syz * ez)
+    pz += sg * (sxz * ex + syz * ey + szz * ez)
     return px, py, pz
 
 
@@ -216,7 +223,12 @@ def density_half(
         invd[i] = 1.0 / s
 
 
-@njit(cache=True, parallel=True)
+_G_DX, _G_PD, _G_S, _G_WIDTH = 0, 3, 11, 17
+"""Rows of the gathered neighbour block of `forces_half`: r_ij (3), the neighbour's packed row
+(PD_WIDTH), its noise matrix (6)."""
+
+
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
 def forces_half(
     xpos: NDArray[np.float64],
     pl: PairList,
@@ -235,66 +247,102 @@ def forces_half(
     Over the half list: each pair computed once, +F_ij into i and -F_ij into j, and
     -1/2 r_ij x F_ij into the torques of both (r_ji x F_ji = r_ij x F_ij). Same colouring as
     `density_half`; the neighbours are those it wrote to cindex and creal. pd (n, PD_WIDTH):
-    `pack`ed velocity, spin, 1/d and P/d^2; pc: `pairdata.PairConstants` (cnoise 0: no noise); key:
-    step key of the counter-based random numbers (`sdpd.noise`).
-    Kept whole: the hoisted i-values and the scatter into j are one loop nest."""
+    `pack`ed velocity, spin, 1/d and P/d^2; pc: `pairdata.PairConstants` (cnoise 0: no noise);
+    key: step key of the counter-based random numbers (`sdpd.noise`).
+
+    Each row of i runs in three loops: gather (the neighbours' r_ij, packed rows and noise
+    matrices into a block of contiguous columns), compute (the pair forces, a loop of pure
+    arithmetic that the compiler vectorises, four pairs per instruction), scatter (-F_ij and
+    the torque into j). Kept whole: the hoisted i-values and the scatter into j are one loop
+    nest."""
     hstart = pl.hstart
     slab_start, slab_members = pl.slab_start, pl.slab_members
     colour_start, colour_slabs = pl.colour_start, pl.colour_slabs
     inv_h, w0, cgamma, cnoise = pc.inv_h, pc.w0, pc.cgamma, pc.cnoise
     n = hstart.shape[0] - 1
     noise = cnoise > 0.0
+    cap = 1
+    for i in range(n):
+        cap = max(cap, hcount[i])
     for i in prange(n):
         for c in range(3):
             force[i, c] = 0.0
             torque[i, c] = 0.0
     for col in range(colour_start.shape[0] - 1):
         for q in prange(colour_start[col], colour_start[col + 1]):
+            blk = np.zeros((_G_WIDTH, cap))  # per slab: the gathered neighbours of one row
+            out = np.empty((6, cap))
             sl = colour_slabs[q]
-            for m in range(slab_start[sl], slab_start[sl + 1]):
-                i = slab_members[m]
+            for mm in range(slab_start[sl], slab_start[sl + 1]):
+                i = slab_members[mm]
                 xi = xpos[i, 0]
                 yi = xpos[i, 1]
                 zi = xpos[i, 2]
                 own = own_row(pd, i)
+                k0 = hstart[i]
+                cnt = hcount[i]
+                for m in range(cnt):  # gather
+                    e = np.uint64(cindex[k0 + m])
+                    jj = creal[k0 + m]
+                    j = np.uint64(jj)
+                    blk[_G_DX, m] = xi - xpos[e, 0]
+                    blk[_G_DX + 1, m] = yi - xpos[e, 1]
+                    blk[_G_DX + 2, m] = zi - xpos[e, 2]
+                    for c in range(PD_WIDTH):
+                        blk[_G_PD + c, m] = pd[j, c]
+                    if noise:
+                        s = pair_noise(key, i, jj)
+                        for c in range(6):
+                            blk[_G_S + c, m] = s[c]
                 fx = 0.0
                 fy = 0.0
                 fz = 0.0
                 tx = 0.0
                 ty = 0.0
                 tz = 0.0
-                k0 = hstart[i]
-                for k in range(k0, k0 + hcount[i]):
-                    e = np.uint64(cindex[k])
-                    jj = creal[k]
-                    j = np.uint64(jj)
-                    dx = xi - xpos[e, 0]
-                    dy = yi - xpos[e, 1]
-                    dz = zi - xpos[e, 2]
+                for m in range(cnt):  # compute: no loads but the block's, vectorised
+                    dx = blk[_G_DX, m]
+                    dy = blk[_G_DX + 1, m]
+                    dz = blk[_G_DX + 2, m]
                     r2 = dx * dx + dy * dy + dz * dz
-                    if r2 == 0.0:
-                        continue  # coincident particles: no direction, no force
                     r = math.sqrt(r2)
-                    inv_r = 1.0 / r
+                    inv_r = 1.0 / r if r2 > 0.0 else 0.0  # coincident particles: no force
                     fk = f_quintic_inv(r, inv_r, inv_h, w0)
-                    terms = pair_terms(pd, j, dx, dy, dz, inv_r, fk, own, cgamma)
-                    px, py, pz = _pair_force(terms, key, i, jj, cnoise, noise)
-                    fx += px
-                    fy += py
-                    fz += pz
-                    force[j, 0] -= px  # F_ji = -F_ij (Newton's third law, exactly)
-                    force[j, 1] -= py
-                    force[j, 2] -= pz
+                    other = (
+                        blk[_G_PD + PD_VX, m], blk[_G_PD + PD_VY, m], blk[_G_PD + PD_VZ, m],
+                        blk[_G_PD + PD_WX, m], blk[_G_PD + PD_WY, m], blk[_G_PD + PD_WZ, m],
+                        blk[_G_PD + PD_INVD, m], blk[_G_PD + PD_AP, m],
+                    )  # fmt: skip
+                    s = (
+                        blk[_G_S, m], blk[_G_S + 1, m], blk[_G_S + 2, m], blk[_G_S + 3, m],
+                        blk[_G_S + 4, m], blk[_G_S + 5, m],
+                    )  # fmt: skip
+                    terms = pair_terms(dx, dy, dz, inv_r, fk, own, other, cgamma)
+                    px, py, pz = pair_force(terms, s, cnoise)
                     # -1/2 r_ij x F_ij for both i and j (the conserving sign)
                     qx = -0.5 * (dy * pz - dz * py)
                     qy = -0.5 * (dz * px - dx * pz)
                     qz = -0.5 * (dx * py - dy * px)
+                    fx += px
+                    fy += py
+                    fz += pz
                     tx += qx
                     ty += qy
                     tz += qz
-                    torque[j, 0] += qx
-                    torque[j, 1] += qy
-                    torque[j, 2] += qz
+                    out[0, m] = px
+                    out[1, m] = py
+                    out[2, m] = pz
+                    out[3, m] = qx
+                    out[4, m] = qy
+                    out[5, m] = qz
+                for m in range(cnt):  # scatter: F_ji = -F_ij (Newton's third law, exactly)
+                    j = np.uint64(creal[k0 + m])
+                    force[j, 0] -= out[0, m]
+                    force[j, 1] -= out[1, m]
+                    force[j, 2] -= out[2, m]
+                    torque[j, 0] += out[3, m]
+                    torque[j, 1] += out[4, m]
+                    torque[j, 2] += out[5, m]
                 force[i, 0] += fx
                 force[i, 1] += fy
                 force[i, 2] += fz

@@ -47,7 +47,7 @@ def _terms(
     r = math.sqrt(dx * dx + dy * dy + dz * dz)
     inv_r = 1.0 / r
     fk = f_quintic_inv(r, inv_r, pc.inv_h, pc.w0)
-    return forces.pair_terms(pd, j, dx, dy, dz, inv_r, fk, own_row(pd, i), pc.cgamma)
+    return forces.pair_terms(dx, dy, dz, inv_r, fk, own_row(pd, i), own_row(pd, j), pc.cgamma)
 
 
 @njit(cache=True)

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from sdpd import cells, forces
 from sdpd.kernel import f_quintic_inv, w0_quintic, w_quintic
-from sdpd.noise import step_key
+from sdpd.noise import pair_noise, step_key
 from sdpd.pairdata import own_row, pack
 
 
@@ -124,8 +124,9 @@ def pair_forces(
             r = math.sqrt(r2)
             inv_r = 1.0 / r
             fk = f_quintic_inv(r, inv_r, inv_h, w0)
-            terms = forces.pair_terms(pd, j, dx, dy, dz, inv_r, fk, own, cgamma)
-            px, py, pz = forces._pair_force(terms, key, i, jj, cnoise, noise)
+            terms = forces.pair_terms(dx, dy, dz, inv_r, fk, own, own_row(pd, j), cgamma)
+            s = pair_noise(key, i, jj) if noise else (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+            px, py, pz = forces.pair_force(terms, s, cnoise)
             fx += px
             fy += py
             fz += pz
