@@ -157,7 +157,7 @@ def pair_force(
     return px, py, pz
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
 def density_half(
     xpos: NDArray[np.float64],
     pl: PairList,
@@ -187,34 +187,45 @@ def density_half(
     rc2, inv_h, w0, d0, p0, pb, nu = pc.rc2, pc.inv_h, pc.w0, pc.d0, pc.p0, pc.pb, pc.nu
     n = hstart.shape[0] - 1
     wself = w_quintic(0.0, inv_h, w0)
+    cap = 1
+    for i in range(n):
+        cap = max(cap, hstart[i + 1] - hstart[i])
     for i in prange(n):
         dens[i] = wself
     for c in range(colour_start.shape[0] - 1):
         for q in prange(colour_start[c], colour_start[c + 1]):
+            rr = np.empty(cap)  # per slab: r^2 and W of one row's candidates
+            ww = np.empty(cap)
             sl = colour_slabs[q]
             for m in range(slab_start[sl], slab_start[sl + 1]):
                 i = slab_members[m]
                 xi = xpos[i, 0]
                 yi = xpos[i, 1]
                 zi = xpos[i, 2]
-                acc = 0.0
-                cp = hstart[i]
-                for k in range(hstart[i], hstart[i + 1]):
-                    e = np.uint64(hindex[k])  # unsigned: no negative-index wraparound test
+                k0 = hstart[i]
+                cnt = hstart[i + 1] - k0
+                for k in range(cnt):  # gather r^2
+                    e = np.uint64(hindex[k0 + k])  # unsigned: no negative-index wraparound test
                     dx = xi - xpos[e, 0]
                     dy = yi - xpos[e, 1]
                     dz = zi - xpos[e, 2]
-                    r2 = dx * dx + dy * dy + dz * dz
-                    # no branch on r2 < rc2 (taken about half the time at random): W is 0
-                    # beyond r_c, and the entry is kept by advancing cp only when inside
-                    w = w_quintic(math.sqrt(r2), inv_h, w0)
+                    rr[k] = dx * dx + dy * dy + dz * dz
+                acc = 0.0
+                for k in range(cnt):  # W, vectorised: 0 beyond r_c, so no branch
+                    w = w_quintic(math.sqrt(rr[k]), inv_h, w0)
+                    ww[k] = w
                     acc += w
+                cp = k0
+                for k in range(cnt):  # scatter W into d_j; keep the pairs within r_c
+                    e = np.uint64(hindex[k0 + k])
                     jr = src[e]
-                    dens[jr] += w
+                    dens[jr] += ww[k]
+                    # written always, kept by advancing cp only when inside (no branch on
+                    # r2 < rc2, which is taken about half the time, at random)
                     cindex[cp] = np.int64(e)
                     creal[cp] = jr
-                    cp += r2 < rc2
-                hcount[i] = cp - hstart[i]
+                    cp += rr[k] < rc2
+                hcount[i] = cp - k0
                 dens[i] += acc
     for i in prange(n):
         s = dens[i]
