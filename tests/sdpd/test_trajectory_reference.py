@@ -1,17 +1,18 @@
 """Trajectories of a few hundred steps against the ones the solver gave before its speed work.
 
 `tests/sdpd/data/trajectory_reference.npz` holds, for three small systems, the state after
-`STEPS` velocity-Verlet steps as the solver computed them at commit "sdpd: robot package, beat
-schedule, wall boundary object, PairList" (the last commit before the speed work of
-docs/benchmarks.md). Regenerate it, with the code of that commit, by
+`STEPS` velocity-Verlet steps as the solver computed them at commit 5c7e445 (the last commit
+before the speed work of docs/benchmarks.md). Regenerate it, with the code of that commit, by
 
     python tests/sdpd/test_trajectory_reference.py tests/sdpd/data/trajectory_reference.npz
 
 The speed work reorders sums (particles sorted by cell, fused passes, fastmath), so the
 trajectories may differ from the reference by float64 round-off amplified by the dynamics, never
 more: the test bounds the largest difference of positions, velocities and spins relative to
-their spread (REL_BOUND; the measured value is in docs/benchmarks.md). A change of the physics,
-the random numbers or the pair list gives differences of order one.
+their largest value (REL_BOUND). Measured 2026-12-23 with the vectorised passes: at most
+9.9e-14 (the box's velocities), 7.4e-15 for spins, 6.0e-16 for positions; the bound is 100
+times that. A change of the physics, the random numbers or the pair list gives differences of
+order one.
 """
 
 from __future__ import annotations
@@ -26,8 +27,8 @@ from sdpd.walls import MirrorWalls, ReflectingWalls
 
 STEPS = 300
 REFERENCE = Path(__file__).parent / "data" / "trajectory_reference.npz"
-REL_BOUND = 1e-9
-"""Largest allowed |x - x_ref| / (max |x_ref| + 1e-300) over positions, velocities and spins."""
+REL_BOUND = 1e-11
+"""Largest allowed max |x - x_ref| / max |x_ref| for positions, velocities and spins."""
 
 
 def run_reference() -> dict[str, np.ndarray]:
