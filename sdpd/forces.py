@@ -39,19 +39,36 @@ from numba import njit, prange
 from numpy.typing import NDArray
 
 from . import cells
-from .cells import NeighbourList
-from .kernel import f_quintic_inv, w0_quintic, w_quintic
+from .cells import NeighbourList, PairList
+from .kernel import f_quintic_inv, w_quintic
 from .noise import pair_noise, step_key
-from .pairdata import PD_AP, PD_INVD, PD_VX, PD_VY, PD_VZ, PD_WIDTH, PD_WX, PD_WY, PD_WZ, pack
+from .pairdata import (
+    PD_AP,
+    PD_INVD,
+    PD_VX,
+    PD_VY,
+    PD_VZ,
+    PD_WIDTH,
+    PD_WX,
+    PD_WY,
+    PD_WZ,
+    PairConstants,
+    own_row,
+    pack,
+    pair_constants,
+)  # fmt: skip
 from .params import FluidParams
-from .walls import NoSlipPlanes, check_between_planes, wall_ghost_velocities
+from .walls import FROZEN, WallBoundary
 
 __all__ = [
     "ForceBuffers",
     "compute",
+    "prepare",
     "density_half",
     "forces_half",
     "pair_terms",
+    "pair_force",
+    "FASTMATH",
     "T_CONS",
     "T_DISS",
     "T_ROT",
@@ -68,48 +85,48 @@ T_E = 10
 """Offset of the unit vector e_ij (3 components) in the `pair_terms` tuple."""
 
 
+FASTMATH = {"contract", "reassoc", "arcp", "nsz"}
+"""The fastmath flags of the force pass: fused multiply-adds, reassociated sums (the vectorised
+loop sums four pairs at a time), reciprocals and the sign of zero. Never "nnan" / "ninf": a
+blown-up run must still give NaN and inf, which the stability checks catch."""
+
+
 @njit(cache=True, inline="always")
 def pair_terms(
-    pd: NDArray[np.float64],
-    j: int,
     dx: float,
     dy: float,
     dz: float,
     inv_r: float,
     fk: float,
-    vxi: float,
-    vyi: float,
-    vzi: float,
-    wxi: float,
-    wyi: float,
-    wzi: float,
-    ei: float,
-    ai: float,
+    own: tuple[float, ...],
+    other: tuple[float, ...],
     cgamma: float,
 ) -> tuple[float, ...]:
     """The deterministic pair force F_ij of Eq. A1 on i from j, by part, for every kernel.
 
-    (dx, dy, dz) = r_ij = r_i - r_j, inv_r = 1 / |r_ij|, fk = F(r) / r (`f_quintic_inv`); the
-    i-values (velocity, spin, 1/d_i, P_i/d_i^2) come hoisted, j's are read from pd
-    (`sdpd.pairdata.pack`).
+    (dx, dy, dz) = r_ij = r_i - r_j, inv_r = 1 / |r_ij| (0 for coincident particles: no force),
+    fk = F(r) / r (`f_quintic_inv`); own, other: the packed rows (velocity, spin, 1/d, P/d^2)
+    of i and j (`pairdata.own_row`).
     Returns conservative (P_i/d_i^2 + P_j/d_j^2) F_ij r_ij, dissipative -gamma_ij [v_ij + (e.v)
     e], rotational -gamma_ij (r_ij / 2) x (psi_i + psi_j) (3 components each), gamma_ij = cgamma
     F_ij (1/d_i)(1/d_j) (Eq. A2; the product commutes, so gamma_ij == gamma_ji to the last bit)
     and e_ij, at the offsets T_CONS, T_DISS, T_ROT, T_GAMMA, T_E. The total is (conservative +
     dissipative) + rotational, component by component.
     """
+    vxi, vyi, vzi, wxi, wyi, wzi, ei, ai = own
+    vxj, vyj, vzj, wxj, wyj, wzj, ej, aj = other
     ex = dx * inv_r
     ey = dy * inv_r
     ez = dz * inv_r
-    fc = (ai + pd[j, PD_AP]) * fk
-    g = cgamma * fk * (ei * pd[j, PD_INVD])
-    vx = vxi - pd[j, PD_VX]
-    vy = vyi - pd[j, PD_VY]
-    vz = vzi - pd[j, PD_VZ]
+    fc = (ai + aj) * fk
+    g = cgamma * fk * (ei * ej)
+    vx = vxi - vxj
+    vy = vyi - vyj
+    vz = vzi - vzj
     ev = ex * vx + ey * vy + ez * vz
-    wx = wxi + pd[j, PD_WX]
-    wy = wyi + pd[j, PD_WY]
-    wz = wzi + pd[j, PD_WZ]
+    wx = wxi + wxj
+    wy = wyi + wyj
+    wz = wzi + wzj
     hg = 0.5 * g
     return (
         fc * dx, fc * dy, fc * dz,
@@ -120,88 +137,95 @@ def pair_terms(
 
 
 @njit(cache=True, inline="always")
-def _pair_force(
-    terms: tuple[float, ...], key: np.uint64, i: int, jj: int, cnoise: float, noise: bool
+def pair_force(
+    terms: tuple[float, ...], s: tuple[float, ...], cnoise: float
 ) -> tuple[float, float, float]:
-    """F_ij of Eq. A1 from the `pair_terms` of the pair (i, jj) (real ids), plus its random force
-    2 sqrt(k_B T gamma_ij / dt) S_ij . e_ij when noise is on."""
+    """F_ij of Eq. A1 from the `pair_terms` of a pair plus its random force
+    2 sqrt(k_B T gamma_ij / dt) S_ij . e_ij, with s = (Sxx, Syy, Szz, Sxy, Sxz, Syz) the pair's
+    noise matrix (`noise.pair_noise`) and cnoise = 2 sqrt(k_B T / dt) (0: no noise)."""
     px = terms[T_CONS] + terms[T_DISS] + terms[T_ROT]
     py = terms[T_CONS + 1] + terms[T_DISS + 1] + terms[T_ROT + 1]
     pz = terms[T_CONS + 2] + terms[T_DISS + 2] + terms[T_ROT + 2]
-    if noise:
-        g = terms[T_GAMMA]
-        ex = terms[T_E]
-        ey = terms[T_E + 1]
-        ez = terms[T_E + 2]
-        sxx, syy, szz, sxy, sxz, syz = pair_noise(key, i, jj)
-        sg = cnoise * math.sqrt(g)
-        px += sg * (sxx * ex + sxy * ey + sxz * ez)
-        py += sg * (sxy * ex + syy * ey + syz * ez)
-        pz += sg * (sxz * ex + syz * ey + szz * ez)
+    ex = terms[T_E]
+    ey = terms[T_E + 1]
+    ez = terms[T_E + 2]
+    sxx, syy, szz, sxy, sxz, syz = s
+    sg = cnoise * math.sqrt(terms[T_GAMMA])
+    px += sg * (sxx * ex + sxy * ey + sxz * ez)
+    py += sg * (sxy * ex + syy * ey + syz * ez)
+    pz += sg * (sxz * ex + syz * ey + szz * ez)
     return px, py, pz
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
 def density_half(
     xpos: NDArray[np.float64],
-    src: NDArray[np.int64],
-    hstart: NDArray[np.int64],
-    hindex: NDArray[np.int64],
-    slab_start: NDArray[np.int64],
-    slab_members: NDArray[np.int64],
-    colour_start: NDArray[np.int64],
-    colour_slabs: NDArray[np.int64],
-    rc2: float,
-    inv_h: float,
-    w0: float,
-    d0: float,
-    p0: float,
-    pb: float,
-    nu: float,
+    pl: PairList,
+    pc: PairConstants,
     dens: NDArray[np.float64],
     aP: NDArray[np.float64],
     invd: NDArray[np.float64],
     hcount: NDArray[np.int64],
     cindex: NDArray[np.int64],
+    creal: NDArray[np.int64],
 ) -> None:
     """d_i = W(0) + sum_j W_ij; P_i = P_0 (d_i/d_0)^nu - P_b; aP_i = P_i / d_i^2 (Eq. A1, EoS);
     invd_i = 1 / d_i, over the half list: each pair once, W_ij added to d_i and d_j.
 
-    xpos (n_ext, 3): positions of real and ghost particles (`cells.extended_positions`); src
-    (n_ext,): the real particle of each extended index; hstart (n + 1,), hindex: the half
-    Verlet list. Writes dens, aP, invd (n,).
+    xpos (n_ext, 3): positions of real and ghost particles (`cells.extended_positions`); pl: the
+    neighbour list (`NeighbourList.arrays`); pc: `pairdata.PairConstants`. Writes dens, aP,
+    invd (n,).
 
     Slabs of one colour run in parallel, colours in turn (sdpd.cells.NeighbourList), so the
     scatter into d_j is race-free and its order fixed by the build. Writes the half neighbours
-    within r_c to cindex[hstart[i] : hstart[i] + hcount[i]].
+    within r_c to cindex[hstart[i] : hstart[i] + hcount[i]] (extended indices) and their real
+    indices to creal (same places), so the force pass reads no src[e] before the neighbour's row.
     """
+    src, hstart, hindex = pl.src, pl.hstart, pl.hindex
+    slab_start, slab_members = pl.slab_start, pl.slab_members
+    colour_start, colour_slabs = pl.colour_start, pl.colour_slabs
+    rc2, inv_h, w0, d0, p0, pb, nu = pc.rc2, pc.inv_h, pc.w0, pc.d0, pc.p0, pc.pb, pc.nu
     n = hstart.shape[0] - 1
     wself = w_quintic(0.0, inv_h, w0)
+    cap = 1
+    for i in range(n):
+        cap = max(cap, hstart[i + 1] - hstart[i])
     for i in prange(n):
         dens[i] = wself
     for c in range(colour_start.shape[0] - 1):
         for q in prange(colour_start[c], colour_start[c + 1]):
+            rr = np.empty(cap)  # per slab: r^2 and W of one row's candidates
+            ww = np.empty(cap)
             sl = colour_slabs[q]
             for m in range(slab_start[sl], slab_start[sl + 1]):
                 i = slab_members[m]
                 xi = xpos[i, 0]
                 yi = xpos[i, 1]
                 zi = xpos[i, 2]
-                acc = 0.0
-                cp = hstart[i]
-                for k in range(hstart[i], hstart[i + 1]):
-                    e = np.uint64(hindex[k])  # unsigned: no negative-index wraparound test
+                k0 = hstart[i]
+                cnt = hstart[i + 1] - k0
+                for k in range(cnt):  # gather r^2
+                    e = np.uint64(hindex[k0 + k])  # unsigned: no negative-index wraparound test
                     dx = xi - xpos[e, 0]
                     dy = yi - xpos[e, 1]
                     dz = zi - xpos[e, 2]
-                    r2 = dx * dx + dy * dy + dz * dz
-                    if r2 < rc2:
-                        w = w_quintic(math.sqrt(r2), inv_h, w0)
-                        acc += w
-                        dens[src[e]] += w
-                        cindex[cp] = np.int64(e)
-                        cp += 1
-                hcount[i] = cp - hstart[i]
+                    rr[k] = dx * dx + dy * dy + dz * dz
+                acc = 0.0
+                for k in range(cnt):  # W, vectorised: 0 beyond r_c, so no branch
+                    w = w_quintic(math.sqrt(rr[k]), inv_h, w0)
+                    ww[k] = w
+                    acc += w
+                cp = k0
+                for k in range(cnt):  # scatter W into d_j; keep the pairs within r_c
+                    e = np.uint64(hindex[k0 + k])
+                    jr = src[e]
+                    dens[jr] += ww[k]
+                    # written always, kept by advancing cp only when inside (no branch on
+                    # r2 < rc2, which is taken about half the time, at random)
+                    cindex[cp] = np.int64(e)
+                    creal[cp] = jr
+                    cp += rr[k] < rc2
+                hcount[i] = cp - k0
                 dens[i] += acc
     for i in prange(n):
         s = dens[i]
@@ -210,22 +234,20 @@ def density_half(
         invd[i] = 1.0 / s
 
 
-@njit(cache=True, parallel=True)
+_G_DX, _G_PD, _G_S, _G_WIDTH = 0, 3, 11, 17
+"""Rows of the gathered neighbour block of `forces_half`: r_ij (3), the neighbour's packed row
+(PD_WIDTH), its noise matrix (6)."""
+
+
+@njit(cache=True, parallel=True, fastmath=FASTMATH)
 def forces_half(
     xpos: NDArray[np.float64],
-    src: NDArray[np.int64],
+    pl: PairList,
     pd: NDArray[np.float64],
-    hstart: NDArray[np.int64],
     hcount: NDArray[np.int64],
     cindex: NDArray[np.int64],
-    slab_start: NDArray[np.int64],
-    slab_members: NDArray[np.int64],
-    colour_start: NDArray[np.int64],
-    colour_slabs: NDArray[np.int64],
-    inv_h: float,
-    w0: float,
-    cgamma: float,
-    cnoise: float,
+    creal: NDArray[np.int64],
+    pc: PairConstants,
     key: np.uint64,
     force: NDArray[np.float64],
     torque: NDArray[np.float64],
@@ -235,72 +257,103 @@ def forces_half(
 
     Over the half list: each pair computed once, +F_ij into i and -F_ij into j, and
     -1/2 r_ij x F_ij into the torques of both (r_ji x F_ji = r_ij x F_ij). Same colouring as
-    `density_half`; the neighbours are those it wrote to cindex. pd (n, PD_WIDTH): `pack`ed
-    velocity, spin, 1/d and P/d^2; cgamma = 20 eta / 7 (Eq. A2); cnoise = 2 sqrt(k_B T / dt),
-    0 for no noise; key: step key of the counter-based random numbers (`sdpd.noise`).
-    Kept whole: the hoisted i-values and the scatter into j are one loop nest."""
+    `density_half`; the neighbours are those it wrote to cindex and creal. pd (n, PD_WIDTH):
+    `pack`ed velocity, spin, 1/d and P/d^2; pc: `pairdata.PairConstants` (cnoise 0: no noise);
+    key: step key of the counter-based random numbers (`sdpd.noise`).
+
+    Each row of i runs in three loops: gather (the neighbours' r_ij, packed rows and noise
+    matrices into a block of contiguous columns), compute (the pair forces, a loop of pure
+    arithmetic that the compiler vectorises, four pairs per instruction), scatter (-F_ij and
+    the torque into j). Kept whole: the hoisted i-values and the scatter into j are one loop
+    nest."""
+    hstart = pl.hstart
+    slab_start, slab_members = pl.slab_start, pl.slab_members
+    colour_start, colour_slabs = pl.colour_start, pl.colour_slabs
+    inv_h, w0, cgamma, cnoise = pc.inv_h, pc.w0, pc.cgamma, pc.cnoise
     n = hstart.shape[0] - 1
     noise = cnoise > 0.0
+    cap = 1
+    for i in range(n):
+        cap = max(cap, hcount[i])
     for i in prange(n):
         for c in range(3):
             force[i, c] = 0.0
             torque[i, c] = 0.0
     for col in range(colour_start.shape[0] - 1):
         for q in prange(colour_start[col], colour_start[col + 1]):
+            blk = np.zeros((_G_WIDTH, cap))  # per slab: the gathered neighbours of one row
+            out = np.empty((6, cap))
             sl = colour_slabs[q]
-            for m in range(slab_start[sl], slab_start[sl + 1]):
-                i = slab_members[m]
+            for mm in range(slab_start[sl], slab_start[sl + 1]):
+                i = slab_members[mm]
                 xi = xpos[i, 0]
                 yi = xpos[i, 1]
                 zi = xpos[i, 2]
-                vxi = pd[i, PD_VX]
-                vyi = pd[i, PD_VY]
-                vzi = pd[i, PD_VZ]
-                wxi = pd[i, PD_WX]
-                wyi = pd[i, PD_WY]
-                wzi = pd[i, PD_WZ]
-                ei = pd[i, PD_INVD]
-                ai = pd[i, PD_AP]
+                own = own_row(pd, i)
+                k0 = hstart[i]
+                cnt = hcount[i]
+                for m in range(cnt):  # gather
+                    e = np.uint64(cindex[k0 + m])
+                    jj = creal[k0 + m]
+                    j = np.uint64(jj)
+                    blk[_G_DX, m] = xi - xpos[e, 0]
+                    blk[_G_DX + 1, m] = yi - xpos[e, 1]
+                    blk[_G_DX + 2, m] = zi - xpos[e, 2]
+                    for c in range(PD_WIDTH):
+                        blk[_G_PD + c, m] = pd[j, c]
+                    if noise:
+                        s = pair_noise(key, i, jj)
+                        for c in range(6):
+                            blk[_G_S + c, m] = s[c]
                 fx = 0.0
                 fy = 0.0
                 fz = 0.0
                 tx = 0.0
                 ty = 0.0
                 tz = 0.0
-                k0 = hstart[i]
-                for k in range(k0, k0 + hcount[i]):
-                    e = np.uint64(cindex[k])
-                    jj = src[e]
-                    j = np.uint64(jj)
-                    dx = xi - xpos[e, 0]
-                    dy = yi - xpos[e, 1]
-                    dz = zi - xpos[e, 2]
+                for m in range(cnt):  # compute: no loads but the block's, vectorised
+                    dx = blk[_G_DX, m]
+                    dy = blk[_G_DX + 1, m]
+                    dz = blk[_G_DX + 2, m]
                     r2 = dx * dx + dy * dy + dz * dz
-                    if r2 == 0.0:
-                        continue  # coincident particles: no direction, no force
                     r = math.sqrt(r2)
-                    inv_r = 1.0 / r
+                    inv_r = 1.0 / r if r2 > 0.0 else 0.0  # coincident particles: no force
                     fk = f_quintic_inv(r, inv_r, inv_h, w0)
-                    terms = pair_terms(
-                        pd, j, dx, dy, dz, inv_r, fk, vxi, vyi, vzi, wxi, wyi, wzi, ei, ai, cgamma
-                    )
-                    px, py, pz = _pair_force(terms, key, i, jj, cnoise, noise)
-                    fx += px
-                    fy += py
-                    fz += pz
-                    force[j, 0] -= px  # F_ji = -F_ij (Newton's third law, exactly)
-                    force[j, 1] -= py
-                    force[j, 2] -= pz
+                    other = (
+                        blk[_G_PD + PD_VX, m], blk[_G_PD + PD_VY, m], blk[_G_PD + PD_VZ, m],
+                        blk[_G_PD + PD_WX, m], blk[_G_PD + PD_WY, m], blk[_G_PD + PD_WZ, m],
+                        blk[_G_PD + PD_INVD, m], blk[_G_PD + PD_AP, m],
+                    )  # fmt: skip
+                    s = (
+                        blk[_G_S, m], blk[_G_S + 1, m], blk[_G_S + 2, m], blk[_G_S + 3, m],
+                        blk[_G_S + 4, m], blk[_G_S + 5, m],
+                    )  # fmt: skip
+                    terms = pair_terms(dx, dy, dz, inv_r, fk, own, other, cgamma)
+                    px, py, pz = pair_force(terms, s, cnoise)
                     # -1/2 r_ij x F_ij for both i and j (the conserving sign)
                     qx = -0.5 * (dy * pz - dz * py)
                     qy = -0.5 * (dz * px - dx * pz)
                     qz = -0.5 * (dx * py - dy * px)
+                    fx += px
+                    fy += py
+                    fz += pz
                     tx += qx
                     ty += qy
                     tz += qz
-                    torque[j, 0] += qx
-                    torque[j, 1] += qy
-                    torque[j, 2] += qz
+                    out[0, m] = px
+                    out[1, m] = py
+                    out[2, m] = pz
+                    out[3, m] = qx
+                    out[4, m] = qy
+                    out[5, m] = qz
+                for m in range(cnt):  # scatter: F_ji = -F_ij (Newton's third law, exactly)
+                    j = np.uint64(creal[k0 + m])
+                    force[j, 0] -= out[0, m]
+                    force[j, 1] -= out[1, m]
+                    force[j, 2] -= out[2, m]
+                    torque[j, 0] += out[3, m]
+                    torque[j, 1] += out[4, m]
+                    torque[j, 2] += out[5, m]
                 force[i, 0] += fx
                 force[i, 1] += fy
                 force[i, 2] += fz
@@ -317,11 +370,49 @@ class ForceBuffers:
         self.invd = np.empty(n)
         self.ccount = np.empty(n, dtype=np.int64)
         self.cindex = np.empty(max(m, 1), dtype=np.int64)
+        self.creal = np.empty(max(m, 1), dtype=np.int64)
         self.xpos = np.empty((0, 3))
         self.pd = np.empty((n, PD_WIDTH))
 
     def fits(self, n: int, m: int) -> bool:
         return self.aP.shape[0] == n and self.cindex.shape[0] >= m
+
+
+def prepare(
+    pos: NDArray[np.float64],
+    vel: NDArray[np.float64],
+    spin: NDArray[np.float64],
+    nlist: NeighbourList,
+    params: FluidParams,
+    *,
+    density: NDArray[np.float64] | None = None,
+    buffers: ForceBuffers | None = None,
+    ptype: NDArray[np.int64] | None = None,
+    boundary: WallBoundary = FROZEN,
+) -> ForceBuffers:
+    """The density pass and what the pair loops read: returns the buffers, holding xpos, the
+    packed rows pd (wall rows as `boundary` gives them) and the half rows within r_c
+    (ccount, cindex); the densities go into `density` when given. Shared by `compute` and the
+    stress passes (`sdpd.stress`), so they see the solver's own densities and pair list."""
+    n = pos.shape[0]
+    if nlist.cutoff < params.rc or nlist.start.shape[0] != n + 1:
+        raise ValueError(
+            f"nlist must cover cutoff >= rc={params.rc} for {n} particles, got cutoff "
+            f"{nlist.cutoff} for {nlist.start.shape[0] - 1}"
+        )
+    density = np.empty(n) if density is None else density
+    m = nlist.index.shape[0]
+    if buffers is None or not buffers.fits(n, m):
+        buffers = ForceBuffers(n, m)
+    xpos = cells.extended_positions(nlist, pos, buffers.xpos)
+    buffers.xpos = xpos
+    pl = nlist.arrays
+    pc = pair_constants(params)
+    density_half(xpos, pl, pc, density, buffers.aP, buffers.invd, buffers.ccount, buffers.cindex,
+                 buffers.creal)  # fmt: skip
+    pack(vel, spin, buffers.invd, buffers.aP, buffers.pd)
+    boundary.apply(xpos, pl, pos, vel, spin, ptype, pc, buffers.pd)
+    return buffers
 
 
 def compute(
@@ -340,56 +431,25 @@ def compute(
     density: NDArray[np.float64] | None = None,
     buffers: ForceBuffers | None = None,
     ptype: NDArray[np.int64] | None = None,
-    no_slip_walls: bool | NoSlipPlanes = False,
+    boundary: WallBoundary = FROZEN,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Densities, pair forces and torques of all particles: returns (force, torque, density).
 
     pos, vel, spin: (n, 3); nlist: a list with cutoff >= params.rc built for positions within
     (cutoff - rc) / 2 of these. Outputs are written into the given arrays when passed. The random
-    force uses (seed, step); with params.kbt == 0 it is off. no_slip_walls (needs ptype): wall
-    particles enter the pair forces with mirrored velocities (`walls.wall_ghost_velocities`),
-    or, given `walls.NoSlipPlanes`, with velocities extrapolated linearly through planar walls.
-    buffers: scratch arrays, reused between calls (buffers.ccount: half rows within r_c).
+    force uses (seed, step); with params.kbt == 0 it is off. boundary: how wall particles enter
+    the pair forces (`sdpd.walls`: `FrozenWalls`, the default, `MirrorWalls`, `NoSlipPlanes`;
+    the no-slip ones need ptype). buffers: scratch arrays, reused between calls
+    (buffers.ccount: half rows within r_c).
     """
     n = pos.shape[0]
-    if nlist.cutoff < params.rc or nlist.start.shape[0] != n + 1:
-        raise ValueError(
-            f"nlist must cover cutoff >= rc={params.rc} for {n} particles, got cutoff "
-            f"{nlist.cutoff} for {nlist.start.shape[0] - 1}"
-        )
+    density = np.empty(n) if density is None else density
+    buffers = prepare(pos, vel, spin, nlist, params, density=density, buffers=buffers,
+                      ptype=ptype, boundary=boundary)  # fmt: skip
     force = np.empty((n, 3)) if force is None else force
     torque = np.empty((n, 3)) if torque is None else torque
-    density = np.empty(n) if density is None else density
-    m = nlist.index.shape[0]
-    if buffers is None or not buffers.fits(n, m):
-        buffers = ForceBuffers(n, m)
-    xpos = cells.extended_positions(nlist, pos, buffers.xpos)
-    buffers.xpos = xpos
-    h = params.h
-    w0 = w0_quintic(h, 3)
-    nl = nlist
-    cnoise = 2.0 * math.sqrt(params.kbt / params.dt) if params.kbt > 0 else 0.0
-    key = step_key(seed, step)
-    density_half(
-        xpos, nl.ext_src, nl.half_start, nl.half_index, nl.slab_start, nl.slab_members,
-        nl.colour_start, nl.colour_slabs, params.rc**2, 1.0 / h, w0, params.d0, params.p0,
-        params.pb, params.nu, density, buffers.aP, buffers.invd, buffers.ccount, buffers.cindex,
-    )  # fmt: skip
-    pack(vel, spin, buffers.invd, buffers.aP, buffers.pd)
-    if no_slip_walls:
-        if ptype is None:
-            raise ValueError("no_slip_walls=True needs ptype")
-        pl = no_slip_walls if isinstance(no_slip_walls, NoSlipPlanes) else None
-        if pl is not None:
-            check_between_planes(pl, pos, ptype)
-        wall_ghost_velocities(
-            xpos, nl.ext_src, nl.start, nl.index, ptype, vel, spin, params.rc**2, 1.0 / h, w0,
-            buffers.pd, -1 if pl is None else pl.axis, 0.0 if pl is None else pl.lo,
-            0.0 if pl is None else pl.hi, 1.0 if pl is None else pl.ratio_max,
-        )  # fmt: skip
     forces_half(
-        xpos, nl.ext_src, buffers.pd, nl.half_start, buffers.ccount, buffers.cindex, nl.slab_start,
-        nl.slab_members, nl.colour_start, nl.colour_slabs, 1.0 / h, w0, params.gamma_prefactor,
-        cnoise, key, force, torque,
+        buffers.xpos, nlist.arrays, buffers.pd, buffers.ccount, buffers.cindex, buffers.creal,
+        pair_constants(params), step_key(seed, step), force, torque,
     )  # fmt: skip
     return force, torque, density
