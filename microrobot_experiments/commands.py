@@ -44,6 +44,8 @@ SDPD_JOBS = {
     "wall-stress": ("sdpd_wall_stress", "stress next to the walls of a channel"),
     "closed-loop": ("sdpd_closed_loop", "train the agent on SDPD-measured gaits"),
     "stokes-table": ("stokes_gait_table", "gait table of the bead robot in Stokes flow (RPY)"),
+    "gait-map": ("gait_map", "Stokesian gaits of variants of the robot (or yours) against omega"),
+    "gait-xcheck": ("gait_xcheck", "SDPD against Stokes, free and periodic, on the same robot"),
 }
 """``microrobot-sdpd`` jobs: module and description."""
 

@@ -7,6 +7,9 @@ hundreds of thousands of fluid particles the same bead-spring robot (``sdpd.robo
 - :mod:`~sdpd.stokesian.rpy`: the RPY mobility (overlapping beads included) in free space and
   above a no-slip plane (RPY-Blake), dense (:func:`mobility`) and matrix-free
   (:func:`mobility_times_force`), numba kernels;
+- :mod:`~sdpd.stokesian.ewald`: the same mobility in a periodic box (Ewald sum after Beenakker),
+  dense (:func:`mobility` with ``box=``) and matrix-free from a table of the image part
+  (:class:`PeriodicTable`, :func:`periodic_times_force`);
 - :mod:`~sdpd.stokesian.bodies`: rigid bead bodies (resistance matrices), slender-body and
   resistive-force reference answers, the calibrations of filament spacing and bead radius;
 - :mod:`~sdpd.stokesian.swim`: swimming runs (presets, forward-Euler time loop, samples, resume)
@@ -19,7 +22,8 @@ from .bodies import (
     flagellum_drag,
     rigid_resistance,
 )
-from .rpy import blake_tensor, mobility, mobility_times_force, oseen_tensor, self_mobility_wall
+from .ewald import PeriodicTable, mobility, periodic_mobility, periodic_times_force
+from .rpy import blake_tensor, mobility_times_force, oseen_tensor, self_mobility_wall
 from .swim import (
     PAPER_RADIUS,
     PAPER_SPACING,
@@ -34,6 +38,7 @@ __all__ = [
     "PAPER_RADIUS",
     "PAPER_SPACING",
     "PRESETS",
+    "PeriodicTable",
     "StokesPreset",
     "StokesResult",
     "blake_tensor",
@@ -44,6 +49,8 @@ __all__ = [
     "mobility",
     "mobility_times_force",
     "oseen_tensor",
+    "periodic_mobility",
+    "periodic_times_force",
     "rigid_resistance",
     "run_stokes_swim",
     "self_mobility_wall",

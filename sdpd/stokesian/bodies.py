@@ -38,7 +38,8 @@ from numpy.typing import NDArray
 from scipy.optimize import brentq
 
 from ..robot import RobotParams, build_robot, static_equilibrium
-from .rpy import check_inputs, mobility
+from .ewald import mobility
+from .rpy import check_inputs
 
 __all__ = [
     "rigid_resistance",
@@ -75,9 +76,11 @@ def rigid_resistance(
     eta: float,
     wall: bool = False,
     center: NDArray | None = None,
+    box: tuple[float, float, float] | None = None,
 ) -> NDArray[np.float64]:
     """6 x 6 resistance (F, T about center) per (U, Omega) of a rigid body of beads (n, 3):
-    R = K^T M^-1 K, M the RPY (or RPY-Blake) mobility; center defaults to the bead centroid."""
+    R = K^T M^-1 K, M the RPY (or RPY-Blake, or periodic in box) mobility; center defaults to
+    the bead centroid."""
     x = check_inputs(positions, radius, eta, wall)
     c = x.mean(axis=0) if center is None else np.asarray(center, dtype=np.float64)
     n = x.shape[0]
@@ -85,7 +88,7 @@ def rigid_resistance(
     for i in range(n):
         K[3 * i : 3 * i + 3, :3] = np.eye(3)
         K[3 * i : 3 * i + 3, 3:] = -_skew(x[i] - c)  # Omega x d = -[d]x Omega
-    M = mobility(x, radius, eta, wall)
+    M = mobility(x, radius, eta, wall, box=box)
     cho = np.linalg.cholesky(M)
     Y = np.linalg.solve(cho, K)
     return Y.T @ Y
@@ -165,13 +168,22 @@ def rft_helix_torque(
     return omega * helix_radius**2 * arc_length * (xi_par * s2 + xi_perp * c2)
 
 
-def flagellum_drag(params: RobotParams, radius: float, eta: float = ETA) -> dict[str, float]:
+def flagellum_drag(
+    params: RobotParams,
+    radius: float,
+    eta: float = ETA,
+    box: tuple[float, float, float] | None = None,
+) -> dict[str, float]:
     """Rigid drag of the straight flagellum alone (head removed): per length L = N l_b, normal
-    (xi_perp, mean of the two normal directions) and tangential (xi_par)."""
+    (xi_perp, mean of the two normal directions) and tangential (xi_par), held from rotating;
+    xi_y_free: F_y / (L U_y) of the body free to rotate (the SDPD drag test's protocol). In a
+    periodic box the k = 0 mode is left out: a net force is balanced by the mean pressure
+    gradient, as the SDPD test's counter-force on the fluid balances the pull."""
     robot = build_robot(params.with_(amplitude=0.0, b1=0.0, b2=0.0)).without_head()
-    R = rigid_resistance(robot.positions, radius, eta)
+    R = rigid_resistance(robot.positions, radius, eta, box=box)
     L = params.n_segments * params.l_b
-    return {"xi_perp": 0.5 * (R[1, 1] + R[2, 2]) / L, "xi_par": R[0, 0] / L, "L": L}
+    return {"xi_perp": 0.5 * (R[1, 1] + R[2, 2]) / L, "xi_par": R[0, 0] / L, "L": L,
+            "xi_y_free": 1.0 / (L * np.linalg.inv(R)[1, 1])}  # fmt: skip
 
 
 def beam_kappa_f(params: RobotParams, q: float = 0.1) -> float:

@@ -28,7 +28,7 @@ import json
 import math
 import os
 import time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -40,6 +40,7 @@ from tqdm import tqdm
 from ..analysis import kabsch
 from ..robot import Robot, RobotParams, build_robot
 from ..swim_result import SwimResult
+from .ewald import PeriodicTable, check_box, periodic_times_force
 from .rpy import mobility_times_force
 
 __all__ = [
@@ -91,10 +92,20 @@ class StokesPreset:
     """Initial height of the robot's axis above the no-slip plane z = 0 (Table IV) [length]."""
     robot: dict[str, float] = field(default_factory=dict)
     """Overrides of RobotParams fields."""
+    box: tuple[float, float, float] | None = None
+    """Periodic box (L_x, L_y, L_z) of the Ewald-summed mobility (`sdpd.stokesian.ewald`); None:
+    unbounded fluid [length]."""
+    table_spacing: float = 0.25
+    """Grid spacing of the tabulated image part of the periodic mobility (trilinear) [length]."""
+    diagonals: str = "trapezoid"
+    """Rest lengths of the face-diagonal springs: 'trapezoid' (sqrt(s^2 + l_a l_b), following the
+    actuated filaments: the SDPD robot's) or 'straight' (sqrt(s^2 + l_b^2) at all times, so the
+    diagonals resist the actuation)."""
     description: str = ""
 
     def __post_init__(self) -> None:
-        for name in ("filament_spacing", "radius", "eta", "head_spacing", "dt_safety"):
+        for name in ("filament_spacing", "radius", "eta", "head_spacing", "dt_safety",
+                     "table_spacing"):  # fmt: skip
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise ValueError(f"StokesPreset.{name}={v!r}: must be finite and > 0")
@@ -107,6 +118,15 @@ class StokesPreset:
             )
         if not (math.isfinite(self.transient_time) and self.transient_time >= 0):
             raise ValueError(f"StokesPreset.transient_time={self.transient_time!r}: >= 0")
+        if self.diagonals not in ("trapezoid", "straight"):
+            raise ValueError(
+                f"StokesPreset.diagonals={self.diagonals!r}: 'trapezoid' or 'straight'"
+            )
+        if self.box is not None:
+            b = tuple(float(v) for v in self.box)
+            if len(b) != 3 or not all(math.isfinite(v) and v > 0 for v in b):
+                raise ValueError(f"StokesPreset.box={self.box!r}: three lengths > 0 or None")
+            object.__setattr__(self, "box", b)
 
     def robot_params(self, omega: float) -> RobotParams:
         kw: dict[str, Any] = {
@@ -161,11 +181,23 @@ PRESETS: dict[str, StokesPreset] = {
 }
 
 
+class _StraightDiagonals(Robot):
+    """The robot with face-diagonal rest lengths fixed at their straight value sqrt(s^2 + l_b^2)."""
+
+    def rest_lengths(self, t: float) -> tuple[NDArray, NDArray]:
+        fil, diag = super().rest_lengths(t)
+        diag[:] = math.sqrt(self.params.edge**2 + self.params.l_b**2)
+        return fil, diag
+
+
 def build_bead_robot(preset: StokesPreset, omega: float, wall: bool = False) -> Robot:
     """The straight robot, head towards -x, axis at z = wall_distance (wall) or 0 (bulk)."""
-    return build_robot(
+    robot = build_robot(
         preset.robot_params(omega), center=(0.0, 0.0, preset.wall_distance if wall else 0.0)
     )
+    if preset.diagonals == "straight":
+        robot = _StraightDiagonals(**{f.name: getattr(robot, f.name) for f in fields(robot)})
+    return robot
 
 
 @njit(cache=True)
@@ -182,32 +214,72 @@ def wall_repulsion(pos: NDArray, radius: float, k: float, forces: NDArray) -> in
     return n_on
 
 
+_BOX_MARGIN = 2.0
+"""A periodic box must exceed the robot's extent by this along every axis [length]."""
+
+
+def periodic_table(robot: Robot, preset: StokesPreset, wall: bool) -> PeriodicTable | None:
+    """The image table of preset.box for this robot (None in an unbounded fluid); a box too
+    small for the robot is a ValueError naming the box."""
+    if preset.box is None:
+        return None
+    if wall:
+        raise ValueError(f"box={preset.box!r} with wall=True: a periodic box above a wall is not "
+                         "implemented; use one of them")  # fmt: skip
+    x = robot.positions
+    check_box(preset.box, x, preset.radius)
+    span = np.ptp(x, axis=0)
+    if np.any(span + _BOX_MARGIN > np.asarray(preset.box)):  # the SDPD runs' rule (sdpd.swim)
+        raise ValueError(
+            f"box={preset.box!r} is too small for the robot: it spans {np.round(span, 3)} and "
+            f"needs {_BOX_MARGIN:g} more along every axis (as in the SDPD runs)"
+        )
+    diameter = float(np.sqrt(((x[:, None] - x[None]) ** 2).sum(-1)).max())
+    return PeriodicTable(preset.box, preset.radius, spacing=preset.table_spacing, order=1,
+                         reach=diameter + _BOX_MARGIN)  # fmt: skip
+
+
 class _Dynamics:
     """dx/dt = M(x) F(x, t) for one robot: spring forces (+ wall contact), then U = M F."""
 
-    def __init__(self, robot: Robot, preset: StokesPreset, wall: bool) -> None:
+    def __init__(
+        self, robot: Robot, preset: StokesPreset, wall: bool, table: PeriodicTable | None = None
+    ) -> None:
         self.robot = robot
         self.a = preset.radius
         self.eta = preset.eta
         self.wall = wall
+        self.table = table
         self.k = robot.params.k_l
         self.f = np.zeros_like(robot.positions)
         self.u = np.zeros_like(robot.positions)
         self.contacts = 0
+
+    def product(self, x: NDArray, f: NDArray, out: NDArray) -> None:
+        if self.table is None:
+            mobility_times_force(x, f, self.a, self.eta, self.wall, out)
+        else:
+            periodic_times_force(x, f, self.eta, self.table, out)
 
     def velocity(self, x: NDArray, t: float) -> NDArray:
         self.f[:] = 0.0
         self.robot.compute(x, t, self.f)
         if self.wall:
             self.contacts += wall_repulsion(x, self.a, self.k, self.f)
-        mobility_times_force(x, self.f, self.a, self.eta, self.wall, self.u)
+        self.product(x, self.f, self.u)
         return self.u
 
 
-def stability_limit(robot: Robot, preset: StokesPreset, wall: bool, n_iter: int = 60) -> float:
+def stability_limit(
+    robot: Robot,
+    preset: StokesPreset,
+    wall: bool,
+    n_iter: int = 60,
+    table: PeriodicTable | None = None,
+) -> float:
     """2 / lambda_max(M H) at the initial straight shape (power iteration, H v by a central
     difference of the spring forces): the largest stable forward-Euler step."""
-    dyn = _Dynamics(robot, preset, wall)
+    dyn = _Dynamics(robot, preset, wall, table)
     x0 = robot.positions
     rng = np.random.default_rng(0)
     v = rng.standard_normal(x0.shape)
@@ -222,7 +294,7 @@ def stability_limit(robot: Robot, preset: StokesPreset, wall: bool, n_iter: int 
             robot.compute(x0 + sgn * eps * v, 0.0, f)
             hv -= sgn * f / (2 * eps)  # H v = -dF/dx v
         w = np.zeros_like(x0)
-        mobility_times_force(x0, hv, dyn.a, dyn.eta, wall, w)
+        dyn.product(x0, hv, w)
         lam = float(np.sum(w * v))
         v = w
     return 2.0 / lam
@@ -244,6 +316,10 @@ def load_stokes_result(path: str | os.PathLike[str]) -> tuple[StokesResult, NDAr
 
 def _config(preset: StokesPreset, omega: float, wall: bool, dt: float) -> dict[str, Any]:
     skip = {"name", "measure_beats", "transient_time", "ramp_multiple", "description"}
+    if preset.box is None:  # the key of the runs made before periodic boxes existed
+        skip |= {"box", "table_spacing"}
+    if preset.diagonals == "trapezoid":
+        skip |= {"diagonals"}
     return {"omega": omega, "wall": wall, "dt": dt,
             "preset": {k: v for k, v in preset.to_dict().items() if k not in skip}}  # fmt: skip
 
@@ -320,7 +396,9 @@ def run_stokes_swim(
     _check_run_args(omega, dt, checkpoint_beats, max_beats)
     clock = time.perf_counter()
     robot = build_bead_robot(preset, omega, wall)
-    dt_max = dt if dt is not None else preset.dt_safety * stability_limit(robot, preset, wall)
+    table = periodic_table(robot, preset, wall)
+    dt_max = dt if dt is not None else preset.dt_safety * stability_limit(
+        robot, preset, wall, table=table)  # fmt: skip
     n_beat = _steps_per_beat(omega, dt_max, preset.samples_per_beat)
     dt = 2 * math.pi / omega / n_beat
     every = n_beat // preset.samples_per_beat
@@ -347,7 +425,7 @@ def run_stokes_swim(
     end = total * n_beat if max_beats is None else min(total * n_beat, step + max_beats * n_beat)
     if step >= end:  # nothing to do: the stored result as it is
         return old
-    dyn = _Dynamics(robot, preset, wall)
+    dyn = _Dynamics(robot, preset, wall, table)
 
     def result() -> StokesResult:
         done = {"complete": bool(step >= total * n_beat),
@@ -364,6 +442,9 @@ def run_stokes_swim(
             step += 1
         if wall and x[:, 2].min() <= preset.radius:
             raise RuntimeError(f"a bead reached z={x[:, 2].min():.4g} <= radius at t={step * dt}")
+        if table is not None and not table.covers(x):
+            raise RuntimeError(f"at t={step * dt:.4g} the robot spans {np.ptp(x, axis=0)}: more "
+                               f"than box={preset.box} less a bead diameter allows")  # fmt: skip
         rec(x, step * dt)
         bar.update(every)
         if path is not None and step % (checkpoint_beats * n_beat) == 0:
