@@ -130,6 +130,8 @@ class Args:
     """also write the CSV here (e.g. results/gait_map.csv)"""
     plot_only: bool = False
     """only redraw gait_map.png from gait_map.csv"""
+    assemble_only: bool = False
+    """no new runs: the CSV, tables and figure from the finished runs present"""
     smoke: bool = False
     """seconds-long check: smoke preset, two variants, two frequencies, into runs/<name>_smoke"""
     progress: bool = True
@@ -224,9 +226,18 @@ def run_map(args: Args) -> list[dict[str, Any]]:
     bar = tqdm(jobs, disable=not args.progress, desc="gait map", unit="run")
     for name, v, preset, w in bar:
         bar.set_postfix_str(f"{name} omega={w:g}")
-        res = swim.run_stokes_swim(preset, w, out_dir=out_dir(args) / name / f"omega_{w:g}",
-                                   progress=False)  # fmt: skip
+        folder = out_dir(args) / name / f"omega_{w:g}"
+        if args.assemble_only:
+            if not (folder / "result.npz").exists():
+                continue
+            res, _ = swim.load_stokes_result(folder / "result.npz")
+            if not res.meta.get("complete"):
+                continue
+        else:
+            res = swim.run_stokes_swim(preset, w, out_dir=folder, progress=False)
         rows.append(map_rows(res, name, v))
+    if not rows:
+        raise FileNotFoundError(f"{out_dir(args)}: no finished runs of the map to assemble")
     return rows
 
 

@@ -39,8 +39,10 @@ from tqdm import tqdm
 
 from ..analysis import kabsch
 from ..robot import Robot, RobotParams, build_robot
+from ..swim_presets import PRESETS as SDPD_PRESETS
 from ..swim_result import SwimResult
 from .ewald import PeriodicTable, check_box, periodic_times_force
+from .pair_forces import RobotPairForces, initial_densities
 from .rpy import mobility_times_force
 
 __all__ = [
@@ -97,6 +99,10 @@ class StokesPreset:
     unbounded fluid [length]."""
     table_spacing: float = 0.25
     """Grid spacing of the tabulated image part of the periodic mobility (trilinear) [length]."""
+    sdpd_pair_forces: str = ""
+    """Name of an SDPD swimming preset (`sdpd.swim_presets`, e.g. 'cpu'): add the SDPD
+    conservative pair forces among the robot's particles, with the densities of that preset's
+    SDPD system (`sdpd.stokesian.pair_forces`); '' (default): none."""
     diagonals: str = "trapezoid"
     """Rest lengths of the face-diagonal springs: 'trapezoid' (sqrt(s^2 + l_a l_b), following the
     actuated filaments: the SDPD robot's) or 'straight' (sqrt(s^2 + l_b^2) at all times, so the
@@ -239,13 +245,36 @@ def periodic_table(robot: Robot, preset: StokesPreset, wall: bool) -> PeriodicTa
                          reach=diameter + _BOX_MARGIN)  # fmt: skip
 
 
+def robot_pair_forces(robot: Robot, preset: StokesPreset, omega: float) -> RobotPairForces | None:
+    """The SDPD robot pair forces of preset.sdpd_pair_forces (None if off)."""
+    if not preset.sdpd_pair_forces:
+        return None
+    if preset.sdpd_pair_forces not in SDPD_PRESETS:
+        raise ValueError(f"StokesPreset.sdpd_pair_forces={preset.sdpd_pair_forces!r}: choose "
+                         f"one of {sorted(SDPD_PRESETS)} or ''")  # fmt: skip
+    sp = SDPD_PRESETS[preset.sdpd_pair_forces]
+    d_fluid, _, fluid = initial_densities(sp, omega)
+    if d_fluid.shape[0] != robot.n_particles:
+        raise ValueError(
+            f"sdpd_pair_forces={preset.sdpd_pair_forces!r}: its SDPD robot has "
+            f"{d_fluid.shape[0]} particles, this bead robot {robot.n_particles}"
+        )
+    return RobotPairForces(robot.positions, d_fluid, fluid)
+
+
 class _Dynamics:
     """dx/dt = M(x) F(x, t) for one robot: spring forces (+ wall contact), then U = M F."""
 
     def __init__(
-        self, robot: Robot, preset: StokesPreset, wall: bool, table: PeriodicTable | None = None
+        self,
+        robot: Robot,
+        preset: StokesPreset,
+        wall: bool,
+        table: PeriodicTable | None = None,
+        pair: RobotPairForces | None = None,
     ) -> None:
         self.robot = robot
+        self.pair = pair
         self.a = preset.radius
         self.eta = preset.eta
         self.wall = wall
@@ -261,9 +290,15 @@ class _Dynamics:
         else:
             periodic_times_force(x, f, self.eta, self.table, out)
 
+    def forces(self, x: NDArray, t: float, out: NDArray) -> None:
+        """Spring forces (+ the SDPD robot pair forces if on) into out (zeroed first)."""
+        out[:] = 0.0
+        self.robot.compute(x, t, out)
+        if self.pair is not None:
+            self.pair.compute(x, out)
+
     def velocity(self, x: NDArray, t: float) -> NDArray:
-        self.f[:] = 0.0
-        self.robot.compute(x, t, self.f)
+        self.forces(x, t, self.f)
         if self.wall:
             self.contacts += wall_repulsion(x, self.a, self.k, self.f)
         self.product(x, self.f, self.u)
@@ -276,10 +311,11 @@ def stability_limit(
     wall: bool,
     n_iter: int = 60,
     table: PeriodicTable | None = None,
+    pair: RobotPairForces | None = None,
 ) -> float:
     """2 / lambda_max(M H) at the initial straight shape (power iteration, H v by a central
     difference of the spring forces): the largest stable forward-Euler step."""
-    dyn = _Dynamics(robot, preset, wall, table)
+    dyn = _Dynamics(robot, preset, wall, table, pair)
     x0 = robot.positions
     rng = np.random.default_rng(0)
     v = rng.standard_normal(x0.shape)
@@ -290,8 +326,7 @@ def stability_limit(
         v /= np.linalg.norm(v)
         hv = np.zeros_like(x0)
         for sgn in (1.0, -1.0):
-            f[:] = 0.0
-            robot.compute(x0 + sgn * eps * v, 0.0, f)
+            dyn.forces(x0 + sgn * eps * v, 0.0, f)
             hv -= sgn * f / (2 * eps)  # H v = -dF/dx v
         w = np.zeros_like(x0)
         dyn.product(x0, hv, w)
@@ -320,6 +355,8 @@ def _config(preset: StokesPreset, omega: float, wall: bool, dt: float) -> dict[s
         skip |= {"box", "table_spacing"}
     if preset.diagonals == "trapezoid":
         skip |= {"diagonals"}
+    if not preset.sdpd_pair_forces:
+        skip |= {"sdpd_pair_forces"}
     return {"omega": omega, "wall": wall, "dt": dt,
             "preset": {k: v for k, v in preset.to_dict().items() if k not in skip}}  # fmt: skip
 
@@ -397,8 +434,9 @@ def run_stokes_swim(
     clock = time.perf_counter()
     robot = build_bead_robot(preset, omega, wall)
     table = periodic_table(robot, preset, wall)
+    pair = robot_pair_forces(robot, preset, omega)
     dt_max = dt if dt is not None else preset.dt_safety * stability_limit(
-        robot, preset, wall, table=table)  # fmt: skip
+        robot, preset, wall, table=table, pair=pair)  # fmt: skip
     n_beat = _steps_per_beat(omega, dt_max, preset.samples_per_beat)
     dt = 2 * math.pi / omega / n_beat
     every = n_beat // preset.samples_per_beat
@@ -425,7 +463,7 @@ def run_stokes_swim(
     end = total * n_beat if max_beats is None else min(total * n_beat, step + max_beats * n_beat)
     if step >= end:  # nothing to do: the stored result as it is
         return old
-    dyn = _Dynamics(robot, preset, wall, table)
+    dyn = _Dynamics(robot, preset, wall, table, pair)
 
     def result() -> StokesResult:
         done = {"complete": bool(step >= total * n_beat),

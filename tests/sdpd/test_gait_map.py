@@ -1,0 +1,62 @@
+"""The gait map (`microrobot-sdpd gait-map`) and the SDPD robot pair forces of the bead model."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import microrobot_env  # noqa: F401  (registers the env)
+from microrobot_env import io as mrio
+from microrobot_env.gait_table import gaits_from_table
+from microrobot_experiments import cli, commands, gait_map
+from sdpd.stokesian import swim
+from sdpd.stokesian.pair_forces import RobotPairForces, initial_densities
+from sdpd.swim_presets import PRESETS
+
+
+def test_gait_map_smoke_resumes_and_its_rows_build_an_env(tmp_path) -> None:
+    argv = ["--smoke", "--runs-dir", str(tmp_path), "--no-progress"]
+    assert commands.sdpd(["gait-map", *argv]) == 0
+    folder = tmp_path / "gait_map_smoke"
+    rows = mrio.read_csv(folder / "gait_map.csv")
+    assert {r["variant"] for r in rows} == {"baseline", "mirror"}
+    assert (folder / "gait_map.png").stat().st_size > 0
+    # the mirror image: same speed and curvature, opposite torsion (to round-off)
+    by = {(r["variant"], float(r["omega"])): r for r in rows}
+    for w in (3.0, 4.0):
+        b, m = by[("baseline", w)], by[("mirror", w)]
+        assert float(m["v"]) == pytest.approx(float(b["v"]), rel=1e-9)
+        assert float(m["kappa"]) == pytest.approx(float(b["kappa"]), rel=1e-8)
+        assert float(m["tau"]) == pytest.approx(-float(b["tau"]), rel=1e-8)
+    # a rerun finds every run finished (resumable) and reproduces the rows
+    assert commands.sdpd(["gait-map", *argv, "--assemble-only"]) == 0
+    assert mrio.read_csv(folder / "gait_map.csv") == rows
+    gaits = gaits_from_table(folder / "mirror" / "gait_table.json", omegas=(3.0, 4.0))
+    env = gym.make("MicroRobotChemotaxis-v0", gaits=gaits)
+    env.reset(seed=0)
+    env.close()
+
+
+def test_gait_map_user_robot_and_bad_input(tmp_path) -> None:
+    args = cli.parse_args(gait_map.Args, ["--robot", "b1=0.03", "b2=0.06"])
+    v = gait_map._variants(args)
+    assert list(v) == ["user"] and v["user"].robot == {"b1": 0.03, "b2": 0.06}
+    code = cli.run(gait_map.main, gait_map.Args, ["--robot", "b9=1", "--runs-dir", str(tmp_path)])
+    assert code == 2
+    code = cli.run(gait_map.main, gait_map.Args, ["--variants", "nope"])
+    assert code == 2
+
+
+def test_robot_pair_forces_match_the_sdpd_densities_and_conserve_momentum() -> None:
+    sp = PRESETS["smoke"]
+    p = swim.PRESETS["smoke"].with_(head_spacing=sp.d0 ** (-1 / 3), filament_spacing=1.2)
+    robot = swim.build_bead_robot(p, 3.0)
+    d_fluid, d_total, fluid = initial_densities(sp, 3.0)
+    pf = RobotPairForces(robot.positions, d_fluid, fluid)
+    f = np.zeros_like(robot.positions)
+    pf.compute(robot.positions, f)
+    # at the start the densities are the SDPD system's (fluid part + the robot's own part)
+    assert np.abs(pf.density - d_total).max() < 1e-9 * d_total.max()
+    assert np.abs(f.sum(axis=0)).max() < 1e-9 * np.abs(f).max()  # pair forces: Newton's third law
+    assert np.abs(f).max() > 10.0  # and not small: the SDPD robot is under internal pressure
