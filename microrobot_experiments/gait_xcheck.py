@@ -48,8 +48,11 @@ CASES: dict[str, tuple[str, dict[str, Any], tuple[float, ...]]] = {
     "periodic_eta145": ("stokes_periodic", {"box": CPU_BOX, "eta": 145.0}, OMEGAS),
     "periodic_box1.5": ("stokes_periodic", {"box": _BOX15}, OMEGAS),
     "free_pair_forces": ("stokes_free", {"sdpd_pair_forces": "cpu"}, OMEGAS),
-    "periodic_pair_forces": ("stokes_periodic", {"box": CPU_BOX, "sdpd_pair_forces": "cpu"},
-                             OMEGAS),  # fmt: skip
+    "periodic_pair_forces": (
+        "stokes_periodic",
+        {"box": CPU_BOX, "sdpd_pair_forces": "cpu"},
+        OMEGAS,
+    ),  # fmt: skip
     "free_converged": ("stokes_free", _LONG, OMEGAS),
     "periodic_converged": ("stokes_periodic", {"box": CPU_BOX, **_LONG}, OMEGAS),
 }
