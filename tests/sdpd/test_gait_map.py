@@ -60,3 +60,13 @@ def test_robot_pair_forces_match_the_sdpd_densities_and_conserve_momentum() -> N
     assert np.abs(pf.density - d_total).max() < 1e-9 * d_total.max()
     assert np.abs(f.sum(axis=0)).max() < 1e-9 * np.abs(f).max()  # pair forces: Newton's third law
     assert np.abs(f).max() > 10.0  # and not small: the SDPD robot is under internal pressure
+
+
+def test_xcheck_sdpd_rows_are_the_shipped_cpu_table() -> None:
+    from microrobot_experiments import gait_xcheck
+
+    rows = gait_xcheck.sdpd_rows()
+    assert [r["omega"] for r in rows] == [0.6, 0.8, 1.0, 1.2]
+    assert {r["model"] for r in rows} == {"sdpd"} and {r["box"] for r in rows} == {"17x12x10"}
+    code = cli.run(gait_xcheck.main, gait_xcheck.Args, ["--cases", "nope"])
+    assert code == 2
