@@ -128,6 +128,8 @@ nav:
           - state: api/sdpd/state.md
           - stokesian: api/sdpd/stokesian.md
           - stokesian.bodies: api/sdpd/stokesian.bodies.md
+          - stokesian.ewald: api/sdpd/stokesian.ewald.md
+          - stokesian.pair_forces: api/sdpd/stokesian.pair_forces.md
           - stokesian.rpy: api/sdpd/stokesian.rpy.md
           - stokesian.swim: api/sdpd/stokesian.swim.md
           - stokesian.validate: api/sdpd/stokesian.validate.md
