@@ -17,9 +17,9 @@ records, the Monitor's statistics; tested):
   decision goes through ``env.step`` with the numba greedy action, and the callback's
   ``on_step()`` runs after each; the episode's transitions are written in one slice at its end.
 
-The greedy action is the numba forward pass (:func:`~microrobot_env.agents.episode_kernel.
-greedy_gait`, equal bit for bit to :func:`~microrobot_env.agents.greedy.mlp_argmax`) on weights
-refreshed after every gradient step. This module writes SB3 internals
+The greedy action is the numba forward pass (:func:`~microrobot_env.mlp.greedy_gait`, equal bit
+for bit to :func:`~microrobot_env.agents.greedy.mlp_argmax`) on weights refreshed after every
+gradient step. This module writes SB3 internals
 (``ReplayBuffer.pos``/``full``, the Monitor's reward list and the model's counters) on purpose:
 it is the one place that does.
 """
