@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-__all__ = ["greedy_gait", "kernel_mlp", "transposed"]
+__all__ = ["check_input", "greedy_gait", "kernel_mlp", "transposed"]
 
 
 def kernel_mlp(params: NDArray, layout: NDArray, acts: NDArray) -> tuple:
@@ -23,6 +23,19 @@ def kernel_mlp(params: NDArray, layout: NDArray, acts: NDArray) -> tuple:
     layer and two scratch vectors of the widest layer."""
     width = int(max(layout[:, 0].max(), layout[:, 1].max()))
     return transposed(params, layout), layout, acts, np.empty(width), np.empty(width)
+
+
+@njit(cache=True)
+def check_input(x, layout):  # pragma: no cover - compiled
+    """Refuse (ValueError) an observation ``x`` whose length is not the first layer's input."""
+    if x.shape[0] != layout[0, 0]:
+        raise ValueError(
+            "observation of length "
+            + str(x.shape[0])
+            + ": this network takes "
+            + str(layout[0, 0])
+            + " inputs (a model trained with another n_memory?)"
+        )
 
 
 @njit(cache=True)
@@ -45,8 +58,10 @@ def greedy_gait(x, params_t, layout, acts, h, s):  # pragma: no cover - compiled
     ``b_j + W_j0 h_0 + W_j1 h_1 + ...`` in the same order, but the sums of a layer advance
     together, one input ``h_i`` at a time, over the transposed weights ``params_t``
     (:func:`transposed`), so the compiler vectorises across outputs instead of waiting on one
-    sum's chain of additions. h, s: scratch (widest layer,).
+    sum's chain of additions. h, s: scratch (widest layer,). An observation of another length
+    than the first layer's input is refused (ValueError, :func:`check_input`), whoever calls this.
     """
+    check_input(x, layout)
     n = x.shape[0]
     for i in range(n):
         h[i] = x[i]

@@ -106,6 +106,17 @@ def test_the_compiled_forward_refuses_an_observation_of_another_length(runs):
             policy.predict(obs)
 
 
+def test_the_episode_kernels_forward_refuses_an_observation_of_another_length(runs):
+    from microrobot_env.agents.greedy import pack_mlp
+    from microrobot_env.mlp import greedy_gait, kernel_mlp
+
+    model = DoubleDQN.load(runs["IV4"] / "model.zip")
+    net = kernel_mlp(*pack_mlp(model.q_net))
+    assert greedy_gait(np.zeros(8), *net) in (0, 1)
+    with pytest.raises(ValueError, match="observation of length 4: this network takes 8"):
+        greedy_gait(np.zeros(4), *net)
+
+
 def test_an_older_model_without_the_record_loads_with_one_line(runs, tmp_path, capsys):
     run = _copy_run(runs["I2"], tmp_path / "x")
     _strip_record(run / "model.zip")

@@ -16,6 +16,8 @@ from numpy.typing import NDArray
 from stable_baselines3.common.torch_layers import FlattenExtractor
 from torch import nn
 
+from microrobot_env.mlp import check_input
+
 __all__ = ["GreedyPolicy", "mlp_argmax", "mlp_argmax_batch", "mlp_forward", "pack_mlp"]
 
 _ACTIVATIONS: dict[type[nn.Module], int] = {nn.Tanh: 0, nn.ReLU: 1, nn.Identity: 2}
@@ -30,14 +32,7 @@ def mlp_forward(x, params, layout, acts):  # pragma: no cover - compiled
     Returns (n_actions,) float64. An observation of another length than the first layer's input
     is refused (ValueError), whoever calls this.
     """
-    if x.shape[0] != layout[0, 0]:
-        raise ValueError(
-            "observation of length "
-            + str(x.shape[0])
-            + ": this network takes "
-            + str(layout[0, 0])
-            + " inputs (a model trained with another n_memory?)"
-        )
+    check_input(x, layout)
     h = np.empty(x.shape[0])
     for i in range(x.shape[0]):
         h[i] = x[i]
