@@ -59,6 +59,7 @@ nav:
       - Sweeps, noise and inference: noise_inference_sweeps.md
       - Vector env and rendering: vector_and_rendering.md
       - Reproducing the paper: reproduce.md
+      - Reliability (faults tried): reliability.md
   - Results:
       - Against the paper: results.md
       - Benchmarks: benchmarks.md
