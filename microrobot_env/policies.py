@@ -26,7 +26,14 @@ from numpy.typing import NDArray
 
 from microrobot_env.swimmer import SwimmerConfig
 
-__all__ = ["AdaptiveSignalling", "Alternating", "ConstantGait", "RandomGait", "Shortsighted"]
+__all__ = [
+    "AdaptiveSignalling",
+    "Alternating",
+    "ConstantGait",
+    "Oracle",
+    "RandomGait",
+    "Shortsighted",
+]
 
 
 def _config(env: gym.Env | SwimmerConfig) -> SwimmerConfig:
@@ -317,3 +324,141 @@ class AdaptiveSignalling(_Policy):
             np.where(signal < -self.threshold, self.large_radius, current),
         ).astype(np.int64)
         return (actions[0] if single else actions), new
+
+
+class Oracle:
+    """A privileged reference: it reads the swimmer's state (frame, helix axis, the gradient),
+    which no observation holds, turns its helix up the gradient and holds it.
+
+    It reads the state from a twin: the ``m`` test swimmers rebuilt from ``env_kwargs`` and the
+    tests' reset ``seeds`` (:func:`microrobot_env.evaluation.test_seeds`), drawing from each test's
+    generator in the order the batch evaluator does and advanced with the actions it returns, so
+    the twin *is* the environment's state (checked: every observation passed in must equal the
+    twin's, else a ValueError). Use it with :func:`~microrobot_env.evaluation.evaluate` on the
+    batch backend, ``epsilon = 0``, the same ``env_kwargs`` and seeds, one ``predict`` per decision.
+
+    The decision: every sequence of ``depth`` gaits is swum ahead (noise-free) from the state, and
+    the first gait of the best sequence taken; a leaf ``(r, n)`` at time ``t`` is worth
+    ``max_g [e . (r + R_g n) + R_g + u_g (T - t) (h_g . e)]`` (the centre of gait ``g``'s helix,
+    the best point of its circle, and the drift still to come along its axis ``h_g``; ``u_g``
+    the axis speed ``v |tau| / sqrt(kappa^2 + tau^2)``, ``e`` the gradient direction), or the
+    concentration ``c(r)`` itself at the end of the lifespan. Far from the end the drift term
+    dominates (turn), once aligned holding the fastest drifting gait is best (hold).
+    """
+
+    def __init__(
+        self, env_kwargs: dict[str, Any] | None, seeds: list[int], depth: int = 2
+    ) -> None:
+        from gymnasium.utils import seeding
+
+        from microrobot_env import kinematics as kin
+        from microrobot_env.settings import make_config
+        from microrobot_env.swimmer import reset_swimmer
+
+        if isinstance(depth, bool) or not isinstance(depth, int) or depth < 1:
+            raise ValueError(f"depth={depth!r} is not allowed: it must be an integer >= 1")
+        if len(seeds) < 1:
+            raise ValueError("seeds=[] is not allowed: give the tests' reset seeds")
+        self.config = cfg = make_config(**dict(env_kwargs or {}))
+        self.n_memory, self.depth, self._kin = cfg.n_memory, depth, kin
+        self._seeds = [int(s) for s in seeds]
+        self._seeding, self._reset = seeding, reset_swimmer
+        g = cfg.gait_array
+        w = np.hypot(g[:, 1], g[:, 2])
+        self.radius = g[:, 1] / w**2
+        self.axis_speed = g[:, 0] * np.abs(g[:, 2]) / w
+        self.helix_angle = np.arctan2(g[:, 2], g[:, 1])
+        self._started = False
+
+    def _restart(self) -> None:
+        cfg = self.config
+        self._rngs = [self._seeding.np_random(s)[0] for s in self._seeds]
+        states = [self._reset(rng, cfg) for rng in self._rngs]
+        self.frames = np.stack([s.frame for s in states])
+        self.works = np.stack([s.work for s in states])
+        self.obs = np.stack([s.obs for s in states])
+        self.decision = cfg.n_warmup
+        self._started = True
+
+    def _value(self, frames: NDArray[np.float64], time: float) -> NDArray[np.float64]:
+        r, t, n, b = frames[:, 0], frames[:, 1], frames[:, 2], frames[:, 3]
+        field = self.config.field
+        if time >= self.config.n_decisions * self.config.decision_interval - 1e-12:
+            return field.concentration(r)
+        e = field.gradient_direction(r)
+        c = field.concentration(r)
+        remaining = self.config.n_decisions * self.config.decision_interval - time
+        best = np.full(len(frames), -np.inf)
+        for g, th in enumerate(self.helix_angle):
+            sgn = 1.0 if th >= 0 else -1.0
+            h = sgn * (np.sin(th) * t + np.cos(th) * b)
+            v = (
+                c
+                + field.k_c
+                * (
+                    self.radius[g] * (np.sum(n * e, axis=1) + 1.0)
+                    + self.axis_speed[g] * remaining * np.sum(h * e, axis=1)
+                )
+            )
+            best = np.maximum(best, v)
+        return best
+
+    def _swim(self, frames, works, obs, actions, noise, errs) -> None:
+        m = len(frames)
+        self._kin.batch_decision_step(
+            frames, works, obs, self.config.kernel_params, actions, noise, errs,
+            np.zeros((m, 0, 3)), 1,
+        )  # fmt: skip
+
+    def _choose(self) -> NDArray[np.int64]:
+        cfg, m = self.config, len(self.frames)
+        ng = cfg.n_gaits
+        depth = min(self.depth, cfg.n_decisions - self.decision)
+        frames, works, obs = self.frames.copy(), self.works.copy(), self.obs.copy()
+        for _ in range(depth):
+            k = len(frames)
+            frames = np.tile(frames, (ng, 1, 1))
+            works, obs = np.tile(works, (ng, 1)), np.tile(obs, (ng, 1))
+            actions = np.repeat(np.arange(ng, dtype=np.int64), k)
+            self._swim(frames, works, obs, actions, np.zeros((len(frames), 0, 2)),
+                       np.zeros(len(frames)))  # fmt: skip
+        value = self._value(frames, (self.decision + depth) * cfg.decision_interval)
+        value = value.reshape((ng,) * depth + (m,))  # axes: last gait first, ..., first gait
+        value = value.reshape(-1, ng, m).max(axis=0) if depth > 1 else value
+        return np.argmax(value, axis=0).astype(np.int64)
+
+    def predict(
+        self,
+        observation: Any,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> tuple[NDArray[np.int64], Any]:
+        """SB3's signature; ``episode_start`` all true (the evaluator's first decision) resets."""
+        from microrobot_env.swimmer import step_noise
+
+        obs = np.asarray(observation, dtype=np.float32)
+        start = episode_start is not None and bool(np.all(episode_start))
+        if start or not self._started:
+            self._restart()
+        if obs.shape != self.obs.shape or not np.array_equal(obs, self.obs):
+            raise ValueError(
+                f"observation of shape {obs.shape} is not the Oracle's twin's {self.obs.shape}: "
+                "evaluate it on the batch backend with epsilon 0 and the env_kwargs and test "
+                "seeds it was built with, one predict per decision"
+            )
+        if self.decision >= self.config.n_decisions:
+            raise ValueError("predict called after the end of the lifespan: reset with "
+                             "episode_start true")  # fmt: skip
+        actions = self._choose()
+        cfg, m = self.config, len(self.frames)
+        noise = np.zeros((m, cfg.n_substeps if cfg.motility_noise > 0 else 0, 2))
+        errs = np.zeros(m)
+        if cfg.motility_noise > 0 or cfg.sensing_noise > 0:
+            for i, rng in enumerate(self._rngs):
+                noise_i, errs[i] = step_noise(rng, cfg)
+                if noise.shape[1]:
+                    noise[i] = noise_i
+        self._swim(self.frames, self.works, self.obs, actions, noise, errs)
+        self.decision += 1
+        return actions, state

@@ -1,0 +1,134 @@
+"""Physical limits of the benchmark's settings, the ``oracle`` reference, and the step that adds
+both to a table (:mod:`microrobot_experiments.benchmark`; derivation in docs/benchmark.md).
+
+    python -m microrobot_experiments.benchmark_limits            # results/benchmark.csv in place
+    python -m microrobot_experiments.benchmark_limits --smoke    # seconds, for tests
+
+For a linear field ``c = c0 + k_c (e . r)`` the gain of a test is ``k_c e . (r_end - r_start)``.
+:func:`limits` bounds it for every sequence of gaits, whatever the policy:
+
+- ``hard_limit = k_c v_max T``: no swimmer moves faster than its fastest gait (``T`` the lifespan,
+  warm-up included: the gain is counted from the start before the warm-up).
+- ``drift_limit = k_c u_max T``: the drift of the fastest helix (``u = v |tau| / sqrt(kappa^2 +
+  tau^2)``, its axis speed) held along the gradient for the whole lifespan. It is *not* a bound:
+  switching moves the helix centre, so a planar swimmer (``u = 0``) still gains.
+- ``limit``: the bound. The centre of the (discrete) helix a gait would trace from the current frame
+  moves at ``u_g`` along the helix axis while the gait is held and jumps by at most ``J_ab`` when
+  the gait switches; the position lies within the helix radius of its centre. So
+  ``gain <= k_c (max over gait sequences of [sum_k u_{g_k} DeltaT + sum_switches J] + 2 R_max)``,
+  maximised exactly by dynamic programming over the decisions, and capped by ``hard_limit``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from microrobot_env.fields import LinearField
+from microrobot_env.swimmer import SwimmerConfig
+
+__all__ = ["LIMIT_COLUMNS", "ORACLE", "Limits", "add_limits", "limits", "switching_bound"]
+
+ORACLE = "oracle"
+"""The privileged reference (:class:`~microrobot_env.policies.Oracle`), a row of the table."""
+LIMIT_COLUMNS = ("limit", "hard_limit", "drift_limit", "score")
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Per setting, in concentration units (the gain's): see the module docstring."""
+
+    limit: float
+    hard_limit: float
+    drift_limit: float
+
+
+def _geometry(cfg: SwimmerConfig):
+    """Per gait: axis speed ``u``, discrete helix radius ``R_d`` and rotation per substep."""
+    g = cfg.gait_array
+    v, kappa, tau = g[:, 0], g[:, 1], g[:, 2]
+    w = np.hypot(kappa, tau)
+    u = v * np.abs(tau) / w
+    phi = v * w * cfg.dt  # frame rotation per Euler substep
+    half = np.where(phi > 0, (phi / 2) / np.sin(np.maximum(phi, 1e-300) / 2), 1.0)
+    radius = kappa / w**2 * (1.0 if cfg.integrator == "exact" else half)
+    return u, radius, (0.0 if cfg.integrator == "exact" else 1.0) * phi
+
+
+def switching_bound(cfg: SwimmerConfig) -> float:
+    """``max over gait sequences of sum_k u_{g_k} DeltaT + sum_switches J_ab + 2 R_max``, in
+    length units: the furthest the swimmer can move along any fixed direction in a lifespan."""
+    u, radius, phi = _geometry(cfg)
+    # a switch a -> b moves the centre by R_b n' - R_a n'' with n', n'' the normal turned back by
+    # half a substep's rotation of each gait (exact: both n): |.| <= |R_b - R_a| + min R (phi's)/2
+    jump = np.abs(radius[:, None] - radius[None, :]) + np.minimum(
+        radius[:, None], radius[None, :]
+    ) * (phi[:, None] + phi[None, :]) / 2
+    np.fill_diagonal(jump, 0.0)
+    step = u * cfg.decision_interval
+    best = step.copy()  # best[g]: the largest sum ending with gait g
+    for _ in range(cfg.n_decisions - 1):
+        best = np.max(best[:, None] + jump, axis=0) + step
+    return float(best.max() + 2.0 * radius.max())
+
+
+def limits(cfg: SwimmerConfig) -> Limits:
+    """The limits of one setting (a linear field, no motility noise: the bound's assumptions)."""
+    if not isinstance(cfg.field, LinearField):
+        raise ValueError(
+            f"field={cfg.field.kind!r} is not allowed for the benchmark's limits: they are "
+            "derived for a linear field"
+        )
+    if cfg.motility_noise > 0:
+        raise ValueError(
+            f"motility_noise={cfg.motility_noise!r} is not allowed for the benchmark's limits: "
+            "the bound holds for noise-free kinematics (use 0)"
+        )
+    t_life = cfg.n_decisions * cfg.decision_interval
+    k_c = cfg.field.k_c
+    u, _, _ = _geometry(cfg)
+    hard = k_c * max(g.v for g in cfg.gaits) * t_life
+    return Limits(
+        limit=min(hard, k_c * switching_bound(cfg)),
+        hard_limit=hard,
+        drift_limit=k_c * float(u.max()) * t_life,
+    )
+
+
+def oracle_gains(ekw: Mapping[str, Any], n_tests: int, seed: int) -> list[float]:
+    """Test gains of :class:`~microrobot_env.policies.Oracle` on the paired starts of ``seed``."""
+    from microrobot_env.evaluation import evaluate, test_seeds
+    from microrobot_env.policies import Oracle
+
+    policy = Oracle(ekw, test_seeds(seed, n_tests))
+    return evaluate(policy, ekw, n_tests=n_tests, seed=seed).gains.tolist()
+
+
+def add_limits(rows: Sequence[Mapping[str, Any]], smoke: bool = False) -> list[dict[str, Any]]:
+    """``rows`` of the table with ``limit``, ``hard_limit``, ``drift_limit`` and ``score`` (mean /
+    limit) from each row's setting."""
+    from microrobot_env.settings import make_config
+    from microrobot_experiments.benchmark_methods import env_kwargs
+
+    cache: dict[tuple[str, int], Limits] = {}
+    out = []
+    for r in rows:
+        key = (str(r["case"]), int(r["n_memory"]))
+        if key not in cache:
+            cache[key] = limits(make_config(**env_kwargs(key[0], key[1], "R1", smoke)))
+        lim = cache[key]
+        mean = float(r["mean"])
+        out.append(
+            {
+                **r,
+                "limit": lim.limit,
+                "hard_limit": lim.hard_limit,
+                "drift_limit": lim.drift_limit,
+                "score": mean / lim.limit if math.isfinite(mean) else math.nan,
+            }
+        )
+    return out
