@@ -346,9 +346,7 @@ class Oracle:
     dominates (turn), once aligned holding the fastest drifting gait is best (hold).
     """
 
-    def __init__(
-        self, env_kwargs: dict[str, Any] | None, seeds: list[int], depth: int = 2
-    ) -> None:
+    def __init__(self, env_kwargs: dict[str, Any] | None, seeds: list[int], depth: int = 4) -> None:
         from gymnasium.utils import seeding
 
         from microrobot_env import kinematics as kin
@@ -392,13 +390,9 @@ class Oracle:
         for g, th in enumerate(self.helix_angle):
             sgn = 1.0 if th >= 0 else -1.0
             h = sgn * (np.sin(th) * t + np.cos(th) * b)
-            v = (
-                c
-                + field.k_c
-                * (
-                    self.radius[g] * (np.sum(n * e, axis=1) + 1.0)
-                    + self.axis_speed[g] * remaining * np.sum(h * e, axis=1)
-                )
+            v = c + field.k_c * (
+                self.radius[g] * (np.sum(n * e, axis=1) + 1.0)
+                + self.axis_speed[g] * remaining * np.sum(h * e, axis=1)
             )
             best = np.maximum(best, v)
         return best

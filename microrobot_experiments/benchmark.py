@@ -59,6 +59,7 @@ from typing import Any
 import numpy as np
 
 from microrobot_env import io as mrio
+from microrobot_experiments.benchmark_limits import ORACLE, add_limits, oracle_gains
 from microrobot_experiments.benchmark_methods import (
     COLUMNS,
     FIXED,
@@ -83,6 +84,7 @@ __all__ = [  # the benchmark's public names, including those of its two helper m
     "COLUMNS",
     "FIXED",
     "METHODS",
+    "ORACLE",
     "PAPER",
     "SETTINGS",
     "SMOKE_EPISODES",
@@ -92,6 +94,7 @@ __all__ = [  # the benchmark's public names, including those of its two helper m
     "algo_kwargs",
     "budget",
     "cli_main",
+    "limits_only",
     "main",
     "plot",
     "projection",
@@ -106,8 +109,8 @@ class Args:
 
     settings: tuple[str, ...] = SETTINGS
     """settings case-N_T-reward, computed in this order"""
-    methods: tuple[str, ...] = (*FIXED, PAPER, *METHODS)
-    """methods (fixed strategies, double_dqn, SB3 algorithms)"""
+    methods: tuple[str, ...] = (*FIXED, ORACLE, PAPER, *METHODS)
+    """methods (fixed strategies, the oracle, double_dqn, SB3 algorithms)"""
     seeds: tuple[int, ...] = (0, 1, 2, 3, 4)
     """training seeds of every learned method"""
     episodes: int = 1600
@@ -132,6 +135,9 @@ class Args:
     """the figure of the table (PNG)"""
     plot_only: bool = False
     """redraw the figure from the table; compute nothing"""
+    limits_only: bool = False
+    """no runs needed: test the oracle, add its rows and the limit and score columns to the
+    existing table --out (its other rows kept as they are)"""
     markdown: bool = False
     """also print the table as Markdown"""
     smoke: bool = False
@@ -143,7 +149,7 @@ class Args:
 
 def _validate(args: Args) -> list[tuple[str, int, str]]:
     settings = [parse_setting(s) for s in args.settings]
-    known = (*FIXED, PAPER, *METHODS)
+    known = (*FIXED, ORACLE, PAPER, *METHODS)
     for m in args.methods:
         if m not in known:
             raise ValueError(f"method={m!r} is not allowed: use any of {', '.join(known)}")
@@ -215,6 +221,8 @@ def _fixed_gains(args: Args, method: str, case: str, nt: int, reward: str) -> li
         / f"{method}_case{case}_NT{nt}_test{args.test_seed}_n{n_tests}.json"
     )
     ekw = env_kwargs(case, nt, reward, args.smoke)
+    if method == ORACLE:
+        return cached_gains(cache, lambda: oracle_gains(ekw, n_tests, args.test_seed))
     return cached_gains(
         cache, lambda: evaluate(method, ekw, n_tests=n_tests, seed=args.test_seed).gains.tolist()
     )
@@ -258,74 +266,102 @@ def _learned(args: Args, method: str, case: str, nt: int, reward: str):
     return out
 
 
-def table(args: Args, settings) -> list[dict[str, Any]]:
-    """The benchmark table from the cached tests and the finished runs."""
+def _row(method: str, case: str, nt: int, reward: str, per_seed, ref) -> dict[str, Any]:
+    """One row of the table from per-seed (gains, training seconds), paired with ``ref``."""
     from microrobot_experiments.claims import paired_summary
 
+    gains = [np.asarray(g, float) for g, _ in per_seed]
+    ps = paired_summary(gains, [ref] * len(gains))
+    means = np.array([g.mean() for g in gains])
+    if len(gains) > 1:
+        sem = float(means.std(ddof=1) / math.sqrt(len(means)))
+    else:
+        sem = float(gains[0].std(ddof=1) / math.sqrt(gains[0].size))
+    return {
+        "method": method,
+        "case": case,
+        "n_memory": nt,
+        "reward": reward,
+        "seeds": len(gains),
+        "mean": float(means.mean()),
+        "sem": sem,
+        "frac_positive": ps["frac_seeds_positive"],
+        "train_seconds": float(np.median([w for _, w in per_seed])),
+        "mean_diff": ps["mean_diff"],
+        "sem_diff": ps["sem_diff"],
+        "frac_better": ps["frac_better"],
+        "frac_worse": ps["frac_worse"],
+        "n_tests": ps["n_tests"],
+    }
+
+
+def table(args: Args, settings) -> list[dict[str, Any]]:
+    """The benchmark table from the cached tests and the finished runs, with each setting's
+    limits and every row's score (:func:`~microrobot_experiments.benchmark_limits.add_limits`)."""
     rows = []
     for case, nt, reward in settings:
         ref = _fixed_gains(args, "shortsighted", case, nt, reward)
         for method in args.methods:
-            if method in FIXED:
+            if method in (*FIXED, ORACLE):
                 per_seed = [(_fixed_gains(args, method, case, nt, reward), 0.0)]
             else:
                 per_seed = _learned(args, method, case, nt, reward)
-            if not per_seed:
-                continue
-            gains = [np.asarray(g, float) for g, _ in per_seed]
-            ps = paired_summary(gains, [ref] * len(gains))
-            means = np.array([g.mean() for g in gains])
-            if len(gains) > 1:
-                sem = float(means.std(ddof=1) / math.sqrt(len(means)))
-            else:
-                sem = float(gains[0].std(ddof=1) / math.sqrt(gains[0].size))
-            rows.append(
-                {
-                    "method": method,
-                    "case": case,
-                    "n_memory": nt,
-                    "reward": reward,
-                    "seeds": len(gains),
-                    "mean": float(means.mean()),
-                    "sem": sem,
-                    "frac_positive": ps["frac_seeds_positive"],
-                    "train_seconds": float(np.median([w for _, w in per_seed])),
-                    "mean_diff": ps["mean_diff"],
-                    "sem_diff": ps["sem_diff"],
-                    "frac_better": ps["frac_better"],
-                    "frac_worse": ps["frac_worse"],
-                    "n_tests": ps["n_tests"],
-                }
+            if per_seed:
+                rows.append(_row(method, case, nt, reward, per_seed, ref))
+    return add_limits(rows, args.smoke)
+
+
+def limits_only(args: Args, settings) -> list[dict[str, Any]]:
+    """The existing table ``args.out`` with an oracle row per setting in ``settings`` (tested
+    here, placed after the setting's fixed strategies) and the limit and score columns on every
+    row: what this step adds without the training runs (the other rows are kept as read)."""
+    old = [r for r in mrio.read_csv(args.out) if r["method"] != ORACLE]
+    order = list(dict.fromkeys((r["case"], int(r["n_memory"]), r["reward"]) for r in old))
+    for case, nt, reward in settings:
+        if (case, nt, reward) not in order:
+            raise ValueError(
+                f"setting={case}-{nt}-{reward!r} has no rows in {args.out}: build the table first"
             )
-    return rows
+    rows: list[dict[str, Any]] = []
+    for key in order:
+        mine = [r for r in old if (r["case"], int(r["n_memory"]), r["reward"]) == key]
+        if key in settings:
+            ref = _fixed_gains(args, "shortsighted", *key)
+            oracle = _row(ORACLE, *key, [(_fixed_gains(args, ORACLE, *key), 0.0)], ref)
+            at = sum(1 for r in mine if r["method"] in FIXED)
+            mine = [*mine[:at], oracle, *mine[at:]]
+        rows.extend(mine)
+    return add_limits(rows, args.smoke)
 
 
 def print_table(rows: list[Mapping[str, Any]]) -> None:
     print(
         f"{'method':>13} {'case':>4} {'N_T':>3} {'rew':>3} {'seeds':>5} {'mean':>8} {'sem':>6} "
-        f"{'diff':>8} {'frac+':>5} {'train_s':>8}"
+        f"{'diff':>8} {'frac+':>5} {'train_s':>8} {'limit':>7} {'score':>5}"
     )
     for r in rows:
         print(
             f"{r['method']:>13} {r['case']:>4} {r['n_memory']:>3} {r['reward']:>3} "
             f"{r['seeds']:>5} {float(r['mean']):8.3f} {float(r['sem']):6.3f} "
             f"{float(r['mean_diff']):8.3f} {float(r['frac_positive']):5.2f} "
-            f"{float(r['train_seconds']):8.1f}"
+            f"{float(r['train_seconds']):8.1f} {float(r['limit']):7.2f} {float(r['score']):5.3f}"
         )
 
 
 def markdown_table(rows: list[Mapping[str, Any]]) -> str:
     """The table as Markdown (the docs page's)."""
     head = (
-        "| setting | method | seeds | mean gain | s.e. | minus shortsighted | frac > 0 | train s |"
+        "| setting | method | seeds | mean gain | s.e. | minus shortsighted | frac > 0 | train s "
+        "| limit | score |"
     )
-    lines = [head, "|---|---|---:|---:|---:|---:|---:|---:|"]
+    lines = [head, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         lines.append(
             f"| {r['case']} N_T={r['n_memory']} {r['reward']} | {r['method']} | {r['seeds']} | "
             f"{float(r['mean']):.2f} | {float(r['sem']):.2f} | "
             f"{float(r['mean_diff']):+.2f} ± {float(r['sem_diff']):.2f} | "
-            f"{float(r['frac_positive']):.2f} | {float(r['train_seconds']):.0f} |"
+            f"{float(r['frac_positive']):.2f} | {float(r['train_seconds']):.0f} | "
+            f"{float(r['limit']):.1f} | {float(r['score']):.3f} |"
         )
     return "\n".join(lines)
 
@@ -369,6 +405,12 @@ def main(args: Args) -> list[dict[str, Any]]:
         print_table(rows)
         if args.markdown:
             print(markdown_table(rows))
+        return rows
+    if args.limits_only:
+        rows = limits_only(args, settings)
+        mrio.write_csv(out, [{c: r[c] for c in COLUMNS} for r in rows])
+        print_table(rows)
+        print(f"wrote {out}")
         return rows
     if PAPER in args.methods:
         grid = paper_grid(args, settings)

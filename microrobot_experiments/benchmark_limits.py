@@ -65,9 +65,10 @@ def switching_bound(cfg: SwimmerConfig) -> float:
     u, radius, phi = _geometry(cfg)
     # a switch a -> b moves the centre by R_b n' - R_a n'' with n', n'' the normal turned back by
     # half a substep's rotation of each gait (exact: both n): |.| <= |R_b - R_a| + min R (phi's)/2
-    jump = np.abs(radius[:, None] - radius[None, :]) + np.minimum(
-        radius[:, None], radius[None, :]
-    ) * (phi[:, None] + phi[None, :]) / 2
+    jump = (
+        np.abs(radius[:, None] - radius[None, :])
+        + np.minimum(radius[:, None], radius[None, :]) * (phi[:, None] + phi[None, :]) / 2
+    )
     np.fill_diagonal(jump, 0.0)
     step = u * cfg.decision_interval
     best = step.copy()  # best[g]: the largest sum ending with gait g

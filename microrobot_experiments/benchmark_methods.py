@@ -73,6 +73,10 @@ COLUMNS = (
     "frac_better",
     "frac_worse",
     "n_tests",
+    "limit",
+    "hard_limit",
+    "drift_limit",
+    "score",
 )
 
 SMOKE_T_LIFE = 2.0  # the lifespan of microrobot-train --smoke
