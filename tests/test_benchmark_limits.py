@@ -1,0 +1,107 @@
+"""The benchmark's physical limits and its oracle: the limit is an upper bound that no policy
+tried exceeds (an exhaustive search over short periodic switching patterns included), it equals
+its closed form where one exists, and the oracle, which reads the swimmer's state, stays below
+it while it turns and holds."""
+
+import numpy as np
+import pytest
+
+from microrobot_env.evaluation import evaluate, test_seeds
+from microrobot_env.policies import Oracle, Shortsighted
+from microrobot_env.settings import make_config
+from microrobot_experiments.benchmark_limits import add_limits, limits, switching_bound
+from microrobot_experiments.benchmark_methods import SETTINGS, parse_setting
+
+ENVS = sorted({parse_setting(s)[:2] for s in SETTINGS})  # the ten settings' (case, N_T)
+
+
+class Periodic:
+    """Plays a fixed periodic gait pattern from the first decision of every test."""
+
+    def __init__(self, pattern):
+        self.pattern = np.asarray(pattern, dtype=np.int64)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        k = 0 if episode_start is not None and np.all(episode_start) else int(state)
+        a = np.full(len(observation), self.pattern[k % len(self.pattern)], dtype=np.int64)
+        return a, k + 1
+
+
+def patterns(max_period):
+    for p in range(1, max_period + 1):
+        for code in range(2**p):
+            yield [(code >> j) & 1 for j in range(p)]
+
+
+@pytest.mark.parametrize("case,nt", ENVS)
+def test_no_periodic_switching_pattern_exceeds_the_limit(case, nt):
+    """Every periodic pattern of period <= 5 (62 of them) from 8 starts, 3 s lifespans."""
+    ekw = {"case": case, "n_memory": nt, "t_life": 3.0}
+    lim = limits(make_config(**ekw))
+    best = -np.inf
+    for pat in patterns(5):
+        best = max(best, evaluate(Periodic(pat), ekw, n_tests=8, seed=3).gains.max())
+    assert best < lim.limit <= lim.hard_limit
+    assert best > 0.3 * lim.limit  # the search reaches a fair part of the bound: it is no sham
+
+
+def test_the_limit_has_its_closed_forms():
+    # planar, exact kinematics: no drift, (n - 1) switches of |R_1 - R_2| and twice R_max
+    cfg = make_config(case="I", n_memory=2, integrator="exact")
+    r = [1 / 5.5, 1 / 7.5]
+    want = (cfg.n_decisions - 1) * abs(r[0] - r[1]) + 2 * max(r)
+    assert switching_bound(cfg) == pytest.approx(want, rel=1e-12)
+    assert limits(cfg).drift_limit == 0.0
+    # case IV, N_T = 2: switching never pays, so the bound is the drift of the faster helix held
+    # for the lifespan (v tau / sqrt(kappa^2 + tau^2) T) plus twice the largest radius
+    cfg = make_config(case="IV", n_memory=2, integrator="exact")
+    t_life = cfg.n_decisions * cfg.decision_interval
+    u = 2.1 * 7.7 / np.hypot(5.5, 7.7)
+    assert limits(cfg).drift_limit == pytest.approx(u * t_life, rel=1e-12)
+    assert limits(cfg).limit == pytest.approx(u * t_life + 2 * 7.5 / (7.5**2 + 5.7**2))
+    assert limits(cfg).hard_limit == pytest.approx(2.1 * t_life)
+    # the Euler scheme's discrete helix is a little wider: its bound is a little larger
+    assert switching_bound(make_config(case="IV", n_memory=2)) > switching_bound(cfg)
+
+
+def test_the_limit_scales_with_the_gradient_and_refuses_what_it_does_not_bound():
+    base = limits(make_config(case="IV", n_memory=4))
+    steep = limits(make_config(case="IV", n_memory=4, field={"kind": "linear", "gradient": 3.0}))
+    assert steep.limit == pytest.approx(3 * base.limit)
+    with pytest.raises(ValueError, match="motility_noise"):
+        limits(make_config(case="IV", n_memory=4, motility_noise=0.05))
+    with pytest.raises(ValueError, match="linear field"):
+        limits(make_config(case="IV", n_memory=4, field={"kind": "radial"}))
+
+
+def test_add_limits_scores_rows_by_their_setting():
+    rows = add_limits([{"case": "IV", "n_memory": "4", "mean": "69.0"}])
+    lim = limits(make_config(case="IV", n_memory=4))
+    assert rows[0]["limit"] == lim.limit and rows[0]["score"] == pytest.approx(69.0 / lim.limit)
+
+
+@pytest.mark.parametrize("case,nt", ENVS)
+def test_the_oracle_stays_below_the_limit(case, nt):
+    ekw = {"case": case, "n_memory": nt, "t_life": 6.0}
+    lim = limits(make_config(**ekw))
+    gains = evaluate(Oracle(ekw, test_seeds(5, 8), depth=2), ekw, n_tests=8, seed=5).gains
+    assert gains.max() < lim.limit
+
+
+def test_the_oracle_turns_and_holds():
+    """Case IV, 20 s: from random orientations it ends with its helix along the gradient and
+    gains most of the drift limit, far more than shortsighted on the same starts."""
+    ekw = {"case": "IV", "n_memory": 4, "t_life": 20.0}
+    lim = limits(make_config(**ekw))
+    res = evaluate(Oracle(ekw, test_seeds(7, 8), depth=2), ekw, n_tests=8, seed=7, record=True)
+    ref = evaluate(Shortsighted(make_config(**ekw)), ekw, n_tests=8, seed=7)
+    assert np.all(res.trajectories["theta_h"][:, -1] < 15.0)
+    assert res.mean > 0.75 * lim.drift_limit and res.mean > ref.mean + 5.0
+
+
+def test_the_oracle_refuses_an_environment_that_is_not_its_twin():
+    ekw = {"case": "IV", "n_memory": 4, "t_life": 2.0}
+    with pytest.raises(ValueError, match="twin"):
+        evaluate(Oracle(ekw, test_seeds(1, 4)), ekw, n_tests=4, seed=2)
+    with pytest.raises(ValueError, match="depth"):
+        Oracle(ekw, test_seeds(1, 4), depth=0)
