@@ -5,6 +5,7 @@ users reach for, side by side on the paper's settings.
     python -m microrobot_experiments.benchmark --settings IV-4-R1 I-2-R1 --seeds 0 1
     python -m microrobot_experiments.benchmark --no-train         # the table from what exists
     python -m microrobot_experiments.benchmark --plot-only        # redraw the figure
+    python -m microrobot_experiments.benchmark --limits-only      # oracle rows, limit, score
     python -m microrobot_experiments.benchmark --smoke            # seconds, for tests
     microrobot-figure benchmark ...                               # the same
 
@@ -43,7 +44,13 @@ finished seed; ``seeds``; ``mean`` (mean test gain; the mean over seeds of each 
 ``train_seconds`` (median wall time of one training over the seeds, robust to a run slowed by a
 busy or paused machine; 0 for fixed strategies); ``mean_diff`` and
 ``sem_diff`` (the paired difference to shortsighted pooled over seeds and starts), ``frac_better``
-/ ``frac_worse`` (fractions of starts) and ``n_tests``. The figure ``--fig`` draws ``mean_diff``,
+/ ``frac_worse`` (fractions of starts), ``n_tests``; the setting's ``limit`` (an upper bound of
+every test's gain), ``hard_limit`` (top speed times lifespan) and ``drift_limit`` (the faster
+helix's axis drift held for the lifespan, not a bound) and ``score`` (``mean / limit``), from
+:mod:`~microrobot_experiments.benchmark_limits`. ``oracle``
+(:class:`~microrobot_env.policies.Oracle`) is a privileged reference row, tested like the fixed
+strategies. ``--limits-only`` adds the oracle rows and the limit columns to an existing table
+without its runs. The figure ``--fig`` draws ``mean_diff``,
 ``<fig stem>_curves.png`` the learning curves (training gain per episode).
 """
 

@@ -33,7 +33,10 @@ def test_benchmark_smoke_table_and_resume(tmp_path):
     rows = bm.main(args)
     table = mrio.read_csv(tmp_path / "benchmark.csv")
     assert tuple(table[0]) == bm.COLUMNS
-    assert [r["method"] for r in table] == [*bm.FIXED, bm.PAPER, *bm.METHODS]
+    assert [r["method"] for r in table] == [*bm.FIXED, bm.ORACLE, bm.PAPER, *bm.METHODS]
+    assert all(
+        float(r["score"]) == pytest.approx(float(r["mean"]) / float(r["limit"])) for r in table
+    )
     assert all(r["seeds"] == "1" and r["n_tests"] == str(bm.SMOKE_TESTS) for r in table)
     by = {r["method"]: r for r in rows}
     assert by["shortsighted"]["mean_diff"] == 0.0 and by["shortsighted"]["frac_positive"] == 0.0
@@ -233,3 +236,27 @@ def test_ablation_trains_each_variant_with_its_options_and_pairs_it(tmp_path):
     assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
     with pytest.raises(ValueError, match="variant='adam'"):
         ab.main(dataclasses.replace(args, variants=("adam",)))
+
+
+def test_limits_only_adds_the_oracle_and_the_scores_without_runs(tmp_path):
+    """--limits-only: the table of another build (no runs here) gains the oracle's row after the
+    fixed strategies, the limit and the score; its rows are kept; a rerun is the same."""
+    cols = bm.COLUMNS[: bm.COLUMNS.index("limit")]
+    old = [
+        {**dict.fromkeys(cols, "0"), "method": m, "case": "IV", "n_memory": "4", "reward": "R1"}
+        for m in (*bm.FIXED, "ppo")
+    ]
+    old[-1]["mean"] = "3.5"
+    mrio.write_csv(tmp_path / "benchmark.csv", old)
+    args = smoke_args(tmp_path, limits_only=True)
+    bm.main(args)
+    table = mrio.read_csv(tmp_path / "benchmark.csv")
+    assert tuple(table[0]) == bm.COLUMNS
+    assert [r["method"] for r in table] == [*bm.FIXED, bm.ORACLE, "ppo"]
+    ppo, oracle = table[-1], table[-2]
+    assert float(ppo["score"]) == pytest.approx(3.5 / float(ppo["limit"]))
+    assert 0 < float(oracle["mean"]) < float(oracle["limit"]) < float(oracle["hard_limit"])
+    bm.main(args)
+    assert mrio.read_csv(tmp_path / "benchmark.csv") == table
+    with pytest.raises(ValueError, match="no rows"):
+        bm.main(dataclasses.replace(args, settings=("I-2-R1",)))
