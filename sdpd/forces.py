@@ -211,8 +211,12 @@ def density_half(
                     dz = zi - xpos[e, 2]
                     rr[k] = dx * dx + dy * dy + dz * dz
                 acc = 0.0
-                for k in range(cnt):  # W, vectorised: 0 beyond r_c, so no branch
-                    w = w_quintic(math.sqrt(rr[k]), inv_h, w0)
+                for k in range(cnt):  # W, vectorised (a select, not a branch)
+                    r2 = rr[k]
+                    # W is 0 beyond r_c anyway; the select also keeps a NaN position (a
+                    # blow-up) out of its neighbours' densities, as the old branch did, so
+                    # the stability check names the particle that blew up
+                    w = w_quintic(math.sqrt(r2), inv_h, w0) if r2 < rc2 else 0.0
                     ww[k] = w
                     acc += w
                 cp = k0
