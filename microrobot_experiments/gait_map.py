@@ -214,6 +214,9 @@ def run_map(args: Args) -> list[dict[str, Any]]:
     jobs = []
     for name, v in variants.items():
         omegas = args.omegas or v.omegas
+        if args.assemble_only and not args.omegas:  # every frequency run so far
+            found = [float(d.name[len("omega_") :]) for d in (out_dir(args) / name).glob("omega_*")]
+            omegas = tuple(sorted(set(omegas) | set(found)))
         if args.smoke:
             omegas = (3.0, 4.0)
         if any(not (math.isfinite(w) and w > 0) for w in omegas):
