@@ -31,7 +31,15 @@ import numpy as np
 from microrobot_env.fields import LinearField
 from microrobot_env.swimmer import SwimmerConfig
 
-__all__ = ["LIMIT_COLUMNS", "ORACLE", "Limits", "add_limits", "limits", "switching_bound"]
+__all__ = [
+    "LIMIT_COLUMNS",
+    "ORACLE",
+    "Limits",
+    "add_limits",
+    "limits",
+    "pair_credit",
+    "switching_bound",
+]
 
 ORACLE = "oracle"
 """The privileged reference (:class:`~microrobot_env.policies.Oracle`), a row of the table."""
@@ -59,22 +67,60 @@ def _geometry(cfg: SwimmerConfig):
     return u, radius, (0.0 if cfg.integrator == "exact" else 1.0) * phi
 
 
-def switching_bound(cfg: SwimmerConfig) -> float:
-    """``max over gait sequences of sum_k u_{g_k} DeltaT + sum_switches J_ab + 2 R_max``, in
-    length units: the furthest the swimmer can move along any fixed direction in a lifespan."""
+def _jumps(cfg: SwimmerConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per gait the drift ``u DeltaT`` and the frame's rotation angle over one interval, and the
+    bound ``J_ab`` of the centre's jump when the gait switches from ``a`` to ``b``."""
     u, radius, phi = _geometry(cfg)
-    # a switch a -> b moves the centre by R_b n' - R_a n'' with n', n'' the normal turned back by
-    # half a substep's rotation of each gait (exact: both n): |.| <= |R_b - R_a| + min R (phi's)/2
+    # a switch a -> b moves the centre by R_b Q_b^-1/2 n - R_a Q_a^-1/2 n (Q_g a substep's
+    # rotation; exact kinematics: both n): |.| <= |R_b - R_a| + min R (phi_a + phi_b) / 2
     jump = (
         np.abs(radius[:, None] - radius[None, :])
         + np.minimum(radius[:, None], radius[None, :]) * (phi[:, None] + phi[None, :]) / 2
     )
     np.fill_diagonal(jump, 0.0)
-    step = u * cfg.decision_interval
-    best = step.copy()  # best[g]: the largest sum ending with gait g
-    for _ in range(cfg.n_decisions - 1):
-        best = np.max(best[:, None] + jump, axis=0) + step
-    return float(best.max() + 2.0 * radius.max())
+    g = cfg.gait_array
+    turn = g[:, 0] * np.hypot(g[:, 1], g[:, 2]) * cfg.decision_interval
+    return u * cfg.decision_interval, turn, jump
+
+
+def pair_credit(jump: float, angle: float) -> float:
+    """Bound of the centre's two jumps of a switch pair ``a -> b -> a`` whose normal turned by at
+    most ``angle`` in between: ``J_ab |n - n'| <= J_ab 2 sin(min(pi, angle) / 2)``."""
+    return float(jump * 2.0 * math.sin(min(math.pi, angle) / 2.0))
+
+
+def switching_bound(cfg: SwimmerConfig) -> float:
+    """``max over gait sequences of [drift + jumps] + 2 R_max`` in length units: the furthest the
+    swimmer can move along any fixed direction in a lifespan (docs/benchmark.md).
+
+    Two gaits: the switches alternate ``a -> b``, ``b -> a``, so the jumps pair up, ``(s1, s2),
+    (s3, s4), ...``, each pair bounded by :func:`pair_credit` of the rotation in between, a last
+    unpaired switch by ``J``; the maximum is a dynamic programme over the decisions whose state is
+    the gait and, for an open pair, the intervals since it opened. More gaits: every switch ``J``.
+    """
+    step, turn, jump = _jumps(cfg)
+    _, radius, _ = _geometry(cfg)
+    ng, n = cfg.n_gaits, cfg.n_decisions
+    if ng != 2:
+        best = step.copy()  # best[g]: the largest sum ending with gait g
+        for _ in range(n - 1):
+            best = np.max(best[:, None] + jump, axis=0) + step
+        return float(best.max() + 2.0 * radius.max())
+    j_cap = int(math.ceil(math.pi / max(float(turn.min()), 1e-12)))
+    credit = np.array([[pair_credit(jump[0, 1], j * turn[g]) for j in range(j_cap + 1)]
+                       for g in range(2)])  # fmt: skip
+    closed = step.copy()  # closed[g]: no pair open, gait g in the last interval
+    opened = np.full((2, j_cap + 1), -np.inf)  # opened[g, j]: a pair open j intervals of g ago
+    for _ in range(n - 1):
+        other = closed[::-1]
+        close = np.max(opened + credit, axis=1)[::-1]  # switch back from the other gait
+        new_closed = np.maximum(closed, close) + step
+        new_opened = np.full_like(opened, -np.inf)
+        new_opened[:, 1] = other + step
+        new_opened[:, 2:] = opened[:, 1:-1] + step[:, None]
+        new_opened[:, -1] = np.maximum(new_opened[:, -1], opened[:, -1] + step)
+        closed, opened = new_closed, new_opened
+    return float(max(closed.max(), opened.max() + jump[0, 1]) + 2.0 * radius.max())
 
 
 def limits(cfg: SwimmerConfig) -> Limits:

@@ -9,7 +9,14 @@ import pytest
 from microrobot_env.evaluation import evaluate, test_seeds
 from microrobot_env.policies import Oracle, Shortsighted
 from microrobot_env.settings import make_config
-from microrobot_experiments.benchmark_limits import add_limits, limits, switching_bound
+from microrobot_experiments.benchmark_limits import (
+    _geometry,
+    _jumps,
+    add_limits,
+    limits,
+    pair_credit,
+    switching_bound,
+)
 from microrobot_experiments.benchmark_methods import SETTINGS, parse_setting
 
 ENVS = sorted({parse_setting(s)[:2] for s in SETTINGS})  # the ten settings' (case, N_T)
@@ -45,12 +52,38 @@ def test_no_periodic_switching_pattern_exceeds_the_limit(case, nt):
     assert best > 0.3 * lim.limit  # the search reaches a fair part of the bound: it is no sham
 
 
+def brute_force_bound(cfg):
+    """The bound of docs/benchmark.md by enumerating every gait sequence."""
+    step, turn, jump = _jumps(cfg)
+    _, radius, _ = _geometry(cfg)
+    n, best = cfg.n_decisions, -np.inf
+    for code in range(2**n):
+        seq = [(code >> k) & 1 for k in range(n)]
+        total = sum(step[g] for g in seq)
+        switches = [k for k in range(1, n) if seq[k] != seq[k - 1]]
+        for s1, s2 in zip(switches[::2], switches[1::2], strict=False):
+            total += pair_credit(jump[0, 1], (s2 - s1) * turn[seq[s1]])
+        if len(switches) % 2:
+            total += jump[0, 1]
+        best = max(best, total)
+    return best + 2 * radius.max()
+
+
+@pytest.mark.parametrize("case,nt", [("I", 2), ("I", 4), ("III", 4), ("IV", 4)])
+def test_the_bound_equals_brute_force_over_every_gait_sequence(case, nt):
+    """The dynamic programme against all 2^12 sequences of 12 decisions."""
+    dt = make_config(case=case, n_memory=nt).decision_interval
+    cfg = make_config(case=case, n_memory=nt, t_life=12 * dt)
+    assert cfg.n_decisions == 12
+    assert switching_bound(cfg) == pytest.approx(brute_force_bound(cfg), rel=1e-12)
+
+
 def test_the_limit_has_its_closed_forms():
-    # planar, exact kinematics: no drift, (n - 1) switches of |R_1 - R_2| and twice R_max
+    # planar with exact kinematics: no drift, and at most one |R_1 - R_2| per switch
     cfg = make_config(case="I", n_memory=2, integrator="exact")
     r = [1 / 5.5, 1 / 7.5]
-    want = (cfg.n_decisions - 1) * abs(r[0] - r[1]) + 2 * max(r)
-    assert switching_bound(cfg) == pytest.approx(want, rel=1e-12)
+    simple = (cfg.n_decisions - 1) * abs(r[0] - r[1]) + 2 * max(r)
+    assert 0.9 * simple < switching_bound(cfg) <= simple * (1 + 1e-12)  # ~ half a turn a step
     assert limits(cfg).drift_limit == 0.0
     # case IV, N_T = 2: switching never pays, so the bound is the drift of the faster helix held
     # for the lifespan (v tau / sqrt(kappa^2 + tau^2) T) plus twice the largest radius
