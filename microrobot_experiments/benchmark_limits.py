@@ -67,26 +67,23 @@ def _geometry(cfg: SwimmerConfig):
     return u, radius, (0.0 if cfg.integrator == "exact" else 1.0) * phi
 
 
-def _jumps(cfg: SwimmerConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per gait the drift ``u DeltaT`` and the frame's rotation angle over one interval, and the
-    bound ``J_ab`` of the centre's jump when the gait switches from ``a`` to ``b``."""
+def _jumps(cfg: SwimmerConfig):
+    """Per gait the drift ``u DeltaT`` and the frame's rotation angle over one interval; per pair
+    of gaits ``|R_a - R_b|`` and the Euler slack ``min(R_a, R_b) (phi_a + phi_b) / 2`` of a
+    switch (0 for exact kinematics)."""
     u, radius, phi = _geometry(cfg)
-    # a switch a -> b moves the centre by R_b Q_b^-1/2 n - R_a Q_a^-1/2 n (Q_g a substep's
-    # rotation; exact kinematics: both n): |.| <= |R_b - R_a| + min R (phi_a + phi_b) / 2
-    jump = (
-        np.abs(radius[:, None] - radius[None, :])
-        + np.minimum(radius[:, None], radius[None, :]) * (phi[:, None] + phi[None, :]) / 2
-    )
-    np.fill_diagonal(jump, 0.0)
+    d_radius = np.abs(radius[:, None] - radius[None, :])
+    slack = np.minimum(radius[:, None], radius[None, :]) * (phi[:, None] + phi[None, :]) / 2
+    np.fill_diagonal(slack, 0.0)
     g = cfg.gait_array
     turn = g[:, 0] * np.hypot(g[:, 1], g[:, 2]) * cfg.decision_interval
-    return u * cfg.decision_interval, turn, jump
+    return u * cfg.decision_interval, turn, d_radius, slack
 
 
-def pair_credit(jump: float, angle: float) -> float:
+def pair_credit(d_radius: float, slack: float, angle: float) -> float:
     """Bound of the centre's two jumps of a switch pair ``a -> b -> a`` whose normal turned by at
-    most ``angle`` in between: ``J_ab |n - n'| <= J_ab 2 sin(min(pi, angle) / 2)``."""
-    return float(jump * 2.0 * math.sin(min(math.pi, angle) / 2.0))
+    most ``angle`` in between: ``|R_a - R_b| 2 sin(min(pi, angle) / 2)`` plus twice the slack."""
+    return float(d_radius * 2.0 * math.sin(min(math.pi, angle) / 2.0) + 2.0 * slack)
 
 
 def switching_bound(cfg: SwimmerConfig) -> float:
@@ -98,7 +95,8 @@ def switching_bound(cfg: SwimmerConfig) -> float:
     unpaired switch by ``J``; the maximum is a dynamic programme over the decisions whose state is
     the gait and, for an open pair, the intervals since it opened. More gaits: every switch ``J``.
     """
-    step, turn, jump = _jumps(cfg)
+    step, turn, d_radius, slack = _jumps(cfg)
+    jump = d_radius + slack  # J_ab: one switch a -> b moves the centre by at most this
     _, radius, _ = _geometry(cfg)
     ng, n = cfg.n_gaits, cfg.n_decisions
     if ng != 2:
@@ -107,8 +105,10 @@ def switching_bound(cfg: SwimmerConfig) -> float:
             best = np.max(best[:, None] + jump, axis=0) + step
         return float(best.max() + 2.0 * radius.max())
     j_cap = int(math.ceil(math.pi / max(float(turn.min()), 1e-12)))
-    credit = np.array([[pair_credit(jump[0, 1], j * turn[g]) for j in range(j_cap + 1)]
-                       for g in range(2)])  # fmt: skip
+    credit = np.array(
+        [[pair_credit(d_radius[0, 1], slack[0, 1], j * turn[g]) for j in range(j_cap + 1)]
+         for g in range(2)]
+    )  # fmt: skip
     closed = step.copy()  # closed[g]: no pair open, gait g in the last interval
     opened = np.full((2, j_cap + 1), -np.inf)  # opened[g, j]: a pair open j intervals of g ago
     for _ in range(n - 1):

@@ -54,7 +54,7 @@ def test_no_periodic_switching_pattern_exceeds_the_limit(case, nt):
 
 def brute_force_bound(cfg):
     """The bound of docs/benchmark.md by enumerating every gait sequence."""
-    step, turn, jump = _jumps(cfg)
+    step, turn, d_radius, slack = _jumps(cfg)
     _, radius, _ = _geometry(cfg)
     n, best = cfg.n_decisions, -np.inf
     for code in range(2**n):
@@ -62,9 +62,9 @@ def brute_force_bound(cfg):
         total = sum(step[g] for g in seq)
         switches = [k for k in range(1, n) if seq[k] != seq[k - 1]]
         for s1, s2 in zip(switches[::2], switches[1::2], strict=False):
-            total += pair_credit(jump[0, 1], (s2 - s1) * turn[seq[s1]])
+            total += pair_credit(d_radius[0, 1], slack[0, 1], (s2 - s1) * turn[seq[s1]])
         if len(switches) % 2:
-            total += jump[0, 1]
+            total += d_radius[0, 1] + slack[0, 1]
         best = max(best, total)
     return best + 2 * radius.max()
 
