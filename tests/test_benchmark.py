@@ -76,7 +76,7 @@ def test_benchmark_smoke_table_and_resume(tmp_path):
     only = bm.main(
         dataclasses.replace(args, runs_dir=str(tmp_path / "empty"), train=False, train_paper=False)
     )
-    assert [r["method"] for r in only] == [*bm.FIXED, bm.PAPER]
+    assert [r["method"] for r in only] == [*bm.FIXED, bm.ORACLE, bm.PAPER]
     # a run cut off half-way is not complete: the sweep would run it again
     task = bm.BenchTrainTask()
     half = tmp_path / "bench" / "half"
