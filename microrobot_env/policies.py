@@ -10,6 +10,8 @@ evaluation code runs these and trained SB3 models alike.
 - :class:`Alternating`: switch gait every ``N_T / 2`` decisions (every ``N_T DeltaT / 2``), read
   from the run length of the current curvature in the memory; cycles through the gaits in order.
 - :class:`RandomGait` and :class:`ConstantGait`: controls.
+- :class:`Oracle`: a privileged reference that reads the swimmer's state (not the observation
+  alone): it turns its helix up the gradient and holds it.
 - :class:`AdaptiveSignalling`: a biological controller, an adaptive signalling module after the
   sperm chemotaxis model of Friedrich and Juelicher (PNAS 2007) whose output picks the gait. It has
   internal state beyond the memory, carried by the caller through the recurrent ``predict``
@@ -22,9 +24,12 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.utils import seeding
 from numpy.typing import NDArray
 
-from microrobot_env.swimmer import SwimmerConfig
+from microrobot_env import kinematics as kin
+from microrobot_env.settings import make_config
+from microrobot_env.swimmer import SwimmerConfig, reset_swimmer, step_noise
 
 __all__ = [
     "AdaptiveSignalling",
@@ -347,20 +352,13 @@ class Oracle:
     """
 
     def __init__(self, env_kwargs: dict[str, Any] | None, seeds: list[int], depth: int = 4) -> None:
-        from gymnasium.utils import seeding
-
-        from microrobot_env import kinematics as kin
-        from microrobot_env.settings import make_config
-        from microrobot_env.swimmer import reset_swimmer
-
         if isinstance(depth, bool) or not isinstance(depth, int) or depth < 1:
             raise ValueError(f"depth={depth!r} is not allowed: it must be an integer >= 1")
         if len(seeds) < 1:
             raise ValueError("seeds=[] is not allowed: give the tests' reset seeds")
         self.config = cfg = make_config(**dict(env_kwargs or {}))
-        self.n_memory, self.depth, self._kin = cfg.n_memory, depth, kin
+        self.n_memory, self.depth = cfg.n_memory, depth
         self._seeds = [int(s) for s in seeds]
-        self._seeding, self._reset = seeding, reset_swimmer
         g = cfg.gait_array
         w = np.hypot(g[:, 1], g[:, 2])
         self.radius = g[:, 1] / w**2
@@ -370,8 +368,8 @@ class Oracle:
 
     def _restart(self) -> None:
         cfg = self.config
-        self._rngs = [self._seeding.np_random(s)[0] for s in self._seeds]
-        states = [self._reset(rng, cfg) for rng in self._rngs]
+        self._rngs = [seeding.np_random(s)[0] for s in self._seeds]
+        states = [reset_swimmer(rng, cfg) for rng in self._rngs]
         self.frames = np.stack([s.frame for s in states])
         self.works = np.stack([s.work for s in states])
         self.obs = np.stack([s.obs for s in states])
@@ -399,7 +397,7 @@ class Oracle:
 
     def _swim(self, frames, works, obs, actions, noise, errs) -> None:
         m = len(frames)
-        self._kin.batch_decision_step(
+        kin.batch_decision_step(
             frames, works, obs, self.config.kernel_params, actions, noise, errs,
             np.zeros((m, 0, 3)), 1,
         )  # fmt: skip
@@ -429,8 +427,6 @@ class Oracle:
         deterministic: bool = True,
     ) -> tuple[NDArray[np.int64], Any]:
         """SB3's signature; ``episode_start`` all true (the evaluator's first decision) resets."""
-        from microrobot_env.swimmer import step_noise
-
         obs = np.asarray(observation, dtype=np.float32)
         start = episode_start is not None and bool(np.all(episode_start))
         if start or not self._started:
