@@ -327,7 +327,8 @@ def limits_only(args: Args, settings) -> list[dict[str, Any]]:
     for case, nt, reward in settings:
         if (case, nt, reward) not in order:
             raise ValueError(
-                f"setting={case}-{nt}-{reward!r} has no rows in {args.out}: build the table first"
+                f"setting='{case}-{nt}-{reward}' has no rows in {args.out}: build the table first "
+                "(python -m microrobot_experiments.benchmark --no-train)"
             )
     rows: list[dict[str, Any]] = []
     for key in order:
