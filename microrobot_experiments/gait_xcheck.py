@@ -8,8 +8,8 @@ The robot is the SDPD `cpu` robot (filament spacing 1.2, tau_r = 2; Stokesian pr
 ``sdpd_cpu``); the SDPD rows are the shipped SDPD `cpu` table
 (``microrobot_env/data/sdpd_gaits_bulk.json``: box 17 x 12 x 10, d0 = 12, t < 40 skipped, 5 beats).
 Each Stokesian case changes one factor (the periodic box by Ewald summation, the viscosity, the
-box size, the SDPD pair forces among the robot's own particles, the run length); each (case, omega) runs in ``runs/<name>/<case>/omega_<w>/``,
-checkpointed (resumable). Writes
+box size, the SDPD pair forces among the robot's own particles, the run length); each (case,
+omega) runs in ``runs/<name>/<case>/omega_<w>/``, checkpointed (resumable). Writes
 
 - ``results/gait_xcheck.csv``: columns model, case, box, eta, omega, v, v_se, kappa, kappa_se,
   tau, tau_se, n_beats, t_start, t_end, protocol, what was run;
