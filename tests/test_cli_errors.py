@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -105,6 +106,8 @@ def test_ctrl_c_while_a_command_starts_ends_in_one_line(tmp_path):
     out = subprocess.run(
         [sys.executable, "-c", CTRL_C_IN_IMPORT],
         cwd=tmp_path,
+        # a shell that starts pytest in the background ignores SIGINT; the child must not inherit it
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
         env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])},
         capture_output=True,
         text=True,

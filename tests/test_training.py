@@ -392,6 +392,7 @@ def test_ctrl_c_checkpoints_at_the_episode_boundary_and_resumes_exactly(
 ):
     sizes = ("--episodes", "60", "--checkpoint-every", "100")
     argv = _train_argv(tmp_path, "cc", *sizes)
+    handler_before = signal.getsignal(signal.SIGINT)  # SIG_IGN when pytest runs in the background
     ref = train.main(cli.parse_args(train.Args, _train_argv(tmp_path, "ref", *sizes)))
     record = train.EpisodeLog.__call__
 
@@ -421,7 +422,7 @@ def test_ctrl_c_checkpoints_at_the_episode_boundary_and_resumes_exactly(
     assert f"from episode {stopped}" in capsys.readouterr().out
     assert _rows(tmp_path / "cc") == _rows(ref)
     _same_weights(ref / "model.zip", tmp_path / "cc" / "model.zip")
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handlers restored
+    assert signal.getsignal(signal.SIGINT) is handler_before  # handlers restored
 
 
 def _popen_train(tmp_path, name, *extra):

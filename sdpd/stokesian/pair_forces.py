@@ -33,7 +33,7 @@ __all__ = ["RobotPairForces", "initial_densities"]
 def initial_densities(preset: SwimPreset, omega: float) -> tuple[NDArray, NDArray, FluidParams]:
     """(d_fluid, d_total) of the robot's particles (n,) in the SDPD system of preset at t = 0:
     the fluid particles' part of sum_j W(r_ij) and the whole sum (self included)."""
-    system = build_system(preset, omega)
+    system = build_system(preset, preset.schedule(omega))
     st, r = system.state, system.robot
     fluid = system.fluid
     pos = st.pos
