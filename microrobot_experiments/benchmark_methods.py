@@ -9,6 +9,7 @@ import importlib
 import shutil
 import statistics
 import time
+import warnings
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -279,11 +280,14 @@ def train_sb3(params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
     torch.set_num_threads(1)
     ekw = env_kwargs(case, nt, reward, smoke)
     done_rows = _monitor_rows(run_dir, ckpt["episodes"]) if ckpt else []
-    venv = VecMonitor(
-        MicroRobotChemotaxisSB3VecEnv(n_envs, **ekw),
-        filename=str(run_dir / "monitor.csv"),
-        info_keywords=("gain",),
-    )  # rewrites monitor.csv: the episodes up to the checkpoint go back in
+    with warnings.catch_warnings():
+        # The adapter's infos carry Monitor's episode record; VecMonitor's is the same numbers.
+        warnings.filterwarnings("ignore", "The environment is already wrapped with a `Monitor`")
+        venv = VecMonitor(
+            MicroRobotChemotaxisSB3VecEnv(n_envs, **ekw),
+            filename=str(run_dir / "monitor.csv"),
+            info_keywords=("gain",),
+        )  # rewrites monitor.csv: the episodes up to the checkpoint go back in
     for row in done_rows:
         venv.results_writer.write_row(row)
     resumed = list(ckpt.get("resumed_from", [])) + [ckpt["num_timesteps"]] if ckpt else []
