@@ -28,6 +28,7 @@ import traceback
 from pathlib import Path
 from typing import Any
 
+from microrobot_experiments.checkpoints import StopOnSignal
 from microrobot_experiments.sweep_tasks import load_task
 
 __all__ = [
@@ -72,7 +73,7 @@ _STOPPING = threading.Event()
 """Set in a pool worker once the sweep asked it to stop: it starts no further run."""
 
 
-class SweepStop:
+class SweepStop(StopOnSignal):
     """``with SweepStop() as stop:`` turns the first SIGINT/SIGTERM of the sweep's process into a
     stop request (``stop.requested``, ``stop.signum``), a second into ``KeyboardInterrupt``.
 
@@ -82,23 +83,14 @@ class SweepStop:
     nothing but carry the request.
     """
 
-    SIGNALS = tuple(
-        s for s in (getattr(signal, "SIGINT", None), getattr(signal, "SIGTERM", None)) if s
-    )
-
     def __init__(self) -> None:
+        super().__init__()
         self.event = threading.Event()
-        self.signum: int | None = None
         self.inline = False
-        self._old: dict[int, Any] = {}
 
     @property
     def requested(self) -> bool:
         return self.event.is_set()
-
-    @property
-    def code(self) -> int:
-        return 128 + int(self.signum or signal.SIGINT)
 
     def request(self, signum: int) -> None:
         if self.signum is None:
@@ -117,18 +109,6 @@ class SweepStop:
             file=sys.stderr,
             flush=True,
         )
-
-    def __enter__(self) -> SweepStop:
-        if threading.current_thread() is threading.main_thread():
-            for s in self.SIGNALS:
-                self._old[s] = signal.getsignal(s)
-                signal.signal(s, self._handler)
-        return self
-
-    def __exit__(self, *exc: Any) -> None:
-        for s, old in self._old.items():
-            signal.signal(s, old if old is not None else signal.SIG_DFL)
-        self._old.clear()
 
 
 def _orphaned() -> bool:
