@@ -32,6 +32,7 @@ __all__ = [
     "atomic_write_text",
     "entry",
     "finite",
+    "finite_rows",
     "jsonable",
     "read_csv",
     "read_json",
@@ -216,6 +217,21 @@ def finite(values: Any, path: str | os.PathLike, key: str, remedy: str = REMEDY)
             f"{remedy}"
         )
     return out
+
+
+def finite_rows(
+    rows: Any, path: str | os.PathLike, keys: Sequence[str], remedy: str = REMEDY
+) -> Any:
+    """``rows`` (a list of dicts read back from ``path``) after :func:`finite` of each of
+    ``keys`` over all rows, each named ``<key> of its rows``; a row without one of the keys is
+    refused by :func:`entry`."""
+    if not isinstance(rows, list):
+        raise unreadable(path, f"its rows are a {type(rows).__name__}, not a list", remedy)
+    for key in keys:
+        finite(
+            [entry(r, path, key, remedy=remedy) for r in rows], path, f"{key} of its rows", remedy
+        )
+    return rows
 
 
 def _cell(x: Any) -> str:

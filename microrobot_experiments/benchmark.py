@@ -257,21 +257,24 @@ def _learned(args: Args, method: str, case: str, nt: int, reward: str):
             run = Path(args.paper_runs_dir) / run_name(PAPER, case, nt, reward, seed)
             if not ((run / "model.zip").is_file() and (run / "summary.json").is_file()):
                 continue
-            wall = float(mrio.read_json(run / "summary.json")["wall_s"])
+            sf = run / "summary.json"
+            wall = float(mrio.finite(mrio.entry(mrio.read_json(sf), sf, "wall_s"), sf, "wall_s"))
             out.append((_paper_gains(args, run), wall))
         else:
             run = Path(args.runs_dir) / run_name(method, case, nt, reward, seed)
             f = test_file(run, args.test_seed)
             if not ((run / "summary.json").is_file() and f.is_file()):
                 continue
-            summary = mrio.read_json(run / "summary.json")
+            sf = run / "summary.json"
+            summary = mrio.read_json(sf)
             if bool(summary.get("smoke", False)) != args.smoke:
                 raise ValueError(
                     f"{run} is a {'smoke' if summary.get('smoke') else 'full-size'} run: keep "
                     "smoke and full-size runs in separate --runs-dir folders"
                 )
             gains = mrio.finite(mrio.entry(mrio.read_json(f), f, "gains"), f, "gains")
-            out.append((gains.tolist(), float(summary["train_seconds"])))
+            seconds = mrio.finite(mrio.entry(summary, sf, "train_seconds"), sf, "train_seconds")
+            out.append((gains.tolist(), float(seconds)))
     return out
 
 

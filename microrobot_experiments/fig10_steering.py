@@ -74,7 +74,12 @@ def compute(args: Args) -> None:
 def plot(args: Args) -> Path:
     plt = plotting.setup_matplotlib()
     out = Path(args.out)
-    data = np.loadtxt(out / "deltaA.csv", delimiter=",", skiprows=1)
+    table = out / "deltaA.csv"
+    try:
+        data = np.loadtxt(table, delimiter=",", skiprows=1, ndmin=2)
+    except ValueError as err:
+        raise mrio.unreadable(table, f"not a table of numbers: {err}", mrio.REMEDY) from None
+    data = mrio.finite(data, table, "its values")
     n = int(round(math.sqrt(len(data))))
     r1 = data[:, 0].reshape(n, n)
     r2 = data[:, 1].reshape(n, n)

@@ -363,8 +363,10 @@ def main(args: Args) -> dict[str, Any]:
     stem = "fig14_15_noise" + ("_smoke" if args.smoke else "")
     out = Path(args.out_dir)
     if args.plot_only:
-        saved = mrio.read_json(out / f"{stem}.json")
-        rows, traj = saved["rows"], saved["panel_d"]
+        path = out / f"{stem}.json"
+        saved = mrio.read_json(path)
+        rows = mrio.finite_rows(mrio.entry(saved, path, "rows"), path, ("level", "mean"))
+        traj = mrio.entry(saved, path, "panel_d")
     else:
         rows, traj = compute(args)
     summary = summarise(rows)

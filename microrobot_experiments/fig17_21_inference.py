@@ -299,8 +299,12 @@ def main(args: Args) -> tuple[list[dict], list[dict]]:
     stem = g["name"] + "_inference"
     out = Path(args.out_dir)
     if args.plot_only:
-        saved = mrio.read_json(out / f"{stem}.json")
-        f17, f21 = saved["fig17"], saved["fig21"]
+        path = out / f"{stem}.json"
+        saved = mrio.read_json(path)
+        f17, f21 = (
+            mrio.finite_rows(mrio.entry(saved, path, k), path, ("I_err", "delta_A_deg"))
+            for k in ("fig17", "fig21")
+        )
     else:
         rows = sweep_mod.run_figure_sweep(g, args)
         f17, f21 = tables(rows, out / "fig20_tau0_sweep.json")

@@ -238,7 +238,9 @@ def main(args: Args) -> list[dict[str, Any]]:
         from microrobot_env import io as mrio
 
         saved = mrio.read_json(table)
-        settings = saved["settings"]
+        settings = mrio.finite_rows(
+            mrio.entry(saved, table, "settings"), table, ("tau0", "delta_A_deg")
+        )
     else:
         rows = sweep_mod.run_figure_sweep(g, args)
         per_run, settings = analyse(args, rows)

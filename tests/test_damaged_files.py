@@ -145,3 +145,48 @@ def test_curves_and_recorded_gains_refuse_non_finite_values(tmp_path):
     mrio.write_npz(tmp_path / "p_drl.npz", {"gains": np.array([0.0, np.inf])})
     with pytest.raises(ValueError, match=r"p_drl.npz: gains holds 1 value"):
         plotting.load_recorded(tmp_path, "p")
+
+
+RESULTS = Path(__file__).resolve().parents[1] / "results"
+
+
+@pytest.mark.parametrize(
+    ("module", "table", "rows_key", "key"),
+    [
+        ("fig14_15_noise", "fig14_15_noise.json", "rows", "mean"),
+        ("fig17_21_inference", "fig17_21_inference.json", "fig21", "I_err"),
+        ("fig20_tau0_sweep", "fig20_tau0_sweep.json", "settings", "delta_A_deg"),
+    ],
+)
+def test_plot_only_tables_refuse_non_finite_values_naming_file_and_key(
+    tmp_path, capsys, module, table, rows_key, key
+):
+    import importlib
+
+    from microrobot_experiments import cli
+
+    mod = importlib.import_module(f"microrobot_experiments.{module}")
+    saved = json.loads((RESULTS / table).read_text())
+    path = tmp_path / table
+    for bad in (float("nan"), float("inf")):
+        saved[rows_key][1][key] = bad
+        mrio.write_json(path, saved)
+        code = cli.run(mod.main, mod.Args, ["--plot-only", "--out-dir", str(tmp_path)])
+        _one_line(capsys, code, str(path), f"{key} of its rows", "index 1")
+    del saved[rows_key][1][key]
+    mrio.write_json(path, saved)
+    code = cli.run(mod.main, mod.Args, ["--plot-only", "--out-dir", str(tmp_path)])
+    _one_line(capsys, code, str(path), f"it has no [{key!r}]")
+
+
+def test_fig10_refuses_a_delta_a_table_with_nan_or_text(tmp_path):
+    from microrobot_experiments import fig10_steering
+
+    table = tmp_path / "deltaA.csv"
+    mrio.write_json(tmp_path / "cases.json", {})
+    args = fig10_steering.Args(out=str(tmp_path))
+    for body, why in (("1,1,nan\n", "not finite"), ("1,1,x\n", "not a table of numbers")):
+        table.write_text("ratio_1,ratio_2,deltaA_deg\n" + body)
+        with pytest.raises(ValueError, match=why) as err:
+            fig10_steering.plot(args)
+        assert str(table) in str(err.value)
