@@ -32,6 +32,7 @@ __all__ = [
     "atomic_write_text",
     "entry",
     "finite",
+    "finite_keys",
     "finite_rows",
     "jsonable",
     "read_csv",
@@ -217,6 +218,16 @@ def finite(values: Any, path: str | os.PathLike, key: str, remedy: str = REMEDY)
             f"{remedy}"
         )
     return out
+
+
+def finite_keys(
+    data: Any, path: str | os.PathLike, keys: Sequence[str], remedy: str = REMEDY
+) -> Any:
+    """``data`` (a dict read back from ``path``) after :func:`finite` of each of ``keys`` (a
+    number or a list of numbers each); a missing key is refused by :func:`entry`."""
+    for key in keys:
+        finite(entry(data, path, key, remedy=remedy), path, key, remedy)
+    return data
 
 
 def finite_rows(

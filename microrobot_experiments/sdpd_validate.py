@@ -233,7 +233,7 @@ def plot(args: Args) -> None:
         f = out / f"{name}.json"
         if not f.exists():
             continue
-        r = mrio.read_json(f)
+        r = mrio.finite_keys(mrio.read_json(f), f, ("z", "u", "u_theory"))
         hist = r.get("centre_history")
         fig, axes = plt.subplots(1, 2 if hist else 1, figsize=(8.0 if hist else 4.5, 3.2))
         ax = axes[0] if hist else axes
@@ -259,7 +259,7 @@ def plot(args: Args) -> None:
         _save(fig, out / f"{name}.png")
     f = out / "resolution.json"
     if f.exists():
-        scan = mrio.read_json(f)["scan"]
+        scan = mrio.finite_rows(mrio.entry(mrio.read_json(f), f, "scan"), f, ("eta_measured",))
         fig, ax = plt.subplots(figsize=(4.5, 3.2))
         x = np.arange(len(scan))
         parts = [r["eta_parts"] for r in scan]
@@ -276,7 +276,8 @@ def plot(args: Args) -> None:
     f = out / "shear_rate.json"
     if f.exists():
         res = mrio.read_json(f)
-        scan = res["scan"]
+        scan = mrio.entry(res, f, "scan")
+        mrio.finite_rows(scan, f, ("max_shear_rate", "eta_measured"))
         fig, ax = plt.subplots(figsize=(4.5, 3.2))
         ax.errorbar([r["max_shear_rate"] for r in scan], [r["eta_measured"] for r in scan],
                     yerr=[r["eta_err"] for r in scan], fmt="o-", ms=4,
@@ -293,7 +294,7 @@ def plot(args: Args) -> None:
         _save(fig, out / "shear_rate.png")
     f = out / "sound.json"
     if f.exists():
-        r = mrio.read_json(f)
+        r = mrio.finite_keys(mrio.read_json(f), f, ("t", "a", "fit", "c_measured", "ratio"))
         fig, ax = plt.subplots(figsize=(4.5, 3.2))
         ax.plot(r["t"], r["a"], ".", ms=3, label="mode amplitude")
         ax.plot(r["t"], r["fit"], "-", lw=1, label=f"fit: c = {r['c_measured']:.2f}")

@@ -190,3 +190,20 @@ def test_fig10_refuses_a_delta_a_table_with_nan_or_text(tmp_path):
         with pytest.raises(ValueError, match=why) as err:
             fig10_steering.plot(args)
         assert str(table) in str(err.value)
+
+
+def test_sdpd_validate_plots_refuse_a_non_finite_profile_naming_file_and_key(tmp_path):
+    from microrobot_experiments import sdpd_validate
+
+    saved = json.loads(
+        (RESULTS / "sdpd_validate" / "reverse_poiseuille_d30_melted.json").read_text()
+    )
+    args = sdpd_validate.Args(out=str(tmp_path), plot_only=True)
+    path = tmp_path / "reverse_poiseuille.json"
+    mrio.write_json(path, saved)
+    sdpd_validate.plot(args)  # the committed profile draws
+    assert (tmp_path / "reverse_poiseuille.png").is_file()
+    saved["u"][2] = float("nan")
+    mrio.write_json(path, saved)
+    with pytest.raises(ValueError, match=r"u holds 1 value\(s\) that are not finite .* index 2"):
+        sdpd_validate.plot(args)
