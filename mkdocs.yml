@@ -101,6 +101,7 @@ nav:
           - rendering: api/microrobot_env/rendering.md
           - settings: api/microrobot_env/settings.md
           - swimmer: api/microrobot_env/swimmer.md
+          - trajectory_plots: api/microrobot_env/trajectory_plots.md
           - vector: api/microrobot_env/vector.md
           - wrappers: api/microrobot_env/wrappers.md
       - sdpd:

@@ -11,16 +11,29 @@ Matplotlib is imported inside the methods only.
 from __future__ import annotations
 
 import warnings
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:  # pragma: no cover
-    from microrobot_env.env import MicroRobotChemotaxisEnv
+    from microrobot_env.settings import EnvSettings
+    from microrobot_env.swimmer import SwimmerConfig, SwimmerState
 
-__all__ = ["FRAME_DPI", "FRAME_SIZE", "HEADLESS_BACKENDS", "SwimView"]
+__all__ = ["FRAME_DPI", "FRAME_SIZE", "HEADLESS_BACKENDS", "RenderedEnv", "SwimView"]
+
+
+class RenderedEnv(Protocol):
+    """What a frame reads of the environment it draws (:class:`MicroRobotChemotaxisEnv` is one;
+    declared here so that drawing needs no import of the environment that calls it)."""
+
+    settings: EnvSettings
+    config: SwimmerConfig
+    metadata: dict[str, Any]
+    _state: SwimmerState | None
+    _path: Any  # the environment's microrobot_env.rendering.SwimPath
+
 
 #: Pixel size of an ``rgb_array`` frame (width, height) and its resolution.
 FRAME_SIZE = (1000, 560)
@@ -43,7 +56,7 @@ def _rgb(rgba: NDArray[np.uint8]) -> NDArray[np.uint8]:
     return out
 
 
-def title(env: MicroRobotChemotaxisEnv) -> str:
+def title(env: RenderedEnv) -> str:
     case = env.settings.case or ("IV" if env.settings.gaits is None else "custom")
     return f"MicroRobotChemotaxis-v0, case {case}, N_T = {env.config.n_memory}"
 
@@ -98,7 +111,7 @@ class SwimView:
         self.warned = False
 
     # --- the frame -------------------------------------------------------------------------
-    def frame(self, env: MicroRobotChemotaxisEnv) -> NDArray[np.uint8]:
+    def frame(self, env: RenderedEnv) -> NDArray[np.uint8]:
         """The swim so far of ``env`` as an (H, W, 3) uint8 picture."""
         rec = env._path
         if env._state is None or not rec.decisions:
@@ -113,7 +126,7 @@ class SwimView:
             self._advance(env)
         return _rgb(np.asarray(self.canvas.buffer_rgba()))
 
-    def _build(self, env: MicroRobotChemotaxisEnv) -> None:
+    def _build(self, env: RenderedEnv) -> None:
         """New axes and artists for the episode now recorded."""
         from matplotlib import colormaps
         from matplotlib.colors import Normalize
@@ -201,7 +214,7 @@ class SwimView:
         )
         self.title = fig.text(0.5, 0.925, "", fontsize=12, ha="center", va="top", animated=True)
 
-    def _redraw(self, env: MicroRobotChemotaxisEnv) -> None:
+    def _redraw(self, env: RenderedEnv) -> None:
         """New limits with room to grow, then the frame in full."""
         rec = env._path
         path = rec.path()
@@ -243,7 +256,7 @@ class SwimView:
                 label.set_3d_properties(at[2], None)
         self.draw_full(env)
 
-    def draw_full(self, env: MicroRobotChemotaxisEnv) -> None:
+    def draw_full(self, env: RenderedEnv) -> None:
         """The frame drawn in full within the present limits (what blitting saves)."""
         rec = env._path
         path = rec.path()
@@ -260,7 +273,7 @@ class SwimView:
         self.n_saved, self.n_centres = len(path), len(centres)
         self._moving(env)
 
-    def _advance(self, env: MicroRobotChemotaxisEnv) -> None:
+    def _advance(self, env: RenderedEnv) -> None:
         """The next frame of the same episode: blit onto the saved picture, or redraw."""
         rec = env._path
         path = rec.path()
@@ -287,7 +300,7 @@ class SwimView:
         self.n_saved, self.n_centres = len(path), self.n_centres + len(centres) - 1
         self._moving(env)
 
-    def _moving(self, env: MicroRobotChemotaxisEnv) -> None:
+    def _moving(self, env: RenderedEnv) -> None:
         """Draw what moves every frame onto the picture: zoom, robot, arrows, title."""
         cfg, rec, st = env.config, env._path, env._state
         t, robot, _, gait, conc = rec.decisions[-1]

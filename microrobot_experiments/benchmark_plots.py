@@ -6,14 +6,20 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
 
 from microrobot_experiments.benchmark_methods import FIXED, METHODS, PAPER, run_name
 
-if TYPE_CHECKING:
-    from microrobot_experiments.benchmark import Args
+
+class RunsLayout(Protocol):
+    """Where the curves are read from and which (the benchmark's ``Args`` is one)."""
+
+    runs_dir: str
+    paper_runs_dir: str
+    methods: tuple[str, ...]
+    seeds: tuple[int, ...]
 
 
 def plot(rows: list[Mapping[str, Any]], path: Path, title: str) -> Path:
@@ -55,7 +61,7 @@ def plot(rows: list[Mapping[str, Any]], path: Path, title: str) -> Path:
     return out
 
 
-def curve(args: Args, method: str, case: str, n_memory: int, reward: str, seed: int):
+def curve(args: RunsLayout, method: str, case: str, n_memory: int, reward: str, seed: int):
     """Training gain per episode of one finished run (None if missing): SB3 runs from
     ``monitor.csv`` (episodes in the order they ended), double DQN from ``episodes.csv``."""
     if method == PAPER:
@@ -72,7 +78,7 @@ def curve(args: Args, method: str, case: str, n_memory: int, reward: str, seed: 
     return np.array([float(r["gain"]) for r in rows])
 
 
-def plot_curves(args: Args, settings, path: Path, window: int = 50) -> Path | None:
+def plot_curves(args: RunsLayout, settings, path: Path, window: int = 50) -> Path | None:
     """Learning curves: per setting, each learned method's training gain per episode (moving
     average over ``window`` episodes, mean over the finished seeds)."""
     from microrobot_experiments import plotting, stats

@@ -10,7 +10,7 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 
 import microrobot_env
 from microrobot_env.evaluation import evaluate
-from microrobot_env.rendering import plot_trajectories
+from microrobot_env.trajectory_plots import plot_trajectories
 
 ENV_ID = "MicroRobotChemotaxis-v0"
 
