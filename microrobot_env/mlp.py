@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-__all__ = ["check_input", "greedy_gait", "kernel_mlp", "transposed"]
+__all__ = ["activation", "check_input", "greedy_gait", "kernel_mlp", "transposed"]
 
 
 def kernel_mlp(params: NDArray, layout: NDArray, acts: NDArray) -> tuple:
@@ -23,6 +23,16 @@ def kernel_mlp(params: NDArray, layout: NDArray, acts: NDArray) -> tuple:
     layer and two scratch vectors of the widest layer."""
     width = int(max(layout[:, 0].max(), layout[:, 1].max()))
     return transposed(params, layout), layout, acts, np.empty(width), np.empty(width)
+
+
+@njit(cache=True, inline="always")
+def activation(v, a):  # pragma: no cover - compiled
+    """Activation code ``a`` of a layout (0 tanh, 1 relu, 2 linear) applied to ``v``."""
+    if a == 0:
+        return math.tanh(v)
+    if a == 1:
+        return max(v, 0.0)
+    return v
 
 
 @njit(cache=True)
@@ -79,12 +89,7 @@ def greedy_gait(x, params_t, layout, acts, h, s):  # pragma: no cover - compiled
                 s[j] += wi[j] * hi
         a = acts[layer]
         for j in range(n_out):
-            v = s[j]
-            if a == 0:
-                v = math.tanh(v)
-            elif a == 1:
-                v = max(v, 0.0)
-            h[j] = v
+            h[j] = activation(s[j], a)
         n = n_out
     best = 0
     for j in range(1, n):

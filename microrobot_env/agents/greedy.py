@@ -7,7 +7,6 @@ flat float64 copy of the torch weights (:func:`pack_mlp`) instead of a torch for
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -16,7 +15,7 @@ from numpy.typing import NDArray
 from stable_baselines3.common.torch_layers import FlattenExtractor
 from torch import nn
 
-from microrobot_env.mlp import check_input
+from microrobot_env.mlp import activation, check_input
 
 __all__ = ["GreedyPolicy", "mlp_argmax", "mlp_argmax_batch", "mlp_forward", "pack_mlp"]
 
@@ -47,12 +46,7 @@ def mlp_forward(x, params, layout, acts):  # pragma: no cover - compiled
             row = off + j * n_in
             for i in range(n_in):
                 s += params[row + i] * h[i]
-            a = acts[layer]
-            if a == 0:
-                s = math.tanh(s)
-            elif a == 1:
-                s = max(s, 0.0)
-            out[j] = s
+            out[j] = activation(s, acts[layer])
         h = out
     return h
 
