@@ -90,6 +90,7 @@ nav:
           - checks: api/microrobot_env/checks.md
           - env: api/microrobot_env/env.md
           - evaluation: api/microrobot_env/evaluation.md
+          - field_kernels: api/microrobot_env/field_kernels.md
           - fields: api/microrobot_env/fields.md
           - frames: api/microrobot_env/frames.md
           - gait_table: api/microrobot_env/gait_table.md

@@ -10,15 +10,52 @@ The environment core imports neither torch nor Stable-Baselines3; only
 :mod:`microrobot_env.agents` does.
 """
 
+from __future__ import annotations
+
+import importlib
 from importlib import metadata as _metadata
+from typing import TYPE_CHECKING, Any
 
 from gymnasium.envs.registration import register, registry
 
-from microrobot_env.env import MicroRobotChemotaxisEnv
-from microrobot_env.fields import GaussianField, LinearField, RadialField, make_field
-from microrobot_env.gaits import CASES, Gait, helix_vector, steering_step, theta_h
-from microrobot_env.settings import EnvSettings, make_config
-from microrobot_env.swimmer import SwimmerConfig
+if TYPE_CHECKING:
+    from microrobot_env.env import MicroRobotChemotaxisEnv
+    from microrobot_env.fields import GaussianField, LinearField, RadialField, make_field
+    from microrobot_env.gaits import CASES, Gait, helix_vector, steering_step, theta_h
+    from microrobot_env.settings import EnvSettings, make_config
+    from microrobot_env.swimmer import SwimmerConfig
+
+_HOMES = {
+    "MicroRobotChemotaxisEnv": "env",
+    "GaussianField": "fields",
+    "LinearField": "fields",
+    "RadialField": "fields",
+    "make_field": "fields",
+    "CASES": "gaits",
+    "Gait": "gaits",
+    "helix_vector": "gaits",
+    "steering_step": "gaits",
+    "theta_h": "gaits",
+    "EnvSettings": "settings",
+    "make_config": "settings",
+    "SwimmerConfig": "swimmer",
+}
+"""The module of each name of the package, imported on first use (PEP 562): ``import
+microrobot_env`` registers the environment without compiling its kernels, and a command line
+refuses a bad argument before numba is imported."""
+
+
+def __getattr__(name: str) -> Any:
+    if name in _HOMES:
+        value = getattr(importlib.import_module(f"microrobot_env.{_HOMES[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'microrobot_env' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_HOMES))
+
 
 __all__ = [
     "CASES",

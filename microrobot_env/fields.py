@@ -1,9 +1,11 @@
 """Chemoattractant fields: the concentration ``c(r)`` and the direction of its gradient.
 
 Each field is a frozen dataclass that reduces to an integer kind and a small parameter vector,
-so the same formula is evaluated by numpy (plots, analysis) and by the jitted step kernel
-(:func:`field_value`, :func:`field_direction`). ``k_c`` is the field's typical gradient magnitude
-``|k_c|`` of Eqs. 13 and 16, used to normalise observations and rewards.
+so one jitted formula (:mod:`microrobot_env.field_kernels`) serves the step kernel and the
+batched ``concentration`` and ``gradient_direction`` of plots and analysis. This module
+imports no numba: the settings and the command lines check a field without compiling anything.
+``k_c`` is the field's typical gradient magnitude ``|k_c|`` of Eqs. 13 and 16, used to normalise
+observations and rewards.
 
 - :class:`LinearField`: ``c = c0 + k_c (e . r)``, the paper's Eq. 15 with ``e = e_y``.
 - :class:`RadialField`: a point source, ``c = c0 - k_c |r - s|`` (constant gradient magnitude,
@@ -19,14 +21,11 @@ from dataclasses import asdict, dataclass
 from typing import Any, ClassVar
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
 from microrobot_env import checks
 
 __all__ = ["GaussianField", "LinearField", "RadialField", "make_field"]
-
-LINEAR, RADIAL, GAUSSIAN = 0, 1, 2
 
 
 def _vec3(name: str, value: Any) -> tuple[float, float, float]:
@@ -58,13 +57,17 @@ class _Field:
 
     def concentration(self, positions: NDArray[np.float64]) -> NDArray[np.float64]:
         """``c`` at positions of shape (..., 3)."""
+        from microrobot_env.field_kernels import field_values
+
         r = np.asarray(positions, dtype=float)
-        return _field_values(self.kind_id, self.params(), r.reshape(-1, 3)).reshape(r.shape[:-1])
+        return field_values(self.kind_id, self.params(), r.reshape(-1, 3)).reshape(r.shape[:-1])
 
     def gradient_direction(self, positions: NDArray[np.float64]) -> NDArray[np.float64]:
         """Unit gradient direction at positions of shape (..., 3)."""
+        from microrobot_env.field_kernels import field_directions
+
         r = np.asarray(positions, dtype=float)
-        out = _field_directions(self.kind_id, self.params(), r.reshape(-1, 3))
+        out = field_directions(self.kind_id, self.params(), r.reshape(-1, 3))
         return out.reshape(r.shape)
 
 
@@ -73,7 +76,7 @@ class LinearField(_Field):
     """Linear field ``c = c0 + gradient * (direction . r)`` (Eq. 15)."""
 
     kind: ClassVar[str] = "linear"
-    kind_id: ClassVar[int] = LINEAR
+    kind_id: ClassVar[int] = 0  # field_kernels.LINEAR
     gradient: float = 1.0
     """``k_c``: concentration per length unit along ``direction`` (non-zero)."""
     c0: float = 20.0
@@ -109,7 +112,7 @@ class RadialField(_Field):
     """Point source at ``source``: ``c = c0 - gradient * |r - source|``."""
 
     kind: ClassVar[str] = "radial"
-    kind_id: ClassVar[int] = RADIAL
+    kind_id: ClassVar[int] = 1  # field_kernels.RADIAL
     source: tuple[float, float, float] = (5.0, 30.0, 0.0)
     """Position of the source (length units)."""
     gradient: float = 1.0
@@ -138,7 +141,7 @@ class GaussianField(_Field):
     """Gaussian source: ``c = c0 + amplitude exp(-|r - source|^2 / (2 width^2))``."""
 
     kind: ClassVar[str] = "gaussian"
-    kind_id: ClassVar[int] = GAUSSIAN
+    kind_id: ClassVar[int] = 2  # field_kernels.GAUSSIAN
     source: tuple[float, float, float] = (5.0, 30.0, 0.0)
     """Position of the source (length units)."""
     amplitude: float = 100.0
@@ -206,53 +209,3 @@ def make_field(field: Field | Mapping[str, Any] | str | None) -> Field:
         return cls(**spec)  # type: ignore[return-value]
     except TypeError as err:
         raise ValueError(f"field={field!r} is not allowed: {err}") from None
-
-
-@njit(cache=True)
-def field_value(kind: int, p: NDArray[np.float64], x: float, y: float, z: float) -> float:
-    """Concentration at ``(x, y, z)`` for a field given by ``kind`` and parameters ``p``."""
-    if kind == LINEAR:
-        return p[1] + p[0] * (p[2] * x + p[3] * y + p[4] * z)
-    dx, dy, dz = x - p[2], y - p[3], z - p[4]
-    d2 = dx * dx + dy * dy + dz * dz
-    if kind == RADIAL:
-        return p[1] - p[0] * math.sqrt(d2)
-    return p[1] + p[0] * math.exp(-0.5 * d2 / (p[5] * p[5]))
-
-
-@njit(cache=True)
-def field_direction(
-    kind: int, p: NDArray[np.float64], x: float, y: float, z: float, out: NDArray[np.float64]
-) -> None:
-    """Unit gradient direction at ``(x, y, z)`` written into ``out`` (3,).
-
-    At a source itself the direction is undefined; ``out`` is then set to zero.
-    """
-    if kind == LINEAR:
-        s = 1.0 if p[0] > 0 else -1.0
-        out[0], out[1], out[2] = s * p[2], s * p[3], s * p[4]
-        return
-    dx, dy, dz = p[2] - x, p[3] - y, p[4] - z
-    d = math.sqrt(dx * dx + dy * dy + dz * dz)
-    if d == 0.0:
-        out[0], out[1], out[2] = 0.0, 0.0, 0.0
-        return
-    out[0], out[1], out[2] = dx / d, dy / d, dz / d
-
-
-@njit(cache=True)
-def _field_values(kind: int, p: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray[np.float64]:
-    out = np.empty(r.shape[0])
-    for i in range(r.shape[0]):
-        out[i] = field_value(kind, p, r[i, 0], r[i, 1], r[i, 2])
-    return out
-
-
-@njit(cache=True)
-def _field_directions(
-    kind: int, p: NDArray[np.float64], r: NDArray[np.float64]
-) -> NDArray[np.float64]:
-    out = np.empty_like(r)
-    for i in range(r.shape[0]):
-        field_direction(kind, p, r[i, 0], r[i, 1], r[i, 2], out[i])
-    return out

@@ -23,7 +23,7 @@ import numpy as np
 from numba import njit, prange
 from numpy.typing import NDArray
 
-from microrobot_env.fields import field_direction, field_value
+from microrobot_env.field_kernels import field_direction, field_value
 
 # Indices into the per-step output vector of decision_step.
 OUT_C_TRUE, OUT_C_SENSED, OUT_R1, OUT_R2, OUT_THETA_H = 0, 1, 2, 3, 4

@@ -16,14 +16,20 @@ import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from microrobot_env import checks
 from microrobot_env.fields import Field, make_field
 from microrobot_env.gaits import CASES, Gait, as_gaits, decision_omega
-from microrobot_env.swimmer import INTEGRATORS, REWARDS, WARMUPS, SwimmerConfig
+
+if TYPE_CHECKING:  # the swimmer's kernels compile: imported once every value is checked
+    from microrobot_env.swimmer import SwimmerConfig
+
+REWARDS = ("R1", "R2")
+WARMUPS = ("random", "none")
+INTEGRATORS = ("euler", "exact")
 
 __all__ = [
     "MAX_DECISIONS",
@@ -149,6 +155,8 @@ class EnvSettings:
         delta_t = 2.0 * math.pi / (decision_omega(gaits, convention) * n_memory)
         self._check_intervals(delta_t, dt, t_life, n_memory)
         field = make_field(_json(self.field, "field"))
+        from microrobot_env.swimmer import SwimmerConfig  # numba: after the checks above
+
         cfg = SwimmerConfig(
             gaits=gaits,
             n_memory=n_memory,

@@ -26,10 +26,6 @@ from microrobot_env.gaits import Gait, decision_omega
 
 __all__ = ["SwimmerConfig", "episode_noise", "reset_swimmer", "step_noise"]
 
-REWARDS = ("R1", "R2")
-WARMUPS = ("random", "none")
-INTEGRATORS = ("euler", "exact")
-
 
 @dataclass(frozen=True)
 class SwimmerConfig:

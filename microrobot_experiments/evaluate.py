@@ -17,7 +17,6 @@ from pathlib import Path
 from typing import Any
 
 from microrobot_env import EnvSettings
-from microrobot_env.evaluation import evaluate, make_policy
 from microrobot_env.io import write_json
 from microrobot_experiments import cli
 from microrobot_experiments.test_model import (
@@ -81,6 +80,8 @@ def main(args: Args) -> dict[str, Any]:
 
         models[path.parent.name or path.stem] = DoubleDQN.load(path, device="cpu")
     cfg = EnvSettings.from_kwargs(env_kwargs).resolve()
+    from microrobot_env.evaluation import evaluate, make_policy  # numba: once the values pass
+
     policies = {name: make_policy(name, cfg, args.seed) for name in args.policy}
     policies.update(models)
     out = Path(args.out) if args.out else None

@@ -119,6 +119,36 @@ def test_ctrl_c_while_a_command_starts_ends_in_one_line(tmp_path):
     assert not list(tmp_path.iterdir())  # nothing was started
 
 
+BAD_ARGUMENT = """
+import sys
+sys.argv = ["microrobot-{cmd}", "--case", "V"]
+from microrobot_experiments import console
+try:
+    code = console.{cmd}()
+finally:
+    heavy = [m for m in ("numba", "torch", "stable_baselines3", "scipy", "matplotlib")
+             if m in sys.modules]
+    print("imported:", *heavy)
+raise SystemExit(code)
+"""
+
+
+@pytest.mark.parametrize("cmd", ["train", "evaluate", "test", "sweep"])
+def test_a_bad_argument_is_refused_before_numba_and_torch_are_imported(tmp_path, cmd):
+    # what makes the refusal take well under a second: no kernel library is loaded for it
+    out = subprocess.run(
+        [sys.executable, "-c", BAD_ARGUMENT.format(cmd=cmd)],
+        cwd=tmp_path,
+        env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])},
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert out.returncode == 2, out.stderr
+    assert out.stderr.count("\n") == 1 and "case" in out.stderr, out.stderr
+    assert out.stdout.strip() == "imported:", out.stdout
+
+
 def test_console_scripts_point_at_the_lazy_launchers():
     import tomllib
 

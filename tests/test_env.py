@@ -208,3 +208,19 @@ def test_haar_orientations_are_uniform():
     t = np.array([env.reset(seed=s)[1]["tangent"] for s in range(2000)])
     assert np.abs(t.mean(axis=0)).max() < 0.06
     assert np.abs((t**2).mean(axis=0) - 1 / 3).max() < 0.04
+
+
+def test_each_field_class_carries_the_kind_id_its_kernel_branches_on():
+    from microrobot_env import field_kernels as fk
+
+    kinds = {"linear": fk.LINEAR, "radial": fk.RADIAL, "gaussian": fk.GAUSSIAN}
+    for cls in (
+        microrobot_env.LinearField,
+        microrobot_env.RadialField,
+        microrobot_env.GaussianField,
+    ):
+        field = cls()
+        assert cls.kind_id == kinds[cls.kind]
+        r = np.array([[0.3, -1.2, 2.5]])
+        # the batched method is the point kernel, value for value
+        assert field.concentration(r)[0] == fk.field_value(cls.kind_id, field.params(), *r[0])
