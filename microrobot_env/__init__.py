@@ -13,7 +13,6 @@ The environment core imports neither torch nor Stable-Baselines3; only
 from __future__ import annotations
 
 import importlib
-from importlib import metadata as _metadata
 from typing import TYPE_CHECKING, Any
 
 from gymnasium.envs.registration import register, registry
@@ -46,6 +45,15 @@ refuses a bad argument before numba is imported."""
 
 
 def __getattr__(name: str) -> Any:
+    if name == "__version__":  # the one version is pyproject.toml's, as installed
+        from importlib import metadata
+
+        try:
+            value = metadata.version("microrobot-chemotaxis")
+        except metadata.PackageNotFoundError:  # a source tree that was never installed
+            value = "0+unknown"
+        globals()[name] = value
+        return value
     if name in _HOMES:
         value = getattr(importlib.import_module(f"microrobot_env.{_HOMES[name]}"), name)
         globals()[name] = value
@@ -72,10 +80,6 @@ __all__ = [
     "steering_step",
     "theta_h",
 ]
-try:  # the one version is pyproject.toml's, as installed
-    __version__ = _metadata.version("microrobot-chemotaxis")
-except _metadata.PackageNotFoundError:  # a source tree that was never installed
-    __version__ = "0+unknown"
 
 ENV_ID = "MicroRobotChemotaxis-v0"
 if ENV_ID not in registry:
