@@ -64,6 +64,7 @@ nav:
       - Against the paper: results.md
       - Benchmarks: benchmarks.md
       - Chemotaxis benchmark: benchmark.md
+      - Benchmark leaderboard: leaderboard.md
   - The model:
       - Model and deviations from the paper: model.md
       - Stokesian bead model: stokesian.md
