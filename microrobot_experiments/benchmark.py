@@ -7,6 +7,7 @@ users reach for, side by side on the paper's settings.
     python -m microrobot_experiments.benchmark --plot-only        # redraw the figure
     python -m microrobot_experiments.benchmark --limits-only      # oracle rows, limit, score
     python -m microrobot_experiments.benchmark --smoke            # seconds, for tests
+    python -m microrobot_experiments.benchmark --ray-address auto # the trainings as Ray tasks
     microrobot-figure benchmark ...                               # the same
 
 Methods. Fixed strategies (nothing trained): ``shortsighted`` (Algorithm 1, the reference),
@@ -56,6 +57,7 @@ without its runs. The figure ``--fig`` draws ``mean_diff``,
 
 from __future__ import annotations
 
+import importlib.util
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -135,6 +137,11 @@ class Args:
     """train missing SB3 runs (off: build the table from the finished runs only)"""
     workers: int = 1
     """sweep workers for the SB3 runs (1: one after the other in this process)"""
+    ray_address: str = ""
+    """run the trainings (double DQN and SB3) as Ray tasks on this cluster ("auto": the one this
+    machine is part of; needs the ray extra)"""
+    ray_local: bool = False
+    """run the trainings as Ray tasks on a Ray instance started on this machine"""
     out: str = "results/benchmark.csv"
     """the table (CSV)"""
     fig: str = "results/benchmark.png"
@@ -165,6 +172,13 @@ def _validate(args: Args) -> list[tuple[str, int, str]]:
         v = getattr(args, name)
         if isinstance(v, bool) or not isinstance(v, int) or v < 1:
             raise ValueError(f"{name}={v!r} is not allowed: it must be an integer >= 1")
+    if args.ray_address and args.ray_local:
+        raise ValueError("give --ray-address or --ray-local, not both")
+    if (args.ray_address or args.ray_local) and importlib.util.find_spec("ray") is None:
+        raise ValueError(
+            "ray is not installed: the Ray options need the ray extra, pip install "
+            '"microrobot-chemotaxis[ray]"'
+        )
     return settings
 
 
@@ -425,6 +439,7 @@ def main(args: Args) -> list[dict[str, Any]]:
         print_table(rows)
         print(f"wrote {out}")
         return rows
+    ray = {"ray_address": args.ray_address or None, "ray_local": args.ray_local}
     if PAPER in args.methods:
         grid = paper_grid(args, settings)
         if args.train_paper:
@@ -434,11 +449,12 @@ def main(args: Args) -> list[dict[str, Any]]:
                 1,
                 progress=args.progress,
                 out=Path(args.runs_dir) / f"{grid['name']}_sweep.csv",
+                **ray,
             )
     if args.train:
         grid = sb3_grid(args, settings)
         if grid is not None:
-            sweep.run_sweep(grid, args.runs_dir, args.workers, progress=args.progress)
+            sweep.run_sweep(grid, args.runs_dir, args.workers, progress=args.progress, **ray)
     rows = table(args, settings)
     mrio.write_csv(out, [{c: r[c] for c in COLUMNS} for r in rows])
     if rows:

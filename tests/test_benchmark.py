@@ -85,6 +85,23 @@ def test_benchmark_smoke_table_and_resume(tmp_path):
     assert not task.is_complete(half)
 
 
+def test_the_table_through_ray_equals_the_table_in_this_process(tmp_path):
+    pytest.importorskip("ray")
+    methods = ("shortsighted", bm.PAPER, "ppo")
+    local = bm.main(smoke_args(tmp_path / "local", methods=methods))
+    ray = bm.main(smoke_args(tmp_path / "ray", methods=methods, ray_local=True))
+    # trainings done by Ray workers: the same seeds give the same gains (wall times differ)
+    keep = [c for c in bm.COLUMNS if c != "train_seconds"]
+    assert [{c: r[c] for c in keep} for r in ray] == [{c: r[c] for c in keep} for r in local]
+    assert all(r["train_seconds"] > 0 for r in ray if r["method"] != "shortsighted")
+
+
+def test_ray_options_are_checked_before_any_work(tmp_path):
+    with pytest.raises(ValueError, match="not both"):
+        bm.main(smoke_args(tmp_path, ray_local=True, ray_address="auto"))
+    assert not (tmp_path / "benchmark.csv").exists()
+
+
 def test_hyperparameter_files_as_rl_zoo_reads_them():
     from torch import nn
 
