@@ -50,6 +50,9 @@ class Args:
     """seed of the fluid lattice jitter and of the random pair forces"""
     measure_beats: int | None = None
     """override the preset's measured beats (extends finished runs; the runs resume)"""
+    robot_pairs: bool = True
+    """SDPD pair forces between two particles of the robot; --no-robot-pairs leaves them out
+    (the preset's robot_pairs=False; docs/stokesian.md, "Cross-check")"""
     max_beats: int | None = None
     """simulate at most this many beats per frequency in this invocation (then resume later)"""
     assemble_only: bool = False
@@ -76,6 +79,8 @@ def preset_of(args: Args) -> swim.SwimPreset:
     p = swim.PRESETS[args.preset]
     if args.measure_beats is not None:
         p = swim.with_(p, measure_beats=args.measure_beats)
+    if not args.robot_pairs:
+        p = swim.with_(p, robot_pairs=False)
     return p
 
 

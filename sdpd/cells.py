@@ -79,6 +79,21 @@ class PairList(NamedTuple):
     colour_start: NDArray[np.int64]
     colour_slabs: NDArray[np.int64]
     """The slabs and their colours (race-free scatter, `NeighbourList`)."""
+    group: NDArray[np.int64]
+    """(n,) pair group of each real particle, or empty (no groups): two particles of the same
+    nonzero group do not interact through the pair forces (`forces.density_half` leaves the pair
+    out of its compact list; their densities still count each other). `with_groups` sets it."""
+
+    def with_groups(self, group: NDArray[np.int64] | None) -> PairList:
+        """This list with the pair groups `group` (n,) int64 (`ParticleState.group`); None or
+        all zeros: no groups (the empty array, so the density pass tests nothing)."""
+        if group is None or not group.any():
+            return self
+        return self._replace(group=group)
+
+
+_NO_GROUPS = np.zeros(0, dtype=np.int64)
+"""`PairList.group` of a list without pair groups."""
 
 
 @dataclass
@@ -123,6 +138,7 @@ class NeighbourList:
         return PairList(
             self.ext_src, self.start, self.index, self.half_start, self.half_index,  # type: ignore[arg-type]
             self.slab_start, self.slab_members, self.colour_start, self.colour_slabs,  # type: ignore[arg-type]
+            _NO_GROUPS,
         )  # fmt: skip
 
     @property

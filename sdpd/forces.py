@@ -180,10 +180,15 @@ def density_half(
     scatter into d_j is race-free and its order fixed by the build. Writes the half neighbours
     within r_c to cindex[hstart[i] : hstart[i] + hcount[i]] (extended indices) and their real
     indices to creal (same places), so the force pass reads no src[e] before the neighbour's row.
+
+    Pair groups (pl.group, `PairList.with_groups`): a pair of two particles of the same nonzero
+    group (the robot's own particles, `ParticleState.group`) is left out of that list, so the
+    force pass (and the stress passes) never see it; its W_ij still counts in both densities.
     """
-    src, hstart, hindex = pl.src, pl.hstart, pl.hindex
+    src, hstart, hindex, group = pl.src, pl.hstart, pl.hindex, pl.group
     slab_start, slab_members = pl.slab_start, pl.slab_members
     colour_start, colour_slabs = pl.colour_start, pl.colour_slabs
+    grouped = group.shape[0] > 0
     rc2, inv_h, w0, d0, p0, pb, nu = pc.rc2, pc.inv_h, pc.w0, pc.d0, pc.p0, pc.pb, pc.nu
     n = hstart.shape[0] - 1
     wself = w_quintic(0.0, inv_h, w0)
@@ -220,15 +225,25 @@ def density_half(
                     ww[k] = w
                     acc += w
                 cp = k0
-                for k in range(cnt):  # scatter W into d_j; keep the pairs within r_c
-                    e = np.uint64(hindex[k0 + k])
-                    jr = src[e]
-                    dens[jr] += ww[k]
-                    # written always, kept by advancing cp only when inside (no branch on
-                    # r2 < rc2, which is taken about half the time, at random)
-                    cindex[cp] = np.int64(e)
-                    creal[cp] = jr
-                    cp += rr[k] < rc2
+                gi = group[i] if grouped else 0
+                if gi == 0:
+                    for k in range(cnt):  # scatter W into d_j; keep the pairs within r_c
+                        e = np.uint64(hindex[k0 + k])
+                        jr = src[e]
+                        dens[jr] += ww[k]
+                        # written always, kept by advancing cp only when inside (no branch on
+                        # r2 < rc2, which is taken about half the time, at random)
+                        cindex[cp] = np.int64(e)
+                        creal[cp] = jr
+                        cp += rr[k] < rc2
+                else:
+                    for k in range(cnt):  # the same, leaving out the pairs of i's own group
+                        e = np.uint64(hindex[k0 + k])
+                        jr = src[e]
+                        dens[jr] += ww[k]
+                        cindex[cp] = np.int64(e)
+                        creal[cp] = jr
+                        cp += (rr[k] < rc2) & (group[jr] != gi)
                 hcount[i] = cp - k0
                 dens[i] += acc
     for i in prange(n):
@@ -393,11 +408,13 @@ def prepare(
     buffers: ForceBuffers | None = None,
     ptype: NDArray[np.int64] | None = None,
     boundary: WallBoundary = FROZEN,
+    group: NDArray[np.int64] | None = None,
 ) -> ForceBuffers:
     """The density pass and what the pair loops read: returns the buffers, holding xpos, the
     packed rows pd (wall rows as `boundary` gives them) and the half rows within r_c
     (ccount, cindex); the densities go into `density` when given. Shared by `compute` and the
-    stress passes (`sdpd.stress`), so they see the solver's own densities and pair list."""
+    stress passes (`sdpd.stress`), so they see the solver's own densities and pair list.
+    group: (n,) pair groups (`ParticleState.group`; None: none), see `density_half`."""
     n = pos.shape[0]
     if nlist.cutoff < params.rc or nlist.start.shape[0] != n + 1:
         raise ValueError(
@@ -410,7 +427,9 @@ def prepare(
         buffers = ForceBuffers(n, m)
     xpos = cells.extended_positions(nlist, pos, buffers.xpos)
     buffers.xpos = xpos
-    pl = nlist.arrays
+    if group is not None and group.shape != (n,):
+        raise ValueError(f"group must have shape ({n},), got {group.shape}")
+    pl = nlist.arrays.with_groups(group)
     pc = pair_constants(params)
     density_half(xpos, pl, pc, density, buffers.aP, buffers.invd, buffers.ccount, buffers.cindex,
                  buffers.creal)  # fmt: skip
@@ -436,6 +455,7 @@ def compute(
     buffers: ForceBuffers | None = None,
     ptype: NDArray[np.int64] | None = None,
     boundary: WallBoundary = FROZEN,
+    group: NDArray[np.int64] | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
     """Densities, pair forces and torques of all particles: returns (force, torque, density).
 
@@ -444,12 +464,13 @@ def compute(
     force uses (seed, step); with params.kbt == 0 it is off. boundary: how wall particles enter
     the pair forces (`sdpd.walls`: `FrozenWalls`, the default, `MirrorWalls`, `NoSlipPlanes`;
     the no-slip ones need ptype). buffers: scratch arrays, reused between calls
-    (buffers.ccount: half rows within r_c).
+    (buffers.ccount: half rows within r_c). group: (n,) pair groups, two particles of the same
+    nonzero group exert no pair force on each other (`density_half`; None: every pair acts).
     """
     n = pos.shape[0]
     density = np.empty(n) if density is None else density
     buffers = prepare(pos, vel, spin, nlist, params, density=density, buffers=buffers,
-                      ptype=ptype, boundary=boundary)  # fmt: skip
+                      ptype=ptype, boundary=boundary, group=group)  # fmt: skip
     force = np.empty((n, 3)) if force is None else force
     torque = np.empty((n, 3)) if torque is None else torque
     forces_half(

@@ -184,7 +184,7 @@ class VelocityVerlet:
             state.pos, state.vel, state.spin, state.box, state.periodic, nl, self.params,
             seed=self.seed, step=state.step, force=state.force, torque=state.torque,
             density=state.density, buffers=self._buffers, ptype=state.ptype,
-            boundary=self.boundary,
+            boundary=self.boundary, group=state.group,
         )  # fmt: skip
         for f in self.extra_forces:
             f.compute(state.pos, state.time, state.force)

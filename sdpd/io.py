@@ -166,7 +166,7 @@ def save_checkpoint(
         buf,
         pos=state.pos, vel=state.vel, spin=state.spin, mass=state.mass, inertia=state.inertia,
         ptype=state.ptype, box=state.box, periodic=state.periodic, force=state.force,
-        torque=state.torque, density=state.density,
+        torque=state.torque, density=state.density, group=state.group,
         list_pos=np.empty((0, 3)) if list_pos is None else list_pos, meta=np.frombuffer(
             json.dumps(meta).encode(), dtype=np.uint8
         ),

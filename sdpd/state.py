@@ -11,6 +11,11 @@ moment of inertia and a type:
 - `BODY` (2): integrated like fluid and interacting through the same pair forces; extra (bonded)
   forces of a body such as the microrobot's springs are added by the caller (see `sdpd.integrate`).
 
+Pair groups. `group` (n,) int64 is 0 for every particle unless a caller sets it: two particles
+of the same nonzero group exert no pair force on each other (a body whose own particles are held
+together by its bonded forces alone, `sdpd.swim_presets.SwimPreset.robot_pairs`); they still
+count in each other's density, and every other pair acts as usual (`sdpd.forces.density_half`).
+
 Positions are stored *unwrapped*: a particle that leaves a periodic box keeps moving on, and the
 neighbour search and pair forces use the minimum image. Bonded forces and centre-of-mass
 trajectories can therefore use `pos` directly. `wrapped_positions` maps them into the box.
@@ -67,6 +72,8 @@ class ParticleState:
     force: NDArray[np.float64] = field(default=None)  # type: ignore[assignment]
     torque: NDArray[np.float64] = field(default=None)  # type: ignore[assignment]
     density: NDArray[np.float64] = field(default=None)  # type: ignore[assignment]
+    group: NDArray[np.int64] = field(default=None)  # type: ignore[assignment]
+    """(n,) pair groups, >= 0 (module docstring); zeros by default."""
     forces_valid: bool = False
     """True when force/torque/density belong to the current positions (set by the integrator)."""
 
@@ -103,6 +110,13 @@ class ParticleState:
             np.zeros((n, 3)) if self.torque is None else _f64(self.torque, (n, 3), "torque")
         )
         self.density = np.zeros(n) if self.density is None else _f64(self.density, (n,), "density")
+        group = np.zeros(n, dtype=np.int64) if self.group is None else self.group
+        self.group = np.ascontiguousarray(group, dtype=np.int64)
+        if self.group.shape != (n,) or (self.group < 0).any():
+            raise ValueError(
+                f"group must have shape ({n},) and values >= 0, got shape {self.group.shape}"
+                f"{'' if self.group.shape != (n,) else f' and {int(self.group.min())}'}"
+            )
 
     @classmethod
     def from_positions(
@@ -150,6 +164,7 @@ class ParticleState:
             force=self.force.copy(),
             torque=self.torque.copy(),
             density=self.density.copy(),
+            group=self.group.copy(),
             forces_valid=self.forces_valid,
         )
 

@@ -138,7 +138,7 @@ def shear_stress(
         raise ValueError(f"slab width hi - lo = {hi - lo:g} exceeds the box length {width:g}")
     use = np.isin(state.ptype, np.asarray(types, dtype=np.int64))
     nlist = cells.build(state.pos, state.box, state.periodic, params.rc)
-    buf = forces.prepare(state.pos, state.vel, state.spin, nlist, params)
+    buf = forces.prepare(state.pos, state.vel, state.spin, nlist, params, group=state.group)
     virial = np.zeros((3, 3, 3))
     pair_virial(
         buf.xpos, nlist.arrays, buf.pd, buf.ccount, buf.cindex, use, pair_constants(params),
@@ -245,7 +245,7 @@ def plane_stress(
         raise ValueError(f"planes must be a non-empty sequence of finite numbers, got {planes!r}")
     nlist = cells.build(state.pos, state.box, state.periodic, params.rc)
     buf = forces.prepare(state.pos, state.vel, state.spin, nlist, params, ptype=state.ptype,
-                         boundary=boundary)  # fmt: skip
+                         boundary=boundary, group=state.group)  # fmt: skip
     out = np.zeros((c.size, 3, 3))
     period = float(state.box[axis]) if state.periodic[axis] else 0.0
     plane_virial(buf.xpos, nlist.arrays, buf.pd, buf.ccount, buf.cindex, pair_constants(params),

@@ -136,6 +136,8 @@ def build_system(
         pos, box, (True, True, True), ptype=ptype, mass=fluid.mass, inertia=fluid.inertia
     )
     robot.place(offset=len(fluid_pos))
+    if not preset.robot_pairs:  # no SDPD pair forces among the robot's own particles
+        state.group[robot.offset : robot.offset + robot.n_particles] = 1
     constraints: list[Any] = []
     if wall:
         constraints.append(ReflectingWalls(axis=2, lo=wall_top, hi=float(box[2])))
@@ -328,6 +330,7 @@ def _same_config(stored: str, meta: dict[str, Any]) -> bool:
     old = json.loads(stored)
     if isinstance(old.get("preset"), dict):
         old["preset"] = {k: v for k, v in old["preset"].items() if k not in _RUN_LENGTH_FIELDS}
+        old["preset"].setdefault("robot_pairs", True)  # runs from before the option had them
     return json.dumps(old, sort_keys=True) == _config_key(meta)
 
 

@@ -64,6 +64,12 @@ class SwimPreset:
     """Thickness of the frozen wall slab at the bottom of the box (>= r_c) [length]."""
     robot: dict[str, float] = field(default_factory=dict)
     """Overrides of RobotParams fields (e.g. a short flagellum for the smoke preset)."""
+    robot_pairs: bool = True
+    """True (Table IV's model): the SDPD pair forces act between any two particles, the robot's
+    own included. False: two particles of the robot exert no pair force on each other (pair
+    group 1, `ParticleState.group`); the robot is held together by its springs alone, and the
+    fluid-robot and fluid-fluid pairs and every density stay as they are (docs/stokesian.md,
+    "Cross-check")."""
     description: str = ""
 
     def __post_init__(self) -> None:
@@ -72,6 +78,10 @@ class SwimPreset:
         if not (math.isfinite(self.transient_time) and self.transient_time >= 0):
             raise ValueError(
                 f"SwimPreset {self.name}: transient_time={self.transient_time!r} must be >= 0"
+            )
+        if not isinstance(self.robot_pairs, bool):
+            raise ValueError(
+                f"SwimPreset {self.name}: robot_pairs={self.robot_pairs!r} must be True or False"
             )
         if self.d0 <= 0 or self.samples_per_beat < 2 or self.measure_beats < 1:
             raise ValueError(
