@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 from test_forces import reference, system
 
-from sdpd import TABLE_IV, ParticleState, Simulation, cells, forces, swim, systems
+from sdpd import TABLE_IV, ParticleState, Simulation, cells, forces, noise, swim, systems
+from sdpd.kernel import grad_factor
 
 P1 = TABLE_IV.replace(kbt=1.0)
 
@@ -41,9 +42,6 @@ def reference_grouped(pos, vel, spin, box, per, params, group, seed, step):
 
 def _pair_sums(pos, vel, spin, box, per, params, dens, idx, seed, step):
     """sum_j F_ij and -1/2 sum_j r_ij x F_ij over j in idx, for i in idx (densities given)."""
-    from sdpd import noise
-    from sdpd.kernel import grad_factor, weight
-
     L = np.where(per, box, 0.0)
     p = pos[idx]
     d = p[:, None, :] - p[None, :, :]
@@ -68,7 +66,6 @@ def _pair_sums(pos, vel, spin, box, per, params, dens, idx, seed, step):
         sig = 2 * np.sqrt(params.kbt * gam[ii, jj] / params.dt)
         f[ii, jj] += sig[:, None] * np.einsum("kab,kb->ka", S, e[ii, jj])
     f = np.where(near[..., None], f, 0.0)
-    assert weight(0.0, params.rc) > 0
     return f.sum(axis=1), -0.5 * np.cross(d, f).sum(axis=1)
 
 
@@ -171,7 +168,8 @@ def test_robot_pairs_off_groups_the_robot_alone():
     preset = swim.with_(swim.PRESETS["smoke"], robot_pairs=False)
     s = swim.build_system(preset, preset.schedule(3.0))
     r = s.robot
-    np.testing.assert_array_equal(np.flatnonzero(s.state.group), r.offset + np.arange(r.n_particles))
+    robot = r.offset + np.arange(r.n_particles)
+    np.testing.assert_array_equal(np.flatnonzero(s.state.group), robot)
     assert (s.state.group[r.offset :] == 1).all()
     on = swim.build_system(swim.PRESETS["smoke"], preset.schedule(3.0))
     assert not on.state.group.any()
