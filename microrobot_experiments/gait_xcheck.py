@@ -6,7 +6,9 @@
 
 The robot is the SDPD `cpu` robot (filament spacing 1.2, tau_r = 2; Stokesian preset
 ``sdpd_cpu``); the SDPD rows are the shipped SDPD `cpu` table
-(``microrobot_env/data/sdpd_gaits_bulk.json``: box 17 x 12 x 10, d0 = 12, t < 40 skipped, 5 beats).
+(``microrobot_env/data/sdpd_gaits_bulk.json``: box 17 x 12 x 10, d0 = 12, t < 40 skipped, 5 beats)
+and the SDPD variants of `SDPD_CASES` (their tables in ``results/``, copied from their
+``sdpd_gait_table`` run folders when those exist).
 Each Stokesian case changes one factor (the periodic box by Ewald summation, the viscosity, the
 box size, the SDPD pair forces among the robot's own particles, the run length); each (case,
 omega) runs in ``runs/<name>/<case>/omega_<w>/``, checkpointed (resumable). Writes
@@ -31,10 +33,13 @@ from tqdm import tqdm
 from microrobot_env import io as mrio
 from microrobot_experiments import cli
 from microrobot_experiments.gait_xcheck_sdpd import DRAG_CASES, drag_preset
+from sdpd.files import atomic_write_bytes
 from sdpd.gait_table import read_gait_table
 from sdpd.stokesian import bodies, swim
 
-__all__ = ["CPU_BOX", "CASES", "Args", "main", "drag_rows", "sdpd_rows", "stokes_rows"]
+__all__ = [
+    "CPU_BOX", "CASES", "SDPD_CASES", "Args", "main", "drag_rows", "sdpd_rows", "stokes_rows",
+]  # fmt: skip
 
 REPO = Path(__file__).resolve().parents[1]
 CPU_BOX = (17.0, 12.0, 10.0)
@@ -83,16 +88,40 @@ def _box_text(box: Any) -> str:
     return "free" if box is None else "x".join(f"{b:g}" for b in box)
 
 
-def sdpd_rows() -> list[dict[str, Any]]:
-    """The shipped SDPD `cpu` bulk table as cross-check rows."""
-    t = read_gait_table(REPO / "microrobot_env" / "data" / "sdpd_gaits_bulk.json")
-    box = t.meta.get("preset_params", {}).get("box", list(CPU_BOX))
-    return [{"model": "sdpd", "case": "sdpd_cpu", "box": _box_text(box), "eta": 100.0,
-             "omega": r.omega, "v": r.v, "v_se": r.v_err, "kappa": r.kappa,
-             "kappa_se": r.kappa_err, "tau": r.tau, "tau_se": r.tau_err, "n_beats": r.n_beats,
-             "t_start": r.t_start, "t_end": r.t_end,
-             "protocol": "SDPD cpu: d0 = 12, tau_r = 2, t < 40 skipped, 5 beats",
-             "what": "microrobot_env/data/sdpd_gaits_bulk.json"} for r in t.rows]  # fmt: skip
+_SDPD_PROTOCOL = "SDPD cpu: d0 = 12, tau_r = 2, t < 40 skipped, 5 beats"
+SDPD_CASES: dict[str, tuple[str, str, str]] = {
+    "sdpd_cpu": ("microrobot_env/data/sdpd_gaits_bulk.json", "", _SDPD_PROTOCOL),
+    "sdpd_no_robot_pairs": (
+        "results/sdpd_gaits_cpu_no_robot_pairs.json",
+        "sdpd_gaits_cpu_bulk_no_robot_pairs",
+        _SDPD_PROTOCOL + "; no pair forces between two robot particles (robot_pairs=False)",
+    ),
+}
+"""SDPD cases: (the gait table read, from the repository root; the `sdpd_gait_table` run folder
+under runs_dir whose gait_table.json is copied there first when it exists, "" none; protocol).
+`sdpd_no_robot_pairs` is run by ``NUMBA_NUM_THREADS=1 python -m
+microrobot_experiments.sdpd_gait_table --preset cpu --no-robot-pairs --name
+sdpd_gaits_cpu_bulk_no_robot_pairs --omegas 1.2 0.6``."""
+
+
+def sdpd_rows(runs_dir: str | None = None) -> list[dict[str, Any]]:
+    """The SDPD tables of SDPD_CASES as cross-check rows (a case whose table is missing has
+    none). runs_dir: first copy each finished run's table from there into results/."""
+    rows = []
+    for case, (table, run, protocol) in SDPD_CASES.items():
+        src = Path(runs_dir) / run / "gait_table.json" if runs_dir and run else None
+        if src is not None and src.exists():
+            atomic_write_bytes(REPO / table, src.read_bytes())
+        if not (REPO / table).exists():
+            continue
+        t = read_gait_table(REPO / table)
+        box = t.meta.get("preset_params", {}).get("box", list(CPU_BOX))
+        rows += [{"model": "sdpd", "case": case, "box": _box_text(box), "eta": 100.0,
+                  "omega": r.omega, "v": r.v, "v_se": r.v_err, "kappa": r.kappa,
+                  "kappa_se": r.kappa_err, "tau": r.tau, "tau_se": r.tau_err,
+                  "n_beats": r.n_beats, "t_start": r.t_start, "t_end": r.t_end,
+                  "protocol": protocol, "what": table} for r in t.rows]  # fmt: skip
+    return rows
 
 
 def stokes_rows(args: Args) -> list[dict[str, Any]]:
@@ -153,7 +182,7 @@ def main(args: Args) -> int:
     unknown = [c for c in args.cases if c not in CASES]
     if unknown:
         raise ValueError(f"--cases: {unknown} not among {sorted(CASES)}")
-    rows = sdpd_rows() + stokes_rows(args)
+    rows = sdpd_rows(args.runs_dir) + stokes_rows(args)
     mrio.write_csv(args.out, rows)
     print(f"wrote {args.out} ({len(rows)} rows)")
     drag = drag_rows(args)

@@ -8,24 +8,38 @@ mobility of the same beads in the same box.
 One JSON per case in ``runs/gait_xcheck/sdpd_drag_<case>.json``, written atomically when the
 case ends; a rerun skips the cases that are done (resumable per case). ``--smoke`` runs the
 `smoke` preset for seconds.
+
+    NUMBA_NUM_THREADS=1 python -m microrobot_experiments.gait_xcheck_sdpd --densities
+
+instead writes ``runs/gait_xcheck/robot_densities.json``: the number densities and pressures of
+the robot's particles (head, flagellum), of the fluid within r_c of the robot and of the rest of
+the fluid in the swimming system of the `cpu` preset at omega = 1.2, at t = 0 and after
+``--density-steps`` steps, with the conservative (pressure) pair forces among the robot's own
+particles against those of the fluid on them (a few minutes).
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import resource
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+from scipy.spatial import cKDTree
+
 from microrobot_env import io as mrio
 from microrobot_experiments import cli
+from sdpd import Simulation, swim
 from sdpd.cost import estimate
 from sdpd.drag import normal_drag
+from sdpd.kernel import grad_factor
 from sdpd.swim_presets import PRESETS, SwimPreset, with_
 
-__all__ = ["DRAG_CASES", "drag_preset", "main"]
+__all__ = ["DRAG_CASES", "drag_preset", "robot_densities", "main"]
 
 DRAG_CASES: dict[str, dict[str, object]] = {
     "cpu": {},
@@ -64,9 +78,88 @@ class Args:
     """seconds-long check on the smoke preset"""
     progress: bool = True
     """show progress bars"""
+    densities: bool = False
+    """instead of the drag runs: the robot particles' densities and pressures (module docstring)"""
+    density_steps: int = 500
+    """with --densities: steps run before the second look"""
+
+
+def _stats(x: np.ndarray) -> dict[str, float]:
+    q = np.percentile(x, [0, 5, 50, 95, 100]) if x.size else [math.nan] * 5
+    return dict(zip(("min", "p5", "median", "p95", "max"), map(float, q), strict=True))
+
+
+def robot_densities(sim: Simulation, system: swim.System) -> dict[str, object]:
+    """Densities d / d0 and pressures P of the robot's head and flagellum particles, of the fluid
+    within r_c of the robot and of the rest, at the simulation's state (its last force pass), and
+    the net conservative pair force on each robot particle from the robot's own particles and
+    from the fluid (|sum_j (P_i/d_i^2 + P_j/d_j^2) F(r_ij) r_ij|)."""
+    st, fl, r = sim.state, system.fluid, system.robot
+    d = st.density
+    P = fl.p0 * (d / fl.d0) ** fl.nu - fl.pb
+    idx = r.offset + np.arange(r.n_particles)
+    box = st.box
+    tree = cKDTree(st.wrapped_positions() % box, boxsize=box)
+    near = np.unique(np.concatenate(tree.query_ball_point(st.wrapped_positions()[idx] % box,
+                                                          fl.rc)))  # fmt: skip
+    fluid = np.arange(r.offset)  # build_system: fluid first, then the robot (then walls)
+    near_fluid = np.intersect1d(near, fluid)
+    far_fluid = np.setdiff1d(fluid, near_fluid)
+    # conservative pair forces on the robot's particles, split by the partner's kind
+    pos = st.pos
+    f_own = np.zeros((r.n_particles, 3))
+    f_fluid = np.zeros((r.n_particles, 3))
+    pair_f = []
+    for k, i in enumerate(idx):
+        js = np.asarray(tree.query_ball_point(pos[i] % box, fl.rc), dtype=np.int64)
+        js = js[js != i]
+        dx = pos[i] - pos[js]
+        dx -= box * np.rint(dx / box)
+        rr = np.linalg.norm(dx, axis=1)
+        fc = (P[i] / d[i] ** 2 + P[js] / d[js] ** 2) * grad_factor(rr, fl.rc)
+        f = fc[:, None] * dx
+        own = (js >= r.offset) & (js < r.offset + r.n_particles)
+        f_own[k] = f[own].sum(axis=0)
+        f_fluid[k] = f[~own].sum(axis=0)
+        pair_f.append(fc[own] * rr[own])  # signed: > 0 pushes the pair apart
+    pf = np.concatenate(pair_f)
+    head, flag = r.head, r.flagellum
+    out: dict[str, object] = {"t": st.time, "step": st.step, "d0": fl.d0,
+                              "P_at_d0": fl.p0 - fl.pb}  # fmt: skip
+    for name, sel in (("head", idx[head]), ("flagellum", idx[flag]),
+                      ("fluid_near_robot", near_fluid), ("fluid_far", far_fluid)):  # fmt: skip
+        out[name] = {"n": int(sel.size), "d_over_d0": _stats(d[sel] / fl.d0), "P": _stats(P[sel])}
+    out["robot_robot_pair_force"] = _stats(pf)
+    for name, part in (("head", head), ("flagellum", flag)):
+        out[f"net_on_{name}_from_robot"] = _stats(np.linalg.norm(f_own[part], axis=1))
+        out[f"net_on_{name}_from_fluid"] = _stats(np.linalg.norm(f_fluid[part], axis=1))
+    return out
+
+
+def densities_main(args: Args) -> int:
+    """The --densities diagnostic (module docstring)."""
+    preset = PRESETS["smoke" if args.smoke else "cpu"]
+    omega = 3.0 if args.smoke else 1.2
+    steps = 20 if args.smoke else args.density_steps
+    out = Path(args.out) / f"robot_densities{'_smoke' if args.smoke else ''}.json"
+    result = {}
+    for label, p in (("robot_pairs", preset), ("no_robot_pairs", with_(preset, robot_pairs=False))):
+        system = swim.build_system(p, p.schedule(omega))
+        sim = Simulation(system.state, system.fluid, extra_forces=[system.robot],
+                         constraints=system.constraints)  # fmt: skip
+        sim.run(0, progress=False)  # the first force pass: densities at t = 0
+        first = robot_densities(sim, system)
+        sim.run(steps, progress=args.progress, desc=f"densities {label}")
+        result[label] = {"t0": first, "later": robot_densities(sim, system)}
+    result.update(preset=preset.name, omega=omega, steps=steps)
+    mrio.write_json(out, result)
+    print(json.dumps(result, indent=1), flush=True)
+    return 0
 
 
 def main(args: Args) -> int:
+    if args.densities:
+        return densities_main(args)
     for case in args.cases:
         if case not in DRAG_CASES:
             raise ValueError(f"--cases: {case!r} is not one of {sorted(DRAG_CASES)}")

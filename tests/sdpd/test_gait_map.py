@@ -65,7 +65,7 @@ def test_robot_pair_forces_match_the_sdpd_densities_and_conserve_momentum() -> N
 def test_xcheck_sdpd_rows_are_the_shipped_cpu_table() -> None:
     from microrobot_experiments import gait_xcheck
 
-    rows = gait_xcheck.sdpd_rows()
+    rows = [r for r in gait_xcheck.sdpd_rows() if r["case"] == "sdpd_cpu"]
     assert [r["omega"] for r in rows] == [0.6, 0.8, 1.0, 1.2]
     assert {r["model"] for r in rows} == {"sdpd"} and {r["box"] for r in rows} == {"17x12x10"}
     code = cli.run(gait_xcheck.main, gait_xcheck.Args, ["--cases", "nope"])
