@@ -154,8 +154,28 @@ def stokes_rows(args: Args) -> list[dict[str, Any]]:
     return rows
 
 
+def _old_rows(path: str, columns: tuple[str, ...]) -> list[dict[str, str]]:
+    """The rows of the table at path, [] if there is none."""
+    return mrio.read_csv(path, columns=columns) if Path(path).exists() else []
+
+
+def with_kept_rows(path: str, fresh: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The Stokesian rows in CASES order: the fresh ones, and for each (case, omega) not run
+    now (not in --cases, or its run folder gone or unfinished) the row the table at path
+    already holds, so that running one case, or assembling after the run folders were cleaned,
+    never drops the others."""
+    have = {(r["case"], float(r["omega"])): r for r in fresh}
+    for r in _old_rows(path, ("model", "case", "omega")):
+        if r["model"] != "sdpd" and r["case"] in CASES:
+            have.setdefault((r["case"], float(r["omega"])), r)
+    order = list(CASES)
+    return [have[k] for k in sorted(have, key=lambda k: (order.index(k[0]), k[1]))]
+
+
 def drag_rows(args: Args) -> list[dict[str, Any]]:
-    """Normal drag per length of the straight flagellum: SDPD (where run) and Stokes."""
+    """Normal drag per length of the straight flagellum: SDPD (where run, else the row the
+    table at args.drag_out has) and Stokes."""
+    old = _old_rows(args.drag_out, ("model", "case"))
     params = swim.PRESETS["sdpd_cpu"].robot_params(1.0)
     a = swim.PRESETS["sdpd_cpu"].radius
     free = bodies.flagellum_drag(params, a, 100.0)["xi_y_free"]
@@ -167,7 +187,9 @@ def drag_rows(args: Args) -> list[dict[str, Any]]:
         rows.append({"model": "stokes_periodic", "case": case, "box": _box_text(box), "d0": "",
                      "force": "", "xi_perp": xi_p, "xi_perp_se": 0.0, "eta_felt": ""})  # fmt: skip
         p = Path(args.runs_dir) / args.name / f"sdpd_drag_{case}.json"
-        if p.exists():
+        if not p.exists():  # run folder gone: keep the row the table has
+            rows += [r for r in old if r["model"] == "sdpd" and r["case"] == case]
+        else:
             d = mrio.read_json(p)
             rows.append({"model": "sdpd", "case": case, "box": _box_text(d["box"]),
                          "d0": d["d0"], "force": d["F_r"], "xi_perp": d["xi_perp"],
@@ -182,7 +204,7 @@ def main(args: Args) -> int:
     unknown = [c for c in args.cases if c not in CASES]
     if unknown:
         raise ValueError(f"--cases: {unknown} not among {sorted(CASES)}")
-    rows = sdpd_rows(args.runs_dir) + stokes_rows(args)
+    rows = sdpd_rows(args.runs_dir) + with_kept_rows(args.out, stokes_rows(args))
     mrio.write_csv(args.out, rows)
     print(f"wrote {args.out} ({len(rows)} rows)")
     drag = drag_rows(args)

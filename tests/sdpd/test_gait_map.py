@@ -70,3 +70,23 @@ def test_xcheck_sdpd_rows_are_the_shipped_cpu_table() -> None:
     assert {r["model"] for r in rows} == {"sdpd"} and {r["box"] for r in rows} == {"17x12x10"}
     code = cli.run(gait_xcheck.main, gait_xcheck.Args, ["--cases", "nope"])
     assert code == 2
+
+
+def test_xcheck_keeps_the_rows_of_cases_not_run_now(tmp_path) -> None:
+    """Running one Stokesian case (or assembling without the run folders) keeps the table's
+    other rows; a fresh row replaces the old one of its (case, omega)."""
+    from microrobot_env import io as mrio
+    from microrobot_experiments import gait_xcheck
+
+    path = tmp_path / "xcheck.csv"
+    old = [{"model": "sdpd", "case": "sdpd_cpu", "omega": 1.2, "v": 9.0},
+           {"model": "stokes_periodic", "case": "periodic", "omega": 1.2, "v": 1.0},
+           {"model": "stokes_free", "case": "free", "omega": 0.6, "v": 2.0},
+           {"model": "stokes_free", "case": "free", "omega": 1.2, "v": 3.0},
+           {"model": "stokes_free", "case": "gone_case", "omega": 1.2, "v": 4.0}]  # fmt: skip
+    mrio.write_csv(path, old)
+    fresh = [{"model": "stokes_free", "case": "free", "omega": 1.2, "v": 5.0}]
+    rows = gait_xcheck.with_kept_rows(str(path), fresh)
+    assert [(r["case"], float(r["omega"]), float(r["v"])) for r in rows] == [
+        ("free", 0.6, 2.0), ("free", 1.2, 5.0), ("periodic", 1.2, 1.0)]  # fmt: skip
+    assert gait_xcheck.with_kept_rows(str(tmp_path / "none.csv"), fresh) == fresh
