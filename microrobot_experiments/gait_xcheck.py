@@ -96,12 +96,17 @@ SDPD_CASES: dict[str, tuple[str, str, str]] = {
         "sdpd_gaits_cpu_bulk_no_robot_pairs",
         _SDPD_PROTOCOL + "; no pair forces between two robot particles (robot_pairs=False)",
     ),
+    "sdpd_box1.5": (
+        "results/sdpd_gaits_cpu_box1.5.json",
+        "sdpd_gaits_cpu_bulk_box1.5",
+        _SDPD_PROTOCOL + "; the box 1.5 x the cpu box along each axis (25.5 x 18 x 15)",
+    ),
 }
 """SDPD cases: (the gait table read, from the repository root; the `sdpd_gait_table` run folder
 under runs_dir whose gait_table.json is copied there first when it exists, "" none; protocol).
 `sdpd_no_robot_pairs` is run by ``NUMBA_NUM_THREADS=1 python -m
-microrobot_experiments.sdpd_gait_table --preset cpu --no-robot-pairs --name
-sdpd_gaits_cpu_bulk_no_robot_pairs --omegas 1.2 0.6``."""
+microrobot_experiments.sdpd_gait_table --preset cpu --no-robot-pairs --omegas 1.2 0.6``,
+`sdpd_box1.5` by ``... --preset cpu --box-scale 1.5 --omegas 1.2`` (their default run folders)."""
 
 
 def sdpd_rows(runs_dir: str | None = None) -> list[dict[str, Any]]:

@@ -43,7 +43,8 @@ class Args:
     wall: bool = False
     """near a wall at the bottom of the box (Fig. 3) instead of bulk (Fig. 2)"""
     name: str = ""
-    """run folder under runs_dir; default sdpd_gaits_<preset>_<bulk|wall>"""
+    """run folder under runs_dir; default sdpd_gaits_<preset>_<bulk|wall>, with _no_robot_pairs
+    and _box<scale> for those options"""
     runs_dir: str = "runs"
     """parent folder of the run folders"""
     seed: int = 0
@@ -53,6 +54,9 @@ class Args:
     robot_pairs: bool = True
     """SDPD pair forces between two particles of the robot; --no-robot-pairs leaves them out
     (the preset's robot_pairs=False; docs/stokesian.md, "Cross-check")"""
+    box_scale: float = 1.0
+    """scale the preset's box by this factor along each axis (the robot and resolution kept; the
+    cross-check's box-size runs, docs/stokesian.md); not with --ship"""
     max_beats: int | None = None
     """simulate at most this many beats per frequency in this invocation (then resume later)"""
     assemble_only: bool = False
@@ -71,7 +75,10 @@ class Args:
 
 def run_dir(args: Args) -> Path:
     env = "wall" if args.wall else "bulk"
-    name = args.name or f"sdpd_gaits_{args.preset}_{env}"
+    variant = ("" if args.robot_pairs else "_no_robot_pairs") + (
+        "" if args.box_scale == 1.0 else f"_box{args.box_scale:g}"
+    )
+    name = args.name or f"sdpd_gaits_{args.preset}_{env}{variant}"
     return Path(args.runs_dir) / (name + ("_smoke" if args.smoke else ""))
 
 
@@ -81,6 +88,8 @@ def preset_of(args: Args) -> swim.SwimPreset:
         p = swim.with_(p, measure_beats=args.measure_beats)
     if not args.robot_pairs:
         p = swim.with_(p, robot_pairs=False)
+    if args.box_scale != 1.0:
+        p = swim.with_(p, box=tuple(args.box_scale * b for b in p.box))
     return p
 
 
@@ -175,6 +184,16 @@ def main(args: Args) -> Path | None:
         raise ValueError(f"omegas={args.omegas!r}: frequencies must be finite and > 0")
     if args.snapshot_every < 0:
         raise ValueError(f"snapshot_every={args.snapshot_every!r}: must be >= 0 steps")
+    if not (math.isfinite(args.box_scale) and args.box_scale >= 1.0):
+        raise ValueError(
+            f"box_scale={args.box_scale!r}: must be finite and >= 1 (the preset's box holds the "
+            "robot; a smaller one need not)"
+        )
+    if args.ship and args.box_scale != 1.0:
+        raise ValueError(
+            f"box_scale={args.box_scale!r} with --ship: the shipped tables are the presets' own "
+            "boxes; run it into its own --name"
+        )
     dst = shipped_path("wall" if args.wall else "bulk")
     if args.ship and not args.smoke and dst.exists() and not args.force:
         print(f"warning: --ship would overwrite the shipped table {dst}", file=sys.stderr)

@@ -108,3 +108,20 @@ def test_swim_snapshots_hold_robot_and_fluid_and_resume_without_duplicates(tmp_p
         swim.run_swim("smoke", 3.0, snapshot_every=-1)
     with pytest.raises(ValueError, match="needs out_dir"):
         swim.run_swim("smoke", 3.0, snapshot_every=8)
+
+
+def test_gait_table_box_scale_scales_the_box_names_the_folder_and_is_checked_first(tmp_path):
+    from microrobot_experiments import sdpd_gait_table as g
+
+    args = g.Args(preset="cpu", box_scale=1.5, robot_pairs=False, runs_dir=str(tmp_path))
+    p = g.preset_of(args)
+    assert p.box == (25.5, 18.0, 15.0) and p.d0 == swim.PRESETS["cpu"].d0
+    assert p.robot_params(1.0) == swim.PRESETS["cpu"].robot_params(1.0)
+    assert g.run_dir(args).name == "sdpd_gaits_cpu_bulk_no_robot_pairs_box1.5"
+    assert g.run_dir(g.Args(preset="cpu")).name == "sdpd_gaits_cpu_bulk"
+    for bad in (0.9, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="box_scale="):
+            g.main(g.Args(preset="cpu", box_scale=bad, runs_dir=str(tmp_path)))
+    with pytest.raises(ValueError, match="with --ship"):
+        g.main(g.Args(preset="cpu", box_scale=1.5, ship=True, runs_dir=str(tmp_path)))
+    assert not any(tmp_path.iterdir())  # refused before any run folder is made
