@@ -40,6 +40,7 @@ __all__ = [
     "rotation_from_rotvec",
     "kabsch",
     "body_rotations",
+    "heading",
     "twist_per_beat",
     "beat_series",
     "sliding_series",
@@ -382,3 +383,23 @@ def beat_mean_shape(
     body = np.einsum("kji,kmj->kmi", rot, points - points[:, :1])
     rows = [body[a:b].mean(axis=0) for a, b in zip(idx[:-1], idx[1:], strict=True)]
     return np.asarray(rows, dtype=np.float64).reshape(-1, points.shape[1], 3)
+
+
+def heading(
+    times: NDArray, com: NDArray, rot: NDArray, points: NDArray, period: float, t_start: float
+) -> float:
+    """Which way the body swims along its flagellum: the cosine between the beat-averaged
+    body-frame velocity (mean U of `beat_twists` after t_start) and the beat-averaged chord of
+    `points` (n, m, 3), from its first point to its last (the flagellum's junction to its tip,
+    `beat_mean_shape`), over the same beats. +1: towards the flagellum (tail first); -1: head
+    first, as a sperm cell or Taylor's sheet swims against its wave. nan without a whole beat
+    or a motion."""
+    U, _ = beat_twists(times, com, rot, period, t_start)
+    if U.shape[0] == 0:
+        return math.nan
+    shapes = beat_mean_shape(times, points, rot, period)[-U.shape[0] :]
+    u = U.mean(axis=0)
+    chord = shapes[:, -1].mean(axis=0)
+    norm = float(np.linalg.norm(u) * np.linalg.norm(chord))
+    return float(u @ chord) / norm if norm > 0 else math.nan
+

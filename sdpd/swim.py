@@ -356,6 +356,9 @@ def result_to_row(res: SwimResult) -> GaitRow:
     if len(shapes) >= 2:
         # how far the beat-averaged flagellum tip still moved over the last beat (body frame)
         extra["shape_tip_change_last_beat"] = float(np.linalg.norm(shapes[-1, -1] - shapes[-2, -1]))
+    heading = res.heading()  # +1 tail first, -1 head first (sdpd.analysis.heading)
+    if math.isfinite(heading):
+        extra["heading"] = heading
     fit = res.trajectory_fit()
     if fit is not None:
         extra["trajectory_fit"] = {k: float(v) for k, v in fit.items()}

@@ -58,6 +58,14 @@ class SwimResult:
         (sdpd.analysis.beat_mean_shape)."""
         return analysis.beat_mean_shape(self.t, self.centerline, self.rot, self.period)
 
+    def heading(self) -> float:
+        """+1 swimming tail first (towards the flagellum), -1 head first: the cosine between
+        the beat-averaged body-frame velocity after the transient and the flagellum's chord
+        (sdpd.analysis.heading)."""
+        return analysis.heading(
+            self.t, self.com, self.rot, self.centerline, self.period, self.t_start
+        )
+
     def trajectory_fit(self) -> dict[str, float] | None:
         """Helix fitted to the stroboscopic centre of mass after the transient (>= 3 beats)."""
         try:

@@ -158,3 +158,26 @@ def test_beat_mean_shape_recovers_the_mean_of_a_beating_body_on_a_helix():
         an.beat_mean_shape(t, lab[:, :, :2], rot, period)
     with pytest.raises(ValueError, match="rot"):
         an.beat_mean_shape(t, lab, rot[:-1], period)
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_heading_is_the_cosine_of_the_body_frame_velocity_with_the_flagellum_chord(sign):
+    """A rotated, translating body whose flagellum points along body +x (with a beat that
+    averages out): +1 moving towards the flagellum, -1 moving head first, 0 sideways."""
+    rng = np.random.default_rng(3)
+    R = _random_rotation(rng)
+    period, n_beats, per = 2.0, 6, 16
+    t = np.arange(n_beats * per + 1) * (period / per)
+    flag = np.stack([np.linspace(0, 5, 11), np.zeros(11), np.zeros(11)], axis=1)
+    beat = np.sin(2 * np.pi * t / period)[:, None] * np.array([0.0, 0.3, 0.0])
+    body = flag[None] + beat[:, None, :] * np.linspace(0, 1, 11)[None, :, None]
+    u_body = np.array([sign * 0.02, 0.0, 0.0])
+    com = t[:, None] * (R @ u_body)[None]
+    points = np.einsum("ij,kmj->kmi", R, body) + com[:, None]
+    rot = np.broadcast_to(R, (t.size, 3, 3))
+    assert an.heading(t, com, rot, points, period, 2.0) == pytest.approx(sign, abs=1e-9)
+    side = t[:, None] * (R @ np.array([0.0, 0.0, 0.02]))[None]
+    assert an.heading(t, side, rot, points + (side - com)[:, None], period, 2.0) == pytest.approx(
+        0.0, abs=1e-9
+    )
+    assert np.isnan(an.heading(t, com, rot, points, period, t[-1]))  # no whole beat
