@@ -402,4 +402,3 @@ def heading(
     chord = shapes[:, -1].mean(axis=0)
     norm = float(np.linalg.norm(u) * np.linalg.norm(chord))
     return float(u @ chord) / norm if norm > 0 else math.nan
-
