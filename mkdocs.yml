@@ -88,6 +88,7 @@ nav:
           - agents.schedules: api/microrobot_env/agents.schedules.md
           - agents.vec_env: api/microrobot_env/agents.vec_env.md
           - checks: api/microrobot_env/checks.md
+          - engine: api/microrobot_env/engine.md
           - env: api/microrobot_env/env.md
           - evaluation: api/microrobot_env/evaluation.md
           - fields: api/microrobot_env/fields.md
@@ -97,13 +98,13 @@ nav:
           - io: api/microrobot_env/io.md
           - kinematics: api/microrobot_env/kinematics.md
           - lanes: api/microrobot_env/lanes.md
+          - noise: api/microrobot_env/noise.md
           - policies: api/microrobot_env/policies.md
           - rendering: api/microrobot_env/rendering.md
           - settings: api/microrobot_env/settings.md
           - swimmer: api/microrobot_env/swimmer.md
           - trajectory_plots: api/microrobot_env/trajectory_plots.md
           - vector: api/microrobot_env/vector.md
-          - wrappers: api/microrobot_env/wrappers.md
       - sdpd:
           - sdpd: api/sdpd/index.md
           - analysis: api/sdpd/analysis.md

@@ -70,9 +70,9 @@ def kernel_rates(m: int, decisions: int, repeats: int, kw: dict) -> dict[str, fl
     from gymnasium.utils import seeding
 
     from microrobot_env import kinematics as kin
+    from microrobot_env.engine import reset_swimmer
     from microrobot_env.lanes import batch_decision_step_lanes
     from microrobot_env.settings import make_config
-    from microrobot_env.swimmer import reset_swimmer
 
     cfg = make_config(**kw)
     states = [reset_swimmer(seeding.np_random(i)[0], cfg) for i in range(m)]

@@ -13,8 +13,9 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from microrobot_env import kinematics as kin
+from microrobot_env.engine import Swimmers
 from microrobot_env.settings import EnvSettings
-from microrobot_env.swimmer import NO_TRAJ, SwimmerConfig, reset_swimmer, step_noise
+from microrobot_env.swimmer import SwimmerConfig
 
 __all__ = ["MicroRobotChemotaxisEnv", "make_env"]
 
@@ -95,8 +96,8 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
         """Install a configuration resolved from :attr:`settings`. Takes effect now."""
         self.config = config
         cfg = config
-        self._params = cfg.kernel_params
-        self._reward_index = kin.OUT_R1 if cfg.reward == "R1" else kin.OUT_R2
+        self.swimmers = Swimmers(cfg, 1)
+        """The state, a batch of one swimmer of :mod:`microrobot_env.engine`, which steps it."""
         self.action_space = spaces.Discrete(cfg.n_gaits)
         kb = float(np.max(np.abs(cfg.kappa_star)))
         high = np.tile(np.array([cfg.c_bound, kb], dtype=np.float32), cfg.n_memory)
@@ -108,7 +109,8 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
         super().reset(seed=seed)
         history = None if self._path is None else []
-        self._state = reset_swimmer(self.np_random, self.config, options, history)
+        self.swimmers.reset(0, self.np_random, options, history)
+        self._state = self.swimmers.row(0)
         if self._path is not None:
             self._path.start(history, self._state)
         if self.render_mode == "human":  # Gymnasium's convention: the window follows the swim
@@ -134,15 +136,15 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
             if type(action) is int and 0 <= action < cfg.n_gaits
             else _as_action(action, cfg.n_gaits)
         )
-        noise, err = step_noise(self.np_random, cfg)
-        traj, stride = (NO_TRAJ, 1) if self._path is None else self._path.buffer()
-        kin.decision_step(s.frame, s.work, s.obs, self._params, a, noise, err, traj, stride)
-        s.gait = a
-        s.decisions += 1
-        if self._path is not None:
+        swimmers = self.swimmers
+        if self._path is None:
+            swimmers.step_one(self.np_random, a)
+        else:
+            traj, stride = self._path.buffer()
+            swimmers.step_one(self.np_random, a, traj, stride)
             self._path.step(s)
-        truncated = s.decisions >= cfg.n_decisions
-        reward = float(s.work[self._reward_index])
+        truncated = bool(swimmers.decisions[0] >= cfg.n_decisions)
+        reward = float(swimmers.works[0, swimmers.reward_index])
         # Construction bounds every input; this catches what no bound foresaw, with the state. A
         # non-finite frame makes R1 and R2 non-finite, a non-finite position or concentration R1
         # (and the observation), within the step where it appears.

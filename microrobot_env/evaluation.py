@@ -12,11 +12,11 @@ recurrent policies (sb3-contrib's ``RecurrentPPO``,
 :class:`~microrobot_env.policies.AdaptiveSignalling`) carry their memory through a test; the
 others ignore both.
 
-The default ``backend="batch"`` advances all tests together with the jitted
-:func:`~microrobot_env.kinematics.batch_decision_step` and asks the policy for a batch of actions
-per decision (reference policies and SB3 models both accept batched observations). It draws from
-each test's generator in exactly the order ``gym.make`` plus
-:class:`~microrobot_env.wrappers.DecisionNoise` do, so it reproduces ``backend="gym"`` bit for
+The default ``backend="batch"`` advances all tests together, a batch of the stepping engine
+(:class:`~microrobot_env.engine.Swimmers`, which the environment steps too), and asks the policy
+for a batch of actions per decision (reference policies and SB3 models both accept batched
+observations). It draws from each test's generator in exactly the order ``gym.make`` plus
+:class:`~microrobot_env.noise.DecisionNoise` do, so it reproduces ``backend="gym"`` bit for
 bit (tested), only faster.
 """
 
@@ -34,8 +34,10 @@ from numba import njit, prange
 from numpy.typing import NDArray
 
 from microrobot_env import kinematics as kin
+from microrobot_env.engine import Swimmers
 from microrobot_env.io import write_npz
 from microrobot_env.mlp import greedy_gait, kernel_mlp
+from microrobot_env.noise import DecisionNoise, decision_draws
 from microrobot_env.policies import (
     AdaptiveSignalling,
     Alternating,
@@ -44,8 +46,7 @@ from microrobot_env.policies import (
     Shortsighted,
 )
 from microrobot_env.settings import make_config
-from microrobot_env.swimmer import SwimmerConfig, episode_noise, reset_swimmer, step_noise
-from microrobot_env.wrappers import noisy_decision
+from microrobot_env.swimmer import SwimmerConfig
 
 __all__ = ["EvalResult", "evaluate", "make_policy", "test_seeds"]
 
@@ -231,22 +232,23 @@ def evaluate(
     return EvalResult(gains, seeds, traj, {"seed": seed, "epsilon": epsilon})
 
 
+def _started(cfg, seeds, options, histories=None):
+    """The tests' generators and their swimmers, reset from the seeds (and ``options``)."""
+    rngs = [seeding.np_random(s)[0] for s in seeds]
+    sw = Swimmers(cfg, len(seeds))
+    for i, rng in enumerate(rngs):
+        sw.reset(i, rng, options[i] if options else None, histories[i] if histories else None)
+    return rngs, sw
+
+
 def _evaluate_batch(
     policy, cfg, env_kwargs, seeds, epsilon, record, substep_stride, deterministic, options
 ):
     m, n_dec = len(seeds), cfg.n_decisions
-    rngs = [seeding.np_random(s)[0] for s in seeds]
     histories: list[list] = [[] for _ in range(m)]
-    states = [
-        reset_swimmer(rng, cfg, options[i] if options else None, histories[i] if record else None)
-        for i, rng in enumerate(rngs)
-    ]
-    frames = np.stack([s.frame for s in states])
-    works = np.stack([s.work for s in states])
-    outs = works[:, : kin.N_OUT]
-    obs = np.stack([s.obs for s in states])
-    gaits = np.array([s.gait for s in states], dtype=np.int64)
-    c_start = np.array([s.c_start for s in states])
+    rngs, sw = _started(cfg, seeds, options, histories if record else None)
+    sw.decision_noise = float(epsilon)
+    c_start = sw.c_start
     rec = _Recorder(cfg, m, n_dec + 1) if record else None
     if rec is not None:
         for k in range(cfg.n_warmup + 1):
@@ -260,38 +262,21 @@ def _evaluate_batch(
     stride = int(substep_stride)
     per_dec = cfg.n_substeps // stride if stride > 0 else 0
     path = np.zeros((m, n_dec * per_dec, 3)) if (record and stride > 0) else None
-    traj = np.zeros((m, per_dec, 3))
-    noisy = cfg.motility_noise > 0 or cfg.sensing_noise > 0
-    noise = np.zeros((m, cfg.n_substeps if cfg.motility_noise > 0 else 0, 2))
-    errs = np.zeros(m)
-    params = cfg.kernel_params
+    traj = np.zeros((m, per_dec, 3)) if path is not None else None
     state: Any = None  # a recurrent policy's state, carried here (SB3's recurrent contract)
     episode_start = np.ones(m, dtype=bool)
     for k in range(cfg.n_warmup, n_dec):
         actions, state = policy.predict(
-            obs, state=state, episode_start=episode_start, deterministic=deterministic
+            sw.obs, state=state, episode_start=episode_start, deterministic=deterministic
         )
         episode_start = np.zeros(m, dtype=bool)
         actions = _as_actions(actions, m, cfg.n_gaits)
-        if epsilon > 0:
-            actions = np.array(
-                [noisy_decision(rngs[i], actions[i], epsilon, cfg.n_gaits) for i in range(m)],
-                dtype=np.int64,
-            )
-        if noisy:
-            for i in range(m):
-                noise_i, errs[i] = step_noise(rngs[i], cfg)
-                if noise.shape[1]:
-                    noise[i] = noise_i
-        kin.batch_decision_step(
-            frames, works, obs, params, actions, noise, errs, traj, max(stride, 1)
-        )
-        gaits = actions
+        sw.step(rngs, actions, traj=traj, stride=max(stride, 1))
         if rec is not None:
-            rec.put(k + 1, frames, gaits, outs, c_start)
+            rec.put(k + 1, sw.frames, sw.gaits, sw.out, c_start)
         if path is not None:
             path[:, k * per_dec : (k + 1) * per_dec] = traj
-    gains = outs[:, kin.OUT_C_TRUE] - c_start
+    gains = sw.out[:, kin.OUT_C_TRUE] - c_start
     arrays = rec.arrays() if rec is not None else None
     if arrays is not None and path is not None:
         arrays["path"] = path[:, cfg.n_warmup * per_dec :]
@@ -306,18 +291,12 @@ def _evaluate_compiled(net, cfg, seeds, epsilon, options) -> NDArray[np.float64]
     """The greedy tests of an MLP policy, :data:`COMPILED_CHUNK` tests per compiled call; the
     same gains, bit for bit, as the per-decision batch loop (tested)."""
     m = len(seeds)
-    rngs = [seeding.np_random(s)[0] for s in seeds]
-    states = [
-        reset_swimmer(rng, cfg, options[i] if options else None) for i, rng in enumerate(rngs)
-    ]
-    frames = np.stack([s.frame for s in states])
-    works = np.stack([s.work for s in states])
-    obs = np.stack([s.obs for s in states])
-    c_start = np.array([s.c_start for s in states])
+    rngs, sw = _started(cfg, seeds, options)
+    frames, works, obs = sw.frames, sw.works, sw.obs
     n = cfg.n_decisions - cfg.n_warmup
     for lo in range(0, m, COMPILED_CHUNK):
         rows = range(lo, min(m, lo + COMPILED_CHUNK))
-        draws = [_test_draws(rngs[i], cfg, n, epsilon) for i in rows]
+        draws = [decision_draws(rngs[i], cfg, n, epsilon) for i in rows]
         u, random_gaits, noise, errors = (np.stack(x) for x in zip(*draws, strict=True))
         sl = slice(rows.start, rows.stop)
         _greedy_tests(
@@ -332,29 +311,7 @@ def _evaluate_compiled(net, cfg, seeds, epsilon, options) -> NDArray[np.float64]
             noise,
             errors,
         )
-    return works[:, kin.OUT_C_TRUE] - c_start
-
-
-def _test_draws(rng: np.random.Generator, cfg: SwimmerConfig, n: int, epsilon: float) -> tuple:
-    """The draws of a test's ``n`` decisions in the order the step loop makes them: per decision
-    the decision noise (:func:`~microrobot_env.wrappers.noisy_decision`: a uniform, and a random
-    gait where it falls below epsilon), then :func:`~microrobot_env.swimmer.step_noise`.
-    Returns uniforms (n,) (1 where none is drawn), random gaits (n,), motility normals
-    (n, n_sub or 0, 2) and sensing errors (n,)."""
-    if epsilon == 0:
-        noise, errors = episode_noise(rng, cfg, n)
-        return np.ones(n), np.zeros(n, dtype=np.int64), noise, errors
-    u, gaits = np.ones(n), np.zeros(n, dtype=np.int64)
-    noise = np.zeros((n, cfg.n_substeps if cfg.motility_noise > 0 else 0, 2))
-    errors = np.zeros(n)
-    for k in range(n):
-        u[k] = rng.random()
-        if u[k] < epsilon:
-            gaits[k] = rng.integers(cfg.n_gaits)
-        noise_k, errors[k] = step_noise(rng, cfg)
-        if noise.shape[1]:
-            noise[k] = noise_k
-    return u, gaits, noise, errors
+    return works[:, kin.OUT_C_TRUE] - sw.c_start
 
 
 @njit(cache=True, parallel=True)
@@ -383,8 +340,6 @@ def _evaluate_gym(
     policy, cfg, env_kwargs, seeds, epsilon, record, substep_stride, deterministic, options
 ):
     import gymnasium as gym
-
-    from microrobot_env.wrappers import DecisionNoise
 
     gains = np.empty(len(seeds))
     rec = _Recorder(cfg, len(seeds), cfg.n_decisions + 1) if record else None

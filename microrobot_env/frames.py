@@ -18,8 +18,9 @@ from numba import njit
 from numpy.typing import NDArray
 
 if TYPE_CHECKING:  # pragma: no cover
+    from microrobot_env.engine import SwimmerState
     from microrobot_env.settings import EnvSettings
-    from microrobot_env.swimmer import SwimmerConfig, SwimmerState
+    from microrobot_env.swimmer import SwimmerConfig
 
 __all__ = ["FRAME_DPI", "FRAME_SIZE", "HEADLESS_BACKENDS", "RenderedEnv", "SwimView"]
 

@@ -28,8 +28,9 @@ from gymnasium.utils import seeding
 from numpy.typing import NDArray
 
 from microrobot_env import kinematics as kin
+from microrobot_env.engine import Swimmers
 from microrobot_env.settings import make_config
-from microrobot_env.swimmer import SwimmerConfig, reset_swimmer, step_noise
+from microrobot_env.swimmer import SwimmerConfig
 
 __all__ = [
     "AdaptiveSignalling",
@@ -369,10 +370,10 @@ class Oracle:
     def _restart(self) -> None:
         cfg = self.config
         self._rngs = [seeding.np_random(s)[0] for s in self._seeds]
-        states = [reset_swimmer(rng, cfg) for rng in self._rngs]
-        self.frames = np.stack([s.frame for s in states])
-        self.works = np.stack([s.work for s in states])
-        self.obs = np.stack([s.obs for s in states])
+        self._twin = Swimmers(cfg, len(self._seeds))
+        for i, rng in enumerate(self._rngs):
+            self._twin.reset(i, rng)
+        self.frames, self.works, self.obs = self._twin.frames, self._twin.works, self._twin.obs
         self.decision = cfg.n_warmup
         self._started = True
 
@@ -441,14 +442,6 @@ class Oracle:
             raise ValueError("predict called after the end of the lifespan: reset with "
                              "episode_start true")  # fmt: skip
         actions = self._choose()
-        cfg, m = self.config, len(self.frames)
-        noise = np.zeros((m, cfg.n_substeps if cfg.motility_noise > 0 else 0, 2))
-        errs = np.zeros(m)
-        if cfg.motility_noise > 0 or cfg.sensing_noise > 0:
-            for i, rng in enumerate(self._rngs):
-                noise_i, errs[i] = step_noise(rng, cfg)
-                if noise.shape[1]:
-                    noise[i] = noise_i
-        self._swim(self.frames, self.works, self.obs, actions, noise, errs)
+        self._twin.step(self._rngs, actions)
         self.decision += 1
         return actions, state

@@ -34,7 +34,8 @@ from microrobot_env import kinematics as kin
 from microrobot_env.frames import RenderedEnv, SwimView
 
 if TYPE_CHECKING:  # pragma: no cover
-    from microrobot_env.swimmer import SwimmerConfig, SwimmerState
+    from microrobot_env.engine import SwimmerState
+    from microrobot_env.swimmer import SwimmerConfig
 
 __all__ = ["SwimPath", "render", "require_matplotlib"]
 
@@ -70,7 +71,8 @@ class SwimPath:
         self.decisions.append((t, frame[0].copy(), centre, gait, float(out[kin.OUT_C_TRUE])))
 
     def start(self, history: list, state: SwimmerState) -> None:
-        """After ``reset``: the start and the warm-up decisions (``reset_swimmer``'s history)."""
+        """After ``reset``: the start and the warm-up decisions (the ``history`` of
+        :meth:`~microrobot_env.engine.Swimmers.reset`)."""
         dt = self.cfg.decision_interval
         self.points, self.decisions = [], []
         for k, (frame, gait, out) in enumerate(history):

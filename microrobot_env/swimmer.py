@@ -1,11 +1,11 @@
-"""The swimmer model behind the environment: validated configuration, start states and noise.
+"""The swimmer model behind the environment: its validated configuration and start frame.
 
 :func:`microrobot_env.settings.make_config` turns the environment's keyword arguments into a
 frozen :class:`SwimmerConfig` whose properties are the derived quantities of the model
 (docs/model.md: decision interval, substeps, normalisations, noise amplitudes).
-:func:`reset_swimmer` and :func:`step_noise` draw from a numpy generator in one fixed order, so
-the Gymnasium environment and the batched evaluator, given the same seed, produce bit-identical
-episodes.
+:func:`start_frame` draws (or takes from the reset options) where a swimmer starts; the
+:mod:`~microrobot_env.engine` resets and steps swimmers, :mod:`~microrobot_env.noise` draws their
+noise.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from microrobot_env import kinematics as kin
 from microrobot_env.fields import Field
 from microrobot_env.gaits import Gait, decision_omega
 
-__all__ = ["SwimmerConfig", "episode_noise", "reset_swimmer", "step_noise"]
+__all__ = ["SwimmerConfig", "start_frame"]
 
 REWARDS = ("R1", "R2")
 WARMUPS = ("random", "none")
@@ -244,92 +244,3 @@ def start_frame(
             f"options['gait']={gait!r} is not allowed: use an integer in [0, {cfg.n_gaits})"
         )
     return frame, int(gait)
-
-
-_NO_NOISE = np.zeros((0, 2))
-
-
-def sensing_error(rng: np.random.Generator, cfg: SwimmerConfig) -> float:
-    """One draw of the sensing error ``N(0, (xi |k_c|)^2)``; no draw when ``xi = 0``."""
-    if cfg.sensing_noise > 0:
-        return cfg.sensing_noise * cfg.field.k_c * rng.standard_normal()
-    return 0.0
-
-
-def step_noise(rng: np.random.Generator, cfg: SwimmerConfig) -> tuple[NDArray[np.float64], float]:
-    """Motility normals (n_sub, 2) (or (0, 2)) and the sensing error of one decision, in order."""
-    noise = rng.standard_normal((cfg.n_substeps, 2)) if cfg.motility_noise > 0 else _NO_NOISE
-    return noise, sensing_error(rng, cfg)
-
-
-def episode_noise(
-    rng: np.random.Generator, cfg: SwimmerConfig, n: int
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """The draws of ``n`` calls of :func:`step_noise` in one: motility normals (n, n_sub, 2)
-    (or (n, 0, 2)) and sensing errors (n,). A generator's block of normals is its successive
-    single draws, so one (n, 2 n_sub + 1) block leaves ``rng`` and the values as the n calls
-    would (tested)."""
-    n_mot = 2 * cfg.n_substeps if cfg.motility_noise > 0 else 0
-    n_sens = 1 if cfg.sensing_noise > 0 else 0
-    block = rng.standard_normal((n, n_mot + n_sens)) if n_mot + n_sens else np.zeros((n, 0))
-    noise = np.ascontiguousarray(block[:, :n_mot]).reshape(n, n_mot // 2, 2)
-    errors = cfg.sensing_noise * cfg.field.k_c * block[:, n_mot] if n_sens else np.zeros(n)
-    return noise, np.ascontiguousarray(errors)
-
-
-@dataclass
-class SwimmerState:
-    """Mutable state of one swimmer: frame (4, 3) rows r, t, n, b; the kernel's work buffer
-    ``[out | memory]`` (see :func:`kinematics.work_buffer`); the observation; gait and counters."""
-
-    frame: NDArray[np.float64]
-    work: NDArray[np.float64]
-    obs: NDArray[np.float32]
-    gait: int
-    c_start: float
-    decisions: int = 0
-
-    @property
-    def out(self) -> NDArray[np.float64]:
-        """``[c_true, c_sensed, R1, R2, theta_h, h(3), e_grad(3)]`` of the last interval."""
-        return self.work[: kin.N_OUT]
-
-    @property
-    def mem(self) -> NDArray[np.float64]:
-        """Memory (2, N_T): sensed concentrations and curvatures, newest first."""
-        return kin.split_work(self.work)[1]
-
-
-NO_TRAJ = np.zeros((0, 3))
-
-
-def reset_swimmer(
-    rng: np.random.Generator,
-    cfg: SwimmerConfig,
-    options: Mapping[str, Any] | None = None,
-    history: list | None = None,
-) -> SwimmerState:
-    """Start state after the warm-up (docs/model.md, Start and warm-up); appends the warm-up
-    steps to ``history``."""
-    frame, gait = start_frame(rng, cfg, options)
-    err = sensing_error(rng, cfg)
-    work = kin.work_buffer(cfg.n_memory)
-    out, mem = kin.split_work(work)
-    g = cfg.gaits[gait]
-    sensed = kin.sense(frame, out, cfg.field.kind_id, cfg.field.params(), g.kappa, g.tau, err)
-    mem[0], mem[1] = sensed, g.kappa  # warmup="none": the memory holds copies of this sample
-    obs = np.empty(2 * cfg.n_memory, dtype=np.float32)
-    kin.observe(mem, cfg.norm, obs)
-    state = SwimmerState(frame, work, obs, gait, float(out[kin.OUT_C_TRUE]))
-    if history is not None:
-        history.append((frame.copy(), gait, out.copy()))
-    params = cfg.kernel_params
-    for _ in range(cfg.n_warmup):
-        gait = int(rng.integers(cfg.n_gaits))
-        noise, err = step_noise(rng, cfg)
-        kin.decision_step(frame, work, obs, params, gait, noise, err, NO_TRAJ, 1)
-        state.gait = gait
-        state.decisions += 1
-        if history is not None:
-            history.append((frame.copy(), gait, out.copy()))
-    return state

@@ -2,12 +2,12 @@
 
 ``gym.make_vec("MicroRobotChemotaxis-v0", num_envs=m)`` (the registered ``vector_entry_point``)
 returns :class:`MicroRobotChemotaxisVectorEnv`: m swimmers in stacked arrays, advanced together
-by one jitted call per step (:func:`microrobot_env.lanes.batch_decision_step_lanes` for the
-noise-free Euler integrator, :func:`microrobot_env.kinematics.batch_decision_step` otherwise).
-Each sub-environment owns a numpy generator and draws from it exactly what a ``gym.make``
-environment draws (start state and warm-up in :func:`~microrobot_env.swimmer.reset_swimmer`, then
-per step the decision noise of :class:`~microrobot_env.wrappers.DecisionNoise`, the motility
-normals and the sensing error of :func:`~microrobot_env.swimmer.step_noise`), so sub-environment
+by one step of the engine (:class:`microrobot_env.engine.Swimmers`, the engine of the single
+environment too). Each sub-environment owns a numpy generator and draws from it exactly what a
+``gym.make`` environment draws (start state and warm-up in
+:meth:`~microrobot_env.engine.Swimmers.reset`, then per step the decision noise of
+:class:`~microrobot_env.noise.DecisionNoise`, the motility normals and the sensing error of
+:func:`~microrobot_env.noise.step_noise`), so sub-environment
 ``i`` reproduces, bit for bit, ``gym.make`` reset with the same seed and stepped with the same
 actions, across its automatic resets too (tested against Gymnasium's ``SyncVectorEnv``).
 
@@ -34,10 +34,9 @@ from numba import njit
 from numpy.typing import NDArray
 
 from microrobot_env import kinematics as kin
-from microrobot_env.lanes import batch_decision_step_lanes, lanes_apply
+from microrobot_env.engine import Swimmers
+from microrobot_env.noise import noise_level
 from microrobot_env.settings import make_config
-from microrobot_env.swimmer import reset_swimmer, step_noise
-from microrobot_env.wrappers import _level, noisy_decision
 
 __all__ = ["MicroRobotChemotaxisVectorEnv"]
 
@@ -69,10 +68,8 @@ def _out_of_range(actions: NDArray[np.integer], n: int) -> bool:
 
 
 @njit(cache=True)
-def _advance(
-    actions: NDArray[np.int64],
+def _outcome(
     resetting: NDArray[np.bool_],
-    gaits: NDArray[np.int64],
     decisions: NDArray[np.int64],
     elapsed: NDArray[np.int64],
     works: NDArray[np.float64],
@@ -82,15 +79,14 @@ def _advance(
     rewards: NDArray[np.float64],
     truncated: NDArray[np.bool_],
 ) -> None:
-    """Counters, rewards and truncation after a step; a sub-environment being reset gets reward
-    0 and no truncation (its state is overwritten by the reset). ``max_steps`` 0: no limit."""
-    for i in range(actions.shape[0]):
+    """Steps since the reset, rewards and truncation after a step; a sub-environment being reset
+    gets reward 0 and no truncation (its state is overwritten by the reset). ``max_steps`` 0: no
+    limit."""
+    for i in range(resetting.shape[0]):
         if resetting[i]:
             rewards[i] = 0.0
             truncated[i] = False
             continue
-        gaits[i] = actions[i]
-        decisions[i] += 1
         elapsed[i] += 1
         rewards[i] = works[i, reward_index]
         truncated[i] = decisions[i] >= n_decisions or (max_steps > 0 and elapsed[i] >= max_steps)
@@ -127,7 +123,7 @@ class MicroRobotChemotaxisVectorEnv(VectorEnv):
         whole = isinstance(num_envs, (int, np.integer)) and not isinstance(num_envs, bool)
         if not whole or num_envs < 1:
             raise ValueError(f"num_envs={num_envs!r} is not allowed: it must be an integer >= 1")
-        epsilon = _level("decision_noise", decision_noise, 1.0)
+        epsilon = noise_level("decision_noise", decision_noise, 1.0)
         try:
             mode = AutoresetMode(autoreset_mode)
         except ValueError:
@@ -165,20 +161,9 @@ class MicroRobotChemotaxisVectorEnv(VectorEnv):
         self.single_observation_space = spaces.Box(-high, high, dtype=np.float32)
         self.observation_space = batch_space(self.single_observation_space, m)
 
-        self._params = cfg.kernel_params
-        self._lanes = cfg.motility_noise == 0 and lanes_apply(self._params)
-        self._reward_index = kin.OUT_R1 if cfg.reward == "R1" else kin.OUT_R2
-        self._noisy = cfg.motility_noise > 0 or cfg.sensing_noise > 0
-        self._frames = np.zeros((m, 4, 3))
-        self._works = np.zeros((m, kin.N_OUT + 2 * cfg.n_memory))
-        self._obs = np.zeros((m, 2 * cfg.n_memory), dtype=np.float32)
-        self._gaits = np.zeros(m, dtype=np.int64)
-        self._c_start = np.zeros(m)
-        self._decisions = np.zeros(m, dtype=np.int64)
+        self.swimmers = Swimmers(cfg, m, epsilon)
+        """The state of the sub-environments, stepped by :mod:`microrobot_env.engine`."""
         self._elapsed = np.zeros(m, dtype=np.int64)
-        self._noise = np.zeros((m, cfg.n_substeps if cfg.motility_noise > 0 else 0, 2))
-        self._errs = np.zeros(m)
-        self._traj = np.zeros((m, 0, 3))
         self._autoreset = np.zeros(m, dtype=bool)
         self._rngs: list[np.random.Generator | None] = [None] * m
         self._seeds: list[int | None] = [None] * m
@@ -214,13 +199,7 @@ class MicroRobotChemotaxisVectorEnv(VectorEnv):
         """Reset sub-environment ``i`` as ``gym.make``'s ``reset(seed=seed, options=options)``."""
         if seed is not None or self._rngs[i] is None:
             self._rngs[i], self._seeds[i] = seeding.np_random(seed)
-        st = reset_swimmer(self._rngs[i], self.config, options)
-        self._frames[i] = st.frame
-        self._works[i] = st.work
-        self._obs[i] = st.obs
-        self._gaits[i] = st.gait
-        self._c_start[i] = st.c_start
-        self._decisions[i] = st.decisions
+        self.swimmers.reset(i, self._rngs[i], options)
         self._elapsed[i] = 0
         self._autoreset[i] = False
         self._was_reset[i] = True
@@ -249,7 +228,7 @@ class MicroRobotChemotaxisVectorEnv(VectorEnv):
                 )
         for i in np.flatnonzero(mask):
             self._reset_env(int(i), seeds[i], opts or None)
-        return self._obs.copy(), self._infos(mask, zero_unmasked=True)
+        return self.swimmers.obs.copy(), self._infos(mask, zero_unmasked=True)
 
     def step(self, actions: Any) -> tuple[NDArray, NDArray, NDArray, NDArray, dict[str, Any]]:
         """One decision of every sub-environment (or the reset of those that finished)."""
@@ -274,46 +253,19 @@ class MicroRobotChemotaxisVectorEnv(VectorEnv):
                 "with autoreset_mode=DISABLED: reset them with options={'reset_mask': ...}"
             )
         resetting = self._autoreset  # NEXT_STEP: these are reset instead of stepped
-        idx = np.flatnonzero(~resetting) if any_reset else range(m)
-        # per sub-environment, the draws of DecisionNoise and then of env.step (swimmer.step_noise)
-        rngs = self._rngs
-        if self.decision_noise > 0:
-            eps, n = self.decision_noise, cfg.n_gaits
-            for i in idx:
-                acts[i] = noisy_decision(rngs[i], acts[i], eps, n)
-        if self._noisy:
-            has_normals = self._noise.shape[1] > 0
-            for i in idx:
-                normals, self._errs[i] = step_noise(rngs[i], cfg)
-                if has_normals:
-                    self._noise[i] = normals
-        # finished sub-environments are advanced too and then overwritten by their reset
-        if self._lanes:
-            batch_decision_step_lanes(
-                self._frames, self._works, self._obs, self._params, acts, self._errs
-            )
-        else:
-            kin.batch_decision_step(
-                self._frames,
-                self._works,
-                self._obs,
-                self._params,
-                acts,
-                self._noise,
-                self._errs,
-                self._traj,
-                1,
-            )
+        idx = np.flatnonzero(~resetting) if any_reset else None
+        # the draws of DecisionNoise and of env.step, per sub-environment; finished ones are
+        # advanced too and then overwritten by their reset
+        sw = self.swimmers
+        sw.step(self._rngs, acts, idx)
         rewards = np.empty(m)
         truncated = np.empty(m, dtype=bool)
-        _advance(
-            acts,
+        _outcome(
             resetting,
-            self._gaits,
-            self._decisions,
+            sw.decisions,
             self._elapsed,
-            self._works,
-            self._reward_index,
+            sw.works,
+            sw.reward_index,
             cfg.n_decisions,
             self.max_episode_steps or 0,
             rewards,
@@ -327,7 +279,7 @@ class MicroRobotChemotaxisVectorEnv(VectorEnv):
             final_obs = np.full(m, None, dtype=object)
             done = np.flatnonzero(truncated)
             for i in done:
-                final_obs[i] = self._obs[i].copy()
+                final_obs[i] = sw.obs[i].copy()
             final_info = self._infos(truncated, zero_unmasked=True)
             for i in done:
                 self._reset_env(int(i), None, None)
@@ -342,7 +294,7 @@ class MicroRobotChemotaxisVectorEnv(VectorEnv):
         infos = self._infos(None) if with_infos else {}
         if final:
             infos.update(final)
-        return self._obs.copy(), rewards, np.zeros(m, dtype=bool), truncated, infos
+        return sw.obs.copy(), rewards, np.zeros(m, dtype=bool), truncated, infos
 
     def _actions(self, actions: Any) -> NDArray[np.int64]:
         a = np.asarray(actions)
@@ -357,19 +309,19 @@ class MicroRobotChemotaxisVectorEnv(VectorEnv):
         """The single environment's ``info`` keys as arrays over the sub-environments, each with
         its mask ``"_key"`` (all True for ``mask=None``); entries outside ``mask`` are zero when
         ``zero_unmasked``. The vectors are views of one copy of the state, as in the env."""
-        m = self.num_envs
-        f = self._frames.copy()
-        o = self._works[:, : kin.N_OUT].copy()
+        m, sw = self.num_envs, self.swimmers
+        f = sw.frames.copy()
+        o = sw.out.copy()
         values = (
-            self._decisions * self.config.decision_interval,
+            sw.decisions * self.config.decision_interval,
             f[:, 0],
             f[:, 1],
             f[:, 2],
             f[:, 3],
             o[:, kin.OUT_C_TRUE],
             o[:, kin.OUT_C_SENSED],
-            o[:, kin.OUT_C_TRUE] - self._c_start,
-            self._gaits.copy(),
+            o[:, kin.OUT_C_TRUE] - sw.c_start,
+            sw.gaits.copy(),
             o[:, kin.OUT_HELIX],
             o[:, kin.OUT_THETA_H],
             o[:, kin.OUT_R1],

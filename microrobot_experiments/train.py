@@ -108,7 +108,7 @@ def make_env(args: Args):
     import gymnasium as gym
 
     import microrobot_env  # noqa: F401  (registers the env)
-    from microrobot_env.wrappers import DecisionNoise
+    from microrobot_env.noise import DecisionNoise
 
     env = gym.make("MicroRobotChemotaxis-v0", **env_kwargs(args))
     if args.decision_noise > 0:

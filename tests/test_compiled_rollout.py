@@ -15,8 +15,8 @@ import torch as th
 import microrobot_env  # noqa: F401
 from microrobot_env.agents import DoubleDQN, paper_protocol, rollout
 from microrobot_env.env import MicroRobotChemotaxisEnv
+from microrobot_env.noise import episode_noise, step_noise
 from microrobot_env.settings import make_config
-from microrobot_env.swimmer import episode_noise, step_noise
 from microrobot_experiments import train
 
 th.set_num_threads(1)
@@ -100,7 +100,7 @@ def test_compiled_rollout_trains_bit_for_bit_as_the_step_path(tmp_path, monkeypa
 def test_a_per_step_callback_or_a_wrapper_takes_the_step_path():
     from stable_baselines3.common.callbacks import BaseCallback
 
-    from microrobot_env.wrappers import DecisionNoise
+    from microrobot_env.noise import DecisionNoise
 
     class Count(BaseCallback):
         def _on_step(self) -> bool:

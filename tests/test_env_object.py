@@ -12,7 +12,7 @@ from gymnasium.envs.registration import EnvSpec
 
 import microrobot_env  # noqa: F401
 from microrobot_env import EnvSettings, MicroRobotChemotaxisEnv
-from microrobot_env.wrappers import DecisionNoise, MotilityNoise, SensingNoise
+from microrobot_env.noise import DecisionNoise, MotilityNoise, SensingNoise
 
 ENV_ID = "MicroRobotChemotaxis-v0"
 
@@ -72,7 +72,7 @@ sys.meta_path.insert(0, Block())
 import gymnasium as gym
 import microrobot_env
 from microrobot_env.evaluation import evaluate
-from microrobot_env.wrappers import SensingNoise
+from microrobot_env.noise import SensingNoise
 env = SensingNoise(gym.make("MicroRobotChemotaxis-v0", case="IV"), 0.05)
 env.reset(seed=0)
 env.step(1)

@@ -17,8 +17,8 @@ import pytest
 import microrobot_env  # noqa: F401
 from microrobot_env import make_config
 from microrobot_env.evaluation import evaluate
+from microrobot_env.noise import DecisionNoise
 from microrobot_env.policies import ConstantGait
-from microrobot_env.wrappers import DecisionNoise
 
 ENV_ID = "MicroRobotChemotaxis-v0"
 

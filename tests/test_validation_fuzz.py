@@ -71,7 +71,7 @@ def test_bad_reset_options_are_named():
 
 
 def test_noise_wrappers_validate_like_the_constructor():
-    from microrobot_env.wrappers import MotilityNoise, SensingNoise
+    from microrobot_env.noise import MotilityNoise, SensingNoise
 
     with pytest.raises(ValueError, match=r"motility_noise=1e\+300 is not allowed"):
         MotilityNoise(gym.make(ENV_ID), 1e300)

@@ -6,11 +6,11 @@ import pytest
 from gymnasium.vector import AutoresetMode, SyncVectorEnv
 
 import microrobot_env  # noqa: F401  (registers the env)
+from microrobot_env.engine import reset_swimmer
 from microrobot_env.lanes import LANES, batch_decision_step_lanes, lanes_apply
+from microrobot_env.noise import DecisionNoise
 from microrobot_env.settings import make_config
-from microrobot_env.swimmer import reset_swimmer
 from microrobot_env.vector import MicroRobotChemotaxisVectorEnv
-from microrobot_env.wrappers import DecisionNoise
 
 ENV_ID = "MicroRobotChemotaxis-v0"
 
@@ -264,9 +264,9 @@ def test_sb3_vec_env_equals_dummy_vec_env():
     opts = {"position": [1.0, 2.0, 3.0], "tangent": [1.0, 0, 0], "normal": [0, 1.0, 0]}
     ours.set_options([{}, opts, {}])
     ours.reset()
-    start = ours.venv._c_start[1]  # the field at the start position of the options
+    start = ours.venv.swimmers.c_start[1]  # the field at the start position of the options
     assert start == ours.venv.config.field.concentration(np.array([1.0, 2.0, 3.0]))
-    assert ours.venv._c_start[0] != start
+    assert ours.venv.swimmers.c_start[0] != start
     assert ours.get_attr("render_mode") == [None] * 3
 
 

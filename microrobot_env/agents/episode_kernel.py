@@ -56,7 +56,7 @@ def run_decisions(
 
     params, reward_index: the env's model vector (``kinematics.pack_params``) and the index of its
     reward in ``work``; noise (>= n, n_sub, 2) or (>= n, 0, 2) and sensing_errors (>= n,): the
-    draws of :func:`~microrobot_env.swimmer.episode_noise`; explore, eps, net: as
+    draws of :func:`~microrobot_env.noise.episode_noise`; explore, eps, net: as
     :func:`epsilon_greedy`; buffer (observations (size, 2 N_T), next_observations, actions
     (size,), rewards (size,), dones (size,), timeouts (size,)): SB3's ``ReplayBuffer`` arrays
     without their env axis, written at ``(pos + i) % size``; rewards (n,) float64 receives the

@@ -39,7 +39,7 @@ from stable_baselines3.common.monitor import Monitor
 
 from microrobot_env.agents.episode_kernel import epsilon_greedy, run_decisions
 from microrobot_env.env import MicroRobotChemotaxisEnv
-from microrobot_env.swimmer import episode_noise
+from microrobot_env.noise import episode_noise
 
 __all__ = ["EpisodeRecord", "is_noop_callback", "run_episode", "store_episode"]
 
@@ -172,7 +172,7 @@ def _compiled_decisions(
 
     The draws are those of the step path, in its order: exploration from ``model.rng`` in
     blocks of 1024 (``choose``), motility normals and sensing errors from the env's generator
-    as ``env.step`` draws them (:func:`~microrobot_env.swimmer.episode_noise`). The state
+    as ``env.step`` draws them (:func:`~microrobot_env.noise.episode_noise`). The state
     advances as ``advance()`` would advance it, the transitions go into the buffer's ring, and
     the Monitor gets the rewards, so that the last decision through ``env.step`` closes the
     episode record as on the step path."""
@@ -191,8 +191,8 @@ def _compiled_decisions(
     )
     done, ret, gait = run_decisions(
         (s.frame, s.work, s.obs),
-        base._params,
-        base._reward_index,
+        base.swimmers.params,
+        base.swimmers.reward_index,
         noise,
         errors,
         choose.explore,
@@ -202,9 +202,8 @@ def _compiled_decisions(
         buf.pos,
         rewards,
     )
-    s.decisions += done
+    base.swimmers.advanced(0, done, int(gait))
     if done:
-        s.gait = int(gait)
         if not math.isfinite(rewards[done - 1]):
             raise base._non_finite(float(rewards[done - 1]))
     choose.k = n

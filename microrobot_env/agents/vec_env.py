@@ -42,8 +42,8 @@ from stable_baselines3.common.vec_env.base_vec_env import (
     VecEnvStepReturn,
 )
 
+from microrobot_env.noise import DecisionNoise
 from microrobot_env.vector import MicroRobotChemotaxisVectorEnv
-from microrobot_env.wrappers import DecisionNoise
 
 __all__ = ["MicroRobotChemotaxisSB3VecEnv"]
 
