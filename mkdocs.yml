@@ -77,6 +77,9 @@ nav:
           - microrobot_env: api/microrobot_env/index.md
           - agents: api/microrobot_env/agents.md
           - agents.dqn: api/microrobot_env/agents.dqn.md
+          - agents.dqn.agent: api/microrobot_env/agents.dqn.agent.md
+          - agents.dqn.episode_kernel: api/microrobot_env/agents.dqn.episode_kernel.md
+          - agents.dqn.rollout: api/microrobot_env/agents.dqn.rollout.md
           - agents.greedy: api/microrobot_env/agents.greedy.md
           - agents.inference: api/microrobot_env/agents.inference.md
           - agents.initialisation: api/microrobot_env/agents.initialisation.md
@@ -85,7 +88,6 @@ nav:
           - agents.model_file: api/microrobot_env/agents.model_file.md
           - agents.protocol: api/microrobot_env/agents.protocol.md
           - agents.recurrent: api/microrobot_env/agents.recurrent.md
-          - agents.rollout: api/microrobot_env/agents.rollout.md
           - agents.schedules: api/microrobot_env/agents.schedules.md
           - agents.vec_env: api/microrobot_env/agents.vec_env.md
           - checks: api/microrobot_env/checks.md

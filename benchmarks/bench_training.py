@@ -5,7 +5,7 @@ Compares, on case IV, N_T = 4, R1 (about 948 decisions per episode):
   per episode (its collect_rollouts: VecEnv, `predict` with a torch forward pass per decision);
 - `sb3-loop`: `DoubleDQN(fast_rollout=False)`: our double-Q train() inside SB3's loop;
 - `fast`: `DoubleDQN` on its compiled path (the default): all but each episode's last decision in
-  one numba call (`agents.episode_kernel.run_decisions`);
+  one numba call (`agents.dqn.episode_kernel.run_decisions`);
 - `fast-wrapped`: its step path, every decision through SB3's Monitor and gym.make's wrappers,
   with the info dict (what a run with a per-step callback or another wrapper takes; the same
   training bit for bit);
@@ -79,7 +79,7 @@ def bench_sb3(episodes: int) -> tuple[int, float]:
 def bench_double(episodes: int, fast: bool, compiled: bool = True) -> tuple[int, float]:
     from unittest import mock
 
-    from microrobot_env.agents import rollout
+    from microrobot_env.agents.dqn import rollout
 
     env = gym.make("MicroRobotChemotaxis-v0", **ENV_KW)
     model = DoubleDQN(env=env, seed=0, **paper_protocol("R1", fast_rollout=fast))

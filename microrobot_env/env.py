@@ -13,7 +13,7 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from microrobot_env import kinematics as kin
-from microrobot_env.engine import Swimmers
+from microrobot_env.engine import Swimmers, SwimmerState
 from microrobot_env.settings import EnvSettings
 from microrobot_env.swimmer import SwimmerConfig
 
@@ -149,10 +149,16 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
         # non-finite frame makes R1 and R2 non-finite, a non-finite position or concentration R1
         # (and the observation), within the step where it appears.
         if not math.isfinite(reward):
-            raise self._non_finite(reward)
+            raise self.non_finite_error(reward)
         return s.obs.copy(), reward, truncated
 
-    def _non_finite(self, reward: float) -> FloatingPointError:
+    @property
+    def state(self) -> SwimmerState | None:
+        """The swimmer, read and written in place (:class:`~microrobot_env.engine.SwimmerState`,
+        a row of :attr:`swimmers`); None before the first ``reset``."""
+        return self._state
+
+    def non_finite_error(self, reward: float) -> FloatingPointError:
         """The error of a step that ended in a non-finite state (reward), with the state."""
         s = self._state
         return FloatingPointError(

@@ -1,6 +1,6 @@
-"""The compiled episode loop (agents.episode_kernel) trains bit for bit as the step-by-step loop:
-weights, replay buffer, episodes.csv and the TensorBoard scalars of the training script, and the
-random streams it leaves behind."""
+"""The compiled episode loop (agents.dqn.episode_kernel) trains bit for bit as the step-by-step
+loop: weights, replay buffer, episodes.csv and the TensorBoard scalars of the training script, and
+the random streams it leaves behind."""
 
 from __future__ import annotations
 
@@ -13,7 +13,8 @@ import pytest
 import torch as th
 
 import microrobot_env  # noqa: F401
-from microrobot_env.agents import DoubleDQN, paper_protocol, rollout
+from microrobot_env.agents import DoubleDQN, paper_protocol
+from microrobot_env.agents.dqn import rollout
 from microrobot_env.env import MicroRobotChemotaxisEnv
 from microrobot_env.noise import episode_noise, step_noise
 from microrobot_env.settings import make_config
@@ -143,7 +144,7 @@ def test_the_compiled_path_refuses_a_non_finite_state_with_the_state(monkeypatch
 
 @pytest.mark.parametrize("activation", [th.nn.Tanh, th.nn.ReLU])
 def test_greedy_gait_equals_mlp_argmax_bit_for_bit(activation):
-    from microrobot_env.agents.episode_kernel import kernel_net
+    from microrobot_env.agents.dqn.episode_kernel import kernel_net
     from microrobot_env.agents.greedy import mlp_argmax, mlp_forward, pack_mlp
     from microrobot_env.mlp import greedy_gait
 
@@ -190,3 +191,19 @@ def test_compiled_tests_of_a_model_equal_the_per_decision_loop(env, epsilon):
     slow = evaluate(_PerDecision(greedy), kw, n_tests=n, seed=5, epsilon=epsilon)
     np.testing.assert_array_equal(fast.gains, slow.gains)
     assert fast.seeds == slow.seeds and np.ptp(fast.gains) > 0
+
+
+def test_the_rollout_reads_and_writes_no_private_attribute():
+    # the loop reaches the agent, the env and SB3's objects through their public names only
+    import ast
+    import inspect
+
+    tree = ast.parse(inspect.getsource(rollout))
+    private = {
+        f"{ast.unparse(node.value)}.{node.attr}"
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Attribute)
+        and node.attr.startswith("_")
+        and not node.attr.startswith("__")
+    }
+    assert private == set()

@@ -548,7 +548,7 @@ def test_the_compiled_rollout_trains_exactly_as_stepping_through_every_wrapper(m
     # The compiled rollout runs all but each episode's last decision in one numba call. Bit for
     # bit the same as going through Monitor and gym.make's wrappers at every decision: weights,
     # replay buffer, episode records and the Monitor's episode statistics.
-    from microrobot_env.agents import rollout
+    from microrobot_env.agents.dqn import rollout
     from microrobot_env.env import MicroRobotChemotaxisEnv
 
     def trained(compiled: bool):

@@ -1,23 +1,28 @@
-"""The learning agents: double DQN on Stable-Baselines3 with the paper's protocol.
+"""The learning agents: double DQN on Stable-Baselines3 with the paper's protocol, and SB3's
+other algorithms made fast on this environment.
 
-This subpackage is the only part of :mod:`microrobot_env` that imports torch and SB3. Its
-modules, as SB3 lays out an algorithm:
+This subpackage is the only part of :mod:`microrobot_env` that imports torch and SB3. By concept:
 
-- :mod:`~microrobot_env.agents.dqn`: :class:`DoubleDQN`, the double-Q target (Eq. 10);
-- :mod:`~microrobot_env.agents.schedules`: epsilon per episode, learning rate per gradient step;
-- :mod:`~microrobot_env.agents.rollout`: the fast numba episode loop;
-- :mod:`~microrobot_env.agents.greedy`: the numba forward pass and :class:`GreedyPolicy`;
-- :mod:`~microrobot_env.agents.model_file`: the environment a saved model records, and damaged
-  model files;
-- :mod:`~microrobot_env.agents.initialisation`: PyTorch's or Keras' initial weights;
-- :mod:`~microrobot_env.agents.protocol`: Table III, declared once (:func:`paper_protocol`);
-- :mod:`~microrobot_env.agents.inference`: the regression behind the inference error I_err;
-- :mod:`~microrobot_env.agents.vec_env`: the native vector env as an SB3 ``VecEnv`` (PPO, A2C);
-- :mod:`~microrobot_env.agents.recurrent`: sb3-contrib's LSTM policy with one LSTM call per
-  update minibatch (RecurrentPPO; needs sb3-contrib, not imported here);
-- :mod:`~microrobot_env.agents.lean`: SB3's DQN and sb3-contrib's QR-DQN policies without the
-  per-decision walk of the module tree, bit for bit the same (needs sb3-contrib, not imported
-  here).
+- the paper's algorithm, :mod:`~microrobot_env.agents.dqn` (a package): :class:`DoubleDQN` and
+  the double-Q target (Eq. 10) in :mod:`~microrobot_env.agents.dqn.agent`, its episode loop in
+  :mod:`~microrobot_env.agents.dqn.rollout` and the loop's compiled decisions in
+  :mod:`~microrobot_env.agents.dqn.episode_kernel`;
+- what that algorithm is configured and started with: :mod:`~microrobot_env.agents.protocol`
+  (Table III, declared once: :func:`paper_protocol`), :mod:`~microrobot_env.agents.schedules`
+  (epsilon per episode, learning rate per gradient step) and
+  :mod:`~microrobot_env.agents.initialisation` (PyTorch's or Keras' initial weights);
+- a trained model: :mod:`~microrobot_env.agents.greedy` (the numba forward pass and the frozen
+  :class:`GreedyPolicy`) and :mod:`~microrobot_env.agents.model_file` (the environment a saved
+  model records, and damaged model files);
+- the SB3 adapter: :mod:`~microrobot_env.agents.vec_env`, the native vector env as an SB3
+  ``VecEnv`` (PPO, A2C);
+- the lean policies, SB3's and sb3-contrib's own computed with less overhead, bit for bit:
+  :mod:`~microrobot_env.agents.lean` (DQN's and QR-DQN's Q-network policies) and
+  :mod:`~microrobot_env.agents.recurrent` (RecurrentPPO's LSTM policy, one LSTM call per update
+  minibatch); both need sb3-contrib and are not imported here;
+- the theta_h regression behind the inference error I_err:
+  :mod:`~microrobot_env.agents.inference`, on :mod:`~microrobot_env.agents.mlp_fit` (minibatch
+  Adam in numba).
 
 Its names are imported on first use (PEP 562), so that ``microrobot_env.agents.protocol`` (Table
 III, which a command line parses) loads without torch.
@@ -29,10 +34,14 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:  # pragma: no cover
-    from microrobot_env.agents.dqn import DoubleDQN, UncheckedSettingWarning, double_q_target
+    from microrobot_env.agents.dqn import (
+        DoubleDQN,
+        EpisodeRecord,
+        UncheckedSettingWarning,
+        double_q_target,
+    )
     from microrobot_env.agents.greedy import GreedyPolicy
     from microrobot_env.agents.protocol import PAPER_EPISODES, TableIII, paper_protocol
-    from microrobot_env.agents.rollout import EpisodeRecord
     from microrobot_env.agents.schedules import ExponentialEpsilon, InverseTimeDecay
 
 _HOMES = {
@@ -43,7 +52,7 @@ _HOMES = {
     "PAPER_EPISODES": "protocol",
     "TableIII": "protocol",
     "paper_protocol": "protocol",
-    "EpisodeRecord": "rollout",
+    "EpisodeRecord": "dqn",
     "ExponentialEpsilon": "schedules",
     "InverseTimeDecay": "schedules",
 }

@@ -1,6 +1,6 @@
 """A training episode's decisions as one compiled call.
 
-:func:`run_decisions` is the inner loop of :func:`~microrobot_env.agents.rollout.run_episode` on
+:func:`run_decisions` is the inner loop of :func:`~microrobot_env.agents.dqn.rollout.run_episode` on
 its compiled path: for each decision it picks the epsilon-greedy gait (:func:`epsilon_greedy`:
 a pre-drawn uniform below epsilon takes the pre-drawn random gait, else the greedy gait of the
 forward pass :func:`~microrobot_env.mlp.greedy_gait`, equal bit for bit to

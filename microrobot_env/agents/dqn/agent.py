@@ -13,7 +13,7 @@
    `target_update_episodes` episodes. The schedules are small picklable objects and the counters are
    plain attributes, so `save()`/`load()` keep them.
 3. A fast episode loop replaces SB3's `collect_rollouts` for the common case (one environment, an
-   MLP Q-network; :mod:`~microrobot_env.agents.rollout`): with no per-step callback and no
+   MLP Q-network; :mod:`~microrobot_env.agents.dqn.rollout`): with no per-step callback and no
    wrapper beyond gym.make's, all but the last decision of an episode run in one numba call (the
    epsilon-greedy draw, the greedy forward pass on a flat copy of the torch weights refreshed
    after every gradient step, the env physics and the replay-buffer writes); otherwise every
@@ -51,10 +51,10 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 from torch.nn import functional as F
 
 from microrobot_env.agents import model_file
-from microrobot_env.agents.episode_kernel import kernel_net
+from microrobot_env.agents.dqn.episode_kernel import kernel_net
+from microrobot_env.agents.dqn.rollout import EpisodeRecord, run_episode
 from microrobot_env.agents.greedy import GreedyPolicy
 from microrobot_env.agents.initialisation import INITS, initialise_
-from microrobot_env.agents.rollout import EpisodeRecord, run_episode
 from microrobot_env.agents.schedules import ExponentialEpsilon, InverseTimeDecay
 
 __all__ = ["DoubleDQN", "UncheckedSettingWarning", "double_q_target"]
@@ -184,7 +184,7 @@ class DoubleDQN(DQN):
         self._sb3_loop = False
         self._episode_bar: Any = None
         self.rollout_path = ""
-        """How the last episode was collected: "compiled", "step" (both agents.rollout) or
+        """How the last episode was collected: "compiled", "step" (both agents.dqn.rollout) or
         "sb3" (SB3's collect_rollouts)."""
         # The environment trained in (model_file.env_record), refreshed by save().
         self.env_record: dict[str, Any] | None = None
@@ -427,6 +427,17 @@ class DoubleDQN(DQN):
         if k and rec.episode % k == 0 and not self._sb3_loop:
             self.dump_logs()
 
+    def end_episode(self, length: int, ret: float, eps: float, info: dict[str, Any]) -> None:
+        """The agent's bookkeeping after an episode of its rollout
+        (:func:`~microrobot_env.agents.dqn.rollout.run_episode`): SB3's episode statistics
+        (``info["episode"]`` of its Monitor), episode count and progress, then the episode record
+        (:class:`EpisodeRecord`) that the gradient step at the episode's end completes."""
+        if "episode" in info:
+            self.ep_info_buffer.extend([info["episode"]])
+        self._episode_num += 1
+        self._update_current_progress_remaining(self.num_timesteps, self._total_timesteps)
+        self._finish_episode(length, ret, eps, info)
+
     def _finish_episode(self, length: int, ret: float, eps: float, info: dict[str, Any]) -> None:
         self.n_episodes += 1
         self._pending = dict(
@@ -459,11 +470,12 @@ class DoubleDQN(DQN):
             and isinstance(self.observation_space, spaces.Box)
             and len(self.observation_space.shape) == 1
             and train_freq.unit.value == "episode"
-            and self._kernel_net() is not None
+            and self.episode_net() is not None
         )
 
-    def _kernel_net(self) -> tuple | None:
-        """The Q-network as the episode kernels take it, refreshed after every gradient step."""
+    def episode_net(self) -> tuple | None:
+        """The Q-network as the episode kernels take it, refreshed after every gradient step
+        (None for a network they cannot run: then SB3's loop collects the episodes)."""
         if self._greedy_cache is None:
             self._greedy_cache = kernel_net(self.q_net)
         return self._greedy_cache

@@ -9,7 +9,7 @@ records, the Monitor's statistics; tested):
 - compiled (``model.rollout_path == "compiled"``): when the env is SB3's ``Monitor`` over
   ``gym.make``'s pass-through wrappers over the base env (no render mode) and no callback needs
   every step, all decisions but the last run in one numba call
-  (:func:`~microrobot_env.agents.episode_kernel.run_decisions`: epsilon-greedy draw, greedy
+  (:func:`~microrobot_env.agents.dqn.episode_kernel.run_decisions`: epsilon-greedy draw, greedy
   forward pass, env physics, replay-buffer writes), and the last decision goes through
   ``env.step`` and every wrapper, so the Monitor, the info dict and the truncation are what they
   are on the step path;
@@ -19,9 +19,12 @@ records, the Monitor's statistics; tested):
 
 The greedy action is the numba forward pass (:func:`~microrobot_env.mlp.greedy_gait`, equal bit
 for bit to :func:`~microrobot_env.agents.greedy.mlp_argmax`) on weights refreshed after every
-gradient step. This module writes SB3 internals
-(``ReplayBuffer.pos``/``full``, the Monitor's reward list and the model's counters) on purpose:
-it is the one place that does.
+gradient step. The loop reads and writes the agent only through its public methods and counters
+(``episode_net``, ``episode_seed``, ``rng``, ``num_timesteps``, ``end_episode``), and the env
+through its public state (``state``, ``swimmers``, ``non_finite_error``). Two things of SB3 it
+writes, on purpose and only here, as SB3 has no method for them: the replay buffer's ring
+(``ReplayBuffer.pos``/``full``, as ``add`` moves them) and, on the compiled path, the Monitor's
+``rewards`` and ``total_steps`` for the decisions that did not pass through ``Monitor.step``.
 """
 
 from __future__ import annotations
@@ -37,7 +40,7 @@ from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList, ConvertCallback
 from stable_baselines3.common.monitor import Monitor
 
-from microrobot_env.agents.episode_kernel import epsilon_greedy, run_decisions
+from microrobot_env.agents.dqn.episode_kernel import epsilon_greedy, run_decisions
 from microrobot_env.env import MicroRobotChemotaxisEnv
 from microrobot_env.noise import episode_noise
 
@@ -88,7 +91,7 @@ def run_episode(
     model: Any, env: Any, callback: BaseCallback, replay_buffer: ReplayBuffer
 ) -> tuple[int, bool]:
     """One episode with the numba greedy policy; see the module docstring for its two paths."""
-    net = model._kernel_net()
+    net = model.episode_net()
     eps = model.epsilon
     model.exploration_rate = eps
     per_step_callback = not is_noop_callback(callback)
@@ -108,7 +111,7 @@ def run_episode(
     model.rollout_path = "step" if stack is None else "compiled"
     if stack is not None:
         n_compiled, ret = _compiled_decisions(model, *stack, choose, replay_buffer)
-        observations = [stack[1]._state.obs.copy()]
+        observations = [stack[1].state.obs.copy()]
     while True:
         a = choose(observations[-1])
         obs, r, terminated, truncated, info = step(a)
@@ -152,11 +155,7 @@ def run_episode(
     if not ok:
         return len(actions), False
     length += n_compiled
-    if "episode" in info:
-        model.ep_info_buffer.extend([info["episode"]])
-    model._episode_num += 1
-    model._update_current_progress_remaining(model.num_timesteps, model._total_timesteps)
-    model._finish_episode(length, ret, eps, info)
+    model.end_episode(length, ret, eps, info)
     return length, True
 
 
@@ -168,7 +167,7 @@ def _compiled_decisions(
     buf: ReplayBuffer,
 ) -> tuple[int, float]:
     """All but the last decision of the episode just reset, in one call of
-    :func:`~microrobot_env.agents.episode_kernel.run_decisions`; returns (decisions, return).
+    :func:`~microrobot_env.agents.dqn.episode_kernel.run_decisions`; returns (decisions, return).
 
     The draws are those of the step path, in its order: exploration from ``model.rng`` in
     blocks of 1024 (``choose``), motility normals and sensing errors from the env's generator
@@ -176,7 +175,7 @@ def _compiled_decisions(
     advances as ``advance()`` would advance it, the transitions go into the buffer's ring, and
     the Monitor gets the rewards, so that the last decision through ``env.step`` closes the
     episode record as on the step path."""
-    s, cfg = base._state, base.config
+    s, cfg = base.state, base.config
     n = max(0, cfg.n_decisions - s.decisions - 1)
     choose.reserve(n + 1)
     noise, errors = episode_noise(base.np_random, cfg, n)
@@ -205,7 +204,7 @@ def _compiled_decisions(
     base.swimmers.advanced(0, done, int(gait))
     if done:
         if not math.isfinite(rewards[done - 1]):
-            raise base._non_finite(float(rewards[done - 1]))
+            raise base.non_finite_error(float(rewards[done - 1]))
     choose.k = n
     advance_ring(buf, n)
     model.num_timesteps += n
@@ -215,7 +214,7 @@ def _compiled_decisions(
 
 
 class _EpsilonGreedy:
-    """Epsilon-greedy gaits of one episode (:func:`~microrobot_env.agents.episode_kernel.
+    """Epsilon-greedy gaits of one episode (:func:`~microrobot_env.agents.dqn.episode_kernel.
     epsilon_greedy`) on pre-drawn exploration: uniforms and random gaits come from ``rng`` in
     blocks of 1024 (uniforms first, then gaits), a block drawn when the episode reaches it (or
     :meth:`reserve` says it will), so an episode's draws do not depend on its length."""
@@ -257,11 +256,7 @@ def _compiled_stack(env: Any) -> tuple[Monitor, MicroRobotChemotaxisEnv] | None:
     inner = env.env
     while type(inner) in _PASSIVE_WRAPPERS:
         inner = inner.env
-    if (
-        type(inner) is not MicroRobotChemotaxisEnv
-        or inner._state is None
-        or inner._path is not None
-    ):
+    if type(inner) is not MicroRobotChemotaxisEnv or inner.state is None or inner.render_mode:
         return None
     return env, inner
 
