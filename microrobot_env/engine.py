@@ -25,7 +25,13 @@ from numpy.typing import NDArray
 
 from microrobot_env import kinematics as kin
 from microrobot_env.lanes import batch_decision_step_lanes, lanes_apply
-from microrobot_env.noise import noisy_decision, sensing_error, step_noise
+from microrobot_env.noise import (
+    draws_per_step,
+    motility_substeps,
+    noisy_decision,
+    sensing_error,
+    step_noise,
+)
 from microrobot_env.swimmer import SwimmerConfig, start_frame
 
 __all__ = ["NO_TRAJ", "SwimmerState", "Swimmers", "reset_swimmer"]
@@ -55,11 +61,11 @@ class Swimmers:
         self.gaits = np.zeros(m, dtype=np.int64)
         self.c_start = np.zeros(m)
         self.decisions = np.zeros(m, dtype=np.int64)
-        self._noisy = cfg.motility_noise > 0 or cfg.sensing_noise > 0
-        self._noise = np.zeros((m, cfg.n_substeps if cfg.motility_noise > 0 else 0, 2))
+        self._noisy = draws_per_step(cfg)
+        self._noise = np.zeros((m, motility_substeps(cfg), 2))
         self._errs = np.zeros(m)
         self._no_traj = np.zeros((m, 0, 3))
-        self._lanes = m > 1 and cfg.motility_noise == 0 and lanes_apply(self.params)
+        self._lanes = m > 1 and motility_substeps(cfg) == 0 and lanes_apply(self.params)
         self._first = (self.frames[0], self.works[0], self.obs[0])  # the views step_one swims
 
     def __getstate__(self) -> dict[str, Any]:

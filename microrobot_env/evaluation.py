@@ -357,7 +357,7 @@ def _evaluate_gym(
             episode_start = np.zeros(1, dtype=bool)
             obs, _, _, done, info = env.step(int(np.asarray(action).reshape(())))
             if rec is not None:
-                st = core._state
+                st = core.state
                 rec.put(
                     st.decisions,
                     st.frame[None],

@@ -41,7 +41,9 @@ __all__ = [
     "MotilityNoise",
     "SensingNoise",
     "decision_draws",
+    "draws_per_step",
     "episode_noise",
+    "motility_substeps",
     "noise_level",
     "noisy_decision",
     "sensing_error",
@@ -71,6 +73,17 @@ def noisy_decision(rng: np.random.Generator, action: int, epsilon: float, n_gait
 _NO_NOISE = np.zeros((0, 2))
 
 
+def motility_substeps(cfg: SwimmerConfig) -> int:
+    """Substeps per decision that take motility normals: all of them, or 0 without motility
+    noise (the kernels' noise input is then (0, 2) per decision)."""
+    return cfg.n_substeps if cfg.motility_noise > 0 else 0
+
+
+def draws_per_step(cfg: SwimmerConfig) -> bool:
+    """Whether a decision draws anything beyond its decision noise (:func:`step_noise`)."""
+    return cfg.motility_noise > 0 or cfg.sensing_noise > 0
+
+
 def sensing_error(rng: np.random.Generator, cfg: SwimmerConfig) -> float:
     """One draw of the sensing error ``N(0, (xi |k_c|)^2)``; no draw when ``xi = 0``."""
     if cfg.sensing_noise > 0:
@@ -80,7 +93,8 @@ def sensing_error(rng: np.random.Generator, cfg: SwimmerConfig) -> float:
 
 def step_noise(rng: np.random.Generator, cfg: SwimmerConfig) -> tuple[NDArray[np.float64], float]:
     """Motility normals (n_sub, 2) (or (0, 2)) and the sensing error of one decision, in order."""
-    noise = rng.standard_normal((cfg.n_substeps, 2)) if cfg.motility_noise > 0 else _NO_NOISE
+    n_sub = motility_substeps(cfg)
+    noise = rng.standard_normal((n_sub, 2)) if n_sub else _NO_NOISE
     return noise, sensing_error(rng, cfg)
 
 
@@ -91,7 +105,7 @@ def episode_noise(
     (or (n, 0, 2)) and sensing errors (n,). A generator's block of normals is its successive
     single draws, so one (n, 2 n_sub + 1) block leaves ``rng`` and the values as the n calls
     would (tested)."""
-    n_mot = 2 * cfg.n_substeps if cfg.motility_noise > 0 else 0
+    n_mot = 2 * motility_substeps(cfg)
     n_sens = 1 if cfg.sensing_noise > 0 else 0
     block = rng.standard_normal((n, n_mot + n_sens)) if n_mot + n_sens else np.zeros((n, 0))
     noise = np.ascontiguousarray(block[:, :n_mot]).reshape(n, n_mot // 2, 2)
@@ -110,7 +124,7 @@ def decision_draws(
         noise, errors = episode_noise(rng, cfg, n)
         return np.ones(n), np.zeros(n, dtype=np.int64), noise, errors
     u, gaits = np.ones(n), np.zeros(n, dtype=np.int64)
-    noise = np.zeros((n, cfg.n_substeps if cfg.motility_noise > 0 else 0, 2))
+    noise = np.zeros((n, motility_substeps(cfg), 2))
     errors = np.zeros(n)
     for k in range(n):
         u[k] = rng.random()
