@@ -185,7 +185,7 @@ class Swimmers:
     ) -> int:
         """:meth:`step` of a batch of one, without the batch's arrays of actions and draws (the
         environment's step, a few microseconds): the same draws in the same order, the same
-        kernel call, so the same bits. ``traj`` (k, 3). Returns the gait swum."""
+        kernel call, so the same bits. ``traj`` (k, 3). Returns the decisions so far."""
         cfg = self.config
         if self.decision_noise > 0:
             action = noisy_decision(rng, action, self.decision_noise, cfg.n_gaits)
@@ -193,8 +193,10 @@ class Swimmers:
         frame, work, obs = self._first
         kin.decision_step(frame, work, obs, self.params, action, noise, err, traj, stride)
         self.gaits[0] = action
-        self.decisions[0] += 1
-        return action
+        decisions = self.decisions
+        k = decisions.item(0) + 1
+        decisions[0] = k
+        return k
 
     def advanced(self, i: int, n: int, gait: int) -> None:
         """Record that swimmer ``i`` was advanced ``n`` decisions in place outside :meth:`step`
@@ -207,42 +209,33 @@ class Swimmers:
 
 class SwimmerState:
     """Swimmer ``i`` of a :class:`Swimmers` batch, read and written in place: ``frame`` (4, 3)
-    rows r, t, n, b; the kernel's ``work`` buffer ``[out | memory]``; the observation ``obs``;
-    ``gait``, ``c_start`` and the ``decisions`` so far."""
+    rows r, t, n, b; the kernel's ``work`` buffer ``[out | memory]``; the observation ``obs``
+    (views of the batch's arrays); ``gait``, ``c_start`` and the ``decisions`` so far."""
 
-    __slots__ = ("_batch", "_i")
+    __slots__ = ("_batch", "_i", "frame", "obs", "out", "work")
 
     def __init__(self, batch: Swimmers, i: int) -> None:
         self._batch, self._i = batch, i
+        self.frame: NDArray[np.float64] = batch.frames[i]
+        self.work: NDArray[np.float64] = batch.works[i]
+        self.obs: NDArray[np.float32] = batch.obs[i]
+        self.out: NDArray[np.float64] = self.work[: kin.N_OUT]
+        """``[c_true, c_sensed, R1, R2, theta_h, h(3), e_grad(3)]`` of the last interval."""
 
-    @property
-    def frame(self) -> NDArray[np.float64]:
-        return self._batch.frames[self._i]
-
-    @property
-    def work(self) -> NDArray[np.float64]:
-        return self._batch.works[self._i]
-
-    @property
-    def obs(self) -> NDArray[np.float32]:
-        return self._batch.obs[self._i]
+    def __reduce__(self) -> tuple:
+        return SwimmerState, (self._batch, self._i)  # the views rebuilt, not pickled as copies
 
     @property
     def gait(self) -> int:
-        return int(self._batch.gaits[self._i])
+        return self._batch.gaits.item(self._i)
 
     @property
     def c_start(self) -> float:
-        return float(self._batch.c_start[self._i])
+        return self._batch.c_start.item(self._i)
 
     @property
     def decisions(self) -> int:
-        return int(self._batch.decisions[self._i])
-
-    @property
-    def out(self) -> NDArray[np.float64]:
-        """``[c_true, c_sensed, R1, R2, theta_h, h(3), e_grad(3)]`` of the last interval."""
-        return self._batch.works[self._i, : kin.N_OUT]
+        return self._batch.decisions.item(self._i)
 
     @property
     def mem(self) -> NDArray[np.float64]:

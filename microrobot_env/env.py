@@ -138,13 +138,13 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
         )
         swimmers = self.swimmers
         if self._path is None:
-            swimmers.step_one(self.np_random, a)
+            decisions = swimmers.step_one(self.np_random, a)
         else:
             traj, stride = self._path.buffer()
-            swimmers.step_one(self.np_random, a, traj, stride)
+            decisions = swimmers.step_one(self.np_random, a, traj, stride)
             self._path.step(s)
-        truncated = bool(swimmers.decisions[0] >= cfg.n_decisions)
-        reward = float(swimmers.works[0, swimmers.reward_index])
+        truncated = decisions >= cfg.n_decisions
+        reward = float(s.work[swimmers.reward_index])
         # Construction bounds every input; this catches what no bound foresaw, with the state. A
         # non-finite frame makes R1 and R2 non-finite, a non-finite position or concentration R1
         # (and the observation), within the step where it appears.
@@ -191,19 +191,19 @@ class MicroRobotChemotaxisEnv(gym.Env[NDArray[np.float32], np.int64]):
             self._path.close()
 
     def _info(self) -> dict[str, Any]:
-        s = self._state
+        s, sw = self._state, self.swimmers
         f = s.frame.copy()  # one copy; the vectors below are views of it
         c, sensed, r1, r2, th, hx, hy, hz = s.work[:8].tolist()
         return {
-            "time": s.decisions * self.config.decision_interval,
+            "time": sw.decisions.item(0) * self.config.decision_interval,
             "position": f[0],
             "tangent": f[1],
             "normal": f[2],
             "binormal": f[3],
             "concentration": c,
             "c_sensed": sensed,
-            "gain": c - s.c_start,
-            "gait": s.gait,
+            "gain": c - sw.c_start.item(0),
+            "gait": sw.gaits.item(0),
             "helix": np.array((hx, hy, hz)),
             "theta_h": th,
             "reward_r1": r1,

@@ -39,7 +39,8 @@ def test_a_batch_of_one_swims_as_each_row_of_a_batch(kw):
         batch.step(rngs_b, swum)
         replaced += int(np.sum(swum != actions))
         for i, one in enumerate(singles):
-            assert one.step_one(rngs_s[i], int(actions[i])) == swum[i]
+            assert one.step_one(rngs_s[i], int(actions[i])) == one.decisions[0]
+            assert one.gaits[0] == swum[i]
     assert replaced > 0  # the decision noise did replace gaits
     for i, one in enumerate(singles):
         for name in ("frames", "works", "obs", "gaits", "decisions", "c_start"):
