@@ -66,16 +66,28 @@ class Swimmers:
         self._errs = np.zeros(m)
         self._no_traj = np.zeros((m, 0, 3))
         self._lanes = m > 1 and motility_substeps(cfg) == 0 and lanes_apply(self.params)
-        self._first = (self.frames[0], self.works[0], self.obs[0])  # the views step_one swims
+        self._bind()
+
+    def _bind(self) -> None:
+        """The arrays :meth:`step_one` swims: a batch of one keeps its swimmer in arrays of its
+        own and the batch arrays as views of them (numba dispatches a call on arrays that own
+        their data about 0.25 us faster, of the environment's 4-5 us step); a larger batch, the
+        views of its first row."""
+        if self.m == 1:
+            first = (self.frames[0].copy(), self.works[0].copy(), self.obs[0].copy())
+            self.frames, self.works, self.obs = first[0][None], first[1][None], first[2][None]
+        else:
+            first = (self.frames[0], self.works[0], self.obs[0])
+        self._first = first
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
-        del state["_first"]  # views of the arrays: rebuilt on unpickling, not pickled as copies
+        del state["_first"]  # tied to the batch arrays by views: bound again on unpickling
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
-        self._first = (self.frames[0], self.works[0], self.obs[0])
+        self._bind()
 
     @property
     def out(self) -> NDArray[np.float64]:
