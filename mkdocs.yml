@@ -102,6 +102,7 @@ nav:
           - io: api/microrobot_env/io.md
           - kinematics: api/microrobot_env/kinematics.md
           - lanes: api/microrobot_env/lanes.md
+          - mlp: api/microrobot_env/mlp.md
           - noise: api/microrobot_env/noise.md
           - policies: api/microrobot_env/policies.md
           - rendering: api/microrobot_env/rendering.md
@@ -109,6 +110,7 @@ nav:
           - swimmer: api/microrobot_env/swimmer.md
           - trajectory_plots: api/microrobot_env/trajectory_plots.md
           - vector: api/microrobot_env/vector.md
+          - wrappers: api/microrobot_env/wrappers.md
       - sdpd:
           - sdpd: api/sdpd/index.md
           - analysis: api/sdpd/analysis.md
