@@ -21,6 +21,13 @@ the decision noise (a uniform, and a random gait where it falls below epsilon), 
 normals, then the sensing error (:func:`decision_draws`). Every path that steps swimmers (the
 environment, the vector environment, evaluation, the compiled training episode) draws through
 these functions, so they all see the same noise for the same seed.
+
+A new noise of the physics goes in three files: its level in
+:class:`~microrobot_env.settings.EnvSettings` (the keyword and its check), its amplitude in
+:class:`~microrobot_env.swimmer.SwimmerConfig`, and its draws and wrapper here, in the order of
+:func:`step_noise` and :func:`episode_noise` (a fourth, :mod:`~microrobot_env.kinematics`, where
+it needs a new term in the substep kernel rather than the sensing error or the per-substep
+normals, :func:`motility_substeps`).
 """
 
 from __future__ import annotations
