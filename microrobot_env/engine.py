@@ -6,9 +6,11 @@ the one place that turns a decision into physics: :meth:`Swimmers.reset` places 
 swims its warm-up, :meth:`Swimmers.step` draws each swimmer's noise from its own generator in the
 fixed order of :mod:`microrobot_env.noise` (decision noise, motility normals, sensing error) and
 advances the batch by one jitted call (the substeps, sensing, memory, observation and rewards of
-:func:`~microrobot_env.kinematics.decision_step`). The Gymnasium environment is a batch of one,
-the vector environment a batch of ``num_envs`` and the batch evaluator a batch of its tests, so
-all three swim the same episode bit for bit from the same seed (tested).
+:func:`~microrobot_env.kinematics.decision_step`). The Gymnasium environment is a batch of one
+(stepped by :meth:`Swimmers.step_one`: the same draws and kernel call without the batch's
+arrays of actions and draws), the vector environment a batch of ``num_envs``, the batch evaluator
+and the Oracle's twin a batch of the tests, so all of them swim the same episode bit for bit from
+the same seed (tested).
 
 The kernel is :func:`~microrobot_env.lanes.batch_decision_step_lanes` for several noise-free
 Euler swimmers without a recorded trajectory, :func:`~microrobot_env.kinematics.
