@@ -24,7 +24,7 @@ from microrobot_env.evaluation import evaluate, test_seeds
 from microrobot_env.io import write_csv
 from microrobot_env.policies import AdaptiveSignalling
 from microrobot_env.settings import make_config
-from microrobot_experiments import cli
+from microrobot_experiments.core import cli
 from microrobot_experiments.test_model import DEFAULT_TEST_SEED
 
 ENVIRONMENTS = tuple((c, n) for c in ("I", "II", "III", "IV") for n in (2, 4))

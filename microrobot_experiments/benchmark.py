@@ -385,7 +385,7 @@ def smoke_defaults(args: Args) -> Args:
     for them (nor the smoke table for the committed one)."""
     if not args.smoke:
         return args
-    from microrobot_experiments.cli import replace_defaults
+    from microrobot_experiments.core.cli import replace_defaults
 
     root = Path("runs/benchmark_smoke")
     return replace_defaults(
@@ -453,7 +453,7 @@ def main(args: Args) -> list[dict[str, Any]]:
 
 
 def cli_main(argv: list[str] | None = None) -> int:
-    from microrobot_experiments import cli
+    from microrobot_experiments.core import cli
 
     return cli.run(main, Args, argv)
 

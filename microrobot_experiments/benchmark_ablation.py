@@ -103,7 +103,7 @@ def smoke_defaults(args: Args) -> Args:
     ``runs/benchmark_ablation_smoke/``: smoke runs carry the real runs' names."""
     if not args.smoke:
         return args
-    from microrobot_experiments.cli import replace_defaults
+    from microrobot_experiments.core.cli import replace_defaults
 
     root = Path("runs/benchmark_ablation_smoke")
     return replace_defaults(
@@ -273,6 +273,6 @@ def main(args: Args) -> list[dict[str, Any]]:
 
 
 if __name__ == "__main__":
-    from microrobot_experiments import cli
+    from microrobot_experiments.core import cli
 
     raise SystemExit(cli.run(main, Args))

@@ -81,7 +81,8 @@ def curve(args: RunsLayout, method: str, case: str, n_memory: int, reward: str, 
 def plot_curves(args: RunsLayout, settings, path: Path, window: int = 50) -> Path | None:
     """Learning curves: per setting, each learned method's training gain per episode (moving
     average over ``window`` episodes, mean over the finished seeds)."""
-    from microrobot_experiments import plotting, stats
+    from microrobot_experiments import plotting
+    from microrobot_experiments.core import stats
 
     learned = [m for m in (PAPER, *METHODS) if m in args.methods]
     panels = []

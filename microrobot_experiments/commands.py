@@ -13,7 +13,7 @@ import importlib
 import sys
 from collections.abc import Mapping, Sequence
 
-from microrobot_experiments import cli
+from microrobot_experiments.core import cli
 
 __all__ = ["FIGURES", "SDPD_JOBS", "figure", "sdpd"]
 

@@ -3,7 +3,7 @@
 Each entry point imports its command only when called, under a handler of Ctrl-C: a command
 starts by importing numba (and, once its arguments are checked, torch and Stable-Baselines3: a
 few seconds), and an interruption then ends in one line and exit status 130, not in a traceback
-of the import machinery. Once the command runs, :func:`microrobot_experiments.cli.run` handles
+of the import machinery. Once the command runs, :func:`microrobot_experiments.core.cli.run` handles
 interruptions and user errors itself.
 
 In a core install (``pip install .``: gymnasium, numpy, numba) a command that needs an optional

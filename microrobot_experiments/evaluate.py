@@ -19,7 +19,7 @@ from typing import Any
 from microrobot_env import EnvSettings
 from microrobot_env.evaluation import evaluate, make_policy
 from microrobot_env.io import write_json
-from microrobot_experiments import cli
+from microrobot_experiments.core import cli
 from microrobot_experiments.test_model import (
     DEFAULT_TEST_SEED,
     check_model,

@@ -19,7 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from microrobot_env import io as mrio
-from microrobot_experiments import cli, plotting
+from microrobot_experiments import plotting
+from microrobot_experiments.core import cli
 from sdpd import analysis, swim
 
 

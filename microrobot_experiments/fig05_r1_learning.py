@@ -16,7 +16,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from microrobot_experiments import cli, runs
+from microrobot_experiments import runs
+from microrobot_experiments.core import cli
 
 
 @dataclass

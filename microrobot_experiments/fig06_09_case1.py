@@ -15,7 +15,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from microrobot_experiments import cli, plotting, runs, stats, test_model
+from microrobot_experiments import plotting, runs, test_model
+from microrobot_experiments.core import cli, stats
 
 
 @dataclass

@@ -18,7 +18,8 @@ import numpy as np
 from microrobot_env import CASES, Gait, steering_step
 from microrobot_env import io as mrio
 from microrobot_env.io import write_csv, write_json
-from microrobot_experiments import cli, plotting
+from microrobot_experiments import plotting
+from microrobot_experiments.core import cli
 
 
 @dataclass

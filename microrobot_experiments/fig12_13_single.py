@@ -15,7 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from microrobot_experiments import cli, plotting, runs
+from microrobot_experiments import plotting, runs
+from microrobot_experiments.core import cli
 
 
 @dataclass

@@ -26,8 +26,9 @@ from typing import Any
 import numpy as np
 
 from microrobot_env import io as mrio
-from microrobot_experiments import cli, plotting
+from microrobot_experiments import plotting
 from microrobot_experiments import sweep as sweep_mod
+from microrobot_experiments.core import cli
 
 NOISES = ("epsilon", "xi", "sigma")
 NOISE_SYMBOL = {"epsilon": r"\epsilon", "xi": r"\xi", "sigma": r"\sigma^*"}
@@ -393,7 +394,7 @@ def main(args: Args) -> dict[str, Any]:
 
 
 if __name__ == "__main__":
-    from microrobot_experiments import cli
     from microrobot_experiments import fig14_15_noise as _self
+    from microrobot_experiments.core import cli
 
     raise SystemExit(cli.run(_self.main, _self.Args))

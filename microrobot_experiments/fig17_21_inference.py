@@ -337,7 +337,7 @@ def main(args: Args) -> tuple[list[dict], list[dict]]:
 
 
 if __name__ == "__main__":
-    from microrobot_experiments import cli
     from microrobot_experiments import fig17_21_inference as _self
+    from microrobot_experiments.core import cli
 
     raise SystemExit(cli.run(_self.main, _self.Args))

@@ -20,7 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from microrobot_env import io as mrio
-from microrobot_experiments import cli, plotting, runs, stats
+from microrobot_experiments import plotting, runs
+from microrobot_experiments.core import cli, stats
 
 
 @dataclass

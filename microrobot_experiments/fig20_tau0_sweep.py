@@ -191,7 +191,7 @@ def plot(args: Args, settings: list[dict[str, Any]], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     from microrobot_env import io as mrio
-    from microrobot_experiments import stats
+    from microrobot_experiments.core import stats
 
     nms = sorted({s["n_memory"] for s in settings})
     fig, axes = plt.subplots(1, len(nms), figsize=(5.5 * len(nms), 4), squeeze=False)
@@ -267,7 +267,7 @@ def main(args: Args) -> list[dict[str, Any]]:
 
 
 if __name__ == "__main__":
-    from microrobot_experiments import cli
     from microrobot_experiments import fig20_tau0_sweep as _self
+    from microrobot_experiments.core import cli
 
     raise SystemExit(cli.run(_self.main, _self.Args))

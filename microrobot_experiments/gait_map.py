@@ -37,7 +37,7 @@ import numpy as np
 from tqdm import tqdm
 
 from microrobot_env import io as mrio
-from microrobot_experiments import cli
+from microrobot_experiments.core import cli
 from sdpd.analysis import beat_twists
 from sdpd.gait_table import GaitRow, GaitTable, git_commit, write_gait_table
 from sdpd.robot import RobotParams

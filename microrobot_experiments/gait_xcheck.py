@@ -29,7 +29,7 @@ from typing import Any
 from tqdm import tqdm
 
 from microrobot_env import io as mrio
-from microrobot_experiments import cli
+from microrobot_experiments.core import cli
 from microrobot_experiments.gait_xcheck_sdpd import DRAG_CASES, drag_preset
 from sdpd.gait_table import read_gait_table
 from sdpd.stokesian import bodies, swim

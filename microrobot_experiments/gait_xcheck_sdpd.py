@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from microrobot_env import io as mrio
-from microrobot_experiments import cli
+from microrobot_experiments.core import cli
 from sdpd.cost import estimate
 from sdpd.drag import normal_drag
 from sdpd.swim_presets import PRESETS, SwimPreset, with_

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from microrobot_env import io as mrio
-from microrobot_experiments import stats
+from microrobot_experiments.core import stats
 
 STRATEGY_STYLE = {
     "drl": dict(color="C3", label="DRL", ls="-"),

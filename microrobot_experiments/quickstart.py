@@ -15,7 +15,8 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from microrobot_env import io as mrio
-from microrobot_experiments import cli, test_model, train
+from microrobot_experiments import test_model, train
+from microrobot_experiments.core import cli
 
 
 @dataclass

@@ -24,7 +24,8 @@ from tqdm import tqdm
 from microrobot_env import io as mrio
 from microrobot_env.evaluation import evaluate
 from microrobot_env.io import write_csv, write_json, write_npz
-from microrobot_experiments import cli, plotting
+from microrobot_experiments import plotting
+from microrobot_experiments.core import cli
 
 STRATEGIES = ("alternating", "shortsighted")
 COLORS = {"alternating": "tab:gray", "shortsighted": "tab:orange"}

@@ -24,7 +24,8 @@ from pathlib import Path
 from typing import Any
 
 from microrobot_env import io as mrio
-from microrobot_experiments import claims, cli, runs
+from microrobot_experiments import claims, runs
+from microrobot_experiments.core import cli
 from microrobot_experiments.sweep_backends import map_local
 
 STEPS = (

@@ -18,9 +18,10 @@ import numpy as np
 
 from microrobot_env import io as mrio
 from microrobot_env.io import atomic_write_bytes, write_csv, write_json
-from microrobot_experiments import stats, test_model, train
-from microrobot_experiments.provenance import command_line
-from microrobot_experiments.stats import pooled_rows
+from microrobot_experiments import test_model, train
+from microrobot_experiments.core import stats
+from microrobot_experiments.core.provenance import command_line
+from microrobot_experiments.core.stats import pooled_rows
 
 
 def ensure_run(
@@ -173,8 +174,9 @@ def write_tests(
 
 def learning_grid(args: Any, reward: str) -> None:
     """Train missing runs of a (case, N_T, seed) grid, collect curves and learning summaries,
-    test every run (Figs. 5 and 16). ``args``: a :class:`~microrobot_experiments.cli.LearningArgs`;
-    writes curves.csv, learning.csv and the test tables under ``args.out``."""
+    test every run (Figs. 5 and 16). ``args``: a
+    :class:`~microrobot_experiments.core.cli.LearningArgs`; writes curves.csv,
+    learning.csv and the test tables under ``args.out``."""
     out = Path(args.out)
     if args.train_missing:  # every missing run first, args.workers at a time
         points = [
@@ -219,7 +221,7 @@ def learning_grid(args: Any, reward: str) -> None:
 
 def learning_figure(args: Any, reward: str, title: str, png: str) -> Path:
     """Figs. 5 and 16: train and test the grid (unless ``plot_only``), draw the learning curves,
-    print the tests; ``args`` is a :class:`~microrobot_experiments.cli.LearningArgs`."""
+    print the tests; ``args`` is a :class:`~microrobot_experiments.core.cli.LearningArgs`."""
     from microrobot_experiments import plotting
 
     out = Path(args.out)

@@ -22,7 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from microrobot_env import io as mrio
-from microrobot_experiments import cli, plotting, provenance
+from microrobot_experiments import plotting
+from microrobot_experiments.core import cli, provenance
 from sdpd import calibrate
 from sdpd.cost import estimate
 from sdpd.drag import normal_drag

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from microrobot_env import io as mrio
-from microrobot_experiments import cli, provenance
+from microrobot_experiments.core import cli, provenance
 
 
 @dataclass

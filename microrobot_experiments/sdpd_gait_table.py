@@ -23,7 +23,7 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from microrobot_experiments import cli
+from microrobot_experiments.core import cli
 from sdpd import swim
 from sdpd.cost import estimate
 from sdpd.files import atomic_write_bytes, git_commit

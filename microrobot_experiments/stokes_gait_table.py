@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from microrobot_experiments import cli
+from microrobot_experiments.core import cli
 from sdpd.gait_table import GaitRow, GaitTable, git_commit, read_gait_table, write_gait_table
 from sdpd.stokesian import swim
 

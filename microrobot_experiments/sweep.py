@@ -226,7 +226,7 @@ def run_sweep(
     for f in failures:
         print(f"FAILED {f}", file=sys.stderr)
     if code:
-        from microrobot_experiments.checkpoints import TrainingInterrupted
+        from microrobot_experiments.core.checkpoints import TrainingInterrupted
 
         raise TrainingInterrupted(_stop_message(sweep, task, runs_dir, rows), code)
     return table
@@ -371,8 +371,8 @@ def cli_main(argv: list[str] | None = None) -> int:
     """Console script ``microrobot-sweep``."""
     # Import ourselves by module name, so workers (spawned processes, Ray) unpickle
     # microrobot_experiments.sweep.execute rather than a function of __main__.
-    from microrobot_experiments import cli
     from microrobot_experiments import sweep as _sweep
+    from microrobot_experiments.core import cli
 
     return cli.run(_sweep.main, _sweep.Args, argv)
 

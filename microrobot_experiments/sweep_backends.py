@@ -28,7 +28,7 @@ import traceback
 from pathlib import Path
 from typing import Any
 
-from microrobot_experiments.checkpoints import StopOnSignal
+from microrobot_experiments.core.checkpoints import StopOnSignal
 from microrobot_experiments.sweep_tasks import load_task
 
 __all__ = [

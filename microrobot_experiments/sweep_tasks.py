@@ -81,7 +81,7 @@ class TrainTask:
 
     def has_checkpoint(self, run_dir: Path) -> bool:
         """True when an unfinished run can resume from a checkpoint (a stopped sweep says so)."""
-        from microrobot_experiments.checkpoints import has_checkpoint
+        from microrobot_experiments.core.checkpoints import has_checkpoint
 
         return has_checkpoint(run_dir)
 
@@ -112,7 +112,7 @@ def summarise_training(run_dir: Path, window: int = 50) -> dict[str, Any]:
     import numpy as np
 
     from microrobot_env import io as mrio
-    from microrobot_experiments import stats
+    from microrobot_experiments.core import stats
 
     summary = mrio.read_json(run_dir / "summary.json")
     rows = mrio.read_csv(run_dir / "episodes.csv")

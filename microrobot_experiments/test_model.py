@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from microrobot_env import io as mrio
-from microrobot_experiments import cli, provenance
+from microrobot_experiments.core import cli, provenance
 
 STRATEGIES = ("drl", "shortsighted", "alternating")
 CONFIG_REMEDY = "it is the run's record of its environment; restore it or train the run again"

@@ -16,7 +16,7 @@ writes `runs/<name>/`:
 random generator, the replay buffer, `episodes.csv` checked and cut back to that episode) and
 gives the same curve and final model as an uninterrupted run with the same seed on the same
 machine. Ctrl-C or SIGTERM stops at the end of the episode with a checkpoint and prints the
-command that resumes. Details: docs/training.md and :mod:`microrobot_experiments.checkpoints`.
+command that resumes. Details: docs/training.md and :mod:`microrobot_experiments.core.checkpoints`.
 """
 
 from __future__ import annotations
@@ -31,10 +31,10 @@ from microrobot_env import EnvSettings, checks
 from microrobot_env import io as mrio
 from microrobot_env.agents.protocol import TableIII
 from microrobot_env.gaits import CASES
-from microrobot_experiments import checkpoints as ckpt
-from microrobot_experiments import cli, provenance
-from microrobot_experiments.episode_log import CSV_FIELDS, EpisodeLog
-from microrobot_experiments.runlock import LOCK_NAME, RunLock
+from microrobot_experiments.core import checkpoints as ckpt
+from microrobot_experiments.core import cli, provenance
+from microrobot_experiments.core.episode_log import CSV_FIELDS, EpisodeLog
+from microrobot_experiments.core.runlock import LOCK_NAME, RunLock
 
 # Arguments that may differ between an interrupted run and its resumption.
 RESUME_FREE = ("resume", "progress", "episodes", "checkpoint_every", "runs_dir", "test_after")

@@ -11,7 +11,7 @@ pytest.importorskip("sb3_contrib")
 pytest.importorskip("yaml")
 
 from microrobot_env import io as mrio  # noqa: E402
-from microrobot_experiments import benchmark as bm  # noqa: E402
+from microrobot_experiments import benchmark as bm
 
 
 def smoke_args(tmp_path, **kw):

@@ -148,7 +148,7 @@ def test_console_scripts_point_at_the_lazy_launchers():
 def test_the_recorded_command_line_is_the_one_to_type_again(monkeypatch, argv0, spec, want):
     import types
 
-    from microrobot_experiments import provenance
+    from microrobot_experiments.core import provenance
 
     main = types.ModuleType("__main__")
     main.__spec__ = types.SimpleNamespace(name=spec) if spec else None

@@ -13,7 +13,8 @@ import pytest
 
 from microrobot_env import io as mrio
 from microrobot_env.agents import DoubleDQN
-from microrobot_experiments import fig11_tests, plotting, runs, stats, test_model, train
+from microrobot_experiments import fig11_tests, plotting, runs, test_model, train
+from microrobot_experiments.core import stats
 
 
 @pytest.fixture(scope="module")
@@ -163,7 +164,7 @@ def test_plot_only_tables_refuse_non_finite_values_naming_file_and_key(
 ):
     import importlib
 
-    from microrobot_experiments import cli
+    from microrobot_experiments.core import cli
 
     mod = importlib.import_module(f"microrobot_experiments.{module}")
     saved = json.loads((RESULTS / table).read_text())

@@ -12,7 +12,6 @@ import pytest
 
 from microrobot_env import io as mrio
 from microrobot_experiments import (
-    cli,
     fig05_r1_learning,
     fig06_09_case1,
     fig11_tests,
@@ -21,6 +20,7 @@ from microrobot_experiments import (
     fig18_19_r2_tests,
     train,
 )
+from microrobot_experiments.core import cli
 
 
 @pytest.fixture(scope="module")

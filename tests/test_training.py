@@ -22,7 +22,8 @@ import torch as th
 import microrobot_env  # noqa: F401
 from microrobot_env import io as mrio
 from microrobot_env.agents import DoubleDQN, paper_protocol
-from microrobot_experiments import cli, test_model, train
+from microrobot_experiments import test_model, train
+from microrobot_experiments.core import cli
 
 th.set_num_threads(1)
 
@@ -337,7 +338,7 @@ def test_resume_refuses_nothing_to_resume_and_complete_runs(tmp_path, capsys):
 
 
 def test_resume_command_round_trips():
-    from microrobot_experiments import checkpoints as ckpt
+    from microrobot_experiments.core import checkpoints as ckpt
 
     args = train.resolve(
         train.Args(
@@ -357,7 +358,7 @@ def test_resume_command_round_trips():
 
 
 def test_concurrent_checkpoint_writes_do_not_collide(tmp_path):
-    from microrobot_experiments import checkpoints as ckpt
+    from microrobot_experiments.core import checkpoints as ckpt
 
     env = gym.make("MicroRobotChemotaxis-v0", case="IV", n_memory=2, t_life=2.0)
     models = [DoubleDQN(env=env, seed=s, **paper_protocol("R1")) for s in (0, 1)]
@@ -495,8 +496,8 @@ def _rows_or_empty(run):
 
 
 def test_episodes_csv_is_fsynced_before_every_checkpoint(tmp_path, monkeypatch):
-    from microrobot_experiments import checkpoints as ckpt
-    from microrobot_experiments import episode_log
+    from microrobot_experiments.core import checkpoints as ckpt
+    from microrobot_experiments.core import episode_log
 
     synced: dict[str, int] = {}
     real_fsync, real_save = os.fsync, ckpt.save_checkpoint

@@ -9,7 +9,8 @@ import pytest
 import microrobot_env  # noqa: F401  (registers the env)
 from microrobot_env import io as mrio
 from microrobot_env.gait_table import gaits_from_table
-from microrobot_experiments import cli, commands, gait_map
+from microrobot_experiments import commands, gait_map
+from microrobot_experiments.core import cli
 from sdpd.stokesian import swim
 from sdpd.stokesian.pair_forces import RobotPairForces, initial_densities
 from sdpd.swim_presets import PRESETS

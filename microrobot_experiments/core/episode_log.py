@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from microrobot_env import io as mrio
-from microrobot_experiments import checkpoints as ckpt
+from microrobot_experiments.core import checkpoints as ckpt
 
 __all__ = ["CSV_FIELDS", "EpisodeLog"]
 

@@ -1,0 +1,14 @@
+"""What every command of :mod:`microrobot_experiments` shares, whatever it computes.
+
+- :mod:`~microrobot_experiments.core.cli`: command lines from dataclasses, the shared options of
+  the figure scripts, user errors as one line and exit status 2;
+- :mod:`~microrobot_experiments.core.provenance`: package versions, git commit, command line;
+- :mod:`~microrobot_experiments.core.checkpoints`: a training run's checkpoints and resumption;
+- :mod:`~microrobot_experiments.core.episode_log`: a training run's ``episodes.csv`` and
+  TensorBoard scalars;
+- :mod:`~microrobot_experiments.core.runlock`: the exclusive lock on a run folder;
+- :mod:`~microrobot_experiments.core.stats`: mean, standard error and paired differences of test
+  gains, learning-curve summaries.
+
+Nothing here imports another subpackage of :mod:`microrobot_experiments`.
+"""
