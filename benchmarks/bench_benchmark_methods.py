@@ -1,4 +1,4 @@
-"""Training speed of the benchmark's SB3 methods (microrobot_experiments.benchmark): decisions
+"""Training speed of the benchmark's SB3 methods (microrobot_experiments.benchmark.run): decisions
 per second on one setting (default case IV, N_T = 4, R1), split into collecting experience
 (``collect_rollouts``: the policy's forward passes and the env) and the gradient updates
 (``train``), and the projected time of one full-budget run (1600 episodes, 1,516,800 decisions
@@ -11,7 +11,7 @@ in case IV, N_T = 4).
     python -m benchmarks.bench_benchmark_methods --methods dqn qrdqn --stock
 
 Each method trains with the policy the benchmark gives it
-(``microrobot_experiments.benchmark_methods.CHEAPER_POLICIES``: RecurrentPPO's
+(``microrobot_experiments.benchmark.methods.CHEAPER_POLICIES``: RecurrentPPO's
 ``microrobot_env.agents.recurrent.SequenceLstmPolicy``, DQN's and QR-DQN's
 ``microrobot_env.agents.lean`` policies); ``--stock`` adds, for those methods, a row of the policy
 the hyperparameter file names as SB3 or sb3-contrib ships it (RecurrentPPO's updates then loop
@@ -35,12 +35,12 @@ import torch
 from microrobot_env import io as mrio
 from microrobot_env.agents.recurrent import SequenceLstmPolicy, episode_start_positions
 from microrobot_env.agents.vec_env import MicroRobotChemotaxisSB3VecEnv
-from microrobot_experiments import benchmark as bm
-from microrobot_experiments.benchmark_methods import (
+from microrobot_experiments.benchmark.methods import (
     CHEAPER_POLICIES,
     load_hyperparams,
     trained_policy,
 )
+from microrobot_experiments.benchmark.run import run as bm
 
 
 def _timed(seconds: dict[str, float], key: str, fn):

@@ -38,7 +38,8 @@ def main() -> None:
         runs = Path(tmp) / "runs"
         env = dict(os.environ, NUMBA_NUM_THREADS="1", PYTHONPATH=str(REPO))
         proc = subprocess.Popen(
-            [sys.executable, "-m", "microrobot_experiments.sweep", "--grid", json.dumps(grid),
+            [sys.executable, "-m", "microrobot_experiments.sweeps.sweep",
+             "--grid", json.dumps(grid),
              "--runs-dir", str(runs), "--workers", str(args.workers), "--no-progress"],
             env=env, cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         )  # fmt: skip

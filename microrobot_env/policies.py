@@ -203,7 +203,8 @@ class AdaptiveSignalling(_Policy):
     ``-threshold`` the gait with the largest one, and in between it keeps its gait (hysteresis);
     ``polarity = -1`` swaps the two. This is the module's curvature modulation made discrete.
 
-    Parameters (defaults chosen once by ``python -m microrobot_experiments.adaptive_scan``: the
+    Parameters (defaults chosen once by ``python -m microrobot_experiments.sweeps.adaptive_scan``:
+    the
     largest mean gain, averaged over the benchmark's eight (case, N_T) environments, on 100 starts
     of training seed 0, disjoint from the test starts of seed 1000):
 

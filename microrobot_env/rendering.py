@@ -16,7 +16,7 @@ A render mode needs matplotlib (the ``figures`` extra): without it ``gym.make`` 
 ``gymnasium.error.DependencyNotInstalled`` naming the extra.
 
 The recorded tests of an evaluation are drawn by :mod:`microrobot_env.trajectory_plots`, the
-docs' example frames by ``python -m microrobot_experiments.example_frames``.
+docs' example frames by ``python -m microrobot_experiments.figures.example_frames``.
 
 Matplotlib is imported inside the drawing functions only, so that ``import microrobot_env``
 stays fast and a training run without rendering never loads it.

@@ -1,6 +1,8 @@
 """The console scripts that dispatch to a figure or an SDPD job: ``microrobot-figure NAME`` and
-``microrobot-sdpd JOB``. Each figure or job is a module of this package with an ``Args`` dataclass
-and ``main(args)``; the rest of the command line is that module's options (``--help`` lists them).
+``microrobot-sdpd JOB``. Each figure (:mod:`microrobot_experiments.figures.registry`) or job
+(:data:`SDPD_JOBS`, modules of :mod:`microrobot_experiments.sdpd_jobs`) is a module with an
+``Args`` dataclass and ``main(args)``; the rest of the command line is that module's options
+(``--help`` lists them).
 
 The figure code is installed as the package ``microrobot_experiments`` (a project-specific name),
 so the commands work from any folder after ``pip install`` and a user's own ``experiments``
@@ -14,65 +16,60 @@ import sys
 from collections.abc import Mapping, Sequence
 
 from microrobot_experiments.core import cli
+from microrobot_experiments.figures import registry
 
 __all__ = ["FIGURES", "SDPD_JOBS", "figure", "sdpd"]
 
-FIGURES = {
-    "fig02_03_sdpd": "Figs. 2, 3: the robot swimming in SDPD fluid, bulk and near a wall",
-    "fig05_r1_learning": "Fig. 5: R1 learning curves, cases I-IV, N_T = 2, 4, and tests",
-    "fig06_09_case1": "Figs. 6-9: case I, DRL against shortsighted and alternating",
-    "fig10_steering": "Fig. 10: the steering step DeltaA (Eq. 19)",
-    "fig11_tests": "Fig. 11: tests of cases II and IV",
-    "fig12_13_single": "Figs. 12, 13: one test in detail",
-    "fig14_15_noise": "Figs. 14, 15: decision, sensing and motility noise",
-    "fig16_r2_learning": "Fig. 16: R2 learning curves and tests",
-    "fig17_21_inference": "Figs. 17, 21: the inference error I_err",
-    "fig18_19_r2_tests": "Figs. 18, 19: R2 case IV tests and theta_h(t)",
-    "fig20_tau0_sweep": "Fig. 20: R2 learning across the mean torsion tau_0",
-    "reference_strategies": "reference panels: shortsighted, alternating, both omega conventions",
-    "quickstart": "a 300-episode training and its paired test (under a minute)",
-    "benchmark": "benchmark: adaptive signalling, double DQN and SB3 algorithms side by side",
-    "benchmark_ablation": "benchmark: the paper's double DQN with Huber loss / constant rate",
-}
-"""Figure modules and what each draws."""
+FIGURES = {f.name: (f.module, f.paper) for f in registry.FIGURES if f.command_line}
+"""``microrobot-figure`` names: module and what each draws (from the figure registry,
+:data:`~microrobot_experiments.figures.registry.FIGURES`)."""
 
 SDPD_JOBS = {
-    "swim": ("fig02_03_sdpd", "the robot swimming at each beat frequency, bulk and wall"),
-    "gait-table": ("sdpd_gait_table", "measure a gait table the environment loads"),
-    "calibrate": ("sdpd_calibrate", "the Appendix calibrations: kappa_f, xi_perp, Sp, Re"),
-    "validate": ("sdpd_validate", "flow validations of the fluid: viscosity, profiles"),
-    "wall-stress": ("sdpd_wall_stress", "stress next to the walls of a channel"),
-    "closed-loop": ("sdpd_closed_loop", "train the agent on SDPD-measured gaits"),
-    "stokes-table": ("stokes_gait_table", "gait table of the bead robot in Stokes flow (RPY)"),
-    "gait-map": ("gait_map", "Stokesian gaits of variants of the robot (or yours) against omega"),
-    "gait-xcheck": ("gait_xcheck", "SDPD against Stokes, free and periodic, on the same robot"),
+    "swim": ("figures.fig02_03_sdpd", "the robot swimming at each beat frequency, bulk and wall"),
+    "gait-table": ("sdpd_jobs.gait_table", "measure a gait table the environment loads"),
+    "calibrate": ("sdpd_jobs.calibrate", "the Appendix calibrations: kappa_f, xi_perp, Sp, Re"),
+    "validate": ("sdpd_jobs.validate", "flow validations of the fluid: viscosity, profiles"),
+    "wall-stress": ("sdpd_jobs.wall_stress", "stress next to the walls of a channel"),
+    "closed-loop": ("sdpd_jobs.closed_loop", "train the agent on SDPD-measured gaits"),
+    "stokes-table": (
+        "sdpd_jobs.stokes_gait_table",
+        "gait table of the bead robot in Stokes flow (RPY)",
+    ),
+    "gait-map": (
+        "sdpd_jobs.gait_map",
+        "Stokesian gaits of variants of the robot (or yours) against omega",
+    ),
+    "gait-xcheck": (
+        "sdpd_jobs.gait_xcheck",
+        "SDPD against Stokes, free and periodic, on the same robot",
+    ),
 }
 """``microrobot-sdpd`` jobs: module and description."""
 
 
-def _dispatch(prog: str, table: Mapping[str, str], argv: Sequence[str] | None) -> int:
+def _dispatch(prog: str, table: Mapping[str, tuple[str, str]], argv: Sequence[str] | None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] in ("-h", "--help", "list"):
         print(f"usage: {prog} NAME [options]   ({prog} NAME --help lists the options)\n")
-        for name, text in table.items():
+        for name, (_, text) in table.items():
             print(f"  {name:<22} {text}")
         return 0  # a listing, asked for or not
     name, rest = argv[0], argv[1:]
-    module = _resolve(name, table)
-    if module is None:
+    found = _resolve(name, table)
+    if found is None:
         print(
             f"{prog}: error: unknown name {name!r}; choose one of: {', '.join(table)}",
             file=sys.stderr,
         )
         return 2
-    mod = importlib.import_module(f"microrobot_experiments.{module}")
+    mod = importlib.import_module(f"microrobot_experiments.{table[found][0]}")
     sys.argv[0] = f"{prog} {name}"
     if hasattr(mod, "cli_main"):  # a module with a command line of its own
         return int(mod.cli_main(rest) or 0)
     return cli.run(mod.main, mod.Args, rest)
 
 
-def _resolve(name: str, table: Mapping[str, str]) -> str | None:
+def _resolve(name: str, table: Mapping[str, object]) -> str | None:
     if name in table:
         return name
     hits = [k for k in table if k.startswith(name)]  # e.g. 'fig05' for 'fig05_r1_learning'
@@ -86,8 +83,4 @@ def figure(argv: Sequence[str] | None = None) -> int:
 
 def sdpd(argv: Sequence[str] | None = None) -> int:
     """Console script ``microrobot-sdpd JOB [options]``; lists the jobs without JOB."""
-    argv = list(sys.argv[1:] if argv is None else argv)
-    if argv and argv[0] in SDPD_JOBS:
-        argv[0] = SDPD_JOBS[argv[0]][0]
-    table = {module: f"({job}) {text}" for job, (module, text) in SDPD_JOBS.items()}
-    return _dispatch("microrobot-sdpd", table, argv)
+    return _dispatch("microrobot-sdpd", SDPD_JOBS, argv)

@@ -75,18 +75,19 @@ def _launch(module: str, function: str = "cli_main", extras: Sequence[str] = ("t
 
 
 def train() -> int:
-    """``microrobot-train``: one training run (:mod:`microrobot_experiments.train`)."""
-    return _launch("train")
+    """``microrobot-train``: one training run (:mod:`microrobot_experiments.training.train`)."""
+    return _launch("training.train")
 
 
 def test() -> int:
-    """``microrobot-test``: greedy tests of a run (:mod:`microrobot_experiments.test_model`)."""
-    return _launch("test_model")
+    """``microrobot-test``: greedy tests of a run
+    (:mod:`microrobot_experiments.training.test_model`)."""
+    return _launch("training.test_model")
 
 
 def evaluate() -> int:
     """``microrobot-evaluate``: models and strategies on paired starts."""
-    return _launch("evaluate")
+    return _launch("training.evaluate")
 
 
 def figure() -> int:
@@ -96,12 +97,12 @@ def figure() -> int:
 
 def reproduce() -> int:
     """``microrobot-reproduce``: every RL figure and table of the paper."""
-    return _launch("reproduce", extras=("train", "figures"))
+    return _launch("figures.reproduce", extras=("train", "figures"))
 
 
 def sweep() -> int:
     """``microrobot-sweep``: a grid of runs, local or on Ray."""
-    return _launch("sweep")
+    return _launch("sweeps.sweep")
 
 
 def sdpd() -> int:
@@ -111,4 +112,4 @@ def sdpd() -> int:
 
 def zoo() -> int:
     """``microrobot-zoo train|enjoy``: RL Zoo with ``ddqn`` and the package's hyperparameters."""
-    return _launch("zoo", "main", extras=("zoo",))
+    return _launch("training.zoo", "main", extras=("zoo",))

@@ -158,7 +158,7 @@ def write_csv(
 
 def git_commit(
     cwd: str | os.PathLike[str] | None = None,
-    paths: tuple[str, ...] = ("sdpd", "microrobot_experiments/sdpd_gait_table.py"),
+    paths: tuple[str, ...] = ("sdpd", "microrobot_experiments/sdpd_jobs/gait_table.py"),
 ) -> str:
     """HEAD commit of the repository at cwd (default: this package's), with '+dirty' when
     tracked files under paths (relative to the repository root) differ from it; 'unknown'

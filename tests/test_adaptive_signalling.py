@@ -228,7 +228,7 @@ def test_evaluate_carries_state_and_flags_episode_starts(backend):
 
 
 def test_scan_runs_on_training_starts_only(tmp_path):
-    from microrobot_experiments import adaptive_scan
+    from microrobot_experiments.sweeps import adaptive_scan
 
     rows = adaptive_scan.main(adaptive_scan.Args(smoke=True, out=str(tmp_path / "scan.csv")))
     assert [r["score"] for r in rows] == sorted((r["score"] for r in rows), reverse=True)

@@ -11,7 +11,7 @@ pytest.importorskip("sb3_contrib")
 pytest.importorskip("yaml")
 
 from microrobot_env import io as mrio  # noqa: E402
-from microrobot_experiments import benchmark as bm
+from microrobot_experiments.benchmark.run import run as bm
 
 
 def smoke_args(tmp_path, **kw):
@@ -165,7 +165,7 @@ def test_smoke_runs_never_land_among_the_real_ones():
 def test_an_sb3_run_cut_off_after_a_checkpoint_resumes_from_it(tmp_path, monkeypatch, method):
     # Checkpoint at every rollout end (every episode for DQN), stop right after the first one with
     # a real KeyboardInterrupt, run again: it goes on from the checkpoint to the full budget.
-    from microrobot_experiments import benchmark_methods as bmm
+    from microrobot_experiments.benchmark.run import methods as bmm
 
     params = {**bmm.BenchTrainTask().fields(), "method": method, "smoke": True}
     params["checkpoint_every"] = 1
@@ -200,7 +200,7 @@ def test_an_sb3_run_cut_off_after_a_checkpoint_resumes_from_it(tmp_path, monkeyp
 
 
 def test_ablation_trains_each_variant_with_its_options_and_pairs_it(tmp_path):
-    from microrobot_experiments import benchmark_ablation as ab
+    from microrobot_experiments.benchmark.run import ablation as ab
 
     args = ab.Args(
         seeds=(0,),

@@ -9,7 +9,7 @@ import pytest
 from microrobot_env.evaluation import evaluate, test_seeds
 from microrobot_env.policies import Oracle, Shortsighted
 from microrobot_env.settings import make_config
-from microrobot_experiments.benchmark_limits import (
+from microrobot_experiments.benchmark.limits import (
     _geometry,
     _jumps,
     add_limits,
@@ -17,7 +17,7 @@ from microrobot_experiments.benchmark_limits import (
     pair_credit,
     switching_bound,
 )
-from microrobot_experiments.benchmark_methods import SETTINGS, parse_setting
+from microrobot_experiments.benchmark.methods import SETTINGS, parse_setting
 
 ENVS = sorted({parse_setting(s)[:2] for s in SETTINGS})  # the ten settings' (case, N_T)
 

@@ -12,7 +12,9 @@ from pathlib import Path
 
 import pytest
 
-from microrobot_experiments import commands, evaluate, reproduce, test_model, train
+from microrobot_experiments import commands
+from microrobot_experiments.figures import reproduce
+from microrobot_experiments.training import evaluate, test_model, train
 
 
 def _one_line_error(capsys, code: int, pattern: str) -> None:
@@ -77,7 +79,7 @@ def test_console_scripts_run_outside_the_clone(tmp_path):
     assert out.returncode == 0, out.stderr
     assert (tmp_path / "f10" / "fig10.png").stat().st_size > 0
     bad = subprocess.run(
-        [sys.executable, "-m", "microrobot_experiments.train", "--case", "V"],
+        [sys.executable, "-m", "microrobot_experiments.training.train", "--case", "V"],
         cwd=tmp_path,
         capture_output=True,
         text=True,
@@ -140,8 +142,8 @@ def test_console_scripts_point_at_the_lazy_launchers():
         ("run.py", None, "python run.py --seed 1 --name 'a b'"),
         (
             "x",
-            "microrobot_experiments.train",
-            "python -m microrobot_experiments.train --seed 1 --name 'a b'",
+            "microrobot_experiments.training.train",
+            "python -m microrobot_experiments.training.train --seed 1 --name 'a b'",
         ),
     ],
 )

@@ -17,7 +17,7 @@ from microrobot_env.agents import DoubleDQN, paper_protocol, rollout
 from microrobot_env.env import MicroRobotChemotaxisEnv
 from microrobot_env.settings import make_config
 from microrobot_env.swimmer import episode_noise, step_noise
-from microrobot_experiments import train
+from microrobot_experiments.training import train
 
 th.set_num_threads(1)
 

@@ -1,7 +1,7 @@
 """What the console scripts print and accept: one naming of the gain table, a run given by its
 model file."""
 
-from microrobot_experiments import evaluate, test_model, train
+from microrobot_experiments.training import evaluate, test_model, train
 
 
 def test_test_takes_the_model_file_and_names_the_numbers_as_evaluate(capsys, tmp_path):

@@ -100,8 +100,8 @@ def test_a_missing_package_that_is_no_extra_is_a_bug_with_its_traceback(tmp_path
 
 
 def test_a_mistyped_option_is_one_line_with_the_closest_option(capsys):
-    from microrobot_experiments import train
     from microrobot_experiments.core import cli
+    from microrobot_experiments.training import train
 
     for argv, hint in (
         (["--sed", "3"], "did you mean --seed?"),
@@ -124,8 +124,8 @@ def test_a_mistyped_option_is_one_line_with_the_closest_option(capsys):
     ],
 )
 def test_only_a_full_size_figure_run_writes_the_results_tables(argv, copied, capsys):
-    from microrobot_experiments import fig11_tests
     from microrobot_experiments.core import cli
+    from microrobot_experiments.figures import fig11_tests
 
     args = cli.smoke(cli.parse_args(fig11_tests.Args, argv))
     assert args.results_dir == ("results" if copied else "")

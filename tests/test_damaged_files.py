@@ -13,8 +13,9 @@ import pytest
 
 from microrobot_env import io as mrio
 from microrobot_env.agents import DoubleDQN
-from microrobot_experiments import fig11_tests, plotting, runs, test_model, train
 from microrobot_experiments.core import stats
+from microrobot_experiments.figures import fig11_tests, plotting, runs
+from microrobot_experiments.training import test_model, train
 
 
 @pytest.fixture(scope="module")
@@ -162,11 +163,10 @@ RESULTS = Path(__file__).resolve().parents[1] / "results"
 def test_plot_only_tables_refuse_non_finite_values_naming_file_and_key(
     tmp_path, capsys, module, table, rows_key, key
 ):
-    import importlib
-
     from microrobot_experiments.core import cli
+    from microrobot_experiments.figures import registry
 
-    mod = importlib.import_module(f"microrobot_experiments.{module}")
+    mod = registry.module(module)
     saved = json.loads((RESULTS / table).read_text())
     path = tmp_path / table
     for bad in (float("nan"), float("inf")):
@@ -181,7 +181,7 @@ def test_plot_only_tables_refuse_non_finite_values_naming_file_and_key(
 
 
 def test_fig10_refuses_a_delta_a_table_with_nan_or_text(tmp_path):
-    from microrobot_experiments import fig10_steering
+    from microrobot_experiments.figures import fig10_steering
 
     table = tmp_path / "deltaA.csv"
     mrio.write_json(tmp_path / "cases.json", {})
@@ -194,7 +194,7 @@ def test_fig10_refuses_a_delta_a_table_with_nan_or_text(tmp_path):
 
 
 def test_sdpd_validate_plots_refuse_a_non_finite_profile_naming_file_and_key(tmp_path):
-    from microrobot_experiments import sdpd_validate
+    from microrobot_experiments.sdpd_jobs import validate as sdpd_validate
 
     saved = json.loads(
         (RESULTS / "sdpd_validate" / "reverse_poiseuille_d30_melted.json").read_text()

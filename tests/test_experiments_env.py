@@ -4,7 +4,7 @@ import json
 
 import numpy as np
 
-from microrobot_experiments import fig10_steering, quickstart, reference_strategies
+from microrobot_experiments.figures import fig10_steering, quickstart, reference_strategies
 
 
 def test_fig10_smoke(tmp_path):

@@ -11,16 +11,16 @@ from dataclasses import replace
 import pytest
 
 from microrobot_env import io as mrio
-from microrobot_experiments import (
+from microrobot_experiments.core import cli
+from microrobot_experiments.figures import (
     fig05_r1_learning,
     fig06_09_case1,
     fig11_tests,
     fig12_13_single,
     fig16_r2_learning,
     fig18_19_r2_tests,
-    train,
 )
-from microrobot_experiments.core import cli
+from microrobot_experiments.training import train
 
 
 @pytest.fixture(scope="module")
@@ -94,7 +94,7 @@ def test_fig11_fig12_13_fig18_19_smoke(tmp_path, smoke_runs):
 
 
 def test_fig14_15_noise_smoke(tmp_path):
-    from microrobot_experiments import fig14_15_noise as fig
+    from microrobot_experiments.figures import fig14_15_noise as fig
 
     args = fig.Args(
         smoke=True,
@@ -115,7 +115,7 @@ def test_fig14_15_noise_smoke(tmp_path):
 def test_fig14_15_bars_on_two_workers_equal_the_bars_in_one_process(tmp_path):
     # The (case, N_T) groups are spread over a spawned pool; every bar must come out the same,
     # in the same order, as computed one after the other here.
-    from microrobot_experiments import fig14_15_noise as fig
+    from microrobot_experiments.figures import fig14_15_noise as fig
 
     sizes = dict(fig.SMOKE, cases=("IV", "II"), n_memories=(2,))
     args = fig.Args(

@@ -63,7 +63,7 @@ def test_bad_input_is_refused(call, match):
 
 
 def test_task_refuses_case_and_tau0_together():
-    from microrobot_experiments.fig17_21_inference import env_kwargs_of
+    from microrobot_experiments.figures.fig17_21_inference import env_kwargs_of
 
     with pytest.raises(ValueError, match="exactly one of case"):
         env_kwargs_of({"case": "IV", "tau0": 2.7, "n_memory": 4})
@@ -87,7 +87,7 @@ def test_importing_the_package_does_not_import_torch():
 
 
 def test_inference_script_smoke(tmp_path):
-    from microrobot_experiments import fig17_21_inference as fig
+    from microrobot_experiments.figures import fig17_21_inference as fig
 
     args = fig.Args(
         smoke=True,

@@ -12,7 +12,7 @@ from stable_baselines3 import DQN  # noqa: E402
 
 from microrobot_env.agents.lean import LeanDQNPolicy, LeanQRDQNPolicy  # noqa: E402
 from microrobot_env.agents.vec_env import MicroRobotChemotaxisSB3VecEnv  # noqa: E402
-from microrobot_experiments.benchmark_methods import trained_policy  # noqa: E402
+from microrobot_experiments.benchmark.methods import trained_policy  # noqa: E402
 
 ENV = dict(case="IV", n_memory=2, t_life=6.0)
 KW = dict(

@@ -15,7 +15,7 @@ import pytest
 
 import microrobot_env  # noqa: F401  (registers the env)
 from microrobot_env.agents import DoubleDQN, UncheckedSettingWarning, model_file
-from microrobot_experiments import evaluate, test_model, train
+from microrobot_experiments.training import evaluate, test_model, train
 
 
 @pytest.fixture(scope="module")

@@ -39,7 +39,7 @@ def test_ddqn_zoo_file_is_shipped_and_is_the_paper_protocol():
 
     import microrobot_env  # noqa: F401
     from microrobot_env.agents import DoubleDQN, paper_protocol
-    from microrobot_experiments.zoo import HYPERPARAMS, zoo_argv
+    from microrobot_experiments.training.zoo import HYPERPARAMS, zoo_argv
 
     assert (
         "hyperparams/*.yml"

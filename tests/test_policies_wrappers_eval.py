@@ -8,7 +8,7 @@ from microrobot_env import make_config
 from microrobot_env.evaluation import evaluate, test_seeds
 from microrobot_env.policies import Alternating, ConstantGait, RandomGait, Shortsighted
 from microrobot_env.wrappers import DecisionNoise, MotilityNoise, SensingNoise
-from microrobot_experiments.evaluate import cli_main as main
+from microrobot_experiments.training.evaluate import cli_main as main
 
 ENV_ID = "MicroRobotChemotaxis-v0"
 

@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from microrobot_experiments import claims, reproduce
+from microrobot_experiments.figures import claims, reproduce
 
 
 def test_paired_summary_counts_ties_apart():

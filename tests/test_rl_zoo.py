@@ -54,7 +54,7 @@ def test_microrobot_zoo_trains_ddqn_and_enjoy_replays_it(tmp_path):
     """``microrobot-zoo train --algo ddqn`` reads the package's ddqn.yml by default, trains the
     package's DoubleDQN and saves it; ``enjoy`` loads and replays it."""
     env = {**os.environ, "PYTHONPATH": str(ROOT), "NUMBA_NUM_THREADS": "1"}
-    zoo = [sys.executable, "-m", "microrobot_experiments.zoo"]
+    zoo = [sys.executable, "-m", "microrobot_experiments.training.zoo"]
     common = ["--algo", "ddqn", "--env", "MicroRobotChemotaxis-v0", "--device", "cpu"]
     out = subprocess.run(
         [*zoo, "train", *common, "-n", "3000", "--eval-freq", "-1", "--seed", "0"],

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from microrobot_env.io import read_csv
-from microrobot_experiments import sweep
+from microrobot_experiments.sweeps import sweep
 
 TINY = {
     "name": "tiny",
@@ -186,7 +186,7 @@ def test_ray_local_sweep(tmp_path):
 
 
 def test_fig20_sweep_smoke(tmp_path):
-    from microrobot_experiments import fig20_tau0_sweep as fig
+    from microrobot_experiments.figures import fig20_tau0_sweep as fig
 
     args = fig.Args(
         smoke=True,
@@ -215,25 +215,30 @@ def test_grid_tasks_come_only_from_the_registry(monkeypatch):
 
     calls = []
     monkeypatch.setattr(os, "system", lambda *a: calls.append(a) or 0)
-    for spec in ("os:system", "subprocess:Popen", "microrobot_experiments.sweep_tasks:TrainTask2"):
+    for spec in ("os:system", "subprocess:Popen", "microrobot_experiments.sweeps.tasks:TrainTask2"):
         with pytest.raises(
             ValueError, match="registered tasks: 'train', 'fig20_tau0_train', 'fig17_inference'"
         ):
             sweep.parse_grid({"name": "x", "task": spec, "grid": {"seed": [0]}})
     assert calls == []  # nothing named by a grid was called
-    from microrobot_experiments.fig17_21_inference import InferenceTask
-    from microrobot_experiments.fig20_tau0_sweep import Tau0TrainTask
+    from microrobot_experiments.figures.fig17_21_inference import InferenceTask
+    from microrobot_experiments.figures.fig20_tau0_sweep import Tau0TrainTask
 
     assert isinstance(sweep.load_task("fig20_tau0_train"), Tau0TrainTask)
     assert isinstance(sweep.load_task("fig17_inference"), InferenceTask)
     assert type(sweep.load_task("train")) is sweep.TrainTask
     # the spelling of earlier grids still names the same registered task
-    legacy = "microrobot_experiments.fig20_tau0_sweep:Tau0TrainTask"
-    assert isinstance(sweep.load_task(legacy), Tau0TrainTask)
+    for spelling in (
+        "microrobot_experiments.figures.fig20_tau0_sweep:Tau0TrainTask",
+        "microrobot_experiments.fig20_tau0_sweep:Tau0TrainTask",  # before the subpackages
+    ):
+        assert isinstance(sweep.load_task(spelling), Tau0TrainTask)
 
 
 def test_sweep_modules_keep_the_public_names():
-    from microrobot_experiments import sweep_backends, sweep_grid, sweep_tasks
+    from microrobot_experiments.sweeps import backends as sweep_backends
+    from microrobot_experiments.sweeps import grid as sweep_grid
+    from microrobot_experiments.sweeps import tasks as sweep_tasks
 
     assert sweep.parse_grid is sweep_grid.parse_grid and sweep.RunSpec is sweep_grid.RunSpec
     assert sweep.TrainTask is sweep_tasks.TrainTask and sweep.execute is sweep_backends.execute
@@ -333,7 +338,7 @@ def test_sigkilled_sweep_leaves_no_worker_training_and_reruns_cleanly(tmp_path):
         [
             sys.executable,
             "-m",
-            "microrobot_experiments.sweep",
+            "microrobot_experiments.sweeps.sweep",
             "--grid",
             json.dumps(grid),
             "--runs-dir",
@@ -375,7 +380,7 @@ def test_sigkilled_sweep_leaves_no_worker_training_and_reruns_cleanly(tmp_path):
 def test_map_local_keeps_the_order_and_raises_the_workers_errors():
     import math
 
-    from microrobot_experiments.sweep_backends import map_local
+    from microrobot_experiments.sweeps.backends import map_local
 
     assert map_local(math.factorial, [3, 5, 4], 2) == [6, 120, 24]
     assert map_local(math.factorial, [3], 2) == [6]  # one item: in this process

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from microrobot_env.io import read_csv, read_json
-from microrobot_experiments import sweep
+from microrobot_experiments.sweeps import sweep
 
 REPO = Path(__file__).resolve().parents[1]
 BASE = {"t_life": 2.0, "episodes": 3000, "checkpoint_every": 0}
@@ -34,7 +34,7 @@ def _start(runs: Path, workers: int) -> subprocess.Popen:
     env = dict(os.environ, NUMBA_NUM_THREADS="1", PYTHONPATH=str(REPO))
     argv = ["--grid", json.dumps(_grid()), "--runs-dir", str(runs), "--workers", str(workers)]
     return subprocess.Popen(
-        [sys.executable, "-m", "microrobot_experiments.sweep", *argv, "--no-progress"],
+        [sys.executable, "-m", "microrobot_experiments.sweeps.sweep", *argv, "--no-progress"],
         env=env,
         cwd=REPO,
         stdout=subprocess.PIPE,

@@ -22,8 +22,8 @@ import torch as th
 import microrobot_env  # noqa: F401
 from microrobot_env import io as mrio
 from microrobot_env.agents import DoubleDQN, paper_protocol
-from microrobot_experiments import test_model, train
 from microrobot_experiments.core import cli
+from microrobot_experiments.training import test_model, train
 
 th.set_num_threads(1)
 
@@ -431,7 +431,7 @@ def _popen_train(tmp_path, name, *extra):
         [
             sys.executable,
             "-m",
-            "microrobot_experiments.train",
+            "microrobot_experiments.training.train",
             *_train_argv(tmp_path, name, *extra),
         ],
         env=_subprocess_env(),
@@ -477,7 +477,7 @@ def test_sigterm_checkpoints_and_the_printed_command_resumes(tmp_path):
     assert proc.returncode == 143 and "Traceback" not in err
     cmd = shlex.split(err.strip().splitlines()[-1].split("resume with: ")[1])
     fin = subprocess.run(
-        [sys.executable, "-m", "microrobot_experiments.train", *cmd[1:]],
+        [sys.executable, "-m", "microrobot_experiments.training.train", *cmd[1:]],
         env=_subprocess_env(),
         cwd=REPO,
         capture_output=True,
@@ -524,7 +524,7 @@ def test_episodes_csv_is_fsynced_before_every_checkpoint(tmp_path, monkeypatch):
 
 
 def test_save_figure_is_atomic(tmp_path):
-    from microrobot_experiments import plotting
+    from microrobot_experiments.figures import plotting
 
     plt = plotting.setup_matplotlib()
     path = tmp_path / "f.png"

@@ -30,7 +30,7 @@ def train_cmd(runs: Path, name: str, episodes: int, seed: int, resume: bool) -> 
     cmd = [
         sys.executable,
         "-m",
-        "microrobot_experiments.train",
+        "microrobot_experiments.training.train",
         "--runs-dir",
         str(runs),
         "--name",

@@ -9,8 +9,9 @@ import pytest
 import microrobot_env  # noqa: F401  (registers the env)
 from microrobot_env import io as mrio
 from microrobot_env.gait_table import gaits_from_table
-from microrobot_experiments import commands, gait_map
+from microrobot_experiments import commands
 from microrobot_experiments.core import cli
+from microrobot_experiments.sdpd_jobs import gait_map
 from sdpd.stokesian import swim
 from sdpd.stokesian.pair_forces import RobotPairForces, initial_densities
 from sdpd.swim_presets import PRESETS
@@ -64,7 +65,7 @@ def test_robot_pair_forces_match_the_sdpd_densities_and_conserve_momentum() -> N
 
 
 def test_xcheck_sdpd_rows_are_the_shipped_cpu_table() -> None:
-    from microrobot_experiments import gait_xcheck
+    from microrobot_experiments.sdpd_jobs import gait_xcheck
 
     rows = gait_xcheck.sdpd_rows()
     assert [r["omega"] for r in rows] == [0.6, 0.8, 1.0, 1.2]

@@ -139,12 +139,10 @@ def test_smoke_run_resumes_bit_for_bit(tmp_path):
 def test_experiment_scripts_smoke(tmp_path):
     """The SDPD experiment scripts run end to end at their --smoke size: runs -> gait table ->
     figures -> calibration -> the closed loop on the measured gaits."""
-    from microrobot_experiments import (
-        fig02_03_sdpd,
-        sdpd_calibrate,
-        sdpd_closed_loop,
-        sdpd_gait_table,
-    )
+    from microrobot_experiments.figures import fig02_03_sdpd
+    from microrobot_experiments.sdpd_jobs import calibrate as sdpd_calibrate
+    from microrobot_experiments.sdpd_jobs import closed_loop as sdpd_closed_loop
+    from microrobot_experiments.sdpd_jobs import gait_table as sdpd_gait_table
 
     runs = str(tmp_path)
     table = sdpd_gait_table.main(sdpd_gait_table.Args(smoke=True, runs_dir=runs, progress=False))

@@ -252,7 +252,7 @@ def test_interrupted_run_resumes_bit_for_bit(tmp_path):
 
 def test_gait_table_script_smoke_writes_a_loadable_table(tmp_path):
     from microrobot_env.gait_table import gaits_from_table, load_gait_table
-    from microrobot_experiments import stokes_gait_table as sgt
+    from microrobot_experiments.sdpd_jobs import stokes_gait_table as sgt
 
     path = sgt.main(sgt.Args(smoke=True, runs_dir=str(tmp_path), progress=False))
     table = load_gait_table(path)

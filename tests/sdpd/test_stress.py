@@ -189,7 +189,7 @@ def test_bad_planes_are_refused(kw, match):
 def test_validation_script_resolution_scan_smoke(tmp_path):
     import json
 
-    from microrobot_experiments import sdpd_validate
+    from microrobot_experiments.sdpd_jobs import validate as sdpd_validate
 
     sdpd_validate.main(
         sdpd_validate.parse(["--smoke", "--only", "resolution", "--out", str(tmp_path)])
@@ -204,7 +204,7 @@ def test_validation_script_resolution_scan_smoke(tmp_path):
 def test_validation_script_shear_rate_scan_smoke(tmp_path):
     import json
 
-    from microrobot_experiments import sdpd_validate
+    from microrobot_experiments.sdpd_jobs import validate as sdpd_validate
 
     sdpd_validate.main(
         sdpd_validate.parse(["--smoke", "--only", "shear_rate", "--out", str(tmp_path)])
@@ -223,7 +223,7 @@ def test_validation_script_shear_rate_scan_smoke(tmp_path):
 def test_validation_script_flows_at_a_chosen_temperature_carry_errors_and_history(tmp_path):
     import json
 
-    from microrobot_experiments import sdpd_validate
+    from microrobot_experiments.sdpd_jobs import validate as sdpd_validate
 
     args = ["--smoke", "--kbt", "1", "--only", "reverse_poiseuille", "couette", "wall_poiseuille"]
     sdpd_validate.main(sdpd_validate.parse(args + ["--out", str(tmp_path)]))
@@ -244,7 +244,7 @@ def test_validation_script_flows_at_a_chosen_temperature_carry_errors_and_histor
 def test_validation_script_wall_flows_checkpoint_and_resume(tmp_path):
     import json
 
-    from microrobot_experiments import sdpd_validate
+    from microrobot_experiments.sdpd_jobs import validate as sdpd_validate
 
     args = ["--smoke", "--only", "wall_poiseuille", "--checkpoint-every", "20", "--seed", "3"]
     args += ["--out", str(tmp_path)]
@@ -259,7 +259,7 @@ def test_validation_script_wall_flows_checkpoint_and_resume(tmp_path):
     with pytest.raises(SystemExit):
         sdpd_validate.parse(["--checkpoint-every", "-1"])
     # the stress across planes from that checkpoint balances the driving force
-    from microrobot_experiments import sdpd_wall_stress
+    from microrobot_experiments.sdpd_jobs import wall_stress as sdpd_wall_stress
 
     sdpd_wall_stress.main([str(tmp_path / "wall_poiseuille.checkpoint.npz")])
     ws = json.loads((tmp_path / "wall_poiseuille.wall_stress.json").read_text())

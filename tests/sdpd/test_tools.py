@@ -28,7 +28,7 @@ def test_cost_is_particle_steps_over_the_measured_rate(monkeypatch):
 def test_gait_table_prints_its_cost_and_refuses_to_overwrite_a_shipped_table(
     tmp_path, monkeypatch, capsys
 ):
-    from microrobot_experiments import sdpd_gait_table as g
+    from microrobot_experiments.sdpd_jobs import gait_table as g
 
     shipped = tmp_path / "shipped.json"
     shipped.write_text("{}")
@@ -60,7 +60,7 @@ def test_gait_table_prints_its_cost_and_refuses_to_overwrite_a_shipped_table(
 
 
 def test_validation_cost_counts_the_particles_and_steps_of_each_flow():
-    from microrobot_experiments import sdpd_validate as v
+    from microrobot_experiments.sdpd_jobs import validate as v
 
     # the shipped wall_poiseuille_d30_melted run: 3,840 particles, 2,000 melt + 3,500 steps
     c = v.job_cost("wall_poiseuille", v.Args(melt_steps=2000))

@@ -1,0 +1,456 @@
+"""The learned methods of the chemotaxis benchmark (:mod:`microrobot_experiments.benchmark.run`):
+the
+SB3 and sb3-contrib algorithms with their RL-Zoo files, the settings and the shared budget, the
+sweep task ``benchmark_train`` that trains one of them and tests it on the paired starts, and
+what is left to train (:func:`projection`)."""
+
+from __future__ import annotations
+
+import importlib
+import shutil
+import statistics
+import time
+import warnings
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from microrobot_env import io as mrio
+from microrobot_experiments.training.zoo import HYPERPARAMS
+
+REPO = Path(__file__).resolve().parents[2]
+ENV_ID = "MicroRobotChemotaxis-v0"
+
+METHODS: dict[str, tuple[str, str, str]] = {
+    "a2c": ("stable_baselines3", "A2C", "a2c.yml"),
+    "ppo": ("stable_baselines3", "PPO", "ppo.yml"),
+    "dqn": ("stable_baselines3", "DQN", "dqn.yml"),
+    "qrdqn": ("sb3_contrib", "QRDQN", "qrdqn.yml"),
+    "recurrentppo": ("sb3_contrib", "RecurrentPPO", "ppo_lstm.yml"),
+}
+"""SB3 methods: module, class and RL-Zoo hyperparameter file; cheapest to train first, so that
+an interrupted benchmark holds the cheap methods' runs (benchmarks/bench_benchmark_methods.py)."""
+
+CHEAPER_POLICIES: dict[tuple[str, str], tuple[str, str]] = {
+    ("recurrentppo", "MlpLstmPolicy"): ("microrobot_env.agents.recurrent", "SequenceLstmPolicy"),
+    ("dqn", "MlpPolicy"): ("microrobot_env.agents.lean", "LeanDQNPolicy"),
+    ("qrdqn", "MlpPolicy"): ("microrobot_env.agents.lean", "LeanQRDQNPolicy"),
+}
+"""(method, the file's policy) -> module and class of the policy the benchmark trains instead:
+RecurrentPPO's with one LSTM call per update minibatch instead of a loop (equal to float32
+rounding), DQN's and QR-DQN's without the per-decision walk of the module tree (bit for bit)."""
+
+FIXED = ("shortsighted", "alternating", "adaptive")
+"""Strategies that are not trained (evaluated once per setting)."""
+PAPER = "double_dqn"
+"""The paper's double DQN (microrobot-train)."""
+
+SETTINGS = (
+    "IV-4-R1",
+    "I-2-R1",
+    "I-4-R1",
+    "II-2-R1",
+    "II-4-R1",
+    "III-2-R1",
+    "III-4-R1",
+    "IV-2-R1",
+    "IV-4-R2",
+    "IV-2-R2",
+)
+"""The benchmark's settings ``case-N_T-reward``, in the order they are computed."""
+
+COLUMNS = (
+    "method",
+    "case",
+    "n_memory",
+    "reward",
+    "seeds",
+    "mean",
+    "sem",
+    "frac_positive",
+    "train_seconds",
+    "mean_diff",
+    "sem_diff",
+    "frac_better",
+    "frac_worse",
+    "n_tests",
+    "limit",
+    "hard_limit",
+    "drift_limit",
+    "score",
+)
+
+SMOKE_T_LIFE = 2.0  # the lifespan of microrobot-train --smoke
+SMOKE_EPISODES = 3
+SMOKE_TESTS = 8
+ON_POLICY_SMOKE = {"n_envs": 2, "n_steps": 16}
+"""Smoke sizes of the on-policy methods (a rollout fits the tiny budget)."""
+
+
+def parse_setting(text: str) -> tuple[str, int, str]:
+    """``'IV-4-R1'`` -> ``('IV', 4, 'R1')``; ValueError for anything else."""
+    from microrobot_env.gaits import CASES
+
+    parts = str(text).split("-")
+    ok = len(parts) == 3 and parts[0] in CASES and parts[1].isdigit() and parts[2] in ("R1", "R2")
+    if not ok or int(parts[1]) < 2:
+        raise ValueError(
+            f"setting={text!r} is not allowed: write case-N_T-reward, e.g. 'IV-4-R1' (case in "
+            f"{', '.join(CASES)}, N_T >= 2, reward R1 or R2)"
+        )
+    return parts[0], int(parts[1]), parts[2]
+
+
+def env_kwargs(case: str, n_memory: int, reward: str, smoke: bool = False) -> dict[str, Any]:
+    kw: dict[str, Any] = {"case": case, "n_memory": n_memory, "reward": reward}
+    if smoke:
+        kw["t_life"] = SMOKE_T_LIFE
+    return kw
+
+
+def budget(case: str, n_memory: int, episodes: int, smoke: bool = False) -> int:
+    """Decisions of ``episodes`` lifespans (the agent's decisions; the warm-up is the env's)."""
+    from microrobot_env.settings import make_config
+
+    cfg = make_config(**env_kwargs(case, n_memory, "R1", smoke))
+    return int(episodes * (cfg.n_decisions - cfg.n_warmup))
+
+
+# ---- hyperparameter files ----------------------------------------------------------------------
+def _linear(start: float):
+    def schedule(progress_remaining: float) -> float:
+        return progress_remaining * start
+
+    return schedule
+
+
+def load_hyperparams(method: str) -> dict[str, Any]:
+    """The entry of ``hyperparams/<file>.yml`` for the environment, as written."""
+    import yaml
+
+    if method not in METHODS:
+        raise ValueError(f"method={method!r} is not allowed: use one of {', '.join(METHODS)}")
+    path = HYPERPARAMS / METHODS[method][2]
+    return dict(yaml.safe_load(path.read_text())[ENV_ID])
+
+
+def algo_kwargs(method: str, reward: str, smoke: bool = False) -> tuple[dict[str, Any], int]:
+    """SB3 keyword arguments from the method's file, the way RL Zoo reads it (``lin_<x>``
+    schedules, ``dict(...)`` strings of ``*_kwargs``, lists as tuples), and ``n_envs``."""
+    from torch import nn
+
+    from microrobot_env.agents.protocol import GAMMAS
+
+    hp = load_hyperparams(method)
+    for key in ("n_timesteps", "env_kwargs"):
+        hp.pop(key, None)
+    n_envs = int(hp.pop("n_envs", 1))
+    out: dict[str, Any] = {}
+    for key, value in hp.items():
+        if isinstance(value, str) and value.startswith("lin_"):
+            value = _linear(float(value[4:]))
+        elif key.endswith("_kwargs") and isinstance(value, str):
+            value = eval(value, {"__builtins__": {}}, {"dict": dict, "nn": nn})  # RL Zoo's syntax
+        elif isinstance(value, list):
+            value = tuple(value)
+        out[key] = value
+    out["gamma"] = GAMMAS[reward]
+    if smoke and "n_steps" in out:
+        n_envs = ON_POLICY_SMOKE["n_envs"]
+        out["n_steps"] = ON_POLICY_SMOKE["n_steps"]
+        if "batch_size" in out:
+            out["batch_size"] = n_envs * out["n_steps"]
+    return out, n_envs
+
+
+def trained_policy(method: str, name: str) -> Any:
+    """The policy a benchmark run trains for the file's ``policy: name``: the class of
+    :data:`CHEAPER_POLICIES` where it has one, else the name itself."""
+    module, cls_name = CHEAPER_POLICIES.get((method, name), (None, name))
+    return getattr(importlib.import_module(module), cls_name) if module else name
+
+
+# ---- one SB3 training and its test --------------------------------------------------------------
+def run_name(method: str, case: str, n_memory: int, reward: str, seed: int) -> str:
+    if method == PAPER:
+        return f"case{case}_NT{n_memory}_{reward}_seed{seed}"
+    return f"{method}_case{case}_NT{n_memory}_{reward}_seed{seed}"
+
+
+def test_file(run_dir: Path, test_seed: int) -> Path:
+    return Path(run_dir) / f"test_seed{test_seed}.json"
+
+
+test_file.__test__ = False  # type: ignore[attr-defined]  # not a pytest test
+
+
+CHECKPOINT_EVERY = 100_000
+"""Decisions between the mid-run checkpoints of an SB3 run (about 7 % of the paper's budget)."""
+
+
+def _read_checkpoint(run_dir: Path) -> dict[str, Any] | None:
+    """The run's last complete checkpoint (``checkpoint.json``, written after its files) or None."""
+    path = run_dir / "checkpoint.json"
+    if not path.is_file():
+        return None
+    ckpt = mrio.read_json(path)
+    files = [ckpt["model"]] + ([ckpt["replay"]] if ckpt.get("replay") else [])
+    return ckpt if all((run_dir / f).is_file() for f in files) else None
+
+
+def _monitor_rows(run_dir: Path, n: int) -> list[dict[str, str]]:
+    """The first ``n`` episode rows of the run's monitor.csv (after its JSON line and header)."""
+    import csv
+
+    with open(run_dir / "monitor.csv", newline="") as fh:
+        fh.readline()
+        return [row for _, row in zip(range(n), csv.DictReader(fh), strict=False)]
+
+
+def _after_checkpoint(ckpt: dict[str, Any]) -> None:
+    """Called after each checkpoint is written (a seam for the interruption tests)."""
+
+
+def _checkpointer(run_dir: Path, every: int, seconds_before: float):
+    """SB3 callback: at the end of a rollout (an episode, for DQN and QR-DQN) at least ``every``
+    decisions after the last checkpoint, save the model (and the replay buffer of an off-policy
+    method) under step-numbered names, then ``checkpoint.json`` naming them, atomically; older
+    checkpoint files are removed once the new one is complete."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Checkpoint(BaseCallback):
+        def _init_callback(self) -> None:
+            self.last = self.model.num_timesteps
+            self.t0 = time.perf_counter()
+
+        def _on_step(self) -> bool:
+            return True
+
+        def _on_rollout_end(self) -> None:
+            t = self.model.num_timesteps
+            if t - self.last < every:
+                return
+            self.last = t
+            old = _read_checkpoint(run_dir)
+            ckpt: dict[str, Any] = {"num_timesteps": t, "model": f"checkpoint_{t}.zip"}
+            self.model.save(run_dir / ckpt["model"])
+            if getattr(self.model, "replay_buffer", None) is not None:
+                ckpt["replay"] = f"checkpoint_{t}_replay.pkl"
+                self.model.save_replay_buffer(run_dir / ckpt["replay"])
+            with open(run_dir / "monitor.csv", "rb") as fh:
+                ckpt["episodes"] = max(0, sum(1 for _ in fh) - 2)
+            ckpt["train_seconds"] = seconds_before + time.perf_counter() - self.t0
+            mrio.write_json(run_dir / "checkpoint.json", ckpt)
+            if old is not None:
+                for key in ("model", "replay"):
+                    if old.get(key):
+                        (run_dir / old[key]).unlink(missing_ok=True)
+            _after_checkpoint(ckpt)
+
+    return Checkpoint()
+
+
+def train_sb3(params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
+    """Train one SB3 method on one setting with the benchmark's budget; test it; write the run.
+
+    A run cut off after a checkpoint resumes from it: the model (and replay buffer), the first
+    episodes of monitor.csv and the training time so far; the episode in progress is drawn again,
+    so a resumed run is a valid run of the budget but not bit for bit the uninterrupted one. Its
+    summary lists where it resumed. A run cut off before its first checkpoint starts again.
+    """
+    import torch
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from microrobot_env.agents.vec_env import MicroRobotChemotaxisSB3VecEnv
+    from microrobot_env.evaluation import evaluate
+
+    method, case, nt, reward = (params[k] for k in ("method", "case", "n_memory", "reward"))
+    seed, smoke = int(params["seed"]), bool(params["smoke"])
+    episodes = SMOKE_EPISODES if smoke else int(params["episodes"])
+    n_tests = SMOKE_TESTS if smoke else int(params["n_tests"])
+    parse_setting(f"{case}-{nt}-{reward}")
+    module, cls_name, _ = METHODS[method]
+    cls = getattr(importlib.import_module(module), cls_name)
+    kwargs, n_envs = algo_kwargs(method, reward, smoke)
+    policy = trained_policy(method, kwargs.pop("policy"))
+    ckpt = _read_checkpoint(run_dir) if run_dir.exists() else None
+    if ckpt is None and run_dir.exists():  # cut off before a checkpoint: start again
+        shutil.rmtree(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    torch.set_num_threads(1)
+    ekw = env_kwargs(case, nt, reward, smoke)
+    done_rows = _monitor_rows(run_dir, ckpt["episodes"]) if ckpt else []
+    with warnings.catch_warnings():
+        # The adapter's infos carry Monitor's episode record; VecMonitor's is the same numbers.
+        warnings.filterwarnings("ignore", "The environment is already wrapped with a `Monitor`")
+        venv = VecMonitor(
+            MicroRobotChemotaxisSB3VecEnv(n_envs, **ekw),
+            filename=str(run_dir / "monitor.csv"),
+            info_keywords=("gain",),
+        )  # rewrites monitor.csv: the episodes up to the checkpoint go back in
+    for row in done_rows:
+        venv.results_writer.write_row(row)
+    resumed = list(ckpt.get("resumed_from", [])) + [ckpt["num_timesteps"]] if ckpt else []
+    if ckpt:
+        model = cls.load(run_dir / ckpt["model"], env=venv, device="cpu")
+        if ckpt.get("replay"):
+            model.load_replay_buffer(run_dir / ckpt["replay"])
+        if (run_dir / "progress.csv").is_file():  # the logger would truncate it
+            (run_dir / "progress.csv").replace(run_dir / f"progress_to_{ckpt['num_timesteps']}.csv")
+    else:
+        model = cls(policy, venv, seed=seed, device="cpu", verbose=0, **kwargs)
+    model.set_logger(configure(str(run_dir), ["csv", "tensorboard"]))
+    total = budget(case, nt, episodes, smoke)
+    seconds_before = float(ckpt["train_seconds"]) if ckpt else 0.0
+    every = int(params.get("checkpoint_every", CHECKPOINT_EVERY))
+    t0 = time.perf_counter()
+    model.learn(
+        total_timesteps=max(0, total - model.num_timesteps),
+        callback=_checkpointer(run_dir, every, seconds_before),
+        reset_num_timesteps=not ckpt,
+        progress_bar=False,
+    )
+    train_s = seconds_before + time.perf_counter() - t0
+    venv.close()
+    model.save(run_dir / "model.zip")
+    res = evaluate(model, ekw, n_tests=n_tests, seed=int(params["test_seed"]))
+    mrio.write_json(
+        test_file(run_dir, int(params["test_seed"])),
+        {
+            "n_tests": n_tests,
+            "seed": int(params["test_seed"]),
+            "env_kwargs": ekw,
+            "gains": res.gains,
+            "seeds": res.seeds,
+        },
+    )
+    summary = {
+        "method": method,
+        "case": case,
+        "n_memory": nt,
+        "reward": reward,
+        "seed": seed,
+        "episodes": episodes,
+        "budget_decisions": total,
+        "num_timesteps": int(model.num_timesteps),
+        "n_envs": n_envs,
+        "train_seconds": round(train_s, 3),
+        "test_mean": res.mean,
+        "test_sem": res.sem,
+        "hyperparams": METHODS[method][2],
+        "policy": type(model.policy).__name__,  # a resumed run: the class it was saved with
+        "smoke": smoke,
+        "resumed_from": resumed,
+    }
+    mrio.write_json(run_dir / "summary.json", summary)  # last: marks the run complete
+    last = _read_checkpoint(run_dir)
+    for name in [last.get("model"), last.get("replay")] if last else []:
+        if name:
+            (run_dir / name).unlink(missing_ok=True)
+    (run_dir / "checkpoint.json").unlink(missing_ok=True)
+    return summary
+
+
+def projection(args: Any, settings) -> dict[str, Any]:
+    """The SB3 runs of the benchmark's ``args`` (its methods, seeds, runs folder, episodes, smoke)
+    still missing and their one-core time, from each method's training seconds
+    per decision, the median over its finished runs as for ``train_seconds`` (a run slowed by a
+    paused machine does not inflate it; methods with no finished run: not projected). Where
+    some runs were trained with the policy class the benchmark trains now
+    (:data:`CHEAPER_POLICIES`), only theirs count."""
+    rate: dict[str, float] = {}
+    missing: dict[str, int] = {}
+    finished, finished_seconds = 0, 0.0
+    for method in (m for m in args.methods if m in METHODS):
+        done, current, todo = [], [], 0
+        policy = trained_policy(method, load_hyperparams(method)["policy"])
+        for case, nt, reward in settings:
+            for seed in args.seeds:
+                f = Path(args.runs_dir) / run_name(method, case, nt, reward, seed) / "summary.json"
+                if f.is_file():
+                    s = mrio.read_json(f)
+                    done.append(s["train_seconds"] / s["budget_decisions"])
+                    if s.get("policy") == getattr(policy, "__name__", None):
+                        current.append(done[-1])
+                    finished += 1
+                    finished_seconds += s["train_seconds"]
+                else:
+                    episodes = SMOKE_EPISODES if args.smoke else args.episodes
+                    todo += budget(case, nt, episodes, args.smoke)
+        missing[method] = todo
+        if done:
+            rate[method] = float(statistics.median(current or done))
+    seconds = {m: missing[m] * rate[m] for m in missing if m in rate}
+    return {
+        "missing_decisions": missing,
+        "seconds_per_decision": rate,
+        "projected_seconds": seconds,
+        "unprojected": [m for m in missing if m not in rate and missing[m]],
+        "finished_runs": finished,
+        "finished_seconds": finished_seconds,
+    }
+
+
+def print_projection(p: Mapping[str, Any]) -> None:
+    total = sum(p["projected_seconds"].values())
+    print("still to train (one core, from the median measured seconds per decision):")
+    for m, n in p["missing_decisions"].items():
+        sec = p["projected_seconds"].get(m)
+        when = f"{sec / 3600:6.2f} h" if sec is not None else "   (no finished run yet)"
+        print(f"  {m:>13}: {n:>10,d} decisions {when}")
+    print(f"  total: {total / 3600:.2f} h" + (" + unprojected" if p["unprojected"] else ""))
+    print(
+        f"finished: {p['finished_runs']} SB3 runs, {p['finished_seconds'] / 3600:.2f} h of "
+        "training (their train_seconds)"
+    )
+
+
+class BenchTrainTask:
+    """Sweep task ``benchmark_train``: one SB3 training of the benchmark and its test."""
+
+    def fields(self) -> dict[str, Any]:
+        return {
+            "method": "ppo",
+            "case": "IV",
+            "n_memory": 4,
+            "reward": "R1",
+            "seed": 0,
+            "episodes": 1600,
+            "n_tests": 1000,
+            "test_seed": 1000,
+            "smoke": False,
+            "checkpoint_every": CHECKPOINT_EVERY,
+        }
+
+    def run(self, params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
+        p = {**self.fields(), **params}
+        if p["method"] not in METHODS:
+            raise ValueError(
+                f"method={p['method']!r} is not allowed: use one of {', '.join(METHODS)}"
+            )
+        return self._flat(train_sb3(p, Path(run_dir)))
+
+    def is_complete(self, run_dir: Path) -> bool:
+        return (run_dir / "model.zip").is_file() and (run_dir / "summary.json").is_file()
+
+    def collect(self, run_dir: Path) -> dict[str, Any]:
+        return self._flat(mrio.read_json(run_dir / "summary.json"))
+
+    @staticmethod
+    def _flat(summary: Mapping[str, Any]) -> dict[str, Any]:
+        keys = ("budget_decisions", "num_timesteps", "train_seconds", "test_mean", "test_sem")
+        return {k: summary[k] for k in keys}
+
+    def units(self, params: Mapping[str, Any]) -> int:
+        return SMOKE_EPISODES if params.get("smoke") else int(params.get("episodes", 1600))
+
+    def units_done(self, run_dir: Path) -> int:
+        try:
+            with open(run_dir / "monitor.csv", "rb") as fh:
+                return max(0, sum(1 for _ in fh) - 2)  # a JSON line and the header
+        except OSError:
+            return 0
+
+
+# ---- the benchmark ------------------------------------------------------------------------------

@@ -1,0 +1,465 @@
+"""The chemotaxis benchmark: a biological controller, the paper's double DQN and the RL algorithms
+users reach for, side by side on the paper's settings.
+
+    python -m microrobot_experiments.benchmark.run                    # everything (resumable)
+    python -m microrobot_experiments.benchmark.run --settings IV-4-R1 I-2-R1 --seeds 0 1
+    python -m microrobot_experiments.benchmark.run --no-train         # the table from what exists
+    python -m microrobot_experiments.benchmark.run --plot-only        # redraw the figure
+    python -m microrobot_experiments.benchmark.run --limits-only      # oracle rows, limit, score
+    python -m microrobot_experiments.benchmark.run --smoke            # seconds, for tests
+    microrobot-figure benchmark ...                               # the same
+
+Methods. Fixed strategies (nothing trained): ``shortsighted`` (Algorithm 1, the reference),
+``alternating`` and ``adaptive`` (:class:`~microrobot_env.policies.AdaptiveSignalling`, its
+defaults chosen once by :mod:`~microrobot_experiments.sweeps.adaptive_scan` on training starts).
+Learned:
+``double_dqn`` (the paper's protocol, ``microrobot-train``; runs ``case<C>_NT<n>_<R>_seed<s>``
+under ``--paper-runs-dir``) and five Stable-Baselines3 / sb3-contrib algorithms with the RL-Zoo
+files ``microrobot_experiments/hyperparams/<file>.yml`` (:data:`METHODS`): ``a2c``, ``ppo``,
+``recurrentppo`` (LSTM) on 16 swimmers of the native vector environment
+(:class:`~microrobot_env.agents.vec_env.MicroRobotChemotaxisSB3VecEnv`), ``dqn`` and ``qrdqn`` on
+one swimmer (their files have no ``n_envs``).
+
+Budget: the same for every learned method, the paper's: ``episodes`` (1600) lifespans of the
+setting's environment, i.e. ``1600 (n_decisions - n_warmup)`` decisions (1,516,800 in case IV,
+N_T = 4; SB3 rounds up to whole rollouts). A file's ``n_timesteps`` is ignored, and its ``gamma``
+(R1's 0.9) is replaced by the paper's discount for the setting's reward (0.9 R1, 0.1 R2); every
+other entry is used as written.
+
+Tests: every method swims from the same ``n_tests`` (1000) starts of test seed 1000 (the seed of
+every command of this project), paired with shortsighted as
+:mod:`~microrobot_experiments.figures.claims`
+pairs them (:func:`~microrobot_experiments.figures.claims.paired_summary`). The SB3 runs are a sweep
+(:mod:`~microrobot_experiments.sweeps.sweep`, task ``benchmark_train``: a complete run is skipped,
+so an
+interrupted benchmark continues with the next run; a run cut off half-way starts again), ordered
+setting by setting in the order given, seed by seed, method by method. Each run writes
+``<runs_dir>/<method>_case<C>_NT<n>_<R>_seed<s>/``: ``model.zip``, ``summary.json`` (budget,
+training seconds), ``monitor.csv`` (the learning curve: one row per episode, return ``r``, length
+``l``, final gain ``gain``), ``progress.csv`` and ``events.out.tfevents.*`` (SB3's logger: CSV and
+TensorBoard, ``tensorboard --logdir <runs_dir>``) and
+``test_seed<seed>.json`` (the 1000 test gains).
+
+The table ``--out`` (``results/benchmark.csv``): one row per (method, setting) with at least one
+finished seed; ``seeds``; ``mean`` (mean test gain; the mean over seeds of each seed's mean);
+``sem`` (its standard error over seeds; over the starts for one seed or a fixed strategy);
+``frac_positive`` (fraction of seeds whose paired mean difference to shortsighted is positive);
+``train_seconds`` (median wall time of one training over the seeds, robust to a run slowed by a
+busy or paused machine; 0 for fixed strategies); ``mean_diff`` and
+``sem_diff`` (the paired difference to shortsighted pooled over seeds and starts), ``frac_better``
+/ ``frac_worse`` (fractions of starts), ``n_tests``; the setting's ``limit`` (an upper bound of
+every test's gain), ``hard_limit`` (top speed times lifespan) and ``drift_limit`` (the faster
+helix's axis drift held for the lifespan, not a bound) and ``score`` (``mean / limit``), from
+:mod:`~microrobot_experiments.benchmark.limits`. ``oracle``
+(:class:`~microrobot_env.policies.Oracle`) is a privileged reference row, tested like the fixed
+strategies. ``--limits-only`` adds the oracle rows and the limit columns to an existing table
+without its runs. The figure ``--fig`` draws ``mean_diff``,
+``<fig stem>_curves.png`` the learning curves (training gain per episode).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from microrobot_env import io as mrio
+from microrobot_experiments.benchmark.limits import ORACLE, add_limits, oracle_gains
+from microrobot_experiments.benchmark.methods import (
+    COLUMNS,
+    FIXED,
+    METHODS,
+    PAPER,
+    SETTINGS,
+    SMOKE_EPISODES,
+    SMOKE_TESTS,
+    BenchTrainTask,
+    algo_kwargs,
+    budget,
+    env_kwargs,
+    parse_setting,
+    print_projection,
+    projection,
+    run_name,
+    test_file,
+)
+from microrobot_experiments.benchmark.plots import curves_path, plot, plot_curves
+
+__all__ = [  # the benchmark's public names, including those of its two helper modules
+    "COLUMNS",
+    "FIXED",
+    "METHODS",
+    "ORACLE",
+    "PAPER",
+    "SETTINGS",
+    "SMOKE_EPISODES",
+    "SMOKE_TESTS",
+    "Args",
+    "BenchTrainTask",
+    "algo_kwargs",
+    "budget",
+    "cli_main",
+    "limits_only",
+    "main",
+    "plot",
+    "projection",
+    "smoke_defaults",
+    "table",
+]
+
+
+@dataclass
+class Args:
+    """The chemotaxis benchmark: fixed strategies, the paper's double DQN and SB3 algorithms."""
+
+    settings: tuple[str, ...] = SETTINGS
+    """settings case-N_T-reward, computed in this order"""
+    methods: tuple[str, ...] = (*FIXED, ORACLE, PAPER, *METHODS)
+    """methods (fixed strategies, the oracle, double_dqn, SB3 algorithms)"""
+    seeds: tuple[int, ...] = (0, 1, 2, 3, 4)
+    """training seeds of every learned method"""
+    episodes: int = 1600
+    """the budget of every learned method, in lifespans (the paper's 1600 episodes)"""
+    n_tests: int = 1000
+    """paired test starts per run"""
+    test_seed: int = 1000
+    """seed of the test starts"""
+    runs_dir: str = "runs/benchmark"
+    """parent of the SB3 run folders (and the cached tests of the fixed strategies)"""
+    paper_runs_dir: str = "runs"
+    """parent of the double-DQN runs case<C>_NT<n>_<R>_seed<s> (microrobot-train's folders)"""
+    train_paper: bool = True
+    """train missing double-DQN runs into paper_runs_dir (off: use the existing ones only)"""
+    train: bool = True
+    """train missing SB3 runs (off: build the table from the finished runs only)"""
+    workers: int = 1
+    """sweep workers for the SB3 runs (1: one after the other in this process)"""
+    out: str = "results/benchmark.csv"
+    """the table (CSV)"""
+    fig: str = "results/benchmark.png"
+    """the figure of the table (PNG)"""
+    plot_only: bool = False
+    """redraw the figure from the table; compute nothing"""
+    limits_only: bool = False
+    """no runs needed: test the oracle, add its rows and the limit and score columns to the
+    existing table --out (its other rows kept as they are)"""
+    markdown: bool = False
+    """also print the table as Markdown"""
+    smoke: bool = False
+    """tiny sizes for tests: 3 episodes of 2 s, 8 tests; folders left at their defaults move
+    under runs/benchmark_smoke/"""
+    progress: bool = True
+    """progress bars"""
+
+
+def _validate(args: Args) -> list[tuple[str, int, str]]:
+    settings = [parse_setting(s) for s in args.settings]
+    known = (*FIXED, ORACLE, PAPER, *METHODS)
+    for m in args.methods:
+        if m not in known:
+            raise ValueError(f"method={m!r} is not allowed: use any of {', '.join(known)}")
+    if not args.seeds or any(isinstance(s, bool) or s < 0 for s in args.seeds):
+        raise ValueError(f"seeds={args.seeds!r} is not allowed: give integers >= 0")
+    for name in ("episodes", "n_tests"):
+        v = getattr(args, name)
+        if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+            raise ValueError(f"{name}={v!r} is not allowed: it must be an integer >= 1")
+    return settings
+
+
+def sb3_grid(args: Args, settings) -> dict[str, Any] | None:
+    methods = [m for m in args.methods if m in METHODS]
+    if not methods:
+        return None
+    grids = [
+        {"case": [c], "n_memory": [n], "reward": [r], "seed": list(args.seeds), "method": methods}
+        for c, n, r in settings
+    ]
+    return {
+        "name": "benchmark_smoke" if args.smoke else "benchmark",
+        "task": "benchmark_train",
+        "base": {
+            "episodes": args.episodes,
+            "n_tests": args.n_tests,
+            "test_seed": args.test_seed,
+            "smoke": args.smoke,
+        },
+        "grid": grids,
+        "run_name": "{method}_case{case}_NT{n_memory}_{reward}_seed{seed}",
+    }
+
+
+def paper_grid(args: Args, settings) -> dict[str, Any]:
+    base: dict[str, Any] = {"smoke": True} if args.smoke else {}
+    if args.episodes != 1600:
+        base["episodes"] = args.episodes
+    return {
+        "name": "benchmark_paper_smoke" if args.smoke else "benchmark_paper",
+        "task": "train",
+        "base": base,
+        "grid": [
+            {"case": [c], "n_memory": [n], "reward": [r], "seed": list(args.seeds)}
+            for c, n, r in settings
+        ],
+        "run_name": "case{case}_NT{n_memory}_{reward}_seed{seed}",
+    }
+
+
+def cached_gains(cache: Path, compute) -> list[float]:
+    """Test gains read from the JSON file ``cache``, or ``compute()``d and written there
+    atomically (a rerun tests nothing twice)."""
+    if cache.is_file():
+        return mrio.finite(
+            mrio.entry(mrio.read_json(cache), cache, "gains"), cache, "gains"
+        ).tolist()
+    gains = compute()
+    mrio.write_json(cache, {"gains": gains})
+    return list(gains)
+
+
+def _fixed_gains(args: Args, method: str, case: str, nt: int, reward: str) -> list[float]:
+    from microrobot_env.evaluation import evaluate
+
+    n_tests = SMOKE_TESTS if args.smoke else args.n_tests
+    # the fixed strategies do not depend on the reward: one test per (case, N_T)
+    cache = (
+        Path(args.runs_dir)
+        / "fixed"
+        / f"{method}_case{case}_NT{nt}_test{args.test_seed}_n{n_tests}.json"
+    )
+    ekw = env_kwargs(case, nt, reward, args.smoke)
+    if method == ORACLE:
+        return cached_gains(cache, lambda: oracle_gains(ekw, n_tests, args.test_seed))
+    return cached_gains(
+        cache, lambda: evaluate(method, ekw, n_tests=n_tests, seed=args.test_seed).gains.tolist()
+    )
+
+
+def _paper_gains(args: Args, run: Path) -> list[float]:
+    from microrobot_experiments.training import test_model
+
+    n_tests = SMOKE_TESTS if args.smoke else args.n_tests
+    cache = Path(args.runs_dir) / "double_dqn" / f"{run.name}_test{args.test_seed}_n{n_tests}.json"
+    return cached_gains(
+        cache,
+        lambda: test_model.compare(run, n_tests, args.test_seed, strategies=("drl",))[
+            "drl"
+        ].gains.tolist(),
+    )
+
+
+def _learned(args: Args, method: str, case: str, nt: int, reward: str):
+    """Per finished seed: test gains and training seconds."""
+    out = []
+    for seed in args.seeds:
+        if method == PAPER:
+            run = Path(args.paper_runs_dir) / run_name(PAPER, case, nt, reward, seed)
+            if not ((run / "model.zip").is_file() and (run / "summary.json").is_file()):
+                continue
+            sf = run / "summary.json"
+            wall = float(mrio.finite(mrio.entry(mrio.read_json(sf), sf, "wall_s"), sf, "wall_s"))
+            out.append((_paper_gains(args, run), wall))
+        else:
+            run = Path(args.runs_dir) / run_name(method, case, nt, reward, seed)
+            f = test_file(run, args.test_seed)
+            if not ((run / "summary.json").is_file() and f.is_file()):
+                continue
+            sf = run / "summary.json"
+            summary = mrio.read_json(sf)
+            if bool(summary.get("smoke", False)) != args.smoke:
+                raise ValueError(
+                    f"{run} is a {'smoke' if summary.get('smoke') else 'full-size'} run: keep "
+                    "smoke and full-size runs in separate --runs-dir folders"
+                )
+            gains = mrio.finite(mrio.entry(mrio.read_json(f), f, "gains"), f, "gains")
+            seconds = mrio.finite(mrio.entry(summary, sf, "train_seconds"), sf, "train_seconds")
+            out.append((gains.tolist(), float(seconds)))
+    return out
+
+
+def _row(method: str, case: str, nt: int, reward: str, per_seed, ref) -> dict[str, Any]:
+    """One row of the table from per-seed (gains, training seconds), paired with ``ref``."""
+    from microrobot_experiments.figures.claims import paired_summary
+
+    gains = [np.asarray(g, float) for g, _ in per_seed]
+    ps = paired_summary(gains, [ref] * len(gains))
+    means = np.array([g.mean() for g in gains])
+    if len(gains) > 1:
+        sem = float(means.std(ddof=1) / math.sqrt(len(means)))
+    else:
+        sem = float(gains[0].std(ddof=1) / math.sqrt(gains[0].size))
+    return {
+        "method": method,
+        "case": case,
+        "n_memory": nt,
+        "reward": reward,
+        "seeds": len(gains),
+        "mean": float(means.mean()),
+        "sem": sem,
+        "frac_positive": ps["frac_seeds_positive"],
+        "train_seconds": float(np.median([w for _, w in per_seed])),
+        "mean_diff": ps["mean_diff"],
+        "sem_diff": ps["sem_diff"],
+        "frac_better": ps["frac_better"],
+        "frac_worse": ps["frac_worse"],
+        "n_tests": ps["n_tests"],
+    }
+
+
+def table(args: Args, settings) -> list[dict[str, Any]]:
+    """The benchmark table from the cached tests and the finished runs, with each setting's
+    limits and every row's score (:func:`~microrobot_experiments.benchmark.limits.add_limits`)."""
+    rows = []
+    for case, nt, reward in settings:
+        ref = _fixed_gains(args, "shortsighted", case, nt, reward)
+        for method in args.methods:
+            if method in (*FIXED, ORACLE):
+                per_seed = [(_fixed_gains(args, method, case, nt, reward), 0.0)]
+            else:
+                per_seed = _learned(args, method, case, nt, reward)
+            if per_seed:
+                rows.append(_row(method, case, nt, reward, per_seed, ref))
+    return add_limits(rows, args.smoke)
+
+
+def limits_only(args: Args, settings) -> list[dict[str, Any]]:
+    """The existing table ``args.out`` with an oracle row per setting in ``settings`` (tested
+    here, placed after the setting's fixed strategies) and the limit and score columns on every
+    row: what this step adds without the training runs (the other rows are kept as read)."""
+    old = [r for r in mrio.read_csv(args.out) if r["method"] != ORACLE]
+    order = list(dict.fromkeys((r["case"], int(r["n_memory"]), r["reward"]) for r in old))
+    for case, nt, reward in settings:
+        if (case, nt, reward) not in order:
+            raise ValueError(
+                f"setting='{case}-{nt}-{reward}' has no rows in {args.out}: build the table first "
+                "(python -m microrobot_experiments.benchmark.run --no-train)"
+            )
+    rows: list[dict[str, Any]] = []
+    for key in order:
+        mine = [r for r in old if (r["case"], int(r["n_memory"]), r["reward"]) == key]
+        if key in settings:
+            ref = _fixed_gains(args, "shortsighted", *key)
+            oracle = _row(ORACLE, *key, [(_fixed_gains(args, ORACLE, *key), 0.0)], ref)
+            at = sum(1 for r in mine if r["method"] in FIXED)
+            mine = [*mine[:at], oracle, *mine[at:]]
+        rows.extend(mine)
+    return add_limits(rows, args.smoke)
+
+
+def print_table(rows: list[Mapping[str, Any]]) -> None:
+    print(
+        f"{'method':>13} {'case':>4} {'N_T':>3} {'rew':>3} {'seeds':>5} {'mean':>8} {'sem':>6} "
+        f"{'diff':>8} {'frac+':>5} {'train_s':>8} {'limit':>7} {'score':>5}"
+    )
+    for r in rows:
+        print(
+            f"{r['method']:>13} {r['case']:>4} {r['n_memory']:>3} {r['reward']:>3} "
+            f"{r['seeds']:>5} {float(r['mean']):8.3f} {float(r['sem']):6.3f} "
+            f"{float(r['mean_diff']):8.3f} {float(r['frac_positive']):5.2f} "
+            f"{float(r['train_seconds']):8.1f} {float(r['limit']):7.2f} {float(r['score']):5.3f}"
+        )
+
+
+def markdown_table(rows: list[Mapping[str, Any]]) -> str:
+    """The table as Markdown (the docs page's)."""
+    head = (
+        "| setting | method | seeds | mean gain | s.e. | minus shortsighted | frac > 0 | train s "
+        "| limit | score |"
+    )
+    lines = [head, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        lines.append(
+            f"| {r['case']} N_T={r['n_memory']} {r['reward']} | {r['method']} | {r['seeds']} | "
+            f"{float(r['mean']):.2f} | {float(r['sem']):.2f} | "
+            f"{float(r['mean_diff']):+.2f} ± {float(r['sem_diff']):.2f} | "
+            f"{float(r['frac_positive']):.2f} | {float(r['train_seconds']):.0f} | "
+            f"{float(r['limit']):.1f} | {float(r['score']):.3f} |"
+        )
+    return "\n".join(lines)
+
+
+def smoke_defaults(args: Args) -> Args:
+    """At smoke size, the folders and files left at their defaults move under
+    ``runs/benchmark_smoke/``: smoke runs carry the real runs' names and must never be taken
+    for them (nor the smoke table for the committed one)."""
+    if not args.smoke:
+        return args
+    from microrobot_experiments.core.cli import replace_defaults
+
+    root = Path("runs/benchmark_smoke")
+    return replace_defaults(
+        args,
+        runs_dir=str(root),
+        paper_runs_dir=str(root / "paper"),
+        out=str(root / "benchmark.csv"),
+        fig=str(root / "benchmark.png"),
+    )
+
+
+def main(args: Args) -> list[dict[str, Any]]:
+    from microrobot_experiments.sweeps import sweep
+
+    settings = _validate(args)
+    args = smoke_defaults(args)
+    out, fig = Path(args.out), Path(args.fig)
+    n_tests = SMOKE_TESTS if args.smoke else args.n_tests
+    title = f"benchmark: {n_tests} paired tests (seed {args.test_seed})"
+    try:  # one torch thread: the 4 x 32 networks gain nothing from more
+        import torch
+
+        torch.set_num_threads(1)
+    except ImportError:
+        pass
+    if args.plot_only:
+        rows = mrio.read_csv(out)
+        plot(rows, fig, title)
+        plot_curves(args, settings, curves_path(fig))
+        print_table(rows)
+        if args.markdown:
+            print(markdown_table(rows))
+        return rows
+    if args.limits_only:
+        rows = limits_only(args, settings)
+        mrio.write_csv(out, [{c: r[c] for c in COLUMNS} for r in rows])
+        print_table(rows)
+        print(f"wrote {out}")
+        return rows
+    if PAPER in args.methods:
+        grid = paper_grid(args, settings)
+        if args.train_paper:
+            sweep.run_sweep(
+                grid,
+                args.paper_runs_dir,
+                1,
+                progress=args.progress,
+                out=Path(args.runs_dir) / f"{grid['name']}_sweep.csv",
+            )
+    if args.train:
+        grid = sb3_grid(args, settings)
+        if grid is not None:
+            sweep.run_sweep(grid, args.runs_dir, args.workers, progress=args.progress)
+    rows = table(args, settings)
+    mrio.write_csv(out, [{c: r[c] for c in COLUMNS} for r in rows])
+    if rows:
+        plot(rows, fig, title)
+        plot_curves(args, settings, curves_path(fig))
+    print_table(rows)
+    if args.markdown:
+        print(markdown_table(rows))
+    print_projection(projection(args, settings))
+    print(f"wrote {out} and {fig}")
+    return rows
+
+
+def cli_main(argv: list[str] | None = None) -> int:
+    from microrobot_experiments.core import cli
+
+    return cli.run(main, Args, argv)
+
+
+if __name__ == "__main__":
+    raise SystemExit(cli_main())

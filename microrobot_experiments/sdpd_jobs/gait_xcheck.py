@@ -1,0 +1,166 @@
+"""The solver cross-check: SDPD and the Stokesian bead model on the same robot in the same box.
+
+    NUMBA_NUM_THREADS=1 microrobot-sdpd gait-xcheck                # Stokes runs + both tables
+    NUMBA_NUM_THREADS=1 microrobot-sdpd gait-xcheck --assemble-only
+    NUMBA_NUM_THREADS=1 python -m microrobot_experiments.sdpd_jobs.gait_xcheck_sdpd  # SDPD drag
+
+The robot is the SDPD `cpu` robot (filament spacing 1.2, tau_r = 2; Stokesian preset
+``sdpd_cpu``); the SDPD rows are the shipped SDPD `cpu` table
+(``microrobot_env/data/sdpd_gaits_bulk.json``: box 17 x 12 x 10, d0 = 12, t < 40 skipped, 5 beats).
+Each Stokesian case changes one factor (the periodic box by Ewald summation, the viscosity, the
+box size, the SDPD pair forces among the robot's own particles, the run length); each (case,
+omega) runs in ``runs/<name>/<case>/omega_<w>/``, checkpointed (resumable). Writes
+
+- ``results/gait_xcheck.csv``: columns model, case, box, eta, omega, v, v_se, kappa, kappa_se,
+  tau, tau_se, n_beats, t_start, t_end, protocol, what was run;
+- ``results/gait_xcheck_drag.csv``: the normal drag per length of the straight flagellum (the
+  Appendix's test) in SDPD (runs of ``gait_xcheck_sdpd``) and in Stokes flow, free and periodic,
+  in the same boxes: it measures the viscosity the SDPD robot feels.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from microrobot_env import io as mrio
+from microrobot_experiments.core import cli
+from microrobot_experiments.sdpd_jobs.gait_xcheck_sdpd import DRAG_CASES, drag_preset
+from sdpd.gait_table import read_gait_table
+from sdpd.stokesian import bodies, swim
+
+__all__ = ["CPU_BOX", "CASES", "Args", "main", "drag_rows", "sdpd_rows", "stokes_rows"]
+
+REPO = Path(__file__).resolve().parents[2]
+CPU_BOX = (17.0, 12.0, 10.0)
+OMEGAS = (0.6, 0.8, 1.0, 1.2)
+_BOX15 = tuple(1.5 * b for b in CPU_BOX)
+_LONG = {"transient_time": 100.0, "measure_beats": 20}
+CASES: dict[str, tuple[str, dict[str, Any], tuple[float, ...]]] = {
+    "free": ("stokes_free", {}, OMEGAS),
+    "periodic": ("stokes_periodic", {"box": CPU_BOX}, OMEGAS),
+    "free_eta145": ("stokes_free", {"eta": 145.0}, OMEGAS),
+    "periodic_eta145": ("stokes_periodic", {"box": CPU_BOX, "eta": 145.0}, OMEGAS),
+    "periodic_box1.5": ("stokes_periodic", {"box": _BOX15}, OMEGAS),
+    "free_pair_forces": ("stokes_free", {"sdpd_pair_forces": "cpu"}, OMEGAS),
+    "periodic_pair_forces": (
+        "stokes_periodic",
+        {"box": CPU_BOX, "sdpd_pair_forces": "cpu"},
+        OMEGAS,
+    ),  # fmt: skip
+    "free_converged": ("stokes_free", _LONG, OMEGAS),
+    "periodic_converged": ("stokes_periodic", {"box": CPU_BOX, **_LONG}, OMEGAS),
+}
+"""Stokesian cases: (model, changes of preset sdpd_cpu, frequencies)."""
+
+
+@dataclass
+class Args:
+    """SDPD against Stokes (free and periodic) on the SDPD `cpu` robot."""
+
+    cases: list[str] = field(default_factory=lambda: list(CASES))
+    """Stokesian cases to run"""
+    name: str = "gait_xcheck"
+    """run folder under runs_dir"""
+    runs_dir: str = "runs"
+    """parent folder of the run folders (the SDPD drag results are read from it too)"""
+    out: str = "results/gait_xcheck.csv"
+    """the cross-check table"""
+    drag_out: str = "results/gait_xcheck_drag.csv"
+    """the drag table"""
+    assemble_only: bool = False
+    """no new runs: tables from the finished runs"""
+    progress: bool = True
+    """show a progress bar over the runs"""
+
+
+def _box_text(box: Any) -> str:
+    return "free" if box is None else "x".join(f"{b:g}" for b in box)
+
+
+def sdpd_rows() -> list[dict[str, Any]]:
+    """The shipped SDPD `cpu` bulk table as cross-check rows."""
+    t = read_gait_table(REPO / "microrobot_env" / "data" / "sdpd_gaits_bulk.json")
+    box = t.meta.get("preset_params", {}).get("box", list(CPU_BOX))
+    return [{"model": "sdpd", "case": "sdpd_cpu", "box": _box_text(box), "eta": 100.0,
+             "omega": r.omega, "v": r.v, "v_se": r.v_err, "kappa": r.kappa,
+             "kappa_se": r.kappa_err, "tau": r.tau, "tau_se": r.tau_err, "n_beats": r.n_beats,
+             "t_start": r.t_start, "t_end": r.t_end,
+             "protocol": "SDPD cpu: d0 = 12, tau_r = 2, t < 40 skipped, 5 beats",
+             "what": "microrobot_env/data/sdpd_gaits_bulk.json"} for r in t.rows]  # fmt: skip
+
+
+def stokes_rows(args: Args) -> list[dict[str, Any]]:
+    """Run (or resume, or only read with assemble_only) the Stokesian cases."""
+    jobs = [(c, w) for c in args.cases for w in CASES[c][2]]
+    rows = []
+    for case, w in tqdm(jobs, disable=not args.progress, desc="xcheck", unit="run"):
+        model, changes, _ = CASES[case]
+        preset = swim.PRESETS["sdpd_cpu"].with_(**changes)
+        folder = Path(args.runs_dir) / args.name / case / f"omega_{w:g}"
+        if args.assemble_only:
+            p = folder / "result.npz"
+            if not p.exists():
+                continue
+            res, _ = swim.load_stokes_result(p)
+            if not res.meta.get("complete"):
+                continue
+        else:
+            res = swim.run_stokes_swim(preset, w, out_dir=folder, progress=False)
+        g = res.gait()
+        rows.append({"model": model, "case": case, "box": _box_text(preset.box),
+                     "eta": preset.eta, "omega": w, "v": g.v, "v_se": g.v_err,
+                     "kappa": g.kappa, "kappa_se": g.kappa_err, "tau": g.tau,
+                     "tau_se": g.tau_err, "n_beats": g.n_beats, "t_start": res.t_start,
+                     "t_end": float(res.t[-1]),
+                     "protocol": f"t < {preset.transient_time:g} skipped, "
+                                 f"{preset.measure_beats} beats",
+                     "what": f"preset sdpd_cpu + {json.dumps(changes)}; "
+                             f"{res.meta.get('run_seconds', math.nan):.0f} s"})  # fmt: skip
+    return rows
+
+
+def drag_rows(args: Args) -> list[dict[str, Any]]:
+    """Normal drag per length of the straight flagellum: SDPD (where run) and Stokes."""
+    params = swim.PRESETS["sdpd_cpu"].robot_params(1.0)
+    a = swim.PRESETS["sdpd_cpu"].radius
+    free = bodies.flagellum_drag(params, a, 100.0)["xi_y_free"]
+    rows = [{"model": "stokes_free", "case": "free", "box": "free", "d0": "", "force": "",
+             "xi_perp": free, "xi_perp_se": 0.0, "eta_felt": ""}]  # fmt: skip
+    for case in DRAG_CASES:
+        box = drag_preset(case).box
+        xi_p = bodies.flagellum_drag(params, a, 100.0, box=box)["xi_y_free"]
+        rows.append({"model": "stokes_periodic", "case": case, "box": _box_text(box), "d0": "",
+                     "force": "", "xi_perp": xi_p, "xi_perp_se": 0.0, "eta_felt": ""})  # fmt: skip
+        p = Path(args.runs_dir) / args.name / f"sdpd_drag_{case}.json"
+        if p.exists():
+            d = mrio.read_json(p)
+            rows.append({"model": "sdpd", "case": case, "box": _box_text(d["box"]),
+                         "d0": d["d0"], "force": d["F_r"], "xi_perp": d["xi_perp"],
+                         "xi_perp_se": d["xi_perp_err"],
+                         # Stokes drag is linear in eta: the viscosity of the Stokes fluid
+                         # whose periodic drag in the same box equals SDPD's
+                         "eta_felt": 100.0 * d["xi_perp"] / xi_p})  # fmt: skip
+    return rows
+
+
+def main(args: Args) -> int:
+    unknown = [c for c in args.cases if c not in CASES]
+    if unknown:
+        raise ValueError(f"--cases: {unknown} not among {sorted(CASES)}")
+    rows = sdpd_rows() + stokes_rows(args)
+    mrio.write_csv(args.out, rows)
+    print(f"wrote {args.out} ({len(rows)} rows)")
+    drag = drag_rows(args)
+    mrio.write_csv(args.drag_out, drag)
+    print(f"wrote {args.drag_out} ({len(drag)} rows)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(cli.run(main, Args))
