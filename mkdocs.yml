@@ -77,7 +77,6 @@ nav:
           - agents: api/microrobot_env/agents.md
           - agents.dqn: api/microrobot_env/agents.dqn.md
           - agents.greedy: api/microrobot_env/agents.greedy.md
-          - agents.inference: api/microrobot_env/agents.inference.md
           - agents.initialisation: api/microrobot_env/agents.initialisation.md
           - agents.lean: api/microrobot_env/agents.lean.md
           - agents.mlp_fit: api/microrobot_env/agents.mlp_fit.md

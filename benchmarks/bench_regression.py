@@ -2,9 +2,9 @@
 
     NUMBA_NUM_THREADS=1 python -m benchmarks.bench_regression [--steps 3000]
 
-The paper's protocol (preset ``paper`` of ``microrobot_env.agents.inference``) runs 125,000 Adam
-steps of batch 32 on a 4 x 32 tanh network per fit; at this size the time per step is the
-per-call overhead of PyTorch's small-tensor operations. Compares torch.optim.Adam's default
+The paper's protocol (preset ``paper`` of ``microrobot_experiments.figures.inference``) runs
+125,000 Adam steps of batch 32 on a 4 x 32 tanh network per fit; at this size the time per step is
+the per-call overhead of PyTorch's small-tensor operations. Compares torch.optim.Adam's default
 per-tensor loop, ``foreach=True`` (the torch backend), ``fused=True`` and the numba backend
 (``microrobot_env.agents.mlp_fit``, float64, what the paper preset uses), each on the same start,
 data, minibatch order and learning rates, and says whether the final weights equal the default's

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import microrobot_env
-from microrobot_env.agents.inference import (
+from microrobot_experiments.figures.inference import (
     RegressionConfig,
     collect_samples,
     inference_error,
@@ -114,7 +114,11 @@ def test_inference_script_smoke(tmp_path):
 
 
 def test_paper_regression_preset_is_the_papers_protocol():
-    from microrobot_env.agents.inference import PRESETS, RegressionConfig, regression_preset
+    from microrobot_experiments.figures.inference import (
+        PRESETS,
+        RegressionConfig,
+        regression_preset,
+    )
 
     assert set(PRESETS) == {"converged", "paper"}
     assert regression_preset("converged", seed=2) == RegressionConfig(seed=2)
@@ -145,7 +149,7 @@ def test_paper_regression_decays_the_rate_per_gradient_step(backend, monkeypatch
     import torch as th
 
     from microrobot_env.agents import mlp_fit
-    from microrobot_env.agents.inference import fit_theta_regressor, regression_preset
+    from microrobot_experiments.figures.inference import fit_theta_regressor, regression_preset
 
     rng = np.random.default_rng(0)
     obs = rng.standard_normal((100, 4)).astype(np.float32)
@@ -172,7 +176,7 @@ def test_paper_regression_decays_the_rate_per_gradient_step(backend, monkeypatch
 
 
 def test_the_paper_preset_runs_on_the_numba_backend():
-    from microrobot_env.agents.inference import BACKENDS, regression_preset
+    from microrobot_experiments.figures.inference import BACKENDS, regression_preset
 
     assert regression_preset("paper").backend == "numba"
     assert regression_preset("converged").backend == "torch"
@@ -189,7 +193,7 @@ def test_numba_and_torch_backends_train_the_same_network(preset):
 
     import torch as th
 
-    from microrobot_env.agents.inference import fit_theta_regressor, regression_preset
+    from microrobot_experiments.figures.inference import fit_theta_regressor, regression_preset
 
     rng = np.random.default_rng(3)
     obs = rng.standard_normal((1000, 8)).astype(np.float32)
@@ -219,7 +223,7 @@ def test_the_plateau_schedule_drives_the_numba_backend(monkeypatch):
     # A learning rate far too large stalls the validation loss: the plateau schedule must halve
     # the rate the numba epochs are given, once per 5 stalled epochs.
     from microrobot_env.agents import mlp_fit
-    from microrobot_env.agents.inference import fit_theta_regressor
+    from microrobot_experiments.figures.inference import fit_theta_regressor
 
     rng = np.random.default_rng(0)
     obs = rng.standard_normal((200, 4)).astype(np.float32)

@@ -11,7 +11,6 @@ modules, as SB3 lays out an algorithm:
   model files;
 - :mod:`~microrobot_env.agents.initialisation`: PyTorch's or Keras' initial weights;
 - :mod:`~microrobot_env.agents.protocol`: Table III, declared once (:func:`paper_protocol`);
-- :mod:`~microrobot_env.agents.inference`: the regression behind the inference error I_err;
 - :mod:`~microrobot_env.agents.vec_env`: the native vector env as an SB3 ``VecEnv`` (PPO, A2C);
 - :mod:`~microrobot_env.agents.recurrent`: sb3-contrib's LSTM policy with one LSTM call per
   update minibatch (RecurrentPPO; needs sb3-contrib, not imported here);

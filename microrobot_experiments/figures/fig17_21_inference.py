@@ -6,7 +6,7 @@
 
 Fig. 17: cases II and IV at N_T = 2 and 4 (paper: 33.8, 13.3, 18.9, 3.5 degrees). Fig. 21: the
 tau_0 sweep of Fig. 20 (tau_1 - tau_2 = 2). Each (setting, N_T) is one regression run of
-:func:`microrobot_env.agents.inference.inference_error` in
+:func:`microrobot_experiments.figures.inference.inference_error` in
 ``runs/fig17_21_<setting>_NT<N_T>_<regression>_seed<s>/`` (``result.json``), run through
 :mod:`microrobot_experiments.sweeps.sweep` (resumable; ``--ray-address`` scales it
 out). If ``results/fig20_tau0_sweep.json`` exists, the Fig. 21 table also carries Fig. 20's
@@ -69,12 +69,12 @@ class InferenceTask:
 
     def run(self, params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
         from microrobot_env import make_config, steering_step
-        from microrobot_env.agents.inference import (
+        from microrobot_env.io import write_json
+        from microrobot_experiments.figures.inference import (
             RegressionConfig,
             inference_error,
             regression_preset,
         )
-        from microrobot_env.io import write_json
 
         p = {**self.fields(), **params}
         kw = env_kwargs_of(p)
