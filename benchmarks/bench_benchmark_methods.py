@@ -35,12 +35,12 @@ import torch
 from microrobot_env import io as mrio
 from microrobot_env.agents.recurrent import SequenceLstmPolicy, episode_start_positions
 from microrobot_env.agents.vec_env import MicroRobotChemotaxisSB3VecEnv
+from microrobot_experiments.benchmark import run as bm
 from microrobot_experiments.benchmark.methods import (
     CHEAPER_POLICIES,
     load_hyperparams,
     trained_policy,
 )
-from microrobot_experiments.benchmark.run import run as bm
 
 
 def _timed(seconds: dict[str, float], key: str, fn):

@@ -11,7 +11,7 @@ pytest.importorskip("sb3_contrib")
 pytest.importorskip("yaml")
 
 from microrobot_env import io as mrio  # noqa: E402
-from microrobot_experiments.benchmark.run import run as bm
+from microrobot_experiments.benchmark import run as bm  # noqa: E402
 
 
 def smoke_args(tmp_path, **kw):
@@ -83,6 +83,23 @@ def test_benchmark_smoke_table_and_resume(tmp_path):
     half.mkdir()
     (half / "model.zip").write_bytes(b"")
     assert not task.is_complete(half)
+
+
+def test_the_table_through_ray_equals_the_table_in_this_process(tmp_path):
+    pytest.importorskip("ray")
+    methods = ("shortsighted", bm.PAPER, "ppo")
+    local = bm.main(smoke_args(tmp_path / "local", methods=methods))
+    ray = bm.main(smoke_args(tmp_path / "ray", methods=methods, ray_local=True))
+    # trainings done by Ray workers: the same seeds give the same gains (wall times differ)
+    keep = [c for c in bm.COLUMNS if c != "train_seconds"]
+    assert [{c: r[c] for c in keep} for r in ray] == [{c: r[c] for c in keep} for r in local]
+    assert all(r["train_seconds"] > 0 for r in ray if r["method"] != "shortsighted")
+
+
+def test_ray_options_are_checked_before_any_work(tmp_path):
+    with pytest.raises(ValueError, match="not both"):
+        bm.main(smoke_args(tmp_path, ray_local=True, ray_address="auto"))
+    assert not (tmp_path / "benchmark.csv").exists()
 
 
 def test_hyperparameter_files_as_rl_zoo_reads_them():
@@ -165,7 +182,7 @@ def test_smoke_runs_never_land_among_the_real_ones():
 def test_an_sb3_run_cut_off_after_a_checkpoint_resumes_from_it(tmp_path, monkeypatch, method):
     # Checkpoint at every rollout end (every episode for DQN), stop right after the first one with
     # a real KeyboardInterrupt, run again: it goes on from the checkpoint to the full budget.
-    from microrobot_experiments.benchmark.run import methods as bmm
+    from microrobot_experiments.benchmark import methods as bmm
 
     params = {**bmm.BenchTrainTask().fields(), "method": method, "smoke": True}
     params["checkpoint_every"] = 1
@@ -200,7 +217,7 @@ def test_an_sb3_run_cut_off_after_a_checkpoint_resumes_from_it(tmp_path, monkeyp
 
 
 def test_ablation_trains_each_variant_with_its_options_and_pairs_it(tmp_path):
-    from microrobot_experiments.benchmark.run import ablation as ab
+    from microrobot_experiments.benchmark import ablation as ab
 
     args = ab.Args(
         seeds=(0,),

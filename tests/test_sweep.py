@@ -292,7 +292,7 @@ def test_die_with_parent_ends_an_orphan(tmp_path, how):
     repo = Path(__file__).resolve().parents[1]
     child = (
         "import os, time\n"
-        "from microrobot_experiments import sweep_backends as b\n"
+        "from microrobot_experiments.sweeps import backends as b\n"
         + ("b._set_pdeathsig = lambda signum: False\n" if how == "watchdog" else "")
         + "b.die_with_parent(os.getppid(), poll_s=0.1, grace_s=0.5)\n"
         "print(os.getpid(), flush=True)\n"
