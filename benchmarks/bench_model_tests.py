@@ -30,6 +30,7 @@ import torch as th
 import microrobot_env  # noqa: F401
 from microrobot_env.agents import DoubleDQN, paper_protocol
 from microrobot_env.evaluation import evaluate
+from microrobot_experiments.core.seeds import TEST_SEED
 
 
 class PerDecision:
@@ -41,7 +42,7 @@ class PerDecision:
 
 def timed(policy, kw: dict, n: int, epsilon: float) -> tuple[np.ndarray, float, float]:
     t, c = time.perf_counter(), time.process_time()
-    res = evaluate(policy, kw, n_tests=n, seed=1000, epsilon=epsilon)
+    res = evaluate(policy, kw, n_tests=n, seed=TEST_SEED, epsilon=epsilon)
     return res.gains, time.perf_counter() - t, time.process_time() - c
 
 

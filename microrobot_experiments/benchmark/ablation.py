@@ -33,6 +33,7 @@ from microrobot_env import io as mrio
 from microrobot_experiments.benchmark.methods import COLUMNS as BENCHMARK_COLUMNS
 from microrobot_experiments.benchmark.methods import SMOKE_TESTS, parse_setting
 from microrobot_experiments.benchmark.run import cached_gains
+from microrobot_experiments.core.seeds import TEST_SEED
 
 __all__ = ["COLUMNS", "VARIANTS", "Args", "main", "plot", "table"]
 
@@ -65,7 +66,7 @@ class Args:
     """training seeds of every variant"""
     n_tests: int = 1000
     """paired test starts per run"""
-    test_seed: int = 1000
+    test_seed: int = TEST_SEED
     """seed of the test starts (the benchmark's)"""
     runs_dir: str = "runs/benchmark_ablation"
     """parent of the variants' run folders <variant>/case<C>_NT<n>_<R>_seed<s>"""

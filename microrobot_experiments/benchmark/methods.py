@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from microrobot_env import io as mrio
+from microrobot_experiments.core.seeds import TEST_SEED
 from microrobot_experiments.training.zoo import HYPERPARAMS
 
 REPO = Path(__file__).resolve().parents[2]
@@ -418,7 +419,7 @@ class BenchTrainTask:
             "seed": 0,
             "episodes": 1600,
             "n_tests": 1000,
-            "test_seed": 1000,
+            "test_seed": TEST_SEED,
             "smoke": False,
             "checkpoint_every": CHECKPOINT_EVERY,
         }

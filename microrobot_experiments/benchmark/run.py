@@ -90,6 +90,7 @@ from microrobot_experiments.benchmark.methods import (
     test_file,
 )
 from microrobot_experiments.benchmark.plots import curves_path, plot, plot_curves
+from microrobot_experiments.core.seeds import TEST_SEED
 
 __all__ = [  # the benchmark's public names, including those of its two helper modules
     "COLUMNS",
@@ -128,7 +129,7 @@ class Args:
     """the budget of every learned method, in lifespans (the paper's 1600 episodes)"""
     n_tests: int = 1000
     """paired test starts per run"""
-    test_seed: int = 1000
+    test_seed: int = TEST_SEED
     """seed of the test starts"""
     runs_dir: str = "runs/benchmark"
     """parent of the SB3 run folders (and the cached tests of the fixed strategies)"""

@@ -7,6 +7,7 @@
 - :mod:`~microrobot_experiments.core.episode_log`: a training run's ``episodes.csv`` and
   TensorBoard scalars;
 - :mod:`~microrobot_experiments.core.runlock`: the exclusive lock on a run folder;
+- :mod:`~microrobot_experiments.core.seeds`: the seed of the paired test starts, ``TEST_SEED``;
 - :mod:`~microrobot_experiments.core.stats`: mean, standard error and paired differences of test
   gains, learning-curve summaries.
 

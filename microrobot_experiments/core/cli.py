@@ -17,6 +17,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
+from microrobot_experiments.core.seeds import TEST_SEED
+
 T = TypeVar("T")
 
 
@@ -140,7 +142,7 @@ class TestedRunsArgs:
     """training seeds (five, as microrobot-reproduce and the shipped results/ tables)"""
     n_tests: int = 40
     """paired test starts per run"""
-    test_seed: int = 1000
+    test_seed: int = TEST_SEED
     """seed of the test starts (the same for every strategy)"""
     results_dir: str = "results"
     """copy the small tables here (empty: do not); only a full-size run does (see write_results)"""

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from microrobot_experiments.core import cli
+from microrobot_experiments.core.seeds import TEST_SEED
 from microrobot_experiments.figures import plotting, runs
 
 
@@ -37,7 +38,7 @@ class Args:
     """training seed of the run shown"""
     n_tests: int = 10
     """paired tests recorded (the figure shows one)"""
-    test_seed: int = 1000
+    test_seed: int = TEST_SEED
     """seed of the test starts"""
     test_index: int = 0
     """test shown"""

@@ -28,6 +28,7 @@ import numpy as np
 
 from microrobot_env import io as mrio
 from microrobot_experiments.core import cli
+from microrobot_experiments.core.seeds import TEST_SEED
 from microrobot_experiments.figures import plotting
 from microrobot_experiments.sweeps import sweep as sweep_mod
 
@@ -61,7 +62,7 @@ class Args:
     """paired tests per bar (paper: 40)"""
     n_check: int = 400
     """paired tests of the large-sample check (0: skip)"""
-    test_seed: int = 1000
+    test_seed: int = TEST_SEED
     """seed of the test starts (shared by every bar)"""
     drl_seed: int = 0
     """training seed of the DRL runs"""

@@ -25,6 +25,7 @@ from microrobot_env import io as mrio
 from microrobot_env.evaluation import evaluate
 from microrobot_env.io import write_csv, write_json, write_npz
 from microrobot_experiments.core import cli
+from microrobot_experiments.core.seeds import TEST_SEED
 from microrobot_experiments.figures import plotting
 
 STRATEGIES = ("alternating", "shortsighted")
@@ -45,7 +46,7 @@ class Args:
     """omega conventions that set the decision interval"""
     n_tests: int = 40
     """paired random starts per setting"""
-    seed: int = 1000
+    seed: int = TEST_SEED
     """seed of the starts (the DRL test scripts use the same default)"""
     n_paths: int = 10
     """tests whose substep path and centreline are kept for plots"""

@@ -27,6 +27,7 @@ from typing import Any
 
 from microrobot_env import io as mrio
 from microrobot_experiments.core import cli
+from microrobot_experiments.core.seeds import TEST_SEED
 from microrobot_experiments.figures import claims, registry, runs
 from microrobot_experiments.sweeps.backends import map_local
 
@@ -121,13 +122,13 @@ def run_claims(args: Args, runs_dir: str) -> list[dict[str, Any]]:
     ]
     runs.train_runs(runs_dir, points, args.workers, args.smoke, "claims_train")
     jobs = [
-        (runs_dir, case, nt, reward, list(sd), n_tests, 1000, args.smoke, extra)
+        (runs_dir, case, nt, reward, list(sd), n_tests, TEST_SEED, args.smoke, extra)
         for case, nt, reward, extra, sd in todo
     ]
     rows = map_local(_setting_claims, jobs, args.workers)  # the settings' tests side by side
     out = Path(args.out)
     mrio.write_csv(out / "claims.csv", rows)
-    mrio.write_json(out / "claims.json", {"n_tests": n_tests, "test_seed": 1000, "rows": rows})
+    mrio.write_json(out / "claims.json", {"n_tests": n_tests, "test_seed": TEST_SEED, "rows": rows})
     results = "" if args.smoke else cli.results_target(args)
     if results:
         mrio.write_csv(Path(results) / "claims.csv", rows)

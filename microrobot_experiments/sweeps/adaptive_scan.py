@@ -25,7 +25,7 @@ from microrobot_env.io import write_csv
 from microrobot_env.policies import AdaptiveSignalling
 from microrobot_env.settings import make_config
 from microrobot_experiments.core import cli
-from microrobot_experiments.training.test_model import DEFAULT_TEST_SEED
+from microrobot_experiments.core.seeds import TEST_SEED
 
 ENVIRONMENTS = tuple((c, n) for c in ("I", "II", "III", "IV") for n in (2, 4))
 """The (case, N_T) environments of the benchmark."""
@@ -54,10 +54,10 @@ class Args:
 
 
 def main(args: Args) -> list[dict]:
-    if args.seed == DEFAULT_TEST_SEED:
+    if args.seed == TEST_SEED:
         raise ValueError(f"seed={args.seed} is not allowed: it is the test seed; scan elsewhere")
     n_tests = 4 if args.smoke else args.n_tests
-    overlap = set(test_seeds(args.seed, n_tests)) & set(test_seeds(DEFAULT_TEST_SEED, 1000))
+    overlap = set(test_seeds(args.seed, n_tests)) & set(test_seeds(TEST_SEED, 1000))
     if overlap:
         raise ValueError(f"seed={args.seed}: {len(overlap)} starts coincide with test starts")
     combos = list(

@@ -19,8 +19,8 @@ from typing import Any
 from microrobot_env import EnvSettings
 from microrobot_env.io import write_json
 from microrobot_experiments.core import cli
+from microrobot_experiments.core.seeds import TEST_SEED
 from microrobot_experiments.training.test_model import (
-    DEFAULT_TEST_SEED,
     check_model,
     run_env_kwargs,
     table_header,
@@ -38,7 +38,7 @@ class Args(EnvSettings):
     """trained model .zip files (each run folder's config.json sets the environment)"""
     n_tests: int = 40
     """paired random starts"""
-    seed: int = DEFAULT_TEST_SEED
+    seed: int = TEST_SEED
     """seed of the paired test starts (the same default in every command)"""
     epsilon: float = 0.0
     """decision randomness during the tests (DecisionNoise)"""

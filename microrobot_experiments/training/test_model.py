@@ -19,11 +19,11 @@ import numpy as np
 
 from microrobot_env import io as mrio
 from microrobot_experiments.core import cli, provenance
+from microrobot_experiments.core.seeds import TEST_SEED
 
 STRATEGIES = ("drl", "shortsighted", "alternating")
 CONFIG_REMEDY = "it is the run's record of its environment; restore it or train the run again"
 """What to do about a damaged config.json of a run."""
-DEFAULT_TEST_SEED = 1000
 """Seed of the paired test starts of every command (test, evaluate, the figures)."""
 
 
@@ -36,7 +36,7 @@ class Args:
     config.json), or its model.zip"""
     n_tests: int = 40
     """number of paired random starts"""
-    seed: int = DEFAULT_TEST_SEED
+    seed: int = TEST_SEED
     """seed of the test starts (the same for every strategy)"""
     epsilon: float = 0.0
     """decision randomness during the tests (DecisionNoise)"""
@@ -77,7 +77,7 @@ def run_env_kwargs(run: Path, t_life: float | None = None) -> dict[str, Any]:
 def compare(
     run: Path | str,
     n_tests: int = 40,
-    seed: int = 1000,
+    seed: int = TEST_SEED,
     epsilon: float = 0.0,
     strategies: tuple[str, ...] = STRATEGIES,
     record: bool = False,
