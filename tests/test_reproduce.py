@@ -7,13 +7,14 @@ import json
 
 import pytest
 
-from microrobot_experiments.figures import claims, reproduce
+from microrobot_experiments.core import stats
+from microrobot_experiments.figures import reproduce
 
 
 def test_paired_summary_counts_ties_apart():
     drl = [[1.0, 2.0, 3.0, 4.0], [0.0, 0.0, 1.0, 1.0]]
     ref = [[1.0, 1.0, 3.0, 5.0], [1.0, 0.0, 1.0, 1.0]]
-    s = claims.paired_summary(drl, ref)
+    s = stats.paired_summary(drl, ref)
     # differences: [0, 1, 0, -1] and [-1, 0, 0, 0]
     assert (s["frac_better"], s["frac_identical"], s["frac_worse"]) == (1 / 8, 5 / 8, 2 / 8)
     assert s["frac_seeds_positive"] == 0.0 and s["frac_seeds_at_or_above"] == 0.5

@@ -21,7 +21,6 @@ trained by the sweep runner when missing: a finished run is skipped, an interrup
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,6 +32,7 @@ from microrobot_env import io as mrio
 from microrobot_experiments.benchmark.methods import COLUMNS as BENCHMARK_COLUMNS
 from microrobot_experiments.benchmark.methods import SMOKE_TESTS, parse_setting
 from microrobot_experiments.benchmark.run import cached_gains
+from microrobot_experiments.core import stats
 from microrobot_experiments.core.seeds import TEST_SEED
 
 __all__ = ["COLUMNS", "VARIANTS", "Args", "main", "plot", "table"]
@@ -131,7 +131,6 @@ def _points(variant: str, settings, seeds: Sequence[int]) -> list[dict[str, Any]
 def table(args: Args, settings) -> list[dict[str, Any]]:
     """Test every variant's runs (which must exist) against shortsighted on the same starts."""
     from microrobot_experiments.figures import runs
-    from microrobot_experiments.figures.claims import paired_summary
     from microrobot_experiments.training import test_model
     from microrobot_experiments.training.train import Args as TrainArgs
 
@@ -173,10 +172,10 @@ def table(args: Args, settings) -> list[dict[str, Any]]:
                         run, n_tests, args.test_seed, strategies=("shortsighted",)
                     )["shortsighted"].gains.tolist(),
                 )
-        ps = paired_summary(gains, [shortsighted[case, nt, reward]] * len(gains))
+        ps = stats.paired_summary(gains, [shortsighted[case, nt, reward]] * len(gains))
         means = np.array([np.mean(g) for g in gains])
         spread = means if means.size > 1 else np.asarray(gains[0])  # one seed: over the starts
-        sem = float(spread.std(ddof=1) / math.sqrt(spread.size))
+        sem = stats.sem(spread)
         defaults = TrainArgs()
         rows.append(
             {

@@ -30,7 +30,7 @@ other entry is used as written.
 Tests: every method swims from the same ``n_tests`` (1000) starts of test seed 1000 (the seed of
 every command of this project), paired with shortsighted as
 :mod:`~microrobot_experiments.figures.claims`
-pairs them (:func:`~microrobot_experiments.figures.claims.paired_summary`). The SB3 runs are a sweep
+pairs them (:func:`~microrobot_experiments.core.stats.paired_summary`). The SB3 runs are a sweep
 (:mod:`~microrobot_experiments.sweeps.sweep`, task ``benchmark_train``: a complete run is skipped,
 so an
 interrupted benchmark continues with the next run; a run cut off half-way starts again), ordered
@@ -61,7 +61,6 @@ without its runs. The figure ``--fig`` draws ``mean_diff``,
 from __future__ import annotations
 
 import importlib.util
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -90,6 +89,7 @@ from microrobot_experiments.benchmark.methods import (
     test_file,
 )
 from microrobot_experiments.benchmark.plots import curves_path, plot, plot_curves
+from microrobot_experiments.core import stats
 from microrobot_experiments.core.seeds import TEST_SEED
 
 __all__ = [  # the benchmark's public names, including those of its two helper modules
@@ -298,15 +298,10 @@ def _learned(args: Args, method: str, case: str, nt: int, reward: str):
 
 def _row(method: str, case: str, nt: int, reward: str, per_seed, ref) -> dict[str, Any]:
     """One row of the table from per-seed (gains, training seconds), paired with ``ref``."""
-    from microrobot_experiments.figures.claims import paired_summary
-
     gains = [np.asarray(g, float) for g, _ in per_seed]
-    ps = paired_summary(gains, [ref] * len(gains))
+    ps = stats.paired_summary(gains, [ref] * len(gains))
     means = np.array([g.mean() for g in gains])
-    if len(gains) > 1:
-        sem = float(means.std(ddof=1) / math.sqrt(len(means)))
-    else:
-        sem = float(gains[0].std(ddof=1) / math.sqrt(gains[0].size))
+    sem = stats.sem(means if len(gains) > 1 else gains[0])  # one seed: over the starts
     return {
         "method": method,
         "case": case,

@@ -1,8 +1,9 @@
-"""Statistics of test gains and learning curves shared by the figure scripts."""
+"""Statistics of test gains and learning curves shared by the figure scripts: pooled and paired
+summaries built on :mod:`microrobot_env.stats` (mean, standard error, paired differences; NaN for
+fewer than two values)."""
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -10,15 +11,7 @@ from typing import Any
 import numpy as np
 
 from microrobot_env.io import read_csv
-
-
-def mean_sem(values: Sequence[float]) -> tuple[float, float]:
-    """Mean and standard error (ddof=1) of the mean; sem is nan for fewer than two values."""
-    x = np.asarray(values, dtype=float)
-    if x.size == 0:
-        return math.nan, math.nan
-    sem = float(x.std(ddof=1) / math.sqrt(x.size)) if x.size > 1 else math.nan
-    return float(x.mean()), sem
+from microrobot_env.stats import mean_sem, paired_difference, sem
 
 
 def moving_average(x: Sequence[float], window: int) -> np.ndarray:
@@ -118,3 +111,27 @@ def pooled_rows(tests_rows: Sequence[Mapping[str, str]], gains: Mapping[str, Any
             }
         )
     return rows
+
+
+TIE = 1e-9
+"""Paired differences below this count as identical trajectories."""
+
+
+def paired_summary(drl: Sequence[Sequence[float]], ref: Sequence[Sequence[float]]) -> dict:
+    """Seed fractions and pooled paired statistics of per-seed gain arrays (seeds x starts)."""
+    d = [paired_difference(a, b) for a, b in zip(drl, ref, strict=True)]
+    pooled = np.concatenate(d)
+    seed_means = np.array([x.mean() for x in d])
+    return {
+        "seeds": len(d),
+        "n_tests": int(d[0].size),
+        "frac_seeds_positive": float(np.mean(seed_means > 0)),
+        "frac_seeds_at_or_above": float(np.mean(seed_means >= -TIE)),
+        "mean_diff": float(pooled.mean()),
+        "sem_diff": sem(pooled),
+        "frac_better": float(np.mean(pooled > TIE)),
+        "frac_identical": float(np.mean(np.abs(pooled) <= TIE)),
+        "frac_worse": float(np.mean(pooled < -TIE)),
+        "drl_mean": float(np.mean([np.mean(a) for a in drl])),
+        "shortsighted_mean": float(np.mean([np.mean(b) for b in ref])),
+    }

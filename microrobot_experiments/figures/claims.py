@@ -11,39 +11,13 @@ at N_T = 4, so a tie is not a loss) or worse.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from microrobot_experiments.core.stats import paired_summary
 from microrobot_experiments.figures import runs
 from microrobot_experiments.training import test_model
-
-TIE = 1e-9
-"""Paired differences below this count as identical trajectories."""
-
-
-def paired_summary(drl: Sequence[Sequence[float]], ref: Sequence[Sequence[float]]) -> dict:
-    """Seed fractions and pooled paired statistics of per-seed gain arrays (seeds x starts)."""
-    d = [np.asarray(a, float) - np.asarray(b, float) for a, b in zip(drl, ref, strict=True)]
-    pooled = np.concatenate(d)
-    seed_means = np.array([x.mean() for x in d])
-    n = pooled.size
-    return {
-        "seeds": len(d),
-        "n_tests": int(d[0].size),
-        "frac_seeds_positive": float(np.mean(seed_means > 0)),
-        "frac_seeds_at_or_above": float(np.mean(seed_means >= -TIE)),
-        "mean_diff": float(pooled.mean()),
-        "sem_diff": float(pooled.std(ddof=1) / math.sqrt(n)) if n > 1 else math.nan,
-        "frac_better": float(np.mean(pooled > TIE)),
-        "frac_identical": float(np.mean(np.abs(pooled) <= TIE)),
-        "frac_worse": float(np.mean(pooled < -TIE)),
-        "drl_mean": float(np.mean([np.mean(a) for a in drl])),
-        "shortsighted_mean": float(np.mean([np.mean(b) for b in ref])),
-    }
 
 
 def setting_claims(

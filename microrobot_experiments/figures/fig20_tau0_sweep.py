@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from microrobot_env.gaits import TAU0, tau0_gaits
+from microrobot_experiments.core import stats
 from microrobot_experiments.figures import plotting
 from microrobot_experiments.sweeps import sweep as sweep_mod
 
@@ -126,7 +127,7 @@ def greedy_alignment(run_dir: Path, tau0: float, n_memory: int, n_tests: int, t_
         cos = np.cos(np.radians(res.trajectories["theta_h"][:, k0 + 1 :]))
         per_test = cos.mean(axis=1)
         out[f"{label}_cos"] = float(per_test.mean())
-        out[f"{label}_cos_sem"] = float(per_test.std(ddof=1) / math.sqrt(len(per_test)))
+        out[f"{label}_cos_sem"] = stats.sem(per_test)
         out[f"{label}_gain"] = res.mean
     return out
 
@@ -193,7 +194,6 @@ def plot(args: Args, settings: list[dict[str, Any]], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     from microrobot_env import io as mrio
-    from microrobot_experiments.core import stats
 
     nms = sorted({s["n_memory"] for s in settings})
     fig, axes = plt.subplots(1, len(nms), figsize=(5.5 * len(nms), 4), squeeze=False)

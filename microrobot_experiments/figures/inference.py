@@ -42,6 +42,7 @@ from microrobot_env.agents.initialisation import INITS, initialise_
 from microrobot_env.agents.mlp_fit import AdamState, unpack
 from microrobot_env.agents.schedules import InverseTimeDecay
 from microrobot_env.settings import make_config
+from microrobot_experiments.core import stats
 
 __all__ = [
     "BACKENDS",
@@ -325,7 +326,7 @@ def inference_error(
     err_tr = np.abs(predict_theta(net, xtr) - ytr)
     return {
         "I_err": float(err_te.mean()),
-        "I_err_sem": float(err_te.std(ddof=1) / math.sqrt(len(err_te))),
+        "I_err_sem": stats.sem(err_te),
         "I_err_median": float(np.median(err_te)),
         "train_err": float(err_tr.mean()),
         "uninformed_err": uninformed_error(yte),

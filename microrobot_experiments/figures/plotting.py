@@ -186,7 +186,7 @@ def plot_curves(out: Path, cases, n_memories, window: int, title: str, name: str
             ep = np.arange(1, n + 1)
             ax.plot(ep, mean, color=color, lw=1.2, label=f"$N_T$ = {nt} ({len(seeds)} seeds)")
             if len(seeds) > 1:
-                sem = arr.std(axis=0, ddof=1) / np.sqrt(len(seeds))
+                sem = stats.sem(arr, axis=0)
                 ax.fill_between(ep, mean - sem, mean + sem, color=color, alpha=0.25, lw=0)
         ax.set_title(f"case {case}")
         ax.set_xlabel("episode")
