@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from microrobot_env import io as mrio
+from microrobot_experiments.core.identity import RunKey
 from microrobot_experiments.core.seeds import TEST_SEED
 from microrobot_experiments.training.zoo import HYPERPARAMS
 
@@ -173,9 +174,8 @@ def trained_policy(method: str, name: str) -> Any:
 
 # ---- one SB3 training and its test --------------------------------------------------------------
 def run_name(method: str, case: str, n_memory: int, reward: str, seed: int) -> str:
-    if method == PAPER:
-        return f"case{case}_NT{n_memory}_{reward}_seed{seed}"
-    return f"{method}_case{case}_NT{n_memory}_{reward}_seed{seed}"
+    """The run folder of ``method`` in a setting (the paper's double DQN: the shared run)."""
+    return RunKey(case, n_memory, reward, seed, "" if method == PAPER else method).name
 
 
 def test_file(run_dir: Path, test_seed: int) -> Path:

@@ -90,6 +90,7 @@ from microrobot_experiments.benchmark.methods import (
 )
 from microrobot_experiments.benchmark.plots import curves_path, plot, plot_curves
 from microrobot_experiments.core import stats
+from microrobot_experiments.core.identity import RunKey
 from microrobot_experiments.core.seeds import TEST_SEED
 
 __all__ = [  # the benchmark's public names, including those of its two helper modules
@@ -204,7 +205,7 @@ def sb3_grid(args: Args, settings) -> dict[str, Any] | None:
             "smoke": args.smoke,
         },
         "grid": grids,
-        "run_name": "{method}_case{case}_NT{n_memory}_{reward}_seed{seed}",
+        "run_name": RunKey.template("{method}"),
     }
 
 
@@ -220,7 +221,7 @@ def paper_grid(args: Args, settings) -> dict[str, Any]:
             {"case": [c], "n_memory": [n], "reward": [r], "seed": list(args.seeds)}
             for c, n, r in settings
         ],
-        "run_name": "case{case}_NT{n_memory}_{reward}_seed{seed}",
+        "run_name": RunKey.template(),
     }
 
 

@@ -12,6 +12,7 @@ import numpy as np
 
 from microrobot_env.io import read_csv
 from microrobot_env.stats import mean_sem, paired_difference, sem
+from microrobot_experiments.core.identity import RunKey
 
 
 def moving_average(x: Sequence[float], window: int) -> np.ndarray:
@@ -81,7 +82,7 @@ def pooled_rows(tests_rows: Sequence[Mapping[str, str]], gains: Mapping[str, Any
     groups: dict[tuple, dict[str, list]] = {}
     for r in tests_rows:
         key = (r["case"], r["n_memory"], r["reward"], r["strategy"])
-        run = f"case{r['case']}_NT{r['n_memory']}_{r['reward']}_seed{r['seed']}"
+        run = RunKey.of(r).name
         g = gains[run][r["strategy"]]
         d = groups.setdefault(key, {"gains": [], "seed_means": [], "seeds": [], "lists": []})
         # A reference strategy gives the same gains for every training seed (same starts):

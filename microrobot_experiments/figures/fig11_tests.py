@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from microrobot_experiments.core import cli, stats
+from microrobot_experiments.core.identity import RunKey
 from microrobot_experiments.figures import plotting, runs
 from microrobot_experiments.training import test_model
 
@@ -68,7 +69,7 @@ def plot(args: Args) -> Path:
     panels = [(c, nt) for c in args.cases for nt in args.n_memories]
     fig, axes = plt.subplots(1, len(panels), figsize=(3.3 * len(panels), 3.2), squeeze=False)
     for ax, (case, nt), label in zip(axes[0], panels, "abcdefgh", strict=False):
-        name = f"case{case}_NT{nt}_{args.reward}_seed{args.fig_seed}"
+        name = RunKey(case, nt, args.reward, args.fig_seed).name
         if name in gains:
             plotting.panel_gains(ax, gains[name])
         ax.set_title(f"({label}) case {case}, $N_T$ = {nt}", loc="left")

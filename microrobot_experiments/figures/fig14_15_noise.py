@@ -28,6 +28,7 @@ import numpy as np
 
 from microrobot_env import io as mrio
 from microrobot_experiments.core import cli
+from microrobot_experiments.core.identity import RunKey
 from microrobot_experiments.core.seeds import TEST_SEED
 from microrobot_experiments.figures import plotting
 from microrobot_experiments.sweeps import sweep as sweep_mod
@@ -101,8 +102,8 @@ def drl_runs(args: Args) -> dict[tuple[str, int], Path]:
     runs, missing = {}, []
     for case in args.cases:
         for nm in args.n_memories:
-            theirs = Path(args.runs_dir) / f"case{case}_NT{nm}_R1_seed{args.drl_seed}"
-            ours = Path(args.runs_dir) / f"fig14_15_case{case}_NT{nm}_R1_seed{args.drl_seed}"
+            theirs = Path(args.runs_dir) / RunKey(case, nm, "R1", args.drl_seed).name
+            ours = Path(args.runs_dir) / RunKey(case, nm, "R1", args.drl_seed, "fig14_15").name
             if not args.smoke and (theirs / "model.zip").is_file():
                 runs[case, nm] = theirs
             else:
@@ -119,7 +120,7 @@ def drl_runs(args: Args) -> dict[tuple[str, int], Path]:
             "name": "fig14_15",
             "base": base,
             "grid": missing,
-            "run_name": "fig14_15_case{case}_NT{n_memory}_R1_seed{seed}",
+            "run_name": RunKey.template("fig14_15", reward="R1"),
         }
         rows = sweep_mod.run_sweep(
             grid,

@@ -34,6 +34,7 @@ from microrobot_env.gaits import CASES
 from microrobot_experiments.core import checkpoints as ckpt
 from microrobot_experiments.core import cli, provenance
 from microrobot_experiments.core.episode_log import CSV_FIELDS, EpisodeLog
+from microrobot_experiments.core.identity import RunKey
 from microrobot_experiments.core.runlock import LOCK_NAME, RunLock
 
 # Arguments that may differ between an interrupted run and its resumption.
@@ -82,9 +83,10 @@ def resolve(args: Args) -> Args:
     settings.resolve()  # every environment value checked before any work
     if not args.name:
         case = checks.choice("case", args.case or "IV", tuple(CASES), casefold=True, quote=False)
-        label = "custom" if args.gaits is not None else f"case{case}"
-        init = "" if args.init == TableIII.init else f"_init{args.init}"  # keep both starts apart
-        args = replace(args, name=f"{label}_NT{args.n_memory}_{args.reward}{init}_seed{args.seed}")
+        init = "" if args.init == TableIII.init else args.init  # keep both starts apart
+        label = None if args.gaits is not None else case  # None: custom gaits
+        key = RunKey(label, args.n_memory, args.reward, args.seed, init=init)
+        args = replace(args, name=key.name)
     if args.episodes < 1:
         raise ValueError(f"episodes={args.episodes!r}: must be >= 1")
     if args.checkpoint_every < 0:
