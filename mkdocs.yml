@@ -101,6 +101,7 @@ nav:
           - policies: api/microrobot_env/policies.md
           - rendering: api/microrobot_env/rendering.md
           - settings: api/microrobot_env/settings.md
+          - stats: api/microrobot_env/stats.md
           - swimmer: api/microrobot_env/swimmer.md
           - trajectory_plots: api/microrobot_env/trajectory_plots.md
           - vector: api/microrobot_env/vector.md
@@ -153,4 +154,6 @@ nav:
           - validation.channel_setup: api/sdpd/validation.channel_setup.md
           - validation.periodic: api/sdpd/validation.periodic.md
           - walls: api/sdpd/walls.md
+      - result_files:
+          - result_files: api/result_files/index.md
   - Development: development.md

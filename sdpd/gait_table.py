@@ -21,7 +21,14 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any
 
-from .files import atomic_write_text, csv_text, git_commit, json_safe, write_json
+from .files import (
+    GAIT_TABLE_SOURCES,
+    atomic_write_text,
+    csv_text,
+    git_commit,
+    json_safe,
+    write_json,
+)
 
 __all__ = [
     "FORMAT",
@@ -132,7 +139,7 @@ def write_gait_table(path: str | os.PathLike[str], table: GaitTable, csv_too: bo
     if not table.rows:
         raise ValueError("write_gait_table: the table has no rows")
     table.meta.setdefault("created", datetime.now(timezone.utc).isoformat(timespec="seconds"))
-    table.meta.setdefault("commit", git_commit())
+    table.meta.setdefault("commit", git_commit(Path(__file__).resolve().parent, GAIT_TABLE_SOURCES))
     path = Path(path)
     write_json(path, table.to_dict(), indent=2)
     if csv_too:

@@ -4,7 +4,7 @@
   the figure scripts, user errors as one line and exit status 2;
 - :mod:`~microrobot_experiments.core.identity`: the name of a training run's folder
   (:class:`~microrobot_experiments.core.identity.RunKey`);
-- :mod:`~microrobot_experiments.core.provenance`: package versions, git commit, command line;
+- :mod:`~microrobot_experiments.core.provenance`: package versions, the commit, command line;
 - :mod:`~microrobot_experiments.core.checkpoints`: a training run's checkpoints and resumption;
 - :mod:`~microrobot_experiments.core.episode_log`: a training run's ``episodes.csv`` and
   TensorBoard scalars;

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import platform
 import shlex
-import subprocess
 import sys
 from pathlib import Path
 from typing import Any
@@ -25,13 +24,14 @@ def package_versions() -> dict[str, str]:
     return out
 
 
-def git_commit() -> dict[str, Any]:
-    def run(*cmd: str) -> str:
-        return subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, check=False).stdout
+def commit_record() -> dict[str, Any]:
+    """The checkout's commit as a run's config records it: ``{"commit": sha, "dirty": bool}``
+    (dirty: a tracked file differs; ``"unknown"`` outside git), from
+    :func:`result_files.git_commit`."""
+    from result_files import git_commit
 
-    commit = run("git", "rev-parse", "HEAD").strip() or "unknown"
-    dirty = bool(run("git", "status", "--porcelain", "--untracked-files=no").strip())
-    return {"commit": commit, "dirty": dirty}
+    state = git_commit(REPO)
+    return {"commit": state.removesuffix("+dirty"), "dirty": state.endswith("+dirty")}
 
 
 def command_line() -> str:

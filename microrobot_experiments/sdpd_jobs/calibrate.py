@@ -102,7 +102,7 @@ def compute(args: Args) -> dict:
         }
         out["Re_table"] = str(table)
     out["args"] = asdict(args)
-    out["git"] = provenance.git_commit()
+    out["git"] = provenance.commit_record()
     return out
 
 

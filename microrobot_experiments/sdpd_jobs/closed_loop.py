@@ -145,7 +145,7 @@ def main(args: Args) -> dict[str, Any]:
             if isinstance(v, dict):
                 rows.append({"reward": reward, **v})
     run = Path(args.runs_dir) / (args.name + ("_smoke" if args.smoke else ""))
-    out["git"] = provenance.git_commit()
+    out["git"] = provenance.commit_record()
     mrio.write_json(run / "results.json", out)
     mrio.write_csv(run / "tests.csv", rows)
     for r in rows:

@@ -26,7 +26,7 @@ from pathlib import Path
 from microrobot_experiments.core import cli
 from sdpd import swim
 from sdpd.cost import estimate
-from sdpd.files import atomic_write_bytes, git_commit
+from sdpd.files import GAIT_TABLE_SOURCES, atomic_write_bytes, git_commit
 from sdpd.gait_table import GaitTable, write_gait_table
 
 REPO = Path(__file__).resolve().parents[2]
@@ -161,7 +161,7 @@ def assemble(args: Args) -> Path | None:
         "leave-one-beat-out jackknife errors (sdpd.analysis.estimate_gait)",
         "command": "python -m microrobot_experiments.sdpd_jobs.gait_table "
         + " ".join(sys.argv[1:]),
-        "commit": git_commit(REPO),
+        "commit": git_commit(REPO, GAIT_TABLE_SOURCES),
         "args": asdict(args),
     }
     table = GaitTable(rows, environment="wall" if args.wall else "bulk", meta=meta)

@@ -295,7 +295,7 @@ def _config(args: Args, core, kwargs: dict[str, Any], model) -> dict[str, Any]:
         "q_network": str(model.q_net.q_net),
         "optimizer": repr(model.policy.optimizer),
         "versions": provenance.package_versions(),
-        "git": provenance.git_commit(),
+        "git": provenance.commit_record(),
         "command": provenance.command_line(),
     }
 

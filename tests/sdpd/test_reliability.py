@@ -11,6 +11,7 @@ import threading
 import numpy as np
 import pytest
 
+from microrobot_env import io as mrio
 from sdpd import TABLE_IV, Simulation, StabilityError, StabilityLimits, files, io, systems
 
 P1 = TABLE_IV.replace(kbt=1.0)
@@ -178,6 +179,11 @@ def test_one_nan_policy_for_json_and_csv(tmp_path):
     files.write_json(tmp_path / "x.json", obj)
     text = (tmp_path / "x.json").read_text()
     assert "NaN" not in text and "Infinity" not in text
-    assert json.loads(text) == {"a": None, "b": [1.0, None, None], "c": [0, 1]}
-    files.write_csv(tmp_path / "x.csv", ["p", "q"], [[1.5, float("nan")], [2, 0.125]])
-    assert (tmp_path / "x.csv").read_text() == "p,q\n1.5,\n2,0.125\n"
+    # The one rule of result_files, the environment's too: NaN is no value, infinities signed.
+    assert json.loads(text) == {"a": None, "b": [1.0, "inf", "-inf"], "c": [0, 1]}
+    files.write_csv(tmp_path / "x.csv", ["p", "q"], [[1.5, float("nan")], [2, -np.inf]])
+    assert (tmp_path / "x.csv").read_text() == "p,q\n1.5,\n2,-inf\n"
+    mrio.write_csv(tmp_path / "env.csv", [{"p": 1.5, "q": float("nan")}, {"p": 2, "q": -np.inf}])
+    assert (tmp_path / "env.csv").read_text() == "p,q\n1.5,\n2,-inf\n"
+    mrio.write_json(tmp_path / "env.json", obj)
+    assert json.loads((tmp_path / "env.json").read_text()) == json.loads(text)
