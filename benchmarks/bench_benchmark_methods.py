@@ -11,7 +11,7 @@ in case IV, N_T = 4).
     python -m benchmarks.bench_benchmark_methods --methods dqn qrdqn --stock
 
 Each method trains with the policy the benchmark gives it
-(``microrobot_experiments.benchmark.methods.CHEAPER_POLICIES``: RecurrentPPO's
+(``SB3Method.cheaper`` of ``microrobot_experiments.benchmark.methods``: RecurrentPPO's
 ``microrobot_env.agents.recurrent.SequenceLstmPolicy``, DQN's and QR-DQN's
 ``microrobot_env.agents.lean`` policies); ``--stock`` adds, for those methods, a row of the policy
 the hyperparameter file names as SB3 or sb3-contrib ships it (RecurrentPPO's updates then loop
@@ -25,7 +25,6 @@ runs/bench_benchmark_methods/results.json.
 from __future__ import annotations
 
 import argparse
-import importlib
 import platform
 import time
 from pathlib import Path
@@ -36,11 +35,6 @@ from microrobot_env import io as mrio
 from microrobot_env.agents.recurrent import SequenceLstmPolicy, episode_start_positions
 from microrobot_env.agents.vec_env import MicroRobotChemotaxisSB3VecEnv
 from microrobot_experiments.benchmark import run as bm
-from microrobot_experiments.benchmark.methods import (
-    CHEAPER_POLICIES,
-    load_hyperparams,
-    trained_policy,
-)
 
 
 def _timed(seconds: dict[str, float], key: str, fn):
@@ -74,13 +68,13 @@ def _count_lstm_passes(policy_cls: type, counts: dict[str, int]):
 
 def time_method(method: str, episodes: int, setting: str = "IV-4-R1", stock: bool = False) -> dict:
     """One method's speed; ``stock``: the file's policy as SB3 or sb3-contrib ships it rather than
-    the one the benchmark trains (``trained_policy``)."""
+    the one the benchmark trains (``SB3Method.policy``)."""
     case, nt, reward = bm.parse_setting(setting)
-    module, cls_name, _ = bm.METHODS[method]
-    cls = getattr(importlib.import_module(module), cls_name)
-    kwargs, n_envs = bm.algo_kwargs(method, reward)
+    sb3 = bm.METHODS[method]
+    cls = sb3.algorithm_class()
+    kwargs, n_envs = sb3.sb3_kwargs(reward)
     policy = kwargs.pop("policy")
-    policy = policy if stock else trained_policy(method, policy)
+    policy = policy if stock else sb3.policy(policy)
     venv = MicroRobotChemotaxisSB3VecEnv(n_envs, **bm.env_kwargs(case, nt, reward))
     model = cls(policy, venv, seed=0, device="cpu", verbose=0, **kwargs)
     seconds = {"collect": 0.0, "train": 0.0}
@@ -141,7 +135,7 @@ def main() -> None:
     for setting in a.settings:
         for m in a.methods:
             runs.append((m, setting, False))
-            if a.stock and (m, load_hyperparams(m)["policy"]) in CHEAPER_POLICIES:
+            if a.stock and bm.METHODS[m].hyperparameters()["policy"] in bm.METHODS[m].cheaper:
                 runs.append((m, setting, True))
     rows = [time_method(m, a.episodes, s, stock) for m, s, stock in runs]
     print(

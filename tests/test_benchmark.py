@@ -106,16 +106,16 @@ def test_hyperparameter_files_as_rl_zoo_reads_them():
     from torch import nn
 
     for method in bm.METHODS:
-        kw, n_envs = bm.algo_kwargs(method, "R1")
+        kw, n_envs = bm.METHODS[method].sb3_kwargs("R1")
         assert kw["gamma"] == 0.9
         assert kw["policy_kwargs"]["activation_fn"] is nn.Tanh
         assert n_envs == (1 if method in ("dqn", "qrdqn") else 16)
         assert "n_timesteps" not in kw and "env_kwargs" not in kw
-    kw, _ = bm.algo_kwargs("dqn", "R2")
+    kw, _ = bm.METHODS["dqn"].sb3_kwargs("R2")
     assert kw["gamma"] == 0.1  # the paper's discount for R2
     assert kw["learning_rate"](1.0) == 0.01 and kw["learning_rate"](0.5) == 0.005
     assert kw["train_freq"] == (1, "episode")
-    assert bm.algo_kwargs("qrdqn", "R1")[0]["policy_kwargs"]["n_quantiles"] == 25
+    assert bm.METHODS["qrdqn"].sb3_kwargs("R1")[0]["policy_kwargs"]["n_quantiles"] == 25
 
 
 def test_budget_is_the_papers_1600_episodes():
@@ -196,14 +196,14 @@ def test_an_sb3_run_cut_off_after_a_checkpoint_resumes_from_it(tmp_path, monkeyp
 
     monkeypatch.setattr(bmm, "_after_checkpoint", stop_after_first)
     with pytest.raises(KeyboardInterrupt):
-        bmm.train_sb3(params, run)
+        bmm.METHODS[method].train(params, run)
     first = seen[0]
     assert not (run / "summary.json").exists()
     assert bmm._read_checkpoint(run)["num_timesteps"] == first["num_timesteps"] > 0
     before = bmm._monitor_rows(run, first["episodes"])
     assert (first.get("replay") is not None) == (method == "dqn")
 
-    summary = bmm.train_sb3(params, run)
+    summary = bmm.METHODS[method].train(params, run)
     assert summary["resumed_from"] == [first["num_timesteps"]]
     assert summary["num_timesteps"] >= summary["budget_decisions"] > first["num_timesteps"]
     assert summary["train_seconds"] >= first["train_seconds"]
@@ -277,3 +277,28 @@ def test_limits_only_adds_the_oracle_and_the_scores_without_runs(tmp_path):
     assert mrio.read_csv(tmp_path / "benchmark.csv") == table
     with pytest.raises(ValueError, match="no rows"):
         bm.main(dataclasses.replace(args, settings=("I-2-R1",)))
+
+
+def test_a_method_acts_from_its_run_as_it_was_tested(tmp_path):
+    # One object per method: what it trains (train) is what acts from the run's folder (act).
+    from microrobot_env.evaluation import evaluate
+    from microrobot_experiments.benchmark import methods as bmm
+
+    sb3 = bmm.METHODS["dqn"]
+    params = {**bmm.BenchTrainTask().fields(), "method": "dqn", "smoke": True}
+    run = tmp_path / "dqn_run"
+    sb3.train(params, run)
+    rec = mrio.read_json(bmm.test_file(run, params["test_seed"]))
+    res = evaluate(sb3.act(run), rec["env_kwargs"], n_tests=rec["n_tests"], seed=rec["seed"])
+    np.testing.assert_array_equal(res.gains, rec["gains"])
+
+
+def test_a_method_with_inline_hyperparameters_needs_no_file(tmp_path):
+    from microrobot_experiments.benchmark import methods as bmm
+
+    zoo = bmm.METHODS["a2c"]
+    inline = bmm.SB3Method("a2c_inline", zoo.module, zoo.algorithm, zoo.hyperparameters())
+    (kw, n_envs), (kw_zoo, n_envs_zoo) = inline.sb3_kwargs("R1"), zoo.sb3_kwargs("R1")
+    assert n_envs == n_envs_zoo and kw.keys() == kw_zoo.keys() and kw["gamma"] == kw_zoo["gamma"]
+    with pytest.raises(ValueError, match="method='sac' is not allowed: use one of a2c, ppo"):
+        bmm.BenchTrainTask().run({"method": "sac"}, tmp_path)

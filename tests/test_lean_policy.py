@@ -12,7 +12,7 @@ from stable_baselines3 import DQN  # noqa: E402
 
 from microrobot_env.agents.lean import LeanDQNPolicy, LeanQRDQNPolicy  # noqa: E402
 from microrobot_env.agents.vec_env import MicroRobotChemotaxisSB3VecEnv  # noqa: E402
-from microrobot_experiments.benchmark.methods import trained_policy  # noqa: E402
+from microrobot_experiments.benchmark.methods import METHODS  # noqa: E402
 
 ENV = dict(case="IV", n_memory=2, t_life=6.0)
 KW = dict(
@@ -84,6 +84,6 @@ def test_a_saved_lean_model_loads_with_its_policy(tmp_path):
 
 
 def test_the_benchmark_trains_the_lean_policies():
-    assert trained_policy("dqn", "MlpPolicy") is LeanDQNPolicy
-    assert trained_policy("qrdqn", "MlpPolicy") is LeanQRDQNPolicy
-    assert trained_policy("qrdqn", "CnnPolicy") == "CnnPolicy"
+    assert METHODS["dqn"].policy("MlpPolicy") is LeanDQNPolicy
+    assert METHODS["qrdqn"].policy("MlpPolicy") is LeanQRDQNPolicy
+    assert METHODS["qrdqn"].policy("CnnPolicy") == "CnnPolicy"

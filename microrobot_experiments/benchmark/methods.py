@@ -1,8 +1,8 @@
 """The learned methods of the chemotaxis benchmark (:mod:`microrobot_experiments.benchmark.run`):
-the
-SB3 and sb3-contrib algorithms with their RL-Zoo files, the settings and the shared budget, the
-sweep task ``benchmark_train`` that trains one of them and tests it on the paired starts, and
-what is left to train (:func:`projection`)."""
+each SB3 or sb3-contrib algorithm is one :class:`SB3Method` (its hyperparameters, ``train`` and
+``act``) in :data:`METHODS`; the settings and the shared budget; the sweep task
+``benchmark_train`` that trains one of them and tests it on the paired starts; and what is left to
+train (:func:`projection`)."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ import statistics
 import time
 import warnings
 from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -22,25 +23,6 @@ from microrobot_experiments.training.zoo import HYPERPARAMS
 
 REPO = Path(__file__).resolve().parents[2]
 ENV_ID = "MicroRobotChemotaxis-v0"
-
-METHODS: dict[str, tuple[str, str, str]] = {
-    "a2c": ("stable_baselines3", "A2C", "a2c.yml"),
-    "ppo": ("stable_baselines3", "PPO", "ppo.yml"),
-    "dqn": ("stable_baselines3", "DQN", "dqn.yml"),
-    "qrdqn": ("sb3_contrib", "QRDQN", "qrdqn.yml"),
-    "recurrentppo": ("sb3_contrib", "RecurrentPPO", "ppo_lstm.yml"),
-}
-"""SB3 methods: module, class and RL-Zoo hyperparameter file; cheapest to train first, so that
-an interrupted benchmark holds the cheap methods' runs (benchmarks/bench_benchmark_methods.py)."""
-
-CHEAPER_POLICIES: dict[tuple[str, str], tuple[str, str]] = {
-    ("recurrentppo", "MlpLstmPolicy"): ("microrobot_env.agents.recurrent", "SequenceLstmPolicy"),
-    ("dqn", "MlpPolicy"): ("microrobot_env.agents.lean", "LeanDQNPolicy"),
-    ("qrdqn", "MlpPolicy"): ("microrobot_env.agents.lean", "LeanQRDQNPolicy"),
-}
-"""(method, the file's policy) -> module and class of the policy the benchmark trains instead:
-RecurrentPPO's with one LSTM call per update minibatch instead of a loop (equal to float32
-rounding), DQN's and QR-DQN's without the per-decision walk of the module tree (bit for bit)."""
 
 FIXED = ("shortsighted", "alternating", "adaptive")
 """Strategies that are not trained (evaluated once per setting)."""
@@ -118,7 +100,6 @@ def budget(case: str, n_memory: int, episodes: int, smoke: bool = False) -> int:
     return int(episodes * (cfg.n_decisions - cfg.n_warmup))
 
 
-# ---- hyperparameter files ----------------------------------------------------------------------
 def _linear(start: float):
     def schedule(progress_remaining: float) -> float:
         return progress_remaining * start
@@ -126,53 +107,6 @@ def _linear(start: float):
     return schedule
 
 
-def load_hyperparams(method: str) -> dict[str, Any]:
-    """The entry of ``hyperparams/<file>.yml`` for the environment, as written."""
-    import yaml
-
-    if method not in METHODS:
-        raise ValueError(f"method={method!r} is not allowed: use one of {', '.join(METHODS)}")
-    path = HYPERPARAMS / METHODS[method][2]
-    return dict(yaml.safe_load(path.read_text())[ENV_ID])
-
-
-def algo_kwargs(method: str, reward: str, smoke: bool = False) -> tuple[dict[str, Any], int]:
-    """SB3 keyword arguments from the method's file, the way RL Zoo reads it (``lin_<x>``
-    schedules, ``dict(...)`` strings of ``*_kwargs``, lists as tuples), and ``n_envs``."""
-    from torch import nn
-
-    from microrobot_env.agents.protocol import GAMMAS
-
-    hp = load_hyperparams(method)
-    for key in ("n_timesteps", "env_kwargs"):
-        hp.pop(key, None)
-    n_envs = int(hp.pop("n_envs", 1))
-    out: dict[str, Any] = {}
-    for key, value in hp.items():
-        if isinstance(value, str) and value.startswith("lin_"):
-            value = _linear(float(value[4:]))
-        elif key.endswith("_kwargs") and isinstance(value, str):
-            value = eval(value, {"__builtins__": {}}, {"dict": dict, "nn": nn})  # RL Zoo's syntax
-        elif isinstance(value, list):
-            value = tuple(value)
-        out[key] = value
-    out["gamma"] = GAMMAS[reward]
-    if smoke and "n_steps" in out:
-        n_envs = ON_POLICY_SMOKE["n_envs"]
-        out["n_steps"] = ON_POLICY_SMOKE["n_steps"]
-        if "batch_size" in out:
-            out["batch_size"] = n_envs * out["n_steps"]
-    return out, n_envs
-
-
-def trained_policy(method: str, name: str) -> Any:
-    """The policy a benchmark run trains for the file's ``policy: name``: the class of
-    :data:`CHEAPER_POLICIES` where it has one, else the name itself."""
-    module, cls_name = CHEAPER_POLICIES.get((method, name), (None, name))
-    return getattr(importlib.import_module(module), cls_name) if module else name
-
-
-# ---- one SB3 training and its test --------------------------------------------------------------
 def run_name(method: str, case: str, n_memory: int, reward: str, seed: int) -> str:
     """The run folder of ``method`` in a setting (the paper's double DQN: the shared run)."""
     return RunKey(case, n_memory, reward, seed, "" if method == PAPER else method).name
@@ -251,106 +185,221 @@ def _checkpointer(run_dir: Path, every: int, seconds_before: float):
     return Checkpoint()
 
 
-def train_sb3(params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
-    """Train one SB3 method on one setting with the benchmark's budget; test it; write the run.
+# ---- the learned methods: one object each --------------------------------------------------------
+@dataclass(frozen=True)
+class SB3Method:
+    """One learned method of the benchmark: an SB3 (or sb3-contrib) algorithm with its RL-Zoo
+    hyperparameters, which trains on a setting (:meth:`train`) and acts from its run (:meth:`act`).
 
-    A run cut off after a checkpoint resumes from it: the model (and replay buffer), the first
-    episodes of monitor.csv and the training time so far; the episode in progress is drawn again,
-    so a resumed run is a valid run of the budget but not bit for bit the uninterrupted one. Its
-    summary lists where it resumed. A run cut off before its first checkpoint starts again.
+    Adding an algorithm is one entry of :data:`METHODS` (with its hyperparameters inline, or the
+    RL-Zoo file of ``hyperparams/`` it names).
     """
-    import torch
-    from stable_baselines3.common.logger import configure
-    from stable_baselines3.common.vec_env import VecMonitor
 
-    from microrobot_env.agents.vec_env import MicroRobotChemotaxisSB3VecEnv
-    from microrobot_env.evaluation import evaluate
+    name: str
+    """the benchmark's name of the method (``--methods``, the table's ``method`` column)"""
+    module: str
+    """the module of the algorithm class (``stable_baselines3``, ``sb3_contrib``)"""
+    algorithm: str
+    """the algorithm class (``PPO``)"""
+    hyperparams: str | Mapping[str, Any]
+    """the RL-Zoo file under ``hyperparams/`` (``ppo.yml``), or its entry for the environment"""
+    cheaper: Mapping[str, tuple[str, str]] = field(default_factory=dict)
+    """the file's policy -> module and class of the policy trained instead (same results, less
+    time: equal to float32 rounding for RecurrentPPO's, bit for bit for DQN's and QR-DQN's)"""
 
-    method, case, nt, reward = (params[k] for k in ("method", "case", "n_memory", "reward"))
-    seed, smoke = int(params["seed"]), bool(params["smoke"])
-    episodes = SMOKE_EPISODES if smoke else int(params["episodes"])
-    n_tests = SMOKE_TESTS if smoke else int(params["n_tests"])
-    parse_setting(f"{case}-{nt}-{reward}")
-    module, cls_name, _ = METHODS[method]
-    cls = getattr(importlib.import_module(module), cls_name)
-    kwargs, n_envs = algo_kwargs(method, reward, smoke)
-    policy = trained_policy(method, kwargs.pop("policy"))
-    ckpt = _read_checkpoint(run_dir) if run_dir.exists() else None
-    if ckpt is None and run_dir.exists():  # cut off before a checkpoint: start again
-        shutil.rmtree(run_dir)
-    run_dir.mkdir(parents=True, exist_ok=True)
-    torch.set_num_threads(1)
-    ekw = env_kwargs(case, nt, reward, smoke)
-    done_rows = _monitor_rows(run_dir, ckpt["episodes"]) if ckpt else []
-    with warnings.catch_warnings():
-        # The adapter's infos carry Monitor's episode record; VecMonitor's is the same numbers.
-        warnings.filterwarnings("ignore", "The environment is already wrapped with a `Monitor`")
-        venv = VecMonitor(
-            MicroRobotChemotaxisSB3VecEnv(n_envs, **ekw),
-            filename=str(run_dir / "monitor.csv"),
-            info_keywords=("gain",),
-        )  # rewrites monitor.csv: the episodes up to the checkpoint go back in
-    for row in done_rows:
-        venv.results_writer.write_row(row)
-    resumed = list(ckpt.get("resumed_from", [])) + [ckpt["num_timesteps"]] if ckpt else []
-    if ckpt:
-        model = cls.load(run_dir / ckpt["model"], env=venv, device="cpu")
-        if ckpt.get("replay"):
-            model.load_replay_buffer(run_dir / ckpt["replay"])
-        if (run_dir / "progress.csv").is_file():  # the logger would truncate it
-            (run_dir / "progress.csv").replace(run_dir / f"progress_to_{ckpt['num_timesteps']}.csv")
-    else:
-        model = cls(policy, venv, seed=seed, device="cpu", verbose=0, **kwargs)
-    model.set_logger(configure(str(run_dir), ["csv", "tensorboard"]))
-    total = budget(case, nt, episodes, smoke)
-    seconds_before = float(ckpt["train_seconds"]) if ckpt else 0.0
-    every = int(params.get("checkpoint_every", CHECKPOINT_EVERY))
-    t0 = time.perf_counter()
-    model.learn(
-        total_timesteps=max(0, total - model.num_timesteps),
-        callback=_checkpointer(run_dir, every, seconds_before),
-        reset_num_timesteps=not ckpt,
-        progress_bar=False,
+    def algorithm_class(self) -> type:
+        return getattr(importlib.import_module(self.module), self.algorithm)
+
+    def hyperparameters(self) -> dict[str, Any]:
+        """The entry of the hyperparameters for the environment, as written."""
+        if not isinstance(self.hyperparams, str):
+            return dict(self.hyperparams)
+        import yaml
+
+        path = HYPERPARAMS / self.hyperparams
+        return dict(yaml.safe_load(path.read_text())[ENV_ID])
+
+    def sb3_kwargs(self, reward: str, smoke: bool = False) -> tuple[dict[str, Any], int]:
+        """SB3 keyword arguments from the hyperparameters, the way RL Zoo reads them
+        (``lin_<x>`` schedules, ``dict(...)`` strings of ``*_kwargs``, lists as tuples), and
+        ``n_envs``."""
+        from torch import nn
+
+        from microrobot_env.agents.protocol import GAMMAS
+
+        hp = self.hyperparameters()
+        for key in ("n_timesteps", "env_kwargs"):
+            hp.pop(key, None)
+        n_envs = int(hp.pop("n_envs", 1))
+        out: dict[str, Any] = {}
+        for key, value in hp.items():
+            if isinstance(value, str) and value.startswith("lin_"):
+                value = _linear(float(value[4:]))
+            elif key.endswith("_kwargs") and isinstance(value, str):
+                value = eval(value, {"__builtins__": {}}, {"dict": dict, "nn": nn})  # RL Zoo's
+            elif isinstance(value, list):
+                value = tuple(value)
+            out[key] = value
+        out["gamma"] = GAMMAS[reward]
+        if smoke and "n_steps" in out:
+            n_envs = ON_POLICY_SMOKE["n_envs"]
+            out["n_steps"] = ON_POLICY_SMOKE["n_steps"]
+            if "batch_size" in out:
+                out["batch_size"] = n_envs * out["n_steps"]
+        return out, n_envs
+
+    def policy(self, name: str) -> Any:
+        """The policy trained for the hyperparameters' ``policy: name``: the class of
+        :attr:`cheaper` where it has one, else the name itself."""
+        module, cls_name = self.cheaper.get(name, (None, name))
+        return getattr(importlib.import_module(module), cls_name) if module else name
+
+    def act(self, run_dir: Path) -> Any:
+        """The trained model of a run as the policy :func:`~microrobot_env.evaluation.evaluate`
+        tests (its greedy action per observation)."""
+        return self.algorithm_class().load(Path(run_dir) / "model.zip", device="cpu")
+
+    def train(self, params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
+        """Train on one setting with the benchmark's budget; test it; write the run.
+
+        A run cut off after a checkpoint resumes from it: the model (and replay buffer), the
+        first episodes of monitor.csv and the training time so far; the episode in progress is
+        drawn again, so a resumed run is a valid run of the budget but not bit for bit the
+        uninterrupted one. Its summary lists where it resumed. A run cut off before its first
+        checkpoint starts again.
+        """
+        import torch
+        from stable_baselines3.common.logger import configure
+        from stable_baselines3.common.vec_env import VecMonitor
+
+        from microrobot_env.agents.vec_env import MicroRobotChemotaxisSB3VecEnv
+        from microrobot_env.evaluation import evaluate
+
+        case, nt, reward = (params[k] for k in ("case", "n_memory", "reward"))
+        seed, smoke = int(params["seed"]), bool(params["smoke"])
+        episodes = SMOKE_EPISODES if smoke else int(params["episodes"])
+        n_tests = SMOKE_TESTS if smoke else int(params["n_tests"])
+        parse_setting(f"{case}-{nt}-{reward}")
+        cls = self.algorithm_class()
+        kwargs, n_envs = self.sb3_kwargs(reward, smoke)
+        policy = self.policy(kwargs.pop("policy"))
+        ckpt = _read_checkpoint(run_dir) if run_dir.exists() else None
+        if ckpt is None and run_dir.exists():  # cut off before a checkpoint: start again
+            shutil.rmtree(run_dir)
+        run_dir.mkdir(parents=True, exist_ok=True)
+        torch.set_num_threads(1)
+        ekw = env_kwargs(case, nt, reward, smoke)
+        done_rows = _monitor_rows(run_dir, ckpt["episodes"]) if ckpt else []
+        with warnings.catch_warnings():
+            # The adapter's infos carry Monitor's episode record; VecMonitor's is the same numbers.
+            warnings.filterwarnings("ignore", "The environment is already wrapped with a `Monitor`")
+            venv = VecMonitor(
+                MicroRobotChemotaxisSB3VecEnv(n_envs, **ekw),
+                filename=str(run_dir / "monitor.csv"),
+                info_keywords=("gain",),
+            )  # rewrites monitor.csv: the episodes up to the checkpoint go back in
+        for row in done_rows:
+            venv.results_writer.write_row(row)
+        resumed = list(ckpt.get("resumed_from", [])) + [ckpt["num_timesteps"]] if ckpt else []
+        if ckpt:
+            model = cls.load(run_dir / ckpt["model"], env=venv, device="cpu")
+            if ckpt.get("replay"):
+                model.load_replay_buffer(run_dir / ckpt["replay"])
+            if (run_dir / "progress.csv").is_file():  # the logger would truncate it
+                (run_dir / "progress.csv").replace(
+                    run_dir / f"progress_to_{ckpt['num_timesteps']}.csv"
+                )
+        else:
+            model = cls(policy, venv, seed=seed, device="cpu", verbose=0, **kwargs)
+        model.set_logger(configure(str(run_dir), ["csv", "tensorboard"]))
+        total = budget(case, nt, episodes, smoke)
+        seconds_before = float(ckpt["train_seconds"]) if ckpt else 0.0
+        every = int(params.get("checkpoint_every", CHECKPOINT_EVERY))
+        t0 = time.perf_counter()
+        model.learn(
+            total_timesteps=max(0, total - model.num_timesteps),
+            callback=_checkpointer(run_dir, every, seconds_before),
+            reset_num_timesteps=not ckpt,
+            progress_bar=False,
+        )
+        train_s = seconds_before + time.perf_counter() - t0
+        venv.close()
+        model.save(run_dir / "model.zip")
+        res = evaluate(model, ekw, n_tests=n_tests, seed=int(params["test_seed"]))
+        mrio.write_json(
+            test_file(run_dir, int(params["test_seed"])),
+            {
+                "n_tests": n_tests,
+                "seed": int(params["test_seed"]),
+                "env_kwargs": ekw,
+                "gains": res.gains,
+                "seeds": res.seeds,
+            },
+        )
+        summary = {
+            "method": self.name,
+            "case": case,
+            "n_memory": nt,
+            "reward": reward,
+            "seed": seed,
+            "episodes": episodes,
+            "budget_decisions": total,
+            "num_timesteps": int(model.num_timesteps),
+            "n_envs": n_envs,
+            "train_seconds": round(train_s, 3),
+            "test_mean": res.mean,
+            "test_sem": res.sem,
+            "hyperparams": self.hyperparams if isinstance(self.hyperparams, str) else "inline",
+            "policy": type(model.policy).__name__,  # a resumed run: the class it was saved with
+            "smoke": smoke,
+            "resumed_from": resumed,
+        }
+        mrio.write_json(run_dir / "summary.json", summary)  # last: marks the run complete
+        last = _read_checkpoint(run_dir)
+        for name in [last.get("model"), last.get("replay")] if last else []:
+            if name:
+                (run_dir / name).unlink(missing_ok=True)
+        (run_dir / "checkpoint.json").unlink(missing_ok=True)
+        return summary
+
+
+METHODS: dict[str, SB3Method] = {
+    m.name: m
+    for m in (
+        SB3Method("a2c", "stable_baselines3", "A2C", "a2c.yml"),
+        SB3Method("ppo", "stable_baselines3", "PPO", "ppo.yml"),
+        SB3Method(
+            "dqn",
+            "stable_baselines3",
+            "DQN",
+            "dqn.yml",
+            {"MlpPolicy": ("microrobot_env.agents.lean", "LeanDQNPolicy")},
+        ),
+        SB3Method(
+            "qrdqn",
+            "sb3_contrib",
+            "QRDQN",
+            "qrdqn.yml",
+            {"MlpPolicy": ("microrobot_env.agents.lean", "LeanQRDQNPolicy")},
+        ),
+        SB3Method(
+            "recurrentppo",
+            "sb3_contrib",
+            "RecurrentPPO",
+            "ppo_lstm.yml",
+            {"MlpLstmPolicy": ("microrobot_env.agents.recurrent", "SequenceLstmPolicy")},
+        ),
     )
-    train_s = seconds_before + time.perf_counter() - t0
-    venv.close()
-    model.save(run_dir / "model.zip")
-    res = evaluate(model, ekw, n_tests=n_tests, seed=int(params["test_seed"]))
-    mrio.write_json(
-        test_file(run_dir, int(params["test_seed"])),
-        {
-            "n_tests": n_tests,
-            "seed": int(params["test_seed"]),
-            "env_kwargs": ekw,
-            "gains": res.gains,
-            "seeds": res.seeds,
-        },
-    )
-    summary = {
-        "method": method,
-        "case": case,
-        "n_memory": nt,
-        "reward": reward,
-        "seed": seed,
-        "episodes": episodes,
-        "budget_decisions": total,
-        "num_timesteps": int(model.num_timesteps),
-        "n_envs": n_envs,
-        "train_seconds": round(train_s, 3),
-        "test_mean": res.mean,
-        "test_sem": res.sem,
-        "hyperparams": METHODS[method][2],
-        "policy": type(model.policy).__name__,  # a resumed run: the class it was saved with
-        "smoke": smoke,
-        "resumed_from": resumed,
-    }
-    mrio.write_json(run_dir / "summary.json", summary)  # last: marks the run complete
-    last = _read_checkpoint(run_dir)
-    for name in [last.get("model"), last.get("replay")] if last else []:
-        if name:
-            (run_dir / name).unlink(missing_ok=True)
-    (run_dir / "checkpoint.json").unlink(missing_ok=True)
-    return summary
+}
+"""The learned methods by name, cheapest to train first, so that an interrupted benchmark holds
+the cheap methods' runs (benchmarks/bench_benchmark_methods.py)."""
+
+
+def method(name: str) -> SB3Method:
+    """The learned method ``name``; ValueError naming the allowed ones for anything else."""
+    if name not in METHODS:
+        raise ValueError(f"method={name!r} is not allowed: use one of {', '.join(METHODS)}")
+    return METHODS[name]
 
 
 def projection(args: Any, settings) -> dict[str, Any]:
@@ -359,16 +408,17 @@ def projection(args: Any, settings) -> dict[str, Any]:
     per decision, the median over its finished runs as for ``train_seconds`` (a run slowed by a
     paused machine does not inflate it; methods with no finished run: not projected). Where
     some runs were trained with the policy class the benchmark trains now
-    (:data:`CHEAPER_POLICIES`), only theirs count."""
+    (:attr:`SB3Method.cheaper`), only theirs count."""
     rate: dict[str, float] = {}
     missing: dict[str, int] = {}
     finished, finished_seconds = 0, 0.0
-    for method in (m for m in args.methods if m in METHODS):
+    for name in (m for m in args.methods if m in METHODS):
         done, current, todo = [], [], 0
-        policy = trained_policy(method, load_hyperparams(method)["policy"])
+        sb3 = METHODS[name]
+        policy = sb3.policy(sb3.hyperparameters()["policy"])
         for case, nt, reward in settings:
             for seed in args.seeds:
-                f = Path(args.runs_dir) / run_name(method, case, nt, reward, seed) / "summary.json"
+                f = Path(args.runs_dir) / run_name(name, case, nt, reward, seed) / "summary.json"
                 if f.is_file():
                     s = mrio.read_json(f)
                     done.append(s["train_seconds"] / s["budget_decisions"])
@@ -379,9 +429,9 @@ def projection(args: Any, settings) -> dict[str, Any]:
                 else:
                     episodes = SMOKE_EPISODES if args.smoke else args.episodes
                     todo += budget(case, nt, episodes, args.smoke)
-        missing[method] = todo
+        missing[name] = todo
         if done:
-            rate[method] = float(statistics.median(current or done))
+            rate[name] = float(statistics.median(current or done))
     seconds = {m: missing[m] * rate[m] for m in missing if m in rate}
     return {
         "missing_decisions": missing,
@@ -426,11 +476,7 @@ class BenchTrainTask:
 
     def run(self, params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
         p = {**self.fields(), **params}
-        if p["method"] not in METHODS:
-            raise ValueError(
-                f"method={p['method']!r} is not allowed: use one of {', '.join(METHODS)}"
-            )
-        return self._flat(train_sb3(p, Path(run_dir)))
+        return self._flat(method(p["method"]).train(p, Path(run_dir)))
 
     def is_complete(self, run_dir: Path) -> bool:
         return (run_dir / "model.zip").is_file() and (run_dir / "summary.json").is_file()

@@ -16,7 +16,8 @@ defaults chosen once by :mod:`~microrobot_experiments.sweeps.adaptive_scan` on t
 Learned:
 ``double_dqn`` (the paper's protocol, ``microrobot-train``; runs ``case<C>_NT<n>_<R>_seed<s>``
 under ``--paper-runs-dir``) and five Stable-Baselines3 / sb3-contrib algorithms with the RL-Zoo
-files ``microrobot_experiments/hyperparams/<file>.yml`` (:data:`METHODS`): ``a2c``, ``ppo``,
+files ``microrobot_experiments/hyperparams/<file>.yml``, each one
+:class:`~microrobot_experiments.benchmark.methods.SB3Method` of :data:`METHODS`: ``a2c``, ``ppo``,
 ``recurrentppo`` (LSTM) on 16 swimmers of the native vector environment
 (:class:`~microrobot_env.agents.vec_env.MicroRobotChemotaxisSB3VecEnv`), ``dqn`` and ``qrdqn`` on
 one swimmer (their files have no ``n_envs``).
@@ -79,7 +80,6 @@ from microrobot_experiments.benchmark.methods import (
     SMOKE_EPISODES,
     SMOKE_TESTS,
     BenchTrainTask,
-    algo_kwargs,
     budget,
     env_kwargs,
     parse_setting,
@@ -104,7 +104,6 @@ __all__ = [  # the benchmark's public names, including those of its two helper m
     "SMOKE_TESTS",
     "Args",
     "BenchTrainTask",
-    "algo_kwargs",
     "budget",
     "cli_main",
     "limits_only",
