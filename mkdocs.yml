@@ -13,6 +13,8 @@ theme:
     - content.code.copy
     - search.highlight
 
+hooks:
+  - tools/figures_table_hook.py
 plugins:
   - search
   - mkdocstrings:

@@ -4,6 +4,7 @@ steps, the docs table and the modules themselves agree with it."""
 from __future__ import annotations
 
 import dataclasses
+import importlib.util
 import re
 from pathlib import Path
 
@@ -17,12 +18,17 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_the_docs_table_is_the_registry():
+    # The page holds the markers only; the site's build fills in the registry's table.
+    spec = importlib.util.spec_from_file_location("hook", ROOT / "tools" / "figures_table_hook.py")
+    hook = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(hook)
     page = (ROOT / "docs" / "figures.md").read_text()
-    found = re.search(r"<!-- registry:[^\n]*-->\n(.*?)<!-- /registry -->", page, re.S)
-    assert found, "docs/figures.md lost its registry markers"
-    assert found.group(1) == registry.docs_table(), (
-        "docs/figures.md is out of date: python -m microrobot_experiments.figures.registry"
-    )
+    assert f"{hook.START}\n{hook.END}" in page, "docs/figures.md: keep the markers, no table"
+    built = hook.fill(page)
+    assert f"{hook.START}\n{registry.docs_table()}{hook.END}" in built
+    assert all(f"`microrobot-figure {f.name}" in built for f in registry.FIGURES if f.command_line)
+    with pytest.raises(ValueError, match="lost its registry markers"):
+        hook.fill(page.replace(hook.END, ""))
 
 
 def test_the_dispatcher_and_the_reproduction_read_the_registry(capsys):

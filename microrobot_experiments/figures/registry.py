@@ -1,10 +1,10 @@
 """The one list of the paper's figures and tables: a :class:`Figure` per command.
 
 ``microrobot-figure NAME`` dispatches on it, ``microrobot-reproduce`` runs its steps in their
-order, the table of ``docs/figures.md`` is generated from it (``python -m
-microrobot_experiments.figures.registry`` prints it; ``tests/test_figure_registry.py`` checks that
-the page holds it) and the tests run every entry's smoke size. A new figure is one module of
-:mod:`microrobot_experiments.figures` (``Args`` and ``main(args)``) and one entry here.
+order, the docs site draws the table of ``docs/figures.md`` from it when it is built
+(``tools/figures_table_hook.py``; ``python -m microrobot_experiments.figures.registry`` prints it)
+and the tests run every entry's smoke size. A new figure is one module of
+:mod:`microrobot_experiments.figures` (``Args`` and ``main(args)``) and one entry here: two files.
 
 The module names the figures by dotted module path and imports none of them.
 """
