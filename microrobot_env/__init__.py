@@ -6,6 +6,19 @@ Importing the package registers ``MicroRobotChemotaxis-v0``::
     import microrobot_env
     env = gym.make("MicroRobotChemotaxis-v0", case="IV", n_memory=4, reward="R1")
 
+What lives here, one concept per module: the environment (:mod:`~microrobot_env.env`, its
+settings :mod:`~microrobot_env.settings`, the swimmer's configuration
+:mod:`~microrobot_env.swimmer` and physics kernels :mod:`~microrobot_env.kinematics`), the
+concentration fields (:mod:`~microrobot_env.fields`, kernels in
+:mod:`~microrobot_env.field_kernels`), the gaits and their tables (:mod:`~microrobot_env.gaits`,
+:mod:`~microrobot_env.gait_table`), the vector environment (:mod:`~microrobot_env.vector`), the
+wrappers, reference policies and evaluation (:mod:`~microrobot_env.wrappers`,
+:mod:`~microrobot_env.policies`, :mod:`~microrobot_env.evaluation`), the frames and plots
+(:mod:`~microrobot_env.frames`, :mod:`~microrobot_env.rendering`,
+:mod:`~microrobot_env.trajectory_plots`), statistics of test gains (:mod:`~microrobot_env.stats`),
+result files (:mod:`~microrobot_env.io`, on :mod:`result_files`), argument checks
+(:mod:`~microrobot_env.checks`) and the learning agents (:mod:`microrobot_env.agents`).
+
 The environment core imports neither torch nor Stable-Baselines3; only
 :mod:`microrobot_env.agents` does.
 """

@@ -28,7 +28,7 @@ Constraints are objects with `apply(state) -> None`, called right after the drif
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Protocol, runtime_checkable
+from typing import Protocol, get_args, runtime_checkable
 
 import numpy as np
 from numba import njit, prange
@@ -126,10 +126,8 @@ class VelocityVerlet:
             if not callable(getattr(c, "apply", None)):
                 raise ValueError(f"constraint {c!r} has no apply(state) method")
         if not isinstance(boundary, WallBoundary):
-            raise ValueError(
-                f"boundary must be a sdpd.walls FrozenWalls, MirrorWalls or NoSlipPlanes, got "
-                f"{boundary!r}"
-            )
+            kinds = ", ".join(c.__name__ for c in get_args(WallBoundary))
+            raise ValueError(f"boundary must be a sdpd.walls boundary ({kinds}), got {boundary!r}")
         self.params = params
         self.seed = int(seed)
         self.extra_forces = list(extra_forces)

@@ -8,7 +8,8 @@ Wall particles (ptype WALL) are frozen. Two things make a wall a wall for the fl
   the mirror rule 2 u_w - <v> (Adami, Hu & Adams, J. Comput. Phys. 231, 7057 (2012)).
   `NoSlipPlanes`: no-slip planar walls, the velocity extrapolated linearly through the wall
   surface. Each has `apply(...)`, which writes the wall particles' rows of the packed pair data
-  (`wall_ghost_velocities`); a new boundary condition is a new class here with that method.
+  (`wall_ghost_velocities`); a new boundary condition is a new class here with that method, named
+  in the union `WallBoundary` (this file and its test: nothing else changes).
   `no_slip_rule` turns the options of a channel run into one of them.
 - `ReflectingWalls`: planes that turn back fluid particles that crossed them (bounce-back or
   specular), a constraint applied after each drift, with the momentum they give the fluid summed.

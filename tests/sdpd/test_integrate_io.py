@@ -447,7 +447,7 @@ def test_the_wall_boundary_is_one_object_checked_before_any_work():
     from sdpd.integrate import VelocityVerlet
 
     for bad in (True, False, "mirror"):
-        with pytest.raises(ValueError, match="boundary must be a sdpd.walls"):
+        with pytest.raises(ValueError, match=r"boundary must be a sdpd.walls boundary \(Frozen"):
             VelocityVerlet(TABLE_IV, boundary=bad)  # type: ignore[arg-type]
     st, (lo, hi) = systems.channel((3.0, 3.0), 3.0, TABLE_IV.replace(kbt=0.0), jitter=0.3)
     nl = cells.build(st.pos, st.box, st.periodic, 1.2)
