@@ -1,11 +1,11 @@
 """Result files of the environment and the figure scripts: atomic writers and damage-aware readers.
 
-The writers follow the one policy of :mod:`result_files` (shared with :mod:`sdpd`): a result file
-is either complete or absent, never half-written (a temporary sibling, fsynced, ``os.replace``-d
-onto the target, the folder fsynced); NaN is "no value" (``null`` in JSON, an empty CSV field)
-and infinities the strings ``"inf"`` / ``"-inf"``. JSON is indented by 2, CSV floats are written
-with ``repr`` (round-trip exact). The readers refuse a damaged or foreign file with one
-``ValueError`` naming the file, what is wrong and what to do.
+The writers follow the one policy of :mod:`result_files` (shared with :mod:`sdpd`): a result file is
+either complete or absent, never half-written (a temporary sibling, fsynced, ``os.replace``-d onto
+the target, the folder fsynced); in JSON NaN is ``null`` and infinities the strings ``"inf"`` /
+``"-inf"``, in CSV ``nan`` / ``inf`` / ``-inf`` (None an empty field). JSON is indented by 2, CSV
+floats are written with ``repr`` (round-trip exact). The readers refuse a damaged or foreign file
+with one ``ValueError`` naming the file, what is wrong and what to do.
 """
 
 from __future__ import annotations

@@ -1,22 +1,24 @@
 """Result files: the one writer policy of :mod:`microrobot_env`, :mod:`sdpd` and the experiments.
 
-Both packages (and the figure scripts through them) write every result file here, so a table
-written by the environment's evaluation and one written by the particle solver follow the same
-rules. Nothing here imports either package: it sits below both.
+Both packages (and the figure scripts through them) write every result file here, so a table written
+by the environment's evaluation and one written by the particle solver follow the same rules.
+Nothing here imports either package: it sits below both.
 
 Atomic and durable. :func:`atomic_open` writes to a temporary file in the target's own folder (a
-unique name from ``tempfile.mkstemp``, so concurrent writers never collide), flushes and fsyncs
-it, gives it the permissions a plain ``open()`` would, moves it into place with ``os.replace``
-(atomic on POSIX and Windows) and fsyncs the folder: after a crash the target holds the old or
-the new content, never a mixture, and a completed write survives a power cut. ``previous=``
-keeps the file being replaced under another name (checkpoints keep the one before the newest).
+unique name from ``tempfile.mkstemp``, so concurrent writers never collide), flushes and fsyncs it,
+gives it the permissions a plain ``open()`` would, moves it into place with ``os.replace`` (atomic
+on POSIX and Windows) and fsyncs the folder: after a crash the target holds the old or the new
+content, never a mixture, and a completed write survives a power cut. ``previous=`` keeps the file
+being replaced under another name (checkpoints keep the one before the newest).
 
-One rule for non-finite numbers. JSON has no NaN or infinity (Python's ``json`` writes the
-non-standard ``NaN``, which many readers refuse). NaN means "no value": ``null`` in JSON, an
-empty field in CSV. Infinities keep their sign: the strings ``"inf"`` / ``"-inf"`` in both, which
-``float()`` reads back. :func:`jsonable` applies the rule to nested data (numpy arrays and
-scalars become lists and numbers, dataclasses dicts with their type name, paths strings);
-:func:`csv_cell` to one CSV field.
+One rule for non-finite numbers. JSON has no NaN or infinity (Python's ``json`` writes the non-
+standard ``NaN``, which many readers refuse): NaN is ``null`` ("no value") and infinities keep their
+sign as the strings ``"inf"`` / ``"-inf"``. CSV fields are text: NaN and infinities are written
+``nan``, ``inf``, ``-inf``, which ``float()`` reads back, and None (no value) is an empty field. The
+readers of :mod:`microrobot_env.io` refuse all of them where a number must be finite, naming the
+file and the column. :func:`jsonable` applies the rule to nested data (numpy arrays and scalars
+become lists and numbers, dataclasses dicts with their type name, paths strings); :func:`csv_cell`
+to one CSV field.
 
 Provenance. :func:`git_commit` is the commit of the checkout that wrote a file.
 """
@@ -158,12 +160,12 @@ def json_text(data: Any, indent: int | None = 2) -> str:
 
 def csv_cell(x: Any, float_format: Callable[[float], str] = repr) -> str:
     """One CSV field: a finite float by ``float_format`` (``repr``: round-trip exact), NaN and
-    None empty, infinities ``inf`` / ``-inf``, anything else ``str``."""
+    infinities ``nan`` / ``inf`` / ``-inf``, None empty, anything else ``str``."""
     if x is None:
         return ""
     if isinstance(x, float | np.floating):
         x = float(x)
-        return float_format(x) if math.isfinite(x) else (_non_finite(x) or "")
+        return float_format(x) if math.isfinite(x) else repr(x)
     return str(x)
 
 

@@ -3,10 +3,10 @@ with :mod:`microrobot_env`), with the solver's formats.
 
 Atomic and durable (:func:`atomic_write_bytes`: a temporary file in the target's own folder,
 fsynced, ``os.replace``-d into place, the folder fsynced; ``previous=`` keeps the file being
-replaced under another name, as checkpoints keep the one before the newest). One rule for
-non-finite numbers: NaN is "no value", ``null`` in JSON and an empty CSV field; infinities the
-strings ``"inf"`` / ``"-inf"``. The solver's JSON is indented by 1 and its CSV floats have 6
-significant digits. :func:`git_commit` is the commit of the checkout that wrote a file.
+replaced under another name, as checkpoints keep the one before the newest). One rule for non-finite
+numbers: in JSON NaN is ``null`` and infinities the strings ``"inf"`` / ``"-inf"``, in CSV ``nan`` /
+``inf`` / ``-inf`` (None an empty field). The solver's JSON is indented by 1 and its CSV floats have
+6 significant digits. :func:`git_commit` is the commit of the checkout that wrote a file.
 """
 
 from __future__ import annotations
@@ -61,7 +61,7 @@ def _six_digits(x: float) -> str:
 
 
 def csv_text(header: Sequence[str], rows: Iterable[Sequence[Any]]) -> str:
-    """CSV of the rows: floats to 6 significant digits, NaN empty, infinities ``inf``."""
+    """CSV of the rows: floats to 6 significant digits, ``nan`` / ``inf`` / ``-inf`` as such."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(list(header))

@@ -141,8 +141,8 @@ def test_curves_and_recorded_gains_refuse_non_finite_values(tmp_path):
         {"case": "II", "n_memory": 2, "seed": 0, "episode": i, "episode_return": r}
         for i, r in enumerate([1.0, float("nan")])
     ]
-    mrio.write_csv(tmp_path / "curves.csv", rows)  # NaN: an empty field (result_files' rule)
-    with pytest.raises(ValueError, match=r"curves.csv: column 'episode_return'.*'' at index 1"):
+    mrio.write_csv(tmp_path / "curves.csv", rows)
+    with pytest.raises(ValueError, match=r"curves.csv: column 'episode_return'.*'nan' at index 1"):
         plotting.plot_curves(tmp_path, ("II",), (2,), 1, "t", "c.png")
     mrio.write_npz(tmp_path / "p_drl.npz", {"gains": np.array([0.0, np.inf])})
     with pytest.raises(ValueError, match=r"p_drl.npz: gains holds 1 value"):

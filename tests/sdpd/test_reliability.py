@@ -181,9 +181,10 @@ def test_one_nan_policy_for_json_and_csv(tmp_path):
     assert "NaN" not in text and "Infinity" not in text
     # The one rule of result_files, the environment's too: NaN is no value, infinities signed.
     assert json.loads(text) == {"a": None, "b": [1.0, "inf", "-inf"], "c": [0, 1]}
-    files.write_csv(tmp_path / "x.csv", ["p", "q"], [[1.5, float("nan")], [2, -np.inf]])
-    assert (tmp_path / "x.csv").read_text() == "p,q\n1.5,\n2,-inf\n"
-    mrio.write_csv(tmp_path / "env.csv", [{"p": 1.5, "q": float("nan")}, {"p": 2, "q": -np.inf}])
-    assert (tmp_path / "env.csv").read_text() == "p,q\n1.5,\n2,-inf\n"
+    rows = [[1.5, float("nan")], [2, -np.inf], [None, 0.125]]
+    files.write_csv(tmp_path / "x.csv", ["p", "q"], rows)
+    assert (tmp_path / "x.csv").read_text() == "p,q\n1.5,nan\n2,-inf\n,0.125\n"
+    mrio.write_csv(tmp_path / "env.csv", [dict(zip("pq", r, strict=True)) for r in rows])
+    assert (tmp_path / "env.csv").read_text() == "p,q\n1.5,nan\n2,-inf\n,0.125\n"
     mrio.write_json(tmp_path / "env.json", obj)
     assert json.loads((tmp_path / "env.json").read_text()) == json.loads(text)
