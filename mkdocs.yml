@@ -13,6 +13,8 @@ theme:
     - content.code.copy
     - search.highlight
 
+hooks:
+  - tools/figures_table_hook.py
 plugins:
   - search
   - mkdocstrings:
@@ -81,7 +83,6 @@ nav:
           - agents.dqn.episode_kernel: api/microrobot_env/agents.dqn.episode_kernel.md
           - agents.dqn.rollout: api/microrobot_env/agents.dqn.rollout.md
           - agents.greedy: api/microrobot_env/agents.greedy.md
-          - agents.inference: api/microrobot_env/agents.inference.md
           - agents.initialisation: api/microrobot_env/agents.initialisation.md
           - agents.lean: api/microrobot_env/agents.lean.md
           - agents.mlp_fit: api/microrobot_env/agents.mlp_fit.md
@@ -107,6 +108,7 @@ nav:
           - policies: api/microrobot_env/policies.md
           - rendering: api/microrobot_env/rendering.md
           - settings: api/microrobot_env/settings.md
+          - stats: api/microrobot_env/stats.md
           - swimmer: api/microrobot_env/swimmer.md
           - trajectory_plots: api/microrobot_env/trajectory_plots.md
           - vector: api/microrobot_env/vector.md
@@ -159,4 +161,6 @@ nav:
           - validation.channel_setup: api/sdpd/validation.channel_setup.md
           - validation.periodic: api/sdpd/validation.periodic.md
           - walls: api/sdpd/walls.md
+      - result_files:
+          - result_files: api/result_files/index.md
   - Development: development.md

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from microrobot_env import io as mrio
-from microrobot_experiments import benchmark_leaderboard as lb
+from microrobot_experiments.benchmark import leaderboard as lb
 
 REPO = Path(__file__).resolve().parents[1]
 

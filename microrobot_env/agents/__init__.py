@@ -20,9 +20,8 @@ This subpackage is the only part of :mod:`microrobot_env` that imports torch and
   :mod:`~microrobot_env.agents.lean` (DQN's and QR-DQN's Q-network policies) and
   :mod:`~microrobot_env.agents.recurrent` (RecurrentPPO's LSTM policy, one LSTM call per update
   minibatch); both need sb3-contrib and are not imported here;
-- the theta_h regression behind the inference error I_err:
-  :mod:`~microrobot_env.agents.inference`, on :mod:`~microrobot_env.agents.mlp_fit` (minibatch
-  Adam in numba).
+- the minibatch Adam fit in numba, :mod:`~microrobot_env.agents.mlp_fit`, that the inference-error
+  regression (:mod:`microrobot_experiments.figures.inference`) runs on.
 
 Its names are imported on first use (PEP 562), so that ``microrobot_env.agents.protocol`` (Table
 III, which a command line parses) loads without torch.

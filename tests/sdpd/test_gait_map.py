@@ -9,7 +9,9 @@ import pytest
 import microrobot_env  # noqa: F401  (registers the env)
 from microrobot_env import io as mrio
 from microrobot_env.gait_table import gaits_from_table
-from microrobot_experiments import cli, commands, gait_map
+from microrobot_experiments import commands
+from microrobot_experiments.core import cli
+from microrobot_experiments.sdpd_jobs import gait_map
 from sdpd.stokesian import swim
 from sdpd.stokesian.pair_forces import RobotPairForces, initial_densities
 from sdpd.swim_presets import PRESETS
@@ -63,7 +65,7 @@ def test_robot_pair_forces_match_the_sdpd_densities_and_conserve_momentum() -> N
 
 
 def test_xcheck_sdpd_rows_are_the_shipped_cpu_table() -> None:
-    from microrobot_experiments import gait_xcheck
+    from microrobot_experiments.sdpd_jobs import gait_xcheck
 
     rows = [r for r in gait_xcheck.sdpd_rows() if r["case"] == "sdpd_cpu"]
     assert [r["omega"] for r in rows] == [0.6, 0.8, 1.0, 1.2]
@@ -76,7 +78,7 @@ def test_xcheck_keeps_the_rows_of_cases_not_run_now(tmp_path) -> None:
     """Running one Stokesian case (or assembling without the run folders) keeps the table's
     other rows; a fresh row replaces the old one of its (case, omega)."""
     from microrobot_env import io as mrio
-    from microrobot_experiments import gait_xcheck
+    from microrobot_experiments.sdpd_jobs import gait_xcheck
 
     path = tmp_path / "xcheck.csv"
     old = [{"model": "sdpd", "case": "sdpd_cpu", "omega": 1.2, "v": 9.0},
