@@ -161,6 +161,6 @@ nav:
           - validation.channel_setup: api/sdpd/validation.channel_setup.md
           - validation.periodic: api/sdpd/validation.periodic.md
           - walls: api/sdpd/walls.md
-      - result_files:
-          - result_files: api/result_files/index.md
+      - microrobot_files:
+          - microrobot_files: api/microrobot_files/index.md
   - Development: development.md

@@ -14,10 +14,10 @@ concentration fields (:mod:`~microrobot_env.fields`, kernels in
 :mod:`~microrobot_env.gait_table`), the vector environment (:mod:`~microrobot_env.vector`) and the
 batched stepping it shares with the env and evaluation (:mod:`~microrobot_env.engine`), the
 three noises and their wrappers (:mod:`~microrobot_env.noise`), reference policies and
-evaluation (:mod:`~microrobot_env.policies`, :mod:`~microrobot_env.evaluation`), the frames and plots
-(:mod:`~microrobot_env.frames`, :mod:`~microrobot_env.rendering`,
+evaluation (:mod:`~microrobot_env.policies`, :mod:`~microrobot_env.evaluation`), the frames
+and plots (:mod:`~microrobot_env.frames`, :mod:`~microrobot_env.rendering`,
 :mod:`~microrobot_env.trajectory_plots`), statistics of test gains (:mod:`~microrobot_env.stats`),
-result files (:mod:`~microrobot_env.io`, on :mod:`result_files`), argument checks
+result files (:mod:`~microrobot_env.io`, on :mod:`microrobot_files`), argument checks
 (:mod:`~microrobot_env.checks`) and the learning agents (:mod:`microrobot_env.agents`).
 
 The environment core imports neither torch nor Stable-Baselines3; only

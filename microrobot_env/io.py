@@ -1,11 +1,12 @@
 """Result files of the environment and the figure scripts: atomic writers and damage-aware readers.
 
-The writers follow the one policy of :mod:`result_files` (shared with :mod:`sdpd`): a result file is
-either complete or absent, never half-written (a temporary sibling, fsynced, ``os.replace``-d onto
-the target, the folder fsynced); in JSON NaN is ``null`` and infinities the strings ``"inf"`` /
-``"-inf"``, in CSV ``nan`` / ``inf`` / ``-inf`` (None an empty field). JSON is indented by 2, CSV
-floats are written with ``repr`` (round-trip exact). The readers refuse a damaged or foreign file
-with one ``ValueError`` naming the file, what is wrong and what to do.
+The writers follow the one policy of :mod:`microrobot_files` (shared with :mod:`sdpd`): a result
+file is either complete or absent, never half-written (a temporary sibling, fsynced,
+``os.replace``-d onto the target, the folder fsynced); in JSON NaN is ``null`` and infinities
+the strings ``"inf"`` / ``"-inf"``, in CSV ``nan`` / ``inf`` / ``-inf`` (None an empty field).
+JSON is indented by 2, CSV floats are written with ``repr`` (round-trip exact). The readers
+refuse a damaged or foreign file with one ``ValueError`` naming the file, what is wrong and what
+to do.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from result_files import (
+from microrobot_files import (
     atomic_open,
     atomic_write_bytes,
     atomic_write_text,

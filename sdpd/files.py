@@ -1,4 +1,4 @@
-"""Writing result files of the solver: the one writer policy of :mod:`result_files` (shared
+"""Writing result files of the solver: the one writer policy of :mod:`microrobot_files` (shared
 with :mod:`microrobot_env`), with the solver's formats.
 
 Atomic and durable (:func:`atomic_write_bytes`: a temporary file in the target's own folder,
@@ -18,7 +18,7 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
-from result_files import (
+from microrobot_files import (
     atomic_write_bytes,
     atomic_write_text,
     csv_cell,
@@ -48,7 +48,8 @@ GAIT_TABLE_SOURCES = ("sdpd", "microrobot_experiments/sdpd_jobs/gait_table.py")
 """The sources of a measured gait table: a change there marks its commit ``+dirty``."""
 
 json_safe = jsonable
-"""Nested data as plain JSON data under the one non-finite rule (:func:`result_files.jsonable`)."""
+"""Nested data as plain JSON data under the one non-finite rule
+(:func:`microrobot_files.jsonable`)."""
 
 
 def write_json(path: str | os.PathLike[str], obj: Any, *, indent: int | None = 1) -> Path:

@@ -10,13 +10,13 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PACKAGES = ("result_files", "sdpd", "microrobot_env", "microrobot_experiments")
+PACKAGES = ("microrobot_files", "sdpd", "microrobot_env", "microrobot_experiments")
 """From the bottom layer up: a package imports only those before it (and not all of them)."""
 MAY_IMPORT = {
-    "result_files": set(),
-    "sdpd": {"result_files"},
-    "microrobot_env": {"result_files"},
-    "microrobot_experiments": {"result_files", "sdpd", "microrobot_env"},
+    "microrobot_files": set(),
+    "sdpd": {"microrobot_files"},
+    "microrobot_env": {"microrobot_files"},
+    "microrobot_experiments": {"microrobot_files", "sdpd", "microrobot_env"},
 }
 
 

@@ -6,7 +6,7 @@ import pkgutil
 
 root = pathlib.Path("docs/api")
 nav = ["  - API reference:"]
-for pkg in ("microrobot_env", "sdpd", "result_files"):
+for pkg in ("microrobot_env", "sdpd", "microrobot_files"):
     mod = importlib.import_module(pkg)
     names = [pkg]
     for m in pkgutil.walk_packages(mod.__path__, pkg + "."):

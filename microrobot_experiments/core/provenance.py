@@ -27,8 +27,8 @@ def package_versions() -> dict[str, str]:
 def commit_record() -> dict[str, Any]:
     """The checkout's commit as a run's config records it: ``{"commit": sha, "dirty": bool}``
     (dirty: a tracked file differs; ``"unknown"`` outside git), from
-    :func:`result_files.git_commit`."""
-    from result_files import git_commit
+    :func:`microrobot_files.git_commit`."""
+    from microrobot_files import git_commit
 
     state = git_commit(REPO)
     return {"commit": state.removesuffix("+dirty"), "dirty": state.endswith("+dirty")}

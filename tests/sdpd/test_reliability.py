@@ -179,7 +179,7 @@ def test_one_nan_policy_for_json_and_csv(tmp_path):
     files.write_json(tmp_path / "x.json", obj)
     text = (tmp_path / "x.json").read_text()
     assert "NaN" not in text and "Infinity" not in text
-    # The one rule of result_files, the environment's too: NaN is no value, infinities signed.
+    # The one rule of microrobot_files, the environment's too: NaN is no value, infinities signed.
     assert json.loads(text) == {"a": None, "b": [1.0, "inf", "-inf"], "c": [0, 1]}
     rows = [[1.5, float("nan")], [2, -np.inf], [None, 0.125]]
     files.write_csv(tmp_path / "x.csv", ["p", "q"], rows)
