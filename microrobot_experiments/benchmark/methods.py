@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from microrobot_env import io as mrio
+from microrobot_experiments.benchmark.user_methods import registered
 from microrobot_experiments.core.identity import RunKey
 from microrobot_experiments.core.seeds import TEST_SEED
 from microrobot_experiments.training.zoo import HYPERPARAMS
@@ -395,11 +396,81 @@ METHODS: dict[str, SB3Method] = {
 the cheap methods' runs (benchmarks/bench_benchmark_methods.py)."""
 
 
-def method(name: str) -> SB3Method:
+# ---- a user's method, in the user's own package ------------------------------------------------
+class PolicyMethod:
+    """Base of a learned method that lives outside this package: subclass it, set :attr:`name`,
+    write :meth:`learn` and :meth:`policy`, and register an instance in the entry-point group
+    :data:`~microrobot_experiments.benchmark.user_methods.ENTRY_POINT_GROUP` of your package.
+    The benchmark then trains it on every setting and seed with the same budget as every other
+    method (:meth:`train`), tests it on the same paired starts and puts it in the table, the
+    figure and the leaderboard."""
+
+    name: str = ""
+    """the method's name (``--methods``, the table's ``method`` column); the entry point's name"""
+
+    def learn(self, env_kwargs: dict[str, Any], budget: int, seed: int, run_dir: Path) -> None:
+        """Learn in ``gym.make("MicroRobotChemotaxis-v0", **env_kwargs)`` with at most
+        ``budget`` decisions, seeded by ``seed``; save what :meth:`policy` needs into
+        ``run_dir`` (an empty folder)."""
+        raise NotImplementedError(f"{type(self).__name__}.learn")
+
+    def policy(self, run_dir: Path) -> Any:
+        """The learned policy from ``run_dir``: an object with SB3's ``predict(obs,
+        deterministic=True) -> (actions, state)`` for a batch of observations (n, obs_dim)."""
+        raise NotImplementedError(f"{type(self).__name__}.policy")
+
+    def act(self, run_dir: Path) -> Any:
+        return self.policy(Path(run_dir))
+
+    def train(self, params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:
+        """One run of the benchmark: :meth:`learn` in a fresh folder (a run cut off before its
+        summary starts again), the test on the paired starts, ``test_seed<s>.json`` and
+        ``summary.json`` (wall and process CPU seconds of :meth:`learn`; written last)."""
+        from microrobot_env.evaluation import evaluate
+
+        case, nt, reward = (params[k] for k in ("case", "n_memory", "reward"))
+        seed, smoke = int(params["seed"]), bool(params["smoke"])
+        episodes = SMOKE_EPISODES if smoke else int(params["episodes"])
+        n_tests = SMOKE_TESTS if smoke else int(params["n_tests"])
+        parse_setting(f"{case}-{nt}-{reward}")
+        if run_dir.exists():
+            shutil.rmtree(run_dir)
+        run_dir.mkdir(parents=True)
+        ekw = env_kwargs(case, nt, reward, smoke)
+        total = budget(case, nt, episodes, smoke)
+        t0, c0 = time.perf_counter(), time.process_time()
+        self.learn(dict(ekw), total, seed, run_dir)
+        train_s, cpu_s = time.perf_counter() - t0, time.process_time() - c0
+        res = evaluate(self.policy(run_dir), ekw, n_tests=n_tests, seed=int(params["test_seed"]))
+        mrio.write_json(
+            test_file(run_dir, int(params["test_seed"])),
+            {"n_tests": n_tests, "seed": int(params["test_seed"]), "env_kwargs": ekw,
+             "gains": res.gains, "seeds": res.seeds},
+        )  # fmt: skip
+        summary = {
+            "method": self.name, "case": case, "n_memory": nt, "reward": reward, "seed": seed,
+            "episodes": episodes, "budget_decisions": total, "num_timesteps": total,
+            "train_seconds": round(train_s, 3), "cpu_seconds": round(cpu_s, 3),
+            "test_mean": res.mean, "test_sem": res.sem, "smoke": smoke,
+            "module": type(self).__module__,
+        }  # fmt: skip
+        mrio.write_json(run_dir / "summary.json", summary)  # last: marks the run complete
+        return summary
+
+
+def learned_methods() -> dict[str, Any]:
+    """The benchmark's learned methods that SB3 trains (:data:`METHODS`) and those installed
+    packages add through the entry-point group
+    :data:`~microrobot_experiments.benchmark.user_methods.ENTRY_POINT_GROUP`, by name."""
+    return {**METHODS, **registered(taken={*FIXED, "oracle", PAPER, *METHODS})}
+
+
+def method(name: str) -> Any:
     """The learned method ``name``; ValueError naming the allowed ones for anything else."""
-    if name not in METHODS:
-        raise ValueError(f"method={name!r} is not allowed: use one of {', '.join(METHODS)}")
-    return METHODS[name]
+    known = learned_methods()
+    if name not in known:
+        raise ValueError(f"method={name!r} is not allowed: use one of {', '.join(known)}")
+    return known[name]
 
 
 def projection(args: Any, settings) -> dict[str, Any]:
@@ -412,17 +483,18 @@ def projection(args: Any, settings) -> dict[str, Any]:
     rate: dict[str, float] = {}
     missing: dict[str, int] = {}
     finished, finished_seconds = 0, 0.0
-    for name in (m for m in args.methods if m in METHODS):
+    known = learned_methods()
+    for name in (m for m in args.methods if m in known):
         done, current, todo = [], [], 0
-        sb3 = METHODS[name]
-        policy = sb3.policy(sb3.hyperparameters()["policy"])
+        sb3 = known[name]
+        policy = sb3.policy(sb3.hyperparameters()["policy"]) if name in METHODS else None
         for case, nt, reward in settings:
             for seed in args.seeds:
                 f = Path(args.runs_dir) / run_name(name, case, nt, reward, seed) / "summary.json"
                 if f.is_file():
                     s = mrio.read_json(f)
                     done.append(s["train_seconds"] / s["budget_decisions"])
-                    if s.get("policy") == getattr(policy, "__name__", None):
+                    if policy is None or s.get("policy") == getattr(policy, "__name__", None):
                         current.append(done[-1])
                     finished += 1
                     finished_seconds += s["train_seconds"]

@@ -30,6 +30,7 @@ def plot(rows: list[Mapping[str, Any]], path: Path, title: str) -> Path:
     plt = plotting.setup_matplotlib()
     settings = list(dict.fromkeys((r["case"], int(r["n_memory"]), r["reward"]) for r in rows))
     order = [m for m in (*FIXED, PAPER, *METHODS) if m != "shortsighted"]
+    order += sorted({r["method"] for r in rows} - set(order) - {"shortsighted"})  # users' methods
     methods = [m for m in order if any(r["method"] == m for r in rows)]
     by = {(r["method"], r["case"], int(r["n_memory"]), r["reward"]): r for r in rows}
     ncols = min(5, len(settings))

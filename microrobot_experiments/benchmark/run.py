@@ -82,6 +82,7 @@ from microrobot_experiments.benchmark.methods import (
     BenchTrainTask,
     budget,
     env_kwargs,
+    learned_methods,
     parse_setting,
     print_projection,
     projection,
@@ -166,7 +167,7 @@ class Args:
 
 def _validate(args: Args) -> list[tuple[str, int, str]]:
     settings = [parse_setting(s) for s in args.settings]
-    known = (*FIXED, ORACLE, PAPER, *METHODS)
+    known = (*FIXED, ORACLE, PAPER, *learned_methods())
     for m in args.methods:
         if m not in known:
             raise ValueError(f"method={m!r} is not allowed: use any of {', '.join(known)}")
@@ -187,7 +188,8 @@ def _validate(args: Args) -> list[tuple[str, int, str]]:
 
 
 def sb3_grid(args: Args, settings) -> dict[str, Any] | None:
-    methods = [m for m in args.methods if m in METHODS]
+    known = learned_methods()
+    methods = [m for m in args.methods if m in known]
     if not methods:
         return None
     grids = [
