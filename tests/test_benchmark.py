@@ -207,6 +207,7 @@ def test_an_sb3_run_cut_off_after_a_checkpoint_resumes_from_it(tmp_path, monkeyp
     assert summary["resumed_from"] == [first["num_timesteps"]]
     assert summary["num_timesteps"] >= summary["budget_decisions"] > first["num_timesteps"]
     assert summary["train_seconds"] >= first["train_seconds"]
+    assert summary["cpu_seconds"] >= first["cpu_seconds"] > 0  # CPU time carried over the resume
     rows = bmm._monitor_rows(run, 10_000)
     assert rows[: len(before)] == before
     if method == "dqn":  # one env, a checkpoint at each episode's end: episodes were added

@@ -147,7 +147,7 @@ def _after_checkpoint(ckpt: dict[str, Any]) -> None:
     """Called after each checkpoint is written (a seam for the interruption tests)."""
 
 
-def _checkpointer(run_dir: Path, every: int, seconds_before: float):
+def _checkpointer(run_dir: Path, every: int, seconds_before: float, cpu_before: float = 0.0):
     """SB3 callback: at the end of a rollout (an episode, for DQN and QR-DQN) at least ``every``
     decisions after the last checkpoint, save the model (and the replay buffer of an off-policy
     method) under step-numbered names, then ``checkpoint.json`` naming them, atomically; older
@@ -158,6 +158,7 @@ def _checkpointer(run_dir: Path, every: int, seconds_before: float):
         def _init_callback(self) -> None:
             self.last = self.model.num_timesteps
             self.t0 = time.perf_counter()
+            self.c0 = time.process_time()
 
         def _on_step(self) -> bool:
             return True
@@ -176,6 +177,7 @@ def _checkpointer(run_dir: Path, every: int, seconds_before: float):
             with open(run_dir / "monitor.csv", "rb") as fh:
                 ckpt["episodes"] = max(0, sum(1 for _ in fh) - 2)
             ckpt["train_seconds"] = seconds_before + time.perf_counter() - self.t0
+            ckpt["cpu_seconds"] = cpu_before + time.process_time() - self.c0
             mrio.write_json(run_dir / "checkpoint.json", ckpt)
             if old is not None:
                 for key in ("model", "replay"):
@@ -315,15 +317,17 @@ class SB3Method:
         model.set_logger(configure(str(run_dir), ["csv", "tensorboard"]))
         total = budget(case, nt, episodes, smoke)
         seconds_before = float(ckpt["train_seconds"]) if ckpt else 0.0
+        cpu_before = float(ckpt.get("cpu_seconds", 0.0)) if ckpt else 0.0
         every = int(params.get("checkpoint_every", CHECKPOINT_EVERY))
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         model.learn(
             total_timesteps=max(0, total - model.num_timesteps),
-            callback=_checkpointer(run_dir, every, seconds_before),
+            callback=_checkpointer(run_dir, every, seconds_before, cpu_before),
             reset_num_timesteps=not ckpt,
             progress_bar=False,
         )
         train_s = seconds_before + time.perf_counter() - t0
+        cpu_s = cpu_before + time.process_time() - c0
         venv.close()
         model.save(run_dir / "model.zip")
         res = evaluate(model, ekw, n_tests=n_tests, seed=int(params["test_seed"]))
@@ -348,6 +352,7 @@ class SB3Method:
             "num_timesteps": int(model.num_timesteps),
             "n_envs": n_envs,
             "train_seconds": round(train_s, 3),
+            "cpu_seconds": round(cpu_s, 3),  # the process's CPU time in learn (one torch thread)
             "test_mean": res.mean,
             "test_sem": res.sem,
             "hyperparams": self.hyperparams if isinstance(self.hyperparams, str) else "inline",
