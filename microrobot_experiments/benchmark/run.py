@@ -37,8 +37,9 @@ so an
 interrupted benchmark continues with the next run; a run cut off half-way starts again), ordered
 setting by setting in the order given, seed by seed, method by method. Each run writes
 ``<runs_dir>/<method>_case<C>_NT<n>_<R>_seed<s>/``: ``model.zip``, ``summary.json`` (budget,
-wall and process CPU seconds of the training: ``train_seconds``, ``cpu_seconds``), ``monitor.csv`` (the learning curve: one row per episode, return ``r``, length
-``l``, final gain ``gain``), ``progress.csv`` and ``events.out.tfevents.*`` (SB3's logger: CSV and
+wall and process CPU seconds of the training: ``train_seconds``, ``cpu_seconds``),
+``monitor.csv`` (the learning curve: one row per episode, return ``r``, length ``l``, final gain
+``gain``), ``progress.csv`` and ``events.out.tfevents.*`` (SB3's logger: CSV and
 TensorBoard, ``tensorboard --logdir <runs_dir>``) and
 ``test_seed<seed>.json`` (the 1000 test gains).
 
