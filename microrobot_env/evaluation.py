@@ -22,7 +22,6 @@ bit (tested), only faster.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,6 +33,7 @@ from numba import njit, prange
 from numpy.typing import NDArray
 
 from microrobot_env import kinematics as kin
+from microrobot_env import stats
 from microrobot_env.engine import Swimmers
 from microrobot_env.io import write_npz
 from microrobot_env.mlp import greedy_gait, kernel_mlp
@@ -74,9 +74,8 @@ class EvalResult:
 
     @property
     def sem(self) -> float:
-        """Standard error of the mean gain."""
-        n = len(self.gains)
-        return float(np.std(self.gains, ddof=1) / math.sqrt(n)) if n > 1 else 0.0
+        """Standard error of the mean gain (:func:`microrobot_env.stats.sem`: NaN for one test)."""
+        return float(stats.sem(self.gains))
 
     @property
     def median(self) -> float:
