@@ -22,6 +22,7 @@ def smoke_args(tmp_path, **kw):
         paper_runs_dir=str(tmp_path / "paper"),
         out=str(tmp_path / "benchmark.csv"),
         fig=str(tmp_path / "benchmark.png"),
+        seeds_out=str(tmp_path / "benchmark_seeds.csv"),
         smoke=True,
         progress=False,
         **kw,
@@ -48,6 +49,17 @@ def test_benchmark_smoke_table_and_resume(tmp_path):
         assert by[m]["frac_positive"] == float(by[m]["mean_diff"] > 0)
     assert (tmp_path / "benchmark.png").stat().st_size > 0
     assert (tmp_path / "benchmark_curves.png").stat().st_size > 0
+    # the per-seed table: one row per training, its mean over the starts as in the table
+    seeds = mrio.read_csv(tmp_path / "benchmark_seeds.csv")
+    assert tuple(seeds[0]) == bm.SEED_COLUMNS
+    assert [r["method"] for r in seeds] == [bm.PAPER, *bm.METHODS]
+    for r in seeds:
+        assert r["setting"] == "IV-4-R1" and r["seed"] == "0"
+        assert float(r["mean"]) == pytest.approx(float(by[r["method"]]["mean"]), rel=1e-12)
+        assert float(r["sem"]) > 0 and int(r["n_tests"]) == bm.SMOKE_TESTS
+        assert float(r["wall_seconds"]) == pytest.approx(by[r["method"]]["train_seconds"])
+        # SB3 runs record their CPU time; the paper's training records its wall time only
+        assert (r["cpu_seconds"] == "") == (r["method"] == bm.PAPER)
     for m in bm.METHODS:  # learning curves: SB3 logger (CSV, TensorBoard) and the episodes
         run = tmp_path / "bench" / f"{m}_caseIV_NT4_R1_seed0"
         assert (run / "progress.csv").is_file() and list(run.glob("events.out.tfevents.*"))

@@ -43,7 +43,7 @@ def test_the_example_method_is_trained_tested_and_tabled_like_every_method(tmp_p
         settings=("IV-4-R1",), seeds=(0, 1), methods=("shortsighted", "random"),
         runs_dir=str(tmp_path / "bench"), paper_runs_dir=str(tmp_path / "paper"),
         out=str(tmp_path / "benchmark.csv"), fig=str(tmp_path / "benchmark.png"),
-        smoke=True, progress=False,
+        seeds_out=str(tmp_path / "seeds.csv"), smoke=True, progress=False,
     )  # fmt: skip
     rows = bm.main(args)
     row = next(r for r in rows if r["method"] == "random")
@@ -62,6 +62,9 @@ def test_the_example_method_is_trained_tested_and_tabled_like_every_method(tmp_p
         per_seed.append(gains.mean())
     assert float(row["mean"]) == pytest.approx(np.mean(per_seed), rel=1e-12)
     assert (tmp_path / "benchmark.png").is_file()
+    seeds = mrio.read_csv(tmp_path / "seeds.csv")
+    assert [float(r["mean"]) for r in seeds] == pytest.approx(per_seed, rel=1e-12)
+    assert all(float(r["cpu_seconds"]) >= 0 for r in seeds)
     again = bm.main(args)  # complete runs are not trained again
     assert [r["mean"] for r in again] == [r["mean"] for r in rows]
 

@@ -56,7 +56,9 @@ helix's axis drift held for the lifespan, not a bound) and ``score`` (``mean / l
 :mod:`~microrobot_experiments.benchmark.limits`. ``oracle``
 (:class:`~microrobot_env.policies.Oracle`) is a privileged reference row, tested like the fixed
 strategies. ``--limits-only`` adds the oracle rows and the limit columns to an existing table
-without its runs. The figure ``--fig`` draws ``mean_diff``,
+without its runs. ``--seeds-out`` (``results/benchmark_seeds.csv``): one row per finished
+training (:data:`SEED_COLUMNS`: its mean and the standard error over its starts, its CPU and wall
+seconds). The figure ``--fig`` draws ``mean_diff``,
 ``<fig stem>_curves.png`` the learning curves (training gain per episode).
 """
 
@@ -66,7 +68,7 @@ import importlib.util
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -101,6 +103,7 @@ __all__ = [  # the benchmark's public names, including those of its two helper m
     "METHODS",
     "ORACLE",
     "PAPER",
+    "SEED_COLUMNS",
     "SETTINGS",
     "SMOKE_EPISODES",
     "SMOKE_TESTS",
@@ -112,6 +115,7 @@ __all__ = [  # the benchmark's public names, including those of its two helper m
     "main",
     "plot",
     "projection",
+    "seed_rows",
     "smoke_defaults",
     "table",
 ]
@@ -152,6 +156,8 @@ class Args:
     """the table (CSV)"""
     fig: str = "results/benchmark.png"
     """the figure of the table (PNG)"""
+    seeds_out: str = "results/benchmark_seeds.csv"
+    """the per-seed table (CSV): one row per finished training, with its CPU and wall seconds"""
     plot_only: bool = False
     """redraw the figure from the table; compute nothing"""
     limits_only: bool = False
@@ -270,7 +276,24 @@ def _paper_gains(args: Args, run: Path) -> list[float]:
     )
 
 
-def _learned(args: Args, method: str, case: str, nt: int, reward: str):
+class SeedRun(NamedTuple):
+    """One finished training of a learned method: its seed, test gains, and the wall and process
+    CPU seconds of its training (None where the run did not record them)."""
+
+    seed: int
+    gains: list[float]
+    wall: float
+    cpu: float | None
+
+
+SEED_COLUMNS = (
+    "method", "setting", "seed", "mean", "sem", "n_tests", "cpu_seconds", "wall_seconds",
+)  # fmt: skip
+"""Columns of the per-seed table ``--seeds-out``: one row per finished training; ``sem`` is the
+standard error over its test starts."""
+
+
+def _learned(args: Args, method: str, case: str, nt: int, reward: str) -> list[SeedRun]:
     """Per finished seed: test gains and training seconds."""
     out = []
     for seed in args.seeds:
@@ -280,7 +303,7 @@ def _learned(args: Args, method: str, case: str, nt: int, reward: str):
                 continue
             sf = run / "summary.json"
             wall = float(mrio.finite(mrio.entry(mrio.read_json(sf), sf, "wall_s"), sf, "wall_s"))
-            out.append((_paper_gains(args, run), wall))
+            out.append(SeedRun(seed, _paper_gains(args, run), wall, None))
         else:
             run = Path(args.runs_dir) / run_name(method, case, nt, reward, seed)
             f = test_file(run, args.test_seed)
@@ -295,7 +318,10 @@ def _learned(args: Args, method: str, case: str, nt: int, reward: str):
                 )
             gains = mrio.finite(mrio.entry(mrio.read_json(f), f, "gains"), f, "gains")
             seconds = mrio.finite(mrio.entry(summary, sf, "train_seconds"), sf, "train_seconds")
-            out.append((gains.tolist(), float(seconds)))
+            cpu = summary.get("cpu_seconds")  # runs from before it was recorded have none
+            if cpu is not None:
+                cpu = float(mrio.finite(cpu, sf, "cpu_seconds"))
+            out.append(SeedRun(seed, gains.tolist(), float(seconds), cpu))
     return out
 
 
@@ -333,10 +359,28 @@ def table(args: Args, settings) -> list[dict[str, Any]]:
             if method in (*FIXED, ORACLE):
                 per_seed = [(_fixed_gains(args, method, case, nt, reward), 0.0)]
             else:
-                per_seed = _learned(args, method, case, nt, reward)
+                per_seed = [(r.gains, r.wall) for r in _learned(args, method, case, nt, reward)]
             if per_seed:
                 rows.append(_row(method, case, nt, reward, per_seed, ref))
     return add_limits(rows, args.smoke)
+
+
+def seed_rows(args: Args, settings) -> list[dict[str, Any]]:
+    """The per-seed table: every finished training of a learned method in ``settings``, its mean
+    test gain and the standard error over its starts, and what the training cost."""
+    rows = []
+    for case, nt, reward in settings:
+        for method in args.methods:
+            if method in (*FIXED, ORACLE):
+                continue
+            for r in _learned(args, method, case, nt, reward):
+                g = np.asarray(r.gains, float)
+                rows.append({
+                    "method": method, "setting": f"{case}-{nt}-{reward}", "seed": r.seed,
+                    "mean": float(g.mean()), "sem": float(stats.sem(g)), "n_tests": g.size,
+                    "cpu_seconds": r.cpu, "wall_seconds": r.wall,
+                })  # fmt: skip
+    return rows
 
 
 def limits_only(args: Args, settings) -> list[dict[str, Any]]:
@@ -410,6 +454,7 @@ def smoke_defaults(args: Args) -> Args:
         paper_runs_dir=str(root / "paper"),
         out=str(root / "benchmark.csv"),
         fig=str(root / "benchmark.png"),
+        seeds_out=str(root / "benchmark_seeds.csv"),
     )
 
 
@@ -459,6 +504,8 @@ def main(args: Args) -> list[dict[str, Any]]:
             sweep.run_sweep(grid, args.runs_dir, args.workers, progress=args.progress, **ray)
     rows = table(args, settings)
     mrio.write_csv(out, [{c: r[c] for c in COLUMNS} for r in rows])
+    per_seed = seed_rows(args, settings)
+    mrio.write_csv(args.seeds_out, [[r[c] for c in SEED_COLUMNS] for r in per_seed], SEED_COLUMNS)
     if rows:
         plot(rows, fig, title)
         plot_curves(args, settings, curves_path(fig))
@@ -466,7 +513,7 @@ def main(args: Args) -> list[dict[str, Any]]:
     if args.markdown:
         print(markdown_table(rows))
     print_projection(projection(args, settings))
-    print(f"wrote {out} and {fig}")
+    print(f"wrote {out}, {args.seeds_out} and {fig}")
     return rows
 
 
