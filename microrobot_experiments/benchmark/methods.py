@@ -14,7 +14,7 @@ import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 from microrobot_env import io as mrio
 from microrobot_experiments.benchmark.user_methods import registered
@@ -118,6 +118,57 @@ def test_file(run_dir: Path, test_seed: int) -> Path:
 
 
 test_file.__test__ = False  # type: ignore[attr-defined]  # not a pytest test
+
+
+class RunParams(NamedTuple):
+    """The setting, seed and sizes of one benchmark run, from the sweep task's parameters (the
+    smoke sizes replace the budget and the tests at smoke size); the setting is checked."""
+
+    case: str
+    n_memory: int
+    reward: str
+    seed: int
+    smoke: bool
+    episodes: int
+    n_tests: int
+    test_seed: int
+
+    @classmethod
+    def of(cls, params: Mapping[str, Any]) -> RunParams:
+        case, nt, reward = params["case"], int(params["n_memory"]), params["reward"]
+        parse_setting(f"{case}-{nt}-{reward}")
+        smoke = bool(params["smoke"])
+        return cls(
+            case, nt, reward, int(params["seed"]), smoke,
+            SMOKE_EPISODES if smoke else int(params["episodes"]),
+            SMOKE_TESTS if smoke else int(params["n_tests"]), int(params["test_seed"]),
+        )  # fmt: skip
+
+    def env_kwargs(self) -> dict[str, Any]:
+        return env_kwargs(self.case, self.n_memory, self.reward, self.smoke)
+
+    def budget(self) -> int:
+        return budget(self.case, self.n_memory, self.episodes, self.smoke)
+
+    def record(self) -> dict[str, Any]:
+        """What a run's summary.json says of its setting and size."""
+        keys = ("case", "n_memory", "reward", "seed", "episodes", "smoke")
+        return {k: getattr(self, k) for k in keys}
+
+
+def record_tests(policy: Any, run: RunParams, run_dir: Path) -> Any:
+    """Test ``policy`` on the run's paired starts and write ``test_seed<s>.json`` (the gains the
+    table reads); returns the :class:`~microrobot_env.evaluation.EvalResult`."""
+    from microrobot_env.evaluation import evaluate
+
+    ekw = run.env_kwargs()
+    res = evaluate(policy, ekw, n_tests=run.n_tests, seed=run.test_seed)
+    mrio.write_json(
+        test_file(run_dir, run.test_seed),
+        {"n_tests": run.n_tests, "seed": run.test_seed, "env_kwargs": ekw, "gains": res.gains,
+         "seeds": res.seeds},
+    )  # fmt: skip
+    return res
 
 
 CHECKPOINT_EVERY = 100_000
@@ -276,22 +327,17 @@ class SB3Method:
         from stable_baselines3.common.vec_env import VecMonitor
 
         from microrobot_env.agents.vec_env import MicroRobotChemotaxisSB3VecEnv
-        from microrobot_env.evaluation import evaluate
 
-        case, nt, reward = (params[k] for k in ("case", "n_memory", "reward"))
-        seed, smoke = int(params["seed"]), bool(params["smoke"])
-        episodes = SMOKE_EPISODES if smoke else int(params["episodes"])
-        n_tests = SMOKE_TESTS if smoke else int(params["n_tests"])
-        parse_setting(f"{case}-{nt}-{reward}")
+        run = RunParams.of(params)
         cls = self.algorithm_class()
-        kwargs, n_envs = self.sb3_kwargs(reward, smoke)
+        kwargs, n_envs = self.sb3_kwargs(run.reward, run.smoke)
         policy = self.policy(kwargs.pop("policy"))
         ckpt = _read_checkpoint(run_dir) if run_dir.exists() else None
         if ckpt is None and run_dir.exists():  # cut off before a checkpoint: start again
             shutil.rmtree(run_dir)
         run_dir.mkdir(parents=True, exist_ok=True)
         torch.set_num_threads(1)
-        ekw = env_kwargs(case, nt, reward, smoke)
+        ekw = run.env_kwargs()
         done_rows = _monitor_rows(run_dir, ckpt["episodes"]) if ckpt else []
         with warnings.catch_warnings():
             # The adapter's infos carry Monitor's episode record; VecMonitor's is the same numbers.
@@ -313,9 +359,9 @@ class SB3Method:
                     run_dir / f"progress_to_{ckpt['num_timesteps']}.csv"
                 )
         else:
-            model = cls(policy, venv, seed=seed, device="cpu", verbose=0, **kwargs)
+            model = cls(policy, venv, seed=run.seed, device="cpu", verbose=0, **kwargs)
         model.set_logger(configure(str(run_dir), ["csv", "tensorboard"]))
-        total = budget(case, nt, episodes, smoke)
+        total = run.budget()
         seconds_before = float(ckpt["train_seconds"]) if ckpt else 0.0
         cpu_before = float(ckpt.get("cpu_seconds", 0.0)) if ckpt else 0.0
         every = int(params.get("checkpoint_every", CHECKPOINT_EVERY))
@@ -330,24 +376,10 @@ class SB3Method:
         cpu_s = cpu_before + time.process_time() - c0
         venv.close()
         model.save(run_dir / "model.zip")
-        res = evaluate(model, ekw, n_tests=n_tests, seed=int(params["test_seed"]))
-        mrio.write_json(
-            test_file(run_dir, int(params["test_seed"])),
-            {
-                "n_tests": n_tests,
-                "seed": int(params["test_seed"]),
-                "env_kwargs": ekw,
-                "gains": res.gains,
-                "seeds": res.seeds,
-            },
-        )
+        res = record_tests(model, run, run_dir)
         summary = {
             "method": self.name,
-            "case": case,
-            "n_memory": nt,
-            "reward": reward,
-            "seed": seed,
-            "episodes": episodes,
+            **run.record(),
             "budget_decisions": total,
             "num_timesteps": int(model.num_timesteps),
             "n_envs": n_envs,
@@ -357,7 +389,6 @@ class SB3Method:
             "test_sem": res.sem,
             "hyperparams": self.hyperparams if isinstance(self.hyperparams, str) else "inline",
             "policy": type(model.policy).__name__,  # a resumed run: the class it was saved with
-            "smoke": smoke,
             "resumed_from": resumed,
         }
         mrio.write_json(run_dir / "summary.json", summary)  # last: marks the run complete
@@ -431,32 +462,19 @@ class PolicyMethod:
         """One run of the benchmark: :meth:`learn` in a fresh folder (a run cut off before its
         summary starts again), the test on the paired starts, ``test_seed<s>.json`` and
         ``summary.json`` (wall and process CPU seconds of :meth:`learn`; written last)."""
-        from microrobot_env.evaluation import evaluate
-
-        case, nt, reward = (params[k] for k in ("case", "n_memory", "reward"))
-        seed, smoke = int(params["seed"]), bool(params["smoke"])
-        episodes = SMOKE_EPISODES if smoke else int(params["episodes"])
-        n_tests = SMOKE_TESTS if smoke else int(params["n_tests"])
-        parse_setting(f"{case}-{nt}-{reward}")
+        run = RunParams.of(params)
         if run_dir.exists():
             shutil.rmtree(run_dir)
         run_dir.mkdir(parents=True)
-        ekw = env_kwargs(case, nt, reward, smoke)
-        total = budget(case, nt, episodes, smoke)
+        total = run.budget()
         t0, c0 = time.perf_counter(), time.process_time()
-        self.learn(dict(ekw), total, seed, run_dir)
+        self.learn(run.env_kwargs(), total, run.seed, run_dir)
         train_s, cpu_s = time.perf_counter() - t0, time.process_time() - c0
-        res = evaluate(self.policy(run_dir), ekw, n_tests=n_tests, seed=int(params["test_seed"]))
-        mrio.write_json(
-            test_file(run_dir, int(params["test_seed"])),
-            {"n_tests": n_tests, "seed": int(params["test_seed"]), "env_kwargs": ekw,
-             "gains": res.gains, "seeds": res.seeds},
-        )  # fmt: skip
+        res = record_tests(self.policy(run_dir), run, run_dir)
         summary = {
-            "method": self.name, "case": case, "n_memory": nt, "reward": reward, "seed": seed,
-            "episodes": episodes, "budget_decisions": total, "num_timesteps": total,
-            "train_seconds": round(train_s, 3), "cpu_seconds": round(cpu_s, 3),
-            "test_mean": res.mean, "test_sem": res.sem, "smoke": smoke,
+            "method": self.name, **run.record(), "budget_decisions": total,
+            "num_timesteps": total, "train_seconds": round(train_s, 3),
+            "cpu_seconds": round(cpu_s, 3), "test_mean": res.mean, "test_sem": res.sem,
             "module": type(self).__module__,
         }  # fmt: skip
         mrio.write_json(run_dir / "summary.json", summary)  # last: marks the run complete
