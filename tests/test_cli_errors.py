@@ -11,29 +11,23 @@ import sys
 from pathlib import Path
 
 import pytest
+from cli_asserts import one_line
 
 from microrobot_experiments import commands
 from microrobot_experiments.figures import reproduce
 from microrobot_experiments.training import evaluate, test_model, train
 
 
-def _one_line_error(capsys, code: int, pattern: str) -> None:
-    err = capsys.readouterr().err.strip()
-    assert code == 2
-    assert len(err.splitlines()) == 1 and "Traceback" not in err
-    assert pattern in err, err
-
-
 def test_train_bad_value_is_one_line(capsys, tmp_path):
     code = train.cli_main(["--case", "V", "--runs-dir", str(tmp_path)])
-    _one_line_error(capsys, code, "case='V' is not allowed: use one of I, II, III, IV")
+    one_line(capsys, code, "case='V' is not allowed: use one of I, II, III, IV")
     code = train.cli_main(["--episodes", "0", "--runs-dir", str(tmp_path)])
-    _one_line_error(capsys, code, "episodes=0")
+    one_line(capsys, code, "episodes=0")
 
 
 def test_test_model_missing_run_is_one_line(capsys, tmp_path):
     code = test_model.cli_main(["--run", str(tmp_path / "nothing")])
-    _one_line_error(capsys, code, "no model.zip there")
+    one_line(capsys, code, "no model.zip there")
 
 
 def test_evaluate_refuses_an_environment_the_model_was_not_trained_in(capsys, tmp_path):
@@ -42,7 +36,7 @@ def test_evaluate_refuses_an_environment_the_model_was_not_trained_in(capsys, tm
     )
     model = str(run / "model.zip")
     code = evaluate.cli_main(["--model", model, "--case", "IV"])
-    _one_line_error(capsys, code, "was trained in another environment: case='IV'")
+    one_line(capsys, code, "was trained in another environment: case='IV'")
     # without contradicting options the model's own environment is used
     code = evaluate.cli_main(["--model", model, "--n-tests", "2", "--t-life", "2.0"])
     assert code == 0
@@ -64,7 +58,7 @@ def test_figure_dispatcher_lists_resolves_and_refuses(capsys):
 
 def test_reproduce_bad_step_is_one_line(capsys, tmp_path):
     code = reproduce.cli_main(["--only", "fig99", "--out", str(tmp_path)])
-    _one_line_error(capsys, code, "only='fig99' is not allowed")
+    one_line(capsys, code, "only='fig99' is not allowed")
 
 
 @pytest.mark.skipif(shutil.which("microrobot-figure") is None, reason="package not installed")

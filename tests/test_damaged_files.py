@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_asserts import one_line
 
 from microrobot_env import io as mrio
 from microrobot_env.agents import DoubleDQN
@@ -28,15 +29,6 @@ def run(tmp_path_factory) -> Path:
 @pytest.fixture
 def copy(run, tmp_path) -> Path:
     return Path(shutil.copytree(run, tmp_path / "run"))
-
-
-def _one_line(capsys, code: int, *patterns: str) -> str:
-    err = capsys.readouterr().err.strip()
-    assert code == 2, err
-    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
-    for pattern in patterns:
-        assert pattern in err, err
-    return err
 
 
 def _truncate(path: Path) -> None:
@@ -64,7 +56,7 @@ def test_a_damaged_model_zip_is_one_line_naming_it(copy, capsys, damage):
     zpath = copy / "model.zip"
     damage(zpath)
     code = test_model.cli_main(["--run", str(copy), "--n-tests", "2"])
-    _one_line(capsys, code, str(zpath), "damaged or truncated", "copy it again or train")
+    one_line(capsys, code, str(zpath), "damaged or truncated", "copy it again or train")
     with pytest.raises(ValueError, match="is not a readable model file"):
         DoubleDQN.load(zpath)
 
@@ -76,7 +68,7 @@ def test_a_damaged_model_zip_is_one_line_naming_it(copy, capsys, damage):
 def test_a_damaged_config_json_is_one_line_naming_it(copy, capsys, text, why):
     (copy / "config.json").write_text(text)
     code = test_model.cli_main(["--run", str(copy), "--n-tests", "2"])
-    _one_line(capsys, code, str(copy / "config.json"), why, "train the run again")
+    one_line(capsys, code, str(copy / "config.json"), why, "train the run again")
 
 
 def test_a_cut_episodes_csv_is_refused_naming_file_and_line(copy):
@@ -115,14 +107,14 @@ def test_fig11_plot_only_draws_finite_gains_and_refuses_nan_and_inf(tmp_path, ca
         gains = {**good, "drl": [1.0, bad]}
         _fig11_outputs(tmp_path, gains)
         code = _fig11(tmp_path)
-        _one_line(capsys, code, "gains.json", "gains['caseII_NT2_R1_seed0']['drl']", "index 1")
+        one_line(capsys, code, "gains.json", "gains['caseII_NT2_R1_seed0']['drl']", "index 1")
     # the writer's own spelling of non-finite numbers (null, "inf") is refused the same way
     mrio.write_json(tmp_path / "gains.json", {"gains": {"r": {"drl": [float("nan"), np.inf]}}})
     with pytest.raises(ValueError, match=r"gains\['r'\]\['drl'\] holds 2 value"):
         runs.read_gains(tmp_path / "gains.json")
     _fig11_outputs(tmp_path, good)
     (tmp_path / "gains.json").write_text('{"gains": {')
-    _one_line(capsys, _fig11(tmp_path), str(tmp_path / "gains.json"), "not valid JSON")
+    one_line(capsys, _fig11(tmp_path), str(tmp_path / "gains.json"), "not valid JSON")
 
 
 def test_tests_csv_refuses_a_non_finite_mean_but_not_an_undefined_sem(tmp_path):
@@ -173,11 +165,11 @@ def test_plot_only_tables_refuse_non_finite_values_naming_file_and_key(
         saved[rows_key][1][key] = bad
         mrio.write_json(path, saved)
         code = cli.run(mod.main, mod.Args, ["--plot-only", "--out-dir", str(tmp_path)])
-        _one_line(capsys, code, str(path), f"{key} of its rows", "index 1")
+        one_line(capsys, code, str(path), f"{key} of its rows", "index 1")
     del saved[rows_key][1][key]
     mrio.write_json(path, saved)
     code = cli.run(mod.main, mod.Args, ["--plot-only", "--out-dir", str(tmp_path)])
-    _one_line(capsys, code, str(path), f"it has no [{key!r}]")
+    one_line(capsys, code, str(path), f"it has no [{key!r}]")
 
 
 def test_fig10_refuses_a_delta_a_table_with_nan_or_text(tmp_path):

@@ -12,6 +12,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+from cli_asserts import one_line
 
 import microrobot_env  # noqa: F401  (registers the env)
 from microrobot_env.agents import DoubleDQN, UncheckedSettingWarning, model_file
@@ -33,15 +34,6 @@ def _copy_run(run: Path, dest: Path, model_from: Path | None = None) -> Path:
     if model_from is not None:
         shutil.copy(model_from / "model.zip", dest / "model.zip")
     return dest
-
-
-def _one_line(capsys, code: int, *patterns: str) -> str:
-    err = capsys.readouterr().err.strip()
-    assert code == 2, err
-    assert len(err.splitlines()) == 1 and "Traceback" not in err, err
-    for pattern in patterns:
-        assert pattern in err, err
-    return err
 
 
 def _strip_record(path: Path) -> None:
@@ -68,20 +60,20 @@ def test_the_model_zip_records_its_environment(runs):
 def test_test_refuses_a_model_with_more_inputs_naming_both_settings(runs, tmp_path, capsys):
     run = _copy_run(runs["I2"], tmp_path / "x", model_from=runs["IV4"])
     code = test_model.cli_main(["--run", str(run), "--n-tests", "2"])
-    err = _one_line(capsys, code, "trained in another setting", "case='I'", "n_memory=4", "(8,)")
+    err = one_line(capsys, code, "trained in another setting", "case='I'", "n_memory=4", "(8,)")
     assert "(4,)" in err and not (run / "test_seed1000.json").exists()
 
 
 def test_test_refuses_a_model_of_another_case_with_the_same_inputs(runs, tmp_path, capsys):
     run = _copy_run(runs["I2"], tmp_path / "x", model_from=runs["II2"])
     code = test_model.cli_main(["--run", str(run), "--n-tests", "2"])
-    _one_line(capsys, code, "case='II'", "case='I'")
+    one_line(capsys, code, "case='II'", "case='I'")
 
 
 def test_evaluate_refuses_a_foreign_model(runs, tmp_path, capsys):
     run = _copy_run(runs["I2"], tmp_path / "x", model_from=runs["II2"])
     code = evaluate.cli_main(["--model", str(run / "model.zip"), "--n-tests", "2"])
-    _one_line(capsys, code, "case='II'", "case='I'")
+    one_line(capsys, code, "case='II'", "case='I'")
 
 
 def test_load_with_an_env_of_another_setting_is_refused(runs):
@@ -117,7 +109,7 @@ def test_the_episode_kernels_forward_refuses_an_observation_of_another_length(ru
         greedy_gait(np.zeros(4), *net)
 
 
-def test_an_older_model_without_the_record_loads_with_one_line(runs, tmp_path, capsys):
+def test_an_older_model_without_the_record_loads_withone_line(runs, tmp_path, capsys):
     run = _copy_run(runs["I2"], tmp_path / "x")
     _strip_record(run / "model.zip")
     assert model_file.read_record(run / "model.zip") is None
