@@ -48,6 +48,8 @@ __all__ = [
     "mean_sem",
     "estimate_gait",
     "beat_mean_shape",
+    "BeatWaveform",
+    "beat_waveform",
 ]
 
 
@@ -402,3 +404,88 @@ def heading(
     chord = shapes[:, -1].mean(axis=0)
     norm = float(np.linalg.norm(u) * np.linalg.norm(chord))
     return float(u @ chord) / norm if norm > 0 else math.nan
+
+
+@dataclass(frozen=True)
+class BeatWaveform:
+    """The beat of a flagellum in its body frame, over the whole beats after a start time.
+
+    Each point's body-frame position relative to the first point (the junction), minus its
+    mean over those beats, written as ``Re(c e^{i omega t})`` plus higher harmonics: ``c`` is
+    the first harmonic. Directions: ``axis`` is the unit chord of the mean shape (junction to
+    tip), ``normal`` the transverse unit direction along which the tip's first harmonic is
+    largest, ``binormal = axis x normal``.
+    """
+
+    s: NDArray[np.float64]
+    """(m,) arc length of the mean shape from the junction."""
+    mean: NDArray[np.float64]
+    """(m, 3) mean body-frame shape, first point at the origin."""
+    harmonic: NDArray[np.complex128]
+    """(m, 3) first-harmonic amplitude c of each point, body frame."""
+    axis: NDArray[np.float64]
+    normal: NDArray[np.float64]
+
+    @property
+    def transverse_amplitude(self) -> NDArray[np.float64]:
+        """(m,) amplitude of the first harmonic normal to the axis: sqrt(|c|^2 - |c . axis|^2)."""
+        c = self.harmonic
+        return np.sqrt(np.maximum((np.abs(c) ** 2).sum(axis=1) - np.abs(c @ self.axis) ** 2, 0.0))
+
+    @property
+    def axial_amplitude(self) -> NDArray[np.float64]:
+        """(m,) amplitude |c . axis| of the first harmonic along the axis."""
+        return np.abs(self.harmonic @ self.axis)
+
+    @property
+    def phase(self) -> NDArray[np.float64]:
+        """(m,) phase arg(c . normal), unwrapped along the flagellum: a crest of
+        ``|c| cos(omega t + phase)`` passes a point at omega t = -phase, so a phase that falls
+        from junction to tip is a wave running towards the tip."""
+        return np.unwrap(np.angle(self.harmonic @ self.normal))
+
+    def wave_speed(self, s_min: float = 0.0) -> float:
+        """Phase speed omega / k of the transverse wave from the least-squares slope k =
+        -d(phase)/ds over the points with s >= s_min, per unit omega: > 0 runs towards the
+        tip (the wave of a sperm cell, which swims head first), < 0 towards the head."""
+        sel = self.s >= s_min
+        if sel.sum() < 2:
+            raise ValueError(f"wave_speed: s_min={s_min!r} leaves fewer than 2 points")
+        k = -np.polyfit(self.s[sel], self.phase[sel], 1)[0]
+        return float(1.0 / k) if k != 0 else math.inf
+
+
+def beat_waveform(
+    times: NDArray, points: NDArray, rot: NDArray, period: float, t_start: float
+) -> BeatWaveform:
+    """The first harmonic of the beat of `points` (n, m, 3) in the body frame of `rot`
+    (`BeatWaveform`), over the whole beats after t_start (samples from t_start on, the end of
+    the last whole beat excluded)."""
+    times = np.asarray(times, dtype=np.float64)
+    points = np.asarray(points, dtype=np.float64)
+    rot = np.asarray(rot, dtype=np.float64)
+    if points.ndim != 3 or points.shape[0] != times.shape[0] or points.shape[2] != 3:
+        raise ValueError(f"points: shape (n, m, 3) with n = {times.shape[0]}, got {points.shape}")
+    if rot.shape != (times.shape[0], 3, 3):
+        raise ValueError(f"rot: shape ({times.shape[0]}, 3, 3), got {rot.shape}")
+    idx = _strobe_indices(times, t_start, period)
+    if idx.size < 2:
+        raise ValueError(
+            f"beat_waveform: no whole beat after t_start={t_start:.6g} (run ends at "
+            f"{float(times[-1]):.6g}, period {period:.6g})"
+        )
+    sel = np.arange(idx[0], idx[-1])
+    body = np.einsum("kji,kmj->kmi", rot[sel], points[sel] - points[sel, :1])
+    mean = body.mean(axis=0)
+    phase = np.exp(-2j * math.pi * times[sel] / period)
+    c = 2.0 * np.einsum("k,kmi->mi", phase, body - mean) / sel.size
+    axis = mean[-1] / np.linalg.norm(mean[-1])
+    tip = c[-1] - (c[-1] @ axis) * axis
+    # the transverse direction of the tip's largest excursion: the principal axis of the
+    # ellipse Re(tip e^{i phi}) traces (the real 2 x 2 form Re(tip tip^H))
+    form = np.real(np.outer(tip, tip.conj()))
+    w, v = np.linalg.eigh(form)
+    normal = v[:, -1] - (v[:, -1] @ axis) * axis
+    normal /= np.linalg.norm(normal)
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(mean, axis=0), axis=1))])
+    return BeatWaveform(s, mean, c, axis, normal)

@@ -1,6 +1,7 @@
-"""The normal-drag calibration of the flagellum (Appendix): a straight flagellum without a head,
-pulled normal to its axis through SDPD fluid by a total force F_r; its steady speed gives the
-normal drag coefficient xi_perp = F_r / (L v).
+"""The drag calibration of the flagellum (Appendix): a straight flagellum without a head, pulled
+through SDPD fluid by a total force F_r; its steady speed v gives the drag per length F_r / (L v):
+normal to its axis the Appendix's xi_perp, along it the tangential xi_par (their ratio is what
+drives a beating flagellum: docs/stokesian.md, "Which way the robot swims").
 """
 
 from __future__ import annotations
@@ -16,7 +17,11 @@ from .state import FLUID
 from .swim import build_system
 from .swim_presets import PRESETS, SwimPreset
 
-__all__ = ["normal_drag"]
+__all__ = ["PULLS", "normal_drag", "pulled_drag"]
+
+PULLS = {"normal": 1, "axial": 0}
+"""Pull directions of the drag test and the lab axis each pulls along (the flagellum lies along
+x; normal is along y, as in the Appendix)."""
 
 
 class _PullForce:
@@ -34,6 +39,74 @@ class _PullForce:
         forces_out[self.fluid_idx] += self.f_fluid
 
 
+def pulled_drag(
+    preset: SwimPreset | str,
+    pull: str = "normal",
+    force_total: float = 1840.0,
+    t_run: float = 4.0,
+    seed: int = 0,
+    progress: bool = True,
+    sample_every: int = 25,
+) -> dict[str, Any]:
+    """Pull a straight flagellum (no head) with total force F_r, normal to its axis (along y) or
+    along it (x), free to rotate.
+
+    Returns the velocity of the flagellum relative to the fluid along the pull over time, its
+    steady value (mean over the second half of the run, with the standard error of 4 blocks)
+    and the drag per length xi = F_r / (L v), also under the name xi_perp (normal) or xi_par
+    (axial) (Appendix: F_r = 1840 normal gives v = 0.366, xi_perp = 502.7).
+    """
+    if pull not in PULLS:
+        raise ValueError(f"pulled_drag: pull={pull!r}: choose one of {sorted(PULLS)}")
+    if isinstance(preset, str):
+        preset = PRESETS[preset]
+    if not (math.isfinite(force_total) and force_total > 0 and t_run > 0):
+        raise ValueError(f"pulled_drag: force_total={force_total!r}, t_run={t_run!r} must be > 0")
+    system = build_system(preset, preset.schedule(1.0), seed=seed, head=False, dt=preset.dt_pref)
+    st, r = system.state, system.robot
+    ridx = np.arange(r.offset, r.offset + r.n_particles)
+    fidx = np.flatnonzero(st.ptype == FLUID)
+    axis = PULLS[pull]
+    total = np.zeros(3)
+    total[axis] = force_total
+    sim = Simulation(st, system.fluid, seed=seed, extra_forces=[r, _PullForce(ridx, fidx, total)])
+    rows: list[tuple[float, float, float]] = []
+
+    def sample(s: Simulation) -> None:
+        dv = s.state.vel[ridx].mean(axis=0) - s.state.vel[fidx].mean(axis=0)
+        rows.append((s.state.time, float(dv[axis]), float(dv[1 - axis])))
+
+    n_steps = int(round(t_run / system.fluid.dt))
+    sim.run(n_steps, [(sample_every, sample)], progress=progress, desc=f"{pull} drag")
+    arr = np.asarray(rows)
+    late = arr[len(arr) // 2 :, 1]
+    blocks = np.array([b.mean() for b in np.array_split(late, 4)])
+    v = float(late.mean())
+    v_err = float(blocks.std(ddof=1) / 2.0)
+    L = r.params.n_segments * r.params.l_b
+    xi, xi_err = force_total / (L * v), force_total / (L * v * v) * v_err
+    out = {
+        "pull": pull,
+        "F_r": force_total,
+        "v": v,
+        "v_err": v_err,
+        "xi": xi,
+        "xi_err": xi_err,
+        "L": L,
+        "t": arr[:, 0].tolist(),
+        "v_t": arr[:, 1].tolist(),
+        # the velocity along the other of x and y (y for an axial pull, x for a normal one)
+        "v_cross_t": arr[:, 2].tolist(),
+        "n_particles": st.n,
+        "box": list(preset.box),
+        "d0": preset.d0,
+        "max_acoustic": sim.max_acoustic,
+    }
+    name = "xi_perp" if pull == "normal" else "xi_par"
+    out.update({name: xi, f"{name}_err": xi_err})
+    return out
+
+
 def normal_drag(
     preset: SwimPreset | str,
     force_total: float = 1840.0,
@@ -42,49 +115,5 @@ def normal_drag(
     progress: bool = True,
     sample_every: int = 25,
 ) -> dict[str, Any]:
-    """Pull a straight flagellum (no head) normal to its axis (along y) with total force F_r.
-
-    Returns the velocity of the flagellum relative to the fluid over time, its steady value
-    (mean over the second half of the run, with the standard error of 4 blocks) and
-    xi_perp = F_r / (L v) (Appendix; paper: F_r = 1840, v = 0.366, xi_perp = 502.7).
-    """
-    if isinstance(preset, str):
-        preset = PRESETS[preset]
-    if not (math.isfinite(force_total) and force_total > 0 and t_run > 0):
-        raise ValueError(f"normal_drag: force_total={force_total!r}, t_run={t_run!r} must be > 0")
-    system = build_system(preset, preset.schedule(1.0), seed=seed, head=False, dt=preset.dt_pref)
-    st, r = system.state, system.robot
-    ridx = np.arange(r.offset, r.offset + r.n_particles)
-    fidx = np.flatnonzero(st.ptype == FLUID)
-    pull = _PullForce(ridx, fidx, np.array([0.0, force_total, 0.0]))
-    sim = Simulation(st, system.fluid, seed=seed, extra_forces=[r, pull])
-    rows: list[tuple[float, float, float]] = []
-
-    def sample(s: Simulation) -> None:
-        v_r = s.state.vel[ridx].mean(axis=0)
-        v_f = s.state.vel[fidx].mean(axis=0)
-        rows.append((s.state.time, float(v_r[1] - v_f[1]), float(v_r[0] - v_f[0])))
-
-    n_steps = int(round(t_run / system.fluid.dt))
-    sim.run(n_steps, [(sample_every, sample)], progress=progress, desc="normal drag")
-    arr = np.asarray(rows)
-    late = arr[len(arr) // 2 :, 1]
-    blocks = np.array([b.mean() for b in np.array_split(late, 4)])
-    v = float(late.mean())
-    v_err = float(blocks.std(ddof=1) / 2.0)
-    L = r.params.n_segments * r.params.l_b
-    return {
-        "F_r": force_total,
-        "v": v,
-        "v_err": v_err,
-        "xi_perp": force_total / (L * v),
-        "xi_perp_err": force_total / (L * v * v) * v_err,
-        "L": L,
-        "t": arr[:, 0].tolist(),
-        "v_t": arr[:, 1].tolist(),
-        "v_axial_t": arr[:, 2].tolist(),
-        "n_particles": st.n,
-        "box": list(preset.box),
-        "d0": preset.d0,
-        "max_acoustic": sim.max_acoustic,
-    }
+    """The Appendix's test: `pulled_drag` normal to the axis (xi_perp = F_r / (L v))."""
+    return pulled_drag(preset, "normal", force_total, t_run, seed, progress, sample_every)

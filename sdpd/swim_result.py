@@ -66,6 +66,11 @@ class SwimResult:
             self.t, self.com, self.rot, self.centerline, self.period, self.t_start
         )
 
+    def waveform(self) -> analysis.BeatWaveform:
+        """First harmonic of the flagellum centreline's beat in the head frame after the
+        transient (sdpd.analysis.beat_waveform)."""
+        return analysis.beat_waveform(self.t, self.centerline, self.rot, self.period, self.t_start)
+
     def trajectory_fit(self) -> dict[str, float] | None:
         """Helix fitted to the stroboscopic centre of mass after the transient (>= 3 beats)."""
         try:

@@ -15,9 +15,10 @@ omega) runs in ``runs/<name>/<case>/omega_<w>/``, checkpointed (resumable). Writ
 
 - ``results/gait_xcheck.csv``: columns model, case, box, eta, omega, v, v_se, kappa, kappa_se,
   tau, tau_se, n_beats, t_start, t_end, protocol, what was run;
-- ``results/gait_xcheck_drag.csv``: the normal drag per length of the straight flagellum (the
-  Appendix's test) in SDPD (runs of ``gait_xcheck_sdpd``) and in Stokes flow, free and periodic,
-  in the same boxes: it measures the viscosity the SDPD robot feels.
+- ``results/gait_xcheck_drag.csv``: the drag per length of the straight flagellum pulled normal
+  to its axis (the Appendix's test) and along it, in SDPD (runs of ``gait_xcheck_sdpd``) and in
+  Stokes flow, free and periodic, in the same boxes, with the viscosity the SDPD robot feels and
+  the bead radius at which the periodic bead model has SDPD's drag (`SDPD_DRAG_RADIUS`).
 """
 
 from __future__ import annotations
@@ -32,13 +33,14 @@ from tqdm import tqdm
 
 from microrobot_env import io as mrio
 from microrobot_experiments.core import cli
-from microrobot_experiments.sdpd_jobs.gait_xcheck_sdpd import DRAG_CASES, drag_preset
+from microrobot_experiments.sdpd_jobs.gait_xcheck_sdpd import DRAG_CASES, drag_preset, drag_pull
 from sdpd.files import atomic_write_bytes
 from sdpd.gait_table import read_gait_table
 from sdpd.stokesian import bodies, swim
 
 __all__ = [
-    "CPU_BOX", "CASES", "SDPD_CASES", "Args", "main", "drag_rows", "sdpd_rows", "stokes_rows",
+    "CPU_BOX", "CASES", "SDPD_CASES", "SDPD_DRAG_RADIUS", "Args", "main", "drag_rows",
+    "sdpd_rows", "stokes_rows",
 ]  # fmt: skip
 
 REPO = Path(__file__).resolve().parents[2]
@@ -46,6 +48,11 @@ CPU_BOX = (17.0, 12.0, 10.0)
 OMEGAS = (0.6, 0.8, 1.0, 1.2)
 _BOX15 = tuple(1.5 * b for b in CPU_BOX)
 _LONG = {"transient_time": 100.0, "measure_beats": 20}
+SDPD_DRAG_RADIUS = {"normal": 0.1665, "axial": 0.0865}
+"""Bead radii at which the straight flagellum of the periodic bead model in the `cpu` box has the
+drag per length SDPD gives it in that box (``results/gait_xcheck_drag.csv``, cases ``cpu`` and
+``cpu_axial``: normal 822.5, axial 421.3; `sdpd.stokesian.bodies.radius_for_drag`, to 4 digits:
+the column ``radius_matched`` of that table recomputes them, and a test checks the two agree)."""
 CASES: dict[str, tuple[str, dict[str, Any], tuple[float, ...]]] = {
     "free": ("stokes_free", {}, OMEGAS),
     "periodic": ("stokes_periodic", {"box": CPU_BOX}, OMEGAS),
@@ -60,6 +67,16 @@ CASES: dict[str, tuple[str, dict[str, Any], tuple[float, ...]]] = {
     ),  # fmt: skip
     "free_converged": ("stokes_free", _LONG, OMEGAS),
     "periodic_converged": ("stokes_periodic", {"box": CPU_BOX, **_LONG}, OMEGAS),
+    "periodic_a_sdpd_normal": (
+        "stokes_periodic",
+        {"box": CPU_BOX, "radius": SDPD_DRAG_RADIUS["normal"]},
+        OMEGAS,
+    ),  # fmt: skip
+    "periodic_a_sdpd_axial": (
+        "stokes_periodic",
+        {"box": CPU_BOX, "radius": SDPD_DRAG_RADIUS["axial"]},
+        OMEGAS,
+    ),  # fmt: skip
 }
 """Stokesian cases: (model, changes of preset sdpd_cpu, frequencies)."""
 
@@ -177,31 +194,44 @@ def with_kept_rows(path: str, fresh: list[dict[str, Any]]) -> list[dict[str, Any
     return [have[k] for k in sorted(have, key=lambda k: (order.index(k[0]), k[1]))]
 
 
+_DRAG_COLUMNS = ("model", "case", "pull", "box", "d0", "force", "xi", "xi_se", "eta_felt",
+                 "radius_matched")  # fmt: skip
+
+
+def _drag_row(**values: Any) -> dict[str, Any]:
+    """One row of the drag table in its column order, blank where a value does not apply."""
+    row = {"d0": "", "force": "", "xi_se": 0.0, "eta_felt": "", "radius_matched": "", **values}
+    return {k: row[k] for k in _DRAG_COLUMNS}
+
+
 def drag_rows(args: Args) -> list[dict[str, Any]]:
-    """Normal drag per length of the straight flagellum: SDPD (where run, else the row the
-    table at args.drag_out has) and Stokes."""
+    """Drag per length of the straight flagellum, pulled normal to it (free to rotate) or along
+    it: SDPD (where run, else the row the table at args.drag_out has) and Stokes."""
     old = _old_rows(args.drag_out, ("model", "case"))
     params = swim.PRESETS["sdpd_cpu"].robot_params(1.0)
     a = swim.PRESETS["sdpd_cpu"].radius
-    free = bodies.flagellum_drag(params, a, 100.0)["xi_y_free"]
-    rows = [{"model": "stokes_free", "case": "free", "box": "free", "d0": "", "force": "",
-             "xi_perp": free, "xi_perp_se": 0.0, "eta_felt": ""}]  # fmt: skip
+    key = {"normal": "xi_y_free", "axial": "xi_par"}
+    free = bodies.flagellum_drag(params, a, 100.0)
+    rows = [_drag_row(model="stokes_free", case=case, pull=pull, box="free", xi=free[key[pull]])
+            for case, pull in (("free", "normal"), ("free_axial", "axial"))]  # fmt: skip
     for case in DRAG_CASES:
-        box = drag_preset(case).box
-        xi_p = bodies.flagellum_drag(params, a, 100.0, box=box)["xi_y_free"]
-        rows.append({"model": "stokes_periodic", "case": case, "box": _box_text(box), "d0": "",
-                     "force": "", "xi_perp": xi_p, "xi_perp_se": 0.0, "eta_felt": ""})  # fmt: skip
+        box, pull = drag_preset(case).box, drag_pull(case)
+        xi_p = bodies.flagellum_drag(params, a, 100.0, box=box)[key[pull]]
+        rows.append(_drag_row(model="stokes_periodic", case=case, pull=pull,
+                              box=_box_text(box), xi=xi_p))  # fmt: skip
         p = Path(args.runs_dir) / args.name / f"sdpd_drag_{case}.json"
         if not p.exists():  # run folder gone: keep the row the table has
             rows += [r for r in old if r["model"] == "sdpd" and r["case"] == case]
-        else:
-            d = mrio.read_json(p)
-            rows.append({"model": "sdpd", "case": case, "box": _box_text(d["box"]),
-                         "d0": d["d0"], "force": d["F_r"], "xi_perp": d["xi_perp"],
-                         "xi_perp_se": d["xi_perp_err"],
-                         # Stokes drag is linear in eta: the viscosity of the Stokes fluid
-                         # whose periodic drag in the same box equals SDPD's
-                         "eta_felt": 100.0 * d["xi_perp"] / xi_p})  # fmt: skip
+            continue
+        d = mrio.read_json(p)
+        rows.append(_drag_row(
+            model="sdpd", case=case, pull=pull, box=_box_text(d["box"]), d0=d["d0"],
+            force=d["F_r"], xi=d["xi"], xi_se=d["xi_err"],
+            # Stokes drag is linear in eta: the viscosity of the Stokes fluid whose periodic
+            # drag in the same box equals SDPD's; and the bead radius that gives it at eta = 100
+            eta_felt=100.0 * d["xi"] / xi_p,
+            radius_matched=bodies.radius_for_drag(params, d["xi"], pull, tuple(d["box"])),
+        ))  # fmt: skip
     return rows
 
 

@@ -1,7 +1,8 @@
-"""SDPD runs of the solver cross-check (docs/stokesian.md, "Cross-check"): the normal drag of
-the straight flagellum (the Appendix's test, `sdpd.drag.normal_drag`) in the `cpu` box, in a box
-1.5 times as large and at a finer fluid spacing, for comparison with the periodic Stokesian
-mobility of the same beads in the same box.
+"""SDPD runs of the solver cross-check (docs/stokesian.md, "Cross-check"): the drag of the
+straight flagellum (the Appendix's test, `sdpd.drag.pulled_drag`) pulled normal to its axis in
+the `cpu` box, in a box 1.5 times as large and at a finer fluid spacing, and pulled along its
+axis in the `cpu` box, for comparison with the periodic Stokesian mobility of the same beads in
+the same box.
 
     NUMBA_NUM_THREADS=1 nohup python -m microrobot_experiments.sdpd_jobs.gait_xcheck_sdpd \
         > sdpd.log 2>&1 &
@@ -36,20 +37,27 @@ from microrobot_env import io as mrio
 from microrobot_experiments.core import cli
 from sdpd import Simulation, swim
 from sdpd.cost import estimate
-from sdpd.drag import normal_drag
+from sdpd.drag import pulled_drag
 from sdpd.kernel import grad_factor
 from sdpd.swim_presets import PRESETS, SwimPreset, with_
 
-__all__ = ["DRAG_CASES", "drag_preset", "robot_densities", "main"]
+__all__ = ["DRAG_CASES", "drag_preset", "drag_pull", "robot_densities", "main"]
 
 DRAG_CASES: dict[str, dict[str, object]] = {
     "cpu": {},
     "cpu_box1.5": {"box_scale": 1.5},
     "cpu_d0_24": {"d0": 24.0},
     "cpu_force0.25": {"force_scale": 0.25},
+    "cpu_axial": {"pull": "axial"},
 }
-"""Cases of the SDPD drag test: the `cpu` preset, its box scaled by box_scale, its resolution
-d0 changed, or the pulling force scaled by force_scale (linearity: inertia)."""
+"""Cases of the SDPD drag test: the `cpu` preset pulled normal to the flagellum, its box scaled
+by box_scale, its resolution d0 changed, the pulling force scaled by force_scale (linearity:
+inertia), or the pull along the flagellum (pull = "axial": xi_par)."""
+
+
+def drag_pull(case: str) -> str:
+    """Which way a drag case pulls the flagellum: "normal" or "axial" (`sdpd.drag.PULLS`)."""
+    return str(DRAG_CASES[case].get("pull", "normal"))
 
 
 def drag_preset(case: str, smoke: bool = False) -> SwimPreset:
@@ -65,7 +73,7 @@ def drag_preset(case: str, smoke: bool = False) -> SwimPreset:
 
 @dataclass
 class Args:
-    """SDPD normal-drag runs of the solver cross-check (one at a time, resumable per case)."""
+    """SDPD drag runs of the solver cross-check (one at a time, resumable per case)."""
 
     out: str = "runs/gait_xcheck"
     """output folder"""
@@ -177,12 +185,13 @@ def main(args: Args) -> int:
         cost = estimate(preset.n_particles(), round(t_run / preset.dt_pref))
         print(f"{case}: box {preset.box}, d0 {preset.d0}: {cost}", flush=True)
         wall0, cpu0 = time.time(), resource.getrusage(resource.RUSAGE_SELF).ru_utime
-        res = normal_drag(preset, force_total=f_case, t_run=t_run, progress=args.progress)
+        res = pulled_drag(preset, drag_pull(case), force_total=f_case, t_run=t_run,
+                          progress=args.progress)  # fmt: skip
         res.update(case=case, wall_seconds=time.time() - wall0,
                    cpu_seconds=resource.getrusage(resource.RUSAGE_SELF).ru_utime - cpu0,
                    numba_threads=os.environ.get("NUMBA_NUM_THREADS", ""))  # fmt: skip
         mrio.write_json(path, res)
-        keys = ("case", "v", "v_err", "xi_perp", "xi_perp_err", "wall_seconds", "cpu_seconds")
+        keys = ("case", "pull", "v", "v_err", "xi", "xi_err", "wall_seconds", "cpu_seconds")
         print(json.dumps({k: res[k] for k in keys}), flush=True)
     return 0
 

@@ -26,7 +26,8 @@ Calibrations of the robot (:func:`calibrate_spacing`, :func:`calibrate_radius`):
 fluid-free beam test of Eq. A5 (:func:`beam_kappa_f`, the test of ``sdpd.calibrate``) gives
 kappa_f = 7938.6, then
 the bead radius a so that the straight flagellum's rigid normal drag per length is xi_perp = 502.7
-at eta = 100 (the paper's two calibration values).
+at eta = 100 (the paper's two calibration values). :func:`radius_for_drag` instead matches a
+drag measured elsewhere (an SDPD drag test, normal or axial, in its periodic box).
 """
 
 from __future__ import annotations
@@ -50,6 +51,7 @@ __all__ = [
     "rft_helix_torque",
     "helix_thrust",
     "flagellum_drag",
+    "radius_for_drag",
     "beam_kappa_f",
     "calibrate_spacing",
     "calibrate_radius",
@@ -226,4 +228,32 @@ def calibrate_radius(
     def excess(a: float) -> float:
         return flagellum_drag(params, a, eta)["xi_perp"] - xi_perp
 
+    return float(brentq(excess, *bracket, xtol=1e-6))
+
+
+def radius_for_drag(
+    params: RobotParams,
+    xi: float,
+    pull: str = "normal",
+    box: tuple[float, float, float] | None = None,
+    eta: float = ETA,
+    bracket=(0.005, 1.5),
+) -> float:
+    """Bead radius a at which the straight flagellum pulled as in the SDPD drag test
+    (`sdpd.drag.pulled_drag`) has the drag per length xi: normal (along y, free to rotate:
+    `flagellum_drag`'s xi_y_free) or axial (xi_par), in a periodic box or free space. A drag
+    outside what the bracket's radii give is a ValueError naming it."""
+    key = {"normal": "xi_y_free", "axial": "xi_par"}.get(pull)
+    if key is None:
+        raise ValueError(f"radius_for_drag: pull={pull!r}: choose 'normal' or 'axial'")
+
+    def excess(a: float) -> float:
+        return flagellum_drag(params, a, eta, box=box)[key] - xi
+
+    lo, hi = excess(bracket[0]), excess(bracket[1])
+    if not (math.isfinite(xi) and lo < 0 < hi):
+        raise ValueError(
+            f"radius_for_drag: xi={xi!r} ({pull}) lies outside {xi + lo:.4g}..{xi + hi:.4g}, "
+            f"the drags of bead radii {bracket[0]}..{bracket[1]}"
+        )
     return float(brentq(excess, *bracket, xtol=1e-6))

@@ -181,3 +181,34 @@ def test_heading_is_the_cosine_of_the_body_frame_velocity_with_the_flagellum_cho
         0.0, abs=1e-9
     )
     assert np.isnan(an.heading(t, com, rot, points, period, t[-1]))  # no whole beat
+
+
+@pytest.mark.parametrize("direction", [1.0, -1.0])
+def test_beat_waveform_recovers_the_amplitude_phase_and_direction_of_a_travelling_wave(direction):
+    """A flagellum along body x carrying y = a(s) cos(omega t - direction k s) and an axial
+    oscillation b s sin(omega t), in a rotating, translating body frame: the first harmonic's
+    transverse and axial amplitudes are a(s) and b s, the phase falls (direction +1, a wave
+    towards the tip) or rises along s, the wave speed is direction / k and the normal is body y."""
+    rng = np.random.default_rng(5)
+    period, per, n_beats, k = 1.5, 32, 4, 0.7
+    omega = 2 * np.pi / period
+    t = np.arange(n_beats * per + 1) * (period / per) + 0.3
+    s = np.linspace(0.0, 6.0, 13)
+    a = 0.05 * s + 0.01 * s**2  # the junction (s = 0) does not move: positions are relative to it
+    y = a[None] * np.cos(omega * t[:, None] - direction * k * s[None])
+    x = s[None] + 0.02 * s[None] * np.sin(omega * t[:, None])
+    body = np.stack([x, y, 0.0 * y], axis=-1)
+    rot = np.stack([_random_rotation(rng)] * t.size)  # any fixed body orientation
+    lab = np.einsum("kij,kmj->kmi", rot, body) + np.array([2.0, -1.0, 0.5]) + 0.01 * t[:, None, None]
+    wf = an.beat_waveform(t, lab, rot, period, t_start=0.3)
+    np.testing.assert_allclose(wf.transverse_amplitude, a, atol=1e-12)
+    np.testing.assert_allclose(wf.axial_amplitude, 0.02 * s, atol=1e-12)
+    np.testing.assert_allclose(abs(wf.normal @ np.array([0.0, 1.0, 0.0])), 1.0, atol=1e-12)
+    np.testing.assert_allclose(wf.mean[:, 0], s, atol=1e-12)
+    ph = wf.phase - wf.phase[1]  # phase relative to the first moving point
+    np.testing.assert_allclose(ph[1:], -direction * k * (s[1:] - s[1]), atol=1e-9)
+    assert wf.wave_speed(s_min=0.5) == pytest.approx(direction / k, rel=1e-9)
+    with pytest.raises(ValueError, match="no whole beat"):
+        an.beat_waveform(t, lab, rot, period, t_start=t[-1])
+    with pytest.raises(ValueError, match="points"):
+        an.beat_waveform(t, lab[:, :, :2], rot, period, 0.3)

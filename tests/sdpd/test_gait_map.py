@@ -92,3 +92,37 @@ def test_xcheck_keeps_the_rows_of_cases_not_run_now(tmp_path) -> None:
     assert [(r["case"], float(r["omega"]), float(r["v"])) for r in rows] == [
         ("free", 0.6, 2.0), ("free", 1.2, 5.0), ("periodic", 1.2, 1.0)]  # fmt: skip
     assert gait_xcheck.with_kept_rows(str(tmp_path / "none.csv"), fresh) == fresh
+
+
+def test_drag_matched_radii_are_those_of_the_committed_sdpd_drags() -> None:
+    """The bead radii of the cases periodic_a_sdpd_* are the radii at which the periodic bead
+    model has the SDPD drags of results/gait_xcheck_drag.csv (normal and axial, `cpu` box), and
+    radius_for_drag inverts flagellum_drag."""
+    from microrobot_experiments.sdpd_jobs import gait_xcheck
+    from sdpd.stokesian import bodies
+
+    rows = {(r["model"], r["case"]): r for r in mrio.read_csv(
+        gait_xcheck.REPO / "results" / "gait_xcheck_drag.csv")}  # fmt: skip
+    params = swim.PRESETS["sdpd_cpu"].robot_params(1.0)
+    for pull, case in (("normal", "cpu"), ("axial", "cpu_axial")):
+        row = rows[("sdpd", case)]
+        assert row["pull"] == pull
+        a = bodies.radius_for_drag(params, float(row["xi"]), pull, gait_xcheck.CPU_BOX)
+        assert a == pytest.approx(float(row["radius_matched"]), abs=1e-6)
+        assert gait_xcheck.SDPD_DRAG_RADIUS[pull] == pytest.approx(a, abs=5e-5)
+        xi = bodies.flagellum_drag(params, 0.2, box=gait_xcheck.CPU_BOX)
+        xi = xi["xi_y_free" if pull == "normal" else "xi_par"]
+        assert bodies.radius_for_drag(params, xi, pull, gait_xcheck.CPU_BOX) == pytest.approx(
+            0.2, abs=1e-5
+        )
+    with pytest.raises(ValueError, match="xi=50.0"):
+        bodies.radius_for_drag(params, 50.0, "axial", gait_xcheck.CPU_BOX)
+    with pytest.raises(ValueError, match="pull='sideways'"):
+        bodies.radius_for_drag(params, 500.0, "sideways")
+
+
+def test_pulled_drag_refuses_an_unknown_pull_before_building_the_fluid() -> None:
+    from sdpd.drag import pulled_drag
+
+    with pytest.raises(ValueError, match="pull='up'"):
+        pulled_drag("smoke", "up")
