@@ -199,7 +199,8 @@ def test_beat_waveform_recovers_the_amplitude_phase_and_direction_of_a_travellin
     x = s[None] + 0.02 * s[None] * np.sin(omega * t[:, None])
     body = np.stack([x, y, 0.0 * y], axis=-1)
     rot = np.stack([_random_rotation(rng)] * t.size)  # any fixed body orientation
-    lab = np.einsum("kij,kmj->kmi", rot, body) + np.array([2.0, -1.0, 0.5]) + 0.01 * t[:, None, None]
+    shift = np.array([2.0, -1.0, 0.5]) + 0.01 * t[:, None, None]  # the body swims
+    lab = np.einsum("kij,kmj->kmi", rot, body) + shift
     wf = an.beat_waveform(t, lab, rot, period, t_start=0.3)
     np.testing.assert_allclose(wf.transverse_amplitude, a, atol=1e-12)
     np.testing.assert_allclose(wf.axial_amplitude, 0.02 * s, atol=1e-12)
