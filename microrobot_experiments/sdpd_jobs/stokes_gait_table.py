@@ -49,6 +49,9 @@ class Args:
     """above a no-slip plane (Fig. 3) instead of in bulk (Fig. 2)"""
     eta: float | None = None
     """override the preset's viscosity (145: the SDPD fluid's effective viscosity at d0 = 12)"""
+    radius: float | None = None
+    """override the preset's bead radius (e.g. 0.12: between the radii at which the bead model
+    has the SDPD `cpu` robot's axial and normal drags, docs/stokesian.md)"""
     transient_time: float | None = None
     """override the time skipped before measuring"""
     measure_beats: int | None = None
@@ -74,6 +77,8 @@ def preset_of(args: Args) -> swim.StokesPreset:
     changes: dict[str, Any] = {}
     if args.eta is not None:
         changes["eta"] = args.eta
+    if args.radius is not None:
+        changes["radius"] = args.radius
     if args.transient_time is not None:
         changes["transient_time"] = args.transient_time
     if args.measure_beats is not None:
