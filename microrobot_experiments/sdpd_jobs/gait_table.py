@@ -43,8 +43,8 @@ class Args:
     wall: bool = False
     """near a wall at the bottom of the box (Fig. 3) instead of bulk (Fig. 2)"""
     name: str = ""
-    """run folder under runs_dir; default sdpd_gaits_<preset>_<bulk|wall>, with _no_robot_pairs
-    and _box<scale> for those options"""
+    """run folder under runs_dir; default sdpd_gaits_<preset>_<bulk|wall>, with _no_robot_pairs,
+    _box<scale> and _d0-<d0> for those options"""
     runs_dir: str = "runs"
     """parent folder of the run folders"""
     seed: int = 0
@@ -57,6 +57,9 @@ class Args:
     box_scale: float = 1.0
     """scale the preset's box by this factor along each axis (the robot and resolution kept; the
     cross-check's box-size runs, docs/stokesian.md); not with --ship"""
+    d0: float | None = None
+    """override the preset's number density of fluid, robot and wall particles (a finer fluid:
+    the cross-check's resolution runs, docs/stokesian.md); not with --ship"""
     max_beats: int | None = None
     """simulate at most this many beats per frequency in this invocation (then resume later)"""
     assemble_only: bool = False
@@ -75,8 +78,10 @@ class Args:
 
 def run_dir(args: Args) -> Path:
     env = "wall" if args.wall else "bulk"
-    variant = ("" if args.robot_pairs else "_no_robot_pairs") + (
-        "" if args.box_scale == 1.0 else f"_box{args.box_scale:g}"
+    variant = (
+        ("" if args.robot_pairs else "_no_robot_pairs")
+        + ("" if args.box_scale == 1.0 else f"_box{args.box_scale:g}")
+        + ("" if args.d0 is None else f"_d0-{args.d0:g}")
     )
     name = args.name or f"sdpd_gaits_{args.preset}_{env}{variant}"
     return Path(args.runs_dir) / (name + ("_smoke" if args.smoke else ""))
@@ -90,6 +95,8 @@ def preset_of(args: Args) -> swim.SwimPreset:
         p = swim.with_(p, robot_pairs=False)
     if args.box_scale != 1.0:
         p = swim.with_(p, box=tuple(args.box_scale * b for b in p.box))
+    if args.d0 is not None:
+        p = swim.with_(p, d0=args.d0)
     return p
 
 
@@ -189,6 +196,13 @@ def main(args: Args) -> Path | None:
         raise ValueError(
             f"box_scale={args.box_scale!r}: must be finite and >= 1 (the preset's box holds the "
             "robot; a smaller one need not)"
+        )
+    if args.d0 is not None and not (math.isfinite(args.d0) and args.d0 > 0):
+        raise ValueError(f"d0={args.d0!r}: the number density must be finite and > 0")
+    if args.ship and args.d0 is not None:
+        raise ValueError(
+            f"d0={args.d0!r} with --ship: the shipped tables are the presets' own resolution; "
+            "run it into its own --name"
         )
     if args.ship and args.box_scale != 1.0:
         raise ValueError(

@@ -125,3 +125,20 @@ def test_gait_table_box_scale_scales_the_box_names_the_folder_and_is_checked_fir
     with pytest.raises(ValueError, match="with --ship"):
         g.main(g.Args(preset="cpu", box_scale=1.5, ship=True, runs_dir=str(tmp_path)))
     assert not any(tmp_path.iterdir())  # refused before any run folder is made
+
+
+def test_gait_table_d0_refines_the_fluid_names_the_folder_and_is_checked_first(tmp_path):
+    from microrobot_experiments.sdpd_jobs import gait_table as g
+
+    args = g.Args(preset="cpu", d0=24.0, runs_dir=str(tmp_path))
+    p = g.preset_of(args)
+    assert p.d0 == 24.0 and p.box == swim.PRESETS["cpu"].box
+    assert p.n_particles() == 2 * swim.PRESETS["cpu"].n_particles()
+    assert p.robot_params(1.0).head_spacing == pytest.approx(24.0 ** (-1 / 3))
+    assert g.run_dir(args).name == "sdpd_gaits_cpu_bulk_d0-24"
+    for bad in (0.0, -3.0, float("nan")):
+        with pytest.raises(ValueError, match="d0="):
+            g.main(g.Args(preset="cpu", d0=bad, runs_dir=str(tmp_path)))
+    with pytest.raises(ValueError, match="with --ship"):
+        g.main(g.Args(preset="cpu", d0=24.0, ship=True, runs_dir=str(tmp_path)))
+    assert not any(tmp_path.iterdir())  # refused before any run folder is made
