@@ -124,12 +124,15 @@ _SHIPPED = {
     "wall": "sdpd_gaits_wall",
     "stokes_bulk": "stokes_gaits_bulk",
     "stokes_wall": "stokes_gaits_wall",
+    "stokes_thin_bulk": "stokes_gaits_thin_bulk",
 }
 
 
 def shipped_table_path(environment: str = "bulk") -> Path:
-    """Path of a gait table shipped in microrobot_env/data: 'bulk' / 'wall' (SDPD runs) or
-    'stokes_bulk' / 'stokes_wall' (the bead robot in a Stokes fluid, RPY hydrodynamics)."""
+    """Path of a gait table shipped in microrobot_env/data: 'bulk' / 'wall' (SDPD runs),
+    'stokes_bulk' / 'stokes_wall' (the bead robot in a Stokes fluid, RPY hydrodynamics) or
+    'stokes_thin_bulk' (the bead robot of the SDPD `cpu` geometry with beads of radius 0.12,
+    the radius the SDPD robot's drags bracket; omega 0.4-1.6: the trends of the paper's Fig. 2)."""
     if environment not in _SHIPPED:
         raise ValueError(f"environment={environment!r}: use one of {sorted(_SHIPPED)}")
     return _DATA / f"{_SHIPPED[environment]}.json"

@@ -18,6 +18,7 @@ measured beats. `--ship` copies it to `microrobot_env/data/stokes_gaits_<bulk|wa
 from __future__ import annotations
 
 import math
+import re
 import shutil
 import sys
 import time
@@ -66,6 +67,9 @@ class Args:
     """only draw runs/<name>/gait_table.png from the table"""
     ship: bool = False
     """copy the table to microrobot_env/data/stokes_gaits_<bulk|wall>.json"""
+    ship_as: str = ""
+    """with --ship: the shipped file's name instead (e.g. stokes_gaits_thin_bulk for the
+    thin-bead table; letters, digits and _ only)"""
     smoke: bool = False
     """seconds-long check: smoke preset, two frequencies, into runs/<name>_smoke"""
     progress: bool = True
@@ -172,7 +176,8 @@ def assemble(args: Args) -> Path | None:
     path = write_gait_table(out / "gait_table.json", table)
     print(table.to_csv())
     if args.ship and not args.smoke:
-        dst = REPO / "microrobot_env" / "data" / f"stokes_gaits_{table.environment}.json"
+        stem = args.ship_as or f"stokes_gaits_{table.environment}"
+        dst = REPO / "microrobot_env" / "data" / f"{stem}.json"
         for src, d in ((path, dst), (path.with_suffix(".csv"), dst.with_suffix(".csv"))):
             tmp = d.with_name(d.name + ".tmp")
             shutil.copyfile(src, tmp)
@@ -225,6 +230,10 @@ def main(args: Args) -> Path | None:
         raise ValueError(f"omegas={args.omegas!r}: frequencies must be finite and > 0")
     if args.eta is not None and not (math.isfinite(args.eta) and args.eta > 0):
         raise ValueError(f"eta={args.eta!r}: must be finite and > 0")
+    if args.radius is not None and not (math.isfinite(args.radius) and args.radius > 0):
+        raise ValueError(f"radius={args.radius!r}: the bead radius must be finite and > 0")
+    if args.ship_as and not re.fullmatch(r"[A-Za-z0-9_]+", args.ship_as):
+        raise ValueError(f"ship_as={args.ship_as!r}: letters, digits and _ only (a file stem)")
     if args.plot_only:
         return plot(args)
     if not args.assemble_only:

@@ -288,3 +288,30 @@ def test_shipped_stokes_tables_are_converged_and_drive_the_env(env):
         obs, *_ = e.step(0)
         assert np.all(np.isfinite(obs))
         e.close()
+
+
+def test_shipped_thin_bead_table_is_converged_and_has_the_trends_of_fig2():
+    """The thin-bead table (the SDPD `cpu` geometry, bead radius 0.12): converged rows at omega
+    0.4-1.6, and on Table IV's 0.6-1.2 the four trends of Fig. 2 that the docs claim for it:
+    the speed rises, the curvature falls, the torsion rises and flips from left- to
+    right-handed."""
+    import gymnasium as gym
+
+    import microrobot_env  # noqa: F401  (registers the env)
+    from microrobot_env.gait_table import gaits_from_table, load_gait_table, shipped_table_path
+
+    table = load_gait_table(shipped_table_path("stokes_thin_bulk"))
+    assert table.omegas == tuple(round(0.4 + 0.1 * k, 10) for k in range(13))
+    assert table.meta["preset"] == "stokes_sdpd_cpu" and table.environment == "bulk"
+    assert table.meta["resolution"]["bead_radius"] == 0.12
+    for r in table.rows:
+        assert r["n_beats"] >= 20 and r["kappa_err"] < 1e-3 * r["kappa"]
+    rows = [r for r in table.rows if 0.6 - 1e-9 <= r["omega"] <= 1.2 + 1e-9]
+    v, kappa, tau = (np.array([r[k] for r in rows]) for k in ("v", "kappa", "tau"))
+    assert np.all(np.diff(v) > 0) and np.all(np.diff(kappa) < 0) and np.all(np.diff(tau) > 0)
+    assert tau[0] < 0 < tau[-1]
+    e = gym.make("MicroRobotChemotaxis-v0", gaits=gaits_from_table(table, omegas=(0.6, 1.2)))
+    obs, _ = e.reset(seed=0)
+    obs, *_ = e.step(1)
+    assert np.all(np.isfinite(obs))
+    e.close()
