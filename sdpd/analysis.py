@@ -414,7 +414,7 @@ class BeatWaveform:
     mean over those beats, written as ``Re(c e^{i omega t})`` plus higher harmonics: ``c`` is
     the first harmonic. Directions: ``axis`` is the unit chord of the mean shape (junction to
     tip), ``normal`` the transverse unit direction along which the tip's first harmonic is
-    largest, ``binormal = axis x normal``.
+    largest.
     """
 
     s: NDArray[np.float64]
@@ -484,8 +484,8 @@ def beat_waveform(
     # the transverse direction of the tip's largest excursion: the principal axis of the
     # ellipse Re(tip e^{i phi}) traces (the real 2 x 2 form Re(tip tip^H))
     form = np.real(np.outer(tip, tip.conj()))
-    w, v = np.linalg.eigh(form)
-    normal = v[:, -1] - (v[:, -1] @ axis) * axis
+    _, vecs = np.linalg.eigh(form)
+    normal = vecs[:, -1] - (vecs[:, -1] @ axis) * axis
     normal /= np.linalg.norm(normal)
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(mean, axis=0), axis=1))])
     return BeatWaveform(s, mean, c, axis, normal)
