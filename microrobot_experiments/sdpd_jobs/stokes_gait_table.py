@@ -168,7 +168,8 @@ def assemble(args: Args) -> Path | None:
         "beats after the start-up transient -> v=|U|, kappa=|WxU|/|U|^2, tau=W.U/|U|^2; "
         "leave-one-beat-out jackknife errors (sdpd.analysis.estimate_gait)",
         "seconds_total": float(sum(seconds)),
-        "command": f"python -m {__name__} " + " ".join(sys.argv[1:]),
+        "command": "python -m microrobot_experiments.sdpd_jobs.stokes_gait_table "
+        + " ".join(sys.argv[1:]),
         "commit": git_commit(REPO, paths=("sdpd", str(Path(__file__).relative_to(REPO)))),
         "args": asdict(args),
     }  # fmt: skip
