@@ -35,7 +35,7 @@ from .params import FluidParams, StabilityLimits
 from .robot import BeatSchedule, Robot, build_robot
 from .simulation import Simulation
 from .state import BODY, FLUID, WALL, ParticleState
-from .swim_presets import PRESETS, SwimPreset, steps_per_beat, with_
+from .swim_presets import PRESETS, RHO, SwimPreset, steps_per_beat, with_
 from .swim_result import SwimResult, load_result
 from .walls import ReflectingWalls
 
@@ -331,6 +331,7 @@ def _same_config(stored: str, meta: dict[str, Any]) -> bool:
     if isinstance(old.get("preset"), dict):
         old["preset"] = {k: v for k, v in old["preset"].items() if k not in _RUN_LENGTH_FIELDS}
         old["preset"].setdefault("robot_pairs", True)  # runs from before the option had them
+        old["preset"].setdefault("rho", RHO)  # and from before the mass density was one
     return json.dumps(old, sort_keys=True) == _config_key(meta)
 
 

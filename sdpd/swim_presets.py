@@ -70,6 +70,10 @@ class SwimPreset:
     group 1, `ParticleState.group`); the robot is held together by its springs alone, and the
     fluid-robot and fluid-fluid pairs and every density stay as they are (docs/stokesian.md,
     "Cross-check")."""
+    rho: float = RHO
+    """Mass density of fluid, robot and wall (Table IV: 30): every particle has mass rho / d0.
+    A lighter fluid (the cross-check's inertia runs, docs/stokesian.md) raises the sound speed
+    sqrt(P0 nu / rho) and lowers the fluid's inertia, rho omega L^2 / eta, at the same viscosity."""
     description: str = ""
 
     def __post_init__(self) -> None:
@@ -83,6 +87,8 @@ class SwimPreset:
             raise ValueError(
                 f"SwimPreset {self.name}: robot_pairs={self.robot_pairs!r} must be True or False"
             )
+        if not (math.isfinite(self.rho) and self.rho > 0):
+            raise ValueError(f"SwimPreset {self.name}: rho={self.rho!r} must be finite and > 0")
         if self.d0 <= 0 or self.samples_per_beat < 2 or self.measure_beats < 1:
             raise ValueError(
                 f"SwimPreset {self.name}: d0={self.d0!r} > 0, samples_per_beat="
@@ -90,11 +96,14 @@ class SwimPreset:
             )
 
     def fluid(self, dt: float) -> FluidParams:
-        """Table IV fluid at this resolution and time step (mass 30 / d0, rho = 30)."""
-        return TABLE_IV.at_density(self.d0).replace(dt=dt)
+        """Table IV fluid at this resolution and time step (mass rho / d0; Table IV: rho = 30)."""
+        f = TABLE_IV.at_density(self.d0).replace(dt=dt)
+        if self.rho != RHO:  # a lighter or heavier fluid: mass and moment of inertia scale
+            f = f.replace(mass=f.mass * self.rho / RHO, inertia=f.inertia * self.rho / RHO)
+        return f
 
     def robot_params(self, omega: float) -> RobotParams:
-        m = RHO / self.d0
+        m = self.rho / self.d0
         kw: dict[str, Any] = {"head_spacing": self.d0 ** (-1 / 3), "mass": m}
         kw.update(self.robot)
         return RobotParams(omega=omega, tau_r=self.tau_r, **kw)

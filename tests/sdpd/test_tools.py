@@ -142,3 +142,24 @@ def test_gait_table_d0_refines_the_fluid_names_the_folder_and_is_checked_first(t
     with pytest.raises(ValueError, match="with --ship"):
         g.main(g.Args(preset="cpu", d0=24.0, ship=True, runs_dir=str(tmp_path)))
     assert not any(tmp_path.iterdir())  # refused before any run folder is made
+
+
+def test_gait_table_rho_lightens_every_particle_names_the_folder_and_is_checked_first(tmp_path):
+    """--rho: the mass density of fluid and robot (mass rho / d0), the same viscosity and
+    pressure, so the sound speed grows as rho^-1/2; bad values and --ship are refused first."""
+    from microrobot_experiments.sdpd_jobs import gait_table as g
+
+    args = g.Args(preset="cpu", rho=10.0, runs_dir=str(tmp_path))
+    p, base = g.preset_of(args), swim.PRESETS["cpu"]
+    f, f0 = p.fluid(0.002), base.fluid(0.002)
+    assert f.rho0 == pytest.approx(10.0) and f.eta == f0.eta and f.p0 == f0.p0
+    assert f.sound_speed == pytest.approx(f0.sound_speed * 3.0**0.5)
+    assert f.inertia == pytest.approx(f0.inertia / 3.0)
+    assert p.robot_params(1.0).mass == pytest.approx(base.robot_params(1.0).mass / 3.0)
+    assert g.run_dir(args).name == "sdpd_gaits_cpu_bulk_rho10"
+    for bad in (0.0, -1.0, float("inf")):
+        with pytest.raises(ValueError, match="rho="):
+            g.main(g.Args(preset="cpu", rho=bad, runs_dir=str(tmp_path)))
+    with pytest.raises(ValueError, match="with --ship"):
+        g.main(g.Args(preset="cpu", rho=10.0, ship=True, runs_dir=str(tmp_path)))
+    assert not any(tmp_path.iterdir())
