@@ -363,6 +363,20 @@ def estimate_gait(
     return GaitEstimate(*map(float, est), *map(float, err), n)
 
 
+def _body_samples(
+    times: NDArray, points: NDArray, rot: NDArray
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """times (n,), points (n, m, 3) and rot (n, 3, 3) as float arrays, their shapes checked."""
+    times = np.asarray(times, dtype=np.float64)
+    points = np.asarray(points, dtype=np.float64)
+    rot = np.asarray(rot, dtype=np.float64)
+    if points.ndim != 3 or points.shape[0] != times.shape[0] or points.shape[2] != 3:
+        raise ValueError(f"points: shape (n, m, 3) with n = {times.shape[0]}, got {points.shape}")
+    if rot.shape != (times.shape[0], 3, 3):
+        raise ValueError(f"rot: shape ({times.shape[0]}, 3, 3), got {rot.shape}")
+    return times, points, rot
+
+
 def beat_mean_shape(
     times: NDArray, points: NDArray, rot: NDArray, period: float
 ) -> NDArray[np.float64]:
@@ -374,13 +388,7 @@ def beat_mean_shape(
     end excluded). A shape that beats periodically about a steady mean gives the same row every
     beat: the change from beat to beat shows how far the start-up transient still runs.
     """
-    times = np.asarray(times, dtype=np.float64)
-    points = np.asarray(points, dtype=np.float64)
-    rot = np.asarray(rot, dtype=np.float64)
-    if points.ndim != 3 or points.shape[0] != times.shape[0] or points.shape[2] != 3:
-        raise ValueError(f"points: shape (n, m, 3) with n = {times.shape[0]}, got {points.shape}")
-    if rot.shape != (times.shape[0], 3, 3):
-        raise ValueError(f"rot: shape ({times.shape[0]}, 3, 3), got {rot.shape}")
+    times, points, rot = _body_samples(times, points, rot)
     idx = _strobe_indices(times, 0.0, period)
     body = np.einsum("kji,kmj->kmi", rot, points - points[:, :1])
     rows = [body[a:b].mean(axis=0) for a, b in zip(idx[:-1], idx[1:], strict=True)]
@@ -461,13 +469,7 @@ def beat_waveform(
     """The first harmonic of the beat of `points` (n, m, 3) in the body frame of `rot`
     (`BeatWaveform`), over the whole beats after t_start (samples from t_start on, the end of
     the last whole beat excluded)."""
-    times = np.asarray(times, dtype=np.float64)
-    points = np.asarray(points, dtype=np.float64)
-    rot = np.asarray(rot, dtype=np.float64)
-    if points.ndim != 3 or points.shape[0] != times.shape[0] or points.shape[2] != 3:
-        raise ValueError(f"points: shape (n, m, 3) with n = {times.shape[0]}, got {points.shape}")
-    if rot.shape != (times.shape[0], 3, 3):
-        raise ValueError(f"rot: shape ({times.shape[0]}, 3, 3), got {rot.shape}")
+    times, points, rot = _body_samples(times, points, rot)
     idx = _strobe_indices(times, t_start, period)
     if idx.size < 2:
         raise ValueError(

@@ -107,13 +107,7 @@ def pulled_drag(
     return out
 
 
-def normal_drag(
-    preset: SwimPreset | str,
-    force_total: float = 1840.0,
-    t_run: float = 4.0,
-    seed: int = 0,
-    progress: bool = True,
-    sample_every: int = 25,
-) -> dict[str, Any]:
-    """The Appendix's test: `pulled_drag` normal to the axis (xi_perp = F_r / (L v))."""
-    return pulled_drag(preset, "normal", force_total, t_run, seed, progress, sample_every)
+def normal_drag(preset: SwimPreset | str, **options: Any) -> dict[str, Any]:
+    """The Appendix's test: `pulled_drag` normal to the axis (xi_perp = F_r / (L v)); options
+    are its keyword arguments (force_total, t_run, seed, progress, sample_every)."""
+    return pulled_drag(preset, "normal", **options)

@@ -110,56 +110,49 @@ def test_swim_snapshots_hold_robot_and_fluid_and_resume_without_duplicates(tmp_p
         swim.run_swim("smoke", 3.0, snapshot_every=8)
 
 
-def test_gait_table_box_scale_scales_the_box_names_the_folder_and_is_checked_first(tmp_path):
+@pytest.mark.parametrize(
+    "option, value, bad, folder",
+    [
+        ("box_scale", 1.5, (0.9, float("nan"), float("inf")), "sdpd_gaits_cpu_bulk_box1.5"),
+        ("d0", 24.0, (0.0, -3.0, float("nan")), "sdpd_gaits_cpu_bulk_d0-24"),
+        ("rho", 10.0, (0.0, -1.0, float("inf")), "sdpd_gaits_cpu_bulk_rho10"),
+    ],
+)
+def test_gait_table_fluid_options_name_the_folder_and_are_checked_first(
+    tmp_path, option, value, bad, folder
+):
+    """--box-scale, --d0, --rho: each run gets its own folder; a bad value, or the option with
+    --ship, is refused before any run folder is made."""
     from microrobot_experiments.sdpd_jobs import gait_table as g
 
-    args = g.Args(preset="cpu", box_scale=1.5, robot_pairs=False, runs_dir=str(tmp_path))
-    p = g.preset_of(args)
-    assert p.box == (25.5, 18.0, 15.0) and p.d0 == swim.PRESETS["cpu"].d0
-    assert p.robot_params(1.0) == swim.PRESETS["cpu"].robot_params(1.0)
-    assert g.run_dir(args).name == "sdpd_gaits_cpu_bulk_no_robot_pairs_box1.5"
+    assert g.run_dir(g.Args(preset="cpu", **{option: value})).name == folder
     assert g.run_dir(g.Args(preset="cpu")).name == "sdpd_gaits_cpu_bulk"
-    for bad in (0.9, float("nan"), float("inf")):
-        with pytest.raises(ValueError, match="box_scale="):
-            g.main(g.Args(preset="cpu", box_scale=bad, runs_dir=str(tmp_path)))
+    for b in bad:
+        with pytest.raises(ValueError, match=f"{option}="):
+            g.main(g.Args(preset="cpu", runs_dir=str(tmp_path), **{option: b}))
     with pytest.raises(ValueError, match="with --ship"):
-        g.main(g.Args(preset="cpu", box_scale=1.5, ship=True, runs_dir=str(tmp_path)))
-    assert not any(tmp_path.iterdir())  # refused before any run folder is made
+        g.main(g.Args(preset="cpu", ship=True, runs_dir=str(tmp_path), **{option: value}))
+    assert not any(tmp_path.iterdir())
 
 
-def test_gait_table_d0_refines_the_fluid_names_the_folder_and_is_checked_first(tmp_path):
+def test_gait_table_fluid_options_change_only_their_quantity():
+    """--box-scale scales the box (robot and resolution kept, --no-robot-pairs composes), --d0
+    refines the fluid and the head lattice, --rho lightens every particle at the same viscosity
+    and pressure (the sound speed grows as rho^-1/2)."""
     from microrobot_experiments.sdpd_jobs import gait_table as g
 
-    args = g.Args(preset="cpu", d0=24.0, runs_dir=str(tmp_path))
+    base = swim.PRESETS["cpu"]
+    args = g.Args(preset="cpu", box_scale=1.5, robot_pairs=False)
     p = g.preset_of(args)
-    assert p.d0 == 24.0 and p.box == swim.PRESETS["cpu"].box
-    assert p.n_particles() == 2 * swim.PRESETS["cpu"].n_particles()
+    assert p.box == (25.5, 18.0, 15.0) and p.d0 == base.d0 and not p.robot_pairs
+    assert p.robot_params(1.0) == base.robot_params(1.0)
+    assert g.run_dir(args).name == "sdpd_gaits_cpu_bulk_no_robot_pairs_box1.5"
+    p = g.preset_of(g.Args(preset="cpu", d0=24.0))
+    assert p.d0 == 24.0 and p.box == base.box and p.n_particles() == 2 * base.n_particles()
     assert p.robot_params(1.0).head_spacing == pytest.approx(24.0 ** (-1 / 3))
-    assert g.run_dir(args).name == "sdpd_gaits_cpu_bulk_d0-24"
-    for bad in (0.0, -3.0, float("nan")):
-        with pytest.raises(ValueError, match="d0="):
-            g.main(g.Args(preset="cpu", d0=bad, runs_dir=str(tmp_path)))
-    with pytest.raises(ValueError, match="with --ship"):
-        g.main(g.Args(preset="cpu", d0=24.0, ship=True, runs_dir=str(tmp_path)))
-    assert not any(tmp_path.iterdir())  # refused before any run folder is made
-
-
-def test_gait_table_rho_lightens_every_particle_names_the_folder_and_is_checked_first(tmp_path):
-    """--rho: the mass density of fluid and robot (mass rho / d0), the same viscosity and
-    pressure, so the sound speed grows as rho^-1/2; bad values and --ship are refused first."""
-    from microrobot_experiments.sdpd_jobs import gait_table as g
-
-    args = g.Args(preset="cpu", rho=10.0, runs_dir=str(tmp_path))
-    p, base = g.preset_of(args), swim.PRESETS["cpu"]
+    p = g.preset_of(g.Args(preset="cpu", rho=10.0))
     f, f0 = p.fluid(0.002), base.fluid(0.002)
     assert f.rho0 == pytest.approx(10.0) and f.eta == f0.eta and f.p0 == f0.p0
     assert f.sound_speed == pytest.approx(f0.sound_speed * 3.0**0.5)
     assert f.inertia == pytest.approx(f0.inertia / 3.0)
     assert p.robot_params(1.0).mass == pytest.approx(base.robot_params(1.0).mass / 3.0)
-    assert g.run_dir(args).name == "sdpd_gaits_cpu_bulk_rho10"
-    for bad in (0.0, -1.0, float("inf")):
-        with pytest.raises(ValueError, match="rho="):
-            g.main(g.Args(preset="cpu", rho=bad, runs_dir=str(tmp_path)))
-    with pytest.raises(ValueError, match="with --ship"):
-        g.main(g.Args(preset="cpu", rho=10.0, ship=True, runs_dir=str(tmp_path)))
-    assert not any(tmp_path.iterdir())
