@@ -49,10 +49,13 @@ DRAG_CASES: dict[str, dict[str, object]] = {
     "cpu_d0_24": {"d0": 24.0},
     "cpu_force0.25": {"force_scale": 0.25},
     "cpu_axial": {"pull": "axial"},
+    "cpu_rho10": {"rho": 10.0},
+    "cpu_axial_rho10": {"pull": "axial", "rho": 10.0},
 }
 """Cases of the SDPD drag test: the `cpu` preset pulled normal to the flagellum, its box scaled
 by box_scale, its resolution d0 changed, the pulling force scaled by force_scale (linearity:
-inertia), or the pull along the flagellum (pull = "axial": xi_par)."""
+inertia), the pull along the flagellum (pull = "axial": xi_par), or a lighter fluid of the same
+viscosity (rho: less inertia)."""
 
 
 def drag_pull(case: str) -> str:
@@ -68,7 +71,8 @@ def drag_preset(case: str, smoke: bool = False) -> SwimPreset:
     spec = DRAG_CASES[case]
     s = float(spec.get("box_scale", 1.0))  # type: ignore[arg-type]
     box = tuple(s * b for b in base.box)
-    return with_(base, box=box, d0=float(spec.get("d0", base.d0)))  # type: ignore[arg-type]
+    return with_(base, box=box, d0=float(spec.get("d0", base.d0)),  # type: ignore[arg-type]
+                 rho=float(spec.get("rho", base.rho)))  # type: ignore[arg-type]  # fmt: skip
 
 
 @dataclass
