@@ -118,12 +118,24 @@ SDPD_CASES: dict[str, tuple[str, str, str]] = {
         "sdpd_gaits_cpu_bulk_box1.5",
         _SDPD_PROTOCOL + "; the box 1.5 x the cpu box along each axis (25.5 x 18 x 15)",
     ),
+    "sdpd_rho10": (
+        "results/sdpd_gaits_cpu_rho10.json",
+        "sdpd_gaits_cpu_bulk_rho10",
+        _SDPD_PROTOCOL + "; a fluid 3 x lighter at the same viscosity (rho = 10, Table IV: 30)",
+    ),
+    "sdpd_d0_24": (
+        "results/sdpd_gaits_cpu_d0_24.json",
+        "sdpd_gaits_cpu_bulk_d0-24",
+        _SDPD_PROTOCOL.replace("d0 = 12", "d0 = 24") + "; twice the particles (spacing 0.347)",
+    ),
 }
 """SDPD cases: (the gait table read, from the repository root; the `sdpd_gait_table` run folder
 under runs_dir whose gait_table.json is copied there first when it exists, "" none; protocol).
 `sdpd_no_robot_pairs` is run by ``NUMBA_NUM_THREADS=1 python -m
 microrobot_experiments.sdpd_jobs.gait_table --preset cpu --no-robot-pairs --omegas 1.2 0.6``,
-`sdpd_box1.5` by ``... --preset cpu --box-scale 1.5 --omegas 1.2`` (their default run folders)."""
+`sdpd_box1.5` by ``... --preset cpu --box-scale 1.5 --omegas 1.2 --measure-beats 20``,
+`sdpd_rho10` by ``... --preset cpu --rho 10 --omegas 1.2`` and `sdpd_d0_24` by ``... --preset
+cpu --d0 24 --omegas 1.2`` (their default run folders)."""
 
 
 def sdpd_rows(runs_dir: str | None = None) -> list[dict[str, Any]]:
