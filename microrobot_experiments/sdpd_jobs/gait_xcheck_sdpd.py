@@ -51,6 +51,7 @@ DRAG_CASES: dict[str, dict[str, object]] = {
     "cpu_axial": {"pull": "axial"},
     "cpu_rho10": {"rho": 10.0},
     "cpu_axial_rho10": {"pull": "axial", "rho": 10.0},
+    "cpu_axial_d0_24": {"pull": "axial", "d0": 24.0},
 }
 """Cases of the SDPD drag test: the `cpu` preset pulled normal to the flagellum, its box scaled
 by box_scale, its resolution d0 changed, the pulling force scaled by force_scale (linearity:
