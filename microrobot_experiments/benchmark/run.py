@@ -349,9 +349,19 @@ def _row(method: str, case: str, nt: int, reward: str, per_seed, ref) -> dict[st
     }
 
 
-def table(args: Args, settings) -> list[dict[str, Any]]:
-    """The benchmark table from the cached tests and the finished runs, with each setting's
-    limits and every row's score (:func:`~microrobot_experiments.benchmark.limits.add_limits`)."""
+def learned_runs(args: Args, settings) -> dict[tuple[str, str, int, str], list[SeedRun]]:
+    """The finished trainings of every learned method in ``settings``, read once, keyed by
+    (method, case, N_T, reward): what :func:`table` and :func:`seed_rows` both summarise."""
+    return {(method, case, nt, reward): _learned(args, method, case, nt, reward)
+            for case, nt, reward in settings for method in args.methods
+            if method not in (*FIXED, ORACLE)}  # fmt: skip
+
+
+def table(args: Args, settings, learned=None) -> list[dict[str, Any]]:
+    """The benchmark table from the cached tests and the finished runs (``learned``: those of
+    :func:`learned_runs`, read here when not given), with each setting's limits and every row's
+    score (:func:`~microrobot_experiments.benchmark.limits.add_limits`)."""
+    learned = learned_runs(args, settings) if learned is None else learned
     rows = []
     for case, nt, reward in settings:
         ref = _fixed_gains(args, "shortsighted", case, nt, reward)
@@ -359,27 +369,26 @@ def table(args: Args, settings) -> list[dict[str, Any]]:
             if method in (*FIXED, ORACLE):
                 per_seed = [(_fixed_gains(args, method, case, nt, reward), 0.0)]
             else:
-                per_seed = [(r.gains, r.wall) for r in _learned(args, method, case, nt, reward)]
+                per_seed = [(r.gains, r.wall) for r in learned[(method, case, nt, reward)]]
             if per_seed:
                 rows.append(_row(method, case, nt, reward, per_seed, ref))
     return add_limits(rows, args.smoke)
 
 
-def seed_rows(args: Args, settings) -> list[dict[str, Any]]:
-    """The per-seed table: every finished training of a learned method in ``settings``, its mean
-    test gain and the standard error over its starts, and what the training cost."""
+def seed_rows(args: Args, settings, learned=None) -> list[dict[str, Any]]:
+    """The per-seed table: every finished training of a learned method in ``settings``
+    (``learned`` as in :func:`table`), its mean test gain and the standard error over its
+    starts, and what the training cost."""
+    learned = learned_runs(args, settings) if learned is None else learned
     rows = []
-    for case, nt, reward in settings:
-        for method in args.methods:
-            if method in (*FIXED, ORACLE):
-                continue
-            for r in _learned(args, method, case, nt, reward):
-                g = np.asarray(r.gains, float)
-                rows.append({
-                    "method": method, "setting": f"{case}-{nt}-{reward}", "seed": r.seed,
-                    "mean": float(g.mean()), "sem": float(stats.sem(g)), "n_tests": g.size,
-                    "cpu_seconds": r.cpu, "wall_seconds": r.wall,
-                })  # fmt: skip
+    for (method, case, nt, reward), runs in learned.items():
+        for r in runs:
+            g = np.asarray(r.gains, float)
+            rows.append({
+                "method": method, "setting": f"{case}-{nt}-{reward}", "seed": r.seed,
+                "mean": float(g.mean()), "sem": float(stats.sem(g)), "n_tests": g.size,
+                "cpu_seconds": r.cpu, "wall_seconds": r.wall,
+            })  # fmt: skip
     return rows
 
 
@@ -502,9 +511,10 @@ def main(args: Args) -> list[dict[str, Any]]:
         grid = sb3_grid(args, settings)
         if grid is not None:
             sweep.run_sweep(grid, args.runs_dir, args.workers, progress=args.progress, **ray)
-    rows = table(args, settings)
+    learned = learned_runs(args, settings)  # every run's tests read once, for both tables
+    rows = table(args, settings, learned)
     mrio.write_csv(out, [{c: r[c] for c in COLUMNS} for r in rows])
-    per_seed = seed_rows(args, settings)
+    per_seed = seed_rows(args, settings, learned)
     mrio.write_csv(args.seeds_out, [[r[c] for c in SEED_COLUMNS] for r in per_seed], SEED_COLUMNS)
     if rows:
         plot(rows, fig, title)
