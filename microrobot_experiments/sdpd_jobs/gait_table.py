@@ -44,7 +44,7 @@ class Args:
     """near a wall at the bottom of the box (Fig. 3) instead of bulk (Fig. 2)"""
     name: str = ""
     """run folder under runs_dir; default sdpd_gaits_<preset>_<bulk|wall>, with _no_robot_pairs,
-    _box<scale>, _d0-<d0> and _rho<rho> for those options"""
+    _box<scale>, _d0-<d0>, _rho<rho> and _dt<dt_pref> for those options"""
     runs_dir: str = "runs"
     """parent folder of the run folders"""
     seed: int = 0
@@ -63,6 +63,9 @@ class Args:
     rho: float | None = None
     """override the mass density of fluid, robot and wall (Table IV: 30; a lighter fluid has
     less inertia at the same viscosity: the cross-check's inertia runs); not with --ship"""
+    dt_pref: float | None = None
+    """override the preset's preferred time step (Table IV: 0.002; each beat is a whole number
+    of steps near it): a lighter fluid needs a shorter one for the viscous limit; not with --ship"""
     max_beats: int | None = None
     """simulate at most this many beats per frequency in this invocation (then resume later)"""
     assemble_only: bool = False
@@ -86,6 +89,7 @@ def run_dir(args: Args) -> Path:
         + ("" if args.box_scale == 1.0 else f"_box{args.box_scale:g}")
         + ("" if args.d0 is None else f"_d0-{args.d0:g}")
         + ("" if args.rho is None else f"_rho{args.rho:g}")
+        + ("" if args.dt_pref is None else f"_dt{args.dt_pref:g}")
     )
     name = args.name or f"sdpd_gaits_{args.preset}_{env}{variant}"
     return Path(args.runs_dir) / (name + ("_smoke" if args.smoke else ""))
@@ -103,6 +107,8 @@ def preset_of(args: Args) -> swim.SwimPreset:
         p = swim.with_(p, d0=args.d0)
     if args.rho is not None:
         p = swim.with_(p, rho=args.rho)
+    if args.dt_pref is not None:
+        p = swim.with_(p, dt_pref=args.dt_pref)
     return p
 
 
@@ -207,10 +213,12 @@ def main(args: Args) -> Path | None:
         raise ValueError(f"d0={args.d0!r}: the number density must be finite and > 0")
     if args.rho is not None and not (math.isfinite(args.rho) and args.rho > 0):
         raise ValueError(f"rho={args.rho!r}: the mass density must be finite and > 0")
-    if args.ship and (args.d0 is not None or args.rho is not None):
+    if args.dt_pref is not None and not (math.isfinite(args.dt_pref) and args.dt_pref > 0):
+        raise ValueError(f"dt_pref={args.dt_pref!r}: the time step must be finite and > 0")
+    if args.ship and (args.d0 is not None or args.rho is not None or args.dt_pref is not None):
         raise ValueError(
-            f"d0={args.d0!r}, rho={args.rho!r} with --ship: the shipped tables are the presets' "
-            "own fluid; run it into its own --name"
+            f"d0={args.d0!r}, rho={args.rho!r}, dt_pref={args.dt_pref!r} with --ship: the shipped "
+            "tables are the presets' own fluid and step; run it into its own --name"
         )
     if args.ship and args.box_scale != 1.0:
         raise ValueError(
