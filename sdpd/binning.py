@@ -2,9 +2,14 @@
 
 Real and ghost particles are binned into cells of side >= cutoff / 2 (a counting sort, `_bin`),
 and each real particle scans the 5 x 5 x 5 cells around its own (`_stencil`, `_scan_row`) in
-parallel blocks of rows (`_scan_block`). Every row is sorted by the key src[e] * n_ext + e, so the
-list does not depend on the cell layout. A cell grid is capped at max(65536, 8 n_ext) cells: more
-means the particles have flown apart (`BlownApart`), and building it would exhaust the memory.
+parallel blocks of rows (`_scan_block`). A row holds its neighbours in the order the scan meets
+them: stencil cell by stencil cell, each cell in increasing extended index. The cell layout is a
+function of the positions alone, so the list (and the order in which the force loops sum) is
+fixed by the positions at the build, whatever the thread count; rows are not sorted (a sort of
+every row cost half of a build and bought nothing the force loops need). The same scan writes
+the half row (the entries the row owns, `slabs.owns`). A cell grid is capped at
+max(65536, 8 n_ext) cells: more means the particles have flown apart (`BlownApart`), and building
+it would exhaust the memory.
 """
 
 from __future__ import annotations
@@ -12,6 +17,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 from numpy.typing import NDArray
+
+from .slabs import owns
 
 __all__ = ["scan_pairs", "BlownApart", "MAX_CELLS_PER_PARTICLE"]
 
@@ -121,22 +128,25 @@ def _stencil(
 def _scan_row(
     i: int,
     xpos: NDArray[np.float64],
-    src: NDArray[np.int64],
     lin: NDArray[np.int64],
     stencil: NDArray[np.int64],
     cell_start: NDArray[np.int64],
     members: NDArray[np.int64],
     spos: NDArray[np.float64],
+    ssrc: NDArray[np.int64],
     cut2: float,
     out: NDArray[np.int64],
-) -> int:
-    """Keys src[e] * n_ext + e of the extended particles e within the cutoff of real particle i."""
+    hout: NDArray[np.int64],
+) -> tuple[int, int]:
+    """The extended particles e within the cutoff of real particle i into out, in the order the
+    scan meets them (stencil cell by stencil cell, increasing within a cell), and those of them
+    that row i owns in the half list (`slabs.owns`) into hout; returns both counts."""
     xi = xpos[i, 0]
     yi = xpos[i, 1]
     zi = xpos[i, 2]
-    next_ = xpos.shape[0]
     cnt = 0
-    cap = out.shape[0]
+    hcnt = 0
+    cap = out.shape[0] - 1  # the last slot takes the writes past a full row
     cells = stencil[lin[i]]
     for m in range(cells.shape[0]):
         c = cells[m]
@@ -149,51 +159,52 @@ def _scan_row(
             if dx * dx + dy * dy + dz * dz < cut2:
                 e = members[k]
                 if e != i:
-                    if cnt < cap:
-                        out[cnt] = src[e] * next_ + e
+                    # written always, kept by advancing the count only when owned (no branch
+                    # on a coin flip)
+                    out[min(cnt, cap)] = e
+                    hout[min(hcnt, cap)] = e
                     cnt += 1
-    return cnt
+                    hcnt += owns(i, ssrc[k])
+    return cnt, hcnt
 
 
 @njit(cache=True, parallel=True)
 def _scan_block(
     i0: int,
     xpos: NDArray[np.float64],
-    src: NDArray[np.int64],
     lin: NDArray[np.int64],
     stencil: NDArray[np.int64],
     cell_start: NDArray[np.int64],
     members: NDArray[np.int64],
     spos: NDArray[np.float64],
+    ssrc: NDArray[np.int64],
     cut2: float,
     buf: NDArray[np.int64],
+    hbuf: NDArray[np.int64],
     counts: NDArray[np.int64],
+    hcounts: NDArray[np.int64],
 ) -> None:
-    """Scan rows i0 .. i0 + len(counts) - 1 into buf (rows, cap), row lengths into counts (a
-    length above cap means the row did not fit); sort each row that fitted and decode the keys
-    to extended indices."""
-    cap = buf.shape[1]
-    next_ = xpos.shape[0]
+    """Scan rows i0 .. i0 + len(counts) - 1 into buf and hbuf (rows, cap + 1), the full and
+    half row lengths into counts and hcounts (a length above cap: the row did not fit)."""
     for r in prange(counts.shape[0]):
-        c = _scan_row(i0 + r, xpos, src, lin, stencil, cell_start, members, spos, cut2, buf[r])
-        counts[r] = c
-        if c <= cap:
-            row = buf[r, :c]
-            row.sort()
-            for m in range(c):
-                row[m] = row[m] % next_
+        counts[r], hcounts[r] = _scan_row(
+            i0 + r, xpos, lin, stencil, cell_start, members, spos, ssrc, cut2, buf[r], hbuf[r]
+        )
 
 
-@njit(cache=True)
-def _compact(buf: NDArray[np.int64], counts: NDArray[np.int64], out: NDArray[np.int64]) -> None:
-    k = 0
-    for r in range(counts.shape[0]):
+@njit(cache=True, parallel=True)
+def _compact(
+    buf: NDArray[np.int64], counts: NDArray[np.int64], offsets: NDArray[np.int64],
+    out: NDArray[np.int64],
+) -> None:  # fmt: skip
+    """Rows buf[r, :counts[r]] into out[offsets[r]:], in parallel."""
+    for r in prange(counts.shape[0]):
+        o = offsets[r]
         for m in range(counts[r]):
-            out[k] = buf[r, m]
-            k += 1
+            out[o + m] = buf[r, m]
 
 
-_BLOCK = 16384  # rows scanned per buffer, bounds the scratch memory
+_BLOCK = 4096  # rows scanned per buffer, bounds the scratch memory
 _REACH = 2  # cells of side >= cutoff / 2 and a 5 x 5 x 5 stencil: fewer candidates than 3 x 3 x 3
 
 
@@ -214,9 +225,11 @@ def _cell_counts(ext: NDArray[np.float64], side: float, n_ext: int) -> NDArray[n
 
 def scan_pairs(
     xpos: NDArray[np.float64], src: NDArray[np.int64], n: int, cutoff: float
-) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """Full list (start (n + 1,), index) of the extended particles within cutoff of each of the
-    n real particles (the first n rows of xpos (n_ext, 3)); rows sorted by real index."""
+) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+    """Full and half lists (start (n + 1,), index, hstart (n + 1,), hindex) of the extended
+    particles within cutoff of each of the n real particles (the first n rows of xpos
+    (n_ext, 3); src: the real particle of each extended one); rows in the scan's order, the half
+    row of i the full row's entries that i owns (`slabs.owns`)."""
     side = cutoff / _REACH
     if xpos.shape[0]:
         lo = xpos.min(axis=0)
@@ -228,6 +241,7 @@ def scan_pairs(
     cell_len = np.maximum(ext / ncell, side)
     zero_L = np.zeros(3)
     lin, cell_start, members, spos = _bin(xpos, lo, cell_len, ncell, zero_L)
+    ssrc = src[members]  # real particle of each binned one, in cell order
     stencil = _stencil(ncell, zero_L, np.full(3, _REACH, dtype=np.int64))
     cut2 = cutoff * cutoff
     # Row capacity from the largest cell occupancy times the number of cells within the cutoff;
@@ -236,21 +250,29 @@ def scan_pairs(
     cap = max(
         16, min(xpos.shape[0], int(occ * (4.0 / 3.0 * np.pi * cutoff**3) / np.prod(cell_len)) + 32)
     )
-    rows: list[NDArray[np.int64]] = []
     start = np.zeros(n + 1, dtype=np.int64)
+    hstart = np.zeros(n + 1, dtype=np.int64)
+    blocks = []
     for i0 in range(0, n, _BLOCK):
         m = min(_BLOCK, n - i0)
-        buf = np.empty((m, cap), dtype=np.int64)
-        counts = np.empty(m, dtype=np.int64)
-        _scan_block(i0, xpos, src, lin, stencil, cell_start, members, spos, cut2, buf, counts)
+        buf = np.empty((m, cap + 1), dtype=np.int64)
+        hbuf = np.empty((m, cap + 1), dtype=np.int64)
+        counts = start[i0 + 1 : i0 + m + 1]
+        hcounts = hstart[i0 + 1 : i0 + m + 1]
+        args = (xpos, lin, stencil, cell_start, members, spos, ssrc, cut2)
+        _scan_block(i0, *args, buf, hbuf, counts, hcounts)
         big = int(counts.max()) if m else 0
         if big > cap:
-            buf = np.empty((m, big), dtype=np.int64)
-            _scan_block(i0, xpos, src, lin, stencil, cell_start, members, spos, cut2, buf, counts)
-        out = np.empty(int(counts.sum()), dtype=np.int64)
-        _compact(buf, counts, out)
-        rows.append(out)
-        start[i0 + 1 : i0 + m + 1] = counts
+            buf = np.empty((m, big + 1), dtype=np.int64)
+            hbuf = np.empty((m, big + 1), dtype=np.int64)
+            _scan_block(i0, *args, buf, hbuf, counts, hcounts)
+        blocks.append((i0, buf, hbuf))
     np.cumsum(start, out=start)
-    index = np.concatenate(rows) if rows else np.empty(0, dtype=np.int64)
-    return start, index
+    np.cumsum(hstart, out=hstart)
+    index = np.empty(start[n], dtype=np.int64)
+    hindex = np.empty(hstart[n], dtype=np.int64)
+    for i0, buf, hbuf in blocks:
+        m = buf.shape[0]
+        _compact(buf, np.diff(start[i0 : i0 + m + 1]), start[i0 : i0 + m], index)
+        _compact(hbuf, np.diff(hstart[i0 : i0 + m + 1]), hstart[i0 : i0 + m], hindex)
+    return start, index, hstart, hindex

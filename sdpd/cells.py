@@ -10,8 +10,9 @@ The result is a `NeighbourList` in compressed-row form over the *extended* parti
 particles 0..n-1 first, then ghosts): the neighbours of real particle i are the extended indices
 `index[start[i]:start[i+1]]`; `ext_src[e]` is the real particle an extended index copies and
 `ext_off[e]` the shift that places it, so its current position is `pos[ext_src[e]] + ext_off[e]`
-(`extended_positions`). Every pair is stored in both rows (a full list), each row sorted by the
-real index of the neighbour. The half list `half_index[half_start[i]:half_start[i+1]]` keeps each
+(`extended_positions`). Every pair is stored in both rows (a full list), each row in the order
+the cell scan meets its neighbours (`sdpd.binning`: a function of the positions at the build).
+The half list `half_index[half_start[i]:half_start[i+1]]` keeps each
 pair once, in the row of i if j > i and i + j is even or j < i and i + j is odd: every particle
 owns about half of its neighbours wherever it sits (the rule "the smaller id owns the pair" gave
 the particles of the first slabs along x, lattice-ordered, also the pairs across the periodic
@@ -40,7 +41,7 @@ from numba import njit, prange
 from numpy.typing import NDArray
 
 from .binning import scan_pairs
-from .slabs import half_rows, slabs
+from .slabs import slabs
 
 __all__ = [
     "NeighbourList",
@@ -101,7 +102,7 @@ class NeighbourList:
     """Full neighbour list in compressed-row form over real + ghost particles.
 
     start: (n + 1,) int64 row offsets; index: (start[n],) int64 extended neighbour indices, each
-    row sorted by real index; cutoff: the list radius; pos_at_build: (n, 3) positions when built
+    row in the cell scan's order; cutoff: the list radius; pos_at_build: (n, 3) positions when built
     (for the skin test); ext_src: (n_ext,) real particle of each extended index (ext_src[i] = i
     for i < n); ext_off: (n_ext, 3) shift of each extended particle.
     """
@@ -116,8 +117,8 @@ class NeighbourList:
     """(n + 1,) row offsets of the half list."""
     half_index: NDArray[np.int64] | None = None
     """(start[n] / 2,) extended indices of the half list: each pair once, in the row of i when
-    j > i and i + j is even or j < i and i + j is odd (j = ext_src of the entry), rows
-    increasing in real index like the full list."""
+    j > i and i + j is even or j < i and i + j is odd (j = ext_src of the entry), in the order
+    of the full row."""
     slab_start: NDArray[np.int64] | None = None
     """(S + 1,) offsets of the slabs in slab_members."""
     slab_members: NDArray[np.int64] | None = None
@@ -162,7 +163,7 @@ class NeighbourList:
         return self.ext_src[self.index]
 
     def row(self, i: int) -> NDArray[np.int64]:
-        """Real indices of the neighbours of particle i, increasing."""
+        """Real indices of the neighbours of particle i, in the row's (scan) order."""
         return self.ext_src[self.index[self.start[i] : self.start[i + 1]]]
 
 
@@ -263,8 +264,7 @@ def build(
     xpos = extended_positions(
         NeighbourList(np.zeros(n + 1, np.int64), np.empty(0, np.int64), cutoff, pos, src, off), pos
     )
-    start, index = scan_pairs(xpos, src, n, cutoff)
-    half_start, half_index = half_rows(start, index, src)
+    start, index, half_start, half_index = scan_pairs(xpos, src, n, cutoff)
     slab_start, slab_members, colour_start, colour_slabs = slabs(
         xpos[:n, 0], float(box[0]) if periodic[0] else None, cutoff
     )

@@ -2,53 +2,28 @@
 particles of a pair race-free (`sdpd.cells.NeighbourList`).
 
 Half list: each pair once, in the row of i if j > i and i + j is even or j < i and i + j is odd
-(`_owns`), so every particle owns about half of its neighbours wherever it sits. Slabs: layers
-along x of width >= cutoff / 2, fixed at the build, coloured s mod 5; slabs of one colour touch
-disjoint particles and run in parallel, the colours one after the other.
+(`owns`; `sdpd.binning` builds it in the same scan as the full list), so every particle owns
+about half of its neighbours wherever it sits. Slabs: layers along x of width >= cutoff / 2,
+fixed at the build, coloured s mod 5; slabs of one colour touch disjoint particles and run in
+parallel, the colours one after the other.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 from numpy.typing import NDArray
 
-__all__ = ["half_rows", "slabs"]
+__all__ = ["owns", "slabs"]
 
 _SLAB_REACH = 2  # slabs of width >= cutoff / 2: a pair spans at most 2 slab boundaries
 
 
 @njit(cache=True, inline="always")
-def _owns(i: int, j: int) -> bool:
-    """Whether the pair (i, j) lives in row i of the half list (exactly one of _owns(i, j),
-    _owns(j, i) holds for i != j)."""
-    if (i + j) % 2 == 0:
-        return j >= i
-    return j < i
-
-
-@njit(cache=True, parallel=True)
-def half_rows(
-    start: NDArray[np.int64], index: NDArray[np.int64], src: NDArray[np.int64]
-) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """The half list (NeighbourList.half_start, .half_index) of a full list."""
-    n = start.shape[0] - 1
-    counts = np.zeros(n + 1, dtype=np.int64)
-    for i in prange(n):
-        c = 0
-        for k in range(start[i], start[i + 1]):
-            if _owns(i, src[index[k]]):
-                c += 1
-        counts[i + 1] = c
-    hstart = np.cumsum(counts)
-    hindex = np.empty(hstart[n], dtype=np.int64)
-    for i in prange(n):
-        m = hstart[i]
-        for k in range(start[i], start[i + 1]):
-            if _owns(i, src[index[k]]):
-                hindex[m] = index[k]
-                m += 1
-    return hstart, hindex
+def owns(i: int, j: int) -> bool:
+    """Whether the pair (i, j) lives in row i of the half list (exactly one of owns(i, j),
+    owns(j, i) holds for i != j)."""
+    return ((i + j) % 2 == 0) == (j >= i)
 
 
 def slabs(

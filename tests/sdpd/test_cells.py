@@ -21,8 +21,42 @@ def test_build_equals_brute_force(periodic, cutoff):
     nl = cells.build(pos, box, per, cutoff)
     start, index = brute_force(pos, box, per, cutoff)
     np.testing.assert_array_equal(nl.start, start)
-    np.testing.assert_array_equal(nl.real_index, index)  # rows sorted by real index
+    for i in range(nl.n):  # rows in the scan's order: the same sets, each neighbour once
+        row = nl.row(i)
+        np.testing.assert_array_equal(np.sort(row), index[start[i] : start[i + 1]])
+        assert len(np.unique(row)) == len(row)
     assert nl.n_pairs * 2 == len(index)
+    # the half row of i is its full row's entries that i owns, in the full row's order
+    for i in range(0, nl.n, 7):
+        full = nl.index[nl.start[i] : nl.start[i + 1]]
+        owned = full[[cells_owns(i, int(nl.ext_src[e])) for e in full]]
+        np.testing.assert_array_equal(nl.half_index[nl.half_start[i] : nl.half_start[i + 1]], owned)
+
+
+def cells_owns(i: int, j: int) -> bool:
+    """The ownership rule of the half list, written out: j > i and i + j even, or j < i and
+    i + j odd."""
+    return (j > i and (i + j) % 2 == 0) or (j < i and (i + j) % 2 == 1)
+
+
+def test_build_is_a_function_of_the_positions():
+    """Two builds of the same positions give the same rows in the same order (the force loops'
+    summation order), and so does a build after the particles' images shift by box vectors."""
+    rng = np.random.default_rng(5)
+    box = np.array([4.0, 5.0, 6.0])
+    per = np.array([True, True, True])
+    pos = rng.random((1200, 3)) * box
+    a = cells.build(pos, box, per, 1.2)
+    b = cells.build(pos.copy(), box, per, 1.2)
+    for f in ("start", "index", "half_start", "half_index", "ext_src"):
+        np.testing.assert_array_equal(getattr(a, f), getattr(b, f))
+    c = cells.build(pos + rng.integers(-2, 3, (1200, 3)) * box, box, per, 1.2)
+    np.testing.assert_array_equal(a.half_start, c.half_start)
+    for i in range(0, 1200, 11):
+        np.testing.assert_array_equal(
+            a.ext_src[a.half_index[a.half_start[i] : a.half_start[i + 1]]],
+            c.ext_src[c.half_index[c.half_start[i] : c.half_start[i + 1]]],
+        )
 
 
 def test_extended_positions_are_images():
@@ -68,7 +102,7 @@ def test_rejects_small_periodic_box_and_bad_cutoff():
 
 @pytest.mark.parametrize("periodic", [(True, True, True), (False, True, False)])
 def test_half_list_holds_every_pair_once_and_balances_rows(periodic):
-    """The half list is the full list with each unordered pair once, rows increasing; on a
+    """The half list is the full list with each unordered pair once; on a
     lattice numbered along x (as the flows build them) the particles of every slab own about
     half of their neighbours, so the colour phases are balanced across threads."""
     box = np.array([8.0, 4.0, 4.0])
@@ -88,7 +122,7 @@ def test_half_list_holds_every_pair_once_and_balances_rows(periodic):
     assert {(min(a, b), max(a, b)) for a, b in half} == {(min(a, b), max(a, b)) for a, b in full}
     for i in range(n):
         row = nl.ext_src[nl.half_index[nl.half_start[i] : nl.half_start[i + 1]]]
-        assert np.all(np.diff(row) > 0)
+        assert len(np.unique(row)) == len(row)
     own = np.diff(nl.half_start) / np.maximum(np.diff(nl.start), 1)
     S = len(nl.slab_start) - 1
     per_slab = [
