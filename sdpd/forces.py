@@ -199,8 +199,9 @@ def density_half(
         dens[i] = wself
     for c in range(colour_start.shape[0] - 1):
         for q in prange(colour_start[c], colour_start[c + 1]):
-            rr = np.empty(cap)  # per slab: r^2 and W of one row's candidates
+            rr = np.empty(cap)  # per slab: r^2, W and neighbour of one row's pairs within r_c
             ww = np.empty(cap)
+            ee = np.empty(cap, dtype=np.int64)
             sl = colour_slabs[q]
             for m in range(slab_start[sl], slab_start[sl + 1]):
                 i = slab_members[m]
@@ -208,42 +209,44 @@ def density_half(
                 yi = xpos[i, 1]
                 zi = xpos[i, 2]
                 k0 = hstart[i]
-                cnt = hstart[i + 1] - k0
-                for k in range(cnt):  # gather r^2
-                    e = np.uint64(hindex[k0 + k])  # unsigned: no negative-index wraparound test
-                    dx = xi - xpos[e, 0]
-                    dy = yi - xpos[e, 1]
-                    dz = zi - xpos[e, 2]
-                    rr[k] = dx * dx + dy * dy + dz * dz
+                cnt = 0
+                for k in range(hstart[i + 1] - k0):  # gather r^2, keep the pairs within r_c
+                    e = hindex[k0 + k]
+                    ue = np.uint64(e)  # unsigned: no negative-index wraparound test
+                    dx = xi - xpos[ue, 0]
+                    dy = yi - xpos[ue, 1]
+                    dz = zi - xpos[ue, 2]
+                    r2 = dx * dx + dy * dy + dz * dz
+                    # written always, kept by advancing cnt only when inside (no branch on
+                    # r2 < rc2, which is taken about half the time, at random); a NaN position
+                    # (a blow-up) is never inside, so it stays out of its neighbours'
+                    # densities and the stability check names the particle that blew up
+                    rr[cnt] = r2
+                    ee[cnt] = e
+                    cnt += r2 < rc2
                 acc = 0.0
-                for k in range(cnt):  # W, vectorised (a select, not a branch)
-                    r2 = rr[k]
-                    # W is 0 beyond r_c anyway; the select also keeps a NaN position (a
-                    # blow-up) out of its neighbours' densities, as the old branch did, so
-                    # the stability check names the particle that blew up
-                    w = w_quintic(math.sqrt(r2), inv_h, w0) if r2 < rc2 else 0.0
+                for k in range(cnt):  # W, vectorised
+                    w = w_quintic(math.sqrt(rr[k]), inv_h, w0)
                     ww[k] = w
                     acc += w
                 cp = k0
                 gi = group[i] if grouped else 0
                 if gi == 0:
-                    for k in range(cnt):  # scatter W into d_j; keep the pairs within r_c
-                        e = np.uint64(hindex[k0 + k])
-                        jr = src[e]
+                    for k in range(cnt):  # scatter W into d_j; the force pass's pairs
+                        e = ee[k]
+                        jr = src[np.uint64(e)]
                         dens[jr] += ww[k]
-                        # written always, kept by advancing cp only when inside (no branch on
-                        # r2 < rc2, which is taken about half the time, at random)
-                        cindex[cp] = np.int64(e)
-                        creal[cp] = jr
-                        cp += rr[k] < rc2
+                        cindex[cp + k] = e
+                        creal[cp + k] = jr
+                    cp += cnt
                 else:
                     for k in range(cnt):  # the same, leaving out the pairs of i's own group
-                        e = np.uint64(hindex[k0 + k])
-                        jr = src[e]
+                        e = ee[k]
+                        jr = src[np.uint64(e)]
                         dens[jr] += ww[k]
-                        cindex[cp] = np.int64(e)
+                        cindex[cp] = e
                         creal[cp] = jr
-                        cp += (rr[k] < rc2) & (group[jr] != gi)
+                        cp += group[jr] != gi
                 hcount[i] = cp - k0
                 dens[i] += acc
     for i in prange(n):
