@@ -41,7 +41,7 @@ from numpy.typing import NDArray
 from . import cells
 from .cells import NeighbourList, PairList
 from .kernel import f_quintic_inv, w_quintic
-from .noise import pair_noise, step_key
+from .noise import hash_noise, pair_hash, step_key
 from .pairdata import (
     PD_AP,
     PD_INVD,
@@ -256,9 +256,9 @@ def density_half(
         invd[i] = 1.0 / s
 
 
-_G_DX, _G_PD, _G_S, _G_WIDTH = 0, 3, 11, 17
+_G_DX, _G_PD, _G_WIDTH = 0, 3, 11
 """Rows of the gathered neighbour block of `forces_half`: r_ij (3), the neighbour's packed row
-(PD_WIDTH), its noise matrix (6)."""
+(PD_WIDTH)."""
 
 
 @njit(cache=True, parallel=True, fastmath=FASTMATH)
@@ -304,6 +304,7 @@ def forces_half(
     for col in range(colour_start.shape[0] - 1):
         for q in prange(colour_start[col], colour_start[col + 1]):
             blk = np.zeros((_G_WIDTH, cap))  # per slab: the gathered neighbours of one row
+            zz = np.zeros(cap, dtype=np.uint64)  # and their pair hashes (noise)
             out = np.empty((6, cap))
             sl = colour_slabs[q]
             for mm in range(slab_start[sl], slab_start[sl + 1]):
@@ -324,9 +325,7 @@ def forces_half(
                     for c in range(PD_WIDTH):
                         blk[_G_PD + c, m] = pd[j, c]
                     if noise:
-                        s = pair_noise(key, i, jj)
-                        for c in range(6):
-                            blk[_G_S + c, m] = s[c]
+                        zz[m] = pair_hash(key, i, jj)
                 fx = 0.0
                 fy = 0.0
                 fz = 0.0
@@ -346,10 +345,7 @@ def forces_half(
                         blk[_G_PD + PD_WX, m], blk[_G_PD + PD_WY, m], blk[_G_PD + PD_WZ, m],
                         blk[_G_PD + PD_INVD, m], blk[_G_PD + PD_AP, m],
                     )  # fmt: skip
-                    s = (
-                        blk[_G_S, m], blk[_G_S + 1, m], blk[_G_S + 2, m], blk[_G_S + 3, m],
-                        blk[_G_S + 4, m], blk[_G_S + 5, m],
-                    )  # fmt: skip
+                    s = hash_noise(zz[m])  # zeros when the noise is off (cnoise = 0)
                     terms = pair_terms(dx, dy, dz, inv_r, fk, own, other, cgamma)
                     px, py, pz = pair_force(terms, s, cnoise)
                     # -1/2 r_ij x F_ij for both i and j (the conserving sign)

@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-__all__ = ["splitmix64", "step_key", "pair_noise", "pair_noise_matrix"]
+__all__ = ["splitmix64", "step_key", "pair_hash", "hash_noise", "pair_noise", "pair_noise_matrix"]
 
 _MASK64 = (1 << 64) - 1
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
@@ -58,18 +58,24 @@ def _mix(z: np.uint64) -> np.uint64:
 
 @njit(cache=True, inline="always")
 def _u10(z: np.uint64, shift: np.uint64) -> float:
-    """Bits shift .. shift + 9 of z as a zero-mean uniform number of variance 1 (1024 levels)."""
-    return (np.float64(np.int64((z >> shift) & _LOW10)) - 511.5) * _SCALE10
+    """Bits shift .. shift + 9 of z as a zero-mean uniform number of variance 1 (1024 levels).
+    (Through int32, exact for 10 bits: a conversion the compiler vectorises.)"""
+    return (np.float64(np.int32((z >> shift) & _LOW10)) - 511.5) * _SCALE10
 
 
 @njit(cache=True, inline="always")
-def pair_noise(key: np.uint64, i: int, j: int) -> tuple[float, float, float, float, float, float]:
-    """Symmetric noise matrix (Sxx, Syy, Szz, Sxy, Sxz, Syz) of the unordered pair {i, j}:
-    one splitmix64 hash of (key, min(i, j), max(i, j)) cut into six 10-bit uniforms; variance 1
-    on the diagonal, 1/2 off it."""
+def pair_hash(key: np.uint64, i: int, j: int) -> np.uint64:
+    """The 64-bit hash of the unordered pair {i, j} at the step of `key`: splitmix64 of
+    (key, min(i, j), max(i, j))."""
     lo = min(i, j)  # min / max, not a branch on i < j (random in the half list)
     hi = max(i, j)
-    z = _mix(key ^ ((np.uint64(lo) << _S32) | np.uint64(hi)))
+    return _mix(key ^ ((np.uint64(lo) << _S32) | np.uint64(hi)))
+
+
+@njit(cache=True, inline="always")
+def hash_noise(z: np.uint64) -> tuple[float, float, float, float, float, float]:
+    """The symmetric noise matrix (Sxx, Syy, Szz, Sxy, Sxz, Syz) of a pair hash: six 10-bit
+    uniforms; variance 1 on the diagonal, 1/2 off it."""
     return (
         _u10(z, _SH0),
         _u10(z, _SH1),
@@ -78,6 +84,14 @@ def pair_noise(key: np.uint64, i: int, j: int) -> tuple[float, float, float, flo
         _u10(z, _SH4) * _INV_SQRT2,
         _u10(z, _SH5) * _INV_SQRT2,
     )
+
+
+@njit(cache=True, inline="always")
+def pair_noise(key: np.uint64, i: int, j: int) -> tuple[float, float, float, float, float, float]:
+    """Symmetric noise matrix (Sxx, Syy, Szz, Sxy, Sxz, Syz) of the unordered pair {i, j}:
+    one splitmix64 hash of (key, min(i, j), max(i, j)) cut into six 10-bit uniforms; variance 1
+    on the diagonal, 1/2 off it (`hash_noise` of `pair_hash`)."""
+    return hash_noise(pair_hash(key, i, j))
 
 
 @njit(cache=True)
