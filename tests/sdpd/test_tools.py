@@ -116,13 +116,14 @@ def test_swim_snapshots_hold_robot_and_fluid_and_resume_without_duplicates(tmp_p
         ("box_scale", 1.5, (0.9, float("nan"), float("inf")), "sdpd_gaits_cpu_bulk_box1.5"),
         ("d0", 24.0, (0.0, -3.0, float("nan")), "sdpd_gaits_cpu_bulk_d0-24"),
         ("rho", 10.0, (0.0, -1.0, float("inf")), "sdpd_gaits_cpu_bulk_rho10"),
+        ("dt_pref", 0.0004, (0.0, -1e-3, float("nan")), "sdpd_gaits_cpu_bulk_dt0.0004"),
     ],
 )
 def test_gait_table_fluid_options_name_the_folder_and_are_checked_first(
     tmp_path, option, value, bad, folder
 ):
-    """--box-scale, --d0, --rho: each run gets its own folder; a bad value, or the option with
-    --ship, is refused before any run folder is made."""
+    """--box-scale, --d0, --rho, --dt-pref: each run gets its own folder; a bad value, or the
+    option with --ship, is refused before any run folder is made."""
     from microrobot_experiments.sdpd_jobs import gait_table as g
 
     assert g.run_dir(g.Args(preset="cpu", **{option: value})).name == folder
@@ -156,3 +157,24 @@ def test_gait_table_fluid_options_change_only_their_quantity():
     assert f.sound_speed == pytest.approx(f0.sound_speed * 3.0**0.5)
     assert f.inertia == pytest.approx(f0.inertia / 3.0)
     assert p.robot_params(1.0).mass == pytest.approx(base.robot_params(1.0).mass / 3.0)
+    p = g.preset_of(g.Args(preset="cpu", rho=3.0, dt_pref=0.0004))
+    assert p.schedule(1.2).dt == pytest.approx(0.0004, rel=0.01) and p.rho == 3.0
+
+
+def test_gait_table_blow_up_ends_in_two_lines_naming_the_checkpoint(tmp_path, monkeypatch):
+    """A run that blows up (a time step too long for the fluid) ends the command with the
+    solver's message, the last good checkpoint and what to do, not a traceback."""
+    from microrobot_experiments.sdpd_jobs import gait_table as g
+    from sdpd.checks import StabilityError
+
+    def blow_up(*a, **k):
+        raise StabilityError(
+            41012, 7, "acoustic number", 1.24, 1.0, str(tmp_path / "checkpoint.npz")
+        )
+
+    monkeypatch.setattr(g.swim, "run_swim", blow_up)
+    with pytest.raises(SystemExit) as err:
+        g.main(g.Args(preset="smoke", omegas=(3.0,), runs_dir=str(tmp_path), dt_pref=0.001))
+    text = str(err.value)
+    assert len(text.splitlines()) == 2 and "omega=3: the run blew up: step 41012" in text
+    assert "checkpoint.npz" in text and "shorter --dt-pref (now 0.001)" in text
