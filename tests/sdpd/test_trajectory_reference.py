@@ -6,12 +6,12 @@ before the speed work of docs/benchmarks.md). Regenerate it, with the code of th
 
     python tests/sdpd/test_trajectory_reference.py tests/sdpd/data/trajectory_reference.npz
 
-The speed work reorders sums (particles sorted by cell, fused passes, fastmath), so the
+The speed work reorders sums (rows in scan order, fused passes, fastmath), so the
 trajectories may differ from the reference by float64 round-off amplified by the dynamics, never
 more: the test bounds the largest difference of positions, velocities and spins relative to
-their largest value (REL_BOUND). Measured 2026-12-23 with the vectorised passes: at most
-9.9e-14 (the box's velocities), 7.4e-15 for spins, 6.0e-16 for positions; the bound is 100
-times that. A change of the physics, the random numbers or the pair list gives differences of
+their largest value (REL_BOUND). Measured 2026-12-24 with the vectorised passes, the unsorted
+scan-order rows and the compacted density pass: at most 1.02e-13 (the box's velocities),
+8.2e-15 for spins, 4.6e-16 for positions; the bound is about 100 times that. A change of the physics, the random numbers or the pair list gives differences of
 order one.
 """
 
