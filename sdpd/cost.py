@@ -3,8 +3,9 @@ measured speed of the solver.
 
 The speed is the one `benchmarks/bench_sdpd.py` measures on a periodic box of Table IV fluid
 (30,000 particles, one numba thread): about 5.5e5 particle-steps per CPU-second on the
-development machine (2026-12-24; 2.8e5 before the speed work of docs/benchmarks.md) (`NUMBA_NUM_THREADS=1 python benchmarks/bench_sdpd.py --sizes 30000
---threads 1 --repeats 5 --steps 30`, median of the per-CPU-second column). Robot springs,
+development machine on 2026-12-24 (2.8e5 before the speed work of docs/benchmarks.md;
+`NUMBA_NUM_THREADS=1 python benchmarks/bench_sdpd.py --sizes 30000 --threads 1 --repeats 5
+--steps 30`, median of the per-CPU-second column). Robot springs,
 callbacks and output add a little; a loaded machine, more. Set `SDPD_RATE` (particle-steps per
 second) to use the speed of another machine.
 """

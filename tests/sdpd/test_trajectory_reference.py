@@ -11,8 +11,8 @@ trajectories may differ from the reference by float64 round-off amplified by the
 more: the test bounds the largest difference of positions, velocities and spins relative to
 their largest value (REL_BOUND). Measured 2026-12-24 with the vectorised passes, the unsorted
 scan-order rows and the compacted density pass: at most 1.02e-13 (the box's velocities),
-8.2e-15 for spins, 4.6e-16 for positions; the bound is about 100 times that. A change of the physics, the random numbers or the pair list gives differences of
-order one.
+8.2e-15 for spins, 4.6e-16 for positions; the bound is about 100 times that. A change of the
+physics, the random numbers or the pair list gives differences of order one.
 """
 
 from __future__ import annotations
