@@ -204,6 +204,15 @@ def _compact(
             out[o + m] = buf[r, m]
 
 
+def _compacted(buf: NDArray[np.int64], counts: NDArray[np.int64]) -> NDArray[np.int64]:
+    """The rows buf[r, :counts[r]] one after the other."""
+    offsets = np.zeros(counts.shape[0], dtype=np.int64)
+    np.cumsum(counts[:-1], out=offsets[1:])
+    out = np.empty(int(counts.sum()), dtype=np.int64)
+    _compact(buf, counts, offsets, out)
+    return out
+
+
 _BLOCK = 4096  # rows scanned per buffer, bounds the scratch memory
 _REACH = 2  # cells of side >= cutoff / 2 and a 5 x 5 x 5 stencil: fewer candidates than 3 x 3 x 3
 
@@ -221,6 +230,12 @@ def _cell_counts(ext: NDArray[np.float64], side: float, n_ext: int) -> NDArray[n
     if not cells <= cap:  # also NaN / inf extents
         raise BlownApart(cells / max(n_ext, 1), ext)
     return n.astype(np.int64)
+
+
+def _row_capacity(occ: int, cutoff: float, cell_len: NDArray[np.float64], n_ext: int) -> int:
+    """First guess of the longest row: the largest cell occupancy times the number of cells
+    within the cutoff (rows that still overflow are rescanned with their exact length)."""
+    return max(16, min(n_ext, int(occ * (4.0 / 3.0 * np.pi * cutoff**3) / np.prod(cell_len)) + 32))
 
 
 def scan_pairs(
@@ -244,15 +259,11 @@ def scan_pairs(
     ssrc = src[members]  # real particle of each binned one, in cell order
     stencil = _stencil(ncell, zero_L, np.full(3, _REACH, dtype=np.int64))
     cut2 = cutoff * cutoff
-    # Row capacity from the largest cell occupancy times the number of cells within the cutoff;
-    # rows that still overflow are rescanned with their exact length.
-    occ = int(np.diff(cell_start).max()) if n else 0
-    cap = max(
-        16, min(xpos.shape[0], int(occ * (4.0 / 3.0 * np.pi * cutoff**3) / np.prod(cell_len)) + 32)
-    )
+    cap = _row_capacity(int(np.diff(cell_start).max()) if n else 0, cutoff, cell_len, xpos.shape[0])
     start = np.zeros(n + 1, dtype=np.int64)
     hstart = np.zeros(n + 1, dtype=np.int64)
-    blocks = []
+    rows: list[NDArray[np.int64]] = []
+    hrows: list[NDArray[np.int64]] = []
     for i0 in range(0, n, _BLOCK):
         m = min(_BLOCK, n - i0)
         buf = np.empty((m, cap + 1), dtype=np.int64)
@@ -262,17 +273,14 @@ def scan_pairs(
         args = (xpos, lin, stencil, cell_start, members, spos, ssrc, cut2)
         _scan_block(i0, *args, buf, hbuf, counts, hcounts)
         big = int(counts.max()) if m else 0
-        if big > cap:
+        if big > cap:  # a row did not fit: rescan the block with room for the longest
             buf = np.empty((m, big + 1), dtype=np.int64)
             hbuf = np.empty((m, big + 1), dtype=np.int64)
             _scan_block(i0, *args, buf, hbuf, counts, hcounts)
-        blocks.append((i0, buf, hbuf))
+        rows.append(_compacted(buf, counts))  # the block's scratch is freed here
+        hrows.append(_compacted(hbuf, hcounts))
     np.cumsum(start, out=start)
     np.cumsum(hstart, out=hstart)
-    index = np.empty(start[n], dtype=np.int64)
-    hindex = np.empty(hstart[n], dtype=np.int64)
-    for i0, buf, hbuf in blocks:
-        m = buf.shape[0]
-        _compact(buf, np.diff(start[i0 : i0 + m + 1]), start[i0 : i0 + m], index)
-        _compact(hbuf, np.diff(hstart[i0 : i0 + m + 1]), hstart[i0 : i0 + m], hindex)
+    index = np.concatenate(rows) if rows else np.empty(0, dtype=np.int64)
+    hindex = np.concatenate(hrows) if hrows else np.empty(0, dtype=np.int64)
     return start, index, hstart, hindex

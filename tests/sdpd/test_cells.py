@@ -39,6 +39,30 @@ def cells_owns(i: int, j: int) -> bool:
     return (j > i and (i + j) % 2 == 0) or (j < i and (i + j) % 2 == 1)
 
 
+def test_rows_longer_than_the_first_guess_are_rescanned(monkeypatch):
+    """Rows that overflow the first guess of the row length (shrunk here to 16) are rescanned at
+    their length; with the scan blocks shrunk to 64 rows the list still equals the brute-force
+    one, with a dense clump among the rows."""
+    from sdpd import binning
+
+    rng = np.random.default_rng(6)
+    box = np.array([6.0, 6.0, 6.0])
+    per = np.array([True, False, True])
+    pos = np.concatenate([rng.random((900, 3)) * box, 3.0 + 0.25 * rng.random((400, 3))])
+    monkeypatch.setattr(binning, "_BLOCK", 64)
+    monkeypatch.setattr(binning, "_row_capacity", lambda *a: 16)
+    calls = []
+    scan = binning._scan_block
+    monkeypatch.setattr(binning, "_scan_block", lambda i0, *a: calls.append(i0) or scan(i0, *a))
+    nl = cells.build(pos, box, per, 1.0)
+    assert len(calls) > len(set(calls))  # some block was scanned twice
+    start, index = brute_force(pos, box, per, 1.0)
+    np.testing.assert_array_equal(nl.start, start)
+    for i in range(nl.n):
+        np.testing.assert_array_equal(np.sort(nl.row(i)), index[start[i] : start[i + 1]])
+    assert nl.half_start[-1] == nl.n_pairs
+
+
 def test_build_is_a_function_of_the_positions():
     """Two builds of the same positions give the same rows in the same order (the force loops'
     summation order), and so does a build after the particles' images shift by box vectors."""
