@@ -421,7 +421,7 @@ def prepare(
             f"{nlist.cutoff} for {nlist.start.shape[0] - 1}"
         )
     density = np.empty(n) if density is None else density
-    m = nlist.index.shape[0]
+    m = nlist.half_index.shape[0]  # the compact list holds at most the half list
     if buffers is None or not buffers.fits(n, m):
         buffers = ForceBuffers(n, m)
     xpos = cells.extended_positions(nlist, pos, buffers.xpos)

@@ -175,7 +175,7 @@ class VelocityVerlet:
         """Pair forces, torques and densities at the current state, plus extra forces, into
         state.force / state.torque / state.density. The random force uses key (seed, state.step)."""
         nl = self.neighbours(state)
-        m = nl.index.shape[0]
+        m = nl.half_index.shape[0]
         if self._buffers is None or not self._buffers.fits(state.n, m):
             self._buffers = forces.ForceBuffers(state.n, int(1.2 * m) + 16)
         forces.compute(

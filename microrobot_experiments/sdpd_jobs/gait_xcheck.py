@@ -128,14 +128,31 @@ SDPD_CASES: dict[str, tuple[str, str, str]] = {
         "sdpd_gaits_cpu_bulk_d0-24",
         _SDPD_PROTOCOL.replace("d0 = 12", "d0 = 24") + "; twice the particles (spacing 0.347)",
     ),
+    "sdpd_rho3": (
+        "results/sdpd_gaits_cpu_rho3.json",
+        "sdpd_gaits_cpu_bulk_rho3_dt0.0004",
+        _SDPD_PROTOCOL + "; a fluid 10 x lighter at the same viscosity (rho = 3), dt 0.0004",
+    ),
+    "sdpd_cpu_beats20": (
+        "results/sdpd_gaits_cpu_beats20.json",
+        "sdpd_gaits_cpu_bulk_beats20",
+        _SDPD_PROTOCOL.replace("5 beats", "20 beats") + "; the shipped model, run 4 x longer",
+    ),
+    "sdpd_rho10_beats20": (
+        "results/sdpd_gaits_cpu_rho10_beats20.json",
+        "sdpd_gaits_cpu_bulk_rho10_beats20",
+        _SDPD_PROTOCOL.replace("5 beats", "20 beats") + "; rho = 10, run 4 x longer",
+    ),
 }
 """SDPD cases: (the gait table read, from the repository root; the `sdpd_gait_table` run folder
 under runs_dir whose gait_table.json is copied there first when it exists, "" none; protocol).
 `sdpd_no_robot_pairs` is run by ``NUMBA_NUM_THREADS=1 python -m
 microrobot_experiments.sdpd_jobs.gait_table --preset cpu --no-robot-pairs --omegas 1.2 0.6``,
 `sdpd_box1.5` by ``... --preset cpu --box-scale 1.5 --omegas 1.2 --measure-beats 20``,
-`sdpd_rho10` by ``... --preset cpu --rho 10 --omegas 1.2`` and `sdpd_d0_24` by ``... --preset
-cpu --d0 24 --omegas 1.2`` (their default run folders)."""
+`sdpd_rho10` by ``... --preset cpu --rho 10 --omegas 1.2 0.6``, `sdpd_d0_24` by ``... --preset
+cpu --d0 24 --omegas 1.2``, `sdpd_rho3` by ``... --preset cpu --rho 3 --dt-pref 0.0004 --omegas
+1.2`` (their default run folders); `sdpd_cpu_beats20` and `sdpd_rho10_beats20` resume copies of
+the `cpu` and `rho = 10` run folders with ``--name <folder> --measure-beats 20 --omegas 1.2``."""
 
 
 def sdpd_rows(runs_dir: str | None = None) -> list[dict[str, Any]]:
