@@ -133,6 +133,11 @@ SDPD_CASES: dict[str, tuple[str, str, str]] = {
         "sdpd_gaits_cpu_bulk_rho3_dt0.0004",
         _SDPD_PROTOCOL + "; a fluid 10 x lighter at the same viscosity (rho = 3), dt 0.0004",
     ),
+    "sdpd_rho3_beats10": (
+        "results/sdpd_gaits_cpu_rho3_beats10.json",
+        "sdpd_gaits_cpu_bulk_rho3_dt0.0004_beats10",
+        _SDPD_PROTOCOL.replace("5 beats", "10 beats") + "; rho = 3, dt 0.0004, run 2 x longer",
+    ),
     "sdpd_cpu_beats20": (
         "results/sdpd_gaits_cpu_beats20.json",
         "sdpd_gaits_cpu_bulk_beats20",
@@ -151,8 +156,9 @@ microrobot_experiments.sdpd_jobs.gait_table --preset cpu --no-robot-pairs --omeg
 `sdpd_box1.5` by ``... --preset cpu --box-scale 1.5 --omegas 1.2 --measure-beats 20``,
 `sdpd_rho10` by ``... --preset cpu --rho 10 --omegas 1.2 0.6``, `sdpd_d0_24` by ``... --preset
 cpu --d0 24 --omegas 1.2``, `sdpd_rho3` by ``... --preset cpu --rho 3 --dt-pref 0.0004 --omegas
-1.2`` (their default run folders); `sdpd_cpu_beats20` and `sdpd_rho10_beats20` resume copies of
-the `cpu` and `rho = 10` run folders with ``--name <folder> --measure-beats 20 --omegas 1.2``."""
+1.2`` (their default run folders); `sdpd_cpu_beats20`, `sdpd_rho10_beats20` and
+`sdpd_rho3_beats10` resume copies of the `cpu`, `rho = 10` and `rho = 3` run folders with
+``--name <folder> --measure-beats 20 --omegas 1.2`` (10 for rho = 3)."""
 
 
 def sdpd_rows(runs_dir: str | None = None) -> list[dict[str, Any]]:
