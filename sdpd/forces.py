@@ -345,7 +345,7 @@ def forces_half(
                         blk[_G_PD + PD_WX, m], blk[_G_PD + PD_WY, m], blk[_G_PD + PD_WZ, m],
                         blk[_G_PD + PD_INVD, m], blk[_G_PD + PD_AP, m],
                     )  # fmt: skip
-                    s = hash_noise(zz[m])  # zeros when the noise is off (cnoise = 0)
+                    s = hash_noise(zz[m])  # noise off: cnoise = 0, so no random force
                     terms = pair_terms(dx, dy, dz, inv_r, fk, own, other, cgamma)
                     px, py, pz = pair_force(terms, s, cnoise)
                     # -1/2 r_ij x F_ij for both i and j (the conserving sign)
