@@ -28,8 +28,14 @@ class StabilityError(RuntimeError):
     """A value turned non-finite or a stability limit was broken.
 
     Attributes: step, particle (-1 if not particle-specific), quantity, value, limit,
-    checkpoint (path of the last good checkpoint or None).
+    checkpoint (path of the last good checkpoint or None); hint: what to do, the line a console
+    script prints under the message (`microrobot_experiments.core.cli.run`).
     """
+
+    hint = (
+        "the time step is too long for this fluid and robot: rerun with a shorter one (a new run "
+        "folder; microrobot-sdpd gait-table --dt-pref)"
+    )
 
     def __init__(
         self,

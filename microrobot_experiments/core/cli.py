@@ -234,7 +234,9 @@ def replace_defaults(args: T, **moved: Any) -> T:
 def run(main: Any, args_cls: type, argv: Sequence[str] | None = None) -> int:
     """Parse ``argv`` into ``args_cls`` and call ``main(args)``, the way every console script
     runs: a user error (a bad value, a missing file, a run that cannot be resumed: ``ValueError``,
-    ``FileNotFoundError``, ``FileExistsError``) ends in one line on stderr and exit status 2, an
+    ``FileNotFoundError``, ``FileExistsError``) ends in one line on stderr and exit status 2, a
+    run that failed and says what to do (a ``RuntimeError`` with a ``hint``, such as an SDPD
+    run's ``StabilityError``) in two lines and status 1, an
     interruption (Ctrl-C, or SIGTERM during a training) in one line and status 130 (143); only
     bugs print a traceback. Set ``MICROROBOT_TRACEBACK=1`` to see the traceback of a user error
     too."""
@@ -249,4 +251,10 @@ def run(main: Any, args_cls: type, argv: Sequence[str] | None = None) -> int:
             raise
         print(f"{prog}: error: {err}", file=sys.stderr)
         return 2
+    except RuntimeError as err:  # a run that failed, saying what to do (`hint`): not a bug
+        hint = getattr(err, "hint", None)
+        if not isinstance(hint, str) or os.environ.get("MICROROBOT_TRACEBACK"):
+            raise
+        print(f"{prog}: error: {err}\n{prog}: {hint}", file=sys.stderr)
+        return 1
     return code if isinstance(code, int) else 0

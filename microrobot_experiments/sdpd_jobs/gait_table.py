@@ -25,7 +25,6 @@ from pathlib import Path
 
 from microrobot_experiments.core import cli
 from sdpd import swim
-from sdpd.checks import StabilityError
 from sdpd.cost import estimate
 from sdpd.files import GAIT_TABLE_SOURCES, atomic_write_bytes, git_commit
 from sdpd.gait_table import GaitTable, write_gait_table
@@ -126,18 +125,10 @@ def simulate(args: Args) -> None:
           flush=True)  # fmt: skip
     for w in args.omegas:
         t0 = time.perf_counter()
-        try:
-            res = swim.run_swim(
-                preset_of(args), w, wall=args.wall, out_dir=out / f"omega_{w:g}", seed=args.seed,
-                progress=args.progress, max_beats=args.max_beats,
-                snapshot_every=args.snapshot_every,
-            )  # fmt: skip
-        except StabilityError as err:  # the run blew up: a time step too long for this fluid
-            dt = preset_of(args).dt_pref
-            raise SystemExit(
-                f"gait_table: error: omega={w:g}: the run blew up: {err}\n"
-                f"Rerun with a shorter --dt-pref (now {dt:g}); it starts afresh in its own folder."
-            ) from None
+        res = swim.run_swim(
+            preset_of(args), w, wall=args.wall, out_dir=out / f"omega_{w:g}", seed=args.seed,
+            progress=args.progress, max_beats=args.max_beats, snapshot_every=args.snapshot_every,
+        )  # fmt: skip
         print(
             f"omega={w:g}: t={res.t[-1]:.2f} complete={res.meta['complete']} "
             f"({time.perf_counter() - t0:.0f} s)",

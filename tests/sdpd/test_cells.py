@@ -26,17 +26,21 @@ def test_build_equals_brute_force(periodic, cutoff):
         np.testing.assert_array_equal(np.sort(row), index[start[i] : start[i + 1]])
         assert len(np.unique(row)) == len(row)
     assert nl.n_pairs * 2 == len(index)
-    # the half row of i is its full row's entries that i owns, in the full row's order
-    for i in range(0, nl.n, 7):
-        full = nl.index[nl.start[i] : nl.start[i + 1]]
-        owned = full[[cells_owns(i, int(nl.ext_src[e])) for e in full]]
-        np.testing.assert_array_equal(nl.half_index[nl.half_start[i] : nl.half_start[i + 1]], owned)
+    assert_half_rows_owned(nl, every=7)
 
 
-def cells_owns(i: int, j: int) -> bool:
+def owns_reference(i: int, j: int) -> bool:
     """The ownership rule of the half list, written out: j > i and i + j even, or j < i and
     i + j odd."""
     return (j > i and (i + j) % 2 == 0) or (j < i and (i + j) % 2 == 1)
+
+
+def assert_half_rows_owned(nl: cells.NeighbourList, every: int = 1) -> None:
+    """The half row of i is its full row's entries that i owns, in the full row's order."""
+    for i in range(0, nl.n, every):
+        full = nl.index[nl.start[i] : nl.start[i + 1]]
+        owned = full[[owns_reference(i, int(nl.ext_src[e])) for e in full]]
+        np.testing.assert_array_equal(nl.half_index[nl.half_start[i] : nl.half_start[i + 1]], owned)
 
 
 def test_rows_longer_than_the_first_guess_are_rescanned(monkeypatch):
@@ -61,6 +65,7 @@ def test_rows_longer_than_the_first_guess_are_rescanned(monkeypatch):
     for i in range(nl.n):
         np.testing.assert_array_equal(np.sort(nl.row(i)), index[start[i] : start[i + 1]])
     assert nl.half_start[-1] == nl.n_pairs
+    assert_half_rows_owned(nl)
 
 
 def test_build_is_a_function_of_the_positions():

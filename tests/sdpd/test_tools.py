@@ -161,9 +161,11 @@ def test_gait_table_fluid_options_change_only_their_quantity():
     assert p.schedule(1.2).dt == pytest.approx(0.0004, rel=0.01) and p.rho == 3.0
 
 
-def test_gait_table_blow_up_ends_in_two_lines_naming_the_checkpoint(tmp_path, monkeypatch):
+def test_gait_table_blow_up_ends_in_two_lines_naming_the_checkpoint(tmp_path, monkeypatch, capsys):
     """A run that blows up (a time step too long for the fluid) ends the command with the
-    solver's message, the last good checkpoint and what to do, not a traceback."""
+    solver's message naming the last good checkpoint and a line saying what to do, exit status
+    1, not a traceback (`cli.run`, for every console script)."""
+    from microrobot_experiments.core import cli
     from microrobot_experiments.sdpd_jobs import gait_table as g
     from sdpd.checks import StabilityError
 
@@ -173,8 +175,11 @@ def test_gait_table_blow_up_ends_in_two_lines_naming_the_checkpoint(tmp_path, mo
         )
 
     monkeypatch.setattr(g.swim, "run_swim", blow_up)
-    with pytest.raises(SystemExit) as err:
-        g.main(g.Args(preset="smoke", omegas=(3.0,), runs_dir=str(tmp_path), dt_pref=0.001))
-    text = str(err.value)
-    assert len(text.splitlines()) == 2 and "omega=3: the run blew up: step 41012" in text
-    assert "checkpoint.npz" in text and "shorter --dt-pref (now 0.001)" in text
+    argv = ["--preset", "smoke", "--omegas", "3", "--runs-dir", str(tmp_path)]
+    assert cli.run(g.main, g.Args, argv) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and "error: step 41012: particle 7: acoustic number" in err[0]
+    assert "checkpoint.npz" in err[0] and "--dt-pref" in err[1]
+    monkeypatch.setenv("MICROROBOT_TRACEBACK", "1")
+    with pytest.raises(StabilityError):
+        cli.run(g.main, g.Args, argv)
