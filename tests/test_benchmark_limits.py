@@ -17,7 +17,7 @@ from microrobot_experiments.benchmark.limits import (
     pair_credit,
     switching_bound,
 )
-from microrobot_experiments.benchmark.methods import SETTINGS, parse_setting
+from microrobot_experiments.benchmark.settings import SETTINGS, parse_setting
 
 ENVS = sorted({parse_setting(s)[:2] for s in SETTINGS})  # the ten settings' (case, N_T)
 

@@ -11,7 +11,7 @@ import pytest
 
 from microrobot_env import io as mrio
 from microrobot_env.evaluation import evaluate
-from microrobot_experiments.benchmark import methods, user_methods
+from microrobot_experiments.benchmark import methods, settings, user_methods
 from microrobot_experiments.benchmark import run as bm
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -47,17 +47,18 @@ def test_the_example_method_is_trained_tested_and_tabled_like_every_method(tmp_p
     )  # fmt: skip
     rows = bm.main(args)
     row = next(r for r in rows if r["method"] == "random")
-    assert int(row["seeds"]) == 2 and int(row["n_tests"]) == methods.SMOKE_TESTS
+    assert int(row["seeds"]) == 2 and int(row["n_tests"]) == settings.SMOKE_TESTS
     per_seed = []
     for seed in (0, 1):
         run = tmp_path / "bench" / methods.run_name("random", "IV", 4, "R1", seed)
         summary = mrio.read_json(run / "summary.json")
-        assert summary["budget_decisions"] == methods.budget("IV", 4, methods.SMOKE_EPISODES, True)
+        full = settings.budget("IV", 4, settings.SMOKE_EPISODES, True)
+        assert summary["budget_decisions"] == full
         assert summary["cpu_seconds"] >= 0 and summary["train_seconds"] >= 0
         # the table's numbers are the method's own policy on the paired starts
         policy = methods.method("random").act(run)
-        ekw = methods.env_kwargs("IV", 4, "R1", smoke=True)
-        gains = evaluate(policy, ekw, n_tests=methods.SMOKE_TESTS, seed=args.test_seed).gains
+        ekw = settings.env_kwargs("IV", 4, "R1", smoke=True)
+        gains = evaluate(policy, ekw, n_tests=settings.SMOKE_TESTS, seed=args.test_seed).gains
         np.testing.assert_array_equal(gains, mrio.read_json(methods.test_file(run, 1000))["gains"])
         per_seed.append(gains.mean())
     assert float(row["mean"]) == pytest.approx(np.mean(per_seed), rel=1e-12)

@@ -29,9 +29,9 @@ from typing import Any
 import numpy as np
 
 from microrobot_env import io as mrio
-from microrobot_experiments.benchmark.methods import COLUMNS as BENCHMARK_COLUMNS
-from microrobot_experiments.benchmark.methods import SMOKE_TESTS, parse_setting
 from microrobot_experiments.benchmark.run import cached_gains
+from microrobot_experiments.benchmark.settings import COLUMNS as BENCHMARK_COLUMNS
+from microrobot_experiments.benchmark.settings import SMOKE_TESTS, parse_setting
 from microrobot_experiments.core import stats
 from microrobot_experiments.core.seeds import TEST_SEED
 

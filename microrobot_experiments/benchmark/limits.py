@@ -38,6 +38,7 @@ __all__ = [
     "add_limits",
     "limits",
     "pair_credit",
+    "setting_limits",
     "switching_bound",
 ]
 
@@ -146,6 +147,40 @@ def limits(cfg: SwimmerConfig) -> Limits:
     )
 
 
+def setting_limits(ekw: Mapping[str, Any], seeds: Sequence[int]) -> Limits:
+    """The limits of any setting of the benchmark's variants (``ekw``: its ``gym.make``
+    keyword arguments; ``seeds``: the reset seeds of its tests, for a source field).
+
+    - a linear field without motility noise: :func:`limits`;
+    - with motility noise the bound is ``hard_limit`` (the switching bound assumes noise-free
+      helices; the noise changes curvature and torsion, never the speed), ``drift_limit`` that
+      of the noise-free gaits;
+    - a source field (radial, Gaussian): per test, no gain exceeds the concentration at the
+      source less the one at the start, nor ``k_c v_max T`` (``k_c`` the field's largest
+      gradient); ``limit`` is the mean over the tests' starts of the smaller of the two.
+    """
+    from gymnasium.utils import seeding
+
+    from microrobot_env.engine import Swimmers
+    from microrobot_env.settings import make_config
+
+    cfg = make_config(**ekw)
+    if isinstance(cfg.field, LinearField):
+        if cfg.motility_noise == 0:
+            return limits(cfg)
+        lim = limits(make_config(**{**ekw, "motility_noise": 0.0}))
+        return Limits(lim.hard_limit, lim.hard_limit, lim.drift_limit)
+    t_life = cfg.n_decisions * cfg.decision_interval
+    hard = cfg.field.k_c * max(g.v for g in cfg.gaits) * t_life
+    u, _, _ = _geometry(cfg)
+    sw = Swimmers(cfg, len(seeds))
+    for i, s in enumerate(seeds):
+        sw.reset(i, seeding.np_random(int(s))[0])
+    peak = float(cfg.field.concentration(np.asarray(cfg.field.source, float)))
+    per_test = np.minimum(peak - np.asarray(sw.c_start, float), hard)
+    return Limits(float(per_test.mean()), hard, cfg.field.k_c * float(u.max()) * t_life)
+
+
 def oracle_gains(ekw: Mapping[str, Any], n_tests: int, seed: int) -> list[float]:
     """Test gains of :class:`~microrobot_env.policies.Oracle` on the paired starts of ``seed``."""
     from microrobot_env.evaluation import evaluate, test_seeds
@@ -159,7 +194,7 @@ def add_limits(rows: Sequence[Mapping[str, Any]], smoke: bool = False) -> list[d
     """``rows`` of the table with ``limit``, ``hard_limit``, ``drift_limit`` and ``score`` (mean /
     limit) from each row's setting."""
     from microrobot_env.settings import make_config
-    from microrobot_experiments.benchmark.methods import env_kwargs
+    from microrobot_experiments.benchmark.settings import env_kwargs
 
     cache: dict[tuple[str, int], Limits] = {}
     out = []

@@ -17,6 +17,14 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 from microrobot_env import io as mrio
+from microrobot_experiments.benchmark.settings import (
+    SMOKE_EPISODES,
+    SMOKE_TESTS,
+    budget,
+    env_kwargs,
+    parse_setting,
+    variant_changes,
+)
 from microrobot_experiments.benchmark.user_methods import registered
 from microrobot_experiments.core.identity import RunKey
 from microrobot_experiments.core.seeds import TEST_SEED
@@ -30,75 +38,8 @@ FIXED = ("shortsighted", "alternating", "adaptive")
 PAPER = "double_dqn"
 """The paper's double DQN (microrobot-train)."""
 
-SETTINGS = (
-    "IV-4-R1",
-    "I-2-R1",
-    "I-4-R1",
-    "II-2-R1",
-    "II-4-R1",
-    "III-2-R1",
-    "III-4-R1",
-    "IV-2-R1",
-    "IV-4-R2",
-    "IV-2-R2",
-)
-"""The benchmark's settings ``case-N_T-reward``, in the order they are computed."""
-
-COLUMNS = (
-    "method",
-    "case",
-    "n_memory",
-    "reward",
-    "seeds",
-    "mean",
-    "sem",
-    "frac_positive",
-    "train_seconds",
-    "mean_diff",
-    "sem_diff",
-    "frac_better",
-    "frac_worse",
-    "n_tests",
-    "limit",
-    "hard_limit",
-    "drift_limit",
-    "score",
-)
-
-SMOKE_T_LIFE = 2.0  # the lifespan of microrobot-train --smoke
-SMOKE_EPISODES = 3
-SMOKE_TESTS = 8
 ON_POLICY_SMOKE = {"n_envs": 2, "n_steps": 16}
 """Smoke sizes of the on-policy methods (a rollout fits the tiny budget)."""
-
-
-def parse_setting(text: str) -> tuple[str, int, str]:
-    """``'IV-4-R1'`` -> ``('IV', 4, 'R1')``; ValueError for anything else."""
-    from microrobot_env.gaits import CASES
-
-    parts = str(text).split("-")
-    ok = len(parts) == 3 and parts[0] in CASES and parts[1].isdigit() and parts[2] in ("R1", "R2")
-    if not ok or int(parts[1]) < 2:
-        raise ValueError(
-            f"setting={text!r} is not allowed: write case-N_T-reward, e.g. 'IV-4-R1' (case in "
-            f"{', '.join(CASES)}, N_T >= 2, reward R1 or R2)"
-        )
-    return parts[0], int(parts[1]), parts[2]
-
-
-def env_kwargs(case: str, n_memory: int, reward: str, smoke: bool = False) -> dict[str, Any]:
-    kw: dict[str, Any] = {"case": case, "n_memory": n_memory, "reward": reward}
-    if smoke:
-        kw["t_life"] = SMOKE_T_LIFE
-    return kw
-
-
-def budget(case: str, n_memory: int, episodes: int, smoke: bool = False) -> int:
-    """Decisions of ``episodes`` lifespans (the agent's decisions; the warm-up is the env's)."""
-    from microrobot_env.settings import make_config
-
-    cfg = make_config(**env_kwargs(case, n_memory, "R1", smoke))
-    return int(episodes * (cfg.n_decisions - cfg.n_warmup))
 
 
 def _linear(start: float):
@@ -122,7 +63,8 @@ test_file.__test__ = False  # type: ignore[attr-defined]  # not a pytest test
 
 class RunParams(NamedTuple):
     """The setting, seed and sizes of one benchmark run, from the sweep task's parameters (the
-    smoke sizes replace the budget and the tests at smoke size); the setting is checked."""
+    smoke sizes replace the budget and the tests at smoke size); the setting is checked.
+    ``variant``: one change of the setting's environment (:mod:`.settings`; '' none)."""
 
     case: str
     n_memory: int
@@ -132,28 +74,37 @@ class RunParams(NamedTuple):
     episodes: int
     n_tests: int
     test_seed: int
+    variant: str = ""
 
     @classmethod
     def of(cls, params: Mapping[str, Any]) -> RunParams:
         case, nt, reward = params["case"], int(params["n_memory"]), params["reward"]
         parse_setting(f"{case}-{nt}-{reward}")
+        variant = str(params.get("variant", ""))
+        variant_changes(variant)  # checked before any work
         smoke = bool(params["smoke"])
         return cls(
             case, nt, reward, int(params["seed"]), smoke,
             SMOKE_EPISODES if smoke else int(params["episodes"]),
-            SMOKE_TESTS if smoke else int(params["n_tests"]), int(params["test_seed"]),
+            SMOKE_TESTS if smoke else int(params["n_tests"]), int(params["test_seed"]), variant,
         )  # fmt: skip
 
     def env_kwargs(self) -> dict[str, Any]:
-        return env_kwargs(self.case, self.n_memory, self.reward, self.smoke)
+        return env_kwargs(self.case, self.n_memory, self.reward, self.smoke, self.variant)
+
+    @property
+    def epsilon(self) -> float:
+        """The variant's decision noise (0: none)."""
+        return variant_changes(self.variant).epsilon
 
     def budget(self) -> int:
-        return budget(self.case, self.n_memory, self.episodes, self.smoke)
+        return budget(self.case, self.n_memory, self.episodes, self.smoke, self.variant)
 
     def record(self) -> dict[str, Any]:
         """What a run's summary.json says of its setting and size."""
         keys = ("case", "n_memory", "reward", "seed", "episodes", "smoke")
-        return {k: getattr(self, k) for k in keys}
+        out = {k: getattr(self, k) for k in keys}
+        return {**out, "variant": self.variant} if self.variant else out
 
 
 def record_tests(policy: Any, run: RunParams, run_dir: Path) -> Any:
@@ -162,11 +113,11 @@ def record_tests(policy: Any, run: RunParams, run_dir: Path) -> Any:
     from microrobot_env.evaluation import evaluate
 
     ekw = run.env_kwargs()
-    res = evaluate(policy, ekw, n_tests=run.n_tests, seed=run.test_seed)
+    res = evaluate(policy, ekw, n_tests=run.n_tests, seed=run.test_seed, epsilon=run.epsilon)
     mrio.write_json(
         test_file(run_dir, run.test_seed),
-        {"n_tests": run.n_tests, "seed": run.test_seed, "env_kwargs": ekw, "gains": res.gains,
-         "seeds": res.seeds},
+        {"n_tests": run.n_tests, "seed": run.test_seed, "env_kwargs": ekw, "epsilon": run.epsilon,
+         "gains": res.gains, "seeds": res.seeds},
     )  # fmt: skip
     return res
 
@@ -343,7 +294,7 @@ class SB3Method:
             # The adapter's infos carry Monitor's episode record; VecMonitor's is the same numbers.
             warnings.filterwarnings("ignore", "The environment is already wrapped with a `Monitor`")
             venv = VecMonitor(
-                MicroRobotChemotaxisSB3VecEnv(n_envs, **ekw),
+                MicroRobotChemotaxisSB3VecEnv(n_envs, decision_noise=run.epsilon, **ekw),
                 filename=str(run_dir / "monitor.csv"),
                 info_keywords=("gain",),
             )  # rewrites monitor.csv: the episodes up to the checkpoint go back in
@@ -567,6 +518,7 @@ class BenchTrainTask:
             "test_seed": TEST_SEED,
             "smoke": False,
             "checkpoint_every": CHECKPOINT_EVERY,
+            "variant": "",
         }
 
     def run(self, params: Mapping[str, Any], run_dir: Path) -> dict[str, Any]:

@@ -75,29 +75,31 @@ import numpy as np
 from microrobot_env import io as mrio
 from microrobot_experiments.benchmark.limits import ORACLE, add_limits, oracle_gains
 from microrobot_experiments.benchmark.methods import (
-    COLUMNS,
     FIXED,
     METHODS,
     PAPER,
-    SETTINGS,
-    SMOKE_EPISODES,
-    SMOKE_TESTS,
     BenchTrainTask,
-    budget,
-    env_kwargs,
     learned_methods,
-    parse_setting,
     print_projection,
     projection,
     run_name,
     test_file,
 )
 from microrobot_experiments.benchmark.plots import curves_path, plot, plot_curves
+from microrobot_experiments.benchmark.settings import (
+    COLUMNS,
+    SETTINGS,
+    SMOKE_EPISODES,
+    SMOKE_TESTS,
+    budget,
+    env_kwargs,
+    parse_setting,
+)
 from microrobot_experiments.core import stats
 from microrobot_experiments.core.identity import RunKey
 from microrobot_experiments.core.seeds import TEST_SEED
 
-__all__ = [  # the benchmark's public names, including those of its two helper modules
+__all__ = [  # the benchmark's public names, including those of its helper modules
     "COLUMNS",
     "FIXED",
     "METHODS",
