@@ -196,6 +196,13 @@ FIGURES: tuple[Figure, ...] = (
         "results/benchmark_ablation.csv and PNG",
         "hours at full size: [the benchmark page](benchmark.md)",
     ),
+    Figure(
+        "benchmark_pilot",
+        "benchmark.pilot",
+        "benchmark: which variants of the settings rank methods (the pilot)",
+        "results/benchmark_pilot.csv and PNG",
+        "about 1 h of one core: [the benchmark page](benchmark.md)",
+    ),
 )
 """Every figure and table, in the order of the docs table."""
 
