@@ -58,8 +58,8 @@ def test_benchmark_smoke_table_and_resume(tmp_path):
         assert float(r["mean"]) == pytest.approx(float(by[r["method"]]["mean"]), rel=1e-12)
         assert float(r["sem"]) > 0 and int(r["n_tests"]) == bm.SMOKE_TESTS
         assert float(r["wall_seconds"]) == pytest.approx(by[r["method"]]["train_seconds"])
-        # SB3 runs record their CPU time; the paper's training records its wall time only
-        assert (r["cpu_seconds"] == "") == (r["method"] == bm.PAPER)
+        # every training records its CPU time (the paper's: microrobot-train's summary.json)
+        assert 0 < float(r["cpu_seconds"]) < 10 * float(r["wall_seconds"]) + 1
     for m in bm.METHODS:  # learning curves: SB3 logger (CSV, TensorBoard) and the episodes
         run = tmp_path / "bench" / f"{m}_caseIV_NT4_R1_seed0"
         assert (run / "progress.csv").is_file() and list(run.glob("events.out.tfevents.*"))

@@ -119,6 +119,9 @@ def test_train_script_writes_run_folder_and_resume_is_exact(tmp_path):
     for x, y in zip(a.q_net.parameters(), b.q_net.parameters(), strict=True):
         assert th.equal(x, y)
     assert b.n_episodes == 6 and b._n_updates == 6
+    whole, last = (json.loads((r / "summary.json").read_text()) for r in (full, resumed))
+    assert whole["resumed_from_episode"] == 0 and last["resumed_from_episode"] == 4
+    assert 0 < last["cpu_s"] and 0 < whole["cpu_s"] < 10 * whole["wall_s"] + 1
 
 
 def test_resume_refuses_changed_arguments(tmp_path):

@@ -304,8 +304,13 @@ def _learned(args: Args, method: str, case: str, nt: int, reward: str) -> list[S
             if not ((run / "model.zip").is_file() and (run / "summary.json").is_file()):
                 continue
             sf = run / "summary.json"
-            wall = float(mrio.finite(mrio.entry(mrio.read_json(sf), sf, "wall_s"), sf, "wall_s"))
-            out.append(SeedRun(seed, _paper_gains(args, run), wall, None))
+            summary = mrio.read_json(sf)
+            wall = float(mrio.finite(mrio.entry(summary, sf, "wall_s"), sf, "wall_s"))
+            # the CPU time of the whole training: recorded since 2026-12-24, of a run that
+            # never resumed (a resumed one records its last invocation's only)
+            whole = summary.get("resumed_from_episode") == 0 and "cpu_s" in summary
+            cpu = float(mrio.finite(summary["cpu_s"], sf, "cpu_s")) if whole else None
+            out.append(SeedRun(seed, _paper_gains(args, run), wall, cpu))
         else:
             run = Path(args.runs_dir) / run_name(method, case, nt, reward, seed)
             f = test_file(run, args.test_seed)

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import io
 import re
+import time
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -222,6 +223,7 @@ def _train_locked(args: Args, run: Path, env, kwargs: dict[str, Any], stop) -> N
         )
     recorder = EpisodeLog(model, args, run, start, wall0, lines, stop)
     model.episode_callback = recorder
+    cpu0 = time.process_time()
     try:
         model.learn_episodes(args.episodes)
     except KeyboardInterrupt:  # a second signal: stopped mid-episode, no new checkpoint
@@ -255,6 +257,10 @@ def _train_locked(args: Args, run: Path, env, kwargs: dict[str, Any], stop) -> N
             "target_copies": model.n_target_copies,
             "wall_s": wall,
             "decisions_per_s": model.num_timesteps / max(wall, 1e-9),
+            # process CPU seconds of this invocation's training (one torch thread by default);
+            # of the whole run only when it did not resume (resumed_from_episode 0)
+            "cpu_s": time.process_time() - cpu0,
+            "resumed_from_episode": start,
         },
     )
     print(
