@@ -94,3 +94,15 @@ def test_a_broken_registration_is_refused_naming_its_entry_point(
 def test_the_docs_show_the_example_as_it_is():
     page = (ROOT / "docs" / "benchmark.md").read_text()
     assert EXAMPLE.read_text().strip() in page
+
+
+def test_a_users_method_is_refused_a_variant_with_decision_noise(tmp_path, monkeypatch):
+    """Its learn() gets gym.make's arguments, which cannot carry the decision noise the tests
+    would apply: refused, not trained on another environment than it is tested on."""
+    _install(tmp_path, monkeypatch, "random_method:METHOD")
+    method = methods.method("random")
+    params = {**methods.BenchTrainTask().fields(), "method": "random", "smoke": True,
+              "variant": "eps0.1"}  # fmt: skip
+    with pytest.raises(ValueError, match="variant='eps0.1' is not allowed for the user's method"):
+        method.train(params, tmp_path / "run")
+    assert not (tmp_path / "run").exists()

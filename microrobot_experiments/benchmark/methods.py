@@ -414,6 +414,11 @@ class PolicyMethod:
         summary starts again), the test on the paired starts, ``test_seed<s>.json`` and
         ``summary.json`` (wall and process CPU seconds of :meth:`learn`; written last)."""
         run = RunParams.of(params)
+        if run.epsilon > 0:  # learn() sees gym.make's arguments, which hold no decision noise
+            raise ValueError(
+                f"variant={run.variant!r} is not allowed for the user's method {self.name!r}: "
+                "its learn() gets gym.make's arguments, which carry no decision noise"
+            )
         if run_dir.exists():
             shutil.rmtree(run_dir)
         run_dir.mkdir(parents=True)
