@@ -1,7 +1,7 @@
 """The pilot that picks the benchmark's new settings: which variants of the paper's settings still
 rank methods (docs/benchmark.md, "The pilot").
 
-    python -m microrobot_experiments.benchmark.pilot                  # about 1 h of one core
+    python -m microrobot_experiments.benchmark.pilot                  # about 1 h of one core (PPO)
     python -m microrobot_experiments.benchmark.pilot --settings IV-4-R1-xi0.08 --methods ppo a2c
     python -m microrobot_experiments.benchmark.pilot --table-only     # the table from the runs
     python -m microrobot_experiments.benchmark.pilot --smoke          # seconds, for tests
@@ -55,10 +55,13 @@ CANDIDATES = (
     "IV-4-R1-stokes",
     "IV-4-R1-sdpd",
     "IV-4-R1-T40",
+    "IV-2-R1-xi0.08",
+    "IV-2-R1-sigma0.06",
 )
 """Candidates of the new settings: the noises of Sec. IV.C at the paper's levels (xi = 0.08,
-sigma* = 0.06, epsilon = 0.1) in cases II and IV, the two sources, the project's two gait tables
-and half the lifespan, each a variant of a paper setting."""
+sigma* = 0.06, epsilon = 0.1) in cases II and IV (and two of them at N_T = 2 in case IV), the
+two sources, the project's two gait tables and half the lifespan, each a variant of a paper
+setting."""
 RANKS_BELOW = 0.85
 """A setting ranks methods when the best trained method's score is below this."""
 COLUMNS = (
