@@ -31,6 +31,7 @@ from typing import Any
 from microrobot_env import io as mrio
 from microrobot_experiments.benchmark.limits import ORACLE, setting_limits
 from microrobot_experiments.benchmark.methods import BenchTrainTask, method, test_file
+from microrobot_experiments.benchmark.run import cached_gains
 from microrobot_experiments.benchmark.settings import (
     SMOKE_TESTS,
     env_kwargs,
@@ -130,15 +131,14 @@ def _reference_gains(args: Args, name: str, setting: str, n_tests: int) -> list[
     if name == ORACLE and eps > 0:
         return None
     cache = Path(args.runs_dir) / "fixed" / f"{name}_{setting}_test{args.test_seed}_n{n_tests}.json"
-    if cache.is_file():
-        return mrio.finite(
-            mrio.entry(mrio.read_json(cache), cache, "gains"), cache, "gains"
-        ).tolist()
     ekw = env_kwargs(*parse_setting(base), args.smoke, variant)
-    policy: Any = Oracle(ekw, test_seeds(args.test_seed, n_tests)) if name == ORACLE else name
-    gains = evaluate(policy, ekw, n_tests=n_tests, seed=args.test_seed, epsilon=eps).gains.tolist()
-    mrio.write_json(cache, {"gains": gains, "env_kwargs": ekw, "epsilon": eps})
-    return gains
+
+    def test() -> list[float]:
+        policy: Any = Oracle(ekw, test_seeds(args.test_seed, n_tests)) if name == ORACLE else name
+        res = evaluate(policy, ekw, n_tests=n_tests, seed=args.test_seed, epsilon=eps)
+        return res.gains.tolist()
+
+    return cached_gains(cache, test)
 
 
 def _run_dir(args: Args, name: str, setting: str) -> Path:
