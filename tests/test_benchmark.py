@@ -12,6 +12,9 @@ pytest.importorskip("yaml")
 
 from microrobot_env import io as mrio  # noqa: E402
 from microrobot_experiments.benchmark import run as bm  # noqa: E402
+from microrobot_experiments.benchmark.settings import Setting  # noqa: E402
+
+IV4R1 = Setting("IV", 4, "R1")
 
 
 def smoke_args(tmp_path, **kw):
@@ -79,9 +82,9 @@ def test_benchmark_smoke_table_and_resume(tmp_path):
     paper = mrio.read_csv(tmp_path / "bench" / "benchmark_paper_smoke_sweep.csv")
     assert [r["status"] for r in paper] == ["skipped"]
     assert rows2 == rows
-    plan = bm.projection(args, [("IV", 4, "R1")])
+    plan = bm.projection(args, [IV4R1])
     assert set(plan["missing_decisions"].values()) == {0} and not plan["unprojected"]
-    more = bm.projection(dataclasses.replace(args, seeds=(0, 1)), [("IV", 4, "R1")])
+    more = bm.projection(dataclasses.replace(args, seeds=(0, 1)), [IV4R1])
     assert more["missing_decisions"]["ppo"] == bm.budget("IV", 4, bm.SMOKE_EPISODES, True)
     assert more["projected_seconds"]["ppo"] > 0
     # --no-train on a fresh runs_dir: only the fixed strategies and the existing paper runs
@@ -143,7 +146,7 @@ def test_projection_uses_the_median_rate_of_the_finished_runs(tmp_path):
         run = tmp_path / "bench" / bm.run_name("ppo", "IV", 4, "R1", seed)
         run.mkdir(parents=True)
         mrio.write_json(run / "summary.json", {"train_seconds": seconds, "budget_decisions": n})
-    plan = bm.projection(args, [("IV", 4, "R1")])
+    plan = bm.projection(args, [IV4R1])
     assert plan["missing_decisions"] == {"ppo": n}
     assert plan["seconds_per_decision"]["ppo"] == pytest.approx(3.0 / n)
     assert plan["projected_seconds"]["ppo"] == pytest.approx(3.0)
@@ -155,7 +158,7 @@ def test_projection_uses_the_median_rate_of_the_finished_runs(tmp_path):
         run.mkdir(parents=True)
         summary = {"train_seconds": seconds, "budget_decisions": n, "policy": policy}
         mrio.write_json(run / "summary.json", summary)
-    assert bm.projection(args, [("IV", 4, "R1")])["projected_seconds"]["recurrentppo"] == (
+    assert bm.projection(args, [IV4R1])["projected_seconds"]["recurrentppo"] == (
         pytest.approx(2 * 25.0)
     )  # the median of the two loop runs, for two missing seeds
     run = tmp_path / "bench" / bm.run_name("recurrentppo", "IV", 4, "R1", 2)
@@ -164,9 +167,45 @@ def test_projection_uses_the_median_rate_of_the_finished_runs(tmp_path):
         run / "summary.json",
         {"train_seconds": 4.0, "budget_decisions": n, "policy": "SequenceLstmPolicy"},
     )
-    assert bm.projection(args, [("IV", 4, "R1")])["projected_seconds"]["recurrentppo"] == (
+    assert bm.projection(args, [IV4R1])["projected_seconds"]["recurrentppo"] == (
         pytest.approx(4.0)
     )
+
+
+def test_variant_settings_train_test_and_join_the_table(tmp_path):
+    """A variant's runs carry it in their names and environments (the paper's double DQN
+    through microrobot-train's arguments, decision noise in its tests too); its rows join the
+    table after the other settings' rows, which a run of other settings keeps."""
+    methods = ("shortsighted", bm.ORACLE, bm.PAPER, "ppo")
+    bm.main(smoke_args(tmp_path, methods=methods))
+    first = mrio.read_csv(tmp_path / "benchmark.csv")
+    variants = ("IV-4-R1-xi0.08", "II-4-R1-eps0.1")
+    bm.main(dataclasses.replace(smoke_args(tmp_path, methods=methods), settings=variants))
+    table = mrio.read_csv(tmp_path / "benchmark.csv")
+    assert table[: len(first)] == first  # IV-4-R1's rows kept as they were
+    got = [(r["setting"], r["method"]) for r in table[len(first) :]]
+    assert got == [(variants[0], m) for m in methods] + [
+        (variants[1], m) for m in methods if m != bm.ORACLE  # its twin cannot follow the noise
+    ]
+    assert [r["setting"] for r in mrio.read_csv(tmp_path / "benchmark_seeds.csv")] == [
+        "IV-4-R1", "IV-4-R1", *[v for v in variants for _ in range(2)],
+    ]  # fmt: skip
+    xi = mrio.read_json(tmp_path / "paper" / "caseIV_NT4_R1_xi0.08_seed0" / "config.json")
+    assert xi["env_kwargs"]["sensing_noise"] == 0.08
+    eps = mrio.read_json(tmp_path / "paper" / "caseII_NT4_R1_eps0.1_seed0" / "config.json")
+    assert eps["args"]["decision_noise"] == 0.1 and eps["args"]["case"] == "II"
+    ppo = tmp_path / "bench" / "ppo_caseII_NT4_R1_eps0.1_seed0"
+    assert mrio.read_json(ppo / "test_seed1000.json")["epsilon"] == 0.1
+    # the double DQN's tests see the decision noise: without it, the same model on the same
+    # starts gains otherwise
+    from microrobot_experiments.training import test_model
+
+    dqn = next(r for r in table if r["setting"] == variants[1] and r["method"] == bm.PAPER)
+    run = tmp_path / "paper" / "caseII_NT4_R1_eps0.1_seed0"
+    quiet = test_model.compare(run, bm.SMOKE_TESTS, 1000, strategies=("drl",))["drl"].gains
+    noisy = test_model.compare(run, bm.SMOKE_TESTS, 1000, 0.1, strategies=("drl",))["drl"].gains
+    assert float(dqn["mean"]) == pytest.approx(noisy.mean(), rel=1e-12)
+    assert not np.allclose(quiet, noisy)
 
 
 def test_bad_input_is_refused_before_work(tmp_path):
@@ -176,8 +215,13 @@ def test_bad_input_is_refused_before_work(tmp_path):
         bm.main(dataclasses.replace(smoke_args(tmp_path), methods=("sac",)))
     with pytest.raises(ValueError, match="episodes=0 is not allowed"):
         bm.main(dataclasses.replace(smoke_args(tmp_path), episodes=0))
+    with pytest.raises(ValueError, match="variant='xi-1' is not allowed"):
+        bm.main(dataclasses.replace(smoke_args(tmp_path), settings=("IV-4-R1-xi-1",)))
+    with pytest.raises(ValueError, match="a setting is given twice"):
+        bm.main(dataclasses.replace(smoke_args(tmp_path), settings=("IV-4-R1", "IV-4-R1")))
     assert not os.path.exists(tmp_path / "bench")
-    np.testing.assert_equal(bm.parse_setting("III-2-R2"), ("III", 2, "R2"))
+    assert bm.setting_of("III-2-R2") == ("III", 2, "R2", "")
+    assert bm.setting_of("IV-2-R1-sigma0.06").name == "IV-2-R1-sigma0.06"
 
 
 def test_smoke_runs_never_land_among_the_real_ones():
@@ -269,9 +313,10 @@ def test_ablation_trains_each_variant_with_its_options_and_pairs_it(tmp_path):
 
 
 def test_limits_only_adds_the_oracle_and_the_scores_without_runs(tmp_path):
-    """--limits-only: the table of another build (no runs here) gains the oracle's row after the
-    fixed strategies, the limit and the score; its rows are kept; a rerun is the same."""
-    cols = bm.COLUMNS[: bm.COLUMNS.index("limit")]
+    """--limits-only: the table of another build (no runs here, written before the ``setting``
+    column) gains the oracle's row after the fixed strategies, the setting, the limit and the
+    score; its rows are kept; a rerun is the same."""
+    cols = bm.COLUMNS[bm.COLUMNS.index("method") : bm.COLUMNS.index("limit")]
     old = [
         {**dict.fromkeys(cols, "0"), "method": m, "case": "IV", "n_memory": "4", "reward": "R1"}
         for m in (*bm.FIXED, "ppo")
@@ -283,6 +328,7 @@ def test_limits_only_adds_the_oracle_and_the_scores_without_runs(tmp_path):
     table = mrio.read_csv(tmp_path / "benchmark.csv")
     assert tuple(table[0]) == bm.COLUMNS
     assert [r["method"] for r in table] == [*bm.FIXED, bm.ORACLE, "ppo"]
+    assert {r["setting"] for r in table} == {"IV-4-R1"}
     ppo, oracle = table[-1], table[-2]
     assert float(ppo["score"]) == pytest.approx(3.5 / float(ppo["limit"]))
     assert 0 < float(oracle["mean"]) < float(oracle["limit"]) < float(oracle["hard_limit"])

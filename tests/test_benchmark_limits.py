@@ -17,9 +17,9 @@ from microrobot_experiments.benchmark.limits import (
     pair_credit,
     switching_bound,
 )
-from microrobot_experiments.benchmark.settings import SETTINGS, parse_setting
+from microrobot_experiments.benchmark.settings import PAPER_SETTINGS, parse_setting
 
-ENVS = sorted({parse_setting(s)[:2] for s in SETTINGS})  # the ten settings' (case, N_T)
+ENVS = sorted({parse_setting(s)[:2] for s in PAPER_SETTINGS})  # the ten settings' (case, N_T)
 
 
 class Periodic:
@@ -108,9 +108,13 @@ def test_the_limit_scales_with_the_gradient_and_refuses_what_it_does_not_bound()
 
 
 def test_add_limits_scores_rows_by_their_setting():
-    rows = add_limits([{"case": "IV", "n_memory": "4", "mean": "69.0"}])
+    """A row of a paper setting (here of a table without the ``setting`` column) gets its
+    switching bound, one of a motility-noise variant the hard limit."""
+    old = {"case": "IV", "n_memory": "4", "reward": "R1", "mean": "69.0"}
+    rows = add_limits([old, {"setting": "IV-4-R1-sigma0.06", "mean": "69.0"}])
     lim = limits(make_config(case="IV", n_memory=4))
     assert rows[0]["limit"] == lim.limit and rows[0]["score"] == pytest.approx(69.0 / lim.limit)
+    assert rows[1]["limit"] == lim.hard_limit > lim.limit
 
 
 @pytest.mark.parametrize("case,nt", ENVS)

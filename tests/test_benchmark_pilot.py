@@ -94,7 +94,7 @@ def test_the_pilot_trains_tests_resumes_and_writes_its_table(tmp_path, capsys):
                    (settings[1], "shortsighted"), (settings[1], "ppo")]  # fmt: skip
     for r in rows:
         assert math.isclose(float(r["score"]), float(r["mean"]) / float(r["limit"]))
-    run = tmp_path / "runs" / "ppo_IV-4-R1-eps0.1_seed0"
+    run = tmp_path / "runs" / "ppo_caseIV_NT4_R1_eps0.1_seed0"  # the benchmark's run name
     test = mrio.read_json(run / "test_seed1000.json")
     assert test["epsilon"] == 0.1 and test["env_kwargs"]["case"] == "IV"
     summary = mrio.read_json(run / "summary.json")

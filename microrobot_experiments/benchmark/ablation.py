@@ -46,7 +46,8 @@ VARIANTS: dict[str, Mapping[str, Any]] = {
 """Variant name -> the ``microrobot-train`` options it changes from the paper's protocol."""
 
 # the benchmark's columns without its limits (the ablation compares variants of one method)
-COLUMNS = ("variant", "loss", "lr_decay", *BENCHMARK_COLUMNS[1 : BENCHMARK_COLUMNS.index("limit")])
+_SHARED = BENCHMARK_COLUMNS[BENCHMARK_COLUMNS.index("case") : BENCHMARK_COLUMNS.index("limit")]
+COLUMNS = ("variant", "loss", "lr_decay", *_SHARED)
 """Columns of the table, those of the benchmark's with the variant and its two options in place
 of the method: ``mean``/``sem`` over seeds of each seed's mean test gain,
 ``mean_diff``/``sem_diff`` the paired difference to shortsighted pooled over seeds and starts,

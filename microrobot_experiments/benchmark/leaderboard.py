@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from microrobot_env import io as mrio
+from microrobot_experiments.benchmark.settings import row_setting
 from microrobot_experiments.core import cli
 
 __all__ = ["Args", "Leaderboard", "leaderboard", "main", "markdown", "plot", "setting_name"]
@@ -29,9 +30,8 @@ DISCRIMINATING = 0.85
 """A setting ranks methods when its best learned method scores below this (the issue's bar)."""
 
 
-def setting_name(row: Mapping[str, Any]) -> str:
-    """``IV-4-R1``: case, N_T and reward of a row (the benchmark's ``--settings`` spelling)."""
-    return f"{row['case']}-{int(row['n_memory'])}-{row['reward']}"
+setting_name = row_setting
+"""``IV-4-R1`` or ``IV-4-R1-xi0.08``: the setting of a table row (its ``setting`` column)."""
 
 
 @dataclass(frozen=True)

@@ -30,6 +30,7 @@ import numpy as np
 
 from microrobot_env.fields import LinearField
 from microrobot_env.swimmer import SwimmerConfig
+from microrobot_experiments.core.seeds import TEST_SEED
 
 __all__ = [
     "LIMIT_COLUMNS",
@@ -190,18 +191,25 @@ def oracle_gains(ekw: Mapping[str, Any], n_tests: int, seed: int) -> list[float]
     return evaluate(policy, ekw, n_tests=n_tests, seed=seed).gains.tolist()
 
 
-def add_limits(rows: Sequence[Mapping[str, Any]], smoke: bool = False) -> list[dict[str, Any]]:
+def add_limits(
+    rows: Sequence[Mapping[str, Any]],
+    smoke: bool = False,
+    n_tests: int = 1000,
+    test_seed: int = TEST_SEED,
+) -> list[dict[str, Any]]:
     """``rows`` of the table with ``limit``, ``hard_limit``, ``drift_limit`` and ``score`` (mean /
-    limit) from each row's setting."""
-    from microrobot_env.settings import make_config
-    from microrobot_experiments.benchmark.settings import env_kwargs
+    limit) from each row's setting (:func:`setting_limits` over the ``n_tests`` test starts of
+    ``test_seed``; they matter for a source field only)."""
+    from microrobot_env.evaluation import test_seeds
+    from microrobot_experiments.benchmark.settings import row_setting, setting_of
 
-    cache: dict[tuple[str, int], Limits] = {}
+    cache: dict[str, Limits] = {}
     out = []
     for r in rows:
-        key = (str(r["case"]), int(r["n_memory"]))
+        s = setting_of(row_setting(r))
+        key = f"{s.case}-{s.n_memory}-{s.variant}"  # the reward changes no limit
         if key not in cache:
-            cache[key] = limits(make_config(**env_kwargs(key[0], key[1], "R1", smoke)))
+            cache[key] = setting_limits(s.env_kwargs(smoke), test_seeds(test_seed, n_tests))
         lim = cache[key]
         mean = float(r["mean"])
         out.append(

@@ -49,9 +49,13 @@ def _linear(start: float):
     return schedule
 
 
-def run_name(method: str, case: str, n_memory: int, reward: str, seed: int) -> str:
-    """The run folder of ``method`` in a setting (the paper's double DQN: the shared run)."""
-    return RunKey(case, n_memory, reward, seed, "" if method == PAPER else method).name
+def run_name(
+    method: str, case: str, n_memory: int, reward: str, seed: int, variant: str = ""
+) -> str:
+    """The run folder of ``method`` in a setting and its ``variant`` (the paper's double DQN:
+    the shared run)."""
+    prefix = "" if method == PAPER else method
+    return RunKey(case, n_memory, reward, seed, prefix, variant=variant).name
 
 
 def test_file(run_dir: Path, test_seed: int) -> Path:
@@ -467,9 +471,10 @@ def projection(args: Any, settings) -> dict[str, Any]:
         done, current, todo = [], [], 0
         sb3 = known[name]
         policy = sb3.policy(sb3.hyperparameters()["policy"]) if name in METHODS else None
-        for case, nt, reward in settings:
+        for st in settings:
             for seed in args.seeds:
-                f = Path(args.runs_dir) / run_name(name, case, nt, reward, seed) / "summary.json"
+                run = run_name(name, st.case, st.n_memory, st.reward, seed, st.variant)
+                f = Path(args.runs_dir) / run / "summary.json"
                 if f.is_file():
                     s = mrio.read_json(f)
                     done.append(s["train_seconds"] / s["budget_decisions"])
@@ -479,7 +484,7 @@ def projection(args: Any, settings) -> dict[str, Any]:
                     finished_seconds += s["train_seconds"]
                 else:
                     episodes = SMOKE_EPISODES if args.smoke else args.episodes
-                    todo += budget(case, nt, episodes, args.smoke)
+                    todo += budget(st.case, st.n_memory, episodes, args.smoke, st.variant)
         missing[name] = todo
         if done:
             rate[name] = float(statistics.median(current or done))

@@ -13,9 +13,11 @@ shortsighted and of the oracle on the benchmark's paired starts, and one seed of
 mean on IV-4-R1, at a seventh of RecurrentPPO's cost). ``score = mean / limit``; a candidate
 ranks methods when the best trained method's score is below :data:`RANKS_BELOW`.
 
-The trainings are runs of the benchmark's sweep task (``<runs_dir>/<method>_<setting>_seed<s>/``:
-model, summary, monitor.csv, TensorBoard events; resumable, a finished run is skipped) and the
-fixed tests are cached beside them, so an interrupted pilot goes on where it stopped. The table
+The trainings are runs of the benchmark's sweep task, named and placed as the benchmark's
+(``runs/benchmark/<method>_case<C>_NT<n>_<R>_<variant>_seed<s>/``: model, summary, monitor.csv,
+TensorBoard events; resumable, a finished run is skipped), and the fixed tests are the
+benchmark's cached ones, so an interrupted pilot goes on where it stopped and the benchmark
+reuses what the pilot trained. The table
 ``--out`` (``results/benchmark_pilot.csv``, :data:`COLUMNS`, written atomically) has one row per
 (setting, method); ``--fig`` draws the scores.
 """
@@ -30,15 +32,9 @@ from typing import Any
 
 from microrobot_env import io as mrio
 from microrobot_experiments.benchmark.limits import ORACLE, setting_limits
-from microrobot_experiments.benchmark.methods import BenchTrainTask, method, test_file
-from microrobot_experiments.benchmark.run import cached_gains
-from microrobot_experiments.benchmark.settings import (
-    SMOKE_TESTS,
-    env_kwargs,
-    parse_setting,
-    split_setting,
-    variant_changes,
-)
+from microrobot_experiments.benchmark.methods import BenchTrainTask, method, run_name, test_file
+from microrobot_experiments.benchmark.run import fixed_gains
+from microrobot_experiments.benchmark.settings import SMOKE_TESTS, setting_of
 from microrobot_experiments.core import stats
 from microrobot_experiments.core.seeds import TEST_SEED
 
@@ -89,8 +85,9 @@ class Args:
     """paired test starts"""
     test_seed: int = TEST_SEED
     """seed of the test starts"""
-    runs_dir: str = "runs/benchmark_pilot"
-    """the pilot's runs and cached tests"""
+    runs_dir: str = "runs/benchmark"
+    """the runs and cached tests (the benchmark's: a pilot run is the benchmark's run of that
+    method, setting and seed; at smoke size runs/benchmark_smoke)"""
     out: str = "results/benchmark_pilot.csv"
     """the table"""
     fig: str = "results/benchmark_pilot.png"
@@ -105,9 +102,7 @@ class Args:
 
 def _check(args: Args) -> None:
     for text in args.settings:
-        base, variant = split_setting(text)
-        parse_setting(base)
-        variant_changes(variant)
+        setting_of(text)
     for m in args.methods:
         method(m)
     if args.episodes < 1 or args.n_tests < 1:
@@ -120,29 +115,9 @@ def _gains(path: Path) -> list[float]:
     return mrio.finite(mrio.entry(mrio.read_json(path), path, "gains"), path, "gains").tolist()
 
 
-def _reference_gains(args: Args, name: str, setting: str, n_tests: int) -> list[float] | None:
-    """Test gains of shortsighted or the oracle on the setting (cached); None for the oracle
-    under decision noise, which its twin of the environment cannot follow."""
-    from microrobot_env.evaluation import evaluate, test_seeds
-    from microrobot_env.policies import Oracle
-
-    base, variant = split_setting(setting)
-    eps = variant_changes(variant).epsilon
-    if name == ORACLE and eps > 0:
-        return None
-    cache = Path(args.runs_dir) / "fixed" / f"{name}_{setting}_test{args.test_seed}_n{n_tests}.json"
-    ekw = env_kwargs(*parse_setting(base), args.smoke, variant)
-
-    def test() -> list[float]:
-        policy: Any = Oracle(ekw, test_seeds(args.test_seed, n_tests)) if name == ORACLE else name
-        res = evaluate(policy, ekw, n_tests=n_tests, seed=args.test_seed, epsilon=eps)
-        return res.gains.tolist()
-
-    return cached_gains(cache, test)
-
-
 def _run_dir(args: Args, name: str, setting: str) -> Path:
-    return Path(args.runs_dir) / f"{name}_{setting}_seed{args.seed}"
+    s = setting_of(setting)
+    return Path(args.runs_dir) / run_name(name, s.case, s.n_memory, s.reward, args.seed, s.variant)
 
 
 def _train(args: Args, name: str, setting: str) -> None:
@@ -151,12 +126,12 @@ def _train(args: Args, name: str, setting: str) -> None:
     task = BenchTrainTask()
     if task.is_complete(run_dir):
         return
-    base, variant = split_setting(setting)
-    case, nt, reward = parse_setting(base)
+    s = setting_of(setting)
     params = {
-        **task.fields(), "method": name, "case": case, "n_memory": nt, "reward": reward,
-        "seed": args.seed, "episodes": args.episodes, "n_tests": args.n_tests,
-        "test_seed": args.test_seed, "smoke": args.smoke, "variant": variant,
+        **task.fields(), "method": name, "case": s.case, "n_memory": s.n_memory,
+        "reward": s.reward, "seed": args.seed, "episodes": args.episodes,
+        "n_tests": args.n_tests, "test_seed": args.test_seed, "smoke": args.smoke,
+        "variant": s.variant,
     }  # fmt: skip
     task.run(params, run_dir)
 
@@ -176,13 +151,12 @@ def rows_of(args: Args, setting: str) -> list[dict[str, Any]]:
     """The table's rows of one candidate: the references, then every finished training."""
     from microrobot_env.evaluation import test_seeds
 
-    base, variant = split_setting(setting)
+    s = setting_of(setting)
     n_tests = SMOKE_TESTS if args.smoke else args.n_tests
-    ekw = env_kwargs(*parse_setting(base), args.smoke, variant)
-    lim = setting_limits(ekw, test_seeds(args.test_seed, n_tests))
+    lim = setting_limits(s.env_kwargs(args.smoke), test_seeds(args.test_seed, n_tests))
     rows = []
     for name in REFERENCES:
-        gains = _reference_gains(args, name, setting, n_tests)
+        gains = fixed_gains(args, name, s)
         if gains is not None:
             rows.append(_row(setting, name, gains, lim))
     for name in args.methods:
@@ -222,7 +196,14 @@ def plot(rows: list[dict[str, Any]], path: Path) -> Path:
 def main(args: Args) -> int:
     from tqdm import tqdm
 
+    from microrobot_experiments.core.cli import replace_defaults
+
     _check(args)
+    if args.smoke:  # smoke runs carry the real runs' names: never beside them
+        root = "runs/benchmark_smoke"
+        args = replace_defaults(
+            args, runs_dir=root, out=f"{root}/benchmark_pilot.csv", fig=f"{root}/benchmark_pilot.png"
+        )
     rows: list[dict[str, Any]] = []
     for setting in tqdm(args.settings, desc="pilot", disable=not args.progress):
         if not args.table_only:

@@ -11,6 +11,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from microrobot_experiments.benchmark.methods import FIXED, METHODS, PAPER, run_name
+from microrobot_experiments.benchmark.settings import Setting, row_setting
 
 
 class RunsLayout(Protocol):
@@ -28,11 +29,11 @@ def plot(rows: list[Mapping[str, Any]], path: Path, title: str) -> Path:
     from microrobot_experiments.figures import plotting
 
     plt = plotting.setup_matplotlib()
-    settings = list(dict.fromkeys((r["case"], int(r["n_memory"]), r["reward"]) for r in rows))
+    settings = list(dict.fromkeys(row_setting(r) for r in rows))
     order = [m for m in (*FIXED, PAPER, *METHODS) if m != "shortsighted"]
     order += sorted({r["method"] for r in rows} - set(order) - {"shortsighted"})  # users' methods
     methods = [m for m in order if any(r["method"] == m for r in rows)]
-    by = {(r["method"], r["case"], int(r["n_memory"]), r["reward"]): r for r in rows}
+    by = {(r["method"], row_setting(r)): r for r in rows}
     ncols = min(5, len(settings))
     nrows = math.ceil(len(settings) / ncols)
     fig, axes = plt.subplots(
@@ -40,7 +41,7 @@ def plot(rows: list[Mapping[str, Any]], path: Path, title: str) -> Path:
     )
     for ax, s in zip(axes.flat, settings, strict=False):
         for j, m in enumerate(methods):
-            r = by.get((m, *s))
+            r = by.get((m, s))
             if r is None:
                 continue
             err = float(r["sem"]) if int(r["seeds"]) > 1 else float(r["sem_diff"])
@@ -50,7 +51,7 @@ def plot(rows: list[Mapping[str, Any]], path: Path, title: str) -> Path:
         ax.axhline(0.0, color="k", lw=0.8)
         ax.set_xticks(range(len(methods)))
         ax.set_xticklabels(methods, rotation=60, ha="right", fontsize=7)
-        ax.set_title(f"case {s[0]}, N_T = {s[1]}, {s[2]}", fontsize=8)
+        ax.set_title(s, fontsize=8)
     for ax in axes.flat[len(settings) :]:
         ax.axis("off")
     for ax in axes[:, 0]:
@@ -62,14 +63,14 @@ def plot(rows: list[Mapping[str, Any]], path: Path, title: str) -> Path:
     return out
 
 
-def curve(args: RunsLayout, method: str, case: str, n_memory: int, reward: str, seed: int):
+def curve(args: RunsLayout, method: str, s: Setting, seed: int):
     """Training gain per episode of one finished run (None if missing): SB3 runs from
     ``monitor.csv`` (episodes in the order they ended), double DQN from ``episodes.csv``."""
+    name = run_name(method, s.case, s.n_memory, s.reward, seed, s.variant)
     if method == PAPER:
-        f = Path(args.paper_runs_dir) / run_name(method, case, n_memory, reward, seed)
-        f = f / "episodes.csv"
+        f = Path(args.paper_runs_dir) / name / "episodes.csv"
     else:
-        f = Path(args.runs_dir) / run_name(method, case, n_memory, reward, seed) / "monitor.csv"
+        f = Path(args.runs_dir) / name / "monitor.csv"
     if not f.is_file() or not (f.parent / "summary.json").is_file():
         return None
     lines = [line for line in f.read_text().splitlines() if not line.startswith("#")]
@@ -90,7 +91,7 @@ def plot_curves(args: RunsLayout, settings, path: Path, window: int = 50) -> Pat
     for s in settings:
         lines = {}
         for m in learned:
-            cs = [c for seed in args.seeds if (c := curve(args, m, *s, seed)) is not None]
+            cs = [c for seed in args.seeds if (c := curve(args, m, s, seed)) is not None]
             if cs:
                 n = min(len(c) for c in cs)
                 lines[m] = (np.mean([stats.moving_average(c[:n], window) for c in cs], 0), len(cs))
@@ -108,7 +109,7 @@ def plot_curves(args: RunsLayout, settings, path: Path, window: int = 50) -> Pat
         for m, (y, k) in lines.items():
             j = (*FIXED, PAPER, *METHODS).index(m) - 1
             ax.plot(np.arange(1, len(y) + 1), y, color=f"C{j}", lw=1, label=f"{m} ({k})")
-        ax.set_title(f"case {s[0]}, N_T = {s[1]}, {s[2]}", fontsize=8)
+        ax.set_title(s.name, fontsize=8)
         ax.set_xlabel("episode", fontsize=7)
         ax.legend(fontsize=5)
     for ax in axes.flat[len(panels) :]:

@@ -91,12 +91,13 @@ from microrobot_experiments.benchmark.settings import (
     SETTINGS,
     SMOKE_EPISODES,
     SMOKE_TESTS,
+    Setting,
     budget,
-    env_kwargs,
-    parse_setting,
+    row_setting,
+    setting_of,
+    variant_changes,
 )
 from microrobot_experiments.core import stats
-from microrobot_experiments.core.identity import RunKey
 from microrobot_experiments.core.seeds import TEST_SEED
 
 __all__ = [  # the benchmark's public names, including those of its helper modules
@@ -118,6 +119,7 @@ __all__ = [  # the benchmark's public names, including those of its helper modul
     "plot",
     "projection",
     "seed_rows",
+    "setting_of",
     "smoke_defaults",
     "table",
 ]
@@ -128,7 +130,8 @@ class Args:
     """The chemotaxis benchmark: fixed strategies, the paper's double DQN and SB3 algorithms."""
 
     settings: tuple[str, ...] = SETTINGS
-    """settings case-N_T-reward, computed in this order"""
+    """settings case-N_T-reward[-variant], computed in this order (the rows of other settings
+    in --out and --seeds-out are kept)"""
     methods: tuple[str, ...] = (*FIXED, ORACLE, PAPER, *METHODS)
     """methods (fixed strategies, the oracle, double_dqn, SB3 algorithms)"""
     seeds: tuple[int, ...] = (0, 1, 2, 3, 4)
@@ -174,8 +177,10 @@ class Args:
     """progress bars"""
 
 
-def _validate(args: Args) -> list[tuple[str, int, str]]:
-    settings = [parse_setting(s) for s in args.settings]
+def _validate(args: Args) -> list[Setting]:
+    settings = [setting_of(s) for s in args.settings]
+    if len({s.name for s in settings}) < len(settings):
+        raise ValueError(f"settings={list(args.settings)!r}: a setting is given twice")
     known = (*FIXED, ORACLE, PAPER, *learned_methods())
     for m in args.methods:
         if m not in known:
@@ -196,43 +201,62 @@ def _validate(args: Args) -> list[tuple[str, int, str]]:
     return settings
 
 
-def sb3_grid(args: Args, settings) -> dict[str, Any] | None:
+def sb3_sweep(args: Args, settings: list[Setting]):
+    """The SB3 trainings of ``settings`` as a sweep of task ``benchmark_train``: setting by
+    setting, seed by seed, method by method, each run named by :func:`run_name`; None when no
+    SB3 method is asked for."""
+    from microrobot_experiments.sweeps.grid import RunSpec, Sweep
+
     known = learned_methods()
     methods = [m for m in args.methods if m in known]
     if not methods:
         return None
-    grids = [
-        {"case": [c], "n_memory": [n], "reward": [r], "seed": list(args.seeds), "method": methods}
-        for c, n, r in settings
-    ]
-    return {
-        "name": "benchmark_smoke" if args.smoke else "benchmark",
-        "task": "benchmark_train",
-        "base": {
-            "episodes": args.episodes,
-            "n_tests": args.n_tests,
-            "test_seed": args.test_seed,
-            "smoke": args.smoke,
-        },
-        "grid": grids,
-        "run_name": RunKey.template("{method}"),
+    base = {
+        "episodes": args.episodes,
+        "n_tests": args.n_tests,
+        "test_seed": args.test_seed,
+        "smoke": args.smoke,
     }
+    runs = []
+    for s in settings:
+        for seed in args.seeds:
+            for m in methods:
+                point = {"case": s.case, "n_memory": s.n_memory, "reward": s.reward,
+                         "variant": s.variant, "seed": seed, "method": m}  # fmt: skip
+                name = run_name(m, s.case, s.n_memory, s.reward, seed, s.variant)
+                runs.append(RunSpec(name, {**base, **point}, point))
+    return Sweep("benchmark_smoke" if args.smoke else "benchmark", "benchmark_train", tuple(runs))
 
 
-def paper_grid(args: Args, settings) -> dict[str, Any]:
+def paper_train_changes(s: Setting) -> dict[str, Any]:
+    """``microrobot-train``'s arguments of setting ``s``'s environment: the case, N_T and reward,
+    the variant's environment (its gaits replace the case) and its decision noise."""
+    v = variant_changes(s.variant)
+    out: dict[str, Any] = {"case": None if "gaits" in v.env else s.case}
+    out.update({"n_memory": s.n_memory, "reward": s.reward, **v.env})
+    if v.epsilon > 0:
+        out["decision_noise"] = v.epsilon
+    return out
+
+
+def paper_sweep(args: Args, settings: list[Setting]):
+    """The paper's double-DQN trainings of ``settings`` (task ``train``, the shared runs
+    ``case<C>_NT<n>_<R>[_<variant>]_seed<s>``)."""
+    from microrobot_experiments.sweeps.grid import RunSpec, Sweep
+
     base: dict[str, Any] = {"smoke": True} if args.smoke else {}
     if args.episodes != 1600:
         base["episodes"] = args.episodes
-    return {
-        "name": "benchmark_paper_smoke" if args.smoke else "benchmark_paper",
-        "task": "train",
-        "base": base,
-        "grid": [
-            {"case": [c], "n_memory": [n], "reward": [r], "seed": list(args.seeds)}
-            for c, n, r in settings
-        ],
-        "run_name": RunKey.template(),
-    }
+    runs = []
+    for s in settings:
+        for seed in args.seeds:
+            point = {"case": s.case, "n_memory": s.n_memory, "reward": s.reward,
+                     "variant": s.variant, "seed": seed}  # fmt: skip
+            params = {**base, **paper_train_changes(s), "seed": seed}
+            name = run_name(PAPER, s.case, s.n_memory, s.reward, seed, s.variant)
+            runs.append(RunSpec(name, params, point))
+    name = "benchmark_paper_smoke" if args.smoke else "benchmark_paper"
+    return Sweep(name, "train", tuple(runs))
 
 
 def cached_gains(cache: Path, compute) -> list[float]:
@@ -247,34 +271,44 @@ def cached_gains(cache: Path, compute) -> list[float]:
     return list(gains)
 
 
-def _fixed_gains(args: Args, method: str, case: str, nt: int, reward: str) -> list[float]:
+def fixed_gains(args: Any, method: str, s: Setting) -> list[float] | None:
+    """Test gains of a fixed strategy or the oracle in setting ``s``, cached under
+    ``<args.runs_dir>/fixed/`` (``args``: the benchmark's or the pilot's, with ``runs_dir``,
+    ``smoke``, ``n_tests`` and ``test_seed``); None for the oracle under decision noise, which
+    its twin of the environment cannot follow."""
     from microrobot_env.evaluation import evaluate
 
+    if method == ORACLE and s.epsilon > 0:
+        return None
     n_tests = SMOKE_TESTS if args.smoke else args.n_tests
-    # the fixed strategies do not depend on the reward: one test per (case, N_T)
+    # the fixed strategies do not depend on the reward: one test per (case, N_T, variant)
+    tag = f"_{s.variant}" if s.variant else ""
     cache = (
         Path(args.runs_dir)
         / "fixed"
-        / f"{method}_case{case}_NT{nt}_test{args.test_seed}_n{n_tests}.json"
+        / f"{method}_case{s.case}_NT{s.n_memory}{tag}_test{args.test_seed}_n{n_tests}.json"
     )
-    ekw = env_kwargs(case, nt, reward, args.smoke)
+    ekw = s.env_kwargs(args.smoke)
     if method == ORACLE:
         return cached_gains(cache, lambda: oracle_gains(ekw, n_tests, args.test_seed))
     return cached_gains(
-        cache, lambda: evaluate(method, ekw, n_tests=n_tests, seed=args.test_seed).gains.tolist()
+        cache,
+        lambda: evaluate(
+            method, ekw, n_tests=n_tests, seed=args.test_seed, epsilon=s.epsilon
+        ).gains.tolist(),
     )
 
 
-def _paper_gains(args: Args, run: Path) -> list[float]:
+def _paper_gains(args: Args, run: Path, epsilon: float) -> list[float]:
     from microrobot_experiments.training import test_model
 
     n_tests = SMOKE_TESTS if args.smoke else args.n_tests
     cache = Path(args.runs_dir) / "double_dqn" / f"{run.name}_test{args.test_seed}_n{n_tests}.json"
     return cached_gains(
         cache,
-        lambda: test_model.compare(run, n_tests, args.test_seed, strategies=("drl",))[
-            "drl"
-        ].gains.tolist(),
+        lambda: test_model.compare(
+            run, n_tests, args.test_seed, epsilon=epsilon, strategies=("drl",)
+        )["drl"].gains.tolist(),
     )
 
 
@@ -295,12 +329,13 @@ SEED_COLUMNS = (
 standard error over its test starts."""
 
 
-def _learned(args: Args, method: str, case: str, nt: int, reward: str) -> list[SeedRun]:
+def _learned(args: Args, method: str, s: Setting) -> list[SeedRun]:
     """Per finished seed: test gains and training seconds."""
     out = []
     for seed in args.seeds:
+        name = run_name(method, s.case, s.n_memory, s.reward, seed, s.variant)
         if method == PAPER:
-            run = Path(args.paper_runs_dir) / run_name(PAPER, case, nt, reward, seed)
+            run = Path(args.paper_runs_dir) / name
             if not ((run / "model.zip").is_file() and (run / "summary.json").is_file()):
                 continue
             sf = run / "summary.json"
@@ -310,9 +345,9 @@ def _learned(args: Args, method: str, case: str, nt: int, reward: str) -> list[S
             # never resumed (a resumed one records its last invocation's only)
             whole = summary.get("resumed_from_episode") == 0 and "cpu_s" in summary
             cpu = float(mrio.finite(summary["cpu_s"], sf, "cpu_s")) if whole else None
-            out.append(SeedRun(seed, _paper_gains(args, run), wall, cpu))
+            out.append(SeedRun(seed, _paper_gains(args, run, s.epsilon), wall, cpu))
         else:
-            run = Path(args.runs_dir) / run_name(method, case, nt, reward, seed)
+            run = Path(args.runs_dir) / name
             f = test_file(run, args.test_seed)
             if not ((run / "summary.json").is_file() and f.is_file()):
                 continue
@@ -332,17 +367,18 @@ def _learned(args: Args, method: str, case: str, nt: int, reward: str) -> list[S
     return out
 
 
-def _row(method: str, case: str, nt: int, reward: str, per_seed, ref) -> dict[str, Any]:
+def _row(method: str, s: Setting, per_seed, ref) -> dict[str, Any]:
     """One row of the table from per-seed (gains, training seconds), paired with ``ref``."""
     gains = [np.asarray(g, float) for g, _ in per_seed]
     ps = stats.paired_summary(gains, [ref] * len(gains))
     means = np.array([g.mean() for g in gains])
     sem = stats.sem(means if len(gains) > 1 else gains[0])  # one seed: over the starts
     return {
+        "setting": s.name,
         "method": method,
-        "case": case,
-        "n_memory": nt,
-        "reward": reward,
+        "case": s.case,
+        "n_memory": s.n_memory,
+        "reward": s.reward,
         "seeds": len(gains),
         "mean": float(means.mean()),
         "sem": sem,
@@ -356,11 +392,10 @@ def _row(method: str, case: str, nt: int, reward: str, per_seed, ref) -> dict[st
     }
 
 
-def learned_runs(args: Args, settings) -> dict[tuple[str, str, int, str], list[SeedRun]]:
+def learned_runs(args: Args, settings) -> dict[tuple[str, Setting], list[SeedRun]]:
     """The finished trainings of every learned method in ``settings``, read once, keyed by
-    (method, case, N_T, reward): what :func:`table` and :func:`seed_rows` both summarise."""
-    return {(method, case, nt, reward): _learned(args, method, case, nt, reward)
-            for case, nt, reward in settings for method in args.methods
+    (method, setting): what :func:`table` and :func:`seed_rows` both summarise."""
+    return {(method, s): _learned(args, method, s) for s in settings for method in args.methods
             if method not in (*FIXED, ORACLE)}  # fmt: skip
 
 
@@ -370,16 +405,21 @@ def table(args: Args, settings, learned=None) -> list[dict[str, Any]]:
     score (:func:`~microrobot_experiments.benchmark.limits.add_limits`)."""
     learned = learned_runs(args, settings) if learned is None else learned
     rows = []
-    for case, nt, reward in settings:
-        ref = _fixed_gains(args, "shortsighted", case, nt, reward)
+    for s in settings:
+        ref = fixed_gains(args, "shortsighted", s)
         for method in args.methods:
             if method in (*FIXED, ORACLE):
-                per_seed = [(_fixed_gains(args, method, case, nt, reward), 0.0)]
+                gains = fixed_gains(args, method, s)
+                per_seed = [] if gains is None else [(gains, 0.0)]
             else:
-                per_seed = [(r.gains, r.wall) for r in learned[(method, case, nt, reward)]]
+                per_seed = [(r.gains, r.wall) for r in learned[(method, s)]]
             if per_seed:
-                rows.append(_row(method, case, nt, reward, per_seed, ref))
-    return add_limits(rows, args.smoke)
+                rows.append(_row(method, s, per_seed, ref))
+    return add_limits(rows, args.smoke, _n_tests(args), args.test_seed)
+
+
+def _n_tests(args: Args) -> int:
+    return SMOKE_TESTS if args.smoke else args.n_tests
 
 
 def seed_rows(args: Args, settings, learned=None) -> list[dict[str, Any]]:
@@ -388,11 +428,11 @@ def seed_rows(args: Args, settings, learned=None) -> list[dict[str, Any]]:
     starts, and what the training cost."""
     learned = learned_runs(args, settings) if learned is None else learned
     rows = []
-    for (method, case, nt, reward), runs in learned.items():
+    for (method, s), runs in learned.items():
         for r in runs:
             g = np.asarray(r.gains, float)
             rows.append({
-                "method": method, "setting": f"{case}-{nt}-{reward}", "seed": r.seed,
+                "method": method, "setting": s.name, "seed": r.seed,
                 "mean": float(g.mean()), "sem": float(stats.sem(g)), "n_tests": g.size,
                 "cpu_seconds": r.cpu, "wall_seconds": r.wall,
             })  # fmt: skip
@@ -403,35 +443,49 @@ def limits_only(args: Args, settings) -> list[dict[str, Any]]:
     """The existing table ``args.out`` with an oracle row per setting in ``settings`` (tested
     here, placed after the setting's fixed strategies) and the limit and score columns on every
     row: what this step adds without the training runs (the other rows are kept as read)."""
-    old = [r for r in mrio.read_csv(args.out) if r["method"] != ORACLE]
-    order = list(dict.fromkeys((r["case"], int(r["n_memory"]), r["reward"]) for r in old))
-    for case, nt, reward in settings:
-        if (case, nt, reward) not in order:
+    old = [{**r, "setting": row_setting(r)} for r in mrio.read_csv(args.out)]
+    old = [r for r in old if r["method"] != ORACLE]
+    order = list(dict.fromkeys(r["setting"] for r in old))
+    for s in settings:
+        if s.name not in order:
             raise ValueError(
-                f"setting='{case}-{nt}-{reward}' has no rows in {args.out}: build the table first "
+                f"setting={s.name!r} has no rows in {args.out}: build the table first "
                 "(python -m microrobot_experiments.benchmark.run --no-train)"
             )
+    chosen = {s.name: s for s in settings}
     rows: list[dict[str, Any]] = []
     for key in order:
-        mine = [r for r in old if (r["case"], int(r["n_memory"]), r["reward"]) == key]
-        if key in settings:
-            ref = _fixed_gains(args, "shortsighted", *key)
-            oracle = _row(ORACLE, *key, [(_fixed_gains(args, ORACLE, *key), 0.0)], ref)
+        mine = [r for r in old if r["setting"] == key]
+        if key in chosen and (gains := fixed_gains(args, ORACLE, chosen[key])) is not None:
+            ref = fixed_gains(args, "shortsighted", chosen[key])
+            oracle = _row(ORACLE, chosen[key], [(gains, 0.0)], ref)
             at = sum(1 for r in mine if r["method"] in FIXED)
             mine = [*mine[:at], oracle, *mine[at:]]
         rows.extend(mine)
-    return add_limits(rows, args.smoke)
+    return add_limits(rows, args.smoke, _n_tests(args), args.test_seed)
+
+
+def merged(path: str | Path, rows: list[dict[str, Any]], settings) -> list[dict[str, Any]]:
+    """``rows`` (of ``settings``) with the rows of every other setting of the existing table
+    ``path``, in the table's order (a new setting at the end): a run of some settings updates
+    theirs and keeps the others'."""
+    names = {s.name for s in settings}
+    old = mrio.read_csv(path) if Path(path).is_file() else []
+    old = [{**r, "setting": row_setting(r)} for r in old]
+    kept = [r for r in old if r["setting"] not in names]
+    order = dict.fromkeys([*(r["setting"] for r in old), *(s.name for s in settings)])
+    return [r for key in order for r in (*kept, *rows) if r["setting"] == key]
 
 
 def print_table(rows: list[Mapping[str, Any]]) -> None:
     print(
-        f"{'method':>13} {'case':>4} {'N_T':>3} {'rew':>3} {'seeds':>5} {'mean':>8} {'sem':>6} "
+        f"{'setting':>18} {'method':>13} {'seeds':>5} {'mean':>8} {'sem':>6} "
         f"{'diff':>8} {'frac+':>5} {'train_s':>8} {'limit':>7} {'score':>5}"
     )
     for r in rows:
         print(
-            f"{r['method']:>13} {r['case']:>4} {r['n_memory']:>3} {r['reward']:>3} "
-            f"{r['seeds']:>5} {float(r['mean']):8.3f} {float(r['sem']):6.3f} "
+            f"{row_setting(r):>18} {r['method']:>13} {r['seeds']:>5} "
+            f"{float(r['mean']):8.3f} {float(r['sem']):6.3f} "
             f"{float(r['mean_diff']):8.3f} {float(r['frac_positive']):5.2f} "
             f"{float(r['train_seconds']):8.1f} {float(r['limit']):7.2f} {float(r['score']):5.3f}"
         )
@@ -446,7 +500,7 @@ def markdown_table(rows: list[Mapping[str, Any]]) -> str:
     lines = [head, "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         lines.append(
-            f"| {r['case']} N_T={r['n_memory']} {r['reward']} | {r['method']} | {r['seeds']} | "
+            f"| {row_setting(r)} | {r['method']} | {r['seeds']} | "
             f"{float(r['mean']):.2f} | {float(r['sem']):.2f} | "
             f"{float(r['mean_diff']):+.2f} ± {float(r['sem_diff']):.2f} | "
             f"{float(r['frac_positive']):.2f} | {float(r['train_seconds']):.0f} | "
@@ -503,25 +557,22 @@ def main(args: Args) -> list[dict[str, Any]]:
         print(f"wrote {out}")
         return rows
     ray = {"ray_address": args.ray_address or None, "ray_local": args.ray_local}
-    if PAPER in args.methods:
-        grid = paper_grid(args, settings)
-        if args.train_paper:
-            sweep.run_sweep(
-                grid,
-                args.paper_runs_dir,
-                1,
-                progress=args.progress,
-                out=Path(args.runs_dir) / f"{grid['name']}_sweep.csv",
-                **ray,
-            )
-    if args.train:
-        grid = sb3_grid(args, settings)
-        if grid is not None:
-            sweep.run_sweep(grid, args.runs_dir, args.workers, progress=args.progress, **ray)
+    if PAPER in args.methods and args.train_paper:
+        runs = paper_sweep(args, settings)
+        sweep.run_sweep(
+            runs,
+            args.paper_runs_dir,
+            1,
+            progress=args.progress,
+            out=Path(args.runs_dir) / f"{runs.name}_sweep.csv",
+            **ray,
+        )
+    if args.train and (runs := sb3_sweep(args, settings)) is not None:
+        sweep.run_sweep(runs, args.runs_dir, args.workers, progress=args.progress, **ray)
     learned = learned_runs(args, settings)  # every run's tests read once, for both tables
-    rows = table(args, settings, learned)
+    rows = merged(out, table(args, settings, learned), settings)
     mrio.write_csv(out, [{c: r[c] for c in COLUMNS} for r in rows])
-    per_seed = seed_rows(args, settings, learned)
+    per_seed = merged(args.seeds_out, seed_rows(args, settings, learned), settings)
     mrio.write_csv(args.seeds_out, [[r[c] for c in SEED_COLUMNS] for r in per_seed], SEED_COLUMNS)
     if rows:
         plot(rows, fig, title)

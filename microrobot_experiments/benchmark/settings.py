@@ -22,14 +22,16 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Mapping
 from typing import Any, NamedTuple
 
 __all__ = [
-    "COLUMNS", "SETTINGS", "SMOKE_EPISODES", "SMOKE_TESTS", "SMOKE_T_LIFE", "VARIANT_HELP",
-    "Variant", "budget", "env_kwargs", "parse_setting", "split_setting", "variant_changes",
+    "COLUMNS", "PAPER_SETTINGS", "SETTINGS", "SMOKE_EPISODES", "SMOKE_TESTS", "SMOKE_T_LIFE",
+    "VARIANT_HELP", "VARIANT_SETTINGS", "Setting", "Variant", "budget", "env_kwargs",
+    "parse_setting", "row_setting", "setting_of", "split_setting", "variant_changes",
 ]  # fmt: skip
 
-SETTINGS = (
+PAPER_SETTINGS = (
     "IV-4-R1",
     "I-2-R1",
     "I-4-R1",
@@ -41,9 +43,23 @@ SETTINGS = (
     "IV-4-R2",
     "IV-2-R2",
 )
-"""The benchmark's settings ``case-N_T-reward``, in the order they are computed."""
+"""The paper's settings ``case-N_T-reward``, in the order they are computed."""
+VARIANT_SETTINGS = (
+    "IV-2-R1-xi0.08",
+    "IV-2-R1-sigma0.06",
+    "II-4-R1-xi0.08",
+    "II-4-R1-sigma0.06",
+    "II-4-R1-eps0.1",
+    "IV-4-R1-sigma0.06",
+    "IV-4-R1-stokes",
+)
+"""The settings that rank methods, chosen by the pilot (:mod:`.pilot`): in each the best method
+the pilot trained scored below 0.85 (docs/benchmark.md)."""
+SETTINGS = PAPER_SETTINGS + VARIANT_SETTINGS
+"""The benchmark's settings, in the order they are computed."""
 
 COLUMNS = (
+    "setting",
     "method",
     "case",
     "n_memory",
@@ -81,6 +97,47 @@ def parse_setting(text: str) -> tuple[str, int, str]:
             f"{', '.join(CASES)}, N_T >= 2, reward R1 or R2)"
         )
     return parts[0], int(parts[1]), parts[2]
+
+
+class Setting(NamedTuple):
+    """One setting of the benchmark: a paper setting and at most one variant of it."""
+
+    case: str
+    n_memory: int
+    reward: str
+    variant: str = ""
+    """'' (the paper's environment) or one of :func:`variant_changes`"""
+
+    @property
+    def name(self) -> str:
+        """``IV-4-R1`` or ``IV-4-R1-xi0.08``: the ``--settings`` spelling and the table's."""
+        head = f"{self.case}-{self.n_memory}-{self.reward}"
+        return f"{head}-{self.variant}" if self.variant else head
+
+    def env_kwargs(self, smoke: bool = False) -> dict[str, Any]:
+        """``gym.make``'s keyword arguments (:func:`env_kwargs`)."""
+        return env_kwargs(self.case, self.n_memory, self.reward, smoke, self.variant)
+
+    @property
+    def epsilon(self) -> float:
+        """The variant's decision noise (0: none)."""
+        return variant_changes(self.variant).epsilon
+
+
+def setting_of(text: str) -> Setting:
+    """``'IV-4-R1-xi0.08'`` -> ``Setting('IV', 4, 'R1', 'xi0.08')``; ValueError for a bad case,
+    N_T, reward or variant."""
+    base, variant = split_setting(text)
+    variant_changes(variant)
+    return Setting(*parse_setting(base), variant)
+
+
+def row_setting(row: Mapping[str, Any]) -> str:
+    """The setting of a table row: its ``setting`` column, or ``case-N_T-reward`` for a table
+    written before the column existed (every row of such a table is a paper setting)."""
+    if row.get("setting"):
+        return str(row["setting"])
+    return f"{row['case']}-{int(row['n_memory'])}-{row['reward']}"
 
 
 def env_kwargs(

@@ -1,9 +1,10 @@
 """Run identity: the name of a training run's folder, written in one place.
 
 A training run of the paper's settings lives in ``runs/<name>/`` with ``<name>`` =
-``[<prefix>_]case<case>_NT<n_memory>_<reward>[_init<init>]_seed<seed>``, e.g.
+``[<prefix>_]case<case>_NT<n_memory>_<reward>[_<variant>][_init<init>]_seed<seed>``, e.g.
 ``caseIV_NT4_R1_seed0`` (``microrobot-train``'s default), ``ppo_caseIV_NT4_R1_seed0`` (a
-benchmark method) or ``fig14_15_caseII_NT2_R1_seed0``. Every command that looks a run up, and
+benchmark method), ``ppo_caseIV_NT4_R1_xi0.08_seed0`` (a benchmark method in a variant of the
+setting) or ``fig14_15_caseII_NT2_R1_seed0``. Every command that looks a run up, and
 every sweep grid that names its runs (``run_name``, a format string the sweep fills in from each
 point, :meth:`RunKey.template`), goes through :class:`RunKey`, so that a run trained by one
 command is found by the others.
@@ -17,7 +18,7 @@ from typing import Any
 
 __all__ = ["RunKey"]
 
-_NAME = "{head}{label}_NT{n_memory}_{reward}{init}_seed{seed}"
+_NAME = "{head}{label}_NT{n_memory}_{reward}{variant}{init}_seed{seed}"
 """The one format of a run name (``head``: the prefix and ``_``; ``label``: ``case<case>``)."""
 
 
@@ -37,6 +38,8 @@ class RunKey:
     """the command or method whose run it is (``"ppo"``, ``"fig14_15"``); empty: the shared run"""
     init: str = ""
     """initial weights when not the paper's (``"pytorch"``: the name ends ``_initpytorch_...``)"""
+    variant: str = ""
+    """the benchmark's change of the setting's environment (``"xi0.08"``); empty: none"""
 
     @property
     def name(self) -> str:
@@ -46,6 +49,7 @@ class RunKey:
             label="custom" if self.case is None else f"case{self.case}",
             n_memory=self.n_memory,
             reward=self.reward,
+            variant=f"_{self.variant}" if self.variant else "",
             init=f"_init{self.init}" if self.init else "",
             seed=self.seed,
         )
@@ -68,6 +72,7 @@ class RunKey:
             label="case{case}",
             n_memory="{n_memory}",
             reward=reward,
+            variant="",
             init="",
             seed="{seed}",
         )
