@@ -167,9 +167,7 @@ def test_projection_uses_the_median_rate_of_the_finished_runs(tmp_path):
         run / "summary.json",
         {"train_seconds": 4.0, "budget_decisions": n, "policy": "SequenceLstmPolicy"},
     )
-    assert bm.projection(args, [IV4R1])["projected_seconds"]["recurrentppo"] == (
-        pytest.approx(4.0)
-    )
+    assert bm.projection(args, [IV4R1])["projected_seconds"]["recurrentppo"] == (pytest.approx(4.0))
 
 
 def test_variant_settings_train_test_and_join_the_table(tmp_path):
@@ -184,9 +182,9 @@ def test_variant_settings_train_test_and_join_the_table(tmp_path):
     table = mrio.read_csv(tmp_path / "benchmark.csv")
     assert table[: len(first)] == first  # IV-4-R1's rows kept as they were
     got = [(r["setting"], r["method"]) for r in table[len(first) :]]
-    assert got == [(variants[0], m) for m in methods] + [
-        (variants[1], m) for m in methods if m != bm.ORACLE  # its twin cannot follow the noise
-    ]
+    # no oracle under decision noise: its twin of the environment cannot follow the noise
+    noisy = [(variants[1], m) for m in methods if m != bm.ORACLE]
+    assert got == [(variants[0], m) for m in methods] + noisy
     assert [r["setting"] for r in mrio.read_csv(tmp_path / "benchmark_seeds.csv")] == [
         "IV-4-R1", "IV-4-R1", *[v for v in variants for _ in range(2)],
     ]  # fmt: skip

@@ -201,9 +201,8 @@ def main(args: Args) -> int:
     _check(args)
     if args.smoke:  # smoke runs carry the real runs' names: never beside them
         root = "runs/benchmark_smoke"
-        args = replace_defaults(
-            args, runs_dir=root, out=f"{root}/benchmark_pilot.csv", fig=f"{root}/benchmark_pilot.png"
-        )
+        out, fig = f"{root}/benchmark_pilot.csv", f"{root}/benchmark_pilot.png"
+        args = replace_defaults(args, runs_dir=root, out=out, fig=fig)
     rows: list[dict[str, Any]] = []
     for setting in tqdm(args.settings, desc="pilot", disable=not args.progress):
         if not args.table_only:
