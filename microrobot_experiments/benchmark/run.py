@@ -3,6 +3,7 @@ users reach for, side by side on the paper's settings.
 
     python -m microrobot_experiments.benchmark.run                    # everything (resumable)
     python -m microrobot_experiments.benchmark.run --settings IV-4-R1 I-2-R1 --seeds 0 1
+    python -m microrobot_experiments.benchmark.run --settings IV-2-R1-xi0.08   # a variant
     python -m microrobot_experiments.benchmark.run --no-train         # the table from what exists
     python -m microrobot_experiments.benchmark.run --plot-only        # redraw the figure
     python -m microrobot_experiments.benchmark.run --limits-only      # oracle rows, limit, score
@@ -14,9 +15,11 @@ Methods. Fixed strategies (nothing trained): ``shortsighted`` (Algorithm 1, the 
 ``alternating`` and ``adaptive`` (:class:`~microrobot_env.policies.AdaptiveSignalling`, its
 defaults chosen once by :mod:`~microrobot_experiments.sweeps.adaptive_scan` on training starts).
 Learned:
-``double_dqn`` (the paper's protocol, ``microrobot-train``; runs ``case<C>_NT<n>_<R>_seed<s>``
-under ``--paper-runs-dir``) and five Stable-Baselines3 / sb3-contrib algorithms with the RL-Zoo
-files ``microrobot_experiments/hyperparams/<file>.yml``, each one
+``double_dqn`` (the paper's protocol, ``microrobot-train``; runs
+``case<C>_NT<n>_<R>[_<variant>]_seed<s>`` under ``--paper-runs-dir``, a variant's environment
+and decision noise given as ``microrobot-train``'s arguments) and five Stable-Baselines3 /
+sb3-contrib algorithms with the RL-Zoo files ``microrobot_experiments/hyperparams/<file>.yml``,
+each one
 :class:`~microrobot_experiments.benchmark.methods.SB3Method` of :data:`METHODS`: ``a2c``, ``ppo``,
 ``recurrentppo`` (LSTM) on 16 swimmers of the native vector environment
 (:class:`~microrobot_env.agents.vec_env.MicroRobotChemotaxisSB3VecEnv`), ``dqn`` and ``qrdqn`` on
@@ -28,6 +31,11 @@ N_T = 4; SB3 rounds up to whole rollouts). A file's ``n_timesteps`` is ignored, 
 (R1's 0.9) is replaced by the paper's discount for the setting's reward (0.9 R1, 0.1 R2); every
 other entry is used as written.
 
+Settings (:mod:`~microrobot_experiments.benchmark.settings`): the paper's ten ``case-N_T-reward``
+and the seven variants that rank methods (``IV-2-R1-xi0.08``: with sensing noise 0.08; chosen
+by :mod:`~microrobot_experiments.benchmark.pilot`). A variant is part of every name of its runs
+and caches, and its decision noise (``eps<e>``) acts in training and in every test.
+
 Tests: every method swims from the same ``n_tests`` (1000) starts of test seed 1000 (the seed of
 every command of this project), paired with shortsighted as
 :mod:`~microrobot_experiments.figures.claims`
@@ -36,15 +44,17 @@ pairs them (:func:`~microrobot_experiments.core.stats.paired_summary`). The SB3 
 so an
 interrupted benchmark continues with the next run; a run cut off half-way starts again), ordered
 setting by setting in the order given, seed by seed, method by method. Each run writes
-``<runs_dir>/<method>_case<C>_NT<n>_<R>_seed<s>/``: ``model.zip``, ``summary.json`` (budget,
-wall and process CPU seconds of the training: ``train_seconds``, ``cpu_seconds``),
+``<runs_dir>/<method>_case<C>_NT<n>_<R>[_<variant>]_seed<s>/``: ``model.zip``, ``summary.json``
+(budget, wall and process CPU seconds of the training: ``train_seconds``, ``cpu_seconds``),
 ``monitor.csv`` (the learning curve: one row per episode, return ``r``, length ``l``, final gain
 ``gain``), ``progress.csv`` and ``events.out.tfevents.*`` (SB3's logger: CSV and
 TensorBoard, ``tensorboard --logdir <runs_dir>``) and
 ``test_seed<seed>.json`` (the 1000 test gains).
 
 The table ``--out`` (``results/benchmark.csv``): one row per (method, setting) with at least one
-finished seed; ``seeds``; ``mean`` (mean test gain; the mean over seeds of each seed's mean);
+finished seed, ``setting`` naming it (``IV-4-R1``, ``IV-4-R1-xi0.08``); a run of some settings
+rewrites their rows and keeps the other settings' rows of the existing table (and of
+``--seeds-out``); ``seeds``; ``mean`` (mean test gain; the mean over seeds of each seed's mean);
 ``sem`` (its standard error over seeds; over the starts for one seed or a fixed strategy);
 ``frac_positive`` (fraction of seeds whose paired mean difference to shortsighted is positive);
 ``train_seconds`` (median wall time of one training over the seeds, robust to a run slowed by a
@@ -95,8 +105,8 @@ from microrobot_experiments.benchmark.settings import (
     budget,
     row_setting,
     setting_of,
-    variant_changes,
 )
+from microrobot_experiments.benchmark.trainings import paper_sweep, sb3_sweep
 from microrobot_experiments.core import stats
 from microrobot_experiments.core.seeds import TEST_SEED
 
@@ -199,64 +209,6 @@ def _validate(args: Args) -> list[Setting]:
             '"microrobot-chemotaxis[ray]"'
         )
     return settings
-
-
-def sb3_sweep(args: Args, settings: list[Setting]):
-    """The SB3 trainings of ``settings`` as a sweep of task ``benchmark_train``: setting by
-    setting, seed by seed, method by method, each run named by :func:`run_name`; None when no
-    SB3 method is asked for."""
-    from microrobot_experiments.sweeps.grid import RunSpec, Sweep
-
-    known = learned_methods()
-    methods = [m for m in args.methods if m in known]
-    if not methods:
-        return None
-    base = {
-        "episodes": args.episodes,
-        "n_tests": args.n_tests,
-        "test_seed": args.test_seed,
-        "smoke": args.smoke,
-    }
-    runs = []
-    for s in settings:
-        for seed in args.seeds:
-            for m in methods:
-                point = {"case": s.case, "n_memory": s.n_memory, "reward": s.reward,
-                         "variant": s.variant, "seed": seed, "method": m}  # fmt: skip
-                name = run_name(m, s.case, s.n_memory, s.reward, seed, s.variant)
-                runs.append(RunSpec(name, {**base, **point}, point))
-    return Sweep("benchmark_smoke" if args.smoke else "benchmark", "benchmark_train", tuple(runs))
-
-
-def paper_train_changes(s: Setting) -> dict[str, Any]:
-    """``microrobot-train``'s arguments of setting ``s``'s environment: the case, N_T and reward,
-    the variant's environment (its gaits replace the case) and its decision noise."""
-    v = variant_changes(s.variant)
-    out: dict[str, Any] = {"case": None if "gaits" in v.env else s.case}
-    out.update({"n_memory": s.n_memory, "reward": s.reward, **v.env})
-    if v.epsilon > 0:
-        out["decision_noise"] = v.epsilon
-    return out
-
-
-def paper_sweep(args: Args, settings: list[Setting]):
-    """The paper's double-DQN trainings of ``settings`` (task ``train``, the shared runs
-    ``case<C>_NT<n>_<R>[_<variant>]_seed<s>``)."""
-    from microrobot_experiments.sweeps.grid import RunSpec, Sweep
-
-    base: dict[str, Any] = {"smoke": True} if args.smoke else {}
-    if args.episodes != 1600:
-        base["episodes"] = args.episodes
-    runs = []
-    for s in settings:
-        for seed in args.seeds:
-            point = {"case": s.case, "n_memory": s.n_memory, "reward": s.reward,
-                     "variant": s.variant, "seed": seed}  # fmt: skip
-            params = {**base, **paper_train_changes(s), "seed": seed}
-            name = run_name(PAPER, s.case, s.n_memory, s.reward, seed, s.variant)
-            runs.append(RunSpec(name, params, point))
-    name = "benchmark_paper_smoke" if args.smoke else "benchmark_paper"
-    return Sweep(name, "train", tuple(runs))
 
 
 def cached_gains(cache: Path, compute) -> list[float]:
