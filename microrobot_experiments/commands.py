@@ -43,6 +43,7 @@ SDPD_JOBS = {
         "sdpd_jobs.gait_xcheck",
         "SDPD against Stokes, free and periodic, on the same robot",
     ),
+    "steady": ("sdpd_jobs.steady", "is a swimming run steady? gait and beat per window of beats"),
 }
 """``microrobot-sdpd`` jobs: module and description."""
 

@@ -50,6 +50,7 @@ __all__ = [
     "beat_mean_shape",
     "BeatWaveform",
     "beat_waveform",
+    "beat_windows",
 ]
 
 
@@ -491,3 +492,42 @@ def beat_waveform(
     normal /= np.linalg.norm(normal)
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(mean, axis=0), axis=1))])
     return BeatWaveform(s, mean, c, axis, normal)
+
+
+def beat_windows(
+    times: NDArray, com: NDArray, rot: NDArray, points: NDArray, period: float, window: int
+) -> dict[str, NDArray[np.float64]]:
+    """Whether a run is steady: its gait and its beat over consecutive windows of ``window``
+    whole beats from t = 0.
+
+    Per window: ``t0``, ``t1`` (its start and end), ``v``, ``kappa``, ``tau`` (the helix of the
+    window's mean body-frame twist, as :func:`estimate_gait` over those beats) and
+    ``amplitude`` (n_windows, m): the first-harmonic amplitude of each of the m points normal
+    to the mean axis (:meth:`BeatWaveform.transverse_amplitude` over the window). A run past
+    its start-up transient gives the same rows window after window, up to the beat-to-beat
+    scatter; a gait or an amplitude that still drifts says the measurement started too early
+    or ran too short.
+    """
+    if isinstance(window, bool) or not isinstance(window, int) or window < 1:
+        raise ValueError(f"window={window!r} is not allowed: give a whole number of beats >= 1")
+    times, points, rot = _body_samples(times, points, rot)
+    com = np.asarray(com, dtype=np.float64)
+    idx = _strobe_indices(times, 0.0, period)
+    U, W = beat_twists(times, com, rot, period, 0.0)
+    n = U.shape[0] // window
+    if n == 0:
+        raise ValueError(
+            f"beat_windows: the run has {U.shape[0]} whole beats, fewer than window={window}"
+        )
+    out: dict[str, list] = {k: [] for k in ("t0", "t1", "v", "kappa", "tau", "amplitude")}
+    for w in range(n):
+        a, b = idx[w * window], idx[(w + 1) * window]
+        beats = slice(w * window, (w + 1) * window)
+        helix = helix_from_twist(U[beats].mean(axis=0), W[beats].mean(axis=0))
+        shape = beat_waveform(times[a : b + 1], points[a : b + 1], rot[a : b + 1], period,
+                              float(times[a]))  # fmt: skip
+        for key, value in zip(
+            out, (times[a], times[b], *helix, shape.transverse_amplitude), strict=True
+        ):
+            out[key].append(value)
+    return {k: np.asarray(v, dtype=np.float64) for k, v in out.items()}

@@ -71,6 +71,13 @@ class SwimResult:
         transient (sdpd.analysis.beat_waveform)."""
         return analysis.beat_waveform(self.t, self.centerline, self.rot, self.period, self.t_start)
 
+    def windows(self, window: int = 3) -> dict[str, NDArray[np.float64]]:
+        """Gait and beat amplitude per window of ``window`` beats from t = 0: is the run
+        steady? (sdpd.analysis.beat_windows)."""
+        return analysis.beat_windows(
+            self.t, self.com, self.rot, self.centerline, self.period, window
+        )
+
     def trajectory_fit(self) -> dict[str, float] | None:
         """Helix fitted to the stroboscopic centre of mass after the transient (>= 3 beats)."""
         try:
