@@ -164,6 +164,17 @@ SDPD_CASES: dict[str, tuple[str, str, str]] = {
         _SDPD_PROTOCOL.replace("5 beats", "10 beats")
         + "; rho = 10 in the box 1.5 x the cpu box along each axis (25.5 x 18 x 15)",
     ),
+    "sdpd_rho10_box1.5_beats20": (
+        "results/sdpd_gaits_cpu_rho10_box1.5_beats20.json",
+        "sdpd_gaits_cpu_bulk_box1.5_rho10_beats20",
+        _SDPD_PROTOCOL.replace("5 beats", "20 beats")
+        + "; rho = 10 in the 1.5 x box, the 10-beat run continued",
+    ),
+    "sdpd_rho3_box1.5": (
+        "results/sdpd_gaits_cpu_rho3_box1.5.json",
+        "sdpd_gaits_cpu_bulk_box1.5_rho3_dt0.0004",
+        _SDPD_PROTOCOL + "; rho = 3 (dt 0.0004) in the 1.5 x box",
+    ),
 }
 """SDPD cases: (the gait table read, from the repository root; the `sdpd_gait_table` run folder
 under runs_dir whose gait_table.json is copied there first when it exists, "" none; protocol).
@@ -173,7 +184,9 @@ microrobot_experiments.sdpd_jobs.gait_table --preset cpu --no-robot-pairs --omeg
 `sdpd_rho10` by ``... --preset cpu --rho 10 --omegas 1.2 0.6``, `sdpd_d0_24` by ``... --preset
 cpu --d0 24 --omegas 1.2``, `sdpd_rho3` by ``... --preset cpu --rho 3 --dt-pref 0.0004 --omegas
 1.2``, `sdpd_rho10_box1.5` by ``... --preset cpu --rho 10 --box-scale 1.5 --measure-beats 10
---omegas 1.2`` (their default run folders); `sdpd_cpu_beats20`, `sdpd_rho10_beats20` and
+--omegas 1.2``, `sdpd_rho3_box1.5` by ``... --preset cpu --rho 3 --dt-pref 0.0004 --box-scale
+1.5 --omegas 1.2`` (their default run folders); `sdpd_rho10_box1.5_beats20` resumes a copy of
+the `sdpd_rho10_box1.5` folder with ``--name <folder> --measure-beats 20``; `sdpd_cpu_beats20`, `sdpd_rho10_beats20` and
 `sdpd_rho3_beats10` resume copies of the `cpu`, `rho = 10` and `rho = 3` run folders with
 ``--name <folder> --measure-beats 20 --omegas 1.2`` (10 for rho = 3)."""
 
