@@ -188,6 +188,13 @@ def test_variant_settings_train_test_and_join_the_table(tmp_path):
     assert [r["setting"] for r in mrio.read_csv(tmp_path / "benchmark_seeds.csv")] == [
         "IV-4-R1", "IV-4-R1", *[v for v in variants for _ in range(2)],
     ]  # fmt: skip
+    # a run of one setting and two methods rewrites those two rows (the same, from the cached
+    # tests) and keeps the other methods' rows of that setting and every other setting's
+    some = dataclasses.replace(
+        smoke_args(tmp_path, methods=("shortsighted", "ppo")), settings=variants[:1], train=False
+    )
+    bm.main(dataclasses.replace(some, train_paper=False))
+    assert mrio.read_csv(tmp_path / "benchmark.csv") == table
     xi = mrio.read_json(tmp_path / "paper" / "caseIV_NT4_R1_xi0.08_seed0" / "config.json")
     assert xi["env_kwargs"]["sensing_noise"] == 0.08
     eps = mrio.read_json(tmp_path / "paper" / "caseII_NT4_R1_eps0.1_seed0" / "config.json")

@@ -52,8 +52,8 @@ TensorBoard, ``tensorboard --logdir <runs_dir>``) and
 ``test_seed<seed>.json`` (the 1000 test gains).
 
 The table ``--out`` (``results/benchmark.csv``): one row per (method, setting) with at least one
-finished seed, ``setting`` naming it (``IV-4-R1``, ``IV-4-R1-xi0.08``); a run of some settings
-rewrites their rows and keeps the other settings' rows of the existing table (and of
+finished seed, ``setting`` naming it (``IV-4-R1``, ``IV-4-R1-xi0.08``); a run rewrites the rows
+of its settings and methods and keeps every other row of the existing table (and of
 ``--seeds-out``); ``seeds``; ``mean`` (mean test gain; the mean over seeds of each seed's mean);
 ``sem`` (its standard error over seeds; over the starts for one seed or a fixed strategy);
 ``frac_positive`` (fraction of seeds whose paired mean difference to shortsighted is positive);
@@ -141,7 +141,7 @@ class Args:
 
     settings: tuple[str, ...] = SETTINGS
     """settings case-N_T-reward[-variant], computed in this order (the rows of other settings
-    in --out and --seeds-out are kept)"""
+    and methods in --out and --seeds-out are kept)"""
     methods: tuple[str, ...] = (*FIXED, ORACLE, PAPER, *METHODS)
     """methods (fixed strategies, the oracle, double_dqn, SB3 algorithms)"""
     seeds: tuple[int, ...] = (0, 1, 2, 3, 4)
@@ -417,16 +417,25 @@ def limits_only(args: Args, settings) -> list[dict[str, Any]]:
     return add_limits(rows, args.smoke, _n_tests(args), args.test_seed)
 
 
-def merged(path: str | Path, rows: list[dict[str, Any]], settings) -> list[dict[str, Any]]:
-    """``rows`` (of ``settings``) with the rows of every other setting of the existing table
-    ``path``, in the table's order (a new setting at the end): a run of some settings updates
-    theirs and keeps the others'."""
-    names = {s.name for s in settings}
+def merged(
+    path: str | Path, rows: list[dict[str, Any]], args: Args, settings
+) -> list[dict[str, Any]]:
+    """``rows``, computed for ``settings`` x ``args.methods``, with every other row of the
+    existing table ``path``: a run rewrites the (setting, method) pairs it covers (a pair with no
+    finished run loses its row) and keeps the rest, settings in the table's order (a new one at
+    the end), methods in the benchmark's order."""
+    covered = {(s.name, m) for s in settings for m in args.methods}
     old = mrio.read_csv(path) if Path(path).is_file() else []
     old = [{**r, "setting": row_setting(r)} for r in old]
-    kept = [r for r in old if r["setting"] not in names]
-    order = dict.fromkeys([*(r["setting"] for r in old), *(s.name for s in settings)])
-    return [r for key in order for r in (*kept, *rows) if r["setting"] == key]
+    every = [r for r in old if (r["setting"], r["method"]) not in covered] + list(rows)
+    order = list(dict.fromkeys(r["setting"] for r in [*old, *rows]))
+    rank = {m: i for i, m in enumerate((*FIXED, ORACLE, PAPER, *METHODS))}
+
+    def key(r: Mapping[str, Any]) -> tuple[int, int, int]:
+        seed = int(r["seed"]) if "seed" in r else 0
+        return order.index(r["setting"]), rank.get(r["method"], len(rank)), seed
+
+    return sorted(every, key=key)
 
 
 def print_table(rows: list[Mapping[str, Any]]) -> None:
@@ -522,9 +531,9 @@ def main(args: Args) -> list[dict[str, Any]]:
     if args.train and (runs := sb3_sweep(args, settings)) is not None:
         sweep.run_sweep(runs, args.runs_dir, args.workers, progress=args.progress, **ray)
     learned = learned_runs(args, settings)  # every run's tests read once, for both tables
-    rows = merged(out, table(args, settings, learned), settings)
+    rows = merged(out, table(args, settings, learned), args, settings)
     mrio.write_csv(out, [{c: r[c] for c in COLUMNS} for r in rows])
-    per_seed = merged(args.seeds_out, seed_rows(args, settings, learned), settings)
+    per_seed = merged(args.seeds_out, seed_rows(args, settings, learned), args, settings)
     mrio.write_csv(args.seeds_out, [[r[c] for c in SEED_COLUMNS] for r in per_seed], SEED_COLUMNS)
     if rows:
         plot(rows, fig, title)

@@ -186,9 +186,10 @@ cpu --d0 24 --omegas 1.2``, `sdpd_rho3` by ``... --preset cpu --rho 3 --dt-pref 
 1.2``, `sdpd_rho10_box1.5` by ``... --preset cpu --rho 10 --box-scale 1.5 --measure-beats 10
 --omegas 1.2``, `sdpd_rho3_box1.5` by ``... --preset cpu --rho 3 --dt-pref 0.0004 --box-scale
 1.5 --omegas 1.2`` (their default run folders); `sdpd_rho10_box1.5_beats20` resumes a copy of
-the `sdpd_rho10_box1.5` folder with ``--name <folder> --measure-beats 20``; `sdpd_cpu_beats20`, `sdpd_rho10_beats20` and
-`sdpd_rho3_beats10` resume copies of the `cpu`, `rho = 10` and `rho = 3` run folders with
-``--name <folder> --measure-beats 20 --omegas 1.2`` (10 for rho = 3)."""
+the `sdpd_rho10_box1.5` folder with ``--name <folder> --measure-beats 20``; `sdpd_cpu_beats20`,
+`sdpd_rho10_beats20` and `sdpd_rho3_beats10` resume copies of the `cpu`, `rho = 10` and
+`rho = 3` run folders with ``--name <folder> --measure-beats 20 --omegas 1.2`` (10 for rho =
+3)."""
 
 
 def sdpd_rows(runs_dir: str | None = None) -> list[dict[str, Any]]:
