@@ -179,7 +179,7 @@ class Args:
     """no runs needed: test the oracle, add its rows and the limit and score columns to the
     existing table --out (its other rows kept as they are)"""
     markdown: bool = False
-    """also print the table as Markdown"""
+    """also print the table's rows of --settings as Markdown"""
     smoke: bool = False
     """tiny sizes for tests: 3 episodes of 2 s, 8 tests; folders left at their defaults move
     under runs/benchmark_smoke/"""
@@ -509,7 +509,7 @@ def main(args: Args) -> list[dict[str, Any]]:
         plot_curves(args, settings, curves_path(fig))
         print_table(rows)
         if args.markdown:
-            print(markdown_table(rows))
+            print(markdown_table([r for r in rows if row_setting(r) in args.settings]))
         return rows
     if args.limits_only:
         rows = limits_only(args, settings)
@@ -540,7 +540,7 @@ def main(args: Args) -> list[dict[str, Any]]:
         plot_curves(args, settings, curves_path(fig))
     print_table(rows)
     if args.markdown:
-        print(markdown_table(rows))
+        print(markdown_table([r for r in rows if row_setting(r) in args.settings]))
     print_projection(projection(args, settings))
     print(f"wrote {out}, {args.seeds_out} and {fig}")
     return rows
