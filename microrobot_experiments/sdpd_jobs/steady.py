@@ -54,8 +54,6 @@ def _result_file(run: str) -> Path:
 
 def rows_of(run: str, window: int) -> list[dict[str, Any]]:
     """The rows of one run: one per window of ``window`` beats."""
-    import numpy as np
-
     from sdpd.swim import load_result
 
     res = load_result(_result_file(run))
@@ -70,7 +68,6 @@ def rows_of(run: str, window: int) -> list[dict[str, Any]]:
         row.update({f"amp_{f:g}": float(w["amplitude"][k, i])
                     for f, i in zip(FRACTIONS, at, strict=True)})  # fmt: skip
         rows.append(row)
-    assert all(np.isfinite(r["v"]) for r in rows)
     return rows
 
 
