@@ -260,13 +260,16 @@ def with_kept_rows(path: str, fresh: list[dict[str, Any]]) -> list[dict[str, Any
     return [have[k] for k in sorted(have, key=lambda k: (order.index(k[0]), k[1]))]
 
 
-_DRAG_COLUMNS = ("model", "case", "pull", "box", "d0", "force", "xi", "xi_se", "eta_felt",
-                 "radius_matched")  # fmt: skip
+_DRAG_COLUMNS = ("model", "case", "pull", "box", "d0", "force", "t_run", "xi", "xi_se",
+                 "eta_felt", "radius_matched")  # fmt: skip
 
 
 def _drag_row(**values: Any) -> dict[str, Any]:
     """One row of the drag table in its column order, blank where a value does not apply."""
-    row = {"d0": "", "force": "", "xi_se": 0.0, "eta_felt": "", "radius_matched": "", **values}
+    row = {"d0": "", "force": "", "t_run": "", "xi_se": 0.0, "eta_felt": "", "radius_matched": "",
+           **values}  # fmt: skip
+    if values.get("model") == "sdpd" and not row["t_run"]:
+        row["t_run"] = 6.0  # the rows written before the column: every one ran the default 6
     return {k: row[k] for k in _DRAG_COLUMNS}
 
 
@@ -287,12 +290,12 @@ def drag_rows(args: Args) -> list[dict[str, Any]]:
                               box=_box_text(box), xi=xi_p))  # fmt: skip
         p = Path(args.runs_dir) / args.name / f"sdpd_drag_{case}.json"
         if not p.exists():  # run folder gone: keep the row the table has
-            rows += [r for r in old if r["model"] == "sdpd" and r["case"] == case]
+            rows += [_drag_row(**r) for r in old if r["model"] == "sdpd" and r["case"] == case]
             continue
         d = mrio.read_json(p)
         rows.append(_drag_row(
             model="sdpd", case=case, pull=pull, box=_box_text(d["box"]), d0=d["d0"],
-            force=d["F_r"], xi=d["xi"], xi_se=d["xi_err"],
+            force=d["F_r"], t_run=round(d["t"][-1], 6), xi=d["xi"], xi_se=d["xi_err"],
             # Stokes drag is linear in eta: the viscosity of the Stokes fluid whose periodic
             # drag in the same box equals SDPD's; and the bead radius that gives it at eta = 100
             eta_felt=100.0 * d["xi"] / xi_p,

@@ -52,11 +52,18 @@ DRAG_CASES: dict[str, dict[str, object]] = {
     "cpu_rho10": {"rho": 10.0},
     "cpu_axial_rho10": {"pull": "axial", "rho": 10.0},
     "cpu_axial_d0_24": {"pull": "axial", "d0": 24.0},
+    "cpu_t20": {"t_run": 20.0},
+    "cpu_rho10_t20": {"rho": 10.0, "t_run": 20.0},
+    "cpu_box1.5_rho10_t20": {"rho": 10.0, "box_scale": 1.5, "t_run": 20.0},
+    "cpu_box1.5_t20": {"box_scale": 1.5, "t_run": 20.0},
 }
 """Cases of the SDPD drag test: the `cpu` preset pulled normal to the flagellum, its box scaled
 by box_scale, its resolution d0 changed, the pulling force scaled by force_scale (linearity:
-inertia), the pull along the flagellum (pull = "axial": xi_par), or a lighter fluid of the same
-viscosity (rho: less inertia)."""
+inertia), the pull along the flagellum (pull = "axial": xi_par), a lighter fluid of the same
+viscosity (rho: less inertia), or run for t_run time units instead of --t-run (the `_t20`
+cases: in a periodic box the pulled flagellum's speed relaxes as its flow reaches the periodic
+images, which takes of order (L/2)^2 rho / eta, longer than the default 6 time units in the
+larger box or the heavier fluid)."""
 
 
 def drag_pull(case: str) -> str:
@@ -187,10 +194,11 @@ def main(args: Args) -> int:
             continue
         preset = drag_preset(case, args.smoke)
         f_case = force * float(DRAG_CASES[case].get("force_scale", 1.0))  # type: ignore[arg-type]
-        cost = estimate(preset.n_particles(), round(t_run / preset.dt_pref))
+        t_case = t_run if args.smoke else float(DRAG_CASES[case].get("t_run", t_run))  # type: ignore[arg-type]
+        cost = estimate(preset.n_particles(), round(t_case / preset.dt_pref))
         print(f"{case}: box {preset.box}, d0 {preset.d0}: {cost}", flush=True)
         wall0, cpu0 = time.time(), resource.getrusage(resource.RUSAGE_SELF).ru_utime
-        res = pulled_drag(preset, drag_pull(case), force_total=f_case, t_run=t_run,
+        res = pulled_drag(preset, drag_pull(case), force_total=f_case, t_run=t_case,
                           progress=args.progress)  # fmt: skip
         res.update(case=case, wall_seconds=time.time() - wall0,
                    cpu_seconds=resource.getrusage(resource.RUSAGE_SELF).ru_utime - cpu0,

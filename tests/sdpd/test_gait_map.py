@@ -94,6 +94,35 @@ def test_xcheck_keeps_the_rows_of_cases_not_run_now(tmp_path) -> None:
     assert gait_xcheck.with_kept_rows(str(tmp_path / "none.csv"), fresh) == fresh
 
 
+def test_drag_table_records_each_runs_length_and_keeps_rows_of_runs_gone(tmp_path) -> None:
+    """A drag run's row carries its simulated time (t_run), its felt viscosity and matched
+    radius from its own box; a case whose run folder is gone keeps the table's row, with the
+    default 6 time units where the table predates the column."""
+    from microrobot_experiments.sdpd_jobs import gait_xcheck
+    from sdpd.stokesian import bodies
+
+    old = tmp_path / "drag.csv"
+    mrio.write_csv(old, [{"model": "sdpd", "case": "cpu", "pull": "normal", "box": "17x12x10",
+                          "d0": 12.0, "force": 1840.0, "xi": 822.5, "xi_se": 17.5,
+                          "eta_felt": 84.7, "radius_matched": 0.1665}])  # fmt: skip
+    box = [25.5, 18.0, 15.0]
+    (tmp_path / "x").mkdir()
+    mrio.write_json(tmp_path / "x" / "sdpd_drag_cpu_box1.5_t20.json",
+                    {"box": box, "d0": 12.0, "F_r": 1840.0, "t": [0.05, 10.0, 20.0],
+                     "xi": 600.0, "xi_err": 5.0})  # fmt: skip
+    args = gait_xcheck.Args(runs_dir=str(tmp_path), name="x", drag_out=str(old))
+    rows = {(r["model"], r["case"]): r for r in gait_xcheck.drag_rows(args)}
+    kept, fresh = rows[("sdpd", "cpu")], rows[("sdpd", "cpu_box1.5_t20")]
+    assert float(kept["xi"]) == 822.5 and kept["t_run"] == 6.0
+    assert fresh["t_run"] == 20.0 and fresh["box"] == "25.5x18x15"
+    xi_p = float(rows[("stokes_periodic", "cpu_box1.5_t20")]["xi"])
+    p = swim.PRESETS["sdpd_cpu"]
+    xi = bodies.flagellum_drag(p.robot_params(1.0), p.radius, box=tuple(box))["xi_y_free"]
+    assert xi_p == pytest.approx(xi)
+    assert fresh["eta_felt"] == pytest.approx(100.0 * 600.0 / xi_p)
+    assert ("sdpd", "cpu_t20") not in rows  # neither run nor in the table: no row
+
+
 def test_drag_matched_radii_are_those_of_the_committed_sdpd_drags() -> None:
     """The bead radii of the cases periodic_a_sdpd_* are the radii at which the periodic bead
     model has the SDPD drags of results/gait_xcheck_drag.csv (normal and axial, `cpu` box), and
