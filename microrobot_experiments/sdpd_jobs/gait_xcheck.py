@@ -39,8 +39,8 @@ from sdpd.gait_table import read_gait_table
 from sdpd.stokesian import bodies, swim
 
 __all__ = [
-    "CPU_BOX", "CASES", "SDPD_CASES", "SDPD_DRAG_RADIUS", "Args", "main", "drag_rows",
-    "sdpd_rows", "stokes_rows",
+    "CPU_BOX", "CASES", "SDPD_CASES", "SDPD_DRAG_RADIUS", "SDPD_STEADY_DRAG_RADIUS", "Args", "main",
+    "drag_rows", "sdpd_rows", "stokes_rows",
 ]  # fmt: skip
 
 REPO = Path(__file__).resolve().parents[2]
@@ -53,6 +53,10 @@ SDPD_DRAG_RADIUS = {"normal": 0.1665, "axial": 0.0865}
 drag per length SDPD gives it in that box (``results/gait_xcheck_drag.csv``, cases ``cpu`` and
 ``cpu_axial``: normal 822.5, axial 421.3; `sdpd.stokesian.bodies.radius_for_drag`, to 4 digits:
 the column ``radius_matched`` of that table recomputes them, and a test checks the two agree)."""
+SDPD_STEADY_DRAG_RADIUS = {"normal": 0.2478}
+"""The same for the normal drag of the pull run 20 time units (case ``cpu_t20``: 909.2; the
+6-unit pull of case ``cpu`` ends before the flow has relaxed through the periodic box and
+reads a drag 10 % lower)."""
 CASES: dict[str, tuple[str, dict[str, Any], tuple[float, ...]]] = {
     "free": ("stokes_free", {}, OMEGAS),
     "periodic": ("stokes_periodic", {"box": CPU_BOX}, OMEGAS),
@@ -75,6 +79,11 @@ CASES: dict[str, tuple[str, dict[str, Any], tuple[float, ...]]] = {
     "periodic_a_sdpd_axial": (
         "stokes_periodic",
         {"box": CPU_BOX, "radius": SDPD_DRAG_RADIUS["axial"]},
+        OMEGAS,
+    ),  # fmt: skip
+    "periodic_a_sdpd_normal_t20": (
+        "stokes_periodic",
+        {"box": CPU_BOX, "radius": SDPD_STEADY_DRAG_RADIUS["normal"]},
         OMEGAS,
     ),  # fmt: skip
     "periodic_box1.5_a_sdpd_normal": (

@@ -56,6 +56,7 @@ DRAG_CASES: dict[str, dict[str, object]] = {
     "cpu_rho10_t20": {"rho": 10.0, "t_run": 20.0},
     "cpu_box1.5_rho10_t20": {"rho": 10.0, "box_scale": 1.5, "t_run": 20.0},
     "cpu_box1.5_t20": {"box_scale": 1.5, "t_run": 20.0},
+    "cpu_axial_t20": {"pull": "axial", "t_run": 20.0},
 }
 """Cases of the SDPD drag test: the `cpu` preset pulled normal to the flagellum, its box scaled
 by box_scale, its resolution d0 changed, the pulling force scaled by force_scale (linearity:

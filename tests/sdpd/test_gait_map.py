@@ -125,20 +125,23 @@ def test_drag_table_records_each_runs_length_and_keeps_rows_of_runs_gone(tmp_pat
 
 def test_drag_matched_radii_are_those_of_the_committed_sdpd_drags() -> None:
     """The bead radii of the cases periodic_a_sdpd_* are the radii at which the periodic bead
-    model has the SDPD drags of results/gait_xcheck_drag.csv (normal and axial, `cpu` box), and
-    radius_for_drag inverts flagellum_drag."""
+    model has the SDPD drags of results/gait_xcheck_drag.csv (normal and axial, `cpu` box; the
+    normal one also from the 20-unit pull), and radius_for_drag inverts flagellum_drag."""
     from microrobot_experiments.sdpd_jobs import gait_xcheck
     from sdpd.stokesian import bodies
 
     rows = {(r["model"], r["case"]): r for r in mrio.read_csv(
         gait_xcheck.REPO / "results" / "gait_xcheck_drag.csv")}  # fmt: skip
     params = swim.PRESETS["sdpd_cpu"].robot_params(1.0)
-    for pull, case in (("normal", "cpu"), ("axial", "cpu_axial")):
+    matched = [("normal", "cpu", gait_xcheck.SDPD_DRAG_RADIUS),
+               ("axial", "cpu_axial", gait_xcheck.SDPD_DRAG_RADIUS),
+               ("normal", "cpu_t20", gait_xcheck.SDPD_STEADY_DRAG_RADIUS)]  # fmt: skip
+    for pull, case, radii in matched:
         row = rows[("sdpd", case)]
         assert row["pull"] == pull
         a = bodies.radius_for_drag(params, float(row["xi"]), pull, gait_xcheck.CPU_BOX)
         assert a == pytest.approx(float(row["radius_matched"]), abs=1e-6)
-        assert gait_xcheck.SDPD_DRAG_RADIUS[pull] == pytest.approx(a, abs=5e-5)
+        assert radii[pull] == pytest.approx(a, abs=5e-5)
         xi = bodies.flagellum_drag(params, 0.2, box=gait_xcheck.CPU_BOX)
         xi = xi["xi_y_free" if pull == "normal" else "xi_par"]
         assert bodies.radius_for_drag(params, xi, pull, gait_xcheck.CPU_BOX) == pytest.approx(
