@@ -53,10 +53,11 @@ SDPD_DRAG_RADIUS = {"normal": 0.1665, "axial": 0.0865}
 drag per length SDPD gives it in that box (``results/gait_xcheck_drag.csv``, cases ``cpu`` and
 ``cpu_axial``: normal 822.5, axial 421.3; `sdpd.stokesian.bodies.radius_for_drag`, to 4 digits:
 the column ``radius_matched`` of that table recomputes them, and a test checks the two agree)."""
-SDPD_STEADY_DRAG_RADIUS = {"normal": 0.2478}
+SDPD_STEADY_DRAG_RADIUS = {"normal": 0.2478, "normal_box1.5": 0.1103}
 """The same for the normal drag of the pull run 20 time units (case ``cpu_t20``: 909.2; the
 6-unit pull of case ``cpu`` ends before the flow has relaxed through the periodic box and
-reads a drag 10 % lower)."""
+reads a drag 10 % lower), and in the 1.5x box, where the bead model has it at a radius of its
+own (case ``cpu_box1.5_t20``: 566.4)."""
 CASES: dict[str, tuple[str, dict[str, Any], tuple[float, ...]]] = {
     "free": ("stokes_free", {}, OMEGAS),
     "periodic": ("stokes_periodic", {"box": CPU_BOX}, OMEGAS),
@@ -89,6 +90,16 @@ CASES: dict[str, tuple[str, dict[str, Any], tuple[float, ...]]] = {
     "periodic_box1.5_a_sdpd_normal": (
         "stokes_periodic",
         {"box": _BOX15, "radius": SDPD_DRAG_RADIUS["normal"]},
+        OMEGAS,
+    ),  # fmt: skip
+    "periodic_box1.5_a_sdpd_normal_t20": (
+        "stokes_periodic",
+        {"box": _BOX15, "radius": SDPD_STEADY_DRAG_RADIUS["normal"]},
+        OMEGAS,
+    ),  # fmt: skip
+    "periodic_box1.5_a_sdpd_normal_box1.5_t20": (
+        "stokes_periodic",
+        {"box": _BOX15, "radius": SDPD_STEADY_DRAG_RADIUS["normal_box1.5"]},
         OMEGAS,
     ),  # fmt: skip
     "periodic_box1.5_a_sdpd_axial": (

@@ -147,6 +147,10 @@ def test_drag_matched_radii_are_those_of_the_committed_sdpd_drags() -> None:
         assert bodies.radius_for_drag(params, xi, pull, gait_xcheck.CPU_BOX) == pytest.approx(
             0.2, abs=1e-5
         )
+    row = rows[("sdpd", "cpu_box1.5_t20")]
+    a = bodies.radius_for_drag(params, float(row["xi"]), "normal", (25.5, 18.0, 15.0))
+    assert a == pytest.approx(float(row["radius_matched"]), abs=1e-6)
+    assert gait_xcheck.SDPD_STEADY_DRAG_RADIUS["normal_box1.5"] == pytest.approx(a, abs=5e-5)
     with pytest.raises(ValueError, match="xi=50.0"):
         bodies.radius_for_drag(params, 50.0, "axial", gait_xcheck.CPU_BOX)
     with pytest.raises(ValueError, match="pull='sideways'"):
