@@ -57,14 +57,15 @@ DRAG_CASES: dict[str, dict[str, object]] = {
     "cpu_box1.5_rho10_t20": {"rho": 10.0, "box_scale": 1.5, "t_run": 20.0},
     "cpu_box1.5_t20": {"box_scale": 1.5, "t_run": 20.0},
     "cpu_axial_t20": {"pull": "axial", "t_run": 20.0},
+    "cpu_box1.5_rho10_t40": {"rho": 10.0, "box_scale": 1.5, "t_run": 40.0},
 }
 """Cases of the SDPD drag test: the `cpu` preset pulled normal to the flagellum, its box scaled
 by box_scale, its resolution d0 changed, the pulling force scaled by force_scale (linearity:
 inertia), the pull along the flagellum (pull = "axial": xi_par), a lighter fluid of the same
-viscosity (rho: less inertia), or run for t_run time units instead of --t-run (the `_t20`
-cases: in a periodic box the pulled flagellum's speed relaxes as its flow reaches the periodic
-images, which takes of order (L/2)^2 rho / eta, longer than the default 6 time units in the
-larger box or the heavier fluid)."""
+viscosity (rho: less inertia), or run for t_run time units instead of --t-run (the `_t20` and
+`_t40` cases: in a periodic box the pulled flagellum's speed relaxes as its flow reaches the
+periodic images, which takes of order (L/2)^2 rho / eta, longer than the default 6 time units in
+the larger box or the heavier fluid)."""
 
 
 def drag_pull(case: str) -> str:
