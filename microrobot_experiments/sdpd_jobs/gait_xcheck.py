@@ -58,6 +58,13 @@ SDPD_STEADY_DRAG_RADIUS = {"normal": 0.2478, "normal_box1.5": 0.1103}
 6-unit pull of case ``cpu`` ends before the flow has relaxed through the periodic box and
 reads a drag 10 % lower), and in the 1.5x box, where the bead model has it at a radius of its
 own (case ``cpu_box1.5_t20``: 566.4)."""
+
+
+def _beads(box: tuple[float, ...], radius: float) -> tuple[str, dict[str, Any], tuple[float, ...]]:
+    """A case of CASES: the periodic bead model in box with bead radius radius."""
+    return ("stokes_periodic", {"box": box, "radius": radius}, OMEGAS)
+
+
 CASES: dict[str, tuple[str, dict[str, Any], tuple[float, ...]]] = {
     "free": ("stokes_free", {}, OMEGAS),
     "periodic": ("stokes_periodic", {"box": CPU_BOX}, OMEGAS),
@@ -72,41 +79,15 @@ CASES: dict[str, tuple[str, dict[str, Any], tuple[float, ...]]] = {
     ),  # fmt: skip
     "free_converged": ("stokes_free", _LONG, OMEGAS),
     "periodic_converged": ("stokes_periodic", {"box": CPU_BOX, **_LONG}, OMEGAS),
-    "periodic_a_sdpd_normal": (
-        "stokes_periodic",
-        {"box": CPU_BOX, "radius": SDPD_DRAG_RADIUS["normal"]},
-        OMEGAS,
-    ),  # fmt: skip
-    "periodic_a_sdpd_axial": (
-        "stokes_periodic",
-        {"box": CPU_BOX, "radius": SDPD_DRAG_RADIUS["axial"]},
-        OMEGAS,
-    ),  # fmt: skip
-    "periodic_a_sdpd_normal_t20": (
-        "stokes_periodic",
-        {"box": CPU_BOX, "radius": SDPD_STEADY_DRAG_RADIUS["normal"]},
-        OMEGAS,
-    ),  # fmt: skip
-    "periodic_box1.5_a_sdpd_normal": (
-        "stokes_periodic",
-        {"box": _BOX15, "radius": SDPD_DRAG_RADIUS["normal"]},
-        OMEGAS,
-    ),  # fmt: skip
-    "periodic_box1.5_a_sdpd_normal_t20": (
-        "stokes_periodic",
-        {"box": _BOX15, "radius": SDPD_STEADY_DRAG_RADIUS["normal"]},
-        OMEGAS,
-    ),  # fmt: skip
-    "periodic_box1.5_a_sdpd_normal_box1.5_t20": (
-        "stokes_periodic",
-        {"box": _BOX15, "radius": SDPD_STEADY_DRAG_RADIUS["normal_box1.5"]},
-        OMEGAS,
-    ),  # fmt: skip
-    "periodic_box1.5_a_sdpd_axial": (
-        "stokes_periodic",
-        {"box": _BOX15, "radius": SDPD_DRAG_RADIUS["axial"]},
-        OMEGAS,
-    ),  # fmt: skip
+    "periodic_a_sdpd_normal": _beads(CPU_BOX, SDPD_DRAG_RADIUS["normal"]),
+    "periodic_a_sdpd_axial": _beads(CPU_BOX, SDPD_DRAG_RADIUS["axial"]),
+    "periodic_a_sdpd_normal_t20": _beads(CPU_BOX, SDPD_STEADY_DRAG_RADIUS["normal"]),
+    "periodic_box1.5_a_sdpd_normal": _beads(_BOX15, SDPD_DRAG_RADIUS["normal"]),
+    "periodic_box1.5_a_sdpd_normal_t20": _beads(_BOX15, SDPD_STEADY_DRAG_RADIUS["normal"]),
+    "periodic_box1.5_a_sdpd_normal_box1.5_t20": _beads(
+        _BOX15, SDPD_STEADY_DRAG_RADIUS["normal_box1.5"]
+    ),
+    "periodic_box1.5_a_sdpd_axial": _beads(_BOX15, SDPD_DRAG_RADIUS["axial"]),
 }
 """Stokesian cases: (model, changes of preset sdpd_cpu, frequencies)."""
 
