@@ -489,6 +489,11 @@ def smoke_defaults(args: Args) -> Args:
     )
 
 
+def settings_markdown(rows: list[dict[str, Any]], settings: list[str]) -> str:
+    """The Markdown table of the rows of `settings` (--markdown)."""
+    return markdown_table([r for r in rows if row_setting(r) in settings])
+
+
 def main(args: Args) -> list[dict[str, Any]]:
     from microrobot_experiments.sweeps import sweep
 
@@ -509,7 +514,7 @@ def main(args: Args) -> list[dict[str, Any]]:
         plot_curves(args, settings, curves_path(fig))
         print_table(rows)
         if args.markdown:
-            print(markdown_table([r for r in rows if row_setting(r) in args.settings]))
+            print(settings_markdown(rows, args.settings))
         return rows
     if args.limits_only:
         rows = limits_only(args, settings)
@@ -540,7 +545,7 @@ def main(args: Args) -> list[dict[str, Any]]:
         plot_curves(args, settings, curves_path(fig))
     print_table(rows)
     if args.markdown:
-        print(markdown_table([r for r in rows if row_setting(r) in args.settings]))
+        print(settings_markdown(rows, args.settings))
     print_projection(projection(args, settings))
     print(f"wrote {out}, {args.seeds_out} and {fig}")
     return rows

@@ -34,6 +34,7 @@ from tqdm import tqdm
 from microrobot_env import io as mrio
 from microrobot_experiments.core import cli
 from microrobot_experiments.sdpd_jobs.gait_xcheck_sdpd import DRAG_CASES, drag_preset, drag_pull
+from microrobot_experiments.sdpd_jobs.gait_xcheck_sdpd import Args as DragArgs
 from sdpd.files import atomic_write_bytes
 from sdpd.gait_table import read_gait_table
 from sdpd.stokesian import bodies, swim
@@ -270,7 +271,7 @@ def _drag_row(**values: Any) -> dict[str, Any]:
     row = {"d0": "", "force": "", "t_run": "", "xi_se": 0.0, "eta_felt": "", "radius_matched": "",
            **values}  # fmt: skip
     if values.get("model") == "sdpd" and not row["t_run"]:
-        row["t_run"] = 6.0  # the rows written before the column: every one ran the default 6
+        row["t_run"] = DragArgs.t_run  # rows written before the column all ran the default
     return {k: row[k] for k in _DRAG_COLUMNS}
 
 
