@@ -366,3 +366,20 @@ def test_a_method_with_inline_hyperparameters_needs_no_file(tmp_path):
     assert n_envs == n_envs_zoo and kw.keys() == kw_zoo.keys() and kw["gamma"] == kw_zoo["gamma"]
     with pytest.raises(ValueError, match="method='sac' is not allowed: use one of a2c, ppo"):
         bmm.BenchTrainTask().run({"method": "sac"}, tmp_path)
+
+
+def test_markdown_prints_only_the_rows_of_the_settings_asked() -> None:
+    """--markdown prints the rows of --settings (a run of some settings keeps the others' rows
+    in its table but does not print them)."""
+    from microrobot_experiments.benchmark.run import settings_markdown
+
+    def row(setting: str, method: str) -> dict:
+        return {"setting": setting, "method": method, "seeds": 1, "mean": 1.0, "sem": 0.1,
+                "mean_diff": 0.5, "sem_diff": 0.1, "frac_positive": 1.0, "train_seconds": 2.0,
+                "limit": 10.0, "score": 0.1}  # fmt: skip
+
+    rows = [row("IV-4-R1", "ppo"), row("IV-2-R1-xi0.08", "ppo"), row("IV-2-R1-xi0.08", "a2c")]
+    lines = settings_markdown(rows, ["IV-2-R1-xi0.08"]).splitlines()
+    assert [ln.split(" | ")[:2] for ln in lines[2:]] == [
+        ["| IV-2-R1-xi0.08", "ppo"], ["| IV-2-R1-xi0.08", "a2c"]]  # fmt: skip
+    assert len(settings_markdown(rows, ["II-2-R1"]).splitlines()) == 2  # the header alone
