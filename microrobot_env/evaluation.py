@@ -320,16 +320,17 @@ def _greedy_tests(frames, works, obs, params, net, u, random_gaits, epsilon, noi
     ``u[i, k] < epsilon``, then :func:`~microrobot_env.kinematics.decision_step`. frames (m, 4, 3),
     works (m, 11 + 2 N_T), obs (m, 2 N_T) updated in place; u, random_gaits, errors (m, n);
     noise (m, n, n_sub or 0, 2). Tests are independent: one per thread at a time."""
-    params_t, layout, acts, h0, _ = net
+    params_t, layout, acts, h0, _, _, norms = net
     for i in prange(frames.shape[0]):
         h = np.empty(h0.shape[0])  # scratch of this test
         s = np.empty(h0.shape[0])
+        scratch = np.empty(h0.shape[0], dtype=np.int64)
         traj = frames[i, :0]
         for k in range(u.shape[1]):
             if u[i, k] < epsilon:
                 gait = random_gaits[i, k]
             else:
-                gait = greedy_gait(obs[i], params_t, layout, acts, h, s)
+                gait = greedy_gait(obs[i], params_t, layout, acts, h, s, scratch, norms)
             kin.decision_step(
                 frames[i], works[i], obs[i], params, gait, noise[i, k], errors[i, k], traj, 1
             )

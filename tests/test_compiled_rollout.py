@@ -146,20 +146,21 @@ def test_the_compiled_path_refuses_a_non_finite_state_with_the_state(monkeypatch
 def test_greedy_gait_equals_mlp_argmax_bit_for_bit(activation):
     from microrobot_env.agents.dqn.episode_kernel import kernel_net
     from microrobot_env.agents.greedy import mlp_argmax, mlp_forward, pack_mlp
-    from microrobot_env.mlp import greedy_gait
+    from microrobot_env.mlp import greedy_gait, greedy_gait_exact
 
     env = gym.make("MicroRobotChemotaxis-v0", case="IV", n_memory=4)
     kw = paper_protocol("R1", policy_kwargs=dict(net_arch=[32, 17, 32], activation_fn=activation))
     model = DoubleDQN(env=env, seed=1, **kw)
     params, layout, acts = pack_mlp(model.q_net)
-    params_t, layout_t, acts_t, h, s = kernel_net(model.q_net)
+    params_t, layout_t, acts_t, h, s, k, norms = kernel_net(model.q_net)
     obs = np.random.default_rng(2).normal(scale=3.0, size=(3000, 8)).astype(np.float32)
     gaits = []
     for o in obs:
-        gaits.append(greedy_gait(o, params_t, layout_t, acts_t, h, s))
-        # the Q-values (left in the scratch vector) are the same doubles, not only their argmax
-        assert np.array_equal(h[:2], mlp_forward(o, params, layout, acts))
+        gaits.append(greedy_gait(o, params_t, layout_t, acts_t, h, s, k, norms))
         assert gaits[-1] == mlp_argmax(o, params, layout, acts)
+        assert greedy_gait_exact(o, params_t, layout_t, acts_t, h, s) == gaits[-1]
+        # the exact pass's Q-values (left in the scratch vector) are the same doubles
+        assert np.array_equal(h[:2], mlp_forward(o, params, layout, acts))
     assert 0 < sum(gaits) < len(gaits)
 
 

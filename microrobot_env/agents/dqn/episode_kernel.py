@@ -43,8 +43,8 @@ def epsilon_greedy(obs, k, explore, eps, net):  # pragma: no cover - compiled
     u, random_gaits = explore
     if u[k] < eps:
         return random_gaits[k]
-    params_t, layout, acts, h, s = net
-    return greedy_gait(obs, params_t, layout, acts, h, s)
+    params_t, layout, acts, h, s, scratch, norms = net
+    return greedy_gait(obs, params_t, layout, acts, h, s, scratch, norms)
 
 
 @njit(cache=True)
