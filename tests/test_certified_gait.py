@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+from numba import njit
 
 from microrobot_env.agents.greedy import mlp_argmax, mlp_forward
 from microrobot_env.mlp import (
@@ -17,7 +18,6 @@ from microrobot_env.mlp import (
     kernel_mlp,
     tanh_block,
 )
-from numba import njit
 
 
 @njit(cache=True)
