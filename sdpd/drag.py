@@ -14,8 +14,9 @@ from numpy.typing import NDArray
 
 from .simulation import Simulation
 from .state import FLUID
-from .swim import build_system
+from .swim import build_system, fluid_layer_order
 from .swim_presets import PRESETS, SwimPreset
+from .systems import check_melt, melt
 
 __all__ = ["PULLS", "normal_drag", "pulled_drag"]
 
@@ -47,6 +48,8 @@ def pulled_drag(
     seed: int = 0,
     progress: bool = True,
     sample_every: int = 25,
+    melt_steps: int = 0,
+    melt_kbt: float = 1.0,
 ) -> dict[str, Any]:
     """Pull a straight flagellum (no head) with total force F_r, normal to its axis (along y) or
     along it (x), free to rotate.
@@ -55,6 +58,11 @@ def pulled_drag(
     steady value (mean over the second half of the run, with the standard error of 4 blocks)
     and the drag per length xi = F_r / (L v), also under the name xi_perp (normal) or xi_par
     (axial) (Appendix: F_r = 1840 normal gives v = 0.366, xi_perp = 502.7).
+
+    melt_steps > 0: first run the fluid that many steps at k_B T = melt_kbt with the flagellum
+    held by its bonds and no pull (`sdpd.systems.melt`), so that the pull starts from a fluid
+    without the starting lattice; the result records the fluid's lattice order
+    (`sdpd.systems.layer_order` along z) at the start, after the melt and at the end.
     """
     if pull not in PULLS:
         raise ValueError(f"pulled_drag: pull={pull!r}: choose one of {sorted(PULLS)}")
@@ -62,8 +70,14 @@ def pulled_drag(
         preset = PRESETS[preset]
     if not (math.isfinite(force_total) and force_total > 0 and t_run > 0):
         raise ValueError(f"pulled_drag: force_total={force_total!r}, t_run={t_run!r} must be > 0")
+    check_melt(melt_steps, melt_kbt)
     system = build_system(preset, preset.schedule(1.0), seed=seed, head=False, dt=preset.dt_pref)
     st, r = system.state, system.robot
+    orders = {"start": fluid_layer_order(system)}
+    if melt_steps:
+        st = melt(st, system.fluid, n_steps=melt_steps, kbt=melt_kbt, seed=seed,
+                  extra_forces=(r,), progress=progress)  # fmt: skip
+        orders["melted"] = fluid_layer_order(system)
     ridx = np.arange(r.offset, r.offset + r.n_particles)
     fidx = np.flatnonzero(st.ptype == FLUID)
     axis = PULLS[pull]
@@ -78,6 +92,7 @@ def pulled_drag(
 
     n_steps = int(round(t_run / system.fluid.dt))
     sim.run(n_steps, [(sample_every, sample)], progress=progress, desc=f"{pull} drag")
+    orders["end"] = fluid_layer_order(system)
     arr = np.asarray(rows)
     late = arr[len(arr) // 2 :, 1]
     blocks = np.array([b.mean() for b in np.array_split(late, 4)])
@@ -101,6 +116,9 @@ def pulled_drag(
         "box": list(preset.box),
         "d0": preset.d0,
         "max_acoustic": sim.max_acoustic,
+        "melt_steps": melt_steps,
+        "melt_kbt": melt_kbt if melt_steps else None,
+        "layer_order": orders,
     }
     name = "xi_perp" if pull == "normal" else "xi_par"
     out.update({name: xi, f"{name}_err": xi_err})

@@ -37,6 +37,7 @@ from .simulation import Simulation
 from .state import BODY, FLUID, WALL, ParticleState
 from .swim_presets import PRESETS, RHO, SwimPreset, steps_per_beat, with_
 from .swim_result import SwimResult, load_result
+from .systems import layer_order, melt
 from .walls import ReflectingWalls
 
 __all__ = [
@@ -44,6 +45,8 @@ __all__ = [
     "PRESETS",
     "System",
     "build_system",
+    "fluid_layer_order",
+    "melt_start",
     "steps_per_beat",
     "run_swim",
     "SwimResult",
@@ -302,6 +305,7 @@ def _open_simulation(
             )
         rec.load(load_result(out / "result.npz"), sim.state.time)
     if sim is None:
+        melt_start(system, int(meta["preset"].get("melt_steps", 0)), seed)
         sim = Simulation(system.state, system.fluid, seed=seed, **sim_kw)  # type: ignore[arg-type]
         rec(sim)
     return sim
@@ -318,6 +322,39 @@ _RUN_LENGTH_FIELDS = (
 )
 
 
+def fluid_layer_order(system: System) -> float:
+    """How much of its starting lattice the system's fluid still holds: `layer_order` along z
+    at the spacing of the planes `build_system` laid (1 for the lattice, about 1/sqrt(n) for
+    a liquid of n particles)."""
+    st, lo = system.state, system.wall_top
+    hi = float(st.box[2])
+    n_planes = max(1, round((hi - lo) * system.fluid.d0 ** (1 / 3)))
+    return layer_order(st, axis=2, spacing=(hi - lo) / n_planes, lo=lo, hi=hi)
+
+
+def melt_start(system: System, n_steps: int, seed: int = 0) -> None:
+    """Melt the fluid of a fresh system in place: n_steps at k_B T = 1 (`sdpd.systems.melt`)
+    with the robot's particles frozen where they were built (typed as wall for the melt, so
+    that neither the hot fluid nor the unbalanced start moves them), then the fluid's
+    velocities redrawn at the run's k_B T and the clock at 0. No-op for n_steps = 0."""
+    if n_steps == 0:
+        return
+    st, r = system.state, system.robot
+    robot = slice(r.offset, r.offset + r.n_particles)
+    kinds = st.ptype[robot].copy()
+    st.ptype[robot] = WALL
+    box_z = float(st.box[2])
+
+    def walls() -> list[Any]:  # the run's reflecting planes, fresh (their counts start at 0)
+        return [ReflectingWalls(axis=2, lo=system.wall_top, hi=box_z)] if system.wall else []
+
+    melt(st, system.fluid, n_steps=n_steps, kbt=1.0, seed=seed, constraints_factory=walls)
+    st.ptype[robot] = kinds
+    st.vel[robot] = 0.0
+    st.spin[robot] = 0.0
+    st.forces_valid = False
+
+
 def _config_key(meta: dict[str, Any]) -> str:
     """What a checkpoint must share to be resumed: everything but the run length (so a finished
     run can be extended by more beats)."""
@@ -332,6 +369,7 @@ def _same_config(stored: str, meta: dict[str, Any]) -> bool:
         old["preset"] = {k: v for k, v in old["preset"].items() if k not in _RUN_LENGTH_FIELDS}
         old["preset"].setdefault("robot_pairs", True)  # runs from before the option had them
         old["preset"].setdefault("rho", RHO)  # and from before the mass density was one
+        old["preset"].setdefault("melt_steps", 0)  # and the melt
     return json.dumps(old, sort_keys=True) == _config_key(meta)
 
 

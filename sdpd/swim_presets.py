@@ -70,6 +70,11 @@ class SwimPreset:
     group 1, `ParticleState.group`); the robot is held together by its springs alone, and the
     fluid-robot and fluid-fluid pairs and every density stay as they are (docs/stokesian.md,
     "Cross-check")."""
+    melt_steps: int = 0
+    """Steps at k_B T = 1 that melt the fluid's starting lattice before the run (the robot held
+    fixed; `sdpd.systems.melt`): 0 (Table IV) starts from the lattice, which the athermal fluid
+    keeps as a sliding crystal (docs/sdpd_solver.md); 2,000 melt it at d0 = 12 (layer order
+    from 1.0 to about 0.16)."""
     rho: float = RHO
     """Mass density of fluid, robot and wall (Table IV: 30): every particle has mass rho / d0.
     A lighter fluid (the cross-check's inertia runs, docs/stokesian.md) raises the sound speed
@@ -82,6 +87,14 @@ class SwimPreset:
         if not (math.isfinite(self.transient_time) and self.transient_time >= 0):
             raise ValueError(
                 f"SwimPreset {self.name}: transient_time={self.transient_time!r} must be >= 0"
+            )
+        if (
+            not isinstance(self.melt_steps, int)
+            or isinstance(self.melt_steps, bool)
+            or (self.melt_steps < 0)
+        ):
+            raise ValueError(
+                f"SwimPreset {self.name}: melt_steps={self.melt_steps!r} must be an int >= 0"
             )
         if not isinstance(self.robot_pairs, bool):
             raise ValueError(

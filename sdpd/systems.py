@@ -102,6 +102,7 @@ def melt(
     seed: int = 0,
     constraints_factory: Any = None,
     boundary: WallBoundary = FROZEN,
+    extra_forces: tuple[Any, ...] = (),
     progress: bool = False,
 ) -> ParticleState:
     """Melt a lattice start: n_steps at temperature kbt with no external force, in place.
@@ -115,13 +116,15 @@ def melt(
     params.kbt, and step and time are reset to 0 (the caller's run starts from here).
     constraints_factory: a callable returning the constraints of the melt run (for example
     fresh `ReflectingWalls`, so that the melt's reflections are not counted in the run's).
+    extra_forces: forces that act during the melt too (a robot's bonds, so that it holds its
+    shape while the fluid around it melts).
     """
     check_melt(n_steps, kbt, ("n_steps", "kbt"))
     if n_steps == 0:
         return state
     cons = list(constraints_factory()) if constraints_factory is not None else []
     sim = Simulation(state, params.replace(kbt=float(kbt)), seed=seed + 7919, constraints=cons,
-                     boundary=boundary)  # fmt: skip
+                     boundary=boundary, extra_forces=list(extra_forces))  # fmt: skip
     sim.run(n_steps, progress=progress, desc="melt")
     st = sim.state
     st.vel[st.ptype != WALL] = 0.0

@@ -44,7 +44,7 @@ class Args:
     """near a wall at the bottom of the box (Fig. 3) instead of bulk (Fig. 2)"""
     name: str = ""
     """run folder under runs_dir; default sdpd_gaits_<preset>_<bulk|wall>, with _no_robot_pairs,
-    _box<scale>, _d0-<d0>, _rho<rho> and _dt<dt_pref> for those options"""
+    _box<scale>, _d0-<d0>, _rho<rho>, _dt<dt_pref> and _melt<steps> for those options"""
     runs_dir: str = "runs"
     """parent folder of the run folders"""
     seed: int = 0
@@ -66,6 +66,9 @@ class Args:
     dt_pref: float | None = None
     """override the preset's preferred time step (Table IV: 0.002; each beat is a whole number
     of steps near it): a lighter fluid needs a shorter one for the viscous limit; not with --ship"""
+    melt_steps: int = 0
+    """steps at k_B T = 1 that melt the fluid's starting lattice before each run, the robot held
+    fixed (the preset's melt_steps; docs/stokesian.md, "The melted fluid"); not with --ship"""
     max_beats: int | None = None
     """simulate at most this many beats per frequency in this invocation (then resume later)"""
     assemble_only: bool = False
@@ -90,6 +93,7 @@ def run_dir(args: Args) -> Path:
         + ("" if args.d0 is None else f"_d0-{args.d0:g}")
         + ("" if args.rho is None else f"_rho{args.rho:g}")
         + ("" if args.dt_pref is None else f"_dt{args.dt_pref:g}")
+        + ("" if args.melt_steps == 0 else f"_melt{args.melt_steps}")
     )
     name = args.name or f"sdpd_gaits_{args.preset}_{env}{variant}"
     return Path(args.runs_dir) / (name + ("_smoke" if args.smoke else ""))
@@ -109,6 +113,8 @@ def preset_of(args: Args) -> swim.SwimPreset:
         p = swim.with_(p, rho=args.rho)
     if args.dt_pref is not None:
         p = swim.with_(p, dt_pref=args.dt_pref)
+    if args.melt_steps:
+        p = swim.with_(p, melt_steps=args.melt_steps)
     return p
 
 
@@ -215,10 +221,17 @@ def main(args: Args) -> Path | None:
         raise ValueError(f"rho={args.rho!r}: the mass density must be finite and > 0")
     if args.dt_pref is not None and not (math.isfinite(args.dt_pref) and args.dt_pref > 0):
         raise ValueError(f"dt_pref={args.dt_pref!r}: the time step must be finite and > 0")
+    if not isinstance(args.melt_steps, int) or args.melt_steps < 0:
+        raise ValueError(f"melt_steps={args.melt_steps!r}: must be an int >= 0 steps")
     if args.ship and (args.d0 is not None or args.rho is not None or args.dt_pref is not None):
         raise ValueError(
             f"d0={args.d0!r}, rho={args.rho!r}, dt_pref={args.dt_pref!r} with --ship: the shipped "
             "tables are the presets' own fluid and step; run it into its own --name"
+        )
+    if args.ship and args.melt_steps:
+        raise ValueError(
+            f"melt_steps={args.melt_steps!r} with --ship: the shipped tables are the presets' own "
+            "start; run it into its own --name"
         )
     if args.ship and args.box_scale != 1.0:
         raise ValueError(

@@ -58,6 +58,8 @@ DRAG_CASES: dict[str, dict[str, object]] = {
     "cpu_box1.5_t20": {"box_scale": 1.5, "t_run": 20.0},
     "cpu_axial_t20": {"pull": "axial", "t_run": 20.0},
     "cpu_box1.5_rho10_t40": {"rho": 10.0, "box_scale": 1.5, "t_run": 40.0},
+    "cpu_melt_rho10_t20": {"rho": 10.0, "t_run": 20.0, "melt_steps": 2000},
+    "cpu_box1.5_melt_rho10_t20": {"rho": 10.0, "box_scale": 1.5, "t_run": 20.0, "melt_steps": 2000},
 }
 """Cases of the SDPD drag test: the `cpu` preset pulled normal to the flagellum, its box scaled
 by box_scale, its resolution d0 changed, the pulling force scaled by force_scale (linearity:
@@ -65,7 +67,8 @@ inertia), the pull along the flagellum (pull = "axial": xi_par), a lighter fluid
 viscosity (rho: less inertia), or run for t_run time units instead of --t-run (the `_t20` and
 `_t40` cases: in a periodic box the pulled flagellum's speed relaxes as its flow reaches the
 periodic images, which takes of order (L/2)^2 rho / eta, longer than the default 6 time units in
-the larger box or the heavier fluid)."""
+the larger box or the heavier fluid), or from a melted fluid (melt_steps at k_B T = 1 before the
+pull, `sdpd.drag.pulled_drag`: the athermal fluid otherwise keeps its starting lattice)."""
 
 
 def drag_pull(case: str) -> str:
@@ -200,8 +203,10 @@ def main(args: Args) -> int:
         cost = estimate(preset.n_particles(), round(t_case / preset.dt_pref))
         print(f"{case}: box {preset.box}, d0 {preset.d0}: {cost}", flush=True)
         wall0, cpu0 = time.time(), resource.getrusage(resource.RUSAGE_SELF).ru_utime
+        melt_steps = int(DRAG_CASES[case].get("melt_steps", 0))  # type: ignore[call-overload]
         res = pulled_drag(preset, drag_pull(case), force_total=f_case, t_run=t_case,
-                          progress=args.progress)  # fmt: skip
+                          progress=args.progress,
+                          melt_steps=min(melt_steps, 20) if args.smoke else melt_steps)  # fmt: skip
         res.update(case=case, wall_seconds=time.time() - wall0,
                    cpu_seconds=resource.getrusage(resource.RUSAGE_SELF).ru_utime - cpu0,
                    numba_threads=os.environ.get("NUMBA_NUM_THREADS", ""))  # fmt: skip

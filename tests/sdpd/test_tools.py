@@ -117,6 +117,7 @@ def test_swim_snapshots_hold_robot_and_fluid_and_resume_without_duplicates(tmp_p
         ("d0", 24.0, (0.0, -3.0, float("nan")), "sdpd_gaits_cpu_bulk_d0-24"),
         ("rho", 10.0, (0.0, -1.0, float("inf")), "sdpd_gaits_cpu_bulk_rho10"),
         ("dt_pref", 0.0004, (0.0, -1e-3, float("nan")), "sdpd_gaits_cpu_bulk_dt0.0004"),
+        ("melt_steps", 2000, (-1, 2.5), "sdpd_gaits_cpu_bulk_melt2000"),
     ],
 )
 def test_gait_table_fluid_options_name_the_folder_and_are_checked_first(
@@ -183,3 +184,36 @@ def test_gait_table_blow_up_ends_in_two_lines_naming_the_checkpoint(tmp_path, mo
     monkeypatch.setenv("MICROROBOT_TRACEBACK", "1")
     with pytest.raises(StabilityError):
         cli.run(g.main, g.Args, argv)
+
+
+def test_a_melted_start_keeps_the_robot_and_melts_only_the_fluid():
+    """swim.melt_start: the robot's particles stay where they were built, at rest, with their
+    kind; the fluid leaves its lattice (layer order falls) and is handed over at the run's
+    k_B T with the clock at 0; a melted run is resumed bit for bit like any other."""
+    p = swim.with_(swim.PRESETS["smoke"], melt_steps=1000)
+    system = swim.build_system(p, p.schedule(3.0))
+    st, r = system.state, system.robot
+    robot = slice(r.offset, r.offset + r.n_particles)
+    pos0, fluid = st.pos[robot].copy(), st.ptype == FLUID
+
+    before = swim.fluid_layer_order(system)
+    swim.melt_start(system, p.melt_steps, seed=0)
+    assert np.array_equal(st.pos[robot], pos0) and np.all(st.ptype[robot] == BODY)
+    assert not st.vel[robot].any() and st.time == 0.0 and st.step == 0
+    assert before > 0.9 and swim.fluid_layer_order(system) < 0.5 * before
+    kbt = system.fluid.kbt
+    assert np.mean(st.vel[fluid] ** 2) * system.fluid.mass < 10 * kbt  # redrawn cold
+    with pytest.raises(ValueError, match="melt_steps=-1"):
+        swim.with_(p, melt_steps=-1)
+
+
+def test_a_melted_run_resumes_bit_for_bit_and_differs_from_the_lattice_start(tmp_path):
+    p = swim.with_(swim.PRESETS["smoke"], melt_steps=50)
+    a = swim.run_swim(p, 3.0, out_dir=tmp_path / "a", progress=False)
+    swim.run_swim(p, 3.0, out_dir=tmp_path / "b", progress=False, max_beats=1)
+    b = swim.run_swim(p, 3.0, out_dir=tmp_path / "b", progress=False)
+    assert np.array_equal(a.com, b.com) and a.meta["preset"]["melt_steps"] == 50
+    lattice = swim.run_swim("smoke", 3.0, progress=False)
+    assert not np.array_equal(a.com, lattice.com)
+    with pytest.raises(ValueError, match="another configuration"):
+        swim.run_swim("smoke", 3.0, out_dir=tmp_path / "a", progress=False)
