@@ -58,14 +58,19 @@ def kernel_mlp(params: NDArray, layout: NDArray, acts: NDArray) -> tuple:
             np.empty(width, dtype=np.int64), layer_norms(params, layout))  # fmt: skip
 
 
-def layer_norms(params: NDArray, layout: NDArray) -> NDArray[np.float64]:
+@njit(cache=True)
+def layer_norms(params, layout):  # pragma: no cover - compiled
     """(L, 2): per layer the largest absolute row sum of W, max_j sum_i |W_ji| (how much an
     error in the layer's inputs can grow), and the largest |b_j| (for the rounding bound)."""
-    out = np.empty((layout.shape[0], 2))
-    for layer, (n_in, n_out, off) in enumerate(layout):
-        w = params[off : off + n_in * n_out].reshape(n_out, n_in)
-        b = params[off + n_in * n_out : off + n_in * n_out + n_out]
-        out[layer] = np.abs(w).sum(axis=1).max(), np.abs(b).max()
+    out = np.zeros((layout.shape[0], 2))
+    for layer in range(layout.shape[0]):
+        n_in, n_out, off = layout[layer, 0], layout[layer, 1], layout[layer, 2]
+        for j in range(n_out):
+            row = 0.0
+            for i in range(n_in):
+                row += abs(params[off + j * n_in + i])
+            out[layer, 0] = max(out[layer, 0], row)
+            out[layer, 1] = max(out[layer, 1], abs(params[off + n_in * n_out + j]))
     return out
 
 

@@ -208,3 +208,27 @@ def test_the_rollout_reads_and_writes_no_private_attribute():
         and not node.attr.startswith("__")
     }
     assert private == set()
+
+
+def test_the_foreach_optimizer_trains_bit_for_bit_as_the_per_tensor_one(tmp_path):
+    """DoubleDQN runs Adam's multi-tensor update (faster); weights and Adam's moments after a
+    training equal those of the per-tensor loop, and a saved and loaded model keeps it."""
+
+    def train_one(foreach):
+        env = gym.make("MicroRobotChemotaxis-v0", case="IV", n_memory=4)
+        model = DoubleDQN(env=env, seed=4, **paper_protocol("R1"))
+        assert all(g["foreach"] for g in model.policy.optimizer.param_groups)
+        for group in model.policy.optimizer.param_groups:
+            group["foreach"] = foreach
+        model.learn_episodes(40)
+        state = model.policy.optimizer.state_dict()["state"]
+        moments = [state[k][m].numpy() for k in sorted(state) for m in ("exp_avg", "exp_avg_sq")]
+        return model, [p.detach().numpy().copy() for p in model.q_net.parameters()], moments
+
+    _, w_multi, m_multi = train_one(True)
+    model, w_single, m_single = train_one(False)
+    assert all(np.array_equal(a, b) for a, b in zip(w_multi, w_single, strict=True))
+    assert all(np.array_equal(a, b) for a, b in zip(m_multi, m_single, strict=True))
+    model.save(tmp_path / "m.zip")  # its optimizer state says foreach=False
+    loaded = DoubleDQN.load(tmp_path / "m.zip")
+    assert all(g["foreach"] for g in loaded.policy.optimizer.param_groups)
