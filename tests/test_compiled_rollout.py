@@ -232,3 +232,22 @@ def test_the_foreach_optimizer_trains_bit_for_bit_as_the_per_tensor_one(tmp_path
     model.save(tmp_path / "m.zip")  # its optimizer state says foreach=False
     loaded = DoubleDQN.load(tmp_path / "m.zip")
     assert all(g["foreach"] for g in loaded.policy.optimizer.param_groups)
+
+
+@pytest.mark.parametrize("activation", [th.nn.Tanh, th.nn.ReLU])
+def test_q_values_are_the_networks_forward_and_backward_bit_for_bit(activation):
+    from microrobot_env.agents.dqn.agent import q_values
+
+    env = gym.make("MicroRobotChemotaxis-v0", case="IV", n_memory=4)
+    kw = paper_protocol("R1", policy_kwargs=dict(net_arch=[32, 17, 32], activation_fn=activation))
+    net = DoubleDQN(env=env, seed=2, **kw).q_net
+    obs = th.from_numpy(np.random.default_rng(3).normal(size=(128, 8)).astype(np.float32))
+    grads = []
+    for forward in (net, lambda o: q_values(net, o)):
+        net.zero_grad()
+        q = forward(obs)
+        (q**2).sum().backward()
+        grads.append((q.detach().clone(), [p.grad.clone() for p in net.parameters()]))
+    (q_a, g_a), (q_b, g_b) = grads
+    assert th.equal(q_a, q_b) and all(th.equal(a, b) for a, b in zip(g_a, g_b, strict=True))
+    assert q_values(net, obs.double()).dtype == th.float32  # another input: the module's path

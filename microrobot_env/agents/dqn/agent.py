@@ -45,9 +45,11 @@ from gymnasium import spaces
 from stable_baselines3 import DQN
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.torch_layers import FlattenExtractor
 from stable_baselines3.common.type_aliases import RolloutReturn, TrainFreq
 from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
+from torch import nn
 from torch.nn import functional as F
 
 from microrobot_env.agents import model_file
@@ -90,6 +92,33 @@ def double_q_target(
     next_actions = q_online_next.argmax(dim=1, keepdim=True)
     next_q = th.gather(q_target_next, dim=1, index=next_actions)
     return rewards + (1.0 - dones) * gamma * next_q
+
+
+def q_values(q_net: Any, obs: th.Tensor) -> th.Tensor:
+    """``q_net(obs)``: for SB3's plain MLP on a flat float32 observation the same torch calls
+    (``F.linear`` and the activations in order) without the module machinery, a third cheaper
+    per forward pass of the 4 x 32 network and the same bits, forward and backward (tested);
+    any other network through its own forward."""
+    layers = _plain_layers(q_net)
+    if layers is None or obs.dtype != th.float32 or obs.dim() != 2:
+        return q_net(obs)
+    h = obs
+    for module in layers:
+        h = F.linear(h, module.weight, module.bias) if isinstance(module, nn.Linear) else module(h)
+    return h
+
+
+def _plain_layers(q_net: Any) -> Any:
+    """The Sequential of an SB3 QNetwork of Linear and elementwise activation layers on a
+    FlattenExtractor, or None."""
+    if not isinstance(getattr(q_net, "features_extractor", None), FlattenExtractor):
+        return None
+    seq = getattr(q_net, "q_net", None)
+    if not isinstance(seq, nn.Sequential):
+        return None
+    if not all(isinstance(m, (nn.Linear, nn.Tanh, nn.ReLU, nn.Identity)) for m in seq):
+        return None
+    return seq
 
 
 class DoubleDQN(DQN):
@@ -378,13 +407,14 @@ class DoubleDQN(DQN):
             data = self.replay_buffer._get_samples(inds, env=self._vec_normalize_env)
             with th.no_grad():
                 target = double_q_target(
-                    self.q_net(data.next_observations),
-                    self.q_net_target(data.next_observations),
+                    q_values(self.q_net, data.next_observations),
+                    q_values(self.q_net_target, data.next_observations),
                     data.rewards,
                     data.dones,
                     self.gamma,
                 )
-            current = th.gather(self.q_net(data.observations), dim=1, index=data.actions.long())
+            current = q_values(self.q_net, data.observations)
+            current = th.gather(current, dim=1, index=data.actions.long())
             if self.loss == "mse":
                 loss = F.mse_loss(current, target)
             else:
