@@ -60,6 +60,8 @@ DRAG_CASES: dict[str, dict[str, object]] = {
     "cpu_box1.5_rho10_t40": {"rho": 10.0, "box_scale": 1.5, "t_run": 40.0},
     "cpu_melt_rho10_t20": {"rho": 10.0, "t_run": 20.0, "melt_steps": 2000},
     "cpu_box1.5_melt_rho10_t20": {"rho": 10.0, "box_scale": 1.5, "t_run": 20.0, "melt_steps": 2000},
+    "cpu_melt5000_t20": {"t_run": 20.0, "melt_steps": 5000},
+    "cpu_axial_melt5000_t20": {"pull": "axial", "t_run": 20.0, "melt_steps": 5000},
 }
 """Cases of the SDPD drag test: the `cpu` preset pulled normal to the flagellum, its box scaled
 by box_scale, its resolution d0 changed, the pulling force scaled by force_scale (linearity:
