@@ -43,6 +43,7 @@ from .ewald import mobility
 from .rpy import check_inputs
 
 __all__ = [
+    "radius_and_eta_for_drags",
     "rigid_resistance",
     "rod_positions",
     "helix_positions",
@@ -257,3 +258,35 @@ def radius_for_drag(
             f"the drags of bead radii {bracket[0]}..{bracket[1]}"
         )
     return float(brentq(excess, *bracket, xtol=1e-6))
+
+
+def radius_and_eta_for_drags(
+    params: RobotParams,
+    xi_perp: float,
+    xi_par: float,
+    box: tuple[float, float, float] | None = None,
+    bracket=(0.005, 1.5),
+) -> tuple[float, float]:
+    """Bead radius a and viscosity eta at which the straight flagellum has both drags per
+    length of the SDPD drag test, normal (free to rotate) and axial, in a periodic box or free
+    space. Stokes drag is linear in eta, so the ratio xi_perp / xi_par fixes a alone and eta
+    then follows from xi_perp. A ratio that no radius in the bracket gives is a ValueError
+    naming the ratio and the range the bead model spans."""
+    if not (math.isfinite(xi_perp) and math.isfinite(xi_par) and xi_perp > 0 and xi_par > 0):
+        raise ValueError(f"radius_and_eta_for_drags: xi_perp={xi_perp!r}, xi_par={xi_par!r} "
+                         "must be finite and > 0")  # fmt: skip
+    target = xi_perp / xi_par
+
+    def ratio(a: float) -> float:
+        d = flagellum_drag(params, a, ETA, box=box)
+        return d["xi_y_free"] / d["xi_par"]
+
+    lo, hi = ratio(bracket[0]), ratio(bracket[1])
+    if not lo < target < hi:
+        raise ValueError(
+            f"radius_and_eta_for_drags: xi_perp / xi_par = {target:.4g} lies outside "
+            f"{lo:.4g}..{hi:.4g}, the ratios of bead radii {bracket[0]}..{bracket[1]}: no bead "
+            "model of this flagellum has both drags"
+        )
+    a = float(brentq(lambda r: ratio(r) - target, *bracket, xtol=1e-6))
+    return a, ETA * xi_perp / flagellum_drag(params, a, ETA, box=box)["xi_y_free"]

@@ -162,3 +162,21 @@ def test_pulled_drag_refuses_an_unknown_pull_before_building_the_fluid() -> None
 
     with pytest.raises(ValueError, match="pull='up'"):
         pulled_drag("smoke", "up")
+
+
+def test_radius_and_eta_recover_the_bead_model_that_made_both_drags() -> None:
+    """radius_and_eta_for_drags inverts flagellum_drag's (xi_y_free, xi_par) pair: beads of 0.3
+    at eta = 150 in the `cpu` box come back as (0.3, 150); a ratio that no bead radius gives
+    (the lattice SDPD fluid's 2.14) is refused with the range the model spans."""
+    from microrobot_experiments.sdpd_jobs import gait_xcheck
+    from sdpd.stokesian import bodies
+
+    params = swim.PRESETS["sdpd_cpu"].robot_params(1.0)
+    d = bodies.flagellum_drag(params, 0.3, 150.0, box=gait_xcheck.CPU_BOX)
+    a, eta = bodies.radius_and_eta_for_drags(params, d["xi_y_free"], d["xi_par"],
+                                             gait_xcheck.CPU_BOX)  # fmt: skip
+    assert a == pytest.approx(0.3, abs=1e-5) and eta == pytest.approx(150.0, rel=1e-5)
+    with pytest.raises(ValueError, match=r"xi_perp / xi_par = 2\.139 lies outside 1\.071\.\.1\.945"):
+        bodies.radius_and_eta_for_drags(params, 909.2, 425.1, gait_xcheck.CPU_BOX)
+    with pytest.raises(ValueError, match="xi_par=-1"):
+        bodies.radius_and_eta_for_drags(params, 909.2, -1.0)
