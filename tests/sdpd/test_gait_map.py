@@ -176,7 +176,8 @@ def test_radius_and_eta_recover_the_bead_model_that_made_both_drags() -> None:
     a, eta = bodies.radius_and_eta_for_drags(params, d["xi_y_free"], d["xi_par"],
                                              gait_xcheck.CPU_BOX)  # fmt: skip
     assert a == pytest.approx(0.3, abs=1e-5) and eta == pytest.approx(150.0, rel=1e-5)
-    with pytest.raises(ValueError, match=r"xi_perp / xi_par = 2\.139 lies outside 1\.071\.\.1\.945"):
+    refused = r"xi_perp / xi_par = 2\.139 lies outside 1\.071\.\.1\.945"
+    with pytest.raises(ValueError, match=refused):
         bodies.radius_and_eta_for_drags(params, 909.2, 425.1, gait_xcheck.CPU_BOX)
     with pytest.raises(ValueError, match="xi_par=-1"):
         bodies.radius_and_eta_for_drags(params, 909.2, -1.0)
