@@ -71,6 +71,12 @@ def pulled_drag(
     if not (math.isfinite(force_total) and force_total > 0 and t_run > 0):
         raise ValueError(f"pulled_drag: force_total={force_total!r}, t_run={t_run!r} must be > 0")
     check_melt(melt_steps, melt_kbt)
+    n_samples = int(round(t_run / preset.dt_pref)) // sample_every
+    if n_samples < 8:
+        raise ValueError(
+            f"pulled_drag: t_run={t_run!r} gives {n_samples} samples of the speed (one per "
+            f"{sample_every} steps of {preset.dt_pref}); the steady mean and its error need >= 8"
+        )
     system = build_system(preset, preset.schedule(1.0), seed=seed, head=False, dt=preset.dt_pref)
     st, r = system.state, system.robot
     orders = {"start": fluid_layer_order(system)}

@@ -193,7 +193,7 @@ def main(args: Args) -> int:
             raise ValueError(f"--cases: {case!r} is not one of {sorted(DRAG_CASES)}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    t_run, force = (0.2, 552.0) if args.smoke else (args.t_run, args.force)
+    t_run, force = (0.4, 552.0) if args.smoke else (args.t_run, args.force)
     for case in args.cases:
         path = out / f"sdpd_drag_{case}{'_smoke' if args.smoke else ''}.json"
         if path.exists():

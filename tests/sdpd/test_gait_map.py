@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -181,3 +183,19 @@ def test_radius_and_eta_recover_the_bead_model_that_made_both_drags() -> None:
         bodies.radius_and_eta_for_drags(params, 909.2, 425.1, gait_xcheck.CPU_BOX)
     with pytest.raises(ValueError, match="xi_par=-1"):
         bodies.radius_and_eta_for_drags(params, 909.2, -1.0)
+
+
+def test_a_melted_pull_records_the_fluids_lattice_order_and_refuses_a_bad_melt() -> None:
+    """pulled_drag(melt_steps=N): the fluid melts first (layer order from the lattice's ~1 down),
+    the flagellum held by its bonds, then the pull; a bad melt is refused before any work."""
+    from sdpd.drag import pulled_drag
+
+    res = pulled_drag("smoke", force_total=552.0, t_run=0.4, progress=False, melt_steps=600)
+    order = res["layer_order"]
+    assert order["start"] > 0.9 and order["melted"] < 0.5 * order["start"]
+    assert res["melt_steps"] == 600 and res["melt_kbt"] == 1.0 and math.isfinite(res["v"])
+    assert pulled_drag("smoke", t_run=0.4, progress=False)["melt_kbt"] is None
+    with pytest.raises(ValueError, match=r"t_run=0.02 gives 0 samples"):
+        pulled_drag("smoke", t_run=0.02)
+    with pytest.raises(ValueError, match="melt_steps must be an int >= 0, got -3"):
+        pulled_drag("smoke", melt_steps=-3)
