@@ -40,7 +40,8 @@ from sdpd.gait_table import read_gait_table
 from sdpd.stokesian import bodies, swim
 
 __all__ = [
-    "CPU_BOX", "CASES", "SDPD_CASES", "SDPD_DRAG_RADIUS", "SDPD_STEADY_DRAG_RADIUS", "Args", "main",
+    "CPU_BOX", "CASES", "SDPD_CASES", "SDPD_DRAG_RADIUS", "SDPD_STEADY_DRAG_RADIUS",
+    "SDPD_MELTED_DRAG_FIT", "Args", "main",
     "drag_rows", "sdpd_rows", "stokes_rows",
 ]  # fmt: skip
 
@@ -59,6 +60,13 @@ SDPD_STEADY_DRAG_RADIUS = {"normal": 0.2478, "normal_box1.5": 0.1103}
 6-unit pull of case ``cpu`` ends before the flow has relaxed through the periodic box and
 reads a drag 10 % lower), and in the 1.5x box, where the bead model has it at a radius of its
 own (case ``cpu_box1.5_t20``: 566.4)."""
+
+SDPD_MELTED_DRAG_FIT = {"radius": 1.1931, "eta": 55.89}
+"""Bead radius and viscosity at which the periodic bead model in the `cpu` box has both steady
+drags of the straight flagellum in the melted Table IV fluid (cases ``cpu_melt5000_t20``,
+1117.7, and ``cpu_axial_melt5000_t20``, 596.8: a ratio of 1.873 that beads of 1.19 give;
+`sdpd.stokesian.bodies.radius_and_eta_for_drags`, to 4 digits; a test recomputes them from the
+drag table). The lattice fluid's ratio, 2.14, has no such fit."""
 
 
 def _beads(box: tuple[float, ...], radius: float) -> tuple[str, dict[str, Any], tuple[float, ...]]:
@@ -89,6 +97,12 @@ CASES: dict[str, tuple[str, dict[str, Any], tuple[float, ...]]] = {
         _BOX15, SDPD_STEADY_DRAG_RADIUS["normal_box1.5"]
     ),
     "periodic_box1.5_a_sdpd_axial": _beads(_BOX15, SDPD_DRAG_RADIUS["axial"]),
+    "periodic_melt_fit": ("stokes_periodic", {"box": CPU_BOX, **SDPD_MELTED_DRAG_FIT}, OMEGAS),
+    "periodic_box1.5_melt_fit": (
+        "stokes_periodic",
+        {"box": _BOX15, **SDPD_MELTED_DRAG_FIT},
+        OMEGAS,
+    ),  # fmt: skip
 }
 """Stokesian cases: (model, changes of preset sdpd_cpu, frequencies)."""
 

@@ -199,3 +199,25 @@ def test_a_melted_pull_records_the_fluids_lattice_order_and_refuses_a_bad_melt()
         pulled_drag("smoke", t_run=0.02)
     with pytest.raises(ValueError, match="melt_steps must be an int >= 0, got -3"):
         pulled_drag("smoke", melt_steps=-3)
+
+
+def test_the_melted_fluids_bead_fit_is_that_of_the_committed_drags() -> None:
+    """SDPD_MELTED_DRAG_FIT is radius_and_eta_for_drags of the melted fluid's two steady drags in
+    results/gait_xcheck_drag.csv, and the cases periodic_*melt_fit run with it."""
+    from microrobot_experiments.sdpd_jobs import gait_xcheck
+    from sdpd.stokesian import bodies
+
+    rows = {(r["model"], r["case"]): r for r in mrio.read_csv(
+        gait_xcheck.REPO / "results" / "gait_xcheck_drag.csv")}  # fmt: skip
+    normal, axial = rows[("sdpd", "cpu_melt5000_t20")], rows[("sdpd", "cpu_axial_melt5000_t20")]
+    assert (normal["pull"], axial["pull"]) == ("normal", "axial")
+    params = swim.PRESETS["sdpd_cpu"].robot_params(1.0)
+    a, eta = bodies.radius_and_eta_for_drags(params, float(normal["xi"]), float(axial["xi"]),
+                                             gait_xcheck.CPU_BOX)  # fmt: skip
+    fit = gait_xcheck.SDPD_MELTED_DRAG_FIT
+    assert fit["radius"] == pytest.approx(a, abs=5e-5) and fit["eta"] == pytest.approx(
+        eta, abs=5e-3
+    )
+    for case in ("periodic_melt_fit", "periodic_box1.5_melt_fit"):
+        changes = gait_xcheck.CASES[case][1]
+        assert changes["radius"] == fit["radius"] and changes["eta"] == fit["eta"]
