@@ -32,8 +32,10 @@ __all__ = [
     "greedy_gait",
     "greedy_gait_exact",
     "fast_pass",
+    "first_max",
     "kernel_mlp",
     "layer_norms",
+    "layer_sums",
     "tanh_block",
     "transposed",
 ]
@@ -111,6 +113,33 @@ def transposed(params, layout):  # pragma: no cover - compiled
 
 
 @njit(cache=True, inline="always")
+def layer_sums(params_t, n_in, n_out, off, h, s):  # pragma: no cover - compiled
+    """``s[j] = b_j + W_j0 h_0 + W_j1 h_1 + ...`` for j < n_out, the layer at ``off`` of the
+    transposed weights (:func:`transposed`): each sum in that order, but all advancing
+    together, one input ``h_i`` at a time, so the compiler vectorises across outputs."""
+    boff = off + n_in * n_out
+    b = params_t[boff : boff + n_out]
+    w = params_t[off:boff].reshape((n_in, n_out))
+    for j in range(n_out):
+        s[j] = b[j]
+    for i in range(n_in):
+        hi = h[i]
+        wi = w[i]  # a view with indices from 0: no wrap-around checks, so it vectorises
+        for j in range(n_out):
+            s[j] += wi[j] * hi
+
+
+@njit(cache=True, inline="always")
+def first_max(h, n):  # pragma: no cover - compiled
+    """Index of the first maximum of ``h[:n]`` (as torch.argmax)."""
+    best = 0
+    for j in range(1, n):
+        if h[j] > h[best]:
+            best = j
+    return best
+
+
+@njit(cache=True, inline="always")
 def tanh_block(s, h, k, n):  # pragma: no cover - compiled
     """``h[j] = tanh(s[j])`` for j < n, within :data:`TANH_ERROR` of ``math.tanh``, in loops
     the compiler vectorises: ``exp(2 |s|)`` by Cody and Waite's reduction, a degree-13 Taylor
@@ -162,16 +191,7 @@ def fast_pass(x, params_t, layout, acts, h, s, k, norms):  # pragma: no cover - 
             gamma = (n_in + 2) * _U / (1.0 - (n_in + 2) * _U)
             w_norm, b_max = norms[layer, 0], norms[layer, 1]
             err = w_norm * err + 2.0 * gamma * (b_max + w_norm * (h_max + err))
-        boff = off + n_in * n_out
-        b = params_t[boff : boff + n_out]
-        w = params_t[off:boff].reshape((n_in, n_out))
-        for j in range(n_out):
-            s[j] = b[j]
-        for i in range(n_in):
-            hi = h[i]
-            wi = w[i]
-            for j in range(n_out):
-                s[j] += wi[j] * hi
+        layer_sums(params_t, n_in, n_out, off, h, s)
         a = acts[layer]
         if a == 0:
             tanh_block(s, h, k, n_out)
@@ -191,10 +211,7 @@ def greedy_gait(x, params_t, layout, acts, h, s, k, norms):  # pragma: no cover 
     first layer's input is refused (ValueError, :func:`check_input`)."""
     err = fast_pass(x, params_t, layout, acts, h, s, k, norms)
     n = layout[layout.shape[0] - 1, 1]
-    best = 0
-    for j in range(1, n):
-        if h[j] > h[best]:
-            best = j
+    best = first_max(h, n)
     if err == 0.0:  # no tanh layer: this was the exact pass
         return best
     for j in range(n):  # the lead over each other gait (False for a NaN: the exact pass decides)
@@ -219,22 +236,9 @@ def greedy_gait_exact(x, params_t, layout, acts, h, s):  # pragma: no cover - co
         h[i] = x[i]
     for layer in range(layout.shape[0]):
         n_in, n_out, off = layout[layer, 0], layout[layer, 1], layout[layer, 2]
-        boff = off + n_in * n_out
-        b = params_t[boff : boff + n_out]
-        w = params_t[off:boff].reshape((n_in, n_out))
-        for j in range(n_out):
-            s[j] = b[j]
-        for i in range(n_in):
-            hi = h[i]
-            wi = w[i]  # a view with indices from 0: no wrap-around checks, so it vectorises
-            for j in range(n_out):
-                s[j] += wi[j] * hi
+        layer_sums(params_t, n_in, n_out, off, h, s)
         a = acts[layer]
         for j in range(n_out):
             h[j] = activation(s[j], a)
         n = n_out
-    best = 0
-    for j in range(1, n):
-        if h[j] > h[best]:
-            best = j
-    return best
+    return first_max(h, n)
