@@ -256,8 +256,8 @@ class DoubleDQN(DQN):
 
     def _foreach_optimizer(self) -> None:
         """The optimizer's multi-tensor (foreach) update: Adam's arithmetic on each tensor as
-        the per-tensor loop does it, the same bits (tested), in fewer calls (a quarter less
-        time per gradient step of the 4 x 32 network). A loaded optimizer state brings the
+        the per-tensor loop does it, the same bits (tested), in fewer calls (Adam's step a
+        quarter cheaper for the 4 x 32 network). A loaded optimizer state brings the
         saved models' setting back, so load() calls this again."""
         for group in self.policy.optimizer.param_groups:
             group["foreach"] = True
