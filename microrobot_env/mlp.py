@@ -7,14 +7,14 @@ sums of a layer together. The training's episode kernel and the batched tests of
 (:mod:`microrobot_env.evaluation`) use it; the environment core stays free of torch.
 
 The greedy gait is certified, not approximated. :func:`greedy_gait` first runs the network with
-:func:`tanh_block`, a tanh that the compiler vectorises (2-2.5 times cheaper than the C library's
-``tanh``, within :data:`TANH_ERROR` of it), and carries a bound on how far each layer's outputs
-can then be from those of the exact pass (:func:`greedy_gait_exact`, libm ``tanh``): the input
-error times the layer's largest absolute row sum of W, the two passes' rounding of the sums
-(gamma_{n+2} of Higham's bound on each) and the tanh error. Where the best Q-value leads every
-other by more than twice the final bound, both passes pick the same gait; elsewhere (a near tie,
-a non-finite value) the exact pass decides. So the gait equals the exact pass's bit for bit, only
-cheaper.
+:func:`tanh_block`, a tanh that the compiler vectorises (the whole pass about half the exact
+one's time, ``benchmarks/bench_training_parts.py``; within :data:`TANH_ERROR` of libm's), and
+carries a bound on how far each layer's outputs can then be from those of the exact pass
+(:func:`greedy_gait_exact`, libm ``tanh``): the input error times the layer's largest absolute
+row sum of W, the two passes' rounding of the sums (gamma_{n+2} of Higham's bound on each) and
+the tanh error. Where the best Q-value leads every other by more than twice the final bound,
+both passes pick the same gait; elsewhere (a near tie, a non-finite value) the exact pass
+decides. So the gait equals the exact pass's bit for bit, only cheaper.
 """
 
 from __future__ import annotations
@@ -42,7 +42,8 @@ __all__ = [
 
 TANH_ERROR = 1e-14
 """Bound on ``|tanh_block - math.tanh|`` used by :func:`greedy_gait`, libm's rounding included:
-about 45 times the largest difference measured (2.2e-16 over 1.1e7 arguments, tested); the
+about 45 times the largest difference measured (2.2e-16 over the 650,016 arguments of the test,
+which asserts 1e-15); the
 analysis (an exp with relative error of a few ulp, then ``1 - 2 / (e + 1)``) gives below 1e-15."""
 
 _U = 2.0**-53  # unit roundoff of float64

@@ -69,8 +69,13 @@ class System:
     """z of the wall surface (0 in bulk runs)."""
 
 
+def _n_planes(length: NDArray | float, spacing: float) -> NDArray:
+    """How many lattice planes `_lattice` lays along an edge of that length (at least one)."""
+    return np.maximum(1, np.round(np.asarray(length) / spacing).astype(int))
+
+
 def _lattice(lo: NDArray, hi: NDArray, spacing: float) -> NDArray[np.float64]:
-    n = np.maximum(1, np.round((hi - lo) / spacing).astype(int))
+    n = _n_planes(hi - lo, spacing)
     axes = [lo[k] + (np.arange(n[k]) + 0.5) * (hi[k] - lo[k]) / n[k] for k in range(3)]
     return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
 
@@ -328,7 +333,7 @@ def fluid_layer_order(system: System) -> float:
     a liquid of n particles)."""
     st, lo = system.state, system.wall_top
     hi = float(st.box[2])
-    n_planes = max(1, round((hi - lo) * system.fluid.d0 ** (1 / 3)))
+    n_planes = int(_n_planes(hi - lo, system.fluid.d0 ** (-1 / 3)))
     return layer_order(st, axis=2, spacing=(hi - lo) / n_planes, lo=lo, hi=hi)
 
 

@@ -87,7 +87,6 @@ def test_a_near_tie_is_decided_by_the_exact_pass():
     w = params[off : off + n_in * n_out].reshape(n_out, n_in)
     w[1] = w[0]  # the two Q-values differ by their biases alone
     b = params[off + n_in * n_out : off + n_in * n_out + n_out]
-    params_t, layout_t, acts_t, h, s, k, norms = kernel_mlp(params, layout, act)
     for gap, want in ((0.0, 0), (1e-13, 1), (-1e-13, 0), (1e-3, 1)):
         b[1] = b[0] + gap
         params_t, layout_t, acts_t, h, s, k, norms = kernel_mlp(params, layout, act)

@@ -17,7 +17,9 @@ from torch import nn
 
 from microrobot_env.mlp import activation, check_input
 
-__all__ = ["GreedyPolicy", "mlp_argmax", "mlp_argmax_batch", "mlp_forward", "pack_mlp"]
+__all__ = [
+    "GreedyPolicy", "mlp_argmax", "mlp_argmax_batch", "mlp_forward", "mlp_sequential", "pack_mlp",
+]  # fmt: skip
 
 _ACTIVATIONS: dict[type[nn.Module], int] = {nn.Tanh: 0, nn.ReLU: 1, nn.Identity: 2}
 
@@ -71,14 +73,26 @@ def mlp_argmax_batch(x, params, layout, acts):  # pragma: no cover - compiled
     return out
 
 
-def pack_mlp(q_net: nn.Module) -> tuple[NDArray, NDArray, NDArray] | None:
-    """Flat float64 copy of an SB3 QNetwork's MLP for the numba forward pass, or None if the
-    network is not a plain Sequential of Linear layers and tanh/relu/identity activations on a
-    flattened observation."""
+def mlp_sequential(q_net: Any) -> nn.Sequential | None:
+    """The Sequential of an SB3 QNetwork on a flattened observation whose layers are all Linear
+    or tanh/relu/identity activations, else None (what :func:`pack_mlp` and the gradient step's
+    plain forward, ``agents.dqn.agent.q_values``, both need)."""
     if not isinstance(getattr(q_net, "features_extractor", None), FlattenExtractor):
         return None
     seq = getattr(q_net, "q_net", None)
     if not isinstance(seq, nn.Sequential):
+        return None
+    if not all(isinstance(m, nn.Linear) or type(m) in _ACTIVATIONS for m in seq):
+        return None
+    return seq
+
+
+def pack_mlp(q_net: nn.Module) -> tuple[NDArray, NDArray, NDArray] | None:
+    """Flat float64 copy of an SB3 QNetwork's MLP for the numba forward pass, or None if the
+    network is not a plain Sequential of Linear layers and tanh/relu/identity activations on a
+    flattened observation (each activation after a Linear)."""
+    seq = mlp_sequential(q_net)
+    if seq is None:
         return None
     chunks, layout, acts = [], [], []
     offset = 0

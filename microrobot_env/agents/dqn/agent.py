@@ -45,7 +45,6 @@ from gymnasium import spaces
 from stable_baselines3 import DQN
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.callbacks import BaseCallback
-from stable_baselines3.common.torch_layers import FlattenExtractor
 from stable_baselines3.common.type_aliases import RolloutReturn, TrainFreq
 from stable_baselines3.common.utils import polyak_update
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
@@ -55,7 +54,7 @@ from torch.nn import functional as F
 from microrobot_env.agents import model_file
 from microrobot_env.agents.dqn.episode_kernel import kernel_net
 from microrobot_env.agents.dqn.rollout import EpisodeRecord, run_episode
-from microrobot_env.agents.greedy import GreedyPolicy
+from microrobot_env.agents.greedy import GreedyPolicy, mlp_sequential
 from microrobot_env.agents.initialisation import INITS, initialise_
 from microrobot_env.agents.schedules import ExponentialEpsilon, InverseTimeDecay
 
@@ -95,30 +94,18 @@ def double_q_target(
 
 
 def q_values(q_net: Any, obs: th.Tensor) -> th.Tensor:
-    """``q_net(obs)``: for SB3's plain MLP on a flat float32 observation the same torch calls
-    (``F.linear`` and the activations in order) without the module machinery, a third cheaper
-    per forward pass of the 4 x 32 network and the same bits, forward and backward (tested);
-    any other network through its own forward."""
-    layers = _plain_layers(q_net)
+    """``q_net(obs)``: for SB3's plain MLP on a flat float32 observation
+    (:func:`~microrobot_env.agents.greedy.mlp_sequential`) the same torch calls (``F.linear``
+    and the activations in order) without the module machinery, a third cheaper per forward
+    pass of the 4 x 32 network and the same bits, forward and backward (tested); any other
+    network through its own forward."""
+    layers = mlp_sequential(q_net)
     if layers is None or obs.dtype != th.float32 or obs.dim() != 2:
         return q_net(obs)
     h = obs
     for module in layers:
         h = F.linear(h, module.weight, module.bias) if isinstance(module, nn.Linear) else module(h)
     return h
-
-
-def _plain_layers(q_net: Any) -> Any:
-    """The Sequential of an SB3 QNetwork of Linear and elementwise activation layers on a
-    FlattenExtractor, or None."""
-    if not isinstance(getattr(q_net, "features_extractor", None), FlattenExtractor):
-        return None
-    seq = getattr(q_net, "q_net", None)
-    if not isinstance(seq, nn.Sequential):
-        return None
-    if not all(isinstance(m, (nn.Linear, nn.Tanh, nn.ReLU, nn.Identity)) for m in seq):
-        return None
-    return seq
 
 
 class DoubleDQN(DQN):
