@@ -43,6 +43,10 @@ SDPD_JOBS = {
         "sdpd_jobs.gait_xcheck",
         "SDPD against Stokes, free and periodic, on the same robot",
     ),
+    "gait-fit": (
+        "sdpd_jobs.gait_fit",
+        "the bead radius and viscosity whose Stokesian gaits fit an SDPD gait table",
+    ),
     "steady": ("sdpd_jobs.steady", "is a swimming run steady? gait and beat per window of beats"),
 }
 """``microrobot-sdpd`` jobs: module and description."""

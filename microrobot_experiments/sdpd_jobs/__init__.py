@@ -8,6 +8,8 @@ calibrations and validations.
 - :mod:`~microrobot_experiments.sdpd_jobs.gait_map`: Stokesian gaits of variants of the robot;
 - :mod:`~microrobot_experiments.sdpd_jobs.gait_xcheck` (with
   :mod:`~microrobot_experiments.sdpd_jobs.gait_xcheck_sdpd`): SDPD against Stokes on one robot;
+- :mod:`~microrobot_experiments.sdpd_jobs.gait_fit`: the bead radius and viscosity that fit an
+  SDPD gait table;
 - :mod:`~microrobot_experiments.sdpd_jobs.calibrate`: the Appendix calibrations;
 - :mod:`~microrobot_experiments.sdpd_jobs.validate` and
   :mod:`~microrobot_experiments.sdpd_jobs.wall_stress`: flow validations of the fluid;
