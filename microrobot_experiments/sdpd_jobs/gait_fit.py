@@ -59,9 +59,10 @@ class Args:
 
     table: str = ""
     """the SDPD gait table (JSON, `microrobot-sdpd gait-table`) to fit; with --smoke: none needed"""
-    radii: tuple[float, ...] = (0.06, 0.08, 0.10, 0.12, 0.14, 0.17, 0.20, 0.25)
-    """bead radii of the grid"""
-    etas: tuple[float, ...] = (28.0, 40.0, 56.0, 80.0, 100.0, 140.0, 189.0)
+    radii: tuple[float, ...] = (0.08, 0.10, 0.12, 0.14, 0.17, 0.20)
+    """bead radii of the grid (a run costs about 1 / (radius eta): the time step is the beads'
+    relaxation time)"""
+    etas: tuple[float, ...] = (28.0, 40.0, 56.0, 80.0, 100.0, 140.0)
     """viscosities of the grid"""
     preset: str = "sdpd_cpu"
     """base preset of sdpd.stokesian.swim.PRESETS (its robot is the one fitted)"""

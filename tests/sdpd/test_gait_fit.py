@@ -19,16 +19,16 @@ def test_the_smoke_fit_finds_the_point_that_made_its_target_and_resumes(tmp_path
     folder = tmp_path / "gait_fit_smoke"
     grid = mrio.read_csv(folder / "gait_fit_grid.csv")
     target = read_gait_table(folder / "target.json")
-    assert "radius 0.06, eta 100" in target.meta["what"]
+    assert "radius 0.08, eta 100" in target.meta["what"]
     assert len(grid) == 4  # 2 radii x 2 viscosities, each at both frequencies
     best = grid[0]
     # the same model, protocol and frequencies: the target point fits to round-off, the others not
-    assert (float(best["radius"]), float(best["eta"])) == (0.06, 100.0)
+    assert (float(best["radius"]), float(best["eta"])) == (0.08, 100.0)
     assert float(best["rms"]) < 1e-12 and best["agrees"] == "True"
     assert all(float(p["rms"]) > 0.05 for p in grid[1:])
     assert [float(p["rms"]) for p in grid] == sorted(float(p["rms"]) for p in grid)
     rows = mrio.read_csv(folder / "gait_fit.csv")
-    assert len(rows) == 8 and {r["variant"] for r in rows} >= {"a0.06_eta100", "a0.09_eta50"}
+    assert len(rows) == 8 and {r["variant"] for r in rows} >= {"a0.08_eta100", "a0.12_eta50"}
     assert (folder / "gait_fit.png").stat().st_size > 0
     # every run finished: assembling again (no new runs) gives the same grid
     assert commands.sdpd(["gait-fit", *argv, "--assemble-only"]) == 0
