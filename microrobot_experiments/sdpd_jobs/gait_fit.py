@@ -64,6 +64,8 @@ class Args:
     relaxation time)"""
     etas: tuple[float, ...] = (28.0, 40.0, 56.0, 80.0, 100.0, 140.0)
     """viscosities of the grid"""
+    omegas: tuple[float, ...] = ()
+    """fit only these of the table's frequencies (default: all of them)"""
     preset: str = "sdpd_cpu"
     """base preset of sdpd.stokesian.swim.PRESETS (its robot is the one fitted)"""
     name: str = "gait_fit"
@@ -245,7 +247,14 @@ def main(args: Args) -> Path:
     _check(args)
     if args.smoke:
         args.radii, args.etas = args.radii[:1] + (args.radii[0] * 1.5,), (50.0, 100.0)
-    target = read_gait_table(args.table) if args.table else _smoke_target(args)
+    table = read_gait_table(args.table) if args.table else None
+    have = sorted(r.omega for r in table.rows) if table else list(SMOKE_OMEGAS)
+    missing = [w for w in args.omegas if w not in have]
+    if missing:  # refused before any run
+        raise ValueError(f"--omegas: {missing} not among the table's frequencies {have}")
+    target = table or _smoke_target(args)
+    if args.omegas:
+        target.rows = [r for r in target.rows if r.omega in args.omegas]
     rows = run_grid(args, target)
     grid = fit_grid(rows, len(target.rows))
     out = out_dir(args)

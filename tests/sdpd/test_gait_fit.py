@@ -69,4 +69,5 @@ def test_bad_input_is_refused_before_any_run(tmp_path) -> None:
     missing = str(tmp_path / "none.json")
     assert cli.run(gait_fit.main, gait_fit.Args, ["--table", missing, *runs]) == 2
     assert cli.run(gait_fit.main, gait_fit.Args, ["--smoke", "--etas", "-1", *runs]) == 2
+    assert cli.run(gait_fit.main, gait_fit.Args, ["--smoke", "--omegas", "2.5", *runs]) == 2
     assert not any(tmp_path.iterdir())
