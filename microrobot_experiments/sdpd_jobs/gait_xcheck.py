@@ -201,6 +201,11 @@ SDPD_CASES: dict[str, tuple[str, str, str]] = {
         "sdpd_gaits_cpu_bulk_box1.5_melt5000",
         _SDPD_PROTOCOL + "; the fluid melted first, in the 1.5 x box",
     ),
+    "sdpd_melt5000_beats20": (
+        "results/sdpd_gaits_cpu_melt5000_beats20.json",
+        "sdpd_gaits_cpu_bulk_melt5000_beats20",
+        _SDPD_PROTOCOL.replace("5 beats", "20 beats") + "; the fluid melted first",
+    ),
 }
 """SDPD cases: (the gait table read, from the repository root; the `sdpd_gait_table` run folder
 under runs_dir whose gait_table.json is copied there first when it exists, "" none; protocol).
@@ -216,7 +221,9 @@ the `sdpd_rho10_box1.5` folder with ``--name <folder> --measure-beats 20``; `sdp
 `sdpd_rho10_beats20` and `sdpd_rho3_beats10` resume copies of the `cpu`, `rho = 10` and
 `rho = 3` run folders with ``--name <folder> --measure-beats 20 --omegas 1.2`` (10 for rho =
 3); `sdpd_melt5000` by ``... --preset cpu --melt-steps 5000 --omegas 1.2 0.6`` and
-`sdpd_melt5000_box1.5` by ``... --preset cpu --melt-steps 5000 --box-scale 1.5 --omegas 1.2``."""
+`sdpd_melt5000_box1.5` by ``... --preset cpu --melt-steps 5000 --box-scale 1.5 --omegas 1.2``;
+`sdpd_melt5000_beats20` resumes a copy of the `sdpd_melt5000` run folder with ``--name <folder>
+--melt-steps 5000 --measure-beats 20 --omegas 0.6 1.2``."""
 
 
 def sdpd_rows(runs_dir: str | None = None) -> list[dict[str, Any]]:
