@@ -122,10 +122,8 @@ def run_grid(args: Args, target: GaitTable) -> list[dict[str, Any]]:
         preset = _protocol(base.with_(radius=a, eta=eta), row)
         folder = _folder(args, a, eta, preset, row.omega)
         if args.assemble_only:
-            if not (folder / "result.npz").exists():
-                continue
-            res, _ = swim.load_stokes_result(folder / "result.npz")
-            if not res.meta.get("complete"):
+            res = swim.finished_result(folder)
+            if res is None:
                 continue
         else:
             res = swim.run_stokes_swim(preset, row.omega, out_dir=folder, progress=False)

@@ -231,10 +231,8 @@ def run_map(args: Args) -> list[dict[str, Any]]:
         bar.set_postfix_str(f"{name} omega={w:g}")
         folder = out_dir(args) / name / f"omega_{w:g}"
         if args.assemble_only:
-            if not (folder / "result.npz").exists():
-                continue
-            res, _ = swim.load_stokes_result(folder / "result.npz")
-            if not res.meta.get("complete"):
+            res = swim.finished_result(folder)
+            if res is None:
                 continue
         else:
             res = swim.run_stokes_swim(preset, w, out_dir=folder, progress=False)

@@ -255,11 +255,8 @@ def stokes_rows(args: Args) -> list[dict[str, Any]]:
         preset = swim.PRESETS["sdpd_cpu"].with_(**changes)
         folder = Path(args.runs_dir) / args.name / case / f"omega_{w:g}"
         if args.assemble_only:
-            p = folder / "result.npz"
-            if not p.exists():
-                continue
-            res, _ = swim.load_stokes_result(p)
-            if not res.meta.get("complete"):
+            res = swim.finished_result(folder)
+            if res is None:
                 continue
         else:
             res = swim.run_stokes_swim(preset, w, out_dir=folder, progress=False)

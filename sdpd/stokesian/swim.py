@@ -54,6 +54,7 @@ __all__ = [
     "build_bead_robot",
     "stability_limit",
     "run_stokes_swim",
+    "finished_result",
     "load_stokes_result",
 ]
 
@@ -347,6 +348,15 @@ def load_stokes_result(path: str | os.PathLike[str]) -> tuple[StokesResult, NDAr
         meta = json.loads(z["meta"].tobytes().decode())
         res = StokesResult(z["t"], z["com"], z["rot"], z["centerline"], z["height"], meta)
         return res, (z["state"].copy() if "state" in z.files else None)
+
+
+def finished_result(folder: str | os.PathLike[str]) -> StokesResult | None:
+    """The finished run in folder (its result.npz complete), or None: not there or not done."""
+    path = Path(folder) / "result.npz"
+    if not path.exists():
+        return None
+    res, _ = load_stokes_result(path)
+    return res if res.meta.get("complete") else None
 
 
 def _config(preset: StokesPreset, omega: float, wall: bool, dt: float) -> dict[str, Any]:
