@@ -31,7 +31,6 @@ SDPD's).
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -41,6 +40,7 @@ from tqdm import tqdm
 
 from microrobot_env import io as mrio
 from microrobot_experiments.core import cli
+from microrobot_experiments.figures.plotting import save_figure
 from microrobot_experiments.sdpd_jobs.gait_map import Variant, map_rows
 from sdpd.gait_table import GaitRow, GaitTable, read_gait_table, write_gait_table
 from sdpd.stokesian import swim
@@ -233,10 +233,7 @@ def plot(args: Args, rows: list[dict[str, Any]], grid: list[dict[str, Any]], tar
     axes[1].legend(fontsize=7)
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
-    dst = out_dir(args) / "gait_fit.png"
-    tmp = dst.with_name(dst.stem + ".tmp.png")
-    fig.savefig(tmp, dpi=120)
-    os.replace(tmp, dst)
+    dst = save_figure(fig, out_dir(args) / "gait_fit.png", dpi=120)
     plt.close(fig)
     return dst
 

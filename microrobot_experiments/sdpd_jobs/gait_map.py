@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import sys
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -38,6 +37,7 @@ from tqdm import tqdm
 
 from microrobot_env import io as mrio
 from microrobot_experiments.core import cli
+from microrobot_experiments.figures.plotting import save_figure
 from sdpd.analysis import beat_twists
 from sdpd.gait_table import GaitRow, GaitTable, git_commit, write_gait_table
 from sdpd.robot import RobotParams
@@ -284,10 +284,7 @@ def plot(args: Args) -> Path:
     axes[2].legend(fontsize=6, ncol=2, loc="best")
     fig.suptitle("Stokesian gait map (solid: tail first, dashed: head first)")
     fig.tight_layout()
-    dst = out_dir(args) / "gait_map.png"
-    tmp = dst.with_name(dst.stem + ".tmp.png")
-    fig.savefig(tmp, dpi=120)
-    os.replace(tmp, dst)
+    dst = save_figure(fig, out_dir(args) / "gait_map.png", dpi=120)
     plt.close(fig)
     print(f"wrote {dst}")
     return dst
