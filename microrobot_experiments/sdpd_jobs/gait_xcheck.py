@@ -227,7 +227,7 @@ the `sdpd_rho10_box1.5` folder with ``--name <folder> --measure-beats 20``; `sdp
 `rho = 3` run folders with ``--name <folder> --measure-beats 20 --omegas 1.2`` (10 for rho =
 3); `sdpd_melt5000` by ``... --preset cpu --melt-steps 5000 --omegas 1.2 0.6`` and
 `sdpd_melt5000_box1.5` by ``... --preset cpu --melt-steps 5000 --box-scale 1.5 --omegas 1.2``;
-`sdpd_melt5000_rho10` by ``... --preset cpu --rho 10 --melt-steps 5000 --omegas 1.2``;
+`sdpd_melt5000_rho10` by ``... --preset cpu --rho 10 --melt-steps 5000`` (one run per frequency);
 `sdpd_melt5000_beats20` resumes a copy of the `sdpd_melt5000` run folder with ``--name <folder>
 --melt-steps 5000 --measure-beats 20 --omegas 0.6 1.2``."""
 
