@@ -42,6 +42,7 @@ from microrobot_env import io as mrio
 from microrobot_experiments.core import cli
 from microrobot_experiments.figures.plotting import save_figure
 from microrobot_experiments.sdpd_jobs.gait_map import Variant, map_rows
+from microrobot_experiments.sdpd_jobs.stokes_gait_table import to_row
 from sdpd.gait_table import GaitRow, GaitTable, read_gait_table, write_gait_table
 from sdpd.stokesian import swim
 
@@ -138,7 +139,7 @@ def run_grid(args: Args, target: GaitTable) -> list[dict[str, Any]]:
 
 def misfit(stokes: dict[str, Any], sdpd: GaitRow) -> dict[str, Any]:
     """The SDPD gait beside a Stokes run's, and their relative errors and torsion signs."""
-    tau_unresolved = abs(sdpd.tau) <= 2 * sdpd.tau_err if math.isfinite(sdpd.tau_err) else False
+    tau_unresolved = abs(sdpd.tau) <= 2 * sdpd.tau_err  # False for a nan error (one beat)
     return {
         "v_sdpd": sdpd.v, "kappa_sdpd": sdpd.kappa, "tau_sdpd": sdpd.tau,
         "tau_se_sdpd": sdpd.tau_err,
@@ -159,13 +160,13 @@ def fit_grid(rows: list[dict[str, Any]], n_omegas: int) -> list[dict[str, Any]]:
             continue
         ev = np.array([float(r["e_v"]) for r in mine])
         ek = np.array([float(r["e_kappa"]) for r in mine])
+        max_v, max_k = float(np.abs(ev).max()), float(np.abs(ek).max())
         signs = sum(bool(r["tau_sign_match"]) for r in mine)
-        worst = max(np.abs(ev).max(), np.abs(ek).max())
         out.append({
             "radius": a, "eta": eta, "rms": float(np.sqrt(np.mean(np.r_[ev, ek] ** 2))),
-            "max_abs_e_v": float(np.abs(ev).max()), "max_abs_e_kappa": float(np.abs(ek).max()),
+            "max_abs_e_v": max_v, "max_abs_e_kappa": max_k,
             "tau_sign_matches": signs, "n_omegas": n_omegas,
-            "agrees": bool(worst <= GOAL and signs == n_omegas),
+            "agrees": bool(max(max_v, max_k) <= GOAL and signs == n_omegas),
             "head_first": sum(float(r["ux"]) < 0 for r in mine),
         })  # fmt: skip
     if not out:
@@ -177,15 +178,9 @@ def _smoke_target(args: Args) -> GaitTable:
     """The smoke model's own gait at (radii[0], etas[-1]): the point the smoke fit must find."""
     base = swim.PRESETS["smoke"]
     a, eta = args.radii[0], args.etas[-1]
-    rows = []
-    for w in SMOKE_OMEGAS:
-        preset = base.with_(radius=a, eta=eta)
-        res = swim.run_stokes_swim(preset, w, out_dir=_folder(args, a, eta, preset, w),
-                                   progress=False)  # fmt: skip
-        g = res.gait()
-        rows.append(GaitRow(omega=w, v=g.v, kappa=g.kappa, tau=g.tau, v_err=g.v_err,
-                            kappa_err=g.kappa_err, tau_err=g.tau_err, n_beats=g.n_beats,
-                            t_start=res.t_start, t_end=float(res.t[-1])))  # fmt: skip
+    preset = base.with_(radius=a, eta=eta)
+    rows = [to_row(swim.run_stokes_swim(preset, w, out_dir=_folder(args, a, eta, preset, w),
+                                        progress=False)) for w in SMOKE_OMEGAS]  # fmt: skip
     table = GaitTable(rows, meta={"what": f"smoke target: radius {a:g}, eta {eta:g}"})
     write_gait_table(out_dir(args) / "target.json", table)
     return table
