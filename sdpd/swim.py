@@ -35,12 +35,13 @@ from .params import FluidParams, StabilityLimits
 from .robot import BeatSchedule, Robot, build_robot
 from .simulation import Simulation
 from .state import BODY, FLUID, WALL, ParticleState
-from .swim_presets import PRESETS, RHO, SwimPreset, steps_per_beat, with_
+from .swim_presets import MELT_STEPS, PRESETS, RHO, SwimPreset, steps_per_beat, with_
 from .swim_result import SwimResult, load_result
 from .systems import layer_order, melt
 from .walls import ReflectingWalls
 
 __all__ = [
+    "MELT_STEPS",
     "SwimPreset",
     "PRESETS",
     "System",
@@ -308,9 +309,16 @@ def _open_simulation(
             raise ValueError(
                 f"{out}: the checkpoint belongs to another configuration; use a new out_dir"
             )
-        rec.load(load_result(out / "result.npz"), sim.state.time)
+        stored = load_result(out / "result.npz")
+        rec.load(stored, sim.state.time)
+        if "layer_order" in stored.meta:
+            meta["layer_order"] = stored.meta["layer_order"]
     if sim is None:
-        melt_start(system, int(meta["preset"].get("melt_steps", 0)), seed)
+        n_melt = int(meta["preset"].get("melt_steps", 0))
+        if n_melt:
+            before = fluid_layer_order(system)
+            melt_start(system, n_melt, seed)
+            meta["layer_order"] = {"start": before, "melted": fluid_layer_order(system)}
         sim = Simulation(system.state, system.fluid, seed=seed, **sim_kw)  # type: ignore[arg-type]
         rec(sim)
     return sim

@@ -10,8 +10,9 @@ Time step. Each beat is a whole number of steps, a multiple of the samples per b
 `SwimPreset.schedule(omega)` resolves it once into a `sdpd.robot.BeatSchedule` (with the beats
 of the transient and of the run) that the run reads.
 
-Presets (:data:`PRESETS`): ``paper`` (Table IV: 25 x 25 x 20, d0 = 30, 800,000 steps), ``cpu``
-(the documented reduced size), ``tiny`` (the shipped table) and ``smoke`` (seconds, for tests).
+Presets (:data:`PRESETS`): ``paper`` (Table IV: 25 x 25 x 20, d0 = 30, 800,000 steps) and
+``cpu`` (the reduced size of the shipped tables), both starting from a melted fluid
+(:data:`MELT_STEPS`); ``tiny`` (a quick look) and ``smoke`` (seconds, for tests), from the lattice.
 """
 
 from __future__ import annotations
@@ -25,10 +26,16 @@ import numpy as np
 from .params import TABLE_IV, FluidParams
 from .robot import BeatSchedule, RobotParams, steps_per_beat
 
-__all__ = ["RHO", "SwimPreset", "PRESETS", "steps_per_beat", "with_"]
+__all__ = ["MELT_STEPS", "RHO", "SwimPreset", "PRESETS", "steps_per_beat", "with_"]
 
 RHO = 30.0
 """Mass density m d0 of Table IV (30, misprinted there as 12) kept at every resolution."""
+
+MELT_STEPS = 5000
+"""Melt steps of the production presets: the athermal fluid built on a lattice stays a sliding
+crystal, whose sheared lattice sets the SDPD gait's box dependence and excess drag
+(docs/stokesian.md, "The melted fluid"); 5,000 steps at k_B T = 1 leave a layer order of
+about 0.02 at d0 = 12."""
 
 
 @dataclass(frozen=True)
@@ -72,9 +79,10 @@ class SwimPreset:
     "Cross-check")."""
     melt_steps: int = 0
     """Steps at k_B T = 1 that melt the fluid's starting lattice before the run (the robot held
-    fixed; `sdpd.systems.melt`): 0 (Table IV) starts from the lattice, which the athermal fluid
-    keeps as a sliding crystal (docs/sdpd_solver.md); 2,000 melt it at d0 = 12 (layer order
-    from 1.0 to about 0.16)."""
+    fixed; `sdpd.systems.melt`; the run records the fluid's layer order before and after in
+    its meta): 0 starts from the lattice, which the athermal fluid keeps as a sliding crystal
+    (docs/sdpd_solver.md); 2,000 melt it at d0 = 12 (layer order from 1.0 to about 0.16),
+    5,000 to about 0.02. The production presets (`paper`, `cpu`) melt 5,000 steps."""
     rho: float = RHO
     """Mass density of fluid, robot and wall (Table IV: 30): every particle has mass rho / d0.
     A lighter fluid (the cross-check's inertia runs, docs/stokesian.md) raises the sound speed
@@ -163,8 +171,10 @@ PRESETS: dict[str, SwimPreset] = {
         tau_r=10.0,
         max_steps=800_000,
         transient_beats=5,
-        description="Table IV: 25 x 25 x 20 at d0 = 30 (~375,000 particles), 800,000 steps of "
-        "0.002: ~3e11 particle-steps per frequency; weeks on 2 cores, for a cluster or GPU",
+        melt_steps=MELT_STEPS,
+        description="Table IV: 25 x 25 x 20 at d0 = 30 (~375,000 particles), the fluid melted "
+        "first, 800,000 steps of 0.002: ~3e11 particle-steps per frequency; weeks on 2 cores, "
+        "for a cluster or GPU",
     ),
     "cpu": SwimPreset(
         "cpu",
@@ -174,7 +184,9 @@ PRESETS: dict[str, SwimPreset] = {
         transient_beats=1,
         transient_time=40.0,
         measure_beats=5,
-        description="17 x 12 x 10 at d0 = 12 (~24,500 particles), tau_r = 2, the first 40 time "
+        melt_steps=MELT_STEPS,
+        description="17 x 12 x 10 at d0 = 12 (~24,500 particles), the fluid melted first "
+        "(5,000 steps at k_B T = 1), tau_r = 2, the first 40 time "
         "units skipped (the beat-averaged flagellum shape relaxes with an e-folding time of "
         "~8-10 at every omega), 5 beats measured: 3.9e9 particle-steps for the four-frequency "
         "bulk table, about 90 min (estimated) as two one-thread processes on 2 cores "

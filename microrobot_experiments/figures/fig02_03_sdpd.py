@@ -1,13 +1,14 @@
 """Figs. 2 and 3 from the SDPD swimming runs: trajectories, and v, kappa, tau against time.
 
-    microrobot-sdpd swim --preset tiny        # after microrobot_experiments.sdpd_jobs.gait_table
-    microrobot-sdpd swim --preset tiny --plot-only
+    microrobot-sdpd swim --preset cpu        # after microrobot_experiments.sdpd_jobs.gait_table
+    microrobot-sdpd swim --preset cpu --plot-only
 
-For each environment found (bulk: Fig. 2, wall: Fig. 3) it reads
-`runs/sdpd_gaits_<preset>_<env>/omega_<w>/result.npz`, computes (a) the centre-of-mass trajectories,
-(b-d) v, kappa, tau of the body-frame twist over the last beat at every sample (sliding one-beat
-window), the per-beat values, and their mean and standard error after the start-up transient
-(dashed lines and error bars, as in the paper), and for the wall runs the height above the wall.
+For each environment found (bulk: Fig. 2, wall: Fig. 3) it reads the gait-table job's runs,
+`runs/sdpd_gaits_<preset>_<env>[_melt<steps>]/omega_<w>/result.npz`, computes (a) the
+centre-of-mass trajectories, (b-d) v, kappa, tau of the body-frame twist over the last beat at
+every sample (sliding one-beat window), the per-beat values, and their mean and standard error
+after the start-up transient (dashed lines and error bars, as in the paper), and for the wall runs
+the height above the wall.
 Compute writes runs/<name>/fig02_03.npz-like JSON; plot draws fig02_sdpd.png / fig03_sdpd.png.
 """
 
@@ -21,6 +22,7 @@ import numpy as np
 from microrobot_env import io as mrio
 from microrobot_experiments.core import cli
 from microrobot_experiments.figures import plotting
+from microrobot_experiments.sdpd_jobs import gait_table
 from sdpd import analysis, swim
 
 
@@ -29,7 +31,9 @@ class Args:
     """Draw Figs. 2-3 from SDPD swimming runs."""
 
     preset: str = "tiny"
-    """preset of the runs (folder runs/sdpd_gaits_<preset>_<env>)"""
+    """preset of the runs (folder runs/sdpd_gaits_<preset>_<env>, _melt<steps> when melted)"""
+    melt_steps: int | None = None
+    """melt steps of the runs, if not the preset's own (0: the lattice start)"""
     omegas: tuple[float, ...] = (0.6, 0.8, 1.0, 1.2)
     """beating frequencies to draw"""
     name: str = "fig02_03_sdpd"
@@ -43,9 +47,10 @@ class Args:
 
 
 def source(args: Args, env: str) -> Path:
-    return Path(args.runs_dir) / (
-        f"sdpd_gaits_{args.preset}_{env}" + ("_smoke" if args.smoke else "")
-    )
+    """The gait-table job's run folder of this preset and environment."""
+    job = gait_table.Args(preset=args.preset, wall=env == "wall", runs_dir=args.runs_dir,
+                          melt_steps=args.melt_steps, smoke=args.smoke)  # fmt: skip
+    return gait_table.run_dir(job)
 
 
 def compute(args: Args) -> dict:

@@ -24,6 +24,7 @@ import numpy as np
 from microrobot_env import io as mrio
 from microrobot_experiments.core import cli, provenance
 from microrobot_experiments.figures import plotting
+from microrobot_experiments.sdpd_jobs import gait_table
 from sdpd import calibrate
 from sdpd.cost import estimate
 from sdpd.drag import normal_drag
@@ -49,7 +50,7 @@ class Args:
     drag: bool = True
     """run the (wet, SDPD) drag test; otherwise only the beam test and the paper's xi_perp"""
     gait_table: str = ""
-    """gait table for Re (default runs/sdpd_gaits_<preset>_bulk/gait_table.json if present)"""
+    """gait table for Re (default: the gait-table job's bulk table of the preset, if present)"""
     seed: int = 0
     """seed of the fluid lattice jitter"""
     plot_only: bool = False
@@ -89,7 +90,8 @@ def compute(args: Args) -> dict:
         }
         for w in (0.6, 0.8, 1.0, 1.2)
     }
-    table = Path(args.gait_table or f"runs/sdpd_gaits_{args.preset}_bulk/gait_table.json")
+    bulk = gait_table.run_dir(gait_table.Args(preset=args.preset)) / "gait_table.json"
+    table = Path(args.gait_table or bulk)
     if table.exists():
         rows = mrio.read_json(table)["rows"]
         out["Re"] = {

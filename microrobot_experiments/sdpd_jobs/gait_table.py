@@ -1,6 +1,6 @@
 """Gait table from SDPD swimming runs (Figs. 2, 3): one run per beating frequency, then the table.
 
-    NUMBA_NUM_THREADS=1 python -m microrobot_experiments.sdpd_jobs.gait_table --preset tiny --ship
+    NUMBA_NUM_THREADS=1 python -m microrobot_experiments.sdpd_jobs.gait_table --preset cpu --ship
 
 runs the robot at each frequency (bulk, or near a wall with `--wall`), each in
 `runs/<name>/omega_<w>/` with checkpoints (`checkpoint.npz`) and samples (`result.npz`), so an
@@ -44,7 +44,8 @@ class Args:
     """near a wall at the bottom of the box (Fig. 3) instead of bulk (Fig. 2)"""
     name: str = ""
     """run folder under runs_dir; default sdpd_gaits_<preset>_<bulk|wall>, with _no_robot_pairs,
-    _box<scale>, _d0-<d0>, _rho<rho>, _dt<dt_pref> and _melt<steps> for those options"""
+    _box<scale>, _d0-<d0>, _rho<rho> and _dt<dt_pref> for those options and _melt<steps> when
+    the fluid is melted (the cpu and paper presets' default: _melt5000)"""
     runs_dir: str = "runs"
     """parent folder of the run folders"""
     seed: int = 0
@@ -66,9 +67,10 @@ class Args:
     dt_pref: float | None = None
     """override the preset's preferred time step (Table IV: 0.002; each beat is a whole number
     of steps near it): a lighter fluid needs a shorter one for the viscous limit; not with --ship"""
-    melt_steps: int = 0
-    """steps at k_B T = 1 that melt the fluid's starting lattice before each run, the robot held
-    fixed (the preset's melt_steps; docs/stokesian.md, "The melted fluid"); not with --ship"""
+    melt_steps: int | None = None
+    """override the preset's steps at k_B T = 1 that melt the fluid's starting lattice before
+    each run, the robot held fixed (cpu and paper: 5,000; 0 starts from the lattice;
+    docs/stokesian.md, "The melted fluid"); not with --ship"""
     max_beats: int | None = None
     """simulate at most this many beats per frequency in this invocation (then resume later)"""
     assemble_only: bool = False
@@ -93,7 +95,7 @@ def run_dir(args: Args) -> Path:
         + ("" if args.d0 is None else f"_d0-{args.d0:g}")
         + ("" if args.rho is None else f"_rho{args.rho:g}")
         + ("" if args.dt_pref is None else f"_dt{args.dt_pref:g}")
-        + ("" if args.melt_steps == 0 else f"_melt{args.melt_steps}")
+        + ("" if preset_of(args).melt_steps == 0 else f"_melt{preset_of(args).melt_steps}")
     )
     name = args.name or f"sdpd_gaits_{args.preset}_{env}{variant}"
     return Path(args.runs_dir) / (name + ("_smoke" if args.smoke else ""))
@@ -113,7 +115,7 @@ def preset_of(args: Args) -> swim.SwimPreset:
         p = swim.with_(p, rho=args.rho)
     if args.dt_pref is not None:
         p = swim.with_(p, dt_pref=args.dt_pref)
-    if args.melt_steps:
+    if args.melt_steps is not None:
         p = swim.with_(p, melt_steps=args.melt_steps)
     return p
 
@@ -221,17 +223,20 @@ def main(args: Args) -> Path | None:
         raise ValueError(f"rho={args.rho!r}: the mass density must be finite and > 0")
     if args.dt_pref is not None and not (math.isfinite(args.dt_pref) and args.dt_pref > 0):
         raise ValueError(f"dt_pref={args.dt_pref!r}: the time step must be finite and > 0")
-    if not isinstance(args.melt_steps, int) or args.melt_steps < 0:
+    if args.melt_steps is not None and (
+        not isinstance(args.melt_steps, int) or args.melt_steps < 0
+    ):
         raise ValueError(f"melt_steps={args.melt_steps!r}: must be an int >= 0 steps")
     if args.ship and (args.d0 is not None or args.rho is not None or args.dt_pref is not None):
         raise ValueError(
             f"d0={args.d0!r}, rho={args.rho!r}, dt_pref={args.dt_pref!r} with --ship: the shipped "
             "tables are the presets' own fluid and step; run it into its own --name"
         )
-    if args.ship and args.melt_steps:
+    own = swim.PRESETS[args.preset].melt_steps
+    if args.ship and args.melt_steps not in (None, own):
         raise ValueError(
             f"melt_steps={args.melt_steps!r} with --ship: the shipped tables are the presets' own "
-            "start; run it into its own --name"
+            f"start ({own} for {args.preset}); run it into its own --name"
         )
     if args.ship and args.box_scale != 1.0:
         raise ValueError(

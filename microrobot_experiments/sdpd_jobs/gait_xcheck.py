@@ -5,10 +5,11 @@
     NUMBA_NUM_THREADS=1 python -m microrobot_experiments.sdpd_jobs.gait_xcheck_sdpd  # SDPD drag
 
 The robot is the SDPD `cpu` robot (filament spacing 1.2, tau_r = 2; Stokesian preset
-``sdpd_cpu``); the SDPD rows are the shipped SDPD `cpu` table
-(``microrobot_env/data/sdpd_gaits_bulk.json``: box 17 x 12 x 10, d0 = 12, t < 40 skipped, 5 beats)
-and the SDPD variants of `SDPD_CASES` (their tables in ``results/``, copied from their
-``sdpd_gait_table`` run folders when those exist).
+``sdpd_cpu``); the SDPD rows are the `cpu` table of the fluid's lattice start, the one shipped
+until 2026-12-24 (``results/sdpd_gaits_cpu_lattice.json``: box 17 x 12 x 10, d0 = 12, t < 40
+skipped, 5 beats; the shipped table today is case `sdpd_melt5000`) and the SDPD variants of
+`SDPD_CASES` (their tables in ``results/``, copied from their ``sdpd_gait_table`` run folders
+when those exist).
 Each Stokesian case changes one factor (the periodic box by Ewald summation, the viscosity, the
 box size, the SDPD pair forces among the robot's own particles, the run length); each (case,
 omega) runs in ``runs/<name>/<case>/omega_<w>/``, checkpointed (resumable). Writes
@@ -133,7 +134,11 @@ def _box_text(box: Any) -> str:
 
 _SDPD_PROTOCOL = "SDPD cpu: d0 = 12, tau_r = 2, t < 40 skipped, 5 beats"
 SDPD_CASES: dict[str, tuple[str, str, str]] = {
-    "sdpd_cpu": ("microrobot_env/data/sdpd_gaits_bulk.json", "", _SDPD_PROTOCOL),
+    "sdpd_cpu": (
+        "results/sdpd_gaits_cpu_lattice.json",
+        "",
+        _SDPD_PROTOCOL + "; the fluid's lattice start",
+    ),
     "sdpd_no_robot_pairs": (
         "results/sdpd_gaits_cpu_no_robot_pairs.json",
         "sdpd_gaits_cpu_bulk_no_robot_pairs",
@@ -214,21 +219,22 @@ SDPD_CASES: dict[str, tuple[str, str, str]] = {
 }
 """SDPD cases: (the gait table read, from the repository root; the `sdpd_gait_table` run folder
 under runs_dir whose gait_table.json is copied there first when it exists, "" none; protocol).
-`sdpd_no_robot_pairs` is run by ``NUMBA_NUM_THREADS=1 python -m
-microrobot_experiments.sdpd_jobs.gait_table --preset cpu --no-robot-pairs --omegas 1.2 0.6``,
-`sdpd_box1.5` by ``... --preset cpu --box-scale 1.5 --omegas 1.2 --measure-beats 20``,
-`sdpd_rho10` by ``... --preset cpu --rho 10 --omegas 1.2 0.6``, `sdpd_d0_24` by ``... --preset
-cpu --d0 24 --omegas 1.2``, `sdpd_rho3` by ``... --preset cpu --rho 3 --dt-pref 0.0004 --omegas
-1.2``, `sdpd_rho10_box1.5` by ``... --preset cpu --rho 10 --box-scale 1.5 --measure-beats 10
---omegas 1.2``, `sdpd_rho3_box1.5` by ``... --preset cpu --rho 3 --dt-pref 0.0004 --box-scale
-1.5 --omegas 1.2`` (their default run folders); `sdpd_rho10_box1.5_beats20` resumes a copy of
-the `sdpd_rho10_box1.5` folder with ``--name <folder> --measure-beats 20``; `sdpd_cpu_beats20`,
-`sdpd_rho10_beats20` and `sdpd_rho3_beats10` resume copies of the `cpu`, `rho = 10` and
-`rho = 3` run folders with ``--name <folder> --measure-beats 20 --omegas 1.2`` (10 for rho =
-3); `sdpd_melt5000` by ``... --preset cpu --melt-steps 5000 --omegas 1.2 0.6`` and
-`sdpd_melt5000_box1.5` by ``... --preset cpu --melt-steps 5000 --box-scale 1.5 --omegas 1.2``;
-`sdpd_melt5000_rho10` by ``... --preset cpu --rho 10 --melt-steps 5000`` (one run per frequency);
-`sdpd_melt5000_beats20` resumes a copy of the `sdpd_melt5000` run folder with ``--name <folder>
+The cases of the lattice start ran with ``--preset cpu --melt-steps 0`` (``L`` below; the `cpu`
+preset's start before it melted its fluid): `sdpd_no_robot_pairs` by ``NUMBA_NUM_THREADS=1
+python -m microrobot_experiments.sdpd_jobs.gait_table L --no-robot-pairs --omegas 1.2 0.6``,
+`sdpd_box1.5` by ``... L --box-scale 1.5 --omegas 1.2 --measure-beats 20``, `sdpd_rho10` by
+``... L --rho 10 --omegas 1.2 0.6``, `sdpd_d0_24` by ``... L --d0 24 --omegas 1.2``,
+`sdpd_rho3` by ``... L --rho 3 --dt-pref 0.0004 --omegas 1.2``, `sdpd_rho10_box1.5` by ``... L
+--rho 10 --box-scale 1.5 --measure-beats 10 --omegas 1.2``, `sdpd_rho3_box1.5` by ``... L --rho
+3 --dt-pref 0.0004 --box-scale 1.5 --omegas 1.2`` (their default run folders);
+`sdpd_rho10_box1.5_beats20` resumes a copy of the `sdpd_rho10_box1.5` folder with ``... L --name
+<folder> --measure-beats 20``; `sdpd_cpu_beats20`, `sdpd_rho10_beats20` and `sdpd_rho3_beats10`
+resume copies of the `cpu`, `rho = 10` and `rho = 3` run folders with ``... L --name <folder>
+--measure-beats 20 --omegas 1.2`` (10 for rho = 3); `sdpd_melt5000` by ``... --preset cpu
+--melt-steps 5000 --omegas 1.2 0.6`` and `sdpd_melt5000_box1.5` by ``... --preset cpu
+--melt-steps 5000 --box-scale 1.5 --omegas 1.2``; `sdpd_melt5000_rho10` by ``... --preset cpu
+--rho 10 --melt-steps 5000`` (one run per frequency); `sdpd_melt5000_beats20` resumes a copy of
+the `sdpd_melt5000` run folder with ``--name <folder>
 --melt-steps 5000 --measure-beats 20 --omegas 0.6 1.2``."""
 
 

@@ -113,22 +113,29 @@ def test_swim_snapshots_hold_robot_and_fluid_and_resume_without_duplicates(tmp_p
 @pytest.mark.parametrize(
     "option, value, bad, folder",
     [
-        ("box_scale", 1.5, (0.9, float("nan"), float("inf")), "sdpd_gaits_cpu_bulk_box1.5"),
-        ("d0", 24.0, (0.0, -3.0, float("nan")), "sdpd_gaits_cpu_bulk_d0-24"),
-        ("rho", 10.0, (0.0, -1.0, float("inf")), "sdpd_gaits_cpu_bulk_rho10"),
-        ("dt_pref", 0.0004, (0.0, -1e-3, float("nan")), "sdpd_gaits_cpu_bulk_dt0.0004"),
+        (
+            "box_scale",
+            1.5,
+            (0.9, float("nan"), float("inf")),
+            "sdpd_gaits_cpu_bulk_box1.5_melt5000",
+        ),  # fmt: skip
+        ("d0", 24.0, (0.0, -3.0, float("nan")), "sdpd_gaits_cpu_bulk_d0-24_melt5000"),
+        ("rho", 10.0, (0.0, -1.0, float("inf")), "sdpd_gaits_cpu_bulk_rho10_melt5000"),
+        ("dt_pref", 0.0004, (0.0, -1e-3, float("nan")), "sdpd_gaits_cpu_bulk_dt0.0004_melt5000"),
         ("melt_steps", 2000, (-1, 2.5), "sdpd_gaits_cpu_bulk_melt2000"),
+        ("melt_steps", 0, (-1, 2.5), "sdpd_gaits_cpu_bulk"),
     ],
 )
 def test_gait_table_fluid_options_name_the_folder_and_are_checked_first(
     tmp_path, option, value, bad, folder
 ):
-    """--box-scale, --d0, --rho, --dt-pref: each run gets its own folder; a bad value, or the
-    option with --ship, is refused before any run folder is made."""
+    """--box-scale, --d0, --rho, --dt-pref, --melt-steps: each run gets its own folder (the cpu
+    preset melts its fluid: _melt5000, the lattice start none); a bad value, or the option with
+    --ship, is refused before any run folder is made."""
     from microrobot_experiments.sdpd_jobs import gait_table as g
 
     assert g.run_dir(g.Args(preset="cpu", **{option: value})).name == folder
-    assert g.run_dir(g.Args(preset="cpu")).name == "sdpd_gaits_cpu_bulk"
+    assert g.run_dir(g.Args(preset="cpu")).name == "sdpd_gaits_cpu_bulk_melt5000"
     for b in bad:
         with pytest.raises(ValueError, match=f"{option}="):
             g.main(g.Args(preset="cpu", runs_dir=str(tmp_path), **{option: b}))
@@ -148,7 +155,7 @@ def test_gait_table_fluid_options_change_only_their_quantity():
     p = g.preset_of(args)
     assert p.box == (25.5, 18.0, 15.0) and p.d0 == base.d0 and not p.robot_pairs
     assert p.robot_params(1.0) == base.robot_params(1.0)
-    assert g.run_dir(args).name == "sdpd_gaits_cpu_bulk_no_robot_pairs_box1.5"
+    assert g.run_dir(args).name == "sdpd_gaits_cpu_bulk_no_robot_pairs_box1.5_melt5000"
     p = g.preset_of(g.Args(preset="cpu", d0=24.0))
     assert p.d0 == 24.0 and p.box == base.box and p.n_particles() == 2 * base.n_particles()
     assert p.robot_params(1.0).head_spacing == pytest.approx(24.0 ** (-1 / 3))
@@ -213,6 +220,8 @@ def test_a_melted_run_resumes_bit_for_bit_and_differs_from_the_lattice_start(tmp
     swim.run_swim(p, 3.0, out_dir=tmp_path / "b", progress=False, max_beats=1)
     b = swim.run_swim(p, 3.0, out_dir=tmp_path / "b", progress=False)
     assert np.array_equal(a.com, b.com) and a.meta["preset"]["melt_steps"] == 50
+    order = a.meta["layer_order"]  # recorded at the melt, and kept by the resumed run
+    assert order["melted"] < order["start"] and b.meta["layer_order"] == order
     lattice = swim.run_swim("smoke", 3.0, progress=False)
     assert not np.array_equal(a.com, lattice.com)
     with pytest.raises(ValueError, match="another configuration"):
