@@ -35,7 +35,8 @@ MELT_STEPS = 5000
 """Melt steps of the production presets: the athermal fluid built on a lattice stays a sliding
 crystal, whose sheared lattice sets the SDPD gait's box dependence and excess drag
 (docs/stokesian.md, "The melted fluid"); 5,000 steps at k_B T = 1 leave a layer order of
-about 0.02 at d0 = 12."""
+about 0.02 at d0 = 12 (the denser fluid melts faster: 2,000 steps give 0.01 at d0 = 60,
+`sdpd.systems.melt`); each run records its own."""
 
 
 @dataclass(frozen=True)
