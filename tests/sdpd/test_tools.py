@@ -222,6 +222,9 @@ def test_a_melted_run_resumes_bit_for_bit_and_differs_from_the_lattice_start(tmp
     assert np.array_equal(a.com, b.com) and a.meta["preset"]["melt_steps"] == 50
     order = a.meta["layer_order"]  # recorded at the melt, and kept by the resumed run
     assert order["melted"] < order["start"] and b.meta["layer_order"] == order
+    again = swim.run_swim(p, 3.0, out_dir=tmp_path / "b", progress=False)  # nothing left to run
+    assert np.array_equal(again.com, b.com) and again.meta["layer_order"] == order
+    assert again.meta["max_acoustic"] == b.meta["max_acoustic"] > 0  # not the idle call's 0
     lattice = swim.run_swim("smoke", 3.0, progress=False)
     assert not np.array_equal(a.com, lattice.com)
     with pytest.raises(ValueError, match="another configuration"):
