@@ -148,6 +148,8 @@ def plot(run: Path) -> list[Path]:
 def main(args: Args) -> list[Path]:
     if args.smoke:
         args.preset, args.omegas, args.name = "smoke", (3.0, 4.0), args.name + "_smoke"
+    if args.preset not in swim.PRESETS:
+        raise ValueError(f"preset={args.preset!r}: choose one of {sorted(swim.PRESETS)}")
     run = Path(args.runs_dir) / args.name
     if not args.plot_only:
         mrio.write_json(run / "series.json", compute(args))

@@ -113,17 +113,12 @@ def test_swim_snapshots_hold_robot_and_fluid_and_resume_without_duplicates(tmp_p
 @pytest.mark.parametrize(
     "option, value, bad, folder",
     [
-        (
-            "box_scale",
-            1.5,
-            (0.9, float("nan"), float("inf")),
-            "sdpd_gaits_cpu_bulk_box1.5_melt5000",
-        ),  # fmt: skip
-        ("d0", 24.0, (0.0, -3.0, float("nan")), "sdpd_gaits_cpu_bulk_d0-24_melt5000"),
-        ("rho", 10.0, (0.0, -1.0, float("inf")), "sdpd_gaits_cpu_bulk_rho10_melt5000"),
-        ("dt_pref", 0.0004, (0.0, -1e-3, float("nan")), "sdpd_gaits_cpu_bulk_dt0.0004_melt5000"),
-        ("melt_steps", 2000, (-1, 2.5), "sdpd_gaits_cpu_bulk_melt2000"),
-        ("melt_steps", 0, (-1, 2.5), "sdpd_gaits_cpu_bulk"),
+        ("box_scale", 1.5, (0.9, float("nan"), float("inf")), "cpu_bulk_box1.5_melt5000"),
+        ("d0", 24.0, (0.0, -3.0, float("nan")), "cpu_bulk_d0-24_melt5000"),
+        ("rho", 10.0, (0.0, -1.0, float("inf")), "cpu_bulk_rho10_melt5000"),
+        ("dt_pref", 0.0004, (0.0, -1e-3, float("nan")), "cpu_bulk_dt0.0004_melt5000"),
+        ("melt_steps", 2000, (-1, 2.5), "cpu_bulk_melt2000"),
+        ("melt_steps", 0, (-1, 2.5), "cpu_bulk"),
     ],
 )
 def test_gait_table_fluid_options_name_the_folder_and_are_checked_first(
@@ -134,13 +129,27 @@ def test_gait_table_fluid_options_name_the_folder_and_are_checked_first(
     --ship, is refused before any run folder is made."""
     from microrobot_experiments.sdpd_jobs import gait_table as g
 
-    assert g.run_dir(g.Args(preset="cpu", **{option: value})).name == folder
+    assert g.run_dir(g.Args(preset="cpu", **{option: value})).name == "sdpd_gaits_" + folder
     assert g.run_dir(g.Args(preset="cpu")).name == "sdpd_gaits_cpu_bulk_melt5000"
     for b in bad:
         with pytest.raises(ValueError, match=f"{option}="):
             g.main(g.Args(preset="cpu", runs_dir=str(tmp_path), **{option: b}))
     with pytest.raises(ValueError, match="with --ship"):
         g.main(g.Args(preset="cpu", ship=True, runs_dir=str(tmp_path), **{option: value}))
+    assert not any(tmp_path.iterdir())
+
+
+def test_the_production_presets_melt_and_ship_their_own_start(tmp_path):
+    """cpu and paper start from a melted fluid (the shipped tables' start), tiny and smoke from
+    the lattice; --ship accepts the preset's own melt and refuses the lattice start of cpu."""
+    from microrobot_experiments.sdpd_jobs import gait_table as g
+
+    assert swim.PRESETS["cpu"].melt_steps == swim.PRESETS["paper"].melt_steps == swim.MELT_STEPS
+    assert swim.PRESETS["tiny"].melt_steps == swim.PRESETS["smoke"].melt_steps == 0
+    with pytest.raises(ValueError, match="melt_steps=0 with --ship"):
+        g.main(g.Args(preset="cpu", ship=True, melt_steps=0, runs_dir=str(tmp_path)))
+    with pytest.raises(SystemExit, match="refusing to overwrite"):  # past the melt check
+        g.main(g.Args(preset="cpu", ship=True, melt_steps=5000, runs_dir=str(tmp_path)))
     assert not any(tmp_path.iterdir())
 
 
@@ -212,6 +221,18 @@ def test_a_melted_start_keeps_the_robot_and_melts_only_the_fluid():
     assert np.mean(st.vel[fluid] ** 2) * system.fluid.mass < 10 * kbt  # redrawn cold
     with pytest.raises(ValueError, match="melt_steps=-1"):
         swim.with_(p, melt_steps=-1)
+
+
+def test_the_sdpd_figure_finds_the_gait_table_runs_and_refuses_an_unknown_preset(tmp_path):
+    from microrobot_experiments.figures import fig02_03_sdpd as f
+
+    args = f.Args(preset="cpu", runs_dir=str(tmp_path))
+    assert f.source(args, "wall").name == "sdpd_gaits_cpu_wall_melt5000"
+    args.melt_steps = 0
+    assert f.source(args, "bulk").name == "sdpd_gaits_cpu_bulk"
+    with pytest.raises(ValueError, match="preset='huge'"):
+        f.main(f.Args(preset="huge", runs_dir=str(tmp_path)))
+    assert not any(tmp_path.iterdir())
 
 
 def test_a_melted_run_resumes_bit_for_bit_and_differs_from_the_lattice_start(tmp_path):
