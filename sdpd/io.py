@@ -144,11 +144,13 @@ def save_checkpoint(
     skin: float,
     metadata: dict[str, Any] | None = None,
     list_pos: NDArray[np.float64] | None = None,
+    max_acoustic: float = 0.0,
 ) -> None:
     """Write an npz checkpoint atomically and durably, keeping the one it replaces as
     `previous_checkpoint(path)` (module docstring). list_pos: the positions the current
     neighbour list was built from; a restart rebuilds the list from them, so the summation
-    order, and with it every bit of the run, is the same as without the restart."""
+    order, and with it every bit of the run, is the same as without the restart. max_acoustic:
+    the largest acoustic number of the run so far, which a restart carries on from."""
     import io as _io
 
     meta = {
@@ -160,6 +162,7 @@ def save_checkpoint(
         "time": float(state.time),
         "forces_valid": bool(state.forces_valid),
         "metadata": metadata or {},
+        "max_acoustic": float(max_acoustic),
     }
     buf = _io.BytesIO()
     np.savez(

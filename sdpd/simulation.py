@@ -255,6 +255,7 @@ class Simulation:
         io.save_checkpoint(
             p, self.state, self.params, seed=self.seed, skin=self.integrator.neighbour.skin,
             metadata=self.metadata, list_pos=None if nl is None else nl.pos_at_build,
+            max_acoustic=self.max_acoustic,
         )  # fmt: skip
         self.last_checkpoint = str(p)
         self.last_checkpoint_step = self.state.step
@@ -269,7 +270,8 @@ class Simulation:
         constraints: Sequence[Constraint] = (),
         **kwargs: Any,
     ) -> Simulation:
-        """Restart from a checkpoint (seed, skin, params from the file). kwargs go to __init__.
+        """Restart from a checkpoint (seed, skin, params and the largest acoustic number so far
+        from the file). kwargs go to __init__.
 
         If the newest checkpoint cannot be read, the previous one is used, with a warning
         naming the rejected file and why (`io.load_latest_checkpoint`). With out_dir, the
@@ -284,6 +286,7 @@ class Simulation:
         )  # fmt: skip
         if meta.get("list_pos") is not None:
             sim.integrator.restore_neighbours(state, meta["list_pos"])
+        sim.max_acoustic = float(meta.get("max_acoustic", 0.0))  # 0 in checkpoints before it
         sim.last_checkpoint = str(path)
         sim.last_checkpoint_step = state.step
         xyz = sim.snapshot_path

@@ -254,7 +254,7 @@ def run_swim(
         )  # fmt: skip
     res = rec.result()
     res.meta["complete"] = bool(sim.state.step >= target)
-    res.meta["max_acoustic"] = max(float(res.meta.get("max_acoustic") or 0.0), sim.max_acoustic)
+    res.meta["max_acoustic"] = sim.max_acoustic
     if out is not None:
         res.save(out / "result.npz")
     return res
@@ -311,9 +311,8 @@ def _open_simulation(
             )
         stored = load_result(out / "result.npz")
         rec.load(stored, sim.state.time)
-        for key in ("layer_order", "max_acoustic"):  # measured before this invocation
-            if key in stored.meta:
-                meta[key] = stored.meta[key]
+        if "layer_order" in stored.meta:  # measured at the melt, before this invocation
+            meta["layer_order"] = stored.meta["layer_order"]
     if sim is None:
         n_melt = int(meta["preset"].get("melt_steps", 0))
         if n_melt:

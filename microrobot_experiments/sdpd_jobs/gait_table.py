@@ -89,13 +89,14 @@ class Args:
 
 def run_dir(args: Args) -> Path:
     env = "wall" if args.wall else "bulk"
+    melt_steps = preset_of(args).melt_steps
     variant = (
         ("" if args.robot_pairs else "_no_robot_pairs")
         + ("" if args.box_scale == 1.0 else f"_box{args.box_scale:g}")
         + ("" if args.d0 is None else f"_d0-{args.d0:g}")
         + ("" if args.rho is None else f"_rho{args.rho:g}")
         + ("" if args.dt_pref is None else f"_dt{args.dt_pref:g}")
-        + ("" if preset_of(args).melt_steps == 0 else f"_melt{preset_of(args).melt_steps}")
+        + ("" if melt_steps == 0 else f"_melt{melt_steps}")
     )
     name = args.name or f"sdpd_gaits_{args.preset}_{env}{variant}"
     return Path(args.runs_dir) / (name + ("_smoke" if args.smoke else ""))

@@ -86,5 +86,4 @@ class ChannelSampler:
             "imp0": {k: (v.tolist() if isinstance(v, np.ndarray) else v)
                      for k, v in self.imp0.items()},
             "impulse_lo": su.walls.impulse_lo.tolist(), "impulse_hi": su.walls.impulse_hi.tolist(),
-            "max_acoustic": s.max_acoustic,
         }}  # fmt: skip

@@ -151,7 +151,6 @@ def setup_channel(
             )
         walls.impulse_lo[:] = resumed["impulse_lo"]
         walls.impulse_hi[:] = resumed["impulse_hi"]
-        sim.max_acoustic = float(resumed["max_acoustic"])
     else:
         if flow.melt_steps:
             st = melt(st, params, n_steps=flow.melt_steps, kbt=flow.melt_kbt, seed=flow.seed,

@@ -39,10 +39,13 @@ def test_restart_from_checkpoint_is_bit_for_bit(tmp_path):
     sim = Simulation(st, P1, seed=11, extra_forces=[body(st.mass, st.ptype, (0.5, 0, 0))])
     sim.run(20, progress=False)
     ck = sim.save_checkpoint(tmp_path / "ck.npz")
+    acoustic_at_20 = sim.max_acoustic
     sim.run(25, progress=False)
     sim2 = Simulation.from_checkpoint(ck, extra_forces=[body(st.mass, st.ptype, (0.5, 0, 0))])
     assert sim2.state.step == 20 and sim2.seed == 11
+    assert sim2.max_acoustic == acoustic_at_20 > 0  # the run's largest so far carries on
     sim2.run(25, progress=False)
+    assert sim2.max_acoustic == sim.max_acoustic
     for name in ("pos", "vel", "spin", "force", "torque", "density"):
         np.testing.assert_array_equal(getattr(sim2.state, name), getattr(st, name), err_msg=name)
     assert sim2.state.time == st.time and sim2.state.step == st.step == 45
