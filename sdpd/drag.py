@@ -50,14 +50,17 @@ def pulled_drag(
     sample_every: int = 25,
     melt_steps: int = 0,
     melt_kbt: float = 1.0,
+    head: bool = False,
 ) -> dict[str, Any]:
     """Pull a straight flagellum (no head) with total force F_r, normal to its axis (along y) or
-    along it (x), free to rotate.
+    along it (x), free to rotate; head=True pulls the whole robot, head and straight flagellum,
+    the force spread over all its particles (the head's share of the drag is the difference).
 
     Returns the velocity of the flagellum relative to the fluid along the pull over time, its
     steady value (mean over the second half of the run, with the standard error of 4 blocks)
     and the drag per length xi = F_r / (L v), also under the name xi_perp (normal) or xi_par
-    (axial) (Appendix: F_r = 1840 normal gives v = 0.366, xi_perp = 502.7).
+    (axial) (Appendix: F_r = 1840 normal gives v = 0.366, xi_perp = 502.7); xi stays per
+    flagellum length with the head, and `resistance` is F_r / v in every case.
 
     melt_steps > 0: first run the fluid that many steps at k_B T = melt_kbt with the flagellum
     held by its bonds and no pull (`sdpd.systems.melt`), so that the pull starts from a fluid
@@ -77,7 +80,8 @@ def pulled_drag(
             f"pulled_drag: t_run={t_run!r} gives {n_samples} samples of the speed (one per "
             f"{sample_every} steps of {preset.dt_pref}); the steady mean and its error need >= 8"
         )
-    system = build_system(preset, preset.schedule(1.0), seed=seed, head=False, dt=preset.dt_pref)
+    system = build_system(preset, preset.schedule(1.0), seed=seed, head=head, straight=True,
+                          dt=preset.dt_pref)  # fmt: skip
     st, r = system.state, system.robot
     orders = {"start": fluid_layer_order(system)}
     if melt_steps:
@@ -113,6 +117,9 @@ def pulled_drag(
         "v_err": v_err,
         "xi": xi,
         "xi_err": xi_err,
+        "resistance": force_total / v,
+        "head": head,
+        "n_pulled": len(ridx),
         "L": L,
         "t": arr[:, 0].tolist(),
         "v_t": arr[:, 1].tolist(),

@@ -88,11 +88,13 @@ def build_system(
     seed: int = 0,
     head: bool = True,
     dt: float | None = None,
+    straight: bool = False,
 ) -> System:
     """Fluid + robot (+ wall) for one run on the beat schedule `beat` (module docstring): the
     robot beats at beat.omega, the fluid steps by beat.dt (or by dt when given).
 
-    head=False: a straight, unactuated flagellum alone (the normal-drag calibration)."""
+    head=False: a straight, unactuated flagellum alone (the normal-drag calibration);
+    straight=True: the whole robot, its flagellum straight and unactuated (its drag test)."""
     if not isinstance(beat, BeatSchedule):
         raise ValueError(
             f"beat must be a BeatSchedule (preset.schedule(omega)), got {type(beat).__name__}"
@@ -101,7 +103,7 @@ def build_system(
     spacing = preset.d0 ** (-1 / 3)
     fluid = preset.fluid(beat.dt if dt is None else dt)
     rp = preset.robot_params(beat.omega)
-    if not head:
+    if straight or not head:
         rp = rp.with_(amplitude=0.0, b1=0.0, b2=0.0)
     length = 2 * rp.head_radius + rp.n_segments * rp.l_b
     if length + 2.0 > box[0]:

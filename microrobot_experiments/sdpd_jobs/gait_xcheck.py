@@ -34,7 +34,12 @@ from tqdm import tqdm
 
 from microrobot_env import io as mrio
 from microrobot_experiments.core import cli
-from microrobot_experiments.sdpd_jobs.gait_xcheck_sdpd import DRAG_CASES, drag_preset, drag_pull
+from microrobot_experiments.sdpd_jobs.gait_xcheck_sdpd import (
+    DRAG_CASES,
+    drag_head,
+    drag_preset,
+    drag_pull,
+)
 from microrobot_experiments.sdpd_jobs.gait_xcheck_sdpd import Args as DragArgs
 from sdpd.files import atomic_write_bytes
 from sdpd.gait_table import read_gait_table
@@ -327,8 +332,8 @@ def drag_rows(args: Args) -> list[dict[str, Any]]:
     rows = [_drag_row(model="stokes_free", case=case, pull=pull, box="free", xi=free[key[pull]])
             for case, pull in (("free", "normal"), ("free_axial", "axial"))]  # fmt: skip
     for case in DRAG_CASES:
-        box, pull = drag_preset(case).box, drag_pull(case)
-        xi_p = bodies.flagellum_drag(params, a, 100.0, box=box)[key[pull]]
+        box, pull, head = drag_preset(case).box, drag_pull(case), drag_head(case)
+        xi_p = bodies.flagellum_drag(params, a, 100.0, box=box, head=head)[key[pull]]
         rows.append(_drag_row(model="stokes_periodic", case=case, pull=pull,
                               box=_box_text(box), xi=xi_p))  # fmt: skip
         p = Path(args.runs_dir) / args.name / f"sdpd_drag_{case}.json"
@@ -342,7 +347,8 @@ def drag_rows(args: Args) -> list[dict[str, Any]]:
             # Stokes drag is linear in eta: the viscosity of the Stokes fluid whose periodic
             # drag in the same box equals SDPD's; and the bead radius that gives it at eta = 100
             eta_felt=100.0 * d["xi"] / xi_p,
-            radius_matched=bodies.radius_for_drag(params, d["xi"], pull, tuple(d["box"])),
+            radius_matched=bodies.radius_for_drag(params, d["xi"], pull, tuple(d["box"]),
+                                                  head=head),
         ))  # fmt: skip
     return rows
 

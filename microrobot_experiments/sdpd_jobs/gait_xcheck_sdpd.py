@@ -41,7 +41,7 @@ from sdpd.drag import pulled_drag
 from sdpd.kernel import grad_factor
 from sdpd.swim_presets import PRESETS, SwimPreset, with_
 
-__all__ = ["DRAG_CASES", "drag_preset", "drag_pull", "robot_densities", "main"]
+__all__ = ["DRAG_CASES", "drag_head", "drag_preset", "drag_pull", "robot_densities", "main"]
 
 DRAG_CASES: dict[str, dict[str, object]] = {
     "cpu": {},
@@ -62,7 +62,9 @@ DRAG_CASES: dict[str, dict[str, object]] = {
     "cpu_box1.5_melt_rho10_t20": {"rho": 10.0, "box_scale": 1.5, "t_run": 20.0, "melt_steps": 2000},
     "cpu_melt5000_t20": {"t_run": 20.0, "melt_steps": 5000},
     "cpu_axial_melt5000_t20": {"pull": "axial", "t_run": 20.0, "melt_steps": 5000},
-}
+    "cpu_axial_head_melt5000_t20": {"pull": "axial", "t_run": 20.0, "melt_steps": 5000,
+                                    "head": True},
+}  # fmt: skip
 """Cases of the SDPD drag test: the `cpu` preset pulled normal to the flagellum, its box scaled
 by box_scale, its resolution d0 changed, the pulling force scaled by force_scale (linearity:
 inertia), the pull along the flagellum (pull = "axial": xi_par), a lighter fluid of the same
@@ -70,12 +72,18 @@ viscosity (rho: less inertia), or run for t_run time units instead of --t-run (t
 `_t40` cases: in a periodic box the pulled flagellum's speed relaxes as its flow reaches the
 periodic images, which takes of order (L/2)^2 rho / eta, longer than the default 6 time units in
 the larger box or the heavier fluid), or from a melted fluid (melt_steps at k_B T = 1 before the
-pull, `sdpd.drag.pulled_drag`: the athermal fluid otherwise keeps its starting lattice)."""
+pull, `sdpd.drag.pulled_drag`: the athermal fluid otherwise keeps its starting lattice), or the
+whole straight robot, head included (head: the head's share of the drag)."""
 
 
 def drag_pull(case: str) -> str:
     """Which way a drag case pulls the flagellum: "normal" or "axial" (`sdpd.drag.PULLS`)."""
     return str(DRAG_CASES[case].get("pull", "normal"))
+
+
+def drag_head(case: str) -> bool:
+    """Whether a drag case pulls the whole robot (head and flagellum) or the flagellum alone."""
+    return bool(DRAG_CASES[case].get("head", False))
 
 
 def drag_preset(case: str, smoke: bool = False) -> SwimPreset:
@@ -207,7 +215,7 @@ def main(args: Args) -> int:
         wall0, cpu0 = time.time(), resource.getrusage(resource.RUSAGE_SELF).ru_utime
         melt_steps = int(DRAG_CASES[case].get("melt_steps", 0))  # type: ignore[call-overload]
         res = pulled_drag(preset, drag_pull(case), force_total=f_case, t_run=t_case,
-                          progress=args.progress,
+                          progress=args.progress, head=drag_head(case),
                           melt_steps=min(melt_steps, 20) if args.smoke else melt_steps)  # fmt: skip
         res.update(case=case, wall_seconds=time.time() - wall0,
                    cpu_seconds=resource.getrusage(resource.RUSAGE_SELF).ru_utime - cpu0,

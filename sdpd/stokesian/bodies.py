@@ -176,13 +176,17 @@ def flagellum_drag(
     radius: float,
     eta: float = ETA,
     box: tuple[float, float, float] | None = None,
+    head: bool = False,
 ) -> dict[str, float]:
-    """Rigid drag of the straight flagellum alone (head removed): per length L = N l_b, normal
-    (xi_perp, mean of the two normal directions) and tangential (xi_par), held from rotating;
-    xi_y_free: F_y / (L U_y) of the body free to rotate (the SDPD drag test's protocol). In a
-    periodic box the k = 0 mode is left out: a net force is balanced by the mean pressure
-    gradient, as the SDPD test's counter-force on the fluid balances the pull."""
-    robot = build_robot(params.with_(amplitude=0.0, b1=0.0, b2=0.0)).without_head()
+    """Rigid drag of the straight flagellum alone (head removed; head=True: of the whole
+    straight robot, still per flagellum length): per length L = N l_b, normal (xi_perp, mean of
+    the two normal directions) and tangential (xi_par), held from rotating; xi_y_free:
+    F_y / (L U_y) of the body free to rotate (the SDPD drag test's protocol). In a periodic box
+    the k = 0 mode is left out: a net force is balanced by the mean pressure gradient, as the
+    SDPD test's counter-force on the fluid balances the pull."""
+    robot = build_robot(params.with_(amplitude=0.0, b1=0.0, b2=0.0))
+    if not head:
+        robot = robot.without_head()
     R = rigid_resistance(robot.positions, radius, eta, box=box)
     L = params.n_segments * params.l_b
     return {"xi_perp": 0.5 * (R[1, 1] + R[2, 2]) / L, "xi_par": R[0, 0] / L, "L": L,
@@ -239,17 +243,19 @@ def radius_for_drag(
     box: tuple[float, float, float] | None = None,
     eta: float = ETA,
     bracket=(0.005, 1.5),
+    head: bool = False,
 ) -> float:
     """Bead radius a at which the straight flagellum pulled as in the SDPD drag test
-    (`sdpd.drag.pulled_drag`) has the drag per length xi: normal (along y, free to rotate:
-    `flagellum_drag`'s xi_y_free) or axial (xi_par), in a periodic box or free space. A drag
-    outside what the bracket's radii give is a ValueError naming it."""
+    (`sdpd.drag.pulled_drag`; head=True: the whole straight robot) has the drag per length xi:
+    normal (along y, free to rotate: `flagellum_drag`'s xi_y_free) or axial (xi_par), in a
+    periodic box or free space. A drag outside what the bracket's radii give is a ValueError
+    naming it."""
     key = {"normal": "xi_y_free", "axial": "xi_par"}.get(pull)
     if key is None:
         raise ValueError(f"radius_for_drag: pull={pull!r}: choose 'normal' or 'axial'")
 
     def excess(a: float) -> float:
-        return flagellum_drag(params, a, eta, box=box)[key] - xi
+        return flagellum_drag(params, a, eta, box=box, head=head)[key] - xi
 
     lo, hi = excess(bracket[0]), excess(bracket[1])
     if not (math.isfinite(xi) and lo < 0 < hi):

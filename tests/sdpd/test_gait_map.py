@@ -221,3 +221,33 @@ def test_the_melted_fluids_bead_fit_is_that_of_the_committed_drags() -> None:
     for case in ("periodic_melt_fit", "periodic_box1.5_melt_fit"):
         changes = gait_xcheck.CASES[case][1]
         assert changes["radius"] == fit["radius"] and changes["eta"] == fit["eta"]
+
+
+def test_the_whole_robot_pull_pulls_head_and_straight_flagellum() -> None:
+    """head=True: the SDPD drag test pulls every particle of the robot, head and unactuated
+    flagellum (`resistance` = F_r / v), and the bead model's rigid drag of the same straight
+    robot is that of all its beads, more than the flagellum's alone; radius_for_drag inverts it."""
+    from microrobot_experiments.sdpd_jobs import gait_xcheck
+    from sdpd import swim as sdpd_swim
+    from sdpd.drag import pulled_drag
+    from sdpd.robot import build_robot
+    from sdpd.stokesian import bodies
+
+    pre = PRESETS["smoke"]
+    whole = sdpd_swim.build_system(pre, pre.schedule(1.0), straight=True).robot
+    flagellum = sdpd_swim.build_system(pre, pre.schedule(1.0), head=False).robot
+    res = pulled_drag("smoke", "axial", force_total=552.0, t_run=0.4, progress=False, head=True)
+    assert res["head"] and res["n_pulled"] == whole.n_particles > flagellum.n_particles
+    assert res["resistance"] == pytest.approx(552.0 / res["v"]) and math.isfinite(res["v"])
+    assert whole.params.amplitude == whole.params.b1 == whole.params.b2 == 0.0
+
+    params = swim.PRESETS["sdpd_cpu"].robot_params(1.0)
+    straight = build_robot(params.with_(amplitude=0.0, b1=0.0, b2=0.0))
+    L = params.n_segments * params.l_b
+    R = bodies.rigid_resistance(straight.positions, 0.2, 100.0, box=gait_xcheck.CPU_BOX)
+    d = bodies.flagellum_drag(params, 0.2, box=gait_xcheck.CPU_BOX, head=True)
+    alone = bodies.flagellum_drag(params, 0.2, box=gait_xcheck.CPU_BOX)
+    assert d["xi_par"] == pytest.approx(R[0, 0] / L, rel=1e-12)
+    assert d["xi_par"] > 1.2 * alone["xi_par"] and d["xi_y_free"] > 1.1 * alone["xi_y_free"]
+    a = bodies.radius_for_drag(params, d["xi_par"], "axial", gait_xcheck.CPU_BOX, head=True)
+    assert a == pytest.approx(0.2, abs=1e-5)
