@@ -221,6 +221,11 @@ SDPD_CASES: dict[str, tuple[str, str, str]] = {
         "sdpd_gaits_cpu_bulk_melt5000_beats20",
         _SDPD_PROTOCOL.replace("5 beats", "20 beats") + "; the fluid melted first",
     ),
+    "sdpd_melt5000_no_robot_pairs": (
+        "results/sdpd_gaits_cpu_no_robot_pairs_melt5000.json",
+        "sdpd_gaits_cpu_bulk_no_robot_pairs_melt5000",
+        _SDPD_PROTOCOL + "; the fluid melted first; no pair forces between two robot particles",
+    ),
 }
 """SDPD cases: (the gait table read, from the repository root; the `sdpd_gait_table` run folder
 under runs_dir whose gait_table.json is copied there first when it exists, "" none; protocol).
@@ -240,7 +245,8 @@ resume copies of the `cpu`, `rho = 10` and `rho = 3` run folders with ``... L --
 --melt-steps 5000 --box-scale 1.5 --omegas 1.2``; `sdpd_melt5000_rho10` by ``... --preset cpu
 --rho 10 --melt-steps 5000`` (one run per frequency); `sdpd_melt5000_beats20` resumes a copy of
 the `sdpd_melt5000` run folder with ``--name <folder>
---melt-steps 5000 --measure-beats 20 --omegas 0.6 1.2``."""
+--melt-steps 5000 --measure-beats 20 --omegas 0.6 1.2``; `sdpd_melt5000_no_robot_pairs` by
+``... --preset cpu --no-robot-pairs --omegas 0.6``."""
 
 
 def sdpd_rows(runs_dir: str | None = None) -> list[dict[str, Any]]:
