@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 from .simulation import Simulation
 from .state import FLUID
 from .swim import build_system, fluid_layer_order
-from .swim_presets import PRESETS, SwimPreset
+from .swim_presets import SwimPreset, resolve
 from .systems import check_melt, melt
 
 __all__ = ["PULLS", "normal_drag", "pulled_drag"]
@@ -60,7 +60,7 @@ def pulled_drag(
     steady value (mean over the second half of the run, with the standard error of 4 blocks)
     and the drag per length xi = F_r / (L v), also under the name xi_perp (normal) or xi_par
     (axial) (Appendix: F_r = 1840 normal gives v = 0.366, xi_perp = 502.7); xi stays per
-    flagellum length with the head, and `resistance` is F_r / v in every case.
+    flagellum length with the head.
 
     melt_steps > 0: first run the fluid that many steps at k_B T = melt_kbt with the flagellum
     held by its bonds and no pull (`sdpd.systems.melt`), so that the pull starts from a fluid
@@ -69,8 +69,7 @@ def pulled_drag(
     """
     if pull not in PULLS:
         raise ValueError(f"pulled_drag: pull={pull!r}: choose one of {sorted(PULLS)}")
-    if isinstance(preset, str):
-        preset = PRESETS[preset]
+    preset = resolve(preset)
     if not (math.isfinite(force_total) and force_total > 0 and t_run > 0):
         raise ValueError(f"pulled_drag: force_total={force_total!r}, t_run={t_run!r} must be > 0")
     check_melt(melt_steps, melt_kbt)
@@ -117,7 +116,6 @@ def pulled_drag(
         "v_err": v_err,
         "xi": xi,
         "xi_err": xi_err,
-        "resistance": force_total / v,
         "head": head,
         "n_pulled": len(ridx),
         "L": L,

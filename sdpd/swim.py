@@ -35,7 +35,7 @@ from .params import FluidParams, StabilityLimits
 from .robot import BeatSchedule, Robot, build_robot
 from .simulation import Simulation
 from .state import BODY, FLUID, WALL, ParticleState
-from .swim_presets import MELT_STEPS, PRESETS, RHO, SwimPreset, steps_per_beat, with_
+from .swim_presets import MELT_STEPS, PRESETS, RHO, SwimPreset, resolve, steps_per_beat, with_
 from .swim_result import SwimResult, load_result
 from .systems import layer_order, melt
 from .walls import ReflectingWalls
@@ -220,10 +220,7 @@ def run_swim(
         raise ValueError(f"snapshot_every must be an int >= 0 steps, got {snapshot_every!r}")
     if snapshot_every and out_dir is None:
         raise ValueError("snapshot_every > 0 needs out_dir (the trajectory goes there)")
-    if isinstance(preset, str):
-        if preset not in PRESETS:
-            raise ValueError(f"preset={preset!r}: choose one of {sorted(PRESETS)}")
-        preset = PRESETS[preset]
+    preset = resolve(preset)
     beat = preset.schedule(omega)
     n_beat = beat.steps_per_beat
     sample_every = beat.sample_every

@@ -26,7 +26,7 @@ import numpy as np
 from .params import TABLE_IV, FluidParams
 from .robot import BeatSchedule, RobotParams, steps_per_beat
 
-__all__ = ["MELT_STEPS", "RHO", "SwimPreset", "PRESETS", "steps_per_beat", "with_"]
+__all__ = ["MELT_STEPS", "RHO", "SwimPreset", "PRESETS", "resolve", "steps_per_beat", "with_"]
 
 RHO = 30.0
 """Mass density m d0 of Table IV (30, misprinted there as 12) kept at every resolution."""
@@ -217,6 +217,15 @@ PRESETS: dict[str, SwimPreset] = {
         description="seconds: a short robot in a small box, for tests only",
     ),
 }
+
+
+def resolve(preset: SwimPreset | str) -> SwimPreset:
+    """The preset itself, or the one of PRESETS that a name names (a ValueError listing them)."""
+    if isinstance(preset, SwimPreset):
+        return preset
+    if preset not in PRESETS:
+        raise ValueError(f"preset={preset!r}: choose one of {sorted(PRESETS)}")
+    return PRESETS[preset]
 
 
 def with_(preset: SwimPreset, **changes: Any) -> SwimPreset:

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from microrobot_env import checks
 from microrobot_env import io as mrio
 from microrobot_experiments.core import cli
 from microrobot_experiments.figures import plotting
@@ -148,8 +149,7 @@ def plot(run: Path) -> list[Path]:
 def main(args: Args) -> list[Path]:
     if args.smoke:
         args.preset, args.omegas, args.name = "smoke", (3.0, 4.0), args.name + "_smoke"
-    if args.preset not in swim.PRESETS:
-        raise ValueError(f"preset={args.preset!r}: choose one of {sorted(swim.PRESETS)}")
+    checks.choice("preset", args.preset, sorted(swim.PRESETS))
     run = Path(args.runs_dir) / args.name
     if not args.plot_only:
         mrio.write_json(run / "series.json", compute(args))

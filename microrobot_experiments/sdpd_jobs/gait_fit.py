@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
+from microrobot_env import checks
 from microrobot_env import io as mrio
 from microrobot_experiments.core import cli
 from microrobot_experiments.figures.plotting import save_figure
@@ -92,8 +93,7 @@ def _check(args: Args) -> None:
     for what, values in (("--radii", args.radii), ("--etas", args.etas)):
         if not values or any(not (math.isfinite(x) and x > 0) for x in values):
             raise ValueError(f"{what}={list(values)}: give one or more finite values > 0")
-    if args.preset not in swim.PRESETS:
-        raise ValueError(f"--preset={args.preset!r}: choose one of {sorted(swim.PRESETS)}")
+    checks.choice("--preset", args.preset, sorted(swim.PRESETS))
     if not args.smoke and not args.table:
         raise ValueError("--table: give the SDPD gait table to fit (JSON), or run --smoke")
     if args.table and not Path(args.table).exists():

@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
+from microrobot_env import checks
 from microrobot_env import io as mrio
 from microrobot_experiments.core import cli
 from microrobot_experiments.figures.plotting import save_figure
@@ -295,8 +296,7 @@ def main(args: Args) -> Path:
         raise ValueError(f"--measure-beats={args.measure_beats}: at least 2 (jackknife errors)")
     if not (math.isfinite(args.transient_time) and args.transient_time >= 0):
         raise ValueError(f"--transient-time={args.transient_time}: must be >= 0")
-    if args.preset not in swim.PRESETS:
-        raise ValueError(f"--preset={args.preset!r}: choose one of {sorted(swim.PRESETS)}")
+    checks.choice("--preset", args.preset, sorted(swim.PRESETS))
     if args.plot_only:
         if not (out_dir(args) / "gait_map.csv").exists():
             raise FileNotFoundError(f"{out_dir(args) / 'gait_map.csv'}: run the map first")

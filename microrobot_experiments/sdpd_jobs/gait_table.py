@@ -23,6 +23,7 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from microrobot_env import checks
 from microrobot_experiments.core import cli
 from sdpd import swim
 from sdpd.cost import estimate
@@ -207,8 +208,7 @@ def assemble(args: Args) -> Path | None:
 def main(args: Args) -> Path | None:
     if args.smoke:
         args.preset, args.omegas = "smoke", (3.0, 4.0)
-    if args.preset not in swim.PRESETS:
-        raise ValueError(f"preset={args.preset!r}: choose one of {sorted(swim.PRESETS)}")
+    checks.choice("preset", args.preset, sorted(swim.PRESETS))
     if not args.omegas or any(not (math.isfinite(w) and w > 0) for w in args.omegas):
         raise ValueError(f"omegas={args.omegas!r}: frequencies must be finite and > 0")
     if args.snapshot_every < 0:

@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from microrobot_env import checks
 from microrobot_experiments.core import cli
 from sdpd.gait_table import GaitRow, GaitTable, git_commit, read_gait_table, write_gait_table
 from sdpd.stokesian import swim
@@ -225,8 +226,7 @@ def main(args: Args) -> Path | None:
         args.preset, args.omegas, args.scan = "smoke", (3.0, 4.0), False
     if args.scan:
         args.omegas = SCAN
-    if args.preset not in swim.PRESETS:
-        raise ValueError(f"preset={args.preset!r}: choose one of {sorted(swim.PRESETS)}")
+    checks.choice("preset", args.preset, sorted(swim.PRESETS))
     if not args.omegas or any(not (math.isfinite(w) and w > 0) for w in args.omegas):
         raise ValueError(f"omegas={args.omegas!r}: frequencies must be finite and > 0")
     if args.eta is not None and not (math.isfinite(args.eta) and args.eta > 0):

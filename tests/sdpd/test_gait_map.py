@@ -164,6 +164,8 @@ def test_pulled_drag_refuses_an_unknown_pull_before_building_the_fluid() -> None
 
     with pytest.raises(ValueError, match="pull='up'"):
         pulled_drag("smoke", "up")
+    with pytest.raises(ValueError, match="preset='huge'"):  # not a KeyError
+        pulled_drag("huge")
 
 
 def test_radius_and_eta_recover_the_bead_model_that_made_both_drags() -> None:
@@ -225,7 +227,7 @@ def test_the_melted_fluids_bead_fit_is_that_of_the_committed_drags() -> None:
 
 def test_the_whole_robot_pull_pulls_head_and_straight_flagellum() -> None:
     """head=True: the SDPD drag test pulls every particle of the robot, head and unactuated
-    flagellum (`resistance` = F_r / v), and the bead model's rigid drag of the same straight
+    flagellum (xi still per flagellum length), and the bead model's rigid drag of the same straight
     robot is that of all its beads, more than the flagellum's alone; radius_for_drag inverts it."""
     from microrobot_experiments.sdpd_jobs import gait_xcheck
     from sdpd import swim as sdpd_swim
@@ -238,7 +240,7 @@ def test_the_whole_robot_pull_pulls_head_and_straight_flagellum() -> None:
     flagellum = sdpd_swim.build_system(pre, pre.schedule(1.0), head=False).robot
     res = pulled_drag("smoke", "axial", force_total=552.0, t_run=0.4, progress=False, head=True)
     assert res["head"] and res["n_pulled"] == whole.n_particles > flagellum.n_particles
-    assert res["resistance"] == pytest.approx(552.0 / res["v"]) and math.isfinite(res["v"])
+    assert res["xi"] == pytest.approx(552.0 / (res["L"] * res["v"])) and math.isfinite(res["v"])
     assert whole.params.amplitude == whole.params.b1 == whole.params.b2 == 0.0
 
     params = swim.PRESETS["sdpd_cpu"].robot_params(1.0)
