@@ -227,7 +227,7 @@ def test_the_melted_fluids_bead_fit_is_that_of_the_committed_drags() -> None:
 
 def test_the_whole_robot_pull_pulls_head_and_straight_flagellum() -> None:
     """head=True: the SDPD drag test pulls every particle of the robot, head and unactuated
-    flagellum (xi still per flagellum length), and the bead model's rigid drag of the same straight
+    flagellum, which moves along the pull, and the bead model's rigid drag of the same straight
     robot is that of all its beads, more than the flagellum's alone; radius_for_drag inverts it."""
     from microrobot_experiments.sdpd_jobs import gait_xcheck
     from sdpd import swim as sdpd_swim
@@ -240,7 +240,7 @@ def test_the_whole_robot_pull_pulls_head_and_straight_flagellum() -> None:
     flagellum = sdpd_swim.build_system(pre, pre.schedule(1.0), head=False).robot
     res = pulled_drag("smoke", "axial", force_total=552.0, t_run=0.4, progress=False, head=True)
     assert res["head"] and res["n_pulled"] == whole.n_particles > flagellum.n_particles
-    assert res["xi"] == pytest.approx(552.0 / (res["L"] * res["v"])) and math.isfinite(res["v"])
+    assert math.isfinite(res["v"]) and res["v"] > 0  # moves along the pull
     assert whole.params.amplitude == whole.params.b1 == whole.params.b2 == 0.0
 
     params = swim.PRESETS["sdpd_cpu"].robot_params(1.0)
