@@ -47,6 +47,10 @@ SDPD_JOBS = {
         "sdpd_jobs.gait_fit",
         "the bead radius and viscosity whose Stokesian gaits fit an SDPD gait table",
     ),
+    "thrust": (
+        "sdpd_jobs.thrust",
+        "the robot held in place: its stall thrust in SDPD and beads against the free speeds",
+    ),
     "steady": ("sdpd_jobs.steady", "is a swimming run steady? gait and beat per window of beats"),
 }
 """``microrobot-sdpd`` jobs: module and description."""

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -41,6 +42,7 @@ __all__ = [
     "kabsch",
     "body_rotations",
     "heading",
+    "held_thrust",
     "twist_per_beat",
     "beat_series",
     "sliding_series",
@@ -413,6 +415,36 @@ def heading(
     chord = shapes[:, -1].mean(axis=0)
     norm = float(np.linalg.norm(u) * np.linalg.norm(chord))
     return float(u @ chord) / norm if norm > 0 else math.nan
+
+
+def held_thrust(
+    times: NDArray, impulse: NDArray, rot: NDArray, points: NDArray, period: float,
+    t_start: float,
+) -> dict[str, Any]:  # fmt: skip
+    """The fluid's force on a body held in place while it beats, per whole beat after t_start.
+
+    impulse (n, 3): the running sum of the momentum the hold took from the body (lab frame,
+    `sdpd.hold.Hold`), sampled with rot (n, 3, 3) and points (n, m, 3) as in `heading`. Each
+    step between two samples is turned into the body frame by the rotation at its start,
+    R_k^T (I_{k+1} - I_k), and summed over the beat and divided by the period: the beat's
+    body-frame force F_b. Returned: "force" (n_beats, 3), "chord" the unit beat-averaged chord
+    of points over the same beats (junction to tip), "along" the per-beat force along minus
+    the chord (n_beats,: > 0 pushes the body head first, the way `heading` = -1 swims), and its
+    "mean" and "sem" (`mean_sem`).
+    """
+    idx = _strobe_indices(times, t_start, period)
+    step = np.einsum("kji,kj->ki", rot[:-1], np.diff(impulse, axis=0))
+    force = np.array([step[a:b].sum(axis=0) / period for a, b in zip(idx[:-1], idx[1:],
+                                                                        strict=True)])  # fmt: skip
+    force = force.reshape(-1, 3)
+    if force.shape[0] == 0:
+        raise ValueError(f"held_thrust: no whole beat after t_start={t_start:g} "
+                         f"(period {period:g})")  # fmt: skip
+    chord = beat_mean_shape(times, points, rot, period)[-force.shape[0] :, -1].mean(axis=0)
+    chord = chord / np.linalg.norm(chord)
+    along = -force @ chord
+    mean, sem = mean_sem(along)
+    return {"force": force, "chord": chord, "along": along, "mean": mean, "sem": sem}
 
 
 @dataclass(frozen=True)

@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 
 from . import analysis
 from .gait_table import GaitRow
+from .hold import Hold
 from .io import checkpoint_exists
 from .params import FluidParams, StabilityLimits
 from .robot import BeatSchedule, Robot, build_robot
@@ -68,6 +69,11 @@ class System:
     wall: bool
     wall_top: float
     """z of the wall surface (0 in bulk runs)."""
+
+    @property
+    def hold(self) -> Hold | None:
+        """The constraint that holds the robot (preset.held), or None."""
+        return next((c for c in self.constraints if isinstance(c, Hold)), None)
 
 
 def _n_planes(length: NDArray | float, spacing: float) -> NDArray:
@@ -152,6 +158,12 @@ def build_system(
     constraints: list[Any] = []
     if wall:
         constraints.append(ReflectingWalls(axis=2, lo=wall_top, hi=float(box[2])))
+    if preset.held:
+        if wall:
+            raise ValueError(f"preset {preset.name}: held=True is for bulk runs (wall=False)")
+        robot_rows = slice(robot.offset, robot.offset + robot.n_particles)
+        constraints.append(Hold(robot_rows, np.flatnonzero(ptype == FLUID),
+                                robot.positions.mean(axis=0)))  # fmt: skip
     return System(state, fluid, robot, constraints, wall, wall_top)
 
 
@@ -163,6 +175,8 @@ class _Recorder:
         self.meta = meta
         self.head_ref = head_ref
         self.rows: dict[str, list[Any]] = {k: [] for k in ("t", "com", "rot", "cl", "h")}
+        self.impulse: list[list[float]] = []
+        """With a held robot: the hold's running impulse at each sample (SwimResult.thrust)."""
 
     def __call__(self, sim: Simulation) -> None:
         r = self.sys.robot
@@ -175,15 +189,20 @@ class _Recorder:
         self.rows["rot"].append(R)
         self.rows["cl"].append(pos[r.sections].mean(axis=1))
         self.rows["h"].append(com[2] - self.sys.wall_top if self.sys.wall else math.nan)
+        if self.sys.hold is not None:
+            self.impulse.append(self.sys.hold.impulse.tolist())
 
     def result(self) -> SwimResult:
+        meta = dict(self.meta)
+        if self.sys.hold is not None:
+            meta["hold_impulse"] = list(self.impulse)
         return SwimResult(
             np.asarray(self.rows["t"], dtype=np.float64),
             np.asarray(self.rows["com"], dtype=np.float64).reshape(-1, 3),
             np.asarray(self.rows["rot"], dtype=np.float64).reshape(-1, 3, 3),
             np.asarray(self.rows["cl"], dtype=np.float64).reshape(len(self.rows["t"]), -1, 3),
             np.asarray(self.rows["h"], dtype=np.float64),
-            dict(self.meta),
+            meta,
         )
 
     def load(self, res: SwimResult, t_max: float) -> None:
@@ -195,6 +214,9 @@ class _Recorder:
             "cl": list(res.centerline[keep]),
             "h": list(res.height[keep]),
         }
+        if self.sys.hold is not None:  # the hold's running impulse, as at the checkpoint
+            self.impulse = list(res.meta["hold_impulse"][: len(self.rows["t"])])
+            self.sys.hold.impulse[:] = self.impulse[-1]
 
 
 def run_swim(
@@ -382,6 +404,7 @@ def _same_config(stored: str, meta: dict[str, Any]) -> bool:
         old["preset"].setdefault("robot_pairs", True)  # runs from before the option had them
         old["preset"].setdefault("rho", RHO)  # and from before the mass density was one
         old["preset"].setdefault("melt_steps", 0)  # and the melt
+        old["preset"].setdefault("held", False)  # and the held robot
     return json.dumps(old, sort_keys=True) == _config_key(meta)
 
 

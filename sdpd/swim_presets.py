@@ -84,6 +84,10 @@ class SwimPreset:
     its meta): 0 starts from the lattice, which the athermal fluid keeps as a sliding crystal
     (docs/sdpd_solver.md); 2,000 melt it at d0 = 12 (layer order from 1.0 to about 0.16),
     5,000 to about 0.02. The production presets (`paper`, `cpu`) melt 5,000 steps."""
+    held: bool = False
+    """True: the robot's centre of mass is held where it was built while it beats (bulk only;
+    `sdpd.hold.Hold`), and the run records the momentum the hold takes from it: the beating
+    robot's stall thrust (`SwimResult.thrust`). False (the swimming runs): free."""
     rho: float = RHO
     """Mass density of fluid, robot and wall (Table IV: 30): every particle has mass rho / d0.
     A lighter fluid (the cross-check's inertia runs, docs/stokesian.md) raises the sound speed
@@ -109,6 +113,8 @@ class SwimPreset:
             raise ValueError(
                 f"SwimPreset {self.name}: robot_pairs={self.robot_pairs!r} must be True or False"
             )
+        if not isinstance(self.held, bool):
+            raise ValueError(f"SwimPreset {self.name}: held={self.held!r} must be True or False")
         if not (math.isfinite(self.rho) and self.rho > 0):
             raise ValueError(f"SwimPreset {self.name}: rho={self.rho!r} must be finite and > 0")
         if self.d0 <= 0 or self.samples_per_beat < 2 or self.measure_beats < 1:

@@ -66,6 +66,17 @@ class SwimResult:
             self.t, self.com, self.rot, self.centerline, self.period, self.t_start
         )
 
+    def thrust(self) -> dict[str, Any]:
+        """A held run's stall force after the transient: the fluid's force on the held robot
+        per beat in its body frame and along its axis, > 0 head first (sdpd.analysis.held_thrust;
+        the preset's held=True records the hold's impulse in meta["hold_impulse"])."""
+        if "hold_impulse" not in self.meta:
+            raise ValueError("thrust: this run did not hold its robot (its preset has held=False)")
+        impulse = np.asarray(self.meta["hold_impulse"], dtype=np.float64).reshape(-1, 3)
+        return analysis.held_thrust(
+            self.t, impulse, self.rot, self.centerline, self.period, self.t_start
+        )
+
     def waveform(self) -> analysis.BeatWaveform:
         """First harmonic of the flagellum centreline's beat in the head frame after the
         transient (sdpd.analysis.beat_waveform)."""

@@ -108,6 +108,10 @@ class StokesPreset:
     """Rest lengths of the face-diagonal springs: 'trapezoid' (sqrt(s^2 + l_a l_b), following the
     actuated filaments: the SDPD robot's) or 'straight' (sqrt(s^2 + l_b^2) at all times, so the
     diagonals resist the actuation)."""
+    held: bool = False
+    """True: the robot's centre of mass is held fixed while it beats (an even force on every
+    bead, `_Dynamics.velocity`), and the run records the force of the fluid on it, the stall
+    thrust (`SwimResult.thrust`, as the SDPD runs' `sdpd.hold`); bulk only."""
     description: str = ""
 
     def __post_init__(self) -> None:
@@ -284,6 +288,10 @@ class _Dynamics:
         self.f = np.zeros_like(robot.positions)
         self.u = np.zeros_like(robot.positions)
         self.contacts = 0
+        self.held = preset.held
+        self.thrust = np.zeros(3)
+        """With held: the fluid's force on the robot at the last velocity (lab frame)."""
+        self._even = np.zeros((3,) + robot.positions.shape)  # M (1 x e_k) with held
 
     def product(self, x: NDArray, f: NDArray, out: NDArray) -> None:
         if self.table is None:
@@ -303,7 +311,23 @@ class _Dynamics:
         if self.wall:
             self.contacts += wall_repulsion(x, self.a, self.k, self.f)
         self.product(x, self.f, self.u)
+        if self.held:
+            self._hold(x)
         return self.u
+
+    def _hold(self, x: NDArray) -> None:
+        """Add the even force g per bead that keeps the mean velocity zero: with w_k = M (1 x
+        e_k), sum_i (u_i + sum_k g_k w_k,i) = 0 is a 3 x 3 system. The beads' springs sum to
+        zero, so the fluid's force on the robot is -N g."""
+        ones = np.zeros_like(x)
+        for k in range(3):
+            ones[:] = 0.0
+            ones[:, k] = 1.0
+            self.product(x, ones, self._even[k])
+        c = self._even.sum(axis=1).T  # c[:, k] = sum_i w_k,i
+        g = np.linalg.solve(c, -self.u.sum(axis=0))
+        self.u += np.einsum("k,kij->ij", g, self._even)
+        self.thrust = -x.shape[0] * g
 
 
 def stability_limit(
@@ -367,6 +391,8 @@ def _config(preset: StokesPreset, omega: float, wall: bool, dt: float) -> dict[s
         skip |= {"diagonals"}
     if not preset.sdpd_pair_forces:
         skip |= {"sdpd_pair_forces"}
+    if not preset.held:
+        skip |= {"held"}
     return {"omega": omega, "wall": wall, "dt": dt,
             "preset": {k: v for k, v in preset.to_dict().items() if k not in skip}}  # fmt: skip
 
@@ -380,6 +406,8 @@ class _Recorder:
         head = robot.positions[robot.head]
         self.head_ref = head - head.mean(axis=0)
         self.rows: dict[str, list[Any]] = {k: [] for k in ("t", "com", "rot", "cl", "h")}
+        self.impulse: list[list[float]] | None = None
+        """With a held robot: the running impulse of the fluid's force at each sample."""
 
     def __call__(self, x: NDArray, t: float) -> None:
         head = x[self.robot.head]
@@ -390,12 +418,22 @@ class _Recorder:
                            ("h", com[2] if self.wall else math.nan)):  # fmt: skip
             self.rows[key].append(value)
 
+    def add_impulse(self, impulse: NDArray) -> None:
+        """The held robot's running impulse at the sample just taken."""
+        if self.impulse is None:
+            self.impulse = []
+        self.impulse.append([float(v) for v in impulse])
+
     def load(self, old: StokesResult) -> None:
         self.rows = {"t": list(old.t), "com": list(old.com), "rot": list(old.rot),
                      "cl": list(old.centerline), "h": list(old.height)}  # fmt: skip
+        if "hold_impulse" in old.meta:
+            self.impulse = list(old.meta["hold_impulse"])
 
     def result(self, meta: dict[str, Any]) -> StokesResult:
         r = self.rows
+        if self.impulse is not None:
+            meta = {**meta, "hold_impulse": list(self.impulse)}
         return StokesResult(
             np.asarray(r["t"]), np.asarray(r["com"]).reshape(-1, 3),
             np.asarray(r["rot"]).reshape(-1, 3, 3),
@@ -454,7 +492,10 @@ def run_stokes_swim(
     meta = {**_config(preset, omega, wall, dt), "preset_params": preset.to_dict(),
             "steps_per_beat": n_beat, "skip_beats": skip, "total_beats": total,
             "n_beads": robot.n_particles, "robot": asdict(robot.params)}  # fmt: skip
+    if preset.held and wall:
+        raise ValueError("StokesPreset.held=True is for bulk runs (wall=False)")
     rec = _Recorder(robot, wall)
+    impulse = np.zeros(3)
     x, step, before = robot.positions.copy(), 0, {"run_seconds": 0.0, "wall_contacts": 0}
     path = Path(out_dir) / "result.npz" if out_dir is not None else None
     if path is not None:
@@ -468,8 +509,12 @@ def run_stokes_swim(
         rec.load(old)
         x, step = state.copy(), int(round(old.t[-1] / dt))
         before = {k: old.meta.get(k, v) for k, v in before.items()}
+        if rec.impulse is not None:
+            impulse = np.asarray(rec.impulse[-1], dtype=np.float64)
     else:
         rec(x, 0.0)
+        if preset.held:
+            rec.add_impulse(impulse)
     end = total * n_beat if max_beats is None else min(total * n_beat, step + max_beats * n_beat)
     if step >= end:  # nothing to do: the stored result as it is
         return old
@@ -487,6 +532,7 @@ def run_stokes_swim(
     while step < end:
         for _ in range(every):
             x += dt * dyn.velocity(x, step * dt)  # forward Euler
+            impulse += dt * dyn.thrust  # (zero unless held)
             step += 1
         if wall and x[:, 2].min() <= preset.radius:
             raise RuntimeError(f"a bead reached z={x[:, 2].min():.4g} <= radius at t={step * dt}")
@@ -494,6 +540,8 @@ def run_stokes_swim(
             raise RuntimeError(f"at t={step * dt:.4g} the robot spans {np.ptp(x, axis=0)}: more "
                                f"than box={preset.box} less a bead diameter allows")  # fmt: skip
         rec(x, step * dt)
+        if preset.held:
+            rec.add_impulse(impulse)
         bar.update(every)
         if path is not None and step % (checkpoint_beats * n_beat) == 0:
             result().save(path, state=x)

@@ -1,0 +1,264 @@
+"""The beating robot held in place: its stall thrust in SDPD and in the bead model, and whether
+thrust over drag gives each solver's swimming speed (docs/stokesian.md, "The thrust, held in
+place").
+
+    NUMBA_NUM_THREADS=1 microrobot-sdpd thrust                     # SDPD `cpu` held + bead points
+    microrobot-sdpd thrust --no-sdpd --points 0.14:14 0.2:40      # bead points only
+    microrobot-sdpd thrust --assemble-only --copy-to results/thrust.csv
+    microrobot-sdpd thrust --smoke                                # seconds
+
+A free swimmer at low Reynolds number moves at the speed at which the thrust of its beat
+balances the drag of its motion. Held in place (its centre of mass fixed, free to turn: the
+preset's ``held=True``, `sdpd.hold.Hold` in SDPD, an even force per bead in the bead model), the
+same beat pushes on the fluid with the stall force F, measured here along the robot's axis
+(> 0 head first) over the same beats as the free runs. With xi the whole robot's axial drag per
+flagellum length (pulled through the same box: SDPD's from ``--drag-csv``, the bead model's
+`bodies.flagellum_drag(head=True)`), F / (xi L) predicts the free speed; the bead model, where
+both are exact, tells how good that prediction is, and the SDPD rows then say whether SDPD's
+excess speed is in its thrust or in its drag.
+
+Runs (each checkpointed, resumable): SDPD held runs of ``--preset`` in
+``runs/<name>/sdpd_<preset>_held/omega_<w>``; for each bead point ``radius:eta`` of the periodic
+bead model in the SDPD box, a free and a held run in ``runs/<name>/a<r>_eta<e>/<free|held>/
+omega_<w>``. The SDPD free gaits come from ``--sdpd-free`` (the table of the same preset's free
+runs). Writes ``thrust.csv`` (one row per model, point and frequency) and ``thrust.png``.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from microrobot_env import checks
+from microrobot_env import io as mrio
+from microrobot_experiments.core import cli
+from microrobot_experiments.figures.plotting import save_figure
+from microrobot_experiments.sdpd_jobs.gait_xcheck import CPU_BOX
+from sdpd import swim as sdpd_swim
+from sdpd.drag import pulled_drag
+from sdpd.gait_table import read_gait_table
+from sdpd.stokesian import bodies
+from sdpd.stokesian import swim as stokes_swim
+from sdpd.swim_result import SwimResult
+
+__all__ = ["Args", "DRAG_CASE", "main", "parse_point", "thrust_row"]
+
+DRAG_CASE = "cpu_axial_head_melt5000_t20"
+"""The SDPD drag case of the whole robot pulled along its axis through the melted `cpu` fluid
+(`gait_xcheck_sdpd`), the drag the SDPD thrust is divided by."""
+
+SMOKE_OMEGAS = (3.0,)
+AT = 0.75
+"""Where along the flagellum the beat amplitude is reported (fraction of its length)."""
+
+
+@dataclass
+class Args:
+    """Stall thrust of the held robot in SDPD and in the bead model, against the free speeds."""
+
+    omegas: tuple[float, ...] = (0.6, 1.2)
+    """beating frequencies"""
+    points: tuple[str, ...] = ("0.311:100", "0.1665:100", "0.0865:100", "0.2:40", "0.17:56",
+                               "0.14:14")  # fmt: skip
+    """bead points radius:eta of the periodic bead model in the SDPD box (the paper's radius,
+    the SDPD drags' radii, the swimming fit's points: docs/stokesian.md)"""
+    preset: str = "cpu"
+    """SDPD swimming preset of the held runs (and the bead robot's geometry: `sdpd_cpu`)"""
+    sdpd: bool = True
+    """run (or read) the SDPD held runs; --no-sdpd: the bead points only"""
+    sdpd_free: str = "microrobot_env/data/sdpd_gaits_bulk.json"
+    """gait table of the same preset's free SDPD runs (the shipped bulk table is the melted
+    `cpu` one)"""
+    drag_csv: str = "results/gait_xcheck_drag.csv"
+    """drag table with the SDPD case DRAG_CASE (`microrobot-sdpd gait-xcheck`)"""
+    name: str = "thrust"
+    """run folder under runs_dir"""
+    runs_dir: str = "runs"
+    """parent folder of the run folders"""
+    copy_to: str = ""
+    """also write thrust.csv here (e.g. results/thrust.csv)"""
+    assemble_only: bool = False
+    """no new runs: the table of the finished runs present"""
+    smoke: bool = False
+    """seconds-long check: the smoke presets at omega = 3 (SDPD free run and drag made here)"""
+    progress: bool = True
+    """show progress bars"""
+
+
+def parse_point(text: str) -> tuple[float, float]:
+    """radius:eta -> (radius, eta), both finite and > 0 (a ValueError naming the point)."""
+    try:
+        a, eta = (float(x) for x in text.split(":"))
+    except ValueError:
+        raise ValueError(f"--points: {text!r} is not radius:eta (e.g. 0.14:14)") from None
+    if not all(math.isfinite(x) and x > 0 for x in (a, eta)):
+        raise ValueError(f"--points: {text!r}: radius and eta must be finite and > 0")
+    return a, eta
+
+
+def out_dir(args: Args) -> Path:
+    return Path(args.runs_dir) / (args.name + ("_smoke" if args.smoke else ""))
+
+
+def _check(args: Args) -> None:
+    if not args.omegas or any(not (math.isfinite(w) and w > 0) for w in args.omegas):
+        raise ValueError(f"--omegas={list(args.omegas)}: give one or more finite values > 0")
+    for p in args.points:
+        parse_point(p)
+    checks.choice("--preset", args.preset, sorted(sdpd_swim.PRESETS))
+    if args.sdpd and not args.smoke:
+        for what, path in (("--sdpd-free", args.sdpd_free), ("--drag-csv", args.drag_csv)):
+            if not Path(path).exists():
+                raise FileNotFoundError(f"{what}={path}: no such file")
+
+
+def _sdpd_drag(args: Args) -> float:
+    """The SDPD whole robot's axial drag per flagellum length (DRAG_CASE of --drag-csv)."""
+    with open(args.drag_csv, newline="") as fh:
+        for row in csv.DictReader(fh):
+            if row["model"] == "sdpd" and row["case"] == DRAG_CASE:
+                return float(row["xi"])
+    raise ValueError(f"--drag-csv={args.drag_csv}: no sdpd row of case {DRAG_CASE}")
+
+
+def thrust_row(held: SwimResult, xi: float, length: float) -> dict[str, Any]:
+    """The stall thrust of a held run along its axis (> 0 head first), its standard error over
+    beats, the beat amplitude at AT of the flagellum, and the speed F / (xi L) it predicts."""
+    th = held.thrust()
+    amp = held.waveform().transverse_amplitude
+    return {
+        "thrust": th["mean"], "thrust_se": th["sem"], "n_beats": int(th["along"].size),
+        "amp_held": float(amp[int(round(AT * (amp.size - 1)))]), "xi_robot": xi, "L": length,
+        "v_pred": th["mean"] / (xi * length),
+    }  # fmt: skip
+
+
+def _free_columns(v: float, v_se: float, heading: float, pred: float) -> dict[str, Any]:
+    """The free run's speed, signed + head first (heading -1), against the held prediction."""
+    signed = -v * heading if math.isfinite(heading) else math.nan
+    return {"v": v, "v_se": v_se, "heading": heading, "v_head_first": signed,
+            "v_over_pred": signed / pred if pred else math.nan}  # fmt: skip
+
+
+def _sdpd_rows(args: Args) -> list[dict[str, Any]]:
+    preset = sdpd_swim.resolve("smoke" if args.smoke else args.preset)
+    held_preset = sdpd_swim.with_(preset, held=True)
+    rows = []
+    length = preset.robot_params(1.0).n_segments * preset.robot_params(1.0).l_b
+    if args.smoke:
+        xi = pulled_drag(preset, "axial", t_run=0.5, head=True, progress=False)["xi"]
+    else:
+        xi = _sdpd_drag(args)
+        free = {r.omega: r for r in read_gait_table(args.sdpd_free).rows}
+    for w in args.omegas:
+        folder = out_dir(args) / f"sdpd_{preset.name}_held" / f"omega_{w:g}"
+        if args.assemble_only:
+            if not (folder / "result.npz").exists():
+                continue
+            res = sdpd_swim.load_result(folder / "result.npz")
+            if res.t[-1] < res.meta["total_beats"] * res.period - 1e-6 * res.period:
+                print(f"SDPD held omega={w:g}: not finished (t={res.t[-1]:.2f}); left out")
+                continue
+        else:
+            res = sdpd_swim.run_swim(held_preset, w, out_dir=folder, progress=args.progress)
+        row = {"model": "sdpd", "point": preset.name, "radius": math.nan, "eta": 100.0,
+               "omega": w, **thrust_row(res, xi, length)}  # fmt: skip
+        if args.smoke:
+            f = sdpd_swim.run_swim(preset, w, out_dir=folder.parent.parent / "sdpd_free" /
+                                   f"omega_{w:g}", progress=False)  # fmt: skip
+            g = f.gait()
+            row.update(_free_columns(g.v, g.v_err, f.heading(), row["v_pred"]))
+        elif w in free:
+            fr = free[w]
+            row.update(_free_columns(fr.v, fr.v_err, fr.extra.get("heading", math.nan),
+                                     row["v_pred"]))  # fmt: skip
+        rows.append(row)
+    return rows
+
+
+def _stokes_rows(args: Args) -> list[dict[str, Any]]:
+    base = stokes_swim.PRESETS["smoke" if args.smoke else "sdpd_cpu"]
+    box = None if args.smoke else CPU_BOX
+    jobs = [(parse_point(p), w) for p in args.points for w in args.omegas]
+    rows = []
+    bar = tqdm(jobs, disable=not args.progress, desc="thrust, bead points", unit="point")
+    for (a, eta), w in bar:
+        bar.set_postfix_str(f"radius={a:g} eta={eta:g} omega={w:g}")
+        preset = base.with_(radius=a, eta=eta, box=box)
+        runs = {}
+        for kind, p in (("free", preset), ("held", preset.with_(held=True))):
+            folder = out_dir(args) / f"a{a:g}_eta{eta:g}" / kind / f"omega_{w:g}"
+            if args.assemble_only:
+                runs[kind] = stokes_swim.finished_result(folder)
+            else:
+                runs[kind] = stokes_swim.run_stokes_swim(p, w, out_dir=folder, progress=False)
+        if runs["free"] is None or runs["held"] is None:
+            continue
+        params = preset.robot_params(w)
+        drag = bodies.flagellum_drag(params, a, eta, box=box, head=True)
+        row = {"model": "stokes_periodic" if box else "stokes_free", "point": f"{a:g}:{eta:g}",
+               "radius": a, "eta": eta, "omega": w,
+               **thrust_row(runs["held"], drag["xi_par"], drag["L"])}  # fmt: skip
+        g = runs["free"].gait()
+        row.update(_free_columns(g.v, g.v_err, runs["free"].heading(), row["v_pred"]))
+        rows.append(row)
+    return rows
+
+
+def plot(rows: list[dict[str, Any]], path: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for i, point in enumerate(dict.fromkeys(r["point"] for r in rows)):
+        mine = sorted((r for r in rows if r["point"] == point), key=lambda r: r["omega"])
+        sdpd = mine[0]["model"] == "sdpd"
+        fmt, color = ("o-", "k") if sdpd else ("s--", f"C{i}")
+        label = f"SDPD {point}" if sdpd else f"beads {point}"
+        axes[0].errorbar([r["omega"] for r in mine], [r["thrust"] for r in mine],
+                         [r["thrust_se"] for r in mine], fmt=fmt, color=color, ms=4, capsize=2,
+                         label=label)  # fmt: skip
+        axes[1].plot([r["v_pred"] for r in mine],
+                     [r.get("v_head_first", math.nan) for r in mine], fmt[0], color=color,
+                     label=label)  # fmt: skip
+    lim = max([abs(r["v_pred"]) for r in rows] + [abs(r.get("v_head_first", 0.0)) for r in rows])
+    axes[1].plot([-lim, lim], [-lim, lim], "k:", lw=0.8)
+    axes[0].axhline(0.0, color="k", lw=0.5)
+    axes[0].set_xlabel("omega")
+    axes[0].set_ylabel("stall thrust along the axis (> 0 head first)")
+    axes[1].set_xlabel("thrust / (xi_robot L)")
+    axes[1].set_ylabel("free speed, head first > 0")
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    dst = save_figure(fig, path, dpi=120)
+    plt.close(fig)
+    return dst
+
+
+def main(args: Args) -> Path:
+    _check(args)
+    if args.smoke:
+        args.omegas, args.points = SMOKE_OMEGAS, args.points[:1]
+    rows = (_sdpd_rows(args) if args.sdpd else []) + _stokes_rows(args)
+    if not rows:
+        raise FileNotFoundError(f"{out_dir(args)}: no finished runs")
+    out = out_dir(args)
+    mrio.write_csv(out / "thrust.csv", rows)
+    if args.copy_to and not args.smoke:
+        mrio.write_csv(args.copy_to, rows)
+    for r in rows:
+        print(f"{r['model']:<16} {r['point']:<10} omega={r['omega']:<4g} thrust "
+              f"{r['thrust']:+.4g} +- {r['thrust_se']:.2g}  v_pred {r['v_pred']:+.4g}  "
+              f"v {r.get('v_head_first', math.nan):+.4g}  amp {r['amp_held']:.3f}")  # fmt: skip
+    return plot(rows, out / "thrust.png")
+
+
+if __name__ == "__main__":
+    raise SystemExit(cli.run(main, Args))
