@@ -64,6 +64,8 @@ DRAG_CASES: dict[str, dict[str, object]] = {
     "cpu_axial_melt5000_t20": {"pull": "axial", "t_run": 20.0, "melt_steps": 5000},
     "cpu_axial_head_melt5000_t20": {"pull": "axial", "t_run": 20.0, "melt_steps": 5000,
                                     "head": True},
+    "cpu_axial_head_melt5000_rho10_t20": {"pull": "axial", "t_run": 20.0, "melt_steps": 5000,
+                                          "head": True, "rho": 10.0},
 }  # fmt: skip
 """Cases of the SDPD drag test: the `cpu` preset pulled normal to the flagellum, its box scaled
 by box_scale, its resolution d0 changed, the pulling force scaled by force_scale (linearity:
@@ -73,7 +75,8 @@ viscosity (rho: less inertia), or run for t_run time units instead of --t-run (t
 periodic images, which takes of order (L/2)^2 rho / eta, longer than the default 6 time units in
 the larger box or the heavier fluid), or from a melted fluid (melt_steps at k_B T = 1 before the
 pull, `sdpd.drag.pulled_drag`: the athermal fluid otherwise keeps its starting lattice), or the
-whole straight robot, head included (head: the head's share of the drag)."""
+whole straight robot, head included (head: the head's share of the drag; and at rho = 10, the
+drag the held robot's thrust in that fluid is divided by, `thrust`)."""
 
 
 def drag_pull(case: str) -> str:

@@ -71,11 +71,18 @@ class Args:
     """SDPD swimming preset of the held runs (and the bead robot's geometry: `sdpd_cpu`)"""
     sdpd: bool = True
     """run (or read) the SDPD held runs; --no-sdpd: the bead points only"""
+    stokes: bool = True
+    """run (or read) the bead points; --no-stokes: the SDPD held runs only"""
+    rho: float | None = None
+    """override the SDPD preset's mass density (Table IV: 30; a lighter fluid has less inertia
+    at the same viscosity); give the matching --sdpd-free and --drag-case"""
     sdpd_free: str = "microrobot_env/data/sdpd_gaits_bulk.json"
     """gait table of the same preset's free SDPD runs (the shipped bulk table is the melted
     `cpu` one)"""
     drag_csv: str = "results/gait_xcheck_drag.csv"
-    """drag table with the SDPD case DRAG_CASE (`microrobot-sdpd gait-xcheck`)"""
+    """drag table with the SDPD drag case (`microrobot-sdpd gait-xcheck`)"""
+    drag_case: str = DRAG_CASE
+    """the SDPD case of --drag-csv whose drag per flagellum length divides the SDPD thrust"""
     name: str = "thrust"
     """run folder under runs_dir"""
     runs_dir: str = "runs"
@@ -106,6 +113,8 @@ def out_dir(args: Args) -> Path:
 
 
 def _check(args: Args) -> None:
+    if args.rho is not None and not (math.isfinite(args.rho) and args.rho > 0):
+        raise ValueError(f"--rho={args.rho!r}: must be finite and > 0")
     if not args.omegas or any(not (math.isfinite(w) and w > 0) for w in args.omegas):
         raise ValueError(f"--omegas={list(args.omegas)}: give one or more finite values > 0")
     for p in args.points:
@@ -118,12 +127,12 @@ def _check(args: Args) -> None:
 
 
 def _sdpd_drag(args: Args) -> float:
-    """The SDPD whole robot's axial drag per flagellum length (DRAG_CASE of --drag-csv)."""
+    """The SDPD whole robot's axial drag per flagellum length (--drag-case of --drag-csv)."""
     with open(args.drag_csv, newline="") as fh:
         for row in csv.DictReader(fh):
-            if row["model"] == "sdpd" and row["case"] == DRAG_CASE:
+            if row["model"] == "sdpd" and row["case"] == args.drag_case:
                 return float(row["xi"])
-    raise ValueError(f"--drag-csv={args.drag_csv}: no sdpd row of case {DRAG_CASE}")
+    raise ValueError(f"--drag-case={args.drag_case}: no sdpd row of that case in {args.drag_csv}")
 
 
 def thrust_row(held: SwimResult, xi: float, length: float) -> dict[str, Any]:
@@ -147,6 +156,8 @@ def _free_columns(v: float, v_se: float, heading: float, pred: float) -> dict[st
 
 def _sdpd_rows(args: Args) -> list[dict[str, Any]]:
     preset = sdpd_swim.resolve("smoke" if args.smoke else args.preset)
+    if args.rho is not None:
+        preset = sdpd_swim.with_(preset, rho=args.rho)
     held_preset = sdpd_swim.with_(preset, held=True)
     rows = []
     length = preset.robot_params(1.0).n_segments * preset.robot_params(1.0).l_b
@@ -156,7 +167,8 @@ def _sdpd_rows(args: Args) -> list[dict[str, Any]]:
         xi = _sdpd_drag(args)
         free = {r.omega: r for r in read_gait_table(args.sdpd_free).rows}
     for w in args.omegas:
-        folder = out_dir(args) / f"sdpd_{preset.name}_held" / f"omega_{w:g}"
+        rho = "" if args.rho is None else f"_rho{args.rho:g}"
+        folder = out_dir(args) / f"sdpd_{preset.name}{rho}_held" / f"omega_{w:g}"
         if args.assemble_only:
             if not (folder / "result.npz").exists():
                 continue
@@ -166,7 +178,7 @@ def _sdpd_rows(args: Args) -> list[dict[str, Any]]:
                 continue
         else:
             res = sdpd_swim.run_swim(held_preset, w, out_dir=folder, progress=args.progress)
-        row = {"model": "sdpd", "point": preset.name, "radius": math.nan, "eta": 100.0,
+        row = {"model": "sdpd", "point": preset.name + rho, "radius": math.nan, "eta": 100.0,
                "omega": w, **thrust_row(res, xi, length)}  # fmt: skip
         if args.smoke:
             f = sdpd_swim.run_swim(preset, w, out_dir=folder.parent.parent / "sdpd_free" /
@@ -246,7 +258,7 @@ def main(args: Args) -> Path:
     _check(args)
     if args.smoke:
         args.omegas, args.points = SMOKE_OMEGAS, args.points[:1]
-    rows = (_sdpd_rows(args) if args.sdpd else []) + _stokes_rows(args)
+    rows = (_sdpd_rows(args) if args.sdpd else []) + (_stokes_rows(args) if args.stokes else [])
     if not rows:
         raise FileNotFoundError(f"{out_dir(args)}: no finished runs")
     out = out_dir(args)
