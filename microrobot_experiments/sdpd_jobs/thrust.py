@@ -135,23 +135,30 @@ def _sdpd_drag(args: Args) -> float:
     raise ValueError(f"--drag-case={args.drag_case}: no sdpd row of that case in {args.drag_csv}")
 
 
+def amplitude(res: SwimResult) -> float:
+    """The first-harmonic beat amplitude normal to the axis at AT of the flagellum's length."""
+    amp = res.waveform().transverse_amplitude
+    return float(amp[int(round(AT * (amp.size - 1)))])
+
+
 def thrust_row(held: SwimResult, xi: float, length: float) -> dict[str, Any]:
     """The stall thrust of a held run along its axis (> 0 head first), its standard error over
     beats, the beat amplitude at AT of the flagellum, and the speed F / (xi L) it predicts."""
     th = held.thrust()
-    amp = held.waveform().transverse_amplitude
     return {
         "thrust": th["mean"], "thrust_se": th["sem"], "n_beats": int(th["along"].size),
-        "amp_held": float(amp[int(round(AT * (amp.size - 1)))]), "xi_robot": xi, "L": length,
+        "amp_held": amplitude(held), "xi_robot": xi, "L": length,
         "v_pred": th["mean"] / (xi * length),
     }  # fmt: skip
 
 
-def _free_columns(v: float, v_se: float, heading: float, pred: float) -> dict[str, Any]:
-    """The free run's speed, signed + head first (heading -1), against the held prediction."""
+def _free_columns(v: float, v_se: float, heading: float, pred: float,
+                  amp: float = math.nan) -> dict[str, Any]:  # fmt: skip
+    """The free run's speed, signed + head first (heading -1), against the held prediction,
+    and its beat amplitude (nan where only its gait table is at hand)."""
     signed = -v * heading if math.isfinite(heading) else math.nan
     return {"v": v, "v_se": v_se, "heading": heading, "v_head_first": signed,
-            "v_over_pred": signed / pred if pred else math.nan}  # fmt: skip
+            "v_over_pred": signed / pred if pred else math.nan, "amp_free": amp}  # fmt: skip
 
 
 def _sdpd_rows(args: Args) -> list[dict[str, Any]]:
@@ -184,7 +191,7 @@ def _sdpd_rows(args: Args) -> list[dict[str, Any]]:
             f = sdpd_swim.run_swim(preset, w, out_dir=folder.parent.parent / "sdpd_free" /
                                    f"omega_{w:g}", progress=False)  # fmt: skip
             g = f.gait()
-            row.update(_free_columns(g.v, g.v_err, f.heading(), row["v_pred"]))
+            row.update(_free_columns(g.v, g.v_err, f.heading(), row["v_pred"], amplitude(f)))
         elif w in free:
             fr = free[w]
             row.update(_free_columns(fr.v, fr.v_err, fr.extra.get("heading", math.nan),
@@ -216,8 +223,8 @@ def _stokes_rows(args: Args) -> list[dict[str, Any]]:
         row = {"model": "stokes_periodic" if box else "stokes_free", "point": f"{a:g}:{eta:g}",
                "radius": a, "eta": eta, "omega": w,
                **thrust_row(runs["held"], drag["xi_par"], drag["L"])}  # fmt: skip
-        g = runs["free"].gait()
-        row.update(_free_columns(g.v, g.v_err, runs["free"].heading(), row["v_pred"]))
+        free, g = runs["free"], runs["free"].gait()
+        row.update(_free_columns(g.v, g.v_err, free.heading(), row["v_pred"], amplitude(free)))
         rows.append(row)
     return rows
 

@@ -95,3 +95,6 @@ def test_the_thrust_command_runs_bead_points_and_names_a_bad_point(tmp_path) -> 
     assert "stokes_free" in text and (tmp_path / "thrust_smoke" / "thrust.png").exists()
     assert cli.run(thrust.main, thrust.Args, ["--points", "0.1", *runs]) == 2
     assert cli.run(thrust.main, thrust.Args, ["--points", "0:10", *runs]) == 2
+    assert cli.run(thrust.main, thrust.Args, ["--rho", "0", *runs]) == 2
+    missing = ["--drag-csv", str(tmp_path / "none.csv"), *runs]
+    assert cli.run(thrust.main, thrust.Args, missing) == 2
