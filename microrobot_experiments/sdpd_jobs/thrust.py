@@ -5,6 +5,7 @@ place").
     NUMBA_NUM_THREADS=1 microrobot-sdpd thrust                     # SDPD `cpu` held + bead points
     microrobot-sdpd thrust --no-sdpd --points 0.14:14 0.2:40      # bead points only
     microrobot-sdpd thrust --assemble-only --copy-to results/thrust.csv
+    microrobot-sdpd thrust --assemble-only --include results/thrust_rho10.csv   # join other rows
     microrobot-sdpd thrust --smoke                                # seconds
 
 A free swimmer at low Reynolds number moves at the speed at which the thrust of its beat
@@ -46,7 +47,7 @@ from sdpd.stokesian import bodies
 from sdpd.stokesian import swim as stokes_swim
 from sdpd.swim_result import SwimResult
 
-__all__ = ["Args", "DRAG_CASE", "main", "parse_point", "thrust_row"]
+__all__ = ["Args", "DRAG_CASE", "main", "parse_point", "read_rows", "thrust_row"]
 
 DRAG_CASE = "cpu_axial_head_melt5000_t20"
 """The SDPD drag case of the whole robot pulled along its axis through the melted `cpu` fluid
@@ -89,6 +90,9 @@ class Args:
     """parent folder of the run folders"""
     copy_to: str = ""
     """also write thrust.csv here (e.g. results/thrust.csv)"""
+    include: tuple[str, ...] = ()
+    """thrust.csv tables of other runs (e.g. the SDPD rows at --rho 10) joined to this table and
+    its plot"""
     assemble_only: bool = False
     """no new runs: the table of the finished runs present"""
     smoke: bool = False
@@ -119,6 +123,9 @@ def _check(args: Args) -> None:
         raise ValueError(f"--omegas={list(args.omegas)}: give one or more finite values > 0")
     for p in args.points:
         parse_point(p)
+    for path in args.include:
+        if not Path(path).exists():
+            raise FileNotFoundError(f"--include={path}: no such file")
     checks.choice("--preset", args.preset, sorted(sdpd_swim.PRESETS))
     if args.sdpd and not args.smoke:
         for what, path in (("--sdpd-free", args.sdpd_free), ("--drag-csv", args.drag_csv)):
@@ -229,6 +236,17 @@ def _stokes_rows(args: Args) -> list[dict[str, Any]]:
     return rows
 
 
+TEXT_COLUMNS = ("model", "point")
+
+
+def read_rows(path: str | Path) -> list[dict[str, Any]]:
+    """The rows of a thrust.csv written by this command (numbers as floats)."""
+    need = ("thrust", "thrust_se", "v_pred", "omega")
+    rows = mrio.read_csv(path, columns=(*TEXT_COLUMNS, *need),
+                         remedy="give a thrust.csv written by microrobot-sdpd thrust")  # fmt: skip
+    return [{k: v if k in TEXT_COLUMNS else float(v) for k, v in r.items()} for r in rows]
+
+
 def plot(rows: list[dict[str, Any]], path: Path) -> Path:
     import matplotlib
 
@@ -239,7 +257,7 @@ def plot(rows: list[dict[str, Any]], path: Path) -> Path:
     for i, point in enumerate(dict.fromkeys(r["point"] for r in rows)):
         mine = sorted((r for r in rows if r["point"] == point), key=lambda r: r["omega"])
         sdpd = mine[0]["model"] == "sdpd"
-        fmt, color = ("o-", "k") if sdpd else ("s--", f"C{i}")
+        fmt, color = ("o-", "k" if point == "cpu" else "0.55") if sdpd else ("s--", f"C{i}")
         label = f"SDPD {point}" if sdpd else f"beads {point}"
         axes[0].errorbar([r["omega"] for r in mine], [r["thrust"] for r in mine],
                          [r["thrust_se"] for r in mine], fmt=fmt, color=color, ms=4, capsize=2,
@@ -265,7 +283,11 @@ def main(args: Args) -> Path:
     _check(args)
     if args.smoke:
         args.omegas, args.points = SMOKE_OMEGAS, args.points[:1]
+    included = [row for path in args.include for row in read_rows(path)]
     rows = (_sdpd_rows(args) if args.sdpd else []) + (_stokes_rows(args) if args.stokes else [])
+    rows += included
+    columns = dict.fromkeys(k for r in rows for k in r)  # a row without a free run has fewer
+    rows = [{k: r.get(k, math.nan) for k in columns} for r in rows]
     if not rows:
         raise FileNotFoundError(f"{out_dir(args)}: no finished runs")
     out = out_dir(args)

@@ -93,6 +93,12 @@ def test_the_thrust_command_runs_bead_points_and_names_a_bad_point(tmp_path) -> 
     assert cli.run(thrust.main, thrust.Args, ["--smoke", "--no-sdpd", *runs]) == 0
     text = (tmp_path / "thrust_smoke" / "thrust.csv").read_text()
     assert "stokes_free" in text and (tmp_path / "thrust_smoke" / "thrust.png").exists()
+    smoke_csv = tmp_path / "thrust_smoke" / "thrust.csv"
+    first = [r["thrust"] for r in thrust.read_rows(smoke_csv)]
+    joined = ["--smoke", "--no-sdpd", "--assemble-only", "--include", str(smoke_csv), *runs]
+    assert cli.run(thrust.main, thrust.Args, joined) == 0
+    assert [r["thrust"] for r in thrust.read_rows(smoke_csv)] == first + first
+    assert cli.run(thrust.main, thrust.Args, ["--include", str(tmp_path / "no.csv"), *runs]) == 2
     assert cli.run(thrust.main, thrust.Args, ["--points", "0.1", *runs]) == 2
     assert cli.run(thrust.main, thrust.Args, ["--points", "0:10", *runs]) == 2
     assert cli.run(thrust.main, thrust.Args, ["--rho", "0", *runs]) == 2
