@@ -20,9 +20,10 @@ excess speed is in its thrust or in its drag.
 
 Runs (each checkpointed, resumable): SDPD held runs of ``--preset`` in
 ``runs/<name>/sdpd_<preset>_held/omega_<w>``; for each bead point ``radius:eta`` of the periodic
-bead model in the SDPD box, a free and a held run in ``runs/<name>/a<r>_eta<e>/<free|held>/
-omega_<w>``. The SDPD free gaits come from ``--sdpd-free`` (the table of the same preset's free
-runs). Writes ``thrust.csv`` (one row per model, point and frequency) and ``thrust.png``.
+bead model in the SDPD box (``radius:eta:slip`` with an axial slip), a free and a held run in
+``runs/<name>/a<r>_eta<e>[_slip<s>]/<free|held>/omega_<w>``. The SDPD free gaits come from
+``--sdpd-free`` (the table of the same preset's free runs). Writes ``thrust.csv`` (one row per
+model, point and frequency) and ``thrust.png``.
 """
 
 from __future__ import annotations
@@ -47,7 +48,7 @@ from sdpd.stokesian import bodies
 from sdpd.stokesian import swim as stokes_swim
 from sdpd.swim_result import SwimResult
 
-__all__ = ["Args", "DRAG_CASE", "main", "parse_point", "read_rows", "thrust_row"]
+__all__ = ["Args", "DRAG_CASE", "main", "parse_point", "point_label", "read_rows", "thrust_row"]
 
 DRAG_CASE = "cpu_axial_head_melt5000_t20"
 """The SDPD drag case of the whole robot pulled along its axis through the melted `cpu` fluid
@@ -66,8 +67,9 @@ class Args:
     """beating frequencies"""
     points: tuple[str, ...] = ("0.311:100", "0.1665:100", "0.0865:100", "0.2:40", "0.17:56",
                                "0.14:14")  # fmt: skip
-    """bead points radius:eta of the periodic bead model in the SDPD box (the paper's radius,
-    the SDPD drags' radii, the swimming fit's points: docs/stokesian.md)"""
+    """bead points radius:eta[:slip] of the periodic bead model in the SDPD box (the paper's
+    radius, the SDPD drags' radii, the swimming fit's points; slip: the filament beads' axial
+    slip, `StokesPreset.axial_slip`: docs/stokesian.md)"""
     preset: str = "cpu"
     """SDPD swimming preset of the held runs (and the bead robot's geometry: `sdpd_cpu`)"""
     sdpd: bool = True
@@ -101,15 +103,28 @@ class Args:
     """show progress bars"""
 
 
-def parse_point(text: str) -> tuple[float, float]:
-    """radius:eta -> (radius, eta), both finite and > 0 (a ValueError naming the point)."""
+def parse_point(text: str) -> tuple[float, float, float]:
+    """radius:eta or radius:eta:slip -> (radius, eta, slip): radius and eta finite and > 0,
+    the axial slip (`StokesPreset.axial_slip`, default 0) finite and >= 0 (a ValueError naming
+    the point)."""
     try:
-        a, eta = (float(x) for x in text.split(":"))
+        values = [float(x) for x in text.split(":")]
     except ValueError:
-        raise ValueError(f"--points: {text!r} is not radius:eta (e.g. 0.14:14)") from None
+        values = []
+    if len(values) not in (2, 3):
+        raise ValueError(f"--points: {text!r} is not radius:eta or radius:eta:slip "
+                         "(e.g. 0.14:14, 0.48:100:1)")  # fmt: skip
+    a, eta, slip = (*values, 0.0)[:3]
     if not all(math.isfinite(x) and x > 0 for x in (a, eta)):
         raise ValueError(f"--points: {text!r}: radius and eta must be finite and > 0")
-    return a, eta
+    if not (math.isfinite(slip) and slip >= 0):
+        raise ValueError(f"--points: {text!r}: the slip must be finite and >= 0")
+    return a, eta, slip
+
+
+def point_label(a: float, eta: float, slip: float) -> str:
+    """The point as the table and the plot name it (the slip only where there is one)."""
+    return f"{a:g}:{eta:g}" + (f":{slip:g}" if slip else "")
 
 
 def out_dir(args: Args) -> Path:
@@ -159,13 +174,15 @@ def thrust_row(held: SwimResult, xi: float, length: float) -> dict[str, Any]:
     }  # fmt: skip
 
 
-def _free_columns(v: float, v_se: float, heading: float, pred: float,
-                  amp: float = math.nan) -> dict[str, Any]:  # fmt: skip
-    """The free run's speed, signed + head first (heading -1), against the held prediction,
-    and its beat amplitude (nan where only its gait table is at hand)."""
-    signed = -v * heading if math.isfinite(heading) else math.nan
-    return {"v": v, "v_se": v_se, "heading": heading, "v_head_first": signed,
-            "v_over_pred": signed / pred if pred else math.nan, "amp_free": amp}  # fmt: skip
+def _free_columns(g: Any, heading: float, pred: float, amp: float = math.nan) -> dict[str, Any]:
+    """The free run's gait g (v, kappa, tau with errors), its speed signed + head first
+    (heading -1) against the held prediction, and its beat amplitude (nan where only its gait
+    table is at hand)."""
+    signed = -g.v * heading if math.isfinite(heading) else math.nan
+    return {"v": g.v, "v_se": g.v_err, "heading": heading, "v_head_first": signed,
+            "v_over_pred": signed / pred if pred else math.nan, "amp_free": amp,
+            "kappa": g.kappa, "kappa_se": g.kappa_err, "tau": g.tau,
+            "tau_se": g.tau_err}  # fmt: skip
 
 
 def _sdpd_rows(args: Args) -> list[dict[str, Any]]:
@@ -197,12 +214,10 @@ def _sdpd_rows(args: Args) -> list[dict[str, Any]]:
         if args.smoke:
             f = sdpd_swim.run_swim(preset, w, out_dir=folder.parent.parent / "sdpd_free" /
                                    f"omega_{w:g}", progress=False)  # fmt: skip
-            g = f.gait()
-            row.update(_free_columns(g.v, g.v_err, f.heading(), row["v_pred"], amplitude(f)))
+            row.update(_free_columns(f.gait(), f.heading(), row["v_pred"], amplitude(f)))
         elif w in free:
             fr = free[w]
-            row.update(_free_columns(fr.v, fr.v_err, fr.extra.get("heading", math.nan),
-                                     row["v_pred"]))  # fmt: skip
+            row.update(_free_columns(fr, fr.extra.get("heading", math.nan), row["v_pred"]))
         rows.append(row)
     return rows
 
@@ -213,12 +228,13 @@ def _stokes_rows(args: Args) -> list[dict[str, Any]]:
     jobs = [(parse_point(p), w) for p in args.points for w in args.omegas]
     rows = []
     bar = tqdm(jobs, disable=not args.progress, desc="thrust, bead points", unit="point")
-    for (a, eta), w in bar:
-        bar.set_postfix_str(f"radius={a:g} eta={eta:g} omega={w:g}")
-        preset = base.with_(radius=a, eta=eta, box=box)
+    for (a, eta, slip), w in bar:
+        bar.set_postfix_str(f"radius={a:g} eta={eta:g} slip={slip:g} omega={w:g}")
+        preset = base.with_(radius=a, eta=eta, box=box, axial_slip=slip)
         runs = {}
+        place = f"a{a:g}_eta{eta:g}" + (f"_slip{slip:g}" if slip else "")
         for kind, p in (("free", preset), ("held", preset.with_(held=True))):
-            folder = out_dir(args) / f"a{a:g}_eta{eta:g}" / kind / f"omega_{w:g}"
+            folder = out_dir(args) / place / kind / f"omega_{w:g}"
             if args.assemble_only:
                 runs[kind] = stokes_swim.finished_result(folder)
             else:
@@ -226,12 +242,12 @@ def _stokes_rows(args: Args) -> list[dict[str, Any]]:
         if runs["free"] is None or runs["held"] is None:
             continue
         params = preset.robot_params(w)
-        drag = bodies.flagellum_drag(params, a, eta, box=box, head=True)
-        row = {"model": "stokes_periodic" if box else "stokes_free", "point": f"{a:g}:{eta:g}",
-               "radius": a, "eta": eta, "omega": w,
-               **thrust_row(runs["held"], drag["xi_par"], drag["L"])}  # fmt: skip
-        free, g = runs["free"], runs["free"].gait()
-        row.update(_free_columns(g.v, g.v_err, free.heading(), row["v_pred"], amplitude(free)))
+        drag = bodies.flagellum_drag(params, a, eta, box=box, head=True, axial_slip=slip)
+        row = {"model": "stokes_periodic" if box else "stokes_free",
+               "point": point_label(a, eta, slip), "radius": a, "eta": eta, "slip": slip,
+               "omega": w, **thrust_row(runs["held"], drag["xi_par"], drag["L"])}  # fmt: skip
+        free = runs["free"]
+        row.update(_free_columns(free.gait(), free.heading(), row["v_pred"], amplitude(free)))
         rows.append(row)
     return rows
 

@@ -40,10 +40,11 @@ from scipy.optimize import brentq
 
 from ..robot import RobotParams, build_robot, static_equilibrium
 from .ewald import mobility
-from .rpy import check_inputs
+from .rpy import axial_slip_matrix, check_axial_slip, check_inputs
 
 __all__ = [
     "radius_and_eta_for_drags",
+    "radius_and_slip_for_drags",
     "rigid_resistance",
     "rod_positions",
     "helix_positions",
@@ -80,11 +81,17 @@ def rigid_resistance(
     wall: bool = False,
     center: NDArray | None = None,
     box: tuple[float, float, float] | None = None,
+    axial_slip: float = 0.0,
+    sections: NDArray | None = None,
 ) -> NDArray[np.float64]:
     """6 x 6 resistance (F, T about center) per (U, Omega) of a rigid body of beads (n, 3):
     R = K^T M^-1 K, M the RPY (or RPY-Blake, or periodic in box) mobility; center defaults to
-    the bead centroid."""
+    the bead centroid. axial_slip > 0 adds axial_slip / (6 pi eta a) along the filaments of
+    sections ((N + 1, 4) bead indices; `rpy.add_axial_slip`)."""
     x = check_inputs(positions, radius, eta, wall)
+    check_axial_slip(axial_slip)
+    if axial_slip > 0 and sections is None:
+        raise ValueError(f"axial_slip={axial_slip!r} needs the sections of the filaments")
     c = x.mean(axis=0) if center is None else np.asarray(center, dtype=np.float64)
     n = x.shape[0]
     K = np.zeros((3 * n, 6))
@@ -92,6 +99,8 @@ def rigid_resistance(
         K[3 * i : 3 * i + 3, :3] = np.eye(3)
         K[3 * i : 3 * i + 3, 3:] = -_skew(x[i] - c)  # Omega x d = -[d]x Omega
     M = mobility(x, radius, eta, wall, box=box)
+    if axial_slip > 0:
+        M += axial_slip_matrix(x, sections, axial_slip / (6 * math.pi * eta * radius))
     cho = np.linalg.cholesky(M)
     Y = np.linalg.solve(cho, K)
     return Y.T @ Y
@@ -177,17 +186,20 @@ def flagellum_drag(
     eta: float = ETA,
     box: tuple[float, float, float] | None = None,
     head: bool = False,
+    axial_slip: float = 0.0,
 ) -> dict[str, float]:
     """Rigid drag of the straight flagellum alone (head removed; head=True: of the whole
     straight robot, still per flagellum length): per length L = N l_b, normal (xi_perp, mean of
     the two normal directions) and tangential (xi_par), held from rotating; xi_y_free:
     F_y / (L U_y) of the body free to rotate (the SDPD drag test's protocol). In a periodic box
     the k = 0 mode is left out: a net force is balanced by the mean pressure gradient, as the
-    SDPD test's counter-force on the fluid balances the pull."""
+    SDPD test's counter-force on the fluid balances the pull. axial_slip: the filament beads'
+    extra self-mobility along their filament (`StokesPreset.axial_slip`)."""
     robot = build_robot(params.with_(amplitude=0.0, b1=0.0, b2=0.0))
     if not head:
         robot = robot.without_head()
-    R = rigid_resistance(robot.positions, radius, eta, box=box)
+    R = rigid_resistance(robot.positions, radius, eta, box=box, axial_slip=axial_slip,
+                         sections=robot.sections)  # fmt: skip
     L = params.n_segments * params.l_b
     return {"xi_perp": 0.5 * (R[1, 1] + R[2, 2]) / L, "xi_par": R[0, 0] / L, "L": L,
             "xi_y_free": 1.0 / (L * np.linalg.inv(R)[1, 1])}  # fmt: skip
@@ -296,3 +308,44 @@ def radius_and_eta_for_drags(
         )
     a = float(brentq(lambda r: ratio(r) - target, *bracket, xtol=1e-6))
     return a, ETA * xi_perp / flagellum_drag(params, a, ETA, box=box)["xi_y_free"]
+
+
+def radius_and_slip_for_drags(
+    params: RobotParams,
+    xi_perp: float,
+    xi_par: float,
+    box: tuple[float, float, float] | None = None,
+    eta: float = ETA,
+    radius_bracket=(0.05, 1.0),
+    slip_bracket=(0.0, 50.0),
+) -> tuple[float, float]:
+    """Bead radius a and axial slip s (`StokesPreset.axial_slip`) at which the straight
+    flagellum in a fluid of viscosity eta has both drags per length of the SDPD drag test,
+    normal (free to rotate) and axial: the slip lowers the axial drag alone (nearly), so for
+    each radius it is the slip that gives xi_par, and the radius is the one whose normal drag at
+    that slip is xi_perp (a radius too thin for xi_par without slip takes none). Drags no pair in
+    the brackets gives are a ValueError naming them."""
+    if not (math.isfinite(xi_perp) and math.isfinite(xi_par) and xi_perp > 0 and xi_par > 0):
+        raise ValueError(f"radius_and_slip_for_drags: xi_perp={xi_perp!r}, xi_par={xi_par!r} "
+                         "must be finite and > 0")  # fmt: skip
+
+    def slip(a: float) -> float:
+        def excess(s: float) -> float:
+            return flagellum_drag(params, a, eta, box=box, axial_slip=s)["xi_par"] - xi_par
+
+        lo, hi = excess(slip_bracket[0]), excess(slip_bracket[1])
+        if lo <= 0:  # a bead this thin is below xi_par without slip
+            return slip_bracket[0]
+        if hi > 0:
+            raise ValueError(
+                f"radius_and_slip_for_drags: xi_par={xi_par!r} lies outside "
+                f"{xi_par + hi:.4g}..{xi_par + lo:.4g}, the axial drags of radius {a:.4g} at "
+                f"slips {slip_bracket[0]}..{slip_bracket[1]}"
+            )
+        return float(brentq(excess, *slip_bracket, xtol=1e-7))
+
+    def normal_excess(a: float) -> float:
+        return flagellum_drag(params, a, eta, box=box, axial_slip=slip(a))["xi_y_free"] - xi_perp
+
+    a = float(brentq(normal_excess, *radius_bracket, xtol=1e-6))
+    return a, slip(a)

@@ -24,7 +24,9 @@ mobility used here. The self term gives the parallel / normal self-mobilities ``
 Brady 2007). Positions must stay above ``z = a`` (checked).
 
 Kernels: :func:`mobility_times_force` (matrix-free ``U = M F``, one pass over pairs, the time loop's
-product) and :func:`mobility` (the dense ``3N x 3N`` matrix). :func:`oseen_tensor` and
+product) and :func:`mobility` (the dense ``3N x 3N`` matrix). :func:`add_axial_slip` (and its
+dense :func:`axial_slip_matrix`) adds an optional extra self-mobility of the filament beads along
+their filament, a diagnostic that lowers the chain's tangential drag alone. :func:`oseen_tensor` and
 :func:`blake_tensor` are the point-force Green's functions the tests average over sphere surfaces.
 """
 
@@ -182,6 +184,61 @@ def _dense(pos: NDArray, a: float, eta: float, wall: bool, out: NDArray) -> None
             for p in range(3):
                 for q in range(3):
                     out[3 * i + p, 3 * j + q] = m[3 * p + q] * norm
+
+
+@njit(cache=True, inline="always")
+def _filament_tangent(pos: NDArray, sections: NDArray, s: int, f: int) -> tuple:
+    """Unit tangent of filament f at section s: the central difference of its neighbours along
+    the filament (one-sided at both ends); sections (N + 1, 4) of bead indices."""
+    last = sections.shape[0] - 1
+    i0 = sections[max(s - 1, 0), f]
+    i1 = sections[min(s + 1, last), f]
+    tx = pos[i1, 0] - pos[i0, 0]
+    ty = pos[i1, 1] - pos[i0, 1]
+    tz = pos[i1, 2] - pos[i0, 2]
+    inv = 1.0 / math.sqrt(tx * tx + ty * ty + tz * tz)
+    return tx * inv, ty * inv, tz * inv
+
+
+@njit(cache=True)
+def add_axial_slip(
+    pos: NDArray, sections: NDArray, mu: float, force: NDArray, out: NDArray
+) -> None:
+    """out_i += mu (t_i . F_i) t_i for every filament bead i, t_i its filament's unit tangent:
+    an extra self-mobility mu along the filament, which lowers the bead chain's tangential drag
+    and hardly its normal drag (a fluid that slips along the robot's surface). pos, force, out
+    (n, 3); sections (N + 1, 4) bead indices. Positive semi-definite, so M + this stays
+    positive definite."""
+    for s in range(sections.shape[0]):
+        for f in range(sections.shape[1]):
+            tx, ty, tz = _filament_tangent(pos, sections, s, f)
+            i = sections[s, f]
+            c = mu * (tx * force[i, 0] + ty * force[i, 1] + tz * force[i, 2])
+            out[i, 0] += c * tx
+            out[i, 1] += c * ty
+            out[i, 2] += c * tz
+
+
+def check_axial_slip(axial_slip: float) -> None:
+    """axial_slip (the filament beads' extra mobility along their filament, in units of the
+    bead's 1 / (6 pi eta a)) must be finite and >= 0: a negative one could make M indefinite."""
+    if not (math.isfinite(axial_slip) and axial_slip >= 0):
+        raise ValueError(f"axial_slip={axial_slip!r}: must be finite and >= 0 (0: none)")
+
+
+def axial_slip_matrix(pos: NDArray, sections: NDArray, mu: float) -> NDArray[np.float64]:
+    """The dense (3n, 3n) matrix of :func:`add_axial_slip`: blocks mu t_i t_i^T on the diagonal."""
+    x = np.ascontiguousarray(pos, dtype=np.float64)
+    out = np.zeros((3 * x.shape[0], 3 * x.shape[0]))
+    unit = np.zeros_like(x)
+    for k in range(3):
+        unit[:] = 0.0
+        unit[:, k] = 1.0
+        col = np.zeros_like(x)
+        add_axial_slip(x, np.ascontiguousarray(sections, dtype=np.int64), float(mu), unit, col)
+        for i in np.unique(sections):
+            out[3 * i : 3 * i + 3, 3 * i + k] = col[i]
+    return out
 
 
 def check_inputs(pos: NDArray, radius: float, eta: float, wall: bool) -> NDArray[np.float64]:

@@ -43,7 +43,7 @@ from ..swim_presets import PRESETS as SDPD_PRESETS
 from ..swim_result import SwimResult
 from .ewald import PeriodicTable, check_box, periodic_times_force
 from .pair_forces import RobotPairForces, initial_densities
-from .rpy import mobility_times_force
+from .rpy import add_axial_slip, check_axial_slip, mobility_times_force
 
 __all__ = [
     "PAPER_SPACING",
@@ -112,6 +112,10 @@ class StokesPreset:
     """True: the robot's centre of mass is held fixed while it beats (an even force on every
     bead, `_Dynamics.velocity`), and the run records the force of the fluid on it, the stall
     thrust (`SwimResult.thrust`, as the SDPD runs' `sdpd.hold`); bulk only."""
+    axial_slip: float = 0.0
+    """Extra self-mobility of every filament bead along its filament, in units of the bead's
+    1 / (6 pi eta a) (`rpy.add_axial_slip`): a fluid that slips along the flagellum, lowering
+    its tangential drag and hardly its normal one; 0 (default): plain RPY beads."""
     description: str = ""
 
     def __post_init__(self) -> None:
@@ -129,6 +133,7 @@ class StokesPreset:
             )
         if not (math.isfinite(self.transient_time) and self.transient_time >= 0):
             raise ValueError(f"StokesPreset.transient_time={self.transient_time!r}: >= 0")
+        check_axial_slip(self.axial_slip)
         if self.diagonals not in ("trapezoid", "straight"):
             raise ValueError(
                 f"StokesPreset.diagonals={self.diagonals!r}: 'trapezoid' or 'straight'"
@@ -292,12 +297,16 @@ class _Dynamics:
         self.thrust = np.zeros(3)
         """With held: the fluid's force on the robot at the last velocity (lab frame)."""
         self._even = np.zeros((3,) + robot.positions.shape)  # M (1 x e_k) with held
+        self.slip_mu = preset.axial_slip / (6.0 * math.pi * preset.eta * preset.radius)
+        self.sections = np.ascontiguousarray(robot.sections, dtype=np.int64)
 
     def product(self, x: NDArray, f: NDArray, out: NDArray) -> None:
         if self.table is None:
             mobility_times_force(x, f, self.a, self.eta, self.wall, out)
         else:
             periodic_times_force(x, f, self.eta, self.table, out)
+        if self.slip_mu > 0.0:
+            add_axial_slip(x, self.sections, self.slip_mu, f, out)
 
     def forces(self, x: NDArray, t: float, out: NDArray) -> None:
         """Spring forces (+ the SDPD robot pair forces if on) into out (zeroed first)."""

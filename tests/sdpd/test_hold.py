@@ -88,6 +88,20 @@ def test_bead_stall_thrust_over_drag_gives_the_free_speed() -> None:
     assert v_head_first / row["v_pred"] == pytest.approx(1.0, abs=0.08)
 
 
+def test_axial_slip_turns_the_beads_push_from_tail_first_to_head_first() -> None:
+    """The smoke robot's beads push tail first (F < 0); letting the fluid slip along the
+    filaments lowers their axial drag, and the same beat then pushes, and swims, head first
+    (measured F = -68.6, -10.5, +20.7 at slip 0, 1, 2)."""
+    pushes, headings = [], []
+    for slip in (0.0, 1.0, 2.0):
+        free = stokes_swim.PRESETS["smoke"].with_(axial_slip=slip)
+        held = stokes_swim.run_stokes_swim(free.with_(held=True), 3.0, progress=False)
+        pushes.append(held.thrust()["mean"])
+        headings.append(stokes_swim.run_stokes_swim(free, 3.0, progress=False).heading())
+    assert pushes[0] < pushes[1] < 0 < pushes[2]
+    assert headings[0] > 0.9 and headings[2] < -0.9  # tail first, then head first
+
+
 def test_the_thrust_command_runs_bead_points_and_names_a_bad_point(tmp_path) -> None:
     runs = ["--runs-dir", str(tmp_path), "--no-progress"]
     assert cli.run(thrust.main, thrust.Args, ["--smoke", "--no-sdpd", *runs]) == 0
@@ -101,6 +115,9 @@ def test_the_thrust_command_runs_bead_points_and_names_a_bad_point(tmp_path) -> 
     assert cli.run(thrust.main, thrust.Args, ["--include", str(tmp_path / "no.csv"), *runs]) == 2
     assert cli.run(thrust.main, thrust.Args, ["--points", "0.1", *runs]) == 2
     assert cli.run(thrust.main, thrust.Args, ["--points", "0:10", *runs]) == 2
+    assert cli.run(thrust.main, thrust.Args, ["--points", "0.1:10:-1", *runs]) == 2
+    assert thrust.parse_point("0.48:100:1") == (0.48, 100.0, 1.0)
+    assert thrust.point_label(*thrust.parse_point("0.14:14")) == "0.14:14"
     assert cli.run(thrust.main, thrust.Args, ["--rho", "0", *runs]) == 2
     missing = ["--drag-csv", str(tmp_path / "none.csv"), *runs]
     assert cli.run(thrust.main, thrust.Args, missing) == 2
