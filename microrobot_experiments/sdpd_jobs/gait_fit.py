@@ -13,8 +13,9 @@ Stokesian page). This job runs the bead robot of ``--preset`` (default ``sdpd_cp
 the table, each with the table row's own protocol (the transient it skipped, ``t_start``, and
 its ``n_beats``), so both are measured alike. Each (radius, eta, omega) is one run of
 `sdpd.stokesian.swim.run_stokes_swim` in
-``runs/<name>/a<radius>_eta<eta>/omega_<w>_skip<k>_beats<n>``, checkpointed, so an interrupted
-grid resumes.
+``runs/<name>/a<radius>_eta<eta>[_slip<s>]/omega_<w>_skip<k>_beats<n>``, checkpointed, so an
+interrupted grid resumes. ``--slip`` gives every grid point's filament beads an axial slip
+(`StokesPreset.axial_slip`: a fluid slipping along the flagellum).
 
 Misfit of a grid point, at each frequency of the table: e_v = v / v_SDPD - 1 and
 e_kappa = kappa / kappa_SDPD - 1; ``rms`` is the root mean square of both over all frequencies;
@@ -66,6 +67,9 @@ class Args:
     relaxation time)"""
     etas: tuple[float, ...] = (28.0, 40.0, 56.0, 80.0, 100.0, 140.0)
     """viscosities of the grid"""
+    slip: float = 0.0
+    """the filament beads' axial slip at every grid point (`StokesPreset.axial_slip`, in units
+    of a bead's Stokes mobility; 0: plain RPY beads)"""
     omegas: tuple[float, ...] = ()
     """fit only these of the table's frequencies (default: all of them)"""
     preset: str = "sdpd_cpu"
@@ -93,6 +97,8 @@ def _check(args: Args) -> None:
     for what, values in (("--radii", args.radii), ("--etas", args.etas)):
         if not values or any(not (math.isfinite(x) and x > 0) for x in values):
             raise ValueError(f"{what}={list(values)}: give one or more finite values > 0")
+    if not (math.isfinite(args.slip) and args.slip >= 0):
+        raise ValueError(f"--slip={args.slip!r}: must be finite and >= 0 (0: no slip)")
     checks.choice("--preset", args.preset, sorted(swim.PRESETS))
     if not args.smoke and not args.table:
         raise ValueError("--table: give the SDPD gait table to fit (JSON), or run --smoke")
@@ -108,7 +114,11 @@ def _protocol(preset: swim.StokesPreset, row: GaitRow) -> swim.StokesPreset:
 def _folder(args: Args, radius: float, eta: float, preset: swim.StokesPreset, omega: float) -> Path:
     skip, total = preset.beats(omega)
     run = f"omega_{omega:g}_skip{skip}_beats{total - skip}"
-    return out_dir(args) / f"a{radius:g}_eta{eta:g}" / run
+    return out_dir(args) / _point(args, radius, eta) / run
+
+
+def _point(args: Args, radius: float, eta: float) -> str:
+    return f"a{radius:g}_eta{eta:g}" + (f"_slip{args.slip:g}" if args.slip else "")
 
 
 def run_grid(args: Args, target: GaitTable) -> list[dict[str, Any]]:
@@ -120,7 +130,7 @@ def run_grid(args: Args, target: GaitTable) -> list[dict[str, Any]]:
     bar = tqdm(jobs, disable=not args.progress, desc="gait fit", unit="run")
     for a, eta, row in bar:
         bar.set_postfix_str(f"radius={a:g} eta={eta:g} omega={row.omega:g}")
-        preset = _protocol(base.with_(radius=a, eta=eta), row)
+        preset = _protocol(base.with_(radius=a, eta=eta, axial_slip=args.slip), row)
         folder = _folder(args, a, eta, preset, row.omega)
         if args.assemble_only:
             res = swim.finished_result(folder)
@@ -128,8 +138,10 @@ def run_grid(args: Args, target: GaitTable) -> list[dict[str, Any]]:
                 continue
         else:
             res = swim.run_stokes_swim(preset, row.omega, out_dir=folder, progress=False)
-        v = Variant(f"radius {a:g}, eta {eta:g}", preset={"radius": a, "eta": eta})
-        out = map_rows(res, f"a{a:g}_eta{eta:g}", v)
+        v = Variant(f"radius {a:g}, eta {eta:g}",
+                    preset={"radius": a, "eta": eta, "axial_slip": args.slip})  # fmt: skip
+        out = map_rows(res, _point(args, a, eta), v)
+        out["slip"] = args.slip
         out.update(misfit(out, row))
         rows.append(out)
     if not rows:
@@ -178,7 +190,7 @@ def _smoke_target(args: Args) -> GaitTable:
     """The smoke model's own gait at (radii[0], etas[-1]): the point the smoke fit must find."""
     base = swim.PRESETS["smoke"]
     a, eta = args.radii[0], args.etas[-1]
-    preset = base.with_(radius=a, eta=eta)
+    preset = base.with_(radius=a, eta=eta, axial_slip=args.slip)
     rows = [to_row(swim.run_stokes_swim(preset, w, out_dir=_folder(args, a, eta, preset, w),
                                         progress=False)) for w in SMOKE_OMEGAS]  # fmt: skip
     table = GaitTable(rows, meta={"what": f"smoke target: radius {a:g}, eta {eta:g}"})

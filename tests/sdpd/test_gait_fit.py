@@ -70,4 +70,16 @@ def test_bad_input_is_refused_before_any_run(tmp_path) -> None:
     assert cli.run(gait_fit.main, gait_fit.Args, ["--table", missing, *runs]) == 2
     assert cli.run(gait_fit.main, gait_fit.Args, ["--smoke", "--etas", "-1", *runs]) == 2
     assert cli.run(gait_fit.main, gait_fit.Args, ["--smoke", "--omegas", "2.5", *runs]) == 2
+    assert cli.run(gait_fit.main, gait_fit.Args, ["--smoke", "--slip", "-1", *runs]) == 2
     assert not any(tmp_path.iterdir())
+
+
+def test_the_smoke_fit_with_an_axial_slip_finds_its_slipping_point(tmp_path) -> None:
+    argv = ["--smoke", "--slip", "0.5", "--runs-dir", str(tmp_path), "--no-progress"]
+    assert commands.sdpd(["gait-fit", *argv]) == 0
+    grid = mrio.read_csv(tmp_path / "gait_fit_smoke" / "gait_fit_grid.csv")
+    assert (float(grid[0]["radius"]), float(grid[0]["eta"])) == (0.08, 100.0)
+    assert float(grid[0]["rms"]) < 1e-12
+    rows = mrio.read_csv(tmp_path / "gait_fit_smoke" / "gait_fit.csv")
+    assert {r["variant"] for r in rows} >= {"a0.08_eta100_slip0.5"}
+    assert {float(r["slip"]) for r in rows} == {0.5}
