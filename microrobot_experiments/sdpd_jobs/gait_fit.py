@@ -14,8 +14,8 @@ the table, each with the table row's own protocol (the transient it skipped, ``t
 its ``n_beats``), so both are measured alike. Each (radius, eta, omega) is one run of
 `sdpd.stokesian.swim.run_stokes_swim` in
 ``runs/<name>/a<radius>_eta<eta>[_slip<s>]/omega_<w>_skip<k>_beats<n>``, checkpointed, so an
-interrupted grid resumes. ``--slip`` gives every grid point's filament beads an axial slip
-(`StokesPreset.axial_slip`: a fluid slipping along the flagellum).
+interrupted grid resumes. ``--slips`` adds a third axis to the grid: the filament beads' axial
+slip (`StokesPreset.axial_slip`: a fluid slipping along the flagellum; default 0 only).
 
 Misfit of a grid point, at each frequency of the table: e_v = v / v_SDPD - 1 and
 e_kappa = kappa / kappa_SDPD - 1; ``rms`` is the root mean square of both over all frequencies;
@@ -67,9 +67,9 @@ class Args:
     relaxation time)"""
     etas: tuple[float, ...] = (28.0, 40.0, 56.0, 80.0, 100.0, 140.0)
     """viscosities of the grid"""
-    slip: float = 0.0
-    """the filament beads' axial slip at every grid point (`StokesPreset.axial_slip`, in units
-    of a bead's Stokes mobility; 0: plain RPY beads)"""
+    slips: tuple[float, ...] = (0.0,)
+    """axial slips of the filament beads on the grid (`StokesPreset.axial_slip`, in units of a
+    bead's Stokes mobility; 0: plain RPY beads)"""
     omegas: tuple[float, ...] = ()
     """fit only these of the table's frequencies (default: all of them)"""
     preset: str = "sdpd_cpu"
@@ -97,8 +97,9 @@ def _check(args: Args) -> None:
     for what, values in (("--radii", args.radii), ("--etas", args.etas)):
         if not values or any(not (math.isfinite(x) and x > 0) for x in values):
             raise ValueError(f"{what}={list(values)}: give one or more finite values > 0")
-    if not (math.isfinite(args.slip) and args.slip >= 0):
-        raise ValueError(f"--slip={args.slip!r}: must be finite and >= 0 (0: no slip)")
+    if not args.slips or any(not (math.isfinite(x) and x >= 0) for x in args.slips):
+        raise ValueError(f"--slips={list(args.slips)}: give one or more finite values >= 0 "
+                         "(0: no slip)")  # fmt: skip
     checks.choice("--preset", args.preset, sorted(swim.PRESETS))
     if not args.smoke and not args.table:
         raise ValueError("--table: give the SDPD gait table to fit (JSON), or run --smoke")
@@ -111,37 +112,40 @@ def _protocol(preset: swim.StokesPreset, row: GaitRow) -> swim.StokesPreset:
     return preset.with_(transient_time=row.t_start, measure_beats=row.n_beats)
 
 
-def _folder(args: Args, radius: float, eta: float, preset: swim.StokesPreset, omega: float) -> Path:
+def _folder(args: Args, point: tuple[float, float, float], preset: swim.StokesPreset,
+            omega: float) -> Path:  # fmt: skip
     skip, total = preset.beats(omega)
     run = f"omega_{omega:g}_skip{skip}_beats{total - skip}"
-    return out_dir(args) / _point(args, radius, eta) / run
+    return out_dir(args) / _point_name(*point) / run
 
 
-def _point(args: Args, radius: float, eta: float) -> str:
-    return f"a{radius:g}_eta{eta:g}" + (f"_slip{args.slip:g}" if args.slip else "")
+def _point_name(radius: float, eta: float, slip: float) -> str:
+    """a<radius>_eta<eta>, with _slip<s> where the point has a slip."""
+    return f"a{radius:g}_eta{eta:g}" + (f"_slip{slip:g}" if slip else "")
 
 
 def run_grid(args: Args, target: GaitTable) -> list[dict[str, Any]]:
-    """Run (or resume, or with assemble_only read) every (radius, eta, omega) of the grid at the
-    target's frequencies and protocols; return one row per finished run."""
+    """Run (or resume, or with assemble_only read) every (radius, eta, slip, omega) of the grid
+    at the target's frequencies and protocols; return one row per finished run."""
     base = swim.PRESETS["smoke" if args.smoke else args.preset]
-    jobs = [(a, eta, row) for a in args.radii for eta in args.etas for row in target.rows]
+    jobs = [((a, eta, slip), row) for a in args.radii for eta in args.etas for slip in args.slips
+            for row in target.rows]  # fmt: skip
     rows: list[dict[str, Any]] = []
     bar = tqdm(jobs, disable=not args.progress, desc="gait fit", unit="run")
-    for a, eta, row in bar:
-        bar.set_postfix_str(f"radius={a:g} eta={eta:g} omega={row.omega:g}")
-        preset = _protocol(base.with_(radius=a, eta=eta, axial_slip=args.slip), row)
-        folder = _folder(args, a, eta, preset, row.omega)
+    for (a, eta, slip), row in bar:
+        bar.set_postfix_str(f"radius={a:g} eta={eta:g} slip={slip:g} omega={row.omega:g}")
+        preset = _protocol(base.with_(radius=a, eta=eta, axial_slip=slip), row)
+        folder = _folder(args, (a, eta, slip), preset, row.omega)
         if args.assemble_only:
             res = swim.finished_result(folder)
             if res is None:
                 continue
         else:
             res = swim.run_stokes_swim(preset, row.omega, out_dir=folder, progress=False)
-        v = Variant(f"radius {a:g}, eta {eta:g}",
-                    preset={"radius": a, "eta": eta, "axial_slip": args.slip})  # fmt: skip
-        out = map_rows(res, _point(args, a, eta), v)
-        out["slip"] = args.slip
+        v = Variant(f"radius {a:g}, eta {eta:g}, slip {slip:g}",
+                    preset={"radius": a, "eta": eta, "axial_slip": slip})  # fmt: skip
+        out = map_rows(res, _point_name(a, eta, slip), v)
+        out["slip"] = slip
         out.update(misfit(out, row))
         rows.append(out)
     if not rows:
@@ -161,13 +165,18 @@ def misfit(stokes: dict[str, Any], sdpd: GaitRow) -> dict[str, Any]:
     }  # fmt: skip
 
 
+def _key(row: dict[str, Any]) -> tuple[float, float, float]:
+    """A run row's grid point (radius, eta, slip); rows without a slip have none."""
+    return float(row["radius"]), float(row["eta"]), float(row.get("slip", 0.0))
+
+
 def fit_grid(rows: list[dict[str, Any]], n_omegas: int) -> list[dict[str, Any]]:
     """One row per grid point with all n_omegas frequencies run, best (smallest rms) first."""
-    points: dict[tuple[float, float], list[dict[str, Any]]] = {}
+    points: dict[tuple[float, float, float], list[dict[str, Any]]] = {}
     for r in rows:
-        points.setdefault((float(r["radius"]), float(r["eta"])), []).append(r)
+        points.setdefault(_key(r), []).append(r)
     out = []
-    for (a, eta), mine in points.items():
+    for (a, eta, slip), mine in points.items():
         if len(mine) != n_omegas:
             continue
         ev = np.array([float(r["e_v"]) for r in mine])
@@ -175,7 +184,8 @@ def fit_grid(rows: list[dict[str, Any]], n_omegas: int) -> list[dict[str, Any]]:
         max_v, max_k = float(np.abs(ev).max()), float(np.abs(ek).max())
         signs = sum(bool(r["tau_sign_match"]) for r in mine)
         out.append({
-            "radius": a, "eta": eta, "rms": float(np.sqrt(np.mean(np.r_[ev, ek] ** 2))),
+            "radius": a, "eta": eta, "slip": slip,
+            "rms": float(np.sqrt(np.mean(np.r_[ev, ek] ** 2))),
             "max_abs_e_v": max_v, "max_abs_e_kappa": max_k,
             "tau_sign_matches": signs, "n_omegas": n_omegas,
             "agrees": bool(max(max_v, max_k) <= GOAL and signs == n_omegas),
@@ -187,15 +197,53 @@ def fit_grid(rows: list[dict[str, Any]], n_omegas: int) -> list[dict[str, Any]]:
 
 
 def _smoke_target(args: Args) -> GaitTable:
-    """The smoke model's own gait at (radii[0], etas[-1]): the point the smoke fit must find."""
+    """The smoke model's own gait at (radii[0], etas[-1], slips[0]): the point the smoke fit
+    must find."""
     base = swim.PRESETS["smoke"]
-    a, eta = args.radii[0], args.etas[-1]
-    preset = base.with_(radius=a, eta=eta, axial_slip=args.slip)
-    rows = [to_row(swim.run_stokes_swim(preset, w, out_dir=_folder(args, a, eta, preset, w),
+    point = (args.radii[0], args.etas[-1], args.slips[0])
+    a, eta = point[:2]
+    preset = base.with_(radius=a, eta=eta, axial_slip=point[2])
+    rows = [to_row(swim.run_stokes_swim(preset, w, out_dir=_folder(args, point, preset, w),
                                         progress=False)) for w in SMOKE_OMEGAS]  # fmt: skip
     table = GaitTable(rows, meta={"what": f"smoke target: radius {a:g}, eta {eta:g}"})
     write_gait_table(out_dir(args) / "target.json", table)
     return table
+
+
+def _rms_map(fig: Any, ax: Any, args: Args, grid: list[dict[str, Any]]) -> None:
+    """log10 rms over radius x eta (at the best point's slip); stars where a point agrees."""
+    radii, etas = sorted(set(args.radii)), sorted(set(args.etas))
+    mine = [p for p in grid if p["slip"] == grid[0]["slip"]]
+    rms = np.full((len(etas), len(radii)), np.nan)
+    for p in mine:
+        if p["radius"] in radii and p["eta"] in etas:
+            rms[etas.index(p["eta"]), radii.index(p["radius"])] = p["rms"]
+    im = ax.imshow(np.log10(np.maximum(rms, 1e-3)), origin="lower", aspect="auto")
+    ax.set_xticks(range(len(radii)), [f"{a:g}" for a in radii], fontsize=7)
+    ax.set_yticks(range(len(etas)), [f"{e:g}" for e in etas], fontsize=7)
+    ax.set_xlabel("bead radius")
+    ax.set_ylabel("eta")
+    ax.set_title("log10 rms relative misfit of v, kappa (*: agrees)")
+    fig.colorbar(im, ax=ax)
+    for p in mine:
+        if p["agrees"]:
+            ax.plot(radii.index(p["radius"]), etas.index(p["eta"]), "w*", ms=8)
+
+
+def _rms_against_slip(ax: Any, grid: list[dict[str, Any]]) -> None:
+    """rms against the axial slip, one line per (radius, eta); stars where a point agrees."""
+    for i, (a, eta) in enumerate(dict.fromkeys((p["radius"], p["eta"]) for p in grid)):
+        mine = sorted((p for p in grid if (p["radius"], p["eta"]) == (a, eta)),
+                      key=lambda p: p["slip"])  # fmt: skip
+        ax.plot([p["slip"] for p in mine], [p["rms"] for p in mine], "o-", color=f"C{i}", ms=3,
+                label=f"radius {a:g}, eta {eta:g}")  # fmt: skip
+        ax.plot([p["slip"] for p in mine if p["agrees"]],
+                [p["rms"] for p in mine if p["agrees"]], "*", color="k", ms=9)  # fmt: skip
+    ax.axhline(GOAL, color="k", lw=0.5, ls=":")
+    ax.set_yscale("log")
+    ax.set_xlabel("axial slip")
+    ax.set_title("rms relative misfit of v, kappa (*: agrees)")
+    ax.legend(fontsize=7)
 
 
 def plot(args: Args, rows: list[dict[str, Any]], grid: list[dict[str, Any]], target: GaitTable,
@@ -205,25 +253,14 @@ def plot(args: Args, rows: list[dict[str, Any]], grid: list[dict[str, Any]], tar
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    radii, etas = sorted(set(args.radii)), sorted(set(args.etas))
-    rms = np.full((len(etas), len(radii)), np.nan)
-    for p in grid:
-        if p["radius"] in radii and p["eta"] in etas:
-            rms[etas.index(p["eta"]), radii.index(p["radius"])] = p["rms"]
     fig, axes = plt.subplots(1, 4, figsize=(17, 4.2))
-    im = axes[0].imshow(np.log10(np.maximum(rms, 1e-3)), origin="lower", aspect="auto")
-    axes[0].set_xticks(range(len(radii)), [f"{a:g}" for a in radii], fontsize=7)
-    axes[0].set_yticks(range(len(etas)), [f"{e:g}" for e in etas], fontsize=7)
-    axes[0].set_xlabel("bead radius")
-    axes[0].set_ylabel("eta")
-    axes[0].set_title("log10 rms relative misfit of v, kappa (*: agrees)")
-    fig.colorbar(im, ax=axes[0])
-    for p in grid:
-        if p["agrees"]:
-            axes[0].plot(radii.index(p["radius"]), etas.index(p["eta"]), "w*", ms=8)
+    if len(set(args.slips)) > 1:
+        _rms_against_slip(axes[0], grid)
+    else:
+        _rms_map(fig, axes[0], args, grid)
     best = grid[0]
-    key_best = (best["radius"], best["eta"])
-    mine = [r for r in rows if (float(r["radius"]), float(r["eta"])) == key_best]
+    key_best = (best["radius"], best["eta"], best["slip"])
+    mine = [r for r in rows if _key(r) == key_best]
     mine.sort(key=lambda r: float(r["omega"]))
     t = sorted(target.rows, key=lambda r: r.omega)
     for ax, key, err in zip(axes[1:], ("v", "kappa", "tau"), ("v_err", "kappa_err", "tau_err"),
@@ -233,7 +270,8 @@ def plot(args: Args, rows: list[dict[str, Any]], grid: list[dict[str, Any]], tar
                     label="SDPD")  # fmt: skip
         ax.plot([float(r["omega"]) for r in mine], [float(r[key]) for r in mine], "s--",
                 color="C1",
-                label=f"Stokes, radius {best['radius']:g}, eta {best['eta']:g}")  # fmt: skip
+                label=f"Stokes, radius {best['radius']:g}, eta {best['eta']:g}, "
+                      f"slip {best['slip']:g}")  # fmt: skip
         ax.set_xlabel("omega")
         ax.set_title(key)
     axes[3].axhline(0.0, color="k", lw=0.5)
@@ -266,6 +304,7 @@ def main(args: Args) -> Path:
         mrio.write_csv(args.copy_to, grid)
     b = grid[0]
     title = (f"{args.table or 'smoke target'}: best radius {b['radius']:g}, eta {b['eta']:g}, "
+             f"slip {b['slip']:g}, "
              f"rms {b['rms']:.3f}, max |e_v| {b['max_abs_e_v']:.2f}, max |e_kappa| "
              f"{b['max_abs_e_kappa']:.2f}, tau signs {b['tau_sign_matches']}/{b['n_omegas']}; "
              f"{sum(p['agrees'] for p in grid)} of {len(grid)} points agree")  # fmt: skip

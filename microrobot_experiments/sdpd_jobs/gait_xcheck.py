@@ -46,7 +46,8 @@ from sdpd.gait_table import read_gait_table
 from sdpd.stokesian import bodies, swim
 
 __all__ = [
-    "CPU_BOX", "CASES", "SDPD_CASES", "SDPD_DRAG_RADIUS", "SDPD_STEADY_DRAG_RADIUS",
+    "CPU_BOX", "CASES", "FITTED_SLIP", "SDPD_ANISOTROPY_SLIP", "SDPD_CASES", "SDPD_DRAG_RADIUS",
+    "SDPD_STEADY_DRAG_RADIUS",
     "SDPD_MELTED_DRAG_FIT", "Args", "main",
     "drag_rows", "sdpd_rows", "stokes_rows",
 ]  # fmt: skip
@@ -73,6 +74,16 @@ drags of the straight flagellum in the melted Table IV fluid (cases ``cpu_melt50
 1117.7, and ``cpu_axial_melt5000_t20``, 596.8: a ratio of 1.873 that beads of 1.19 give;
 `sdpd.stokesian.bodies.radius_and_eta_for_drags`, to 4 digits; a test recomputes them from the
 drag table). The lattice fluid's ratio, 2.14, has no such fit."""
+
+SDPD_ANISOTROPY_SLIP = 1.066
+"""Axial slip (`StokesPreset.axial_slip`) at which the straight flagellum of the paper's beads
+(radius 0.311, eta 100) in the `cpu` box has the melted SDPD flagellum's ratio of normal to
+axial drag, 1117.7 / 596.8 = 1.873 (cases ``cpu_melt5000_t20``, ``cpu_axial_melt5000_t20``;
+to 3 digits; a test recomputes it from the drag table)."""
+FITTED_SLIP = 0.8
+"""The axial slip at which the paper's beads swim as the melted SDPD robot does (the gait fit
+over slips 0.6-1.066 of docs/stokesian.md, "The fluid slipping along the flagellum"): fitted
+to SDPD's swimming, not measured."""
 
 
 def _beads(box: tuple[float, ...], radius: float) -> tuple[str, dict[str, Any], tuple[float, ...]]:
@@ -107,6 +118,17 @@ CASES: dict[str, tuple[str, dict[str, Any], tuple[float, ...]]] = {
     "periodic_box1.5_melt_fit": (
         "stokes_periodic",
         {"box": _BOX15, **SDPD_MELTED_DRAG_FIT},
+        OMEGAS,
+    ),  # fmt: skip
+    "periodic_slip_sdpd": (
+        "stokes_periodic",
+        {"box": CPU_BOX, "axial_slip": SDPD_ANISOTROPY_SLIP},
+        OMEGAS,
+    ),  # fmt: skip
+    "periodic_slip0.8": ("stokes_periodic", {"box": CPU_BOX, "axial_slip": FITTED_SLIP}, OMEGAS),
+    "periodic_box1.5_slip0.8": (
+        "stokes_periodic",
+        {"box": _BOX15, "axial_slip": FITTED_SLIP},
         OMEGAS,
     ),  # fmt: skip
 }

@@ -70,16 +70,19 @@ def test_bad_input_is_refused_before_any_run(tmp_path) -> None:
     assert cli.run(gait_fit.main, gait_fit.Args, ["--table", missing, *runs]) == 2
     assert cli.run(gait_fit.main, gait_fit.Args, ["--smoke", "--etas", "-1", *runs]) == 2
     assert cli.run(gait_fit.main, gait_fit.Args, ["--smoke", "--omegas", "2.5", *runs]) == 2
-    assert cli.run(gait_fit.main, gait_fit.Args, ["--smoke", "--slip", "-1", *runs]) == 2
+    assert cli.run(gait_fit.main, gait_fit.Args, ["--smoke", "--slips", "-1", *runs]) == 2
     assert not any(tmp_path.iterdir())
 
 
 def test_the_smoke_fit_with_an_axial_slip_finds_its_slipping_point(tmp_path) -> None:
-    argv = ["--smoke", "--slip", "0.5", "--runs-dir", str(tmp_path), "--no-progress"]
+    argv = ["--smoke", "--slips", "0.5", "0", "--runs-dir", str(tmp_path), "--no-progress"]
     assert commands.sdpd(["gait-fit", *argv]) == 0
     grid = mrio.read_csv(tmp_path / "gait_fit_smoke" / "gait_fit_grid.csv")
-    assert (float(grid[0]["radius"]), float(grid[0]["eta"])) == (0.08, 100.0)
-    assert float(grid[0]["rms"]) < 1e-12
+    best = grid[0]
+    assert (float(best["radius"]), float(best["eta"]), float(best["slip"])) == (0.08, 100.0, 0.5)
+    assert float(best["rms"]) < 1e-12 and len(grid) == 8  # 2 radii x 2 etas x 2 slips
+    assert all(float(p["rms"]) > 1e-3 for p in grid[1:])
     rows = mrio.read_csv(tmp_path / "gait_fit_smoke" / "gait_fit.csv")
-    assert {r["variant"] for r in rows} >= {"a0.08_eta100_slip0.5"}
-    assert {float(r["slip"]) for r in rows} == {0.5}
+    assert {r["variant"] for r in rows} >= {"a0.08_eta100_slip0.5", "a0.08_eta100"}
+    assert {float(r["slip"]) for r in rows} == {0.0, 0.5}
+    assert (tmp_path / "gait_fit_smoke" / "gait_fit.png").stat().st_size > 0

@@ -74,3 +74,30 @@ def test_negative_or_nan_slip_is_a_value_error_naming_it():
         swim.StokesPreset("x", axial_slip=-0.1)
     with pytest.raises(ValueError, match="axial_slip=nan"):
         bodies.flagellum_drag(RobotParams(), A, ETA, axial_slip=math.nan)
+
+
+def test_the_sdpd_anisotropy_slip_is_that_of_the_committed_drags():
+    """gait_xcheck.SDPD_ANISOTROPY_SLIP gives the paper's beads in the `cpu` box the melted SDPD
+    flagellum's normal-to-axial drag ratio of results/gait_xcheck_drag.csv (to 3 digits), and
+    the slip cases run with it and with the fitted slip."""
+    from scipy.optimize import brentq
+
+    from microrobot_env import io as mrio
+    from microrobot_experiments.sdpd_jobs import gait_xcheck as xc
+
+    rows = {(r["model"], r["case"]): r for r in mrio.read_csv(
+        xc.REPO / "results" / "gait_xcheck_drag.csv")}  # fmt: skip
+    normal, axial = rows[("sdpd", "cpu_melt5000_t20")], rows[("sdpd", "cpu_axial_melt5000_t20")]
+    target = float(normal["xi"]) / float(axial["xi"])
+    params = swim.PRESETS["sdpd_cpu"].robot_params(1.0)
+
+    def ratio(s: float) -> float:
+        d = bodies.flagellum_drag(params, swim.PRESETS["sdpd_cpu"].radius, ETA, box=xc.CPU_BOX,
+                                  axial_slip=s)  # fmt: skip
+        return d["xi_y_free"] / d["xi_par"]
+
+    slip = brentq(lambda s: ratio(s) - target, 0.0, 5.0, xtol=1e-5)
+    assert xc.SDPD_ANISOTROPY_SLIP == pytest.approx(slip, abs=5e-4)
+    assert xc.CASES["periodic_slip_sdpd"][1]["axial_slip"] == xc.SDPD_ANISOTROPY_SLIP
+    assert xc.CASES["periodic_slip0.8"][1]["axial_slip"] == xc.FITTED_SLIP
+    assert ratio(xc.FITTED_SLIP) < target  # the fitted slip is below the drags' one
