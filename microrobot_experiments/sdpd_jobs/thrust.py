@@ -263,6 +263,11 @@ def read_rows(path: str | Path) -> list[dict[str, Any]]:
     return [{k: v if k in TEXT_COLUMNS else float(v) for k, v in r.items()} for r in rows]
 
 
+_PALETTE = [f"C{k}" for k in range(10) if k != 7] + ["#393b79", "#8c6d31", "#843c39", "#637939"]
+"""Colours of the bead points: matplotlib's cycle without its grey (the SDPD rows'), then four
+dark ones of tab20b."""
+
+
 def plot(rows: list[dict[str, Any]], path: Path) -> Path:
     import matplotlib
 
@@ -273,7 +278,8 @@ def plot(rows: list[dict[str, Any]], path: Path) -> Path:
     for i, point in enumerate(dict.fromkeys(r["point"] for r in rows)):
         mine = sorted((r for r in rows if r["point"] == point), key=lambda r: r["omega"])
         sdpd = mine[0]["model"] == "sdpd"
-        fmt, color = ("o-", "k" if point == "cpu" else "0.55") if sdpd else ("s--", f"C{i}")
+        bead = ("s--", _PALETTE[i % len(_PALETTE)])
+        fmt, color = ("o-", "k" if point == "cpu" else "0.55") if sdpd else bead
         label = f"SDPD {point}" if sdpd else f"beads {point}"
         axes[0].errorbar([r["omega"] for r in mine], [r["thrust"] for r in mine],
                          [r["thrust_se"] for r in mine], fmt=fmt, color=color, ms=4, capsize=2,
@@ -288,7 +294,7 @@ def plot(rows: list[dict[str, Any]], path: Path) -> Path:
     axes[0].set_ylabel("stall thrust along the axis (> 0 head first)")
     axes[1].set_xlabel("thrust / (xi_robot L)")
     axes[1].set_ylabel("free speed, head first > 0")
-    axes[0].legend(fontsize=7)
+    axes[0].legend(fontsize=7, ncol=2)
     fig.tight_layout()
     dst = save_figure(fig, path, dpi=120)
     plt.close(fig)
