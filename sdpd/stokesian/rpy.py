@@ -26,7 +26,8 @@ Brady 2007). Positions must stay above ``z = a`` (checked).
 Kernels: :func:`mobility_times_force` (matrix-free ``U = M F``, one pass over pairs, the time loop's
 product) and :func:`mobility` (the dense ``3N x 3N`` matrix). :func:`add_axial_slip` (and its
 dense :func:`axial_slip_matrix`) adds an optional extra self-mobility of the filament beads along
-their filament, a diagnostic that lowers the chain's tangential drag alone. :func:`oseen_tensor` and
+their filament, which lowers the chain's tangential drag (its normal drag hardly): a fluid that
+slips along the flagellum (`StokesPreset.axial_slip`). :func:`oseen_tensor` and
 :func:`blake_tensor` are the point-force Green's functions the tests average over sphere surfaces.
 """
 
