@@ -54,6 +54,9 @@ class Args:
     radius: float | None = None
     """override the preset's bead radius (e.g. 0.12: between the radii at which the bead model
     has the SDPD `cpu` robot's axial and normal drags, docs/stokesian.md)"""
+    slip: float | None = None
+    """override the filament beads' axial slip (`StokesPreset.axial_slip`; 0.8: the slip at
+    which the SDPD `cpu` robot's bulk gaits are matched, docs/stokesian.md)"""
     transient_time: float | None = None
     """override the time skipped before measuring"""
     measure_beats: int | None = None
@@ -84,6 +87,8 @@ def preset_of(args: Args) -> swim.StokesPreset:
         changes["eta"] = args.eta
     if args.radius is not None:
         changes["radius"] = args.radius
+    if args.slip is not None:
+        changes["axial_slip"] = args.slip
     if args.transient_time is not None:
         changes["transient_time"] = args.transient_time
     if args.measure_beats is not None:
@@ -233,6 +238,8 @@ def main(args: Args) -> Path | None:
         raise ValueError(f"eta={args.eta!r}: must be finite and > 0")
     if args.radius is not None and not (math.isfinite(args.radius) and args.radius > 0):
         raise ValueError(f"radius={args.radius!r}: the bead radius must be finite and > 0")
+    if args.slip is not None and not (math.isfinite(args.slip) and args.slip >= 0):
+        raise ValueError(f"slip={args.slip!r}: the axial slip must be finite and >= 0")
     if args.ship_as and not re.fullmatch(r"[A-Za-z0-9_]+", args.ship_as):
         raise ValueError(f"ship_as={args.ship_as!r}: letters, digits and _ only (a file stem)")
     if args.plot_only:

@@ -266,6 +266,9 @@ def test_gait_table_script_smoke_writes_a_loadable_table(tmp_path):
     assert load_gait_table(again).rows == table.rows
     with pytest.raises(ValueError, match="preset='nope'"):
         sgt.main(sgt.Args(preset="nope"))
+    with pytest.raises(ValueError, match="slip=-0.5"):
+        sgt.main(sgt.Args(slip=-0.5, runs_dir=str(tmp_path / "never")))
+    assert sgt.preset_of(sgt.Args(slip=0.8)).axial_slip == 0.8
 
 
 @pytest.mark.parametrize("env", ["stokes_bulk", "stokes_wall"])
