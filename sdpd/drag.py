@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.spatial import cKDTree
 
 from .simulation import Simulation
 from .state import FLUID
@@ -51,6 +52,7 @@ def pulled_drag(
     melt_steps: int = 0,
     melt_kbt: float = 1.0,
     head: bool = False,
+    shells: tuple[float, ...] = (),
 ) -> dict[str, Any]:
     """Pull a straight flagellum (no head) with total force F_r, normal to its axis (along y) or
     along it (x), free to rotate; head=True pulls the whole robot, head and straight flagellum,
@@ -66,6 +68,12 @@ def pulled_drag(
     held by its bonds and no pull (`sdpd.systems.melt`), so that the pull starts from a fluid
     without the starting lattice; the result records the fluid's lattice order
     (`sdpd.systems.layer_order` along z) at the start, after the melt and at the end.
+
+    shells: increasing distances r_0 < r_1 < ... from the nearest pulled particle (minimum
+    image); each sample then also records, for the fluid particles in each shell [r_k, r_k+1),
+    their mean velocity along the pull relative to the whole fluid's, as a fraction of the
+    pulled body's (1: the fluid there moves with the body, as at a no-slip surface; 0: with the
+    bulk), and the result their means over the second half (`shell_fraction`, `shell_count`).
     """
     if pull not in PULLS:
         raise ValueError(f"pulled_drag: pull={pull!r}: choose one of {sorted(PULLS)}")
@@ -73,6 +81,11 @@ def pulled_drag(
     if not (math.isfinite(force_total) and force_total > 0 and t_run > 0):
         raise ValueError(f"pulled_drag: force_total={force_total!r}, t_run={t_run!r} must be > 0")
     check_melt(melt_steps, melt_kbt)
+    edges = np.asarray(shells, dtype=np.float64)
+    if edges.size and (edges.size < 2 or edges[0] < 0 or np.any(np.diff(edges) <= 0)
+                       or not np.all(np.isfinite(edges))):  # fmt: skip
+        raise ValueError(f"pulled_drag: shells={list(shells)!r}: give two or more increasing "
+                         "distances >= 0 (or none)")  # fmt: skip
     n_samples = int(round(t_run / preset.dt_pref)) // sample_every
     if n_samples < 8:
         raise ValueError(
@@ -94,10 +107,13 @@ def pulled_drag(
     total[axis] = force_total
     sim = Simulation(st, system.fluid, seed=seed, extra_forces=[r, _PullForce(ridx, fidx, total)])
     rows: list[tuple[float, float, float]] = []
+    shell_rows: list[tuple[NDArray, NDArray]] = []
 
     def sample(s: Simulation) -> None:
         dv = s.state.vel[ridx].mean(axis=0) - s.state.vel[fidx].mean(axis=0)
         rows.append((s.state.time, float(dv[axis]), float(dv[1 - axis])))
+        if edges.size:
+            shell_rows.append(_shell_fractions(s.state, ridx, fidx, axis, edges, dv[axis]))
 
     n_steps = int(round(t_run / system.fluid.dt))
     sim.run(n_steps, [(sample_every, sample)], progress=progress, desc=f"{pull} drag")
@@ -131,9 +147,42 @@ def pulled_drag(
         "melt_kbt": melt_kbt if melt_steps else None,
         "layer_order": orders,
     }
+    if edges.size:
+        half = shell_rows[len(shell_rows) // 2 :]
+        out["shells"] = edges.tolist()
+        fr = np.array([f for f, _ in half])
+        seen = np.sum(~np.isnan(fr), axis=0)  # samples with fluid in the shell
+        out["shell_fraction"] = np.where(seen > 0, np.nansum(fr, axis=0) / np.maximum(seen, 1),
+                                         np.nan).tolist()  # fmt: skip
+        out["shell_count"] = np.mean([c for _, c in half], axis=0).tolist()
     name = "xi_perp" if pull == "normal" else "xi_par"
     out.update({name: xi, f"{name}_err": xi_err})
     return out
+
+
+def _shell_fractions(state: Any, ridx: NDArray, fidx: NDArray, axis: int, edges: NDArray,
+                     dv: float) -> tuple[NDArray, NDArray]:  # fmt: skip
+    """Per shell [edges[k], edges[k+1]) of distance to the nearest body particle (minimum
+    image): the fluid's mean velocity along axis there minus the whole fluid's, over dv (the
+    body's velocity relative to the fluid), and the number of fluid particles in it."""
+    box = np.asarray(state.box, dtype=np.float64)
+
+    def wrapped(x: NDArray) -> NDArray:
+        w = np.mod(x, box)
+        return np.where(w >= box, 0.0, w)  # np.mod of a tiny negative can round up to box
+
+    tree = cKDTree(wrapped(state.pos[ridx]), boxsize=box)
+    dist, _ = tree.query(wrapped(state.pos[fidx]), distance_upper_bound=float(edges[-1]))
+    u = state.vel[fidx, axis] - state.vel[fidx, axis].mean()
+    k = np.digitize(dist, edges) - 1  # shell index; beyond the last edge: len(edges) - 1
+    frac = np.full(edges.size - 1, np.nan)
+    count = np.zeros(edges.size - 1)
+    for j in range(edges.size - 1):
+        inside = k == j
+        count[j] = inside.sum()
+        if count[j]:
+            frac[j] = u[inside].mean() / dv
+    return frac, count
 
 
 def normal_drag(preset: SwimPreset | str, **options: Any) -> dict[str, Any]:

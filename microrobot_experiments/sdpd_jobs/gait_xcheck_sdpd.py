@@ -43,6 +43,11 @@ from sdpd.swim_presets import PRESETS, SwimPreset, with_
 
 __all__ = ["DRAG_CASES", "drag_head", "drag_preset", "drag_pull", "robot_densities", "main"]
 
+SHELLS = (0.0, 0.3, 0.45, 0.6, 0.8, 1.0, 1.5, 2.0, 3.0)
+"""Distances from the nearest flagellum particle of the shells whose fluid velocity the `_shells`
+cases record (`sdpd.drag.pulled_drag(shells=...)`: how much fluid moves with the pulled
+flagellum, along and across its axis)."""
+
 DRAG_CASES: dict[str, dict[str, object]] = {
     "cpu": {},
     "cpu_box1.5": {"box_scale": 1.5},
@@ -66,6 +71,9 @@ DRAG_CASES: dict[str, dict[str, object]] = {
                                     "head": True},
     "cpu_axial_head_melt5000_rho10_t20": {"pull": "axial", "t_run": 20.0, "melt_steps": 5000,
                                           "head": True, "rho": 10.0},
+    "cpu_melt5000_t20_shells": {"t_run": 20.0, "melt_steps": 5000, "shells": SHELLS},
+    "cpu_axial_melt5000_t20_shells": {"pull": "axial", "t_run": 20.0, "melt_steps": 5000,
+                                      "shells": SHELLS},
 }  # fmt: skip
 """Cases of the SDPD drag test: the `cpu` preset pulled normal to the flagellum, its box scaled
 by box_scale, its resolution d0 changed, the pulling force scaled by force_scale (linearity:
@@ -76,7 +84,8 @@ periodic images, which takes of order (L/2)^2 rho / eta, longer than the default
 the larger box or the heavier fluid), or from a melted fluid (melt_steps at k_B T = 1 before the
 pull, `sdpd.drag.pulled_drag`: the athermal fluid otherwise keeps its starting lattice), or the
 whole straight robot, head included (head: the head's share of the drag; and at rho = 10, the
-drag the held robot's thrust in that fluid is divided by, `thrust`)."""
+drag the held robot's thrust in that fluid is divided by, `thrust`), or recording the fluid's
+velocity in shells around the flagellum (shells: `SHELLS`)."""
 
 
 def drag_pull(case: str) -> str:
@@ -219,6 +228,7 @@ def main(args: Args) -> int:
         melt_steps = int(DRAG_CASES[case].get("melt_steps", 0))  # type: ignore[call-overload]
         res = pulled_drag(preset, drag_pull(case), force_total=f_case, t_run=t_case,
                           progress=args.progress, head=drag_head(case),
+                          shells=tuple(DRAG_CASES[case].get("shells", ())),  # type: ignore[arg-type]
                           melt_steps=min(melt_steps, 20) if args.smoke else melt_steps)  # fmt: skip
         res.update(case=case, wall_seconds=time.time() - wall0,
                    cpu_seconds=resource.getrusage(resource.RUSAGE_SELF).ru_utime - cpu0,

@@ -168,6 +168,23 @@ def test_pulled_drag_refuses_an_unknown_pull_before_building_the_fluid() -> None
         pulled_drag("huge")
 
 
+def test_pulled_drag_shells_show_the_fluid_dragged_along_near_the_body() -> None:
+    """shells: the fluid next to the pulled flagellum moves with it, the fluid farther out with
+    the bulk (smoke preset, both pulls); bad shells are refused before any work."""
+    from sdpd.drag import pulled_drag
+
+    edges = (0.0, 0.3, 0.6, 1.0, 2.0, 4.0)
+    for pull in ("normal", "axial"):
+        r = pulled_drag("smoke", pull, force_total=552.0, t_run=0.4, progress=False,
+                        shells=edges)  # fmt: skip
+        frac, count = r["shell_fraction"], r["shell_count"]
+        assert r["shells"] == list(edges) and len(frac) == len(count) == len(edges) - 1
+        assert count[1] > 50 and count[3] > 500  # fluid starts about 0.3 from the body
+        assert frac[1] > 0.5 and frac[1] > frac[3] + 0.4  # measured 0.90 / 0.65 vs -0.08 / -0.02
+    with pytest.raises(ValueError, match=r"shells=\[1.0, 0.5\]"):
+        pulled_drag("smoke", shells=(1.0, 0.5))
+
+
 def test_radius_and_eta_recover_the_bead_model_that_made_both_drags() -> None:
     """radius_and_eta_for_drags inverts flagellum_drag's (xi_y_free, xi_par) pair: beads of 0.3
     at eta = 150 in the `cpu` box come back as (0.3, 150); a ratio that no bead radius gives
