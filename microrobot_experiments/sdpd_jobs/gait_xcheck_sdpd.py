@@ -74,6 +74,10 @@ DRAG_CASES: dict[str, dict[str, object]] = {
     "cpu_melt5000_t20_shells": {"t_run": 20.0, "melt_steps": 5000, "shells": SHELLS},
     "cpu_axial_melt5000_t20_shells": {"pull": "axial", "t_run": 20.0, "melt_steps": 5000,
                                       "shells": SHELLS},
+    "cpu_d0_24_melt5000_t20_shells": {"d0": 24.0, "t_run": 20.0, "melt_steps": 5000,
+                                      "shells": SHELLS},
+    "cpu_axial_d0_24_melt5000_t20_shells": {"pull": "axial", "d0": 24.0, "t_run": 20.0,
+                                            "melt_steps": 5000, "shells": SHELLS},
 }  # fmt: skip
 """Cases of the SDPD drag test: the `cpu` preset pulled normal to the flagellum, its box scaled
 by box_scale, its resolution d0 changed, the pulling force scaled by force_scale (linearity:
