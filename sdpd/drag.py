@@ -165,23 +165,16 @@ def _shell_fractions(state: Any, ridx: NDArray, fidx: NDArray, axis: int, edges:
     """Per shell [edges[k], edges[k+1]) of distance to the nearest body particle (minimum
     image): the fluid's mean velocity along axis there minus the whole fluid's, over dv (the
     body's velocity relative to the fluid), and the number of fluid particles in it."""
-    box = np.asarray(state.box, dtype=np.float64)
-
-    def wrapped(x: NDArray) -> NDArray:
-        w = np.mod(x, box)
-        return np.where(w >= box, 0.0, w)  # np.mod of a tiny negative can round up to box
-
-    tree = cKDTree(wrapped(state.pos[ridx]), boxsize=box)
-    dist, _ = tree.query(wrapped(state.pos[fidx]), distance_upper_bound=float(edges[-1]))
+    wrapped = state.wrapped_positions()
+    tree = cKDTree(wrapped[ridx], boxsize=state.box)
+    dist, _ = tree.query(wrapped[fidx], distance_upper_bound=float(edges[-1]))
     u = state.vel[fidx, axis] - state.vel[fidx, axis].mean()
-    k = np.digitize(dist, edges) - 1  # shell index; beyond the last edge: len(edges) - 1
-    frac = np.full(edges.size - 1, np.nan)
-    count = np.zeros(edges.size - 1)
-    for j in range(edges.size - 1):
-        inside = k == j
-        count[j] = inside.sum()
-        if count[j]:
-            frac[j] = u[inside].mean() / dv
+    k = np.digitize(dist, edges) - 1  # shell index: -1 inside the first edge, beyond the last
+    inside = (k >= 0) & (k < edges.size - 1)
+    count = np.bincount(k[inside], minlength=edges.size - 1).astype(np.float64)
+    total = np.bincount(k[inside], weights=u[inside], minlength=edges.size - 1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        frac = np.where(count > 0, total / count / dv, np.nan)
     return frac, count
 
 

@@ -169,11 +169,13 @@ class ParticleState:
         )
 
     def wrapped_positions(self) -> NDArray[np.float64]:
-        """Positions mapped into [0, L) along periodic axes (others unchanged), (n, 3)."""
+        """Positions mapped into [0, L) along periodic axes (others unchanged), (n, 3): strictly
+        below L, so periodic trees (scipy's cKDTree(boxsize=...)) take them as they are."""
         out = self.pos.copy()
         for a in range(3):
             if self.periodic[a]:
                 out[:, a] -= self.box[a] * np.floor(out[:, a] / self.box[a])
+                out[out[:, a] >= self.box[a], a] = 0.0  # a tiny negative rounds up to L
         return out
 
     def mask(self, ptype: int) -> NDArray[np.bool_]:

@@ -48,7 +48,7 @@ from microrobot_experiments.sdpd_jobs.stokes_gait_table import to_row
 from sdpd.gait_table import GaitRow, GaitTable, read_gait_table, write_gait_table
 from sdpd.stokesian import swim
 
-__all__ = ["Args", "GOAL", "fit_grid", "main", "misfit", "run_grid"]
+__all__ = ["Args", "GOAL", "fit_grid", "main", "misfit", "point_name", "run_grid"]
 
 GOAL = 0.25
 """The cross-check's goal: v and kappa within 25 % (and tau of the same sign)."""
@@ -116,11 +116,12 @@ def _folder(args: Args, point: tuple[float, float, float], preset: swim.StokesPr
             omega: float) -> Path:  # fmt: skip
     skip, total = preset.beats(omega)
     run = f"omega_{omega:g}_skip{skip}_beats{total - skip}"
-    return out_dir(args) / _point_name(*point) / run
+    return out_dir(args) / point_name(*point) / run
 
 
-def _point_name(radius: float, eta: float, slip: float) -> str:
-    """a<radius>_eta<eta>, with _slip<s> where the point has a slip."""
+def point_name(radius: float, eta: float, slip: float) -> str:
+    """a<radius>_eta<eta>, with _slip<s> where the point has a slip: the run folder of a bead
+    point (here and in `thrust`)."""
     return f"a{radius:g}_eta{eta:g}" + (f"_slip{slip:g}" if slip else "")
 
 
@@ -144,7 +145,7 @@ def run_grid(args: Args, target: GaitTable) -> list[dict[str, Any]]:
             res = swim.run_stokes_swim(preset, row.omega, out_dir=folder, progress=False)
         v = Variant(f"radius {a:g}, eta {eta:g}, slip {slip:g}",
                     preset={"radius": a, "eta": eta, "axial_slip": slip})  # fmt: skip
-        out = map_rows(res, _point_name(a, eta, slip), v)
+        out = map_rows(res, point_name(a, eta, slip), v)
         out["slip"] = slip
         out.update(misfit(out, row))
         rows.append(out)

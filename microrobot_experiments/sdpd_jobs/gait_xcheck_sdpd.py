@@ -151,9 +151,9 @@ def robot_densities(sim: Simulation, system: swim.System) -> dict[str, object]:
     P = fl.p0 * (d / fl.d0) ** fl.nu - fl.pb
     idx = r.offset + np.arange(r.n_particles)
     box = st.box
-    tree = cKDTree(st.wrapped_positions() % box, boxsize=box)
-    near = np.unique(np.concatenate(tree.query_ball_point(st.wrapped_positions()[idx] % box,
-                                                          fl.rc)))  # fmt: skip
+    wrapped = st.wrapped_positions()
+    tree = cKDTree(wrapped, boxsize=box)
+    near = np.unique(np.concatenate(tree.query_ball_point(wrapped[idx], fl.rc)))
     fluid = np.arange(r.offset)  # build_system: fluid first, then the robot (then walls)
     near_fluid = np.intersect1d(near, fluid)
     far_fluid = np.setdiff1d(fluid, near_fluid)

@@ -40,6 +40,7 @@ from microrobot_env import checks
 from microrobot_env import io as mrio
 from microrobot_experiments.core import cli
 from microrobot_experiments.figures.plotting import save_figure
+from microrobot_experiments.sdpd_jobs.gait_fit import point_name
 from microrobot_experiments.sdpd_jobs.gait_xcheck import CPU_BOX
 from sdpd import swim as sdpd_swim
 from sdpd.drag import pulled_drag
@@ -232,7 +233,7 @@ def _stokes_rows(args: Args) -> list[dict[str, Any]]:
         bar.set_postfix_str(f"radius={a:g} eta={eta:g} slip={slip:g} omega={w:g}")
         preset = base.with_(radius=a, eta=eta, box=box, axial_slip=slip)
         runs = {}
-        place = f"a{a:g}_eta{eta:g}" + (f"_slip{slip:g}" if slip else "")
+        place = point_name(a, eta, slip)
         for kind, p in (("free", preset), ("held", preset.with_(held=True))):
             folder = out_dir(args) / place / kind / f"omega_{w:g}"
             if args.assemble_only:

@@ -462,3 +462,14 @@ def test_the_wall_boundary_is_one_object_checked_before_any_work():
     f1, _, _ = forces.compute(st.pos, st.vel, st.spin, st.box, st.periodic, nl, TABLE_IV,
                               ptype=st.ptype, boundary=FROZEN)  # fmt: skip
     np.testing.assert_array_equal(f0, f1)
+
+
+def test_wrapped_positions_lie_in_the_half_open_box() -> None:
+    """Periodic axes map into [0, L) strictly: a tiny negative coordinate, which floor-division
+    rounds up to L, wraps to 0 (a periodic cKDTree refuses L); a non-periodic axis is kept."""
+    pos = np.array([[-1e-17, 3.0, -0.5], [7.25, -3.5, 4.0], [2.999999999999999, 1.0, 1.0]])
+    st = ParticleState.from_positions(pos, (3.0, 3.0, 3.0), (True, True, False))
+    w = st.wrapped_positions()
+    assert np.all(w[:, :2] >= 0.0) and np.all(w[:, :2] < 3.0)
+    np.testing.assert_array_equal(w[:, 2], pos[:, 2])
+    np.testing.assert_allclose(w[:, :2], [[0.0, 0.0], [1.25, 2.5], [2.999999999999999, 1.0]])
