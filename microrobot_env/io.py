@@ -56,13 +56,15 @@ def write_json(path: str | os.PathLike, data: Any) -> None:
 def write_csv(
     path: str | os.PathLike, rows: Iterable[Any], header: Sequence[str] | None = None
 ) -> None:
-    """Write a CSV atomically: ``rows`` of mappings (header from the first row), or of sequences
-    under an explicit ``header`` (floats written with ``repr``, i.e. round-trip exact)."""
+    """Write a CSV atomically: ``rows`` of mappings (the header is every key in the order first
+    seen; a row without a key leaves its cell empty), or of sequences under an explicit
+    ``header`` (floats written with ``repr``, i.e. round-trip exact)."""
     buf = io.StringIO()
     if header is None:
         rows = list(rows)
         if rows:
-            writer = csv.DictWriter(buf, fieldnames=list(rows[0]), lineterminator="\n")
+            fields = list(dict.fromkeys(k for r in rows for k in r))
+            writer = csv.DictWriter(buf, fieldnames=fields, lineterminator="\n")
             writer.writeheader()
             writer.writerows({k: csv_cell(v) for k, v in r.items()} for r in rows)
     else:

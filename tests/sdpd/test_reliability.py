@@ -186,5 +186,8 @@ def test_one_nan_policy_for_json_and_csv(tmp_path):
     assert (tmp_path / "x.csv").read_text() == "p,q\n1.5,nan\n2,-inf\n,0.125\n"
     mrio.write_csv(tmp_path / "env.csv", [dict(zip("pq", r, strict=True)) for r in rows])
     assert (tmp_path / "env.csv").read_text() == "p,q\n1.5,nan\n2,-inf\n,0.125\n"
+    # Rows of mappings with different keys: every key a column, in the order first seen.
+    mrio.write_csv(tmp_path / "mixed.csv", [{"p": 1}, {"q": 2.5, "p": 3}, {"r": "x"}])
+    assert (tmp_path / "mixed.csv").read_text() == "p,q,r\n1,,\n3,2.5,\n,,x\n"
     mrio.write_json(tmp_path / "env.json", obj)
     assert json.loads((tmp_path / "env.json").read_text()) == json.loads(text)
