@@ -137,12 +137,9 @@ def run_grid(args: Args, target: GaitTable) -> list[dict[str, Any]]:
         bar.set_postfix_str(f"radius={a:g} eta={eta:g} slip={slip:g} omega={row.omega:g}")
         preset = _protocol(base.with_(radius=a, eta=eta, axial_slip=slip), row)
         folder = _folder(args, (a, eta, slip), preset, row.omega)
-        if args.assemble_only:
-            res = swim.finished_result(folder)
-            if res is None:
-                continue
-        else:
-            res = swim.run_stokes_swim(preset, row.omega, out_dir=folder, progress=False)
+        res = swim.run_or_finished(preset, row.omega, folder, args.assemble_only)
+        if res is None:
+            continue
         v = Variant(f"radius {a:g}, eta {eta:g}, slip {slip:g}",
                     preset={"radius": a, "eta": eta, "axial_slip": slip})  # fmt: skip
         out = map_rows(res, point_name(a, eta, slip), v)

@@ -231,12 +231,9 @@ def run_map(args: Args) -> list[dict[str, Any]]:
     for name, v, preset, w in bar:
         bar.set_postfix_str(f"{name} omega={w:g}")
         folder = out_dir(args) / name / f"omega_{w:g}"
-        if args.assemble_only:
-            res = swim.finished_result(folder)
-            if res is None:
-                continue
-        else:
-            res = swim.run_stokes_swim(preset, w, out_dir=folder, progress=False)
+        res = swim.run_or_finished(preset, w, folder, args.assemble_only)
+        if res is None:
+            continue
         rows.append(map_rows(res, name, v))
     if not rows:
         raise FileNotFoundError(f"{out_dir(args)}: no finished runs of the map to assemble")

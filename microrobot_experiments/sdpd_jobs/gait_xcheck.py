@@ -299,12 +299,9 @@ def stokes_rows(args: Args) -> list[dict[str, Any]]:
         model, changes, _ = CASES[case]
         preset = swim.PRESETS["sdpd_cpu"].with_(**changes)
         folder = Path(args.runs_dir) / args.name / case / f"omega_{w:g}"
-        if args.assemble_only:
-            res = swim.finished_result(folder)
-            if res is None:
-                continue
-        else:
-            res = swim.run_stokes_swim(preset, w, out_dir=folder, progress=False)
+        res = swim.run_or_finished(preset, w, folder, args.assemble_only)
+        if res is None:
+            continue
         g = res.gait()
         rows.append({"model": model, "case": case, "box": _box_text(preset.box),
                      "eta": preset.eta, "omega": w, "v": g.v, "v_se": g.v_err,

@@ -236,10 +236,7 @@ def _stokes_rows(args: Args) -> list[dict[str, Any]]:
         place = point_name(a, eta, slip)
         for kind, p in (("free", preset), ("held", preset.with_(held=True))):
             folder = out_dir(args) / place / kind / f"omega_{w:g}"
-            if args.assemble_only:
-                runs[kind] = stokes_swim.finished_result(folder)
-            else:
-                runs[kind] = stokes_swim.run_stokes_swim(p, w, out_dir=folder, progress=False)
+            runs[kind] = stokes_swim.run_or_finished(p, w, folder, args.assemble_only)
         if runs["free"] is None or runs["held"] is None:
             continue
         params = preset.robot_params(w)

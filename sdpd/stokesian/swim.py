@@ -55,6 +55,7 @@ __all__ = [
     "stability_limit",
     "run_stokes_swim",
     "finished_result",
+    "run_or_finished",
     "load_stokes_result",
 ]
 
@@ -390,6 +391,17 @@ def finished_result(folder: str | os.PathLike[str]) -> StokesResult | None:
         return None
     res, _ = load_stokes_result(path)
     return res if res.meta.get("complete") else None
+
+
+def run_or_finished(
+    preset: StokesPreset, omega: float, folder: str | os.PathLike[str], assemble_only: bool
+) -> StokesResult | None:
+    """A job's run in folder: with assemble_only the finished one there (None: not there or not
+    done; nothing is run), else `run_stokes_swim` into it (resumed, or returned as it is when
+    finished)."""
+    if assemble_only:
+        return finished_result(folder)
+    return run_stokes_swim(preset, omega, out_dir=folder, progress=False)
 
 
 def _config(preset: StokesPreset, omega: float, wall: bool, dt: float) -> dict[str, Any]:

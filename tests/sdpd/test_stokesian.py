@@ -242,9 +242,11 @@ def test_interrupted_run_resumes_bit_for_bit(tmp_path):
     assert swim.finished_result(tmp_path) is None  # no run yet
     swim.run_stokes_swim(pre, 4.0, out_dir=tmp_path, progress=False, max_beats=1)
     assert swim.finished_result(tmp_path) is None  # interrupted: not finished
+    assert swim.run_or_finished(pre, 4.0, tmp_path, assemble_only=True) is None  # nor run on
     res = swim.run_stokes_swim(pre, 4.0, out_dir=tmp_path, progress=False, checkpoint_beats=1)
     assert res.meta["complete"]
     np.testing.assert_array_equal(swim.finished_result(tmp_path).com, full.com)
+    np.testing.assert_array_equal(swim.run_or_finished(pre, 4.0, tmp_path, True).com, full.com)
     np.testing.assert_array_equal(res.com, full.com)
     np.testing.assert_array_equal(res.rot, full.rot)
     again, state = swim.load_stokes_result(tmp_path / "result.npz")
