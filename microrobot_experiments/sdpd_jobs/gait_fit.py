@@ -198,9 +198,8 @@ def _smoke_target(args: Args) -> GaitTable:
     """The smoke model's own gait at (radii[0], etas[-1], slips[0]): the point the smoke fit
     must find."""
     base = swim.PRESETS["smoke"]
-    point = (args.radii[0], args.etas[-1], args.slips[0])
-    a, eta = point[:2]
-    preset = base.with_(radius=a, eta=eta, axial_slip=point[2])
+    a, eta, slip = point = (args.radii[0], args.etas[-1], args.slips[0])
+    preset = base.with_(radius=a, eta=eta, axial_slip=slip)
     rows = [to_row(swim.run_stokes_swim(preset, w, out_dir=_folder(args, point, preset, w),
                                         progress=False)) for w in SMOKE_OMEGAS]  # fmt: skip
     table = GaitTable(rows, meta={"what": f"smoke target: radius {a:g}, eta {eta:g}"})

@@ -81,9 +81,9 @@ SDPD_ANISOTROPY_SLIP = 1.066
 axial drag, 1117.7 / 596.8 = 1.873 (cases ``cpu_melt5000_t20``, ``cpu_axial_melt5000_t20``;
 to 3 digits; a test recomputes it from the drag table)."""
 FITTED_SLIP = 0.8
-"""The axial slip at which the paper's beads swim as the melted SDPD robot does (the gait fit
-over slips 0.6-1.066 of docs/stokesian.md, "The fluid slipping along the flagellum"): fitted
-to SDPD's swimming, not measured."""
+"""The axial slip at which the paper's beads swim as the melted SDPD robot (d0 = 12) does (the
+gait fit over slips 0-1.4 of docs/stokesian.md, "The fluid slipping along the flagellum": best
+0.8-0.85; 1.0 against the d0 = 24 table): fitted to SDPD's swimming, not measured."""
 
 
 def _beads(box: tuple[float, ...], radius: float) -> tuple[str, dict[str, Any], tuple[float, ...]]:
