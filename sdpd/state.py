@@ -47,6 +47,13 @@ def _f64(a: object, shape: tuple[int, ...], name: str) -> NDArray[np.float64]:
     return arr
 
 
+ARRAY_FIELDS: tuple[str, ...] = (
+    "pos", "vel", "spin", "mass", "inertia", "ptype", "box", "periodic",
+    "force", "torque", "density", "group",
+)  # fmt: skip
+"""The per-particle and per-box arrays of a ParticleState (what `assign` copies)."""
+
+
 @dataclass
 class ParticleState:
     """Arrays of n particles in a (partly) periodic orthogonal box [0, L_x) x [0, L_y) x [0, L_z).
@@ -147,6 +154,15 @@ class ParticleState:
     def n(self) -> int:
         """Number of particles."""
         return int(self.pos.shape[0])
+
+    def assign(self, other: ParticleState) -> None:
+        """Overwrite this state with other's values, in place (same n; the arrays of self keep
+        their identity, so references to them see the new values)."""
+        if other.n != self.n:
+            raise ValueError(f"cannot assign a state of {other.n} particles to one of {self.n}")
+        for name in ARRAY_FIELDS:
+            np.copyto(getattr(self, name), getattr(other, name))
+        self.step, self.time, self.forces_valid = other.step, other.time, other.forces_valid
 
     def copy(self) -> ParticleState:
         """A deep copy."""

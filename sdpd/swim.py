@@ -12,8 +12,8 @@ Sizes, resolutions and run lengths are presets (`sdpd.swim_presets`, re-exported
 `SwimPreset`, `steps_per_beat`, `with_`); a run resolves its `sdpd.robot.BeatSchedule` once
 (`SwimPreset.schedule(omega)`) and builds and samples from it. The normal-drag calibration is
 `sdpd.drag`.
-Runs checkpoint into their directory and resume from it, so a long table can be built across
-several invocations.
+Runs checkpoint into their directory and resume from it, the fluid's melt included
+(`melt_checkpoint.npz`), so a long table can be built across several invocations.
 """
 
 from __future__ import annotations
@@ -338,12 +338,16 @@ def _open_simulation(
         n_melt = int(meta["preset"].get("melt_steps", 0))
         if n_melt:
             before = fluid_layer_order(system)
-            melt_start(system, n_melt, seed)
+            ckpt = None if out is None else out / MELT_CHECKPOINT
+            melt_start(system, n_melt, seed, checkpoint=ckpt, metadata={"swim": _config_key(meta)})
             meta["layer_order"] = {"start": before, "melted": fluid_layer_order(system)}
         sim = Simulation(system.state, system.fluid, seed=seed, **sim_kw)  # type: ignore[arg-type]
         rec(sim)
     return sim
 
+
+MELT_CHECKPOINT = "melt_checkpoint.npz"
+"""The file in a run's out_dir that its melt checkpoints to (`melt_start`)."""
 
 _RUN_LENGTH_FIELDS = (
     "name",
@@ -366,11 +370,16 @@ def fluid_layer_order(system: System) -> float:
     return layer_order(st, axis=2, spacing=(hi - lo) / n_planes, lo=lo, hi=hi)
 
 
-def melt_start(system: System, n_steps: int, seed: int = 0) -> None:
+def melt_start(
+    system: System, n_steps: int, seed: int = 0, *, checkpoint: Path | None = None,
+    metadata: dict[str, Any] | None = None,
+) -> None:  # fmt: skip
     """Melt the fluid of a fresh system in place: n_steps at k_B T = 1 (`sdpd.systems.melt`)
     with the robot's particles frozen where they were built (typed as wall for the melt, so
     that neither the hot fluid nor the unbalanced start moves them), then the fluid's
-    velocities redrawn at the run's k_B T and the clock at 0. No-op for n_steps = 0."""
+    velocities redrawn at the run's k_B T and the clock at 0. No-op for n_steps = 0.
+    checkpoint, metadata: the melt checkpoints to that file and resumes from it
+    (`sdpd.systems.melt`); a run's melt goes to out_dir/melt_checkpoint.npz."""
     if n_steps == 0:
         return
     st, r = system.state, system.robot
@@ -382,7 +391,8 @@ def melt_start(system: System, n_steps: int, seed: int = 0) -> None:
     def walls() -> list[Any]:  # the run's reflecting planes, fresh (their counts start at 0)
         return [ReflectingWalls(axis=2, lo=system.wall_top, hi=box_z)] if system.wall else []
 
-    melt(st, system.fluid, n_steps=n_steps, kbt=1.0, seed=seed, constraints_factory=walls)
+    melt(st, system.fluid, n_steps=n_steps, kbt=1.0, seed=seed, constraints_factory=walls,
+         checkpoint=checkpoint, metadata=metadata)  # fmt: skip
     st.ptype[robot] = kinds
     st.vel[robot] = 0.0
     st.spin[robot] = 0.0

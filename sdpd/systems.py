@@ -9,12 +9,15 @@ of them is left.
 
 from __future__ import annotations
 
+import json
 import math
+import os
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from .io import checkpoint_exists
 from .params import FluidParams
 from .simulation import Simulation
 from .state import FLUID, WALL, ParticleState
@@ -104,6 +107,9 @@ def melt(
     boundary: WallBoundary = FROZEN,
     extra_forces: tuple[Any, ...] = (),
     progress: bool = False,
+    checkpoint: str | os.PathLike[str] | None = None,
+    checkpoint_every: int = 500,
+    metadata: dict[str, Any] | None = None,
 ) -> ParticleState:
     """Melt a lattice start: n_steps at temperature kbt with no external force, in place.
 
@@ -118,15 +124,38 @@ def melt(
     fresh `ReflectingWalls`, so that the melt's reflections are not counted in the run's).
     extra_forces: forces that act during the melt too (a robot's bonds, so that it holds its
     shape while the fluid around it melts).
+    checkpoint: a file the melt checkpoints to every checkpoint_every steps and at its end
+    (None: none). If it exists, the melt resumes from it, bit for bit, and a finished melt is
+    not run again; metadata (JSON-serialisable) and the melt's n_steps, kbt and seed must be
+    those stored, else ValueError naming the file.
     """
     check_melt(n_steps, kbt, ("n_steps", "kbt"))
     if n_steps == 0:
         return state
+    if isinstance(checkpoint_every, bool) or not isinstance(checkpoint_every, int) \
+            or checkpoint_every < 1:  # fmt: skip
+        raise ValueError(f"checkpoint_every must be an int >= 1, got {checkpoint_every!r}")
+    key = {"melt": {"n_steps": n_steps, "kbt": float(kbt), "seed": seed, "n": state.n},
+           **(metadata or {})}  # fmt: skip
     cons = list(constraints_factory()) if constraints_factory is not None else []
-    sim = Simulation(state, params.replace(kbt=float(kbt)), seed=seed + 7919, constraints=cons,
-                     boundary=boundary, extra_forces=list(extra_forces))  # fmt: skip
-    sim.run(n_steps, progress=progress, desc="melt")
-    st = sim.state
+    sim_kw: dict[str, Any] = dict(constraints=cons, boundary=boundary,
+                                  extra_forces=list(extra_forces))  # fmt: skip
+    if checkpoint is not None:
+        sim_kw.update(checkpoint_file=checkpoint, checkpoint_every=checkpoint_every)
+    if checkpoint is not None and checkpoint_exists(checkpoint):
+        sim = Simulation.from_checkpoint(checkpoint, **sim_kw)
+        if sim.metadata != json.loads(json.dumps(key)) or sim.state.step > n_steps:
+            raise ValueError(
+                f"{os.fspath(checkpoint)}: the melt checkpoint belongs to another "
+                "configuration; remove it or use a new folder"
+            )
+    else:
+        sim = Simulation(state, params.replace(kbt=float(kbt)), seed=seed + 7919,
+                         metadata=key, **sim_kw)  # fmt: skip
+    sim.run(n_steps - sim.state.step, progress=progress, desc="melt")
+    if sim.state is not state:  # resumed: the caller's state is the one melted, in place
+        state.assign(sim.state)
+    st = state
     st.vel[st.ptype != WALL] = 0.0
     st.spin[st.ptype != WALL] = 0.0
     maxwell_boltzmann(st, params.kbt, np.random.default_rng(seed + 104729))

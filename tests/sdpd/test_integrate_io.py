@@ -445,6 +445,37 @@ def test_melt_erases_the_starting_lattice_planes_and_hands_over_a_fresh_state():
         systems.layer_order(out, spacing=spacing, lo=10.0, hi=11.0)
 
 
+def test_an_interrupted_melt_resumes_bit_for_bit_and_a_finished_one_is_not_run_again(
+    tmp_path, monkeypatch, kill_after
+):
+    p = TABLE_IV.replace(kbt=1e-6)
+
+    def fresh():
+        return systems.channel((3.0, 3.0), 3.0, p, jitter=0.5, seed=2)[0]
+
+    kw = dict(n_steps=40, kbt=1.0, seed=3, checkpoint_every=10, metadata={"run": "x"})
+    whole = systems.melt(fresh(), p, checkpoint=tmp_path / "a.npz", **kw)
+    kill_after(25)
+    with pytest.raises(KeyboardInterrupt):
+        systems.melt(fresh(), p, checkpoint=tmp_path / "b.npz", **kw)
+    monkeypatch.undo()
+    assert io.load_checkpoint(tmp_path / "b.npz")[0].step == 20
+    resumed = fresh()
+    out = systems.melt(resumed, p, checkpoint=tmp_path / "b.npz", **kw)
+    assert out is resumed and out.step == 0 and out.time == 0.0  # handed over as a fresh run
+    for name in ("pos", "vel", "spin", "ptype"):
+        np.testing.assert_array_equal(getattr(out, name), getattr(whole, name))
+    kill_after(0)  # a finished melt takes no step
+    again = systems.melt(fresh(), p, checkpoint=tmp_path / "a.npz", **kw)
+    monkeypatch.undo()
+    np.testing.assert_array_equal(again.pos, whole.pos)
+    for bad in ({"n_steps": 30}, {"seed": 4}, {"metadata": {"run": "y"}}):
+        with pytest.raises(ValueError, match="a.npz: the melt checkpoint belongs to another"):
+            systems.melt(fresh(), p, checkpoint=tmp_path / "a.npz", **{**kw, **bad})
+    with pytest.raises(ValueError, match="checkpoint_every must be an int >= 1, got 0"):
+        systems.melt(fresh(), p, checkpoint=tmp_path / "c.npz", **{**kw, "checkpoint_every": 0})
+
+
 def test_the_wall_boundary_is_one_object_checked_before_any_work():
     from sdpd import cells, forces
     from sdpd.integrate import VelocityVerlet

@@ -235,12 +235,22 @@ def test_the_sdpd_figure_finds_the_gait_table_runs_and_refuses_an_unknown_preset
     assert not any(tmp_path.iterdir())
 
 
-def test_a_melted_run_resumes_bit_for_bit_and_differs_from_the_lattice_start(tmp_path):
-    p = swim.with_(swim.PRESETS["smoke"], melt_steps=50)
+def test_a_melted_run_resumes_bit_for_bit_and_differs_from_the_lattice_start(
+    tmp_path, monkeypatch, kill_after
+):
+    """Killed inside its melt (after the melt's checkpoint at step 500), then stopped after a
+    beat, the run resumed twice is bit for bit the one run at once."""
+    p = swim.with_(swim.PRESETS["smoke"], melt_steps=560)
     a = swim.run_swim(p, 3.0, out_dir=tmp_path / "a", progress=False)
+    kill_after(530)
+    with pytest.raises(KeyboardInterrupt):
+        swim.run_swim(p, 3.0, out_dir=tmp_path / "b", progress=False)
+    monkeypatch.undo()
+    assert not (tmp_path / "b" / "checkpoint.npz").exists()
+    assert io.load_checkpoint(tmp_path / "b" / swim.MELT_CHECKPOINT)[0].step == 500
     swim.run_swim(p, 3.0, out_dir=tmp_path / "b", progress=False, max_beats=1)
     b = swim.run_swim(p, 3.0, out_dir=tmp_path / "b", progress=False)
-    assert np.array_equal(a.com, b.com) and a.meta["preset"]["melt_steps"] == 50
+    assert np.array_equal(a.com, b.com) and a.meta["preset"]["melt_steps"] == 560
     order = a.meta["layer_order"]  # recorded at the melt, and kept by the resumed run
     assert order["melted"] < order["start"] and b.meta["layer_order"] == order
     again = swim.run_swim(p, 3.0, out_dir=tmp_path / "b", progress=False)  # nothing left to run
