@@ -455,6 +455,8 @@ def test_an_interrupted_melt_resumes_bit_for_bit_and_a_finished_one_is_not_run_a
 
     kw = dict(n_steps=40, kbt=1.0, seed=3, checkpoint_every=10, metadata={"run": "x"})
     whole = systems.melt(fresh(), p, checkpoint=tmp_path / "a.npz", **kw)
+    plain = systems.melt(fresh(), p, n_steps=40, kbt=1.0, seed=3)  # checkpoints change nothing
+    np.testing.assert_array_equal(plain.pos, whole.pos)
     kill_after(25)
     with pytest.raises(KeyboardInterrupt):
         systems.melt(fresh(), p, checkpoint=tmp_path / "b.npz", **kw)
