@@ -152,7 +152,11 @@ def run_grid(args: Args, target: GaitTable) -> list[dict[str, Any]]:
 
 
 def misfit(stokes: dict[str, Any], sdpd: GaitRow) -> dict[str, Any]:
-    """The SDPD gait beside a Stokes run's, and their relative errors and torsion signs."""
+    """The SDPD gait beside a Stokes run's, and their relative errors and torsion signs.
+
+    tau_sign_match: the signs agree, or SDPD's torsion is within two standard errors of zero
+    (it says no sign to miss); tau_resolved: SDPD's torsion is farther than that from zero
+    (False for one beat, with no error), so its sign counts for itself."""
     tau_unresolved = abs(sdpd.tau) <= 2 * sdpd.tau_err  # False for a nan error (one beat)
     return {
         "v_sdpd": sdpd.v, "kappa_sdpd": sdpd.kappa, "tau_sdpd": sdpd.tau,
@@ -160,6 +164,7 @@ def misfit(stokes: dict[str, Any], sdpd: GaitRow) -> dict[str, Any]:
         "e_v": stokes["v"] / sdpd.v - 1.0,
         "e_kappa": stokes["kappa"] / sdpd.kappa - 1.0 if sdpd.kappa > 0 else math.inf,
         "tau_sign_match": bool(tau_unresolved or np.sign(stokes["tau"]) == np.sign(sdpd.tau)),
+        "tau_resolved": bool(abs(sdpd.tau) > 2 * sdpd.tau_err),
     }  # fmt: skip
 
 
@@ -181,11 +186,14 @@ def fit_grid(rows: list[dict[str, Any]], n_omegas: int) -> list[dict[str, Any]]:
         ek = np.array([float(r["e_kappa"]) for r in mine])
         max_v, max_k = float(np.abs(ev).max()), float(np.abs(ek).max())
         signs = sum(bool(r["tau_sign_match"]) for r in mine)
+        resolved = [r for r in mine if r.get("tau_resolved", False)]
         out.append({
             "radius": a, "eta": eta, "slip": slip,
             "rms": float(np.sqrt(np.mean(np.r_[ev, ek] ** 2))),
             "max_abs_e_v": max_v, "max_abs_e_kappa": max_k,
             "tau_sign_matches": signs, "n_omegas": n_omegas,
+            "tau_resolved_matches": sum(bool(r["tau_sign_match"]) for r in resolved),
+            "tau_resolved": len(resolved),
             "agrees": bool(max(max_v, max_k) <= GOAL and signs == n_omegas),
             "head_first": sum(float(r["ux"]) < 0 for r in mine),
         })  # fmt: skip
@@ -303,7 +311,8 @@ def main(args: Args) -> Path:
     title = (f"{args.table or 'smoke target'}: best radius {b['radius']:g}, eta {b['eta']:g}, "
              f"slip {b['slip']:g}, "
              f"rms {b['rms']:.3f}, max |e_v| {b['max_abs_e_v']:.2f}, max |e_kappa| "
-             f"{b['max_abs_e_kappa']:.2f}, tau signs {b['tau_sign_matches']}/{b['n_omegas']}; "
+             f"{b['max_abs_e_kappa']:.2f}, tau signs {b['tau_sign_matches']}/{b['n_omegas']} "
+             f"({b['tau_resolved_matches']}/{b['tau_resolved']} resolved); "
              f"{sum(p['agrees'] for p in grid)} of {len(grid)} points agree")  # fmt: skip
     png = plot(args, rows, grid, target, title)
     print(title)

@@ -45,14 +45,17 @@ def test_misfit_relative_errors_and_torsion_signs() -> None:
     m = gait_fit.misfit(stokes, _row(tau=0.2, tau_err=0.01))
     assert m["e_v"] == pytest.approx(0.25) and m["e_kappa"] == pytest.approx(-0.2)
     assert m["tau_sign_match"] is False  # SDPD right-handed beyond its error, Stokes left
-    assert gait_fit.misfit(stokes, _row(tau=0.05, tau_err=0.03))["tau_sign_match"] is True
+    assert m["tau_resolved"] is True
+    inside = gait_fit.misfit(stokes, _row(tau=0.05, tau_err=0.03))  # SDPD says no sign
+    assert inside["tau_sign_match"] is True and inside["tau_resolved"] is False
     assert gait_fit.misfit(stokes, _row(tau=-0.3, tau_err=0.01))["tau_sign_match"] is True
+    assert gait_fit.misfit(stokes, _row(tau=-0.3, tau_err=math.nan))["tau_resolved"] is False
 
 
 def test_fit_grid_keeps_only_complete_points_and_applies_the_goal() -> None:
     def run(a: float, eta: float, omega: float, ev: float, ek: float, sign: bool) -> dict:
         return {"radius": a, "eta": eta, "omega": omega, "e_v": ev, "e_kappa": ek,
-                "tau_sign_match": sign, "ux": -1.0}  # fmt: skip
+                "tau_sign_match": sign, "tau_resolved": omega > 1.0, "ux": -1.0}  # fmt: skip
 
     rows = [run(0.1, 50, 0.6, 0.2, -0.1, True), run(0.1, 50, 1.2, -0.25, 0.1, True),
             run(0.2, 50, 0.6, 0.01, 0.01, True), run(0.2, 50, 1.2, 0.01, 0.01, False),
@@ -61,6 +64,9 @@ def test_fit_grid_keeps_only_complete_points_and_applies_the_goal() -> None:
     assert [(p["radius"], p["agrees"]) for p in grid] == [(0.2, False), (0.1, True)]
     assert grid[1]["rms"] == pytest.approx(math.sqrt((0.04 + 0.0625 + 0.01 + 0.01) / 4))
     assert grid[0]["tau_sign_matches"] == 1 and grid[1]["head_first"] == 2
+    # of the resolved torsions (omega 1.2 here) radius 0.2 misses its one, 0.1 matches it
+    assert (grid[0]["tau_resolved_matches"], grid[0]["tau_resolved"]) == (0, 1)
+    assert (grid[1]["tau_resolved_matches"], grid[1]["tau_resolved"]) == (1, 1)
 
 
 def test_bad_input_is_refused_before_any_run(tmp_path) -> None:
