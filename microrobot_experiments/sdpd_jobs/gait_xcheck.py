@@ -338,9 +338,13 @@ _DRAG_COLUMNS = ("model", "case", "pull", "box", "d0", "force", "t_run", "xi", "
 
 
 def _drag_row(**values: Any) -> dict[str, Any]:
-    """One row of the drag table in its column order, blank where a value does not apply."""
+    """One row of the drag table in its column order, blank where a value does not apply.
+    The Stokes drags are rounded to 10 significant digits: their solves differ in the last
+    digits between BLAS builds, and a rerun should not rewrite the committed table."""
     row = {"d0": "", "force": "", "t_run": "", "xi_se": 0.0, "eta_felt": "", "radius_matched": "",
            **values}  # fmt: skip
+    if str(row.get("model", "")).startswith("stokes"):
+        row["xi"] = float(f"{float(row['xi']):.10g}")
     if values.get("model") == "sdpd" and not row["t_run"]:
         row["t_run"] = DragArgs.t_run  # rows written before the column all ran the default
     return {k: row[k] for k in _DRAG_COLUMNS}

@@ -120,7 +120,7 @@ def test_drag_table_records_each_runs_length_and_keeps_rows_of_runs_gone(tmp_pat
     xi_p = float(rows[("stokes_periodic", "cpu_box1.5_t20")]["xi"])
     p = swim.PRESETS["sdpd_cpu"]
     xi = bodies.flagellum_drag(p.robot_params(1.0), p.radius, box=tuple(box))["xi_y_free"]
-    assert xi_p == pytest.approx(xi)
+    assert xi_p == pytest.approx(xi) and xi_p == float(f"{xi:.10g}")  # no BLAS churn
     assert fresh["eta_felt"] == pytest.approx(100.0 * 600.0 / xi_p)
     assert ("sdpd", "cpu_t20") not in rows  # neither run nor in the table: no row
 
