@@ -383,3 +383,29 @@ def test_markdown_prints_only_the_rows_of_the_settings_asked() -> None:
     assert [ln.split(" | ")[:2] for ln in lines[2:]] == [
         ["| IV-2-R1-xi0.08", "ppo"], ["| IV-2-R1-xi0.08", "a2c"]]  # fmt: skip
     assert len(settings_markdown(rows, ["II-2-R1"]).splitlines()) == 2  # the header alone
+
+
+def test_runs_and_caches_of_a_regenerated_gait_table_are_not_reused(tmp_path, monkeypatch):
+    """A table variant's gaits come from a shipped gait table: when the table changes under
+    them, a learned run made with the old gaits is refused (naming it) instead of entering the
+    table, and a fixed strategy's cached tests are computed again with the new gaits."""
+    from microrobot_experiments.benchmark import settings
+
+    args = dataclasses.replace(
+        smoke_args(tmp_path, methods=("shortsighted", bm.PAPER)), settings=("IV-4-R1-stokes",)
+    )
+    bm.main(args)
+    s = bm.setting_of("IV-4-R1-stokes")
+    old = s.env_kwargs(smoke=True)
+    assert bm.same_gaits(old, old) and bm.same_gaits({}, {"case": "IV"})
+    before = bm.fixed_gains(args, "shortsighted", s)
+    (cache,) = (tmp_path / "bench" / "fixed").glob("shortsighted_caseIV_NT4_stokes_*.json")
+    assert mrio.read_json(cache)["gaits"] == old["gaits"]
+
+    monkeypatch.setitem(settings._TABLES, "stokes", "bulk")  # the table regenerated
+    new = s.env_kwargs(smoke=True)
+    assert not bm.same_gaits(old, new) and not bm.same_gaits({"case": "IV"}, new)
+    after = bm.fixed_gains(args, "shortsighted", s)
+    assert mrio.read_json(cache)["gaits"] == new["gaits"] and after != before
+    with pytest.raises(ValueError, match="caseIV_NT4_R1_stokes_seed0 was trained on other gaits"):
+        bm.main(dataclasses.replace(args, train=False, train_paper=False))

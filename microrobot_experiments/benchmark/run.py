@@ -211,15 +211,40 @@ def _validate(args: Args) -> list[Setting]:
     return settings
 
 
-def cached_gains(cache: Path, compute) -> list[float]:
+def same_gaits(stored: Mapping[str, Any] | None, current: Mapping[str, Any]) -> bool:
+    """Whether an environment recorded with a run or a cache (``stored``: its ``gym.make``
+    keyword arguments) has the ``gaits`` of ``current``: a variant's gaits come from a shipped
+    gait table, which a regenerated table changes under the runs made with the old one. True
+    where ``current`` sets no gaits."""
+    if "gaits" not in current:
+        return True
+    if stored is None or "gaits" not in stored:
+        return False
+    a, b = np.asarray(stored["gaits"], dtype=float), np.asarray(current["gaits"], dtype=float)
+    return a.shape == b.shape and bool(np.array_equal(a, b))
+
+
+def stale_run_error(run: Path) -> ValueError:
+    """The refusal of a run whose environment had other gaits than its setting has now."""
+    return ValueError(
+        f"{run} was trained on other gaits than its setting's shipped gait table gives now "
+        "(the table was regenerated since): delete the folder to train it again, or use "
+        "another --runs-dir"
+    )
+
+
+def cached_gains(cache: Path, compute, env_kwargs: Mapping[str, Any] | None = None) -> list[float]:
     """Test gains read from the JSON file ``cache``, or ``compute()``d and written there
-    atomically (a rerun tests nothing twice)."""
+    atomically (a rerun tests nothing twice). With ``env_kwargs`` that set gaits, the cache
+    records them, and one made with other gaits (or before they were recorded) is computed
+    again (`same_gaits`)."""
+    gaits = {} if env_kwargs is None or "gaits" not in env_kwargs else env_kwargs
     if cache.is_file():
-        return mrio.finite(
-            mrio.entry(mrio.read_json(cache), cache, "gains"), cache, "gains"
-        ).tolist()
+        stored = mrio.read_json(cache)
+        if same_gaits(stored, gaits):
+            return mrio.finite(mrio.entry(stored, cache, "gains"), cache, "gains").tolist()
     gains = compute()
-    mrio.write_json(cache, {"gains": gains})
+    mrio.write_json(cache, {"gains": gains, **({"gaits": gaits["gaits"]} if gaits else {})})
     return list(gains)
 
 
@@ -242,25 +267,30 @@ def fixed_gains(args: Any, method: str, s: Setting) -> list[float] | None:
     )
     ekw = s.env_kwargs(args.smoke)
     if method == ORACLE:
-        return cached_gains(cache, lambda: oracle_gains(ekw, n_tests, args.test_seed))
+        return cached_gains(cache, lambda: oracle_gains(ekw, n_tests, args.test_seed), ekw)
     return cached_gains(
         cache,
         lambda: evaluate(
             method, ekw, n_tests=n_tests, seed=args.test_seed, epsilon=s.epsilon
         ).gains.tolist(),
+        ekw,
     )
 
 
-def _paper_gains(args: Args, run: Path, epsilon: float) -> list[float]:
+def _paper_gains(args: Args, run: Path, s: Setting) -> list[float]:
     from microrobot_experiments.training import test_model
 
+    ekw = test_model.run_env_kwargs(run)  # the run's own environment, the one it is tested in
+    if not same_gaits(ekw, s.env_kwargs(args.smoke)):
+        raise stale_run_error(run)
     n_tests = SMOKE_TESTS if args.smoke else args.n_tests
     cache = Path(args.runs_dir) / "double_dqn" / f"{run.name}_test{args.test_seed}_n{n_tests}.json"
     return cached_gains(
         cache,
         lambda: test_model.compare(
-            run, n_tests, args.test_seed, epsilon=epsilon, strategies=("drl",)
+            run, n_tests, args.test_seed, epsilon=s.epsilon, strategies=("drl",)
         )["drl"].gains.tolist(),
+        ekw,
     )
 
 
@@ -297,7 +327,7 @@ def _learned(args: Args, method: str, s: Setting) -> list[SeedRun]:
             # never resumed (a resumed one records its last invocation's only)
             whole = summary.get("resumed_from_episode") == 0 and "cpu_s" in summary
             cpu = float(mrio.finite(summary["cpu_s"], sf, "cpu_s")) if whole else None
-            out.append(SeedRun(seed, _paper_gains(args, run, s.epsilon), wall, cpu))
+            out.append(SeedRun(seed, _paper_gains(args, run, s), wall, cpu))
         else:
             run = Path(args.runs_dir) / name
             f = test_file(run, args.test_seed)
@@ -310,7 +340,10 @@ def _learned(args: Args, method: str, s: Setting) -> list[SeedRun]:
                     f"{run} is a {'smoke' if summary.get('smoke') else 'full-size'} run: keep "
                     "smoke and full-size runs in separate --runs-dir folders"
                 )
-            gains = mrio.finite(mrio.entry(mrio.read_json(f), f, "gains"), f, "gains")
+            tests = mrio.read_json(f)
+            if not same_gaits(tests.get("env_kwargs"), s.env_kwargs(args.smoke)):
+                raise stale_run_error(run)
+            gains = mrio.finite(mrio.entry(tests, f, "gains"), f, "gains")
             seconds = mrio.finite(mrio.entry(summary, sf, "train_seconds"), sf, "train_seconds")
             cpu = summary.get("cpu_seconds")  # runs from before it was recorded have none
             if cpu is not None:
