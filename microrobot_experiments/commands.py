@@ -52,6 +52,10 @@ SDPD_JOBS = {
         "the robot held in place: its stall thrust in SDPD and beads against the free speeds",
     ),
     "steady": ("sdpd_jobs.steady", "is a swimming run steady? gait and beat per window of beats"),
+    "resolution": (
+        "sdpd_jobs.resolution",
+        "is an SDPD gait converged in the fluid's resolution? tables at several d0, order, GCI",
+    ),
 }
 """``microrobot-sdpd`` jobs: module and description."""
 
