@@ -36,7 +36,15 @@ from .params import FluidParams, StabilityLimits
 from .robot import BeatSchedule, Robot, build_robot
 from .simulation import Simulation
 from .state import BODY, FLUID, WALL, ParticleState
-from .swim_presets import MELT_STEPS, PRESETS, RHO, SwimPreset, resolve, steps_per_beat, with_
+from .swim_presets import (
+    MELT_STEPS,
+    PRESETS,
+    SwimPreset,
+    recorded_preset,
+    resolve,
+    steps_per_beat,
+    with_,
+)
 from .swim_result import SwimResult, load_result
 from .systems import layer_order, melt
 from .walls import ReflectingWalls
@@ -410,11 +418,8 @@ def _config_key(meta: dict[str, Any]) -> str:
 def _same_config(stored: str, meta: dict[str, Any]) -> bool:
     old = json.loads(stored)
     if isinstance(old.get("preset"), dict):
-        old["preset"] = {k: v for k, v in old["preset"].items() if k not in _RUN_LENGTH_FIELDS}
-        old["preset"].setdefault("robot_pairs", True)  # runs from before the option had them
-        old["preset"].setdefault("rho", RHO)  # and from before the mass density was one
-        old["preset"].setdefault("melt_steps", 0)  # and the melt
-        old["preset"].setdefault("held", False)  # and the held robot
+        full = recorded_preset(old["preset"])  # runs from before a field existed ran its default
+        old["preset"] = {k: v for k, v in full.items() if k not in _RUN_LENGTH_FIELDS}
     return json.dumps(old, sort_keys=True) == _config_key(meta)
 
 

@@ -18,7 +18,8 @@ Presets (:data:`PRESETS`): ``paper`` (Table IV: 25 x 25 x 20, d0 = 30, 800,000 s
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, replace
+from collections.abc import Mapping
+from dataclasses import MISSING, asdict, dataclass, field, fields, replace
 from typing import Any
 
 import numpy as np
@@ -168,6 +169,19 @@ class SwimPreset:
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
+
+
+def recorded_preset(record: Mapping[str, Any]) -> dict[str, Any]:
+    """A preset as a run or a gait table recorded it (`SwimPreset.to_dict`), with every field
+    that a record from before the field existed lacks set to its default: those runs ran it
+    (robot pairs on, rho = 30, no melt, not held, ...)."""
+    defaults = {}
+    for f in fields(SwimPreset):
+        if f.default_factory is not MISSING:
+            defaults[f.name] = f.default_factory()
+        elif f.default is not MISSING:
+            defaults[f.name] = f.default
+    return {**defaults, **record}
 
 
 PRESETS: dict[str, SwimPreset] = {

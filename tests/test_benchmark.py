@@ -392,7 +392,8 @@ def test_runs_and_caches_of_a_regenerated_gait_table_are_not_reused(tmp_path, mo
     from microrobot_experiments.benchmark import settings
 
     args = dataclasses.replace(
-        smoke_args(tmp_path, methods=("shortsighted", bm.PAPER)), settings=("IV-4-R1-stokes",)
+        smoke_args(tmp_path, methods=("shortsighted", "ppo", bm.PAPER)),
+        settings=("IV-4-R1-stokes",),
     )
     bm.main(args)
     s = bm.setting_of("IV-4-R1-stokes")
@@ -401,11 +402,16 @@ def test_runs_and_caches_of_a_regenerated_gait_table_are_not_reused(tmp_path, mo
     before = bm.fixed_gains(args, "shortsighted", s)
     (cache,) = (tmp_path / "bench" / "fixed").glob("shortsighted_caseIV_NT4_stokes_*.json")
     assert mrio.read_json(cache)["gaits"] == old["gaits"]
+    (dqn_cache,) = (tmp_path / "bench" / "double_dqn").glob("caseIV_NT4_R1_stokes_seed0_*.json")
+    assert mrio.read_json(dqn_cache)["gaits"] == old["gaits"]
 
     monkeypatch.setitem(settings._TABLES, "stokes", "bulk")  # the table regenerated
     new = s.env_kwargs(smoke=True)
     assert not bm.same_gaits(old, new) and not bm.same_gaits({"case": "IV"}, new)
     after = bm.fixed_gains(args, "shortsighted", s)
     assert mrio.read_json(cache)["gaits"] == new["gaits"] and after != before
-    with pytest.raises(ValueError, match="caseIV_NT4_R1_stokes_seed0 was trained on other gaits"):
-        bm.main(dataclasses.replace(args, train=False, train_paper=False))
+    again = dataclasses.replace(args, train=False, train_paper=False)
+    # SB3's run is judged by its test file, the double DQN's by its config.json
+    for method, run in (("ppo", "bench/ppo_"), (bm.PAPER, "paper/")):
+        with pytest.raises(ValueError, match=f"{run}caseIV_NT4_R1_stokes_seed0 was trained on"):
+            bm.main(dataclasses.replace(again, methods=(method,)))

@@ -75,15 +75,10 @@ def _spacing(table: GaitTable, path: str) -> tuple[float, float]:
 
 
 def _preset_fields(table: GaitTable) -> dict[str, Any]:
-    """The table's preset, with the defaults of `SwimPreset` for the fields that tables
-    written before a field existed lack (those runs ran the default)."""
-    from dataclasses import fields
+    """The table's preset, fields missing from an older table at their defaults."""
+    from sdpd.swim_presets import recorded_preset
 
-    from sdpd.swim_presets import SwimPreset
-
-    defaults = {f.name: f.default for f in fields(SwimPreset) if not callable(f.default_factory)}
-    defaults["robot"] = {}
-    return {**defaults, **(table.meta.get("preset_params") or {})}
+    return recorded_preset(table.meta.get("preset_params") or {})
 
 
 def _check_same(tables: list[tuple[str, GaitTable]]) -> None:

@@ -135,6 +135,25 @@ def test_smoke_run_resumes_bit_for_bit(tmp_path):
     assert row.v > 0 and np.isfinite(row.kappa) and np.isfinite(row.tau)
 
 
+def test_a_record_from_before_a_preset_field_existed_reads_as_its_default():
+    """swim_presets.recorded_preset fills what an older checkpoint or table lacks with the
+    field's default, so such a run resumes; a recorded non-default still refuses it."""
+    from sdpd.swim import _config_key, _same_config
+    from sdpd.swim_presets import recorded_preset
+
+    p = swim.PRESETS["cpu"]
+    meta = {"omega": 1.2, "wall": False, "seed": 0, "dt": 0.002, "robot": {},
+            "preset": swim.with_(p, melt_steps=0).to_dict()}  # fmt: skip
+    old = json.loads(_config_key(meta))
+    for name in ("robot_pairs", "rho", "melt_steps", "held", "samples_per_beat"):
+        del old["preset"][name]  # not recorded then
+    assert _same_config(json.dumps(old), meta)
+    assert recorded_preset(old["preset"])["held"] is False
+    assert recorded_preset({"name": "x"})["robot"] == {} and "box" not in recorded_preset({})
+    old["preset"]["held"] = True
+    assert not _same_config(json.dumps(old), meta)
+
+
 @pytest.mark.slow
 def test_experiment_scripts_smoke(tmp_path):
     """The SDPD experiment scripts run end to end at their --smoke size: runs -> gait table ->
